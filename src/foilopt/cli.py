@@ -1,0 +1,118 @@
+"""The ``foilopt`` command line.
+
+Bad input (a problem file that does not follow the schema, or parameters the
+model cannot serve) prints one line and exits with status 2, before anything
+is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from foilopt import __version__
+from foilopt.io.schema import Problem, ProblemError, key_table
+from foilopt.model.kinematics import ModelError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _say(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
+    """Run the paper's profile study and write its tables and figures."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from foilopt import plots
+    from foilopt.io.results import write_csv, write_figure
+    from foilopt.studies.profiles import error_summary, run_profile_study
+
+    t0 = time.perf_counter()
+    study = run_profile_study(problem, show_progress=not quiet)
+    figures = {"fig10.png": plots.fig10(study), "fig9.png": plots.fig9(study), "fig5.png": plots.fig5(study)}
+    folder = out / problem.name
+    write_csv(folder / "profiles.csv", study.profiles)
+    write_csv(folder / "beta_map.csv", study.beta_map)
+    write_csv(folder / "table1.csv", study.table1)
+    write_csv(folder / "validation.csv", study.validation)
+    for fname, fig in figures.items():
+        write_figure(folder / fname, fig)
+    if not quiet:
+        err = error_summary(study.validation)
+        betas = ", ".join(f"St={r.St:.3g}: {r.beta:.3f}" for r in study.table1.itertuples())
+        _say(f"profiles: wrote {folder}/ in {time.perf_counter() - t0:.1f} s")
+        _say(f"  Table 1 beta (CT within {problem.profiles.thrust_loss:.0%} of square): {betas}")
+        _say(f"  model vs experiments (mean relative error): CT {err['CT']:+.1%}, efficiency {err['eta']:+.1%}")
+    return EXIT_OK
+
+
+STUDY_COMMANDS: dict[str, Callable[[Problem, Path, bool], int]] = {"profiles": cmd_profiles}
+
+
+def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool) -> int:
+    """Run every shipped problem file's declared ``studies`` into ``out``."""
+    files = sorted(problems_dir.glob("*.toml"))
+    if not files:
+        _say(f"{problems_dir}: no *.toml problem files")
+        return EXIT_BAD_INPUT
+    problems = [Problem.from_toml(f) for f in files]  # validate all before writing anything
+    status = EXIT_OK
+    for problem in problems:
+        for study in problem.studies:
+            if not quiet:
+                _say(f"regenerate: {problem.source} -> {study}")
+            status = max(status, STUDY_COMMANDS[study](problem, out, quiet))
+    return status
+
+
+def cmd_keys() -> int:
+    """Print the problem-file reference as a Markdown table."""
+    rows = key_table()
+    print("| key | unit | default | accepts | meaning |")
+    print("| --- | --- | --- | --- | --- |")
+    for r in rows:
+        print(f"| `{r['key']}` | {r['unit']} | {r['default']} | {r['accepts']} | {r['meaning']} |")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="foilopt", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"foilopt {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("profiles", help="the paper's profile comparison over a Strouhal range")
+    p.add_argument("file", type=Path, help="TOML problem file")
+    p.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+
+    r = sub.add_parser("regenerate", help="rerun every shipped problem's studies (the committed results)")
+    r.add_argument("--problems", type=Path, default=Path("problems"), help="folder of *.toml problem files")
+    r.add_argument("--out", type=Path, default=Path("results"), help="results root")
+    r.add_argument("--quiet", action="store_true", help="no progress output")
+
+    sub.add_parser("keys", help="print every problem-file key with unit, default and range")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "keys":
+            return cmd_keys()
+        if args.command == "regenerate":
+            return cmd_regenerate(args.problems, args.out, args.quiet)
+        problem = Problem.from_toml(args.file)
+        return STUDY_COMMANDS[args.command](problem, args.out, args.quiet)
+    except (ProblemError, ModelError) as exc:
+        _say(f"error: {exc}")
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

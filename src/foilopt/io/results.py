@@ -1,0 +1,59 @@
+"""Writing result files: atomically, so a killed run never leaves a partial file."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Write ``path`` by calling ``write(tmp)`` on a temporary file in the same folder, then renaming.
+
+    The rename is atomic on POSIX, so readers see the old file or the whole new one.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_csv(path: Path, frame: pd.DataFrame) -> None:
+    """Atomically write a DataFrame as CSV (full float precision, no index)."""
+    atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.12g"))
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    """Atomically write a JSON document (infinities as the strings "inf"/"-inf")."""
+    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n", encoding="utf-8"))
+
+
+def write_figure(path: Path, fig: Any) -> None:
+    """Atomically save a matplotlib figure as PNG."""
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, float) and obj != obj:
+        return "nan"
+    if isinstance(obj, float) and obj in (float("inf"), float("-inf")):
+        return "inf" if obj > 0 else "-inf"
+    if hasattr(obj, "item"):  # numpy scalars
+        return _jsonable(obj.item())
+    return obj

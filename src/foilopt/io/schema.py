@@ -1,0 +1,329 @@
+"""Problem files: the declared schema, validation, and :class:`Problem`.
+
+Every key is declared once, as a dataclass field carrying its unit, default,
+valid range and description (dymos/do-mpc style). Validation, the README's
+reference table (``foilopt keys``) and error messages all read these
+declarations. A bad value raises :class:`ProblemError` with one line naming the
+file, the key, the value and what was expected.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+
+class ProblemError(ValueError):
+    """A problem file or dict that does not follow the schema (one-line message)."""
+
+
+def option(
+    default: Any,
+    *,
+    unit: str,
+    doc: str,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    choices: tuple[str, ...] | None = None,
+    multiple_of: int | None = None,
+) -> Any:
+    """Declare one problem-file key: its default, unit, range and meaning."""
+    meta = {
+        "unit": unit,
+        "doc": doc,
+        "lo": lo,
+        "hi": hi,
+        "lo_open": lo_open,
+        "hi_open": hi_open,
+        "choices": choices,
+        "multiple_of": multiple_of,
+    }
+    return field(default=default, metadata=meta)
+
+
+def expectation(f: dataclasses.Field) -> str:
+    """Human-readable statement of what a key accepts, e.g. ``a number in (0, 100]``."""
+    m = f.metadata
+    if m["choices"]:
+        return "one of " + ", ".join(f'"{c}"' for c in m["choices"])
+    kind = {"float": "a finite number", "int": "an integer", "str": "a string"}[_kind(f)]
+    if m["lo"] is not None and m["hi"] is not None:
+        left = "(" if m["lo_open"] else "["
+        right = ")" if m["hi_open"] else "]"
+        kind += f" in {left}{m['lo']:g}, {m['hi']:g}{right}"
+    elif m["lo"] is not None:
+        kind += f" {'>' if m['lo_open'] else '>='} {m['lo']:g}"
+    if m["multiple_of"]:
+        kind += f", a multiple of {m['multiple_of']}"
+    return kind
+
+
+def _kind(f: dataclasses.Field) -> str:
+    return {"float": "float", "int": "int", "str": "str"}[f.type if isinstance(f.type, str) else f.type.__name__]
+
+
+def _check_value(f: dataclasses.Field, value: Any) -> Any:
+    """Return the value converted to the field's type, or raise ``ValueError`` (the expectation)."""
+    m, kind = f.metadata, _kind(f)
+    if kind == "str":
+        if not isinstance(value, str) or (m["choices"] and value not in m["choices"]):
+            raise ValueError(expectation(f))
+        return value
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(expectation(f))
+    if kind == "int":
+        if isinstance(value, float):
+            raise ValueError(expectation(f))
+    elif not math.isfinite(value):
+        raise ValueError(expectation(f))
+    lo, hi = m["lo"], m["hi"]
+    if lo is not None and (value < lo or (m["lo_open"] and value == lo)):
+        raise ValueError(expectation(f))
+    if hi is not None and (value > hi or (m["hi_open"] and value == hi)):
+        raise ValueError(expectation(f))
+    if m["multiple_of"] and value % m["multiple_of"]:
+        raise ValueError(expectation(f))
+    return float(value) if kind == "float" else int(value)
+
+
+@dataclass(frozen=True)
+class Flow:
+    """``[flow]``: the free stream."""
+
+    speed: float = option(0.4, unit="m/s", doc="free-stream speed U", lo=0, hi=100, lo_open=True)
+    density: float = option(1000.0, unit="kg/m^3", doc="fluid density rho", lo=0, hi=1e5, lo_open=True)
+
+
+@dataclass(frozen=True)
+class Foil:
+    """``[foil]``: the NACA0012 foil and its drag coefficients."""
+
+    chord: float = option(0.1, unit="m", doc="chord c", lo=0, hi=100, lo_open=True)
+    span: float = option(
+        0.6,
+        unit="m",
+        doc="span s (forces are per unit span; s only scales dimensional totals)",
+        lo=0,
+        hi=1000,
+        lo_open=True,
+    )
+    pivot: float = option(1 / 3, unit="-", doc="pivot x0, fraction of chord from the leading edge", lo=0, hi=1)
+    cd_friction: float = option(0.02, unit="-", doc="friction drag coefficient CDF (at alpha = 0)", lo=0, hi=10)
+    cd_crossflow: float = option(0.0, unit="-", doc="cross-flow drag coefficient CDP (at alpha = 90 deg)", lo=0, hi=10)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """``[motion]``: the kinematic mode and the reference harmonic motion."""
+
+    kinematics: str = option(
+        "pitch-harmonic",
+        unit="-",
+        doc="which motion is prescribed harmonic (free: both decided, optimiser only)",
+        choices=("pitch-harmonic", "heave-harmonic", "free"),
+    )
+    strouhal: float = option(0.4, unit="-", doc="Strouhal number St = 2 h0 f / U", lo=0, hi=2, lo_open=True)
+    heave_amplitude: float = option(
+        0.75, unit="h0/c", doc="nominal heave amplitude h0 over chord", lo=0, hi=20, lo_open=True
+    )
+    alpha_max_deg: float = option(
+        15.0, unit="deg", doc="angle-of-attack amplitude alpha_max", lo=0, hi=90, lo_open=True, hi_open=True
+    )
+    phase_deg: float = option(90.0, unit="deg", doc="pitch lead psi of the reference motion", lo=-180, hi=180)
+
+
+@dataclass(frozen=True)
+class Model:
+    """``[model]``: force-model options and the evaluation grid."""
+
+    theodorsen: str = option(
+        "abs", unit="-", doc="circulatory lift factor: |C(k)|, Re C(k) or 1", choices=("abs", "real", "none")
+    )
+    samples: int = option(
+        4000,
+        unit="cells",
+        doc="uniform midpoint grid for cycle means and trajectories",
+        lo=8,
+        hi=2_000_000,
+        multiple_of=4,
+    )
+
+
+@dataclass(frozen=True)
+class Profiles:
+    """``[profiles]``: the paper's profile study (``foilopt profiles``)."""
+
+    strouhal_min: float = option(0.2, unit="-", doc="lowest Strouhal number of the study", lo=0, hi=2, lo_open=True)
+    strouhal_max: float = option(0.7, unit="-", doc="highest Strouhal number of the study", lo=0, hi=2, lo_open=True)
+    strouhal_points: int = option(26, unit="-", doc="Strouhal numbers, evenly spaced", lo=2, hi=1000)
+    beta_points: int = option(40, unit="-", doc="beta values in (0, 1] for the Fig. 9 contours", lo=2, hi=1000)
+    thrust_loss: float = option(
+        0.10,
+        unit="-",
+        doc="Table 1: largest beta whose CT is within this fraction of square's",
+        lo=0,
+        hi=1,
+        lo_open=True,
+        hi_open=True,
+    )
+
+
+SECTIONS: dict[str, type] = {
+    "flow": Flow,
+    "foil": Foil,
+    "motion": Motion,
+    "model": Model,
+    "profiles": Profiles,
+}
+#: What ``foilopt regenerate`` runs for a file that lists them in its top-level ``studies`` key.
+STUDIES: tuple[str, ...] = ("profiles",)
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,79}$")
+
+
+def _key_index() -> dict[str, str]:
+    """Map each key name to its section (key names are unique across sections)."""
+    index: dict[str, str] = {}
+    for sec, cls in SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            index[f.name] = sec
+    return index
+
+
+KEY_SECTION = _key_index()
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated foil problem: one named case, with every key at its value or default.
+
+    Build it with :meth:`from_toml` or :meth:`from_dict`; derive a changed copy with
+    :meth:`replace`. Sections are attributes (``problem.motion.strouhal``).
+    """
+
+    name: str = "paper-st04"
+    flow: Flow = field(default_factory=Flow)
+    foil: Foil = field(default_factory=Foil)
+    motion: Motion = field(default_factory=Motion)
+    model: Model = field(default_factory=Model)
+    profiles: Profiles = field(default_factory=Profiles)
+    studies: tuple[str, ...] = ()
+    source: str = field(default="<dict>", compare=False)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Problem:
+        """Read and validate a TOML problem file.
+
+        Raises
+        ------
+        ProblemError
+            One line: file, key, value and expectation.
+        """
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ProblemError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ProblemError(f"{path}: not valid TOML ({exc})") from None
+        return cls.from_dict(data, source=str(path))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Problem:
+        """Validate a nested dict with the TOML layout (``{"flow": {"speed": 0.4}, ...}``)."""
+        if not isinstance(data, dict):
+            raise ProblemError(f"{source}: expected a table of sections, got {type(data).__name__}")
+        known_top = {"name", "studies", *SECTIONS}
+        for key in data:
+            if key not in known_top:
+                where = f"section [{key}]" if isinstance(data[key], dict) else f"key {key!r}"
+                raise ProblemError(
+                    f"{source}: unknown {where}: expected name, studies or one of the sections "
+                    + ", ".join(f"[{s}]" for s in SECTIONS)
+                )
+        name = data.get("name", cls.name)
+        if not isinstance(name, str) or not _NAME_RE.match(name):
+            raise ProblemError(
+                f"{source}: name = {name!r}: expected 1-80 characters of letters, digits, '.', '_' or '-'"
+            )
+        studies = data.get("studies", [])
+        if not isinstance(studies, list | tuple) or any(s not in STUDIES for s in studies):
+            raise ProblemError(
+                f"{source}: studies = {studies!r}: expected a list of " + ", ".join(f'"{s}"' for s in STUDIES)
+            )
+        sections = {}
+        for sec, sec_cls in SECTIONS.items():
+            raw = data.get(sec, {})
+            if not isinstance(raw, dict):
+                raise ProblemError(f"{source}: {sec} = {raw!r}: expected a section [{sec}]")
+            fields = {f.name: f for f in dataclasses.fields(sec_cls)}
+            values = {}
+            for key, value in raw.items():
+                if key not in fields:
+                    raise ProblemError(f"{source}: [{sec}] unknown key {key!r}: expected one of {', '.join(fields)}")
+                try:
+                    values[key] = _check_value(fields[key], value)
+                except ValueError as exc:
+                    raise ProblemError(f"{source}: [{sec}] {key} = {value!r}: expected {exc}") from None
+            sections[sec] = sec_cls(**values)
+        problem = cls(name=name, studies=tuple(studies), source=source, **sections)
+        problem._cross_check()
+        return problem
+
+    def _cross_check(self) -> None:
+        p = self.profiles
+        if p.strouhal_min >= p.strouhal_max:
+            raise ProblemError(
+                f"{self.source}: [profiles] strouhal_max = {p.strouhal_max!r}: expected a value above "
+                f"strouhal_min = {p.strouhal_min!r}"
+            )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The validated problem as a nested dict with the TOML layout (every key present)."""
+        out: dict[str, Any] = {"name": self.name, "studies": list(self.studies)}
+        for sec in SECTIONS:
+            out[sec] = dataclasses.asdict(getattr(self, sec))
+        return out
+
+    def replace(self, **changes: Any) -> Problem:
+        """A validated copy with some keys changed, by key name: ``p.replace(strouhal=0.3)``.
+
+        ``name`` may be changed too. Key names are unique across sections.
+        """
+        data = self.to_dict()
+        for key, value in changes.items():
+            if key in ("name", "studies"):
+                data[key] = value
+                continue
+            if key not in KEY_SECTION:
+                raise ProblemError(
+                    f"{self.source}: unknown key {key!r} in replace(): expected one of {', '.join(KEY_SECTION)}"
+                )
+            data[KEY_SECTION[key]][key] = value
+        return Problem.from_dict(data, source=self.source)
+
+
+def key_table() -> list[dict[str, str]]:
+    """Every problem-file key with its section, unit, default, range and meaning."""
+    rows = []
+    for sec, cls in SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            default = f.default
+            rows.append(
+                {
+                    "key": f"[{sec}] {f.name}",
+                    "unit": f.metadata["unit"],
+                    "default": f'"{default}"' if isinstance(default, str) else f"{default:g}",
+                    "accepts": expectation(f),
+                    "meaning": f.metadata["doc"],
+                }
+            )
+    return rows

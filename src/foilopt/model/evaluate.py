@@ -1,0 +1,187 @@
+"""Evaluate a prescribed profile on a uniform grid: cycle means, peaks, trajectory."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from math import pi, radians
+
+import numpy as np
+import pandas as pd
+
+from foilopt.io.schema import Problem
+from foilopt.model.forces import FoilConstants, loads
+from foilopt.model.kinematics import Motion, Reference, reference
+from foilopt.model.profiles import PROFILES, shape
+from foilopt.model.theodorsen import lift_factor
+
+TRAJECTORY_COLUMNS = (
+    "t", "h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha", "thrust", "lateral", "moment", "power",
+)  # fmt: skip
+
+# Three-point Gauss-Legendre rule on [0, 1], for integrating hdot into h.
+_GL_X = 0.5 + 0.5 * np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
+_GL_W = np.array([5.0, 8.0, 5.0]) / 18.0
+
+
+def reference_of(problem: Problem) -> Reference:
+    """The reference harmonic motion of a problem (theta0 solved, SI units)."""
+    m = problem.motion
+    return reference(
+        speed=problem.flow.speed,
+        h0=m.heave_amplitude * problem.foil.chord,
+        strouhal=m.strouhal,
+        alpha_max=radians(m.alpha_max_deg),
+        phase=radians(m.phase_deg),
+    )
+
+
+def reduced_frequency(problem: Problem) -> float:
+    """k = pi f c / U (-), with f from the nominal heave amplitude."""
+    f = problem.motion.strouhal * problem.flow.speed / (2 * problem.motion.heave_amplitude * problem.foil.chord)
+    return pi * f * problem.foil.chord / problem.flow.speed
+
+
+def constants_of(problem: Problem) -> FoilConstants:
+    """The force model's constants for a problem (SI)."""
+    return FoilConstants(
+        speed=problem.flow.speed,
+        density=problem.flow.density,
+        chord=problem.foil.chord,
+        pivot=problem.foil.pivot,
+        cd_friction=problem.foil.cd_friction,
+        cd_crossflow=problem.foil.cd_crossflow,
+        lift_factor=lift_factor(reduced_frequency(problem), problem.model.theodorsen),  # type: ignore[arg-type]
+    )
+
+
+@dataclass
+class Metrics:
+    """Cycle-mean performance and peak actuation of one motion.
+
+    Attributes
+    ----------
+    profile : str
+        Profile name (``modified(beta)`` with its beta).
+    ct, cp, efficiency : float
+        Mean thrust coefficient, mean power coefficient, CT/CP (-).
+    peak_heave_accel : float
+        max |hddot| (m/s^2); inf where the profile makes it unbounded.
+    peak_pitch_accel : float
+        max |thetaddot| (rad/s^2); inf where unbounded.
+    heave_amplitude : float
+        max |h| / c (-).
+    max_alpha_deg : float
+        max |alpha| (deg).
+    theta0_deg : float
+        Pitch amplitude of the reference harmonic motion (deg).
+    mean_lateral : float
+        Cycle-mean lateral force coefficient mean(Fy)/(0.5 rho U^2 c) (-).
+    notes : list of str
+        Anything the user should know (theta0 at an end of its range, ...).
+    trajectory : pandas.DataFrame
+        One cycle on the uniform midpoint grid, columns ``TRAJECTORY_COLUMNS`` (SI, rad).
+    """
+
+    profile: str
+    ct: float
+    cp: float
+    efficiency: float
+    peak_heave_accel: float
+    peak_pitch_accel: float
+    heave_amplitude: float
+    max_alpha_deg: float
+    theta0_deg: float
+    mean_lateral: float
+    notes: list[str] = field(default_factory=list)
+    trajectory: pd.DataFrame = field(default=None, repr=False)  # type: ignore[assignment]
+
+    def as_row(self) -> dict[str, float | str]:
+        """The scalar metrics as a flat dict (for tables)."""
+        return {k: v for k, v in self.__dict__.items() if k not in ("trajectory", "notes")}
+
+
+def motion_of(problem: Problem, profile: str, beta: float | None = None) -> Motion:
+    """The exact kinematics of ``profile`` in the problem's mode."""
+    if profile not in PROFILES:
+        raise ValueError(f"unknown profile {profile!r}: expected one of {', '.join(PROFILES)}")
+    shp = None if profile == "harmonic" else shape(profile, beta)
+    return Motion(reference_of(problem), problem.motion.kinematics, shp)  # type: ignore[arg-type]
+
+
+def _heave_from_rate(motion: Motion, tau_edges: np.ndarray, period: float) -> tuple[np.ndarray, float]:
+    """h at the cell midpoints and max |h|, from a cumulative Gauss integral of hdot.
+
+    hdot is integrated over half cells, so h is known at the cell edges too: a
+    jump of hdot (square profile) falls on an edge, where |h| peaks.
+    """
+    n = tau_edges.size - 1
+    halves = np.empty(2 * n + 1)
+    halves[0::2] = tau_edges
+    halves[1::2] = 0.5 * (tau_edges[:-1] + tau_edges[1:])
+    a, b = halves[:-1], halves[1:]
+    nodes = a[:, None] + (b - a)[:, None] * _GL_X[None, :]
+    hdot = motion.states(nodes.ravel())["hdot"].reshape(nodes.shape)
+    incr = (hdot @ _GL_W) * (b - a) * period
+    h_all = np.concatenate([[0.0], np.cumsum(incr)])
+    h_all -= h_all[1::2].mean()  # zero mean over the midpoint grid
+    return h_all[1::2], float(np.max(np.abs(h_all)))
+
+
+def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metrics:
+    """Evaluate one alpha profile in the problem's kinematic mode.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case (flow, foil, motion, model options).
+    profile : {"harmonic", "square", "sawtooth", "cosine", "modified"}
+        The angle-of-attack profile.
+    beta : float, optional
+        Slope factor of ``modified``, in (0, 1].
+
+    Returns
+    -------
+    Metrics
+        CT, CP, efficiency, exact peak accelerations (inf where unbounded), heave
+        amplitude (h/c), max |alpha| (deg), theta0 (deg) and the trajectory.
+    """
+    motion = motion_of(problem, profile, beta)
+    ref = motion.ref
+    n = problem.model.samples
+    edges = np.linspace(0.0, 1.0, n + 1)
+    tau = 0.5 * (edges[:-1] + edges[1:])
+    st = motion.states(tau)
+    if "h" in st:
+        h_peak = float(np.max(np.abs(st["h"]))) if motion.shape is not None else ref.h0
+    else:
+        st["h"], h_peak = _heave_from_rate(motion, edges, ref.period)
+    fc = constants_of(problem)
+    ld = loads(fc, st["theta"], st["thetadot"], st["thetaddot"], st["hdot"], st["hddot"])
+    q = 0.5 * fc.density * fc.speed**2 * fc.chord
+    ct = float(np.mean(ld.thrust) / q)
+    cp = float(np.mean(ld.power) / (q * fc.speed))
+    traj = pd.DataFrame(
+        {
+            "t": tau * ref.period,
+            **{k: st[k] for k in ("h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha")},
+            "thrust": ld.thrust,
+            "lateral": ld.lateral,
+            "moment": ld.moment,
+            "power": ld.power,
+        }
+    )
+    notes = [ref.note] if ref.note else []
+    return Metrics(
+        profile="harmonic" if motion.shape is None else motion.shape.name,
+        ct=ct,
+        cp=cp,
+        efficiency=ct / cp if cp != 0 else float("nan"),
+        peak_heave_accel=motion.peak("hddot"),
+        peak_pitch_accel=motion.peak("thetaddot"),
+        heave_amplitude=h_peak / fc.chord,
+        max_alpha_deg=float(np.degrees(np.max(np.abs(st["alpha"])))),
+        theta0_deg=float(np.degrees(ref.theta0)),
+        mean_lateral=float(np.mean(ld.lateral) / q),
+        notes=notes,
+        trajectory=traj[list(TRAJECTORY_COLUMNS)],
+    )

@@ -1,0 +1,276 @@
+"""Reference harmonic motion and the prescribed kinematic modes (MODEL.md section 2).
+
+Everything is a function of the cycle phase ``tau = t/T``. A :class:`Motion`
+returns the exact states and derivatives of one profile in one mode; the heave
+``h`` of the pitch-harmonic mode is an integral and is computed in
+:mod:`foilopt.model.evaluate`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import atan, pi
+from typing import Literal
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from foilopt.model.profiles import Shape
+
+Mode = Literal["pitch-harmonic", "heave-harmonic", "free"]
+MODES: tuple[str, ...] = ("pitch-harmonic", "heave-harmonic", "free")
+
+
+class ModelError(ValueError):
+    """A problem whose parameters the model cannot serve (one-line message)."""
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The reference harmonic motion of a problem and its cycle constants.
+
+    Attributes
+    ----------
+    speed : float
+        Free-stream speed U (m/s).
+    h0 : float
+        Nominal heave amplitude (m).
+    frequency : float
+        Flapping frequency f = St U / (2 h0) (Hz).
+    theta0 : float
+        Pitch amplitude of the reference motion (rad).
+    phase : float
+        Pitch-heave phase psi (rad); theta = theta0 sin(omega t + psi).
+    alpha_max : float
+        Angle-of-attack amplitude (rad).
+    alpha_max_achieved : float
+        max |alpha| of the reference motion (rad); equals ``alpha_max`` unless
+        no theta0 reaches it (see ``note``).
+    note : str
+        Empty when the theta0 root exists, else which end was taken and why.
+    """
+
+    speed: float
+    h0: float
+    frequency: float
+    theta0: float
+    phase: float
+    alpha_max: float
+    alpha_max_achieved: float
+    note: str = ""
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency (rad/s)."""
+        return 2 * pi * self.frequency
+
+    @property
+    def period(self) -> float:
+        """Cycle period T (s)."""
+        return 1.0 / self.frequency
+
+    @property
+    def heave_accel(self) -> float:
+        """Peak heave acceleration of the reference motion, h0 omega^2 (m/s^2)."""
+        return self.h0 * self.omega**2
+
+    @property
+    def pitch_accel(self) -> float:
+        """Peak pitch acceleration of the reference motion, theta0 omega^2 (rad/s^2)."""
+        return self.theta0 * self.omega**2
+
+
+def _harmonic_alpha(tau: np.ndarray, theta0: float, pi_st: float, phase: float) -> np.ndarray:
+    return theta0 * np.sin(2 * pi * tau + phase) - np.arctan(pi_st * np.cos(2 * pi * tau))
+
+
+def max_abs_harmonic_alpha(theta0: float, strouhal: float, phase: float) -> float:
+    """max over a cycle of |alpha| for the harmonic motion (rad), refined to machine precision."""
+    pi_st = pi * strouhal
+    tau = np.linspace(0.0, 1.0, 2049)
+    vals = np.abs(_harmonic_alpha(tau, theta0, pi_st, phase))
+    j = int(np.argmax(vals))
+    res = minimize_scalar(
+        lambda t: -abs(_harmonic_alpha(np.array(t), theta0, pi_st, phase)),
+        bounds=(tau[j] - 1 / 2048, tau[j] + 1 / 2048),
+        method="bounded",
+        options={"xatol": 1e-13},
+    )
+    return float(max(vals[j], -res.fun))
+
+
+def reference(speed: float, h0: float, strouhal: float, alpha_max: float, phase: float = pi / 2) -> Reference:
+    """Solve for the reference harmonic motion's pitch amplitude theta0.
+
+    Parameters
+    ----------
+    speed : float
+        Free-stream speed U (m/s).
+    h0 : float
+        Heave amplitude (m).
+    strouhal : float
+        St = 2 h0 f / U (-).
+    alpha_max : float
+        Target max |alpha| (rad).
+    phase : float
+        Pitch lead psi (rad).
+    """
+    frequency = strouhal * speed / (2 * h0)
+    upper = atan(pi * strouhal)
+
+    def excess(theta0: float) -> float:
+        return max_abs_harmonic_alpha(theta0, strouhal, phase) - alpha_max
+
+    lo, hi = excess(0.0), excess(upper)
+    note = ""
+    if lo <= 0:
+        theta0 = 0.0
+        if lo < 0:
+            note = "pure heave keeps max|alpha| below alpha_max: theta0 = 0"
+    elif hi > 0:
+        theta0 = upper
+        note = "max|alpha| stays above alpha_max up to theta0 = atan(pi St): took that end"
+    else:
+        theta0 = brentq(excess, 0.0, upper, xtol=1e-14, rtol=1e-14)
+    achieved = max_abs_harmonic_alpha(theta0, strouhal, phase)
+    return Reference(speed, h0, frequency, theta0, phase, alpha_max, achieved, note)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Exact kinematics of one profile in one prescribed mode.
+
+    ``shape=None`` is the harmonic profile: the reference motion itself.
+    """
+
+    ref: Reference
+    mode: Mode
+    shape: Shape | None
+
+    def __post_init__(self) -> None:
+        if self.mode == "free" and self.shape is not None:
+            raise ModelError(
+                "kinematics 'free' prescribes no motion: evaluate a shaped profile in "
+                "'pitch-harmonic' or 'heave-harmonic' mode"
+            )
+        if self.mode == "pitch-harmonic" and self.ref.theta0 + self.ref.alpha_max >= pi / 2:
+            raise ModelError(
+                f"pitch-harmonic mode needs theta0 + alpha_max < 90 deg, got "
+                f"{np.degrees(self.ref.theta0):.4g} + {np.degrees(self.ref.alpha_max):.4g} deg"
+            )
+
+    @property
+    def n_pieces(self) -> int:
+        """Number of smooth pieces of the motion over one cycle."""
+        return 1 if self.shape is None else len(self.shape.pieces)
+
+    def piece_bounds(self, i: int) -> tuple[float, float]:
+        """Closed tau interval of smooth piece ``i``."""
+        if self.shape is None:
+            return 0.0, 1.0
+        p = self.shape.pieces[i]
+        return p.start, p.end
+
+    def states(self, tau: np.ndarray, piece: int | None = None) -> dict[str, np.ndarray]:
+        """States and derivatives at phases ``tau`` (without ``h`` in pitch-harmonic mode).
+
+        Parameters
+        ----------
+        tau : array
+            Cycle phase t/T (-).
+        piece : int, optional
+            Evaluate with this smooth piece's formula (one-sided limits at its ends);
+            by default the piece holding each tau, right-continuous.
+
+        Returns
+        -------
+        dict
+            ``hdot`` (m/s), ``hddot`` (m/s^2), ``theta`` (rad), ``thetadot`` (rad/s),
+            ``thetaddot`` (rad/s^2), ``alpha`` (rad), and ``h`` (m) where it is explicit.
+        """
+        ref = self.ref
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        w, U = ref.omega, ref.speed
+        wt = 2 * pi * tau
+        h_harm = {
+            "h": ref.h0 * np.sin(wt),
+            "hdot": ref.h0 * w * np.cos(wt),
+            "hddot": -ref.h0 * w**2 * np.sin(wt),
+        }
+        th_harm = {
+            "theta": ref.theta0 * np.sin(wt + ref.phase),
+            "thetadot": ref.theta0 * w * np.cos(wt + ref.phase),
+            "thetaddot": -ref.theta0 * w**2 * np.sin(wt + ref.phase),
+        }
+        if self.shape is None:
+            out = {**h_harm, **th_harm}
+            out["alpha"] = out["theta"] - np.arctan(out["hdot"] / U)
+            return out
+
+        if piece is None:
+            s, ds, dds = self.shape(tau)
+        else:
+            s, ds, dds = self.shape.pieces[piece].fn(tau)
+        T = ref.period
+        alpha = -ref.alpha_max * s
+        alpha_dot = -ref.alpha_max * ds / T
+        alpha_ddot = -ref.alpha_max * dds / T**2
+
+        if self.mode == "pitch-harmonic":
+            g = th_harm["theta"] - alpha
+            tg = np.tan(g)
+            hdot = U * tg
+            hddot = U * (1 + tg**2) * (th_harm["thetadot"] - alpha_dot)
+            return {"hdot": hdot, "hddot": hddot, **th_harm, "alpha": alpha}
+
+        # heave-harmonic: theta = alpha + atan(hdot/U)
+        q = h_harm["hdot"] / U
+        qd = h_harm["hddot"] / U
+        qdd = -ref.h0 * w**3 * np.cos(wt) / U
+        one_q2 = 1 + q**2
+        theta = alpha + np.arctan(q)
+        thetadot = alpha_dot + qd / one_q2
+        thetaddot = alpha_ddot + qdd / one_q2 - 2 * q * qd**2 / one_q2**2
+        return {**h_harm, "theta": theta, "thetadot": thetadot, "thetaddot": thetaddot, "alpha": alpha}
+
+    def infinite_peaks(self) -> set[str]:
+        """Which of ``hddot``, ``thetaddot`` (and rates) are unbounded (a profile jump)."""
+        order = None if self.shape is None else self.shape.discontinuous_order()
+        if order is None:
+            return set()
+        if self.mode == "pitch-harmonic":
+            # hdot follows alpha: a jump in S makes hddot impulsive.
+            return {"hddot"} if order == 0 else set()
+        # heave-harmonic: theta follows alpha.
+        if order == 0:
+            return {"thetadot", "thetaddot"}
+        return {"thetaddot"} if order == 1 else set()
+
+    def peak(self, key: str) -> float:
+        """Exact max |key| over the cycle (inf where the profile makes it unbounded).
+
+        Each smooth piece is sampled on its closed interval (so breakpoints give
+        both one-sided limits) and the largest sample is refined by a bounded
+        scalar search on the exact derivative.
+        """
+        if key in self.infinite_peaks():
+            return float("inf")
+        best = 0.0
+        for i in range(self.n_pieces):
+            a, b = self.piece_bounds(i)
+            if b <= a:
+                continue
+            grid = np.linspace(a, b, 513)
+            vals = np.abs(self.states(grid, piece=i)[key])
+            j = int(np.argmax(vals))
+            best = max(best, float(vals[j]))
+            lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+            if hi > lo:
+                res = minimize_scalar(
+                    lambda t, i=i: -float(np.abs(self.states(np.array([t]), piece=i)[key])[0]),
+                    bounds=(lo, hi),
+                    method="bounded",
+                    options={"xatol": 1e-12 * max(1.0, b - a)},
+                )
+                best = max(best, -float(res.fun))
+        return best

@@ -1,0 +1,101 @@
+"""Figures. Each function takes tables (never solvers) and returns a matplotlib Figure."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from foilopt.studies.profiles import ProfileStudy, error_summary
+
+PROFILE_STYLE = {
+    "harmonic": {"color": "tab:blue", "marker": "o"},
+    "square": {"color": "black", "marker": "s"},
+    "sawtooth": {"color": "tab:green", "marker": "^"},
+    "cosine": {"color": "tab:orange", "marker": "v"},
+    "modified": {"color": "tab:red", "marker": "D"},
+}
+
+
+def _subtitle(study: ProfileStudy) -> str:
+    p = study.problem
+    return (
+        f"{p.name}: {p.motion.kinematics}, h0/c = {p.motion.heave_amplitude:g}, U = {p.flow.speed:g} m/s, "
+        f"alpha_max = {p.motion.alpha_max_deg:g} deg"
+    )
+
+
+def fig10(study: ProfileStudy):
+    """Paper Fig. 10: CT/St^2 of each profile, and thrust of modified relative to the others."""
+    df = study.profiles
+    loss = study.problem.profiles.thrust_loss
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))
+    for name, grp in df.groupby("profile", sort=False):
+        label = f"modified (largest beta within {loss:.0%} of square)" if name == "modified" else name
+        ax1.plot(grp.St, grp.ct / grp.St**2, ms=4, label=label, **PROFILE_STYLE[name])
+    ax1.set(xlabel="St", ylabel="CT / St$^2$", title="(a) thrust coefficient over St$^2$")
+    ax1.legend(fontsize=8)
+    mod = df[df.profile == "modified"].set_index("St").ct
+    for name in ("harmonic", "cosine", "sawtooth"):
+        other = df[df.profile == name].set_index("St").ct
+        ax2.plot(mod.index, mod / other, ms=4, label=f"modified / {name}", **PROFILE_STYLE[name])
+    ax2.axhline(1.0, color="gray", lw=0.8)
+    ax2.set(xlabel="St", ylabel="CT(modified) / CT(profile)", title="(b) thrust of modified relative to the others")
+    ax2.legend(fontsize=8)
+    fig.suptitle(_subtitle(study), fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def fig9(study: ProfileStudy):
+    """Paper Fig. 9: contours of CT(modified)/CT(square) over beta and St, with Table 1."""
+    bm = study.beta_map.pivot(index="beta", columns="St", values="ct_ratio")
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    levels = np.round(np.arange(0.5, 1.001, 0.05), 2)
+    cs = ax.contour(bm.columns, bm.index, bm.values, levels=levels, cmap="viridis")
+    ax.clabel(cs, fontsize=7, fmt="%.2f")
+    t1 = study.table1
+    loss = study.problem.profiles.thrust_loss
+    ax.plot(t1.St, t1.beta, "r-", lw=2, label=f"Table 1: largest beta with CT >= {1 - loss:.2f} CT(square)")
+    ax.set(xlabel="St", ylabel="slope factor beta", title="CT(modified) / CT(square)", ylim=(0, 1.02))
+    ax.legend(fontsize=8, loc="lower right")
+    fig.suptitle(_subtitle(study), fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def fig5(study: ProfileStudy):
+    """Paper Fig. 5: the model's harmonic motion against the measured CT and efficiency."""
+    val = study.validation
+    err = error_summary(val)
+    curve = study.profiles[study.profiles.profile == "harmonic"]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))
+    for ax, q, attr, label in ((ax1, "CT", "ct", "CT"), (ax2, "eta", "efficiency", "efficiency")):
+        ax.plot(curve.St, curve[attr], "k-", label="model (harmonic motion)")
+        ax.plot(val[val.quantity == q].St, val[val.quantity == q].model, "kx", label="model at the measured St")
+        for src, mk in (("digitised", "o"), ("point", "*")):
+            sub = val[(val.quantity == q) & (val.source == src)]
+            if len(sub):
+                ax.errorbar(
+                    sub.St,
+                    sub.measured,
+                    yerr=0.02 if src == "digitised" else None,
+                    fmt=mk,
+                    ms=6,
+                    capsize=2,
+                    label=f"experiment ({src})",
+                )
+        ax.set(xlabel="St", ylabel=label)
+        ax.legend(fontsize=8, loc="best")
+    ax1.set_title(f"(a) mean thrust coefficient: model error {err['CT']:+.0%}", fontsize=10)
+    ax2.set_title(f"(b) propulsive efficiency: model error {err['eta']:+.0%}", fontsize=10)
+    fig.text(
+        0.5,
+        0.01,
+        "model error: mean of model/measured - 1 over the digitised points; no coefficient tuned",
+        ha="center",
+        fontsize=8,
+    )
+    warn = "" if study.matches_experiment else "  [problem differs from the experiments' h0/c, alpha_max, phase]"
+    fig.suptitle(_subtitle(study) + warn, fontsize=9)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    return fig

@@ -1,0 +1,152 @@
+"""The paper's profile study: the four profiles and modified(beta) over a Strouhal range.
+
+Reproduces, from our model, the paper's Fig. 10 (CT/St^2 per profile), Fig. 9
+(CT(modified)/CT(square) over beta and St), Table 1 (largest beta within a
+thrust loss of square) and Fig. 5 (model against the experiments).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import brentq
+
+from foilopt.io.experiments import EXPERIMENT_CONDITIONS, load_experiments
+from foilopt.io.schema import Problem
+from foilopt.model.evaluate import evaluate
+from foilopt.progress import progress
+
+NAMED_PROFILES = ("harmonic", "square", "sawtooth", "cosine")
+_ROW_KEYS = (
+    "ct", "cp", "efficiency", "peak_heave_accel", "peak_pitch_accel", "heave_amplitude", "max_alpha_deg", "theta0_deg",
+)  # fmt: skip
+
+
+@dataclass
+class ProfileStudy:
+    """Tables of the profile study (all dimensionless except the peaks, SI).
+
+    Attributes
+    ----------
+    profiles : DataFrame
+        One row per (St, profile): ``St, profile, beta`` and the metrics of
+        :class:`foilopt.Metrics`; ``modified`` at the Table 1 beta.
+    beta_map : DataFrame
+        ``St, beta, ct_ratio``: CT(modified(beta)) / CT(square) (Fig. 9).
+    table1 : DataFrame
+        ``St, beta, ct_ratio, ct_modified, ct_square``: the largest beta keeping
+        thrust within ``thrust_loss`` of square's.
+    validation : DataFrame
+        ``quantity, St, measured, model, rel_error, source``: harmonic motion of the
+        problem against the experiments (Fig. 5).
+    matches_experiment : bool
+        Whether the problem's h0/c, alpha_max and phase are the experiments'.
+    """
+
+    problem: Problem
+    profiles: pd.DataFrame
+    beta_map: pd.DataFrame
+    table1: pd.DataFrame
+    validation: pd.DataFrame
+    matches_experiment: bool
+
+
+def ct_ratio(problem: Problem, beta: float, ct_square: float) -> float:
+    """CT(modified(beta)) / CT(square) for one problem."""
+    return evaluate(problem, "modified", beta).ct / ct_square
+
+
+def largest_beta(
+    problem: Problem, thrust_loss: float, betas: np.ndarray, ratios: np.ndarray, ct_square: float
+) -> float:
+    """Largest beta in (0, 1] with CT(modified)/CT(square) >= 1 - thrust_loss.
+
+    ``ratios`` on the ascending grid ``betas`` locates the last crossing; Brent's
+    method then finds it to 1e-10 in beta (not a grid value).
+    """
+    target = 1.0 - thrust_loss
+    ok = ratios >= target
+    if ok[-1]:
+        return float(betas[-1])
+    above = np.nonzero(ok)[0]
+    lo = float(betas[above[-1]]) if above.size else 1e-9
+    hi = float(betas[above[-1] + 1]) if above.size else float(betas[0])
+    return float(brentq(lambda b: ct_ratio(problem, b, ct_square) - target, lo, hi, xtol=1e-10))
+
+
+def _row(st: float, profile: str, beta: float | None, m) -> dict:
+    return {
+        "St": st,
+        "profile": profile,
+        "beta": np.nan if beta is None else beta,
+        **{k: getattr(m, k) for k in _ROW_KEYS},
+    }
+
+
+def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileStudy:
+    """Run the paper's profile comparison over the problem's Strouhal range.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case; ``[profiles]`` sets the St range, the beta grid and the thrust loss.
+    show_progress : bool
+        Print a progress line to stderr.
+    """
+    cfg = problem.profiles
+    st_grid = np.linspace(cfg.strouhal_min, cfg.strouhal_max, cfg.strouhal_points)
+    betas = np.linspace(1.0 / cfg.beta_points, 1.0, cfg.beta_points)
+    rows, map_rows, t1_rows = [], [], []
+    for st in progress(st_grid, "profiles: St", enabled=show_progress):
+        p = problem.replace(strouhal=float(st))
+        metrics = {name: evaluate(p, name) for name in NAMED_PROFILES}
+        rows += [_row(st, name, None, m) for name, m in metrics.items()]
+        ct_sq = metrics["square"].ct
+        ratios = np.array([ct_ratio(p, b, ct_sq) for b in betas])
+        map_rows += [{"St": st, "beta": b, "ct_ratio": r} for b, r in zip(betas, ratios, strict=True)]
+        beta_star = largest_beta(p, cfg.thrust_loss, betas, ratios, ct_sq)
+        mod = evaluate(p, "modified", beta_star)
+        rows.append(_row(st, "modified", beta_star, mod))
+        t1_rows.append(
+            {"St": st, "beta": beta_star, "ct_ratio": mod.ct / ct_sq, "ct_modified": mod.ct, "ct_square": ct_sq}
+        )
+    matches = all(abs(getattr(problem.motion, key) - value) < 1e-9 for key, value in EXPERIMENT_CONDITIONS.items())
+    return ProfileStudy(
+        problem=problem,
+        profiles=pd.DataFrame(rows),
+        beta_map=pd.DataFrame(map_rows),
+        table1=pd.DataFrame(t1_rows),
+        validation=validate_against_experiments(problem),
+        matches_experiment=matches,
+    )
+
+
+def validate_against_experiments(problem: Problem) -> pd.DataFrame:
+    """Model (harmonic motion of the problem) against each measured CT and efficiency.
+
+    ``rel_error = model / measured - 1``; no coefficient is adjusted.
+    """
+    exp = load_experiments()
+    rows = []
+    for _, r in exp.iterrows():
+        m = evaluate(problem.replace(strouhal=float(r.St)), "harmonic")
+        model = m.ct if r.quantity == "CT" else m.efficiency
+        rows.append(
+            {
+                "quantity": r.quantity,
+                "St": r.St,
+                "measured": r.value,
+                "model": model,
+                "rel_error": model / r.value - 1.0,
+                "source": r.source,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def error_summary(validation: pd.DataFrame) -> dict[str, float]:
+    """Mean relative error of CT and efficiency over the digitised points."""
+    dig = validation[validation.source == "digitised"]
+    return {q: float(dig[dig.quantity == q].rel_error.mean()) for q in ("CT", "eta")}
