@@ -14,7 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from foilopt import __version__
-from foilopt.io.schema import Problem, ProblemError, key_table
+from foilopt.io.schema import Problem, ProblemError, key_table_markdown
 from foilopt.model.kinematics import ModelError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -67,17 +67,16 @@ def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool) -> int:
         for study in problem.studies:
             if not quiet:
                 _say(f"regenerate: {problem.source} -> {study}")
-            status = max(status, STUDY_COMMANDS[study](problem, out, quiet))
+            try:
+                status = max(status, STUDY_COMMANDS[study](problem, out, quiet))
+            except ModelError as exc:
+                raise ProblemError(f"{problem.source}: {exc}") from None
     return status
 
 
 def cmd_keys() -> int:
     """Print the problem-file reference as a Markdown table."""
-    rows = key_table()
-    print("| key | unit | default | accepts | meaning |")
-    print("| --- | --- | --- | --- | --- |")
-    for r in rows:
-        print(f"| `{r['key']}` | {r['unit']} | {r['default']} | {r['accepts']} | {r['meaning']} |")
+    print(key_table_markdown())
     return EXIT_OK
 
 
@@ -108,8 +107,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "regenerate":
             return cmd_regenerate(args.problems, args.out, args.quiet)
         problem = Problem.from_toml(args.file)
-        return STUDY_COMMANDS[args.command](problem, args.out, args.quiet)
-    except (ProblemError, ModelError) as exc:
+        try:
+            return STUDY_COMMANDS[args.command](problem, args.out, args.quiet)
+        except ModelError as exc:  # the file is valid but the model cannot serve it
+            raise ProblemError(f"{problem.source}: {exc}") from None
+    except ProblemError as exc:
         _say(f"error: {exc}")
         return EXIT_BAD_INPUT
 

@@ -144,7 +144,7 @@ class Model:
     """``[model]``: force-model options and the evaluation grid."""
 
     theodorsen: str = option(
-        "abs", unit="-", doc="circulatory lift factor: |C(k)|, Re C(k) or 1", choices=("abs", "real", "none")
+        "abs", unit="-", doc="circulatory lift factor F(k): abs(C(k)), Re C(k) or 1", choices=("abs", "real", "none")
     )
     samples: int = option(
         4000,
@@ -327,3 +327,10 @@ def key_table() -> list[dict[str, str]]:
                 }
             )
     return rows
+
+
+def key_table_markdown() -> str:
+    """The problem-file reference as a Markdown table (printed by ``foilopt keys``, kept in the README)."""
+    lines = ["| key | unit | default | accepts | meaning |", "| --- | --- | --- | --- | --- |"]
+    lines += [f"| `{r['key']}` | {r['unit']} | {r['default']} | {r['accepts']} | {r['meaning']} |" for r in key_table()]
+    return "\n".join(lines)

@@ -71,7 +71,7 @@ class Metrics:
     heave_amplitude : float
         max |h| / c (-).
     max_alpha_deg : float
-        max |alpha| (deg).
+        max |alpha| over the cycle, exact (deg).
     theta0_deg : float
         Pitch amplitude of the reference harmonic motion (deg).
     mean_lateral : float
@@ -179,7 +179,7 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metri
         peak_heave_accel=motion.peak("hddot"),
         peak_pitch_accel=motion.peak("thetaddot"),
         heave_amplitude=h_peak / fc.chord,
-        max_alpha_deg=float(np.degrees(np.max(np.abs(st["alpha"])))),
+        max_alpha_deg=float(np.degrees(motion.peak("alpha"))),
         theta0_deg=float(np.degrees(ref.theta0)),
         mean_lateral=float(np.mean(ld.lateral) / q),
         notes=notes,

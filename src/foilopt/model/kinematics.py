@@ -35,6 +35,8 @@ class Reference:
         Free-stream speed U (m/s).
     h0 : float
         Nominal heave amplitude (m).
+    strouhal : float
+        Strouhal number 2 h0 f / U (-).
     frequency : float
         Flapping frequency f = St U / (2 h0) (Hz).
     theta0 : float
@@ -52,6 +54,7 @@ class Reference:
 
     speed: float
     h0: float
+    strouhal: float
     frequency: float
     theta0: float
     phase: float
@@ -133,7 +136,7 @@ def reference(speed: float, h0: float, strouhal: float, alpha_max: float, phase:
     else:
         theta0 = brentq(excess, 0.0, upper, xtol=1e-14, rtol=1e-14)
     achieved = max_abs_harmonic_alpha(theta0, strouhal, phase)
-    return Reference(speed, h0, frequency, theta0, phase, alpha_max, achieved, note)
+    return Reference(speed, h0, strouhal, frequency, theta0, phase, alpha_max, achieved, note)
 
 
 @dataclass(frozen=True)
@@ -155,7 +158,7 @@ class Motion:
             )
         if self.mode == "pitch-harmonic" and self.ref.theta0 + self.ref.alpha_max >= pi / 2:
             raise ModelError(
-                f"pitch-harmonic mode needs theta0 + alpha_max < 90 deg, got "
+                f"at St = {self.ref.strouhal:g}: pitch-harmonic mode needs theta0 + alpha_max < 90 deg, got "
                 f"{np.degrees(self.ref.theta0):.4g} + {np.degrees(self.ref.alpha_max):.4g} deg"
             )
 

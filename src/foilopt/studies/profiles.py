@@ -15,7 +15,7 @@ from scipy.optimize import brentq
 
 from foilopt.io.experiments import EXPERIMENT_CONDITIONS, load_experiments
 from foilopt.io.schema import Problem
-from foilopt.model.evaluate import evaluate
+from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.progress import progress
 
 NAMED_PROFILES = ("harmonic", "square", "sawtooth", "cosine")
@@ -98,6 +98,8 @@ def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileS
     cfg = problem.profiles
     st_grid = np.linspace(cfg.strouhal_min, cfg.strouhal_max, cfg.strouhal_points)
     betas = np.linspace(1.0 / cfg.beta_points, 1.0, cfg.beta_points)
+    for st in st_grid:  # fail on bad parameters before any work or output
+        motion_of(problem.replace(strouhal=float(st)), "square")
     rows, map_rows, t1_rows = [], [], []
     for st in progress(st_grid, "profiles: St", enabled=show_progress):
         p = problem.replace(strouhal=float(st))

@@ -1,0 +1,111 @@
+"""The command line end to end, as a user runs it."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from .conftest import ROOT, run_cli
+
+SMALL = """
+name = "small"
+[motion]
+strouhal = 0.3
+[model]
+samples = 400
+[profiles]
+strouhal_min = 0.2
+strouhal_max = 0.6
+strouhal_points = 3
+beta_points = 5
+"""
+
+
+def test_profiles_end_to_end(tmp_path):
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    proc = run_cli("profiles", str(f), "--out", str(tmp_path / "res"))
+    assert proc.returncode == 0, proc.stderr
+    folder = tmp_path / "res" / "small"
+    for name in ("profiles.csv", "beta_map.csv", "table1.csv", "validation.csv", "fig10.png", "fig9.png", "fig5.png"):
+        assert (folder / name).stat().st_size > 0, name
+    df = pd.read_csv(folder / "profiles.csv")
+    assert sorted(df.profile.unique()) == ["cosine", "harmonic", "modified", "sawtooth", "square"]
+    assert len(df) == 3 * 5
+    t1 = pd.read_csv(folder / "table1.csv")
+    np.testing.assert_allclose(t1.ct_ratio, 0.9, atol=1e-8)  # the largest beta sits on the 10% line
+    assert "Table 1 beta" in proc.stderr and "model vs experiments" in proc.stderr
+    assert not list(folder.glob(".*"))  # no temporary files left behind
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[flow]\nspeed = -1\n", "[flow] speed = -1: expected"),
+        ("[foil]\nchord = 'big'\n", "[foil] chord = 'big'"),
+        ("[motion]\nstrouhal = inf\n", "[motion] strouhal = inf"),
+        ("[model]\ncolour = 1\n", "[model] unknown key 'colour'"),
+        ("name = ", "not valid TOML"),
+        (
+            "[motion]\nalpha_max_deg = 30.0\n[profiles]\nstrouhal_max = 2.0\nstrouhal_points = 3\n",
+            "at St = 1.1: pitch-harmonic mode needs theta0 + alpha_max < 90 deg",
+        ),
+    ],
+)
+def test_bad_file_one_line_exit_2_nothing_written(tmp_path, text, needle):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    out = tmp_path / "res"
+    proc = run_cli("profiles", str(f), "--out", str(out))
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in proc.stderr
+    assert str(f) in lines[0]
+    assert not out.exists()
+
+
+def test_missing_file(tmp_path):
+    proc = run_cli("profiles", str(tmp_path / "nope.toml"))
+    assert proc.returncode == 2 and "cannot read" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_keys_lists_every_key():
+    proc = run_cli("keys")
+    assert proc.returncode == 0
+    for key in ("[flow] speed", "[motion] heave_amplitude", "[model] theodorsen", "[profiles] thrust_loss"):
+        assert key in proc.stdout
+
+
+def test_console_script_help():
+    proc = run_cli("--help")
+    assert proc.returncode == 0 and "profiles" in proc.stdout
+
+
+def _compare_tables(a: pd.DataFrame, b: pd.DataFrame) -> None:
+    assert list(a.columns) == list(b.columns) and len(a) == len(b)
+    for col in a.columns:
+        if a[col].dtype.kind in "fi":
+            np.testing.assert_allclose(a[col], b[col], rtol=1e-9, atol=1e-12, err_msg=col)
+        else:
+            assert (a[col] == b[col]).all(), col
+
+
+def test_committed_results_are_reproduced(regenerated):
+    """A fresh ``foilopt regenerate`` gives the committed tables under results/."""
+    committed = ROOT / "results"
+    fresh_csvs = sorted(p.relative_to(regenerated) for p in regenerated.rglob("*.csv"))
+    assert fresh_csvs, "regenerate wrote nothing"
+    committed_csvs = sorted(p.relative_to(committed) for p in committed.rglob("*.csv") if p.parent != committed)
+    assert fresh_csvs == committed_csvs
+    for rel in fresh_csvs:
+        _compare_tables(pd.read_csv(regenerated / rel), pd.read_csv(committed / rel))
+    for rel in fresh_csvs:
+        for png in (regenerated / rel).parent.glob("*.png"):
+            assert (committed / png.relative_to(regenerated)).exists()
+
+
+def test_readme_key_table_is_current():
+    from foilopt.io.schema import key_table_markdown
+
+    text = (ROOT / "README.md").read_text()
+    block = text.split("<!-- keys:begin")[1].split("<!-- keys:end -->")[0]
+    assert key_table_markdown() in block

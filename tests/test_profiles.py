@@ -1,0 +1,70 @@
+import numpy as np
+import pytest
+
+from foilopt.model.profiles import shape
+
+TAU = (np.arange(4000) + 0.5) / 4000
+
+
+def test_modified_at_beta_one_is_cosine():
+    s, ds, dds = shape("modified", 1.0)(TAU)
+    c, dc, ddc = shape("cosine")(TAU)
+    np.testing.assert_allclose(s, c, atol=1e-13)
+    np.testing.assert_allclose(ds, dc, atol=1e-11)
+    np.testing.assert_allclose(dds, ddc, atol=1e-9)
+
+
+def test_modified_tends_to_square():
+    sq = shape("square")(TAU)[0]
+    errs = [np.mean(np.abs(shape("modified", b)(TAU)[0] - sq)) for b in (0.4, 0.2, 0.1, 0.05)]
+    assert all(b < a for a, b in zip(errs, errs[1:], strict=False))
+    assert errs[-1] < 0.02
+    # outside the steep zones it is exactly square
+    b = 0.2
+    outside = (np.abs(TAU - 0.25) > b / 4) & (np.abs(TAU - 0.75) > b / 4)
+    np.testing.assert_array_equal(shape("modified", b)(TAU[outside])[0], sq[outside])
+
+
+@pytest.mark.parametrize("beta", [0.1, 0.5, 0.9])
+def test_modified_is_continuous_with_continuous_slope(beta):
+    shp = shape("modified", beta)
+    for _, jump in shp.jumps():
+        assert abs(jump[0]) < 1e-12 and abs(jump[1]) < 1e-9
+    assert shp.discontinuous_order() == 2
+
+
+def test_discontinuity_orders():
+    assert shape("square").discontinuous_order() == 0
+    assert shape("sawtooth").discontinuous_order() == 1
+    assert shape("cosine").discontinuous_order() is None
+
+
+def test_shape_values_match_definitions():
+    s = shape("sawtooth")(np.array([0.0, 0.25, 0.5, 0.75]))[0]
+    np.testing.assert_allclose(s, [1.0, 0.0, -1.0, 0.0], atol=1e-15)
+    s = shape("square")(np.array([0.1, 0.3, 0.8]))[0]
+    np.testing.assert_array_equal(s, [1.0, -1.0, 1.0])
+
+
+def test_derivatives_are_exact():
+    shp = shape("modified", 0.6)
+    tau = np.linspace(0.11, 0.33, 50)  # inside the first steep zone
+    eps = 1e-6
+    s, ds, dds = shp(tau)
+    fd1 = (shp(tau + eps)[0] - shp(tau - eps)[0]) / (2 * eps)
+    fd2 = (shp(tau + eps)[1] - shp(tau - eps)[1]) / (2 * eps)
+    np.testing.assert_allclose(ds, fd1, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(dds, fd2, rtol=1e-6, atol=1e-5)
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.1, 1.5, float("nan"), None])
+def test_modified_rejects_bad_beta(bad):
+    with pytest.raises(ValueError, match="beta"):
+        shape("modified", bad)
+
+
+def test_unknown_and_misused():
+    with pytest.raises(ValueError, match="unknown profile"):
+        shape("triangle")
+    with pytest.raises(ValueError, match="modified"):
+        shape("square", 0.5)

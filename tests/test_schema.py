@@ -1,0 +1,105 @@
+"""Every error path of the problem schema: one line naming file, key, value and expectation."""
+
+import dataclasses
+
+import pytest
+
+import foilopt
+from foilopt.io.schema import KEY_SECTION, SECTIONS, Problem, ProblemError, key_table
+
+from .conftest import ROOT
+
+
+def err(data) -> str:
+    with pytest.raises(ProblemError) as exc:
+        Problem.from_dict(data, source="case.toml")
+    msg = str(exc.value)
+    assert "\n" not in msg and msg.startswith("case.toml: ")
+    return msg
+
+
+def test_defaults_are_the_paper_case():
+    p = Problem()
+    assert (p.flow.speed, p.foil.chord, p.motion.strouhal, p.motion.heave_amplitude) == (0.4, 0.1, 0.4, 0.75)
+    assert p.foil.pivot == pytest.approx(1 / 3)
+    assert Problem.from_dict({}) == p
+
+
+def test_shipped_files_are_valid():
+    files = sorted((ROOT / "problems").glob("*.toml"))
+    assert files
+    for f in files:
+        p = Problem.from_toml(f)
+        assert p.name == f.stem
+
+
+def test_roundtrip_and_replace():
+    p = Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    assert Problem.from_dict(p.to_dict()) == p
+    q = p.replace(strouhal=0.3, name="other")
+    assert (q.motion.strouhal, q.name, p.motion.strouhal) == (0.3, "other", 0.4)
+    with pytest.raises(ProblemError, match="strouhal = -1"):
+        p.replace(strouhal=-1)
+    with pytest.raises(ProblemError, match="unknown key 'nope'"):
+        p.replace(nope=1)
+
+
+def test_key_names_are_unique_and_documented():
+    n_fields = sum(len(dataclasses.fields(c)) for c in SECTIONS.values())
+    assert len(KEY_SECTION) == n_fields
+    for row in key_table():
+        assert row["unit"] and row["meaning"] and row["accepts"]
+
+
+@pytest.mark.parametrize(
+    ("data", "needle"),
+    [
+        ({"flow": {"speed": "fast"}}, "[flow] speed = 'fast': expected a finite number in (0, 100]"),
+        ({"flow": {"speed": 0.0}}, "[flow] speed = 0.0: expected a finite number in (0, 100]"),
+        ({"flow": {"speed": -2}}, "[flow] speed = -2"),
+        ({"flow": {"speed": float("nan")}}, "[flow] speed = nan"),
+        ({"flow": {"density": float("inf")}}, "[flow] density = inf"),
+        ({"flow": {"speed": True}}, "[flow] speed = True"),
+        ({"flow": {"sped": 0.4}}, "[flow] unknown key 'sped': expected one of speed, density"),
+        ({"flwo": {"speed": 0.4}}, "unknown section [flwo]"),
+        ({"colour": "red"}, "unknown key 'colour'"),
+        ({"flow": 3}, "flow = 3: expected a section [flow]"),
+        ({"motion": {"kinematics": "wiggle"}}, "[motion] kinematics = 'wiggle': expected one of \"pitch-harmonic\""),
+        ({"motion": {"alpha_max_deg": 90.0}}, "[motion] alpha_max_deg = 90.0: expected a finite number in (0, 90)"),
+        ({"motion": {"alpha_max_deg": 0}}, "alpha_max_deg = 0"),
+        ({"foil": {"pivot": 1.5}}, "[foil] pivot = 1.5: expected a finite number in [0, 1]"),
+        ({"model": {"theodorsen": "exact"}}, "[model] theodorsen = 'exact'"),
+        ({"model": {"samples": 1001}}, "[model] samples = 1001: expected an integer in [8, 2e+06], a multiple of 4"),
+        ({"model": {"samples": 400.0}}, "[model] samples = 400.0: expected an integer"),
+        ({"profiles": {"strouhal_min": 0.5, "strouhal_max": 0.4}}, "[profiles] strouhal_max = 0.4"),
+        ({"name": "../evil"}, "name = '../evil'"),
+        ({"name": 7}, "name = 7"),
+        ({"studies": ["everything"]}, "studies = ['everything']"),
+        ({"studies": "profiles"}, "studies = 'profiles'"),
+    ],
+)
+def test_schema_errors(data, needle):
+    assert needle in err(data)
+
+
+def test_not_a_table():
+    with pytest.raises(ProblemError, match="expected a table"):
+        Problem.from_dict([1, 2])  # type: ignore[arg-type]
+
+
+def test_toml_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = \n")
+    with pytest.raises(ProblemError, match="bad.toml: not valid TOML"):
+        Problem.from_toml(bad)
+    with pytest.raises(ProblemError, match="missing.toml: cannot read"):
+        Problem.from_toml(tmp_path / "missing.toml")
+    nan = tmp_path / "nan.toml"
+    nan.write_text("[motion]\nstrouhal = nan\n")
+    with pytest.raises(ProblemError, match=r"nan.toml: \[motion\] strouhal = nan: expected a finite number"):
+        Problem.from_toml(nan)
+
+
+def test_public_api_names():
+    for name in ("Problem", "evaluate", "ProblemError"):
+        assert hasattr(foilopt, name)
