@@ -85,7 +85,7 @@ def test_pitch_harmonic_needs_theta0_plus_alpha_below_90(paper):
 
 def test_free_mode_has_no_prescribed_profile(paper):
     with pytest.raises(foilopt.ModelError, match="free"):
-        foilopt.evaluate(paper.replace(kinematics="free"), "cosine")
+        foilopt.evaluate(paper.replace(kinematics="free", heave_accel_ratio=1.0, pitch_accel_ratio=1.0), "cosine")
 
 
 @pytest.mark.parametrize("mode", ["pitch-harmonic", "heave-harmonic"])

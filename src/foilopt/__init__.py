@@ -5,4 +5,7 @@ from foilopt.model.evaluate import Metrics, evaluate
 from foilopt.model.kinematics import ModelError
 
 __version__ = "0.1.0"
-__all__ = ["Metrics", "ModelError", "Problem", "ProblemError", "evaluate", "__version__"]
+
+from foilopt.ocp.solve import Solution, optimize  # noqa: E402  (needs __version__)
+
+__all__ = ["Metrics", "ModelError", "Problem", "ProblemError", "Solution", "evaluate", "optimize", "__version__"]

@@ -66,12 +66,20 @@ def expectation(f: dataclasses.Field) -> str:
 
 
 def _kind(f: dataclasses.Field) -> str:
-    return {"float": "float", "int": "int", "str": "str"}[f.type if isinstance(f.type, str) else f.type.__name__]
+    name = f.type if isinstance(f.type, str) else f.type.__name__
+    return name.removesuffix(" | None")
+
+
+def _optional(f: dataclasses.Field) -> bool:
+    """Optional keys (``float | None``) may be left out: None means "not set"."""
+    return str(f.type).endswith("| None")
 
 
 def _check_value(f: dataclasses.Field, value: Any) -> Any:
     """Return the value converted to the field's type, or raise ``ValueError`` (the expectation)."""
     m, kind = f.metadata, _kind(f)
+    if value is None and _optional(f):
+        return None
     if kind == "str":
         if not isinstance(value, str) or (m["choices"] and value not in m["choices"]):
             raise ValueError(expectation(f))
@@ -175,15 +183,73 @@ class Profiles:
     )
 
 
+@dataclass(frozen=True)
+class Limits:
+    """``[limits]``: actuation limits of the optimiser, all optional.
+
+    Each acceleration limit is given in SI or relative to the reference harmonic
+    motion (not both); ``free`` mode needs a heave and a pitch acceleration limit.
+    """
+
+    heave_accel: float | None = option(None, unit="m/s^2", doc="max |hddot|", lo=0, hi=1e6, lo_open=True)
+    heave_accel_ratio: float | None = option(
+        None, unit="-", doc="max |hddot| over h0 omega^2 (the harmonic heave's peak)", lo=0, hi=1e4, lo_open=True
+    )
+    pitch_accel: float | None = option(None, unit="rad/s^2", doc="max |thetaddot|", lo=0, hi=1e7, lo_open=True)
+    pitch_accel_ratio: float | None = option(
+        None,
+        unit="-",
+        doc="max |thetaddot| over theta0 omega^2 (the harmonic pitch's peak)",
+        lo=0,
+        hi=1e4,
+        lo_open=True,
+    )
+    heave_rate: float | None = option(None, unit="m/s", doc="max |hdot|", lo=0, hi=1e4, lo_open=True)
+    pitch_rate: float | None = option(None, unit="rad/s", doc="max |thetadot|", lo=0, hi=1e5, lo_open=True)
+
+
+@dataclass(frozen=True)
+class Objective:
+    """``[objective]``: what the optimiser maximises."""
+
+    maximize: str = option(
+        "thrust", unit="-", doc="mean thrust CT, or efficiency CT/CP", choices=("thrust", "efficiency")
+    )
+    min_ct: float | None = option(None, unit="-", doc="CT floor (required with maximize = efficiency)", lo=-10, hi=100)
+    min_efficiency: float | None = option(
+        None, unit="-", doc="efficiency floor (with maximize = thrust)", lo=0, hi=1, hi_open=True
+    )
+
+
+@dataclass(frozen=True)
+class Solver:
+    """``[solver]``: the collocation mesh and Ipopt."""
+
+    scheme: str = option("legendre", unit="-", doc="collocation points", choices=("legendre", "radau"))
+    degree: int = option(3, unit="-", doc="collocation polynomial degree d", lo=1, hi=9)
+    intervals: int = option(100, unit="-", doc="mesh intervals N over one cycle", lo=8, hi=4000)
+    regularization: float = option(
+        1e-6, unit="-", doc="weight of the penalty on control jumps between intervals (against chattering)", lo=0, hi=1
+    )
+    verify_factor: int = option(
+        20, unit="-", doc="dense verification grid: this many uniform cells per mesh interval", lo=20, hi=400
+    )
+    max_iter: int = option(3000, unit="-", doc="Ipopt iteration limit", lo=1, hi=100000)
+    tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
+
+
 SECTIONS: dict[str, type] = {
     "flow": Flow,
     "foil": Foil,
     "motion": Motion,
     "model": Model,
     "profiles": Profiles,
+    "limits": Limits,
+    "objective": Objective,
+    "solver": Solver,
 }
 #: What ``foilopt regenerate`` runs for a file that lists them in its top-level ``studies`` key.
-STUDIES: tuple[str, ...] = ("profiles",)
+STUDIES: tuple[str, ...] = ("profiles", "solve")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,79}$")
 
 
@@ -213,6 +279,9 @@ class Problem:
     motion: Motion = field(default_factory=Motion)
     model: Model = field(default_factory=Model)
     profiles: Profiles = field(default_factory=Profiles)
+    limits: Limits = field(default_factory=Limits)
+    objective: Objective = field(default_factory=Objective)
+    solver: Solver = field(default_factory=Solver)
     studies: tuple[str, ...] = ()
     source: str = field(default="<dict>", compare=False)
 
@@ -279,12 +348,37 @@ class Problem:
         return problem
 
     def _cross_check(self) -> None:
-        p = self.profiles
+        def fail(where: str, value: Any, expected: str) -> None:
+            raise ProblemError(f"{self.source}: {where} = {value!r}: expected {expected}")
+
+        p, lim, obj = self.profiles, self.limits, self.objective
         if p.strouhal_min >= p.strouhal_max:
-            raise ProblemError(
-                f"{self.source}: [profiles] strouhal_max = {p.strouhal_max!r}: expected a value above "
-                f"strouhal_min = {p.strouhal_min!r}"
-            )
+            fail("[profiles] strouhal_max", p.strouhal_max, f"a value above strouhal_min = {p.strouhal_min!r}")
+        for axis in ("heave", "pitch"):
+            si, ratio = getattr(lim, f"{axis}_accel"), getattr(lim, f"{axis}_accel_ratio")
+            if si is not None and ratio is not None:
+                fail(
+                    f"[limits] {axis}_accel_ratio",
+                    ratio,
+                    f"no ratio when {axis}_accel = {si!r} is given (one of the two)",
+                )
+        if self.motion.kinematics == "free":
+            for axis in ("heave", "pitch"):
+                if getattr(lim, f"{axis}_accel") is None and getattr(lim, f"{axis}_accel_ratio") is None:
+                    fail(
+                        f"[limits] {axis}_accel",
+                        None,
+                        f'a {axis} acceleration limit ({axis}_accel or {axis}_accel_ratio): kinematics = "free" needs both',
+                    )
+        if obj.maximize == "efficiency":
+            if obj.min_ct is None:
+                fail("[objective] min_ct", None, 'a CT floor when maximize = "efficiency"')
+            if obj.min_efficiency is not None:
+                fail(
+                    "[objective] min_efficiency", obj.min_efficiency, 'no efficiency floor when maximize = "efficiency"'
+                )
+        elif obj.min_ct is not None:
+            fail("[objective] min_ct", obj.min_ct, 'no CT floor when maximize = "thrust" (use min_efficiency)')
 
     def to_dict(self) -> dict[str, Any]:
         """The validated problem as a nested dict with the TOML layout (every key present)."""
@@ -317,11 +411,17 @@ def key_table() -> list[dict[str, str]]:
     for sec, cls in SECTIONS.items():
         for f in dataclasses.fields(cls):
             default = f.default
+            if default is None:
+                shown = "unset"
+            elif isinstance(default, str):
+                shown = f'"{default}"'
+            else:
+                shown = f"{default:g}"
             rows.append(
                 {
                     "key": f"[{sec}] {f.name}",
                     "unit": f.metadata["unit"],
-                    "default": f'"{default}"' if isinstance(default, str) else f"{default:g}",
+                    "default": shown,
                     "accepts": expectation(f),
                     "meaning": f.metadata["doc"],
                 }

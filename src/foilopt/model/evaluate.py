@@ -127,6 +127,51 @@ def _heave_from_rate(motion: Motion, tau_edges: np.ndarray, period: float) -> tu
     return h_all[1::2], float(np.max(np.abs(h_all)))
 
 
+def efficiency(ct: float, cp: float) -> float:
+    """eta = CT / CP (-); NaN where no power is put in."""
+    return ct / cp if cp != 0 else float("nan")
+
+
+def cycle_means(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray]) -> tuple[float, float, float, pd.DataFrame]:
+    """Loads, cycle means and the trajectory table from states on a uniform midpoint grid.
+
+    The one NumPy evaluation path: :func:`evaluate` and the optimiser's dense-grid
+    verification both come through here.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case (flow, foil, model options).
+    t : array
+        Times of the uniform midpoint grid over one cycle (s).
+    st : dict
+        ``h, hdot, hddot, theta, thetadot, thetaddot, alpha`` on that grid (SI, rad).
+
+    Returns
+    -------
+    ct, cp, mean_lateral : float
+        Mean thrust, power and lateral-force coefficients (-).
+    trajectory : DataFrame
+        Columns ``TRAJECTORY_COLUMNS``.
+    """
+    fc = constants_of(problem)
+    ld = loads(fc, st["theta"], st["thetadot"], st["thetaddot"], st["hdot"], st["hddot"])
+    q = 0.5 * fc.density * fc.speed**2 * fc.chord
+    ct = float(np.mean(ld.thrust) / q)
+    cp = float(np.mean(ld.power) / (q * fc.speed))
+    traj = pd.DataFrame(
+        {
+            "t": t,
+            **{k: st[k] for k in ("h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha")},
+            "thrust": ld.thrust,
+            "lateral": ld.lateral,
+            "moment": ld.moment,
+            "power": ld.power,
+        }
+    )
+    return ct, cp, float(np.mean(ld.lateral) / q), traj[list(TRAJECTORY_COLUMNS)]
+
+
 def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metrics:
     """Evaluate one alpha profile in the problem's kinematic mode.
 
@@ -155,33 +200,19 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metri
         h_peak = float(np.max(np.abs(st["h"]))) if motion.shape is not None else ref.h0
     else:
         st["h"], h_peak = _heave_from_rate(motion, edges, ref.period)
-    fc = constants_of(problem)
-    ld = loads(fc, st["theta"], st["thetadot"], st["thetaddot"], st["hdot"], st["hddot"])
-    q = 0.5 * fc.density * fc.speed**2 * fc.chord
-    ct = float(np.mean(ld.thrust) / q)
-    cp = float(np.mean(ld.power) / (q * fc.speed))
-    traj = pd.DataFrame(
-        {
-            "t": tau * ref.period,
-            **{k: st[k] for k in ("h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha")},
-            "thrust": ld.thrust,
-            "lateral": ld.lateral,
-            "moment": ld.moment,
-            "power": ld.power,
-        }
-    )
+    ct, cp, mean_lateral, traj = cycle_means(problem, tau * ref.period, st)
     notes = [ref.note] if ref.note else []
     return Metrics(
         profile="harmonic" if motion.shape is None else motion.shape.name,
         ct=ct,
         cp=cp,
-        efficiency=ct / cp if cp != 0 else float("nan"),
+        efficiency=efficiency(ct, cp),
         peak_heave_accel=motion.peak("hddot"),
         peak_pitch_accel=motion.peak("thetaddot"),
-        heave_amplitude=h_peak / fc.chord,
+        heave_amplitude=h_peak / problem.foil.chord,
         max_alpha_deg=float(np.degrees(motion.peak("alpha"))),
         theta0_deg=float(np.degrees(ref.theta0)),
-        mean_lateral=float(np.mean(ld.lateral) / q),
+        mean_lateral=mean_lateral,
         notes=notes,
-        trajectory=traj[list(TRAJECTORY_COLUMNS)],
+        trajectory=traj,
     )

@@ -1,0 +1,341 @@
+"""``foilopt.optimize``: baseline, warm start, solve, back-off, verification, mesh check."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+
+from foilopt import __version__
+from foilopt.io.schema import Problem
+from foilopt.model.evaluate import efficiency, evaluate, reference_of
+from foilopt.ocp.build import CycleNLP, NLPResult
+from foilopt.ocp.limits import LIMIT_UNITS, Limits, resolve_limits
+from foilopt.ocp.verify import LIMIT_TOL, Verification, continuous_excess, limit_values, verify
+from foilopt.studies.baseline import Baseline, best_beta
+
+MESH_TOL = 1e-3
+#: Limits imposed at nodes and check points only, whose between-node excess is backed off.
+PATH_LIMITS = ("alpha", "heave_rate", "pitch_rate", "heave_amplitude")
+INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
+
+
+@dataclass
+class Solution:
+    """One verified (or flagged) optimum of a foil cycle.
+
+    All accelerations in m/s^2 (heave) and rad/s^2 (pitch); coefficients dimensionless.
+
+    Attributes
+    ----------
+    status : str
+        "optimal" (Ipopt converged and the dense-grid checks passed), "infeasible"
+        (no admissible cycle meets the limits) or "failed" (anything else: see ``reason``).
+    ipopt_status : str
+        Ipopt's own return status of the main solve.
+    reason : str
+        Why the status is not "optimal" (empty otherwise).
+    ct, cp, efficiency : float
+        Mean thrust and power coefficients and their ratio, of the NLP (-).
+    baseline_beta, baseline_ct : float
+        The best feasible modified(beta) profile and its CT (NaN when none is feasible).
+    gain : float
+        ``ct / baseline_ct - 1`` (NaN without a baseline).
+    peak_heave_accel, peak_pitch_accel : float
+        Peak accelerations of the optimum (exact: the controls are piecewise constant).
+    max_alpha_deg : float
+        Largest |alpha| (deg).
+    heave_amplitude : float
+        max |h| / c (-).
+    max_violation : dict
+        Largest excess of each limit on the dense grid (SI; 0 where it holds).
+    ct_dense : float
+        CT recomputed by the NumPy evaluation path on the dense grid (-).
+    mesh_change : float
+        Relative CT change of a re-solve on 2N intervals (NaN if not run).
+    converged : bool
+        ``|mesh_change| < 1e-3``.
+    regularization_change : float
+        Relative CT change when the anti-chattering penalty is switched off (0 without one).
+    sensitivity : dict
+        d(objective)/d(limit) for each active limit, from the Lagrange multipliers
+        (per unit of the limit, SI).
+    iterations : int
+        Ipopt iterations of the main solve.
+    solve_time : float
+        Wall time of the main solve, in Ipopt (s).
+    warm_start : str
+        What the solver started from.
+    trajectory : DataFrame
+        The dense-grid trajectory, columns as :func:`foilopt.evaluate`'s.
+    """
+
+    status: str
+    ipopt_status: str
+    reason: str
+    problem: Problem
+    limits: Limits
+    ct: float = math.nan
+    cp: float = math.nan
+    efficiency: float = math.nan
+    baseline_beta: float = math.nan
+    baseline_ct: float = math.nan
+    baseline_mode: str = ""
+    gain: float = math.nan
+    peak_heave_accel: float = math.nan
+    peak_pitch_accel: float = math.nan
+    max_alpha_deg: float = math.nan
+    heave_amplitude: float = math.nan
+    max_violation: dict[str, float] = field(default_factory=dict)
+    limits_hold: bool = False
+    ct_dense: float = math.nan
+    mesh_change: float = math.nan
+    converged: bool = False
+    regularization_change: float = math.nan
+    sensitivity: dict[str, float] = field(default_factory=dict)
+    smallest_limit: dict[str, float] = field(default_factory=dict)
+    iterations: int = 0
+    solve_time: float = 0.0
+    total_time: float = 0.0
+    warm_start: str = ""
+    backoff: dict[str, float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    trajectory: pd.DataFrame | None = field(default=None, repr=False)
+    nlp_result: NLPResult | None = field(default=None, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "optimal"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Everything but the trajectory and the raw NLP vectors, JSON-ready."""
+        out: dict[str, Any] = {
+            "foilopt_version": __version__,
+            "casadi_version": ca.__version__,
+            "problem": self.problem.to_dict(),
+            "limits_si": {k: v for k, v in self.limits.as_dict().items() if math.isfinite(v)},
+            "limit_units": {**LIMIT_UNITS, "heave_amplitude": "m"},
+        }
+        skip = {"problem", "limits", "trajectory", "nlp_result"}
+        for key, value in self.__dict__.items():
+            if key not in skip:
+                out[key] = value
+        return out
+
+    def to_json(self) -> str:
+        """The solution as JSON (problem echoed, versions, status, metrics, verification)."""
+        from foilopt.io.results import _jsonable
+
+        return json.dumps(_jsonable(self.to_dict()), indent=2)
+
+
+def _solve_with_backoff(
+    nlp: CycleNLP,
+    limits: Limits,
+    w0: np.ndarray,
+    floor: float | None,
+    lam: tuple[np.ndarray, np.ndarray] | None = None,
+    backoff: dict[str, float] | None = None,
+    rounds: int = 4,
+) -> tuple[NLPResult, dict[str, float]]:
+    """Solve, then tighten path limits by their continuous between-node excess and re-solve
+    (warm) until each holds; the acceleration limits are exact and need none."""
+    backoff = dict(backoff or {})
+    res = nlp.solve(limits, w0, *(lam or (None, None)), floor=floor, backoff=backoff)
+    values = limit_values(nlp, limits)
+    per = 4 * nlp.problem.solver.verify_factor
+    for _ in range(rounds):
+        if not res.success:
+            break
+        excess = continuous_excess(nlp, res.w, limits, per)
+        over = {k: v for k, v in excess.items() if k in PATH_LIMITS and v > 0.05 * LIMIT_TOL * values[k]}
+        if not over:
+            break
+        for k, v in over.items():
+            backoff[k] = backoff.get(k, 0.0) + 1.05 * v + 1e-3 * LIMIT_TOL * values[k]
+        t = res.solve_time
+        res = nlp.solve(limits, res.w, res.lam_x, res.lam_g, floor=floor, backoff=backoff)
+        res.solve_time += t
+    return res, backoff
+
+
+def _status(res: NLPResult) -> str:
+    if res.success:
+        return "optimal"
+    if res.return_status in INFEASIBLE_STATUSES:
+        return "infeasible"
+    return "failed"
+
+
+def _floor(problem: Problem) -> float | None:
+    obj = problem.objective
+    return obj.min_efficiency if obj.maximize == "thrust" else obj.min_ct
+
+
+def _trajectory_start(nlp: CycleNLP, traj: pd.DataFrame) -> np.ndarray:
+    return nlp.pack(traj.t.to_numpy(), {c: traj[c].to_numpy() for c in traj.columns})
+
+
+def smallest_accel(problem: Problem, limits: Limits, channel: str) -> tuple[float, NLPResult, CycleNLP]:
+    """The smallest peak acceleration of ``channel`` ("heave" or "pitch") that any admissible
+    cycle can meet under the other limits: an NLP that minimises the peak itself.
+
+    Returns the peak (SI; NaN when that NLP fails), its result and its NLP.
+    """
+    goal = "min-heave-accel" if channel == "heave" else "min-pitch-accel"
+    nlp = CycleNLP(problem, goal=goal)  # type: ignore[arg-type]
+    free_limits = limits.with_(**{f"{channel}_accel": math.inf})
+    w0 = _trajectory_start(nlp, evaluate(problem, "harmonic").trajectory)
+    res, _ = _solve_with_backoff(nlp, free_limits, w0, floor=None)
+    return (nlp.slack_value(res.w) if res.success else math.nan), res, nlp
+
+
+def optimize(problem: Problem, *, verify_solution: bool = True, **limit_overrides: Any) -> Solution:
+    """Maximise the cycle's mean thrust (or efficiency) under the actuation limits.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case; ``[limits]``, ``[objective]`` and ``[solver]`` set up the NLP.
+    verify_solution : bool
+        Run the mesh (2N) and regularization re-solves (the dense-grid check always runs).
+    **limit_overrides : float or None
+        Any ``[limits]`` key, e.g. ``heave_accel=3.0`` (m/s^2) or ``heave_accel_ratio=0.9``;
+        None removes a limit.
+
+    Returns
+    -------
+    Solution
+        Never raises on a solver failure: the status says what happened, and a failed
+        solve carries its last iterate, flagged.
+    """
+    t_start = time.perf_counter()
+    ref = reference_of(problem)
+    limits = resolve_limits(problem, ref, **limit_overrides)
+    problem = problem.replace(**{k: v for k, v in limit_overrides.items()})
+    floor = _floor(problem)
+    nlp = CycleNLP(problem)
+    sol = Solution(status="failed", ipopt_status="not run", reason="", problem=problem, limits=limits)
+
+    baseline: Baseline = best_beta(problem, limits)
+    if baseline.beta is not None:
+        sol.baseline_beta, sol.baseline_ct, sol.baseline_mode = baseline.beta, baseline.ct, baseline.mode or ""
+        w0 = _trajectory_start(nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
+        sol.warm_start = f"modified({baseline.beta:.6g}) baseline, {baseline.mode}"
+    else:
+        sol.notes.append("no modified(beta) profile meets the limits")
+        w0 = None
+        for channel in nlp.channels:
+            limit = getattr(limits, f"{channel}_accel")
+            if not math.isfinite(limit):
+                continue
+            smallest, res_min, nlp_min = smallest_accel(problem, limits, channel)
+            sol.smallest_limit[f"{channel}_accel"] = smallest
+            if math.isnan(smallest):
+                sol.status, sol.ipopt_status = _status(res_min), res_min.return_status
+                sol.reason = f"no admissible cycle under the other limits (minimum-peak NLP: {res_min.return_status})"
+                sol.total_time = time.perf_counter() - t_start
+                return sol
+            if limit < smallest * (1 - 1e-9):
+                unit = LIMIT_UNITS[f"{channel}_accel"]
+                sol.status, sol.ipopt_status = "infeasible", "not run"
+                sol.reason = (
+                    f"{channel}_accel = {limit:.6g} {unit} is below the smallest peak {channel} acceleration "
+                    f"any admissible cycle needs, {smallest:.6g} {unit}"
+                )
+                sol.total_time = time.perf_counter() - t_start
+                return sol
+            if w0 is None:
+                t, st = nlp_min.dense(res_min.w, problem.solver.verify_factor)
+                w0 = nlp.pack(t, st)
+                sol.warm_start = f"minimum-peak-{channel}-acceleration cycle (no feasible beta)"
+        if w0 is None:
+            w0 = _trajectory_start(nlp, evaluate(problem, "harmonic").trajectory)
+            sol.warm_start = "reference harmonic motion (no feasible beta)"
+        sol.notes.append(f"started from the {sol.warm_start.split(' (')[0]}")
+
+    res, backoff = _solve_with_backoff(nlp, limits, w0, floor)
+    sol.nlp_result, sol.backoff = res, backoff
+    sol.ipopt_status, sol.iterations, sol.solve_time = res.return_status, res.iterations, res.solve_time
+    sol.status = _status(res)
+    if sol.status != "optimal":
+        sol.reason = f"Ipopt: {res.return_status}"
+    _fill_metrics(sol, nlp, res)
+    ver = verify(nlp, res.w, limits)
+    _fill_verification(sol, ver)
+    if sol.status == "optimal" and not ver.passed:
+        sol.status, sol.reason = "failed", f"verification failed: {ver.reason()}"
+    if sol.status == "optimal":
+        sol.sensitivity = _sensitivity(nlp, res, limits)
+        if verify_solution:
+            _regularization_check(sol, nlp, res, limits, floor, backoff)
+            _mesh_check(sol, nlp, ver, limits, floor, backoff)
+    sol.total_time = time.perf_counter() - t_start
+    return sol
+
+
+def _fill_metrics(sol: Solution, nlp: CycleNLP, res: NLPResult) -> None:
+    ct, cp = nlp.ct_cp(res.w)
+    sol.ct, sol.cp, sol.efficiency = ct, cp, efficiency(ct, cp)
+    if math.isfinite(sol.baseline_ct):
+        sol.gain = ct / sol.baseline_ct - 1
+    u = res.w[nlp._u_index]
+    peak = {c: float(np.max(np.abs(u[i]))) * nlp.scales[c][2] for i, c in enumerate(nlp.channels)}
+    sol.peak_heave_accel = peak.get("heave", nlp.ref.heave_accel)
+    sol.peak_pitch_accel = peak.get("pitch", nlp.ref.pitch_accel)
+
+
+def _fill_verification(sol: Solution, ver: Verification) -> None:
+    sol.max_violation, sol.limits_hold, sol.ct_dense = ver.max_violation, ver.limits_hold, ver.ct_dense
+    sol.max_alpha_deg = math.degrees(ver.peaks["alpha"])
+    sol.heave_amplitude = ver.peaks["heave_amplitude"] / sol.problem.foil.chord
+    sol.trajectory = ver.trajectory
+
+
+def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, float]:
+    """d(objective)/d(limit) from the multipliers: the objective is minimised as -CT (or
+    -eta), and a bound's multiplier is minus the derivative of the optimum with respect to it."""
+    out = {}
+    for c in nlp.channels:
+        if math.isfinite(getattr(limits, f"{c}_accel")):
+            out[f"{c}_accel"] = nlp.control_multipliers(res.lam_x, res.w, c) / nlp.scales[c][2]
+        if math.isfinite(getattr(limits, f"{c}_rate")):
+            out[f"{c}_rate"] = nlp.state_multipliers(res, c, 1) / nlp.scales[c][1]
+    if "heave" in nlp.channels and math.isfinite(limits.heave_amplitude):
+        out["heave_amplitude"] = nlp.state_multipliers(res, "heave", 0) / nlp.scales["heave"][0]
+    return out
+
+
+def _regularization_check(
+    sol: Solution, nlp: CycleNLP, res: NLPResult, limits: Limits, floor: float | None, backoff: dict[str, float]
+) -> None:
+    """CT without the anti-chattering penalty, warm-started from the solution."""
+    if nlp.regularization == 0:
+        sol.regularization_change = 0.0
+        return
+    bare = CycleNLP(sol.problem, regularization=0.0)
+    r0, _ = _solve_with_backoff(bare, limits, res.w, floor, (res.lam_x, res.lam_g), backoff)
+    if r0.success:
+        sol.regularization_change = bare.ct_cp(r0.w)[0] / sol.ct - 1
+    else:
+        sol.notes.append(f"re-solve without regularization: {r0.return_status}")
+
+
+def _mesh_check(
+    sol: Solution, nlp: CycleNLP, ver: Verification, limits: Limits, floor: float | None, backoff: dict[str, float]
+) -> None:
+    """Re-solve on 2N intervals from the solution and report the relative CT change."""
+    fine = CycleNLP(sol.problem, intervals=2 * nlp.N)
+    w0 = _trajectory_start(fine, ver.trajectory)
+    r2, _ = _solve_with_backoff(fine, limits, w0, floor, backoff={k: v / 4 for k, v in backoff.items()})
+    if r2.success:
+        sol.mesh_change = fine.ct_cp(r2.w)[0] / sol.ct - 1
+        sol.converged = abs(sol.mesh_change) < MESH_TOL
+    else:
+        sol.notes.append(f"re-solve on {2 * nlp.N} intervals: {r2.return_status}")

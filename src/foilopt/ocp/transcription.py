@@ -1,0 +1,78 @@
+"""Collocation coefficients on one mesh interval (Legendre or Radau points).
+
+The state on an interval is the Lagrange polynomial through its start and the
+``d`` collocation points; these matrices give its derivative at the collocation
+points, its value at the interval's end, the quadrature weights and its value
+anywhere inside (for the dense verification grid).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import casadi as ca
+import numpy as np
+
+Scheme = Literal["legendre", "radau"]
+
+
+@dataclass(frozen=True)
+class Collocation:
+    """Interval coefficients for degree ``d`` collocation.
+
+    Attributes
+    ----------
+    tau : ndarray, shape (d+1,)
+        0 followed by the collocation points in (0, 1].
+    C : ndarray, shape (d+1, d+1)
+        ``C[r, j]`` = derivative of the r-th Lagrange basis at ``tau[j]`` (per unit interval).
+    D : ndarray, shape (d+1,)
+        Basis values at the interval's end.
+    B : ndarray, shape (d+1,)
+        Quadrature weights on the collocation points (``B[0] = 0``): Gauss-Legendre
+        (exact to degree 2d-1) or Radau IIA (2d-2).
+    """
+
+    scheme: str
+    degree: int
+    tau: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    B: np.ndarray
+
+    @classmethod
+    def make(cls, scheme: Scheme, degree: int) -> Collocation:
+        """Coefficients for ``degree`` points of ``scheme`` (casadi.collocation_points)."""
+        tau = np.array([0.0, *ca.collocation_points(degree, scheme)])
+        d = degree
+        C = np.zeros((d + 1, d + 1))
+        D = np.zeros(d + 1)
+        B = np.zeros(d + 1)
+        for r in range(d + 1):
+            coeff = np.array([1.0])
+            for m in range(d + 1):
+                if m != r:
+                    coeff = np.convolve(coeff, [1.0, -tau[m]]) / (tau[r] - tau[m])
+            poly = np.poly1d(coeff)
+            D[r] = poly(1.0)
+            der = np.polyder(poly)
+            C[r] = der(tau)
+        # Quadrature on the collocation points alone (Gauss or Radau weights).
+        for j in range(1, d + 1):
+            coeff = np.array([1.0])
+            for m in range(1, d + 1):
+                if m != j:
+                    coeff = np.convolve(coeff, [1.0, -tau[m]]) / (tau[j] - tau[m])
+            B[j] = np.polyint(np.poly1d(coeff))(1.0)
+        return cls(scheme, degree, tau, C, D, B)
+
+    def basis(self, s: np.ndarray) -> np.ndarray:
+        """Lagrange basis values at local positions ``s`` in [0, 1]: shape (len(s), d+1)."""
+        s = np.asarray(s, dtype=float)
+        out = np.ones((s.size, self.degree + 1))
+        for r in range(self.degree + 1):
+            for m in range(self.degree + 1):
+                if m != r:
+                    out[:, r] *= (s - self.tau[m]) / (self.tau[r] - self.tau[m])
+        return out
