@@ -1,5 +1,7 @@
 """The command line end to end, as a user runs it."""
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -101,6 +103,18 @@ def test_committed_results_are_reproduced(regenerated):
     for rel in fresh_csvs:
         for png in (regenerated / rel).parent.glob("*.png"):
             assert (committed / png.relative_to(regenerated)).exists()
+    fresh_json = sorted(p.relative_to(regenerated) for p in regenerated.rglob("summary.json"))
+    assert fresh_json == sorted(p.relative_to(committed) for p in committed.rglob("summary.json"))
+    timing = {"solve_time", "total_time"}
+    for rel in fresh_json:
+        a = json.loads((regenerated / rel).read_text())
+        b = json.loads((committed / rel).read_text())
+        assert a.keys() == b.keys()
+        for key in a.keys() - timing:
+            if isinstance(a[key], float):
+                assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-12), (rel, key)
+            elif key not in ("foilopt_version", "casadi_version"):
+                assert a[key] == b[key], (rel, key)
 
 
 def test_readme_key_table_is_current():
@@ -109,3 +123,71 @@ def test_readme_key_table_is_current():
     text = (ROOT / "README.md").read_text()
     block = text.split("<!-- keys:begin")[1].split("<!-- keys:end -->")[0]
     assert key_table_markdown() in block
+
+
+SOLVE = """
+name = "tiny"
+[limits]
+heave_accel_ratio = 0.9
+[solver]
+intervals = 40
+"""
+
+
+def test_solve_end_to_end(tmp_path):
+    f = tmp_path / "tiny.toml"
+    f.write_text(SOLVE)
+    proc = run_cli("solve", str(f), "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    for phase in ("build", "baseline", "solve", "verify"):
+        assert f"solve: {phase}" in proc.stderr
+    folder = tmp_path / "tiny"
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["status"] == "optimal" and summary["problem"]["solver"]["intervals"] == 40
+    assert summary["casadi_version"] and summary["foilopt_version"]
+    for key in ("ct", "cp", "efficiency", "baseline_beta", "baseline_ct", "gain", "max_violation", "ct_dense",
+                "mesh_change", "converged", "sensitivity", "iterations", "solve_time"):  # fmt: skip
+        assert key in summary, key
+    tr = pd.read_csv(folder / "trajectory.csv")
+    assert list(tr.columns) == ["t", "h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha",
+                                "thrust", "lateral", "moment", "power"]  # fmt: skip
+    assert len(tr) == 40 * 20
+    assert (folder / "cycle.png").stat().st_size > 10_000
+
+
+def test_solve_infeasible_exits_1_with_reason(tmp_path):
+    f = tmp_path / "tight.toml"
+    f.write_text(SOLVE.replace("0.9", "0.1").replace('"tiny"', '"tight"'))
+    proc = run_cli("solve", str(f), "--out", str(tmp_path), "--quiet")
+    assert proc.returncode == 1
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "infeasible" in lines[0] and "below the smallest" in lines[0]
+    assert json.loads((tmp_path / "tight" / "summary.json").read_text())["status"] == "infeasible"
+    assert not (tmp_path / "tight" / "trajectory.csv").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        (
+            '[motion]\nkinematics = "free"\n[limits]\nheave_accel = 3.0\n',
+            "[limits] pitch_accel = None: expected a pitch",
+        ),
+        (
+            "[limits]\nheave_accel = 3.0\nheave_accel_ratio = 0.9\n",
+            "[limits] heave_accel_ratio = 0.9: expected no ratio",
+        ),
+        ('[solver]\nscheme = "gauss"\n', "[solver] scheme = 'gauss'"),
+        ("[solver]\nintervals = 2\n", "[solver] intervals = 2"),
+        ('[objective]\nmaximize = "efficiency"\n', "[objective] min_ct = None: expected a CT floor"),
+        ("[limits]\nheave_accel = -1.0\n", "[limits] heave_accel = -1.0"),
+    ],
+)
+def test_solve_bad_file(tmp_path, text, needle):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    proc = run_cli("solve", str(f), "--out", str(tmp_path / "res"))
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and str(f) in lines[0]
+    assert not (tmp_path / "res").exists()

@@ -52,7 +52,55 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     return EXIT_OK
 
 
-STUDY_COMMANDS: dict[str, Callable[[Problem, Path, bool], int]] = {"profiles": cmd_profiles}
+def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
+    """Solve the problem's optimal-control problem and write summary, trajectory and cycle plot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from foilopt import plots
+    from foilopt.io.results import write_csv, write_figure, write_json
+    from foilopt.model.evaluate import evaluate
+    from foilopt.ocp.solve import optimize
+
+    started = time.perf_counter()
+
+    def phase(name: str) -> None:
+        if not quiet:
+            _say(f"solve: {name} ({time.perf_counter() - started:.1f} s)")
+
+    sol = optimize(problem, on_phase=phase)
+    folder = out / problem.name
+    if sol.status != "optimal":
+        write_json(folder / "summary.json", sol.to_dict())
+        for stale in ("trajectory.csv", "cycle.png"):
+            (folder / stale).unlink(missing_ok=True)
+        _say(f"{problem.source}: {sol.status}: {sol.reason}")
+        return EXIT_FAILED
+    mode = sol.baseline_mode or ("pitch-harmonic" if problem.motion.kinematics == "free" else problem.motion.kinematics)
+    ref_problem = problem.replace(kinematics=mode)
+    refs = {}
+    if sol.baseline_mode:
+        refs[f"baseline modified({sol.baseline_beta:.3f}) (CT = {sol.baseline_ct:.4f})"] = evaluate(
+            ref_problem, "modified", sol.baseline_beta
+        ).trajectory
+    for name in ("square", "cosine"):
+        m = evaluate(ref_problem, name)
+        refs[f"{name} (CT = {m.ct:.4f})"] = m.trajectory
+    fig = plots.cycle(sol, refs)
+    write_csv(folder / "trajectory.csv", sol.trajectory)
+    write_figure(folder / "cycle.png", fig)
+    write_json(folder / "summary.json", sol.to_dict())
+    if not quiet:
+        _say(
+            f"solve: {sol.status}: CT = {sol.ct:.5f}, baseline modified({sol.baseline_beta:.4g}) CT = "
+            f"{sol.baseline_ct:.5f}, gain {sol.gain:+.2%}, mesh change {sol.mesh_change:.2e} "
+            f"({'converged' if sol.converged else 'NOT converged: refine [solver] intervals'}), "
+            f"solve {sol.solve_time:.2f} s; wrote {folder}/"
+        )
+    return EXIT_OK
+
+
+STUDY_COMMANDS: dict[str, Callable[[Problem, Path, bool], int]] = {"profiles": cmd_profiles, "solve": cmd_solve}
 
 
 def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool) -> int:
@@ -89,6 +137,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", type=Path, help="TOML problem file")
     p.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+
+    s = sub.add_parser("solve", help="maximise thrust under the limits: one periodic cycle as an NLP")
+    s.add_argument("file", type=Path, help="TOML problem file")
+    s.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
+    s.add_argument("--quiet", action="store_true", help="no progress output")
 
     r = sub.add_parser("regenerate", help="rerun every shipped problem's studies (the committed results)")
     r.add_argument("--problems", type=Path, default=Path("problems"), help="folder of *.toml problem files")

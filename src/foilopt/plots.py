@@ -99,3 +99,51 @@ def fig5(study: ProfileStudy):
     fig.suptitle(_subtitle(study) + warn, fontsize=9)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig
+
+
+def cycle(solution, references: dict):
+    """alpha, h, theta and heave acceleration over one cycle: the optimum against references.
+
+    Parameters
+    ----------
+    solution : Solution
+        An optimum (its dense-grid trajectory).
+    references : dict
+        Label -> trajectory DataFrame (e.g. the beta baseline, square, cosine).
+    """
+    period = 1.0 / (solution.problem.motion.strouhal * solution.problem.flow.speed
+                    / (2 * solution.problem.motion.heave_amplitude * solution.problem.foil.chord))  # fmt: skip
+    chord = solution.problem.foil.chord
+    panels = (
+        ("alpha", "alpha (deg)", np.degrees),
+        ("h", "h / c", lambda v: v / chord),
+        ("theta", "theta (deg)", np.degrees),
+        ("hddot", "heave accel (m/s$^2$)", lambda v: v),
+    )
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 9), sharex=True)
+    styles = [("tab:gray", "--"), ("black", ":"), ("tab:orange", "-.")]
+    curves = [(f"optimum (CT = {solution.ct:.4f})", solution.trajectory, ("tab:red", "-"))]
+    curves += [(label, tr, styles[i % len(styles)]) for i, (label, tr) in enumerate(references.items())]
+    for ax, (col, ylabel, fn) in zip(axes, panels, strict=True):
+        for label, tr, (color, ls) in curves:
+            ax.plot(tr.t / period, fn(tr[col].to_numpy()), color=color, ls=ls, lw=1.6 if "optimum" in label else 1.1,
+                    label=label)  # fmt: skip
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    lim = solution.limits.heave_accel
+    if np.isfinite(lim):
+        for sign in (1, -1):
+            axes[-1].axhline(sign * lim, color="tab:red", lw=0.8, alpha=0.6)
+        finite = [np.max(np.abs(tr.hddot)) for _, tr, _ in curves if np.all(np.isfinite(tr.hddot))]
+        axes[-1].set_ylim(-1.6 * max(lim, *finite[:2]), 1.6 * max(lim, *finite[:2]))
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=2, fontsize=8, bbox_to_anchor=(0.5, 0.965))
+    axes[-1].set_xlabel("t / T")
+    p = solution.problem
+    fig.suptitle(
+        f"{p.name}: {p.motion.kinematics}, St = {p.motion.strouhal:g}; optimum vs references "
+        f"(gain over beta baseline {solution.gain:+.1%})",
+        fontsize=9,
+    )
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
+    return fig

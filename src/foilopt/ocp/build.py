@@ -167,10 +167,12 @@ class CycleNLP:
         if self.heave_free:  # h has no level of its own: zero cycle mean
             add("heave_mean", (chan["h"][:, colpts.tolist()] @ qw) / ref.h0, 0.0, 0.0)
 
-        # Efficiency floor CT - eta_min CP >= 0 (eta_min is a parameter), or a CT floor.
-        p = ca.SX.sym("p")
+        # Parameters: the efficiency floor eta_min (CT - eta_min CP >= 0) and the weight of
+        # the control-jump penalty, so neither needs a rebuild.
+        p = ca.SX.sym("p", 2)
+        eta_min, reg_weight = p[0], p[1]
         if self.goal == "thrust":
-            add("floor", ct - p * cp, 0.0, np.inf)
+            add("floor", ct - eta_min * cp, 0.0, np.inf)
         elif self.goal == "efficiency":
             add("floor", ct, -np.inf, np.inf)
         if slack is not None:
@@ -179,7 +181,7 @@ class CycleNLP:
             add("peak_lower", U[ui, :] + slack, 0.0, np.inf)
 
         dU = U - U[:, [*range(1, N), 0]]
-        reg = self.regularization * ca.sumsqr(dU)
+        reg = reg_weight * ca.sumsqr(dU)
         if self.goal == "thrust":
             f = -ct + reg
         elif self.goal == "efficiency":
@@ -188,6 +190,7 @@ class CycleNLP:
             f = slack + reg
         self._g = ca.vertcat(*g)
         self._g_fn = ca.Function("g", [wvec, p], [self._g])
+        self._n_p = 2
         self._lbg = np.concatenate(lbg)
         self._ubg = np.concatenate(ubg)
         self._nlp = {"x": wvec, "f": f, "g": self._g, "p": p}
@@ -269,7 +272,7 @@ class CycleNLP:
     def constraint_bounds(
         self, limits: Limits, floor: float | None, backoff: dict[str, float] | None = None
     ) -> tuple[np.ndarray, np.ndarray, float]:
-        """Constraint bounds (path limits less back-off) and the parameter value for an objective floor."""
+        """Constraint bounds (path limits less back-off) and the efficiency-floor parameter."""
         backoff = backoff or {}
         lbg, ubg = self._lbg.copy(), self._ubg.copy()
         a_max = self.ref.alpha_max - backoff.get("alpha", 0.0)
@@ -329,13 +332,17 @@ class CycleNLP:
         lam_g0: np.ndarray | None = None,
         floor: float | None = None,
         backoff: dict[str, float] | None = None,
+        regularization: float | None = None,
     ) -> NLPResult:
         """Solve for ``limits`` from the initial point ``w0`` (and multipliers, for a warm start).
 
-        ``floor`` is the efficiency floor (goal thrust) or the CT floor (goal efficiency).
+        ``floor`` is the efficiency floor (goal thrust) or the CT floor (goal efficiency);
+        ``regularization`` overrides the control-jump penalty weight for this solve.
         """
         lbx, ubx = self.bounds(limits, backoff)
-        lbg, ubg, p = self.constraint_bounds(limits, floor, backoff)
+        lbg, ubg, eta_min = self.constraint_bounds(limits, floor, backoff)
+        weight = self.regularization if regularization is None else float(regularization)
+        p = [eta_min, weight]
         warm = lam_x0 is not None and lam_g0 is not None
         args = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
         if warm:
@@ -429,6 +436,6 @@ class CycleNLP:
         idx = self._x_index[2 * i + row]
         total = np.sum(result.lam_x[idx] * np.sign(result.w[idx]))
         sl = self._g_slices[f"{channel}_mid"]
-        gv = np.array(self._g_fn(result.w, 0.0)).ravel()[sl][row::2]
+        gv = np.array(self._g_fn(result.w, [0.0, 0.0])).ravel()[sl][row::2]
         total += np.sum(result.lam_g[sl][row::2] * np.sign(gv))
         return float(total)

@@ -51,23 +51,30 @@ class Limits:
         return replace(self, **changes)
 
 
-def resolve_limits(problem: Problem, ref: Reference, **overrides: Any) -> Limits:
-    """The problem's ``[limits]`` in SI, with keyword overrides of the same names.
+def with_limits(problem: Problem, **overrides: Any) -> Problem:
+    """A copy of the problem with some ``[limits]`` keys changed (validated).
 
-    Ratios are taken relative to the reference harmonic motion: ``heave_accel_ratio``
-    times ``h0 omega^2``, ``pitch_accel_ratio`` times ``theta0 omega^2``. An override
-    of ``None`` removes a limit.
+    An SI value replaces a ratio of the same axis and vice versa; ``None`` removes a limit.
     """
     raw = {f.name: getattr(problem.limits, f.name) for f in fields(problem.limits)}
     for key, value in overrides.items():
         if key not in raw:
             raise ProblemError(f"{problem.source}: unknown limit {key!r}: expected one of {', '.join(raw)}")
-        if key in RATIO_KEYS:  # a ratio override replaces an SI value of the same axis, and vice versa
+        if key in RATIO_KEYS:
             raw[RATIO_KEYS[key]] = None
         elif f"{key}_ratio" in raw:
             raw[f"{key}_ratio"] = None
         raw[key] = value
-    checked = problem.replace(**raw).limits  # the schema validates the overrides too
+    return problem.replace(**raw) if overrides else problem
+
+
+def resolve_limits(problem: Problem, ref: Reference) -> Limits:
+    """The problem's ``[limits]`` in SI.
+
+    Ratios are taken relative to the reference harmonic motion: ``heave_accel_ratio``
+    times ``h0 omega^2``, ``pitch_accel_ratio`` times ``theta0 omega^2``.
+    """
+    checked = problem.limits
     scale = {"heave_accel": ref.heave_accel, "pitch_accel": ref.pitch_accel}
     values: dict[str, float] = {}
     for name in LIMIT_UNITS:

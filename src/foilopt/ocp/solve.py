@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,7 +17,7 @@ from foilopt import __version__
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.ocp.build import CycleNLP, NLPResult
-from foilopt.ocp.limits import LIMIT_UNITS, Limits, resolve_limits
+from foilopt.ocp.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.verify import LIMIT_TOL, Verification, continuous_excess, limit_values, verify
 from foilopt.studies.baseline import Baseline, best_beta
 
@@ -67,9 +68,9 @@ class Solution:
         d(objective)/d(limit) for each active limit, from the Lagrange multipliers
         (per unit of the limit, SI).
     iterations : int
-        Ipopt iterations of the main solve.
+        Ipopt iterations of the main solve (with its back-off re-solves).
     solve_time : float
-        Wall time of the main solve, in Ipopt (s).
+        Wall time of the main solve and its back-off re-solves, in Ipopt (s).
     warm_start : str
         What the solver started from.
     trajectory : DataFrame
@@ -142,12 +143,14 @@ def _solve_with_backoff(
     floor: float | None,
     lam: tuple[np.ndarray, np.ndarray] | None = None,
     backoff: dict[str, float] | None = None,
+    regularization: float | None = None,
     rounds: int = 4,
 ) -> tuple[NLPResult, dict[str, float]]:
     """Solve, then tighten path limits by their continuous between-node excess and re-solve
     (warm) until each holds; the acceleration limits are exact and need none."""
     backoff = dict(backoff or {})
-    res = nlp.solve(limits, w0, *(lam or (None, None)), floor=floor, backoff=backoff)
+    kw = {"floor": floor, "regularization": regularization}
+    res = nlp.solve(limits, w0, *(lam or (None, None)), backoff=backoff, **kw)
     values = limit_values(nlp, limits)
     per = 4 * nlp.problem.solver.verify_factor
     for _ in range(rounds):
@@ -159,9 +162,10 @@ def _solve_with_backoff(
             break
         for k, v in over.items():
             backoff[k] = backoff.get(k, 0.0) + 1.05 * v + 1e-3 * LIMIT_TOL * values[k]
-        t = res.solve_time
-        res = nlp.solve(limits, res.w, res.lam_x, res.lam_g, floor=floor, backoff=backoff)
+        t, it = res.solve_time, res.iterations
+        res = nlp.solve(limits, res.w, res.lam_x, res.lam_g, backoff=backoff, **kw)
         res.solve_time += t
+        res.iterations += it
     return res, backoff
 
 
@@ -196,7 +200,13 @@ def smallest_accel(problem: Problem, limits: Limits, channel: str) -> tuple[floa
     return (nlp.slack_value(res.w) if res.success else math.nan), res, nlp
 
 
-def optimize(problem: Problem, *, verify_solution: bool = True, **limit_overrides: Any) -> Solution:
+def optimize(
+    problem: Problem,
+    *,
+    verify_solution: bool = True,
+    on_phase: Callable[[str], None] | None = None,
+    **limit_overrides: Any,
+) -> Solution:
     """Maximise the cycle's mean thrust (or efficiency) under the actuation limits.
 
     Parameters
@@ -205,6 +215,8 @@ def optimize(problem: Problem, *, verify_solution: bool = True, **limit_override
         The case; ``[limits]``, ``[objective]`` and ``[solver]`` set up the NLP.
     verify_solution : bool
         Run the mesh (2N) and regularization re-solves (the dense-grid check always runs).
+    on_phase : callable, optional
+        Called with the name of each phase as it starts (build, baseline, solve, verify).
     **limit_overrides : float or None
         Any ``[limits]`` key, e.g. ``heave_accel=3.0`` (m/s^2) or ``heave_accel_ratio=0.9``;
         None removes a limit.
@@ -216,13 +228,15 @@ def optimize(problem: Problem, *, verify_solution: bool = True, **limit_override
         solve carries its last iterate, flagged.
     """
     t_start = time.perf_counter()
-    ref = reference_of(problem)
-    limits = resolve_limits(problem, ref, **limit_overrides)
-    problem = problem.replace(**{k: v for k, v in limit_overrides.items()})
+    phase = on_phase or (lambda name: None)
+    phase("build")
+    problem = with_limits(problem, **limit_overrides)
+    limits = resolve_limits(problem, reference_of(problem))
     floor = _floor(problem)
     nlp = CycleNLP(problem)
     sol = Solution(status="failed", ipopt_status="not run", reason="", problem=problem, limits=limits)
 
+    phase("baseline")
     baseline: Baseline = best_beta(problem, limits)
     if baseline.beta is not None:
         sol.baseline_beta, sol.baseline_ct, sol.baseline_mode = baseline.beta, baseline.ct, baseline.mode or ""
@@ -260,6 +274,7 @@ def optimize(problem: Problem, *, verify_solution: bool = True, **limit_override
             sol.warm_start = "reference harmonic motion (no feasible beta)"
         sol.notes.append(f"started from the {sol.warm_start.split(' (')[0]}")
 
+    phase("solve")
     res, backoff = _solve_with_backoff(nlp, limits, w0, floor)
     sol.nlp_result, sol.backoff = res, backoff
     sol.ipopt_status, sol.iterations, sol.solve_time = res.return_status, res.iterations, res.solve_time
@@ -267,6 +282,7 @@ def optimize(problem: Problem, *, verify_solution: bool = True, **limit_override
     if sol.status != "optimal":
         sol.reason = f"Ipopt: {res.return_status}"
     _fill_metrics(sol, nlp, res)
+    phase("verify")
     ver = verify(nlp, res.w, limits)
     _fill_verification(sol, ver)
     if sol.status == "optimal" and not ver.passed:
@@ -319,10 +335,9 @@ def _regularization_check(
     if nlp.regularization == 0:
         sol.regularization_change = 0.0
         return
-    bare = CycleNLP(sol.problem, regularization=0.0)
-    r0, _ = _solve_with_backoff(bare, limits, res.w, floor, (res.lam_x, res.lam_g), backoff)
+    r0, _ = _solve_with_backoff(nlp, limits, res.w, floor, (res.lam_x, res.lam_g), backoff, regularization=0.0)
     if r0.success:
-        sol.regularization_change = bare.ct_cp(r0.w)[0] / sol.ct - 1
+        sol.regularization_change = nlp.ct_cp(r0.w)[0] / sol.ct - 1
     else:
         sol.notes.append(f"re-solve without regularization: {r0.return_status}")
 

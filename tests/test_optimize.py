@@ -1,0 +1,177 @@
+"""The optimizer: optimum vs baseline, limits between nodes, mesh convergence, multipliers,
+infeasibility, determinism. Each assertion would break if the NLP or its checks were wrong."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import foilopt
+from foilopt.model.evaluate import cycle_means
+from foilopt.ocp.verify import CT_TOL, LIMIT_TOL
+
+PAPER = {"limits": {"heave_accel_ratio": 0.9}}
+
+
+@pytest.fixture(scope="module")
+def paper_problem():
+    return foilopt.Problem.from_dict(PAPER)
+
+
+@pytest.fixture(scope="module")
+def paper_solution(paper_problem):
+    return foilopt.optimize(paper_problem)
+
+
+@pytest.fixture(scope="module")
+def coarse_problem():
+    """Fewer intervals for loops over limits: every property tested holds at any mesh."""
+    return foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": 50}})
+
+
+def test_paper_case_is_optimal_and_verified(paper_solution):
+    s = paper_solution
+    assert s.status == "optimal" and s.ipopt_status == "Solve_Succeeded" and s.reason == ""
+    assert s.limits_hold and all(v <= LIMIT_TOL * 15 for v in s.max_violation.values())
+    assert abs(s.ct_dense / s.ct - 1) < CT_TOL
+    assert s.converged and abs(s.mesh_change) < 1e-3
+    assert abs(s.regularization_change) < 1e-4
+    assert s.baseline_beta == pytest.approx(0.6366, abs=1e-3)
+    assert s.gain == pytest.approx(s.ct / s.baseline_ct - 1)
+    assert s.gain > 0.10  # the tool's reason to exist
+
+
+def test_dense_trajectory_respects_limits_independently(paper_solution):
+    """Recompute everything from the trajectory itself, not from the solution's own report."""
+    s, tr = paper_solution, paper_solution.trajectory
+    lim = s.limits.heave_accel
+    assert np.max(np.abs(tr.hddot)) <= lim * (1 + 1e-12)
+    assert np.degrees(np.max(np.abs(tr.alpha))) <= 15.0 * (1 + LIMIT_TOL)
+    np.testing.assert_allclose(tr.alpha, tr.theta - np.arctan(tr.hdot / s.problem.flow.speed), atol=1e-13)
+    # periodic and consistent: h integrates hdot (central differences on the uniform grid)
+    dt = tr.t.iloc[1] - tr.t.iloc[0]
+    dh = (np.roll(tr.h, -1) - np.roll(tr.h, 1)) / (2 * dt)
+    assert np.max(np.abs(dh - tr.hdot)) < 1e-3 * np.max(np.abs(tr.hdot))
+    ct, _, _, _ = cycle_means(s.problem, tr.t.to_numpy(), {c: tr[c].to_numpy() for c in tr.columns})
+    assert ct == pytest.approx(s.ct, rel=CT_TOL)
+    assert len(tr) == s.problem.solver.intervals * s.problem.solver.verify_factor
+
+
+@pytest.mark.parametrize("ratio", [0.85, 1.0, 1.3, 2.0])
+def test_optimum_beats_baseline(coarse_problem, ratio):
+    s = foilopt.optimize(coarse_problem, verify_solution=False, heave_accel_ratio=ratio)
+    assert s.status == "optimal"
+    assert math.isfinite(s.baseline_ct)
+    assert s.ct >= s.baseline_ct
+    b = foilopt.evaluate(coarse_problem, "modified", s.baseline_beta)
+    assert b.peak_heave_accel <= s.limits.heave_accel * (1 + 1e-9)  # the baseline is feasible
+
+
+def test_loose_limit_reaches_square(coarse_problem):
+    s = foilopt.optimize(coarse_problem, verify_solution=False, heave_accel_ratio=20.0)
+    assert s.status == "optimal"
+    assert s.ct >= foilopt.evaluate(coarse_problem, "square").ct
+
+
+def test_feasible_below_every_beta_profile(coarse_problem):
+    """Below the cosine profile's peak no beta is feasible; the optimizer still finds a cycle."""
+    cos_ratio = foilopt.evaluate(coarse_problem, "cosine").peak_heave_accel / (
+        coarse_problem.motion.heave_amplitude * coarse_problem.foil.chord * (2 * math.pi * 0.4 * 0.4 / 0.15) ** 2
+    )
+    s = foilopt.optimize(coarse_problem, verify_solution=False, heave_accel_ratio=0.95 * cos_ratio)
+    assert s.status == "optimal" and math.isnan(s.baseline_ct) and math.isnan(s.gain)
+    assert "no modified(beta) profile meets the limits" in s.notes
+    assert "minimum-peak" in s.warm_start
+    assert s.peak_heave_accel <= s.limits.heave_accel * (1 + 1e-12)
+
+
+def test_infeasible_limit_reports_reason(coarse_problem):
+    s = foilopt.optimize(coarse_problem, heave_accel_ratio=0.2)
+    assert s.status == "infeasible"
+    assert "below the smallest peak heave acceleration any admissible cycle needs" in s.reason
+    smallest = s.smallest_limit["heave_accel"]
+    assert s.limits.heave_accel < smallest
+    # just above that smallest limit the problem is feasible again
+    ok = foilopt.optimize(coarse_problem, verify_solution=False, heave_accel=smallest * 1.02)
+    assert ok.status == "optimal"
+
+
+def test_multiplier_sensitivity_matches_finite_difference(coarse_problem):
+    a = foilopt.optimize(coarse_problem, verify_solution=False).limits.heave_accel
+    mid = foilopt.optimize(coarse_problem, verify_solution=False, heave_accel=a)
+    d = 0.01 * a
+    up = foilopt.optimize(coarse_problem, verify_solution=False, heave_accel=a + d)
+    down = foilopt.optimize(coarse_problem, verify_solution=False, heave_accel=a - d)
+    fd = (up.ct - down.ct) / (2 * d)
+    assert fd > 0
+    assert mid.sensitivity["heave_accel"] == pytest.approx(fd, rel=0.05)
+
+
+def test_mesh_convergence(coarse_problem):
+    errs = []
+    s50 = foilopt.optimize(coarse_problem)
+    errs.append(abs(s50.mesh_change))
+    s100 = foilopt.optimize(coarse_problem.replace(intervals=100))
+    errs.append(abs(s100.mesh_change))
+    assert s100.converged and errs[1] < errs[0]
+
+
+def test_results_identical_across_runs(coarse_problem):
+    a = foilopt.optimize(coarse_problem, verify_solution=False)
+    b = foilopt.optimize(coarse_problem, verify_solution=False)
+    assert a.ct == b.ct and a.iterations == b.iterations
+    assert a.trajectory.equals(b.trajectory)
+
+
+@pytest.mark.parametrize(
+    ("mode", "limits"),
+    [("heave-harmonic", {"pitch_accel_ratio": 2.0}), ("free", {"heave_accel_ratio": 1.0, "pitch_accel_ratio": 1.5})],
+)
+def test_other_modes(mode, limits):
+    p = foilopt.Problem.from_dict({"motion": {"kinematics": mode}, "limits": limits, "solver": {"intervals": 50}})
+    s = foilopt.optimize(p, verify_solution=False)
+    assert s.status == "optimal" and s.limits_hold
+    assert s.ct >= s.baseline_ct
+    tr = s.trajectory
+    if mode == "free":
+        assert np.max(np.abs(tr.h)) <= p.motion.heave_amplitude * p.foil.chord * (1 + LIMIT_TOL)
+        assert abs(tr.h.iloc[0] + tr.h.iloc[-1]) < 1e-3 * p.foil.chord  # phase fixed: h(0) = 0
+        assert s.peak_pitch_accel <= s.limits.pitch_accel * (1 + 1e-12)
+    else:  # the heave is the prescribed harmonic one
+        np.testing.assert_allclose(np.max(np.abs(tr.h)), p.motion.heave_amplitude * p.foil.chord, rtol=1e-5)
+    assert s.peak_pitch_accel <= s.limits.pitch_accel * (1 + 1e-12)
+
+
+def test_rate_limit_holds_and_has_a_multiplier(coarse_problem):
+    free_rate = np.max(np.abs(foilopt.optimize(coarse_problem, verify_solution=False).trajectory.hdot))
+    s = foilopt.optimize(coarse_problem, verify_solution=False, heave_rate=0.9 * free_rate)
+    assert s.status == "optimal"
+    assert np.max(np.abs(s.trajectory.hdot)) <= 0.9 * free_rate * (1 + LIMIT_TOL)
+    assert s.sensitivity["heave_rate"] > 0
+
+
+def test_efficiency_objective_with_ct_floor():
+    p = foilopt.Problem.from_dict(
+        {**PAPER, "objective": {"maximize": "efficiency", "min_ct": 0.9}, "solver": {"intervals": 50}}
+    )
+    s = foilopt.optimize(p, verify_solution=False)
+    assert s.status == "optimal"
+    assert s.ct >= 0.9 - 1e-8
+    thrust = foilopt.optimize(p.replace(maximize="thrust", min_ct=None), verify_solution=False)
+    assert s.efficiency >= thrust.efficiency
+
+
+def test_to_json_roundtrip(paper_solution):
+    data = json.loads(paper_solution.to_json())
+    assert data["status"] == "optimal" and data["casadi_version"] and data["foilopt_version"]
+    assert foilopt.Problem.from_dict(data["problem"]) == paper_solution.problem
+    assert data["ct"] == pytest.approx(paper_solution.ct)
+    assert set(data["max_violation"]) == {"alpha", "heave_accel"}
+
+
+def test_failure_is_a_status_not_an_exception(coarse_problem):
+    s = foilopt.optimize(coarse_problem.replace(max_iter=2))
+    assert s.status == "failed" and "Maximum_Iterations_Exceeded" in s.reason
+    assert s.trajectory is not None  # the last iterate, flagged
+    assert not s.ok
