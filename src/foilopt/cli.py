@@ -100,7 +100,48 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     return EXIT_OK
 
 
-STUDY_COMMANDS: dict[str, Callable[[Problem, Path, bool], int]] = {"profiles": cmd_profiles, "solve": cmd_solve}
+def cmd_pareto(
+    problem: Problem,
+    out: Path,
+    quiet: bool = False,
+    points: int = 40,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    limit: str | None = None,
+    verify: bool = True,
+) -> int:
+    """Trace the front of optimal CT against an acceleration limit; write pareto.csv and pareto.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from foilopt import plots
+    from foilopt.io.results import write_csv, write_figure
+    from foilopt.studies.pareto import default_channel, family_curve, pareto, reference_peak
+
+    channel = limit or default_channel(problem)
+    if channel == "heave" and problem.motion.kinematics == "heave-harmonic":
+        raise ProblemError(f"{problem.source}: --limit heave: the heave is prescribed in heave-harmonic mode")
+    if channel == "pitch" and problem.motion.kinematics == "pitch-harmonic":
+        raise ProblemError(f"{problem.source}: --limit pitch: the pitch is prescribed in pitch-harmonic mode")
+    folder = out / problem.name
+    t0 = time.perf_counter()
+    front = pareto(problem, jobs=jobs, points=points, channel=channel, scheduler=scheduler,
+                   cache_dir=str(folder / ".cache" / "pareto"), verify=verify, show_progress=not quiet)  # fmt: skip
+    curve, named = family_curve(problem, channel)
+    fig = plots.pareto_front(front, curve, named, problem, channel, reference_peak(problem, channel))
+    write_csv(folder / "pareto.csv", front)
+    write_figure(folder / "pareto.png", fig)
+    n_bad = int((front.status != "optimal").sum())
+    if not quiet:
+        _say(
+            f"pareto: {len(front)} points ({n_bad} not optimal) in {time.perf_counter() - t0:.1f} s; smallest feasible "
+            f"{channel} accel {front.smallest_limit.iloc[0]:.4g}; largest gain over beta {front.gain.max():+.1%}; "
+            f"wrote {folder}/"
+        )
+    return EXIT_OK if n_bad == 0 else EXIT_FAILED
+
+
+STUDY_COMMANDS: dict[str, Callable[..., int]] = {"profiles": cmd_profiles, "solve": cmd_solve, "pareto": cmd_pareto}
 
 
 def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool) -> int:
@@ -143,6 +184,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
     s.add_argument("--quiet", action="store_true", help="no progress output")
 
+    pa = sub.add_parser("pareto", help="the front of optimal CT against an acceleration limit")
+    pa.add_argument("file", type=Path, help="TOML problem file")
+    pa.add_argument("--points", type=int, default=40, help="limits on the front (default 40)")
+    pa.add_argument("--jobs", type=int, default=1, help="parallel sub-chains in worker processes (default 1)")
+    pa.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port")
+    pa.add_argument("--limit", choices=("heave", "pitch"), default=None, help="which acceleration limit to sweep")
+    pa.add_argument("--no-verify", action="store_true", help="skip the 2N mesh re-solve at each point")
+    pa.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
+    pa.add_argument("--quiet", action="store_true", help="no progress output")
+
     r = sub.add_parser("regenerate", help="rerun every shipped problem's studies (the committed results)")
     r.add_argument("--problems", type=Path, default=Path("problems"), help="folder of *.toml problem files")
     r.add_argument("--out", type=Path, default=Path("results"), help="results root")
@@ -160,8 +211,15 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "regenerate":
             return cmd_regenerate(args.problems, args.out, args.quiet)
         problem = Problem.from_toml(args.file)
+        extra = {}
+        if args.command == "pareto":
+            for name, value in (("points", args.points), ("jobs", args.jobs)):
+                if value < 1 or (name == "points" and value < 2):
+                    raise ProblemError(f"--{name} = {value}: expected an integer >= {2 if name == 'points' else 1}")
+            extra = {"points": args.points, "jobs": args.jobs, "scheduler": args.scheduler, "limit": args.limit,
+                     "verify": not args.no_verify}  # fmt: skip
         try:
-            return STUDY_COMMANDS[args.command](problem, args.out, args.quiet)
+            return STUDY_COMMANDS[args.command](problem, args.out, args.quiet, **extra)
         except ModelError as exc:  # the file is valid but the model cannot serve it
             raise ProblemError(f"{problem.source}: {exc}") from None
     except ProblemError as exc:

@@ -147,3 +147,59 @@ def cycle(solution, references: dict):
     )
     fig.tight_layout(rect=(0, 0, 1, 0.92))
     return fig
+
+
+def pareto_front(front, curve, named, problem, channel: str, reference_peak: float):
+    """The optimal front of CT against the acceleration limit, over the beta family and the
+    named profiles (square as its asymptote); below it, the gain over the beta baseline.
+
+    Parameters
+    ----------
+    front : DataFrame
+        :func:`foilopt.pareto`'s table.
+    curve, named : DataFrame
+        :func:`foilopt.studies.pareto.family_curve`'s tables.
+    problem : Problem
+        The case (for the title).
+    channel : {"heave", "pitch"}
+        The swept limit.
+    reference_peak : float
+        The harmonic motion's peak acceleration (for the relative axis).
+    """
+    unit = "m/s$^2$" if channel == "heave" else "rad/s$^2$"
+    ok = front[front.status == "optimal"]
+    bad = front[front.status != "optimal"]
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 8), sharex=True, gridspec_kw={"height_ratios": [2.2, 1]})
+    ax.plot(ok.limit, ok.ct, "o-", color="tab:red", ms=3.5, lw=1.6, label="optimum (collocation NLP)")
+    fin = curve[np.isfinite(curve.peak)]
+    ax.plot(fin.peak, fin.ct, "-", color="tab:gray", lw=1.4, label="modified(beta), beta in (0, 1]")
+    for r in named.itertuples():
+        style = PROFILE_STYLE[r.profile]
+        if np.isfinite(r.peak):
+            ax.plot(r.peak, r.ct, ls="none", ms=8, label=f"{r.profile} (CT = {r.ct:.3f})", **style)
+        else:
+            ax.axhline(
+                r.ct, color=style["color"], ls=":", lw=1.2, label=f"{r.profile}: CT = {r.ct:.3f} at infinite accel"
+            )
+    if len(bad):
+        ax.plot(bad.limit, np.full(len(bad), ax.get_ylim()[0]), "kx", ms=8, label=f"not optimal ({len(bad)})")
+    smallest = front.smallest_limit.iloc[0] if "smallest_limit" in front else np.nan
+    for a in (ax, ax2):
+        if np.isfinite(smallest):
+            a.axvline(smallest, color="tab:purple", lw=0.9, ls="--")
+        a.grid(alpha=0.3)
+    if np.isfinite(smallest):
+        ax.text(smallest, 0.5 * sum(ax.get_ylim()), " smallest feasible limit", color="tab:purple", fontsize=8,
+                rotation=90, va="center")  # fmt: skip
+    ax.set_ylabel("mean thrust coefficient CT")
+    ax.legend(fontsize=8, loc="lower right")
+    top = ax.secondary_xaxis("top", functions=(lambda x: x / reference_peak, lambda r: r * reference_peak))
+    top.set_xlabel(f"limit / harmonic peak ({reference_peak:.3g} {unit})")
+    ax2.plot(ok.limit, 100 * ok.gain, "o-", color="tab:red", ms=3.5)
+    ax2.set_ylabel("gain over beta baseline (%)")
+    ax2.set_xlabel(f"{channel} acceleration limit ({unit})")
+    ax2.set_xlim(0, 1.08 * front.limit.max())
+    fig.suptitle(f"{problem.name}: {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
+                 f"h0/c = {problem.motion.heave_amplitude:g}", fontsize=9)  # fmt: skip
+    fig.tight_layout()
+    return fig

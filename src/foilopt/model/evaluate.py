@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from math import pi, radians
 
 import numpy as np
@@ -23,8 +24,9 @@ _GL_X = 0.5 + 0.5 * np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
 _GL_W = np.array([5.0, 8.0, 5.0]) / 18.0
 
 
+@lru_cache(maxsize=256)
 def reference_of(problem: Problem) -> Reference:
-    """The reference harmonic motion of a problem (theta0 solved, SI units)."""
+    """The reference harmonic motion of a problem (theta0 solved, SI units; cached per problem)."""
     m = problem.motion
     return reference(
         speed=problem.flow.speed,

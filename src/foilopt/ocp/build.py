@@ -23,10 +23,12 @@ import numpy as np
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import constants_of, reference_of
 from foilopt.model.forces import loads
-from foilopt.ocp.limits import Limits
+from foilopt.ocp.limits import Limits, resolve_limits
 from foilopt.ocp.transcription import Collocation
 
 Goal = Literal["thrust", "efficiency", "min-heave-accel", "min-pitch-accel"]
+#: Limits on states, checked between nodes: (channel, row: 0 position, 1 rate).
+PATH_ROWS = {"heave_rate": ("heave", 1), "pitch_rate": ("pitch", 1), "heave_amplitude": ("heave", 0)}
 TWO_PI = 2 * math.pi
 
 
@@ -59,6 +61,9 @@ class CycleNLP:
         Mesh intervals N (default ``[solver] intervals``).
     regularization : float, optional
         Weight of the control-jump penalty (default ``[solver] regularization``).
+    path_limits : iterable of str, optional
+        Which of ``heave_rate``, ``pitch_rate``, ``heave_amplitude`` the NLP checks between
+        nodes (default: those the problem limits). A solve may not set others.
     """
 
     def __init__(
@@ -67,6 +72,7 @@ class CycleNLP:
         goal: Goal | None = None,
         intervals: int | None = None,
         regularization: float | None = None,
+        path_limits: tuple[str, ...] | None = None,
     ) -> None:
         t0 = time.perf_counter()
         self.problem = problem
@@ -76,6 +82,10 @@ class CycleNLP:
         self.col = Collocation.make(problem.solver.scheme, problem.solver.degree)  # type: ignore[arg-type]
         self.ref = ref = reference_of(problem)
         self.fc = fc = constants_of(problem)
+        if path_limits is None:
+            finite = resolve_limits(problem, ref).active()
+            path_limits = tuple(name for name in PATH_ROWS if name in finite)
+        self.path_limits = tuple(path_limits)
         mode = problem.motion.kinematics
         self.heave_free = mode in ("pitch-harmonic", "free")
         self.pitch_free = mode in ("heave-harmonic", "free")
@@ -148,8 +158,11 @@ class CycleNLP:
         tau_mid = ((np.arange(N)[:, None] + s_mid[None, :]) / N).ravel()
         chan_mid = self._channel_values(tau_mid, X_mid, U_nodes)
         add("alpha_mid", chan_mid["theta"] - ca.atan(chan_mid["hdot"] / fc.speed), -ref.alpha_max, ref.alpha_max)
-        for i, c in enumerate(self.channels):  # scaled positions and rates between nodes
-            add(f"{c}_mid", X_mid[2 * i : 2 * i + 2, :], -np.inf, np.inf)
+        for name in self.path_limits:  # scaled positions and rates between nodes, where limited
+            c, row = PATH_ROWS[name]
+            if c in self.channels:
+                i = self.channels.index(c)
+                add(f"{name}_mid", X_mid[2 * i + row, :], -np.inf, np.inf)
 
         # Cycle means by the collocation quadrature.
         colpts = np.array([k * (d + 1) + j for k in range(N) for j in range(1, d + 1)])
@@ -252,6 +265,13 @@ class CycleNLP:
         showed them to exceed between those points.
         """
         backoff = backoff or {}
+        for name in PATH_ROWS:
+            if (
+                math.isfinite(getattr(limits, name))
+                and name not in self.path_limits
+                and PATH_ROWS[name][0] in self.channels
+            ):
+                raise ValueError(f"this NLP was built without {name} checks between nodes: build it with that limit")
         lbx = np.full(self.n_w, -np.inf)
         ubx = np.full(self.n_w, np.inf)
         lim = self._channel_limits(limits, backoff)
@@ -279,10 +299,11 @@ class CycleNLP:
         for name in ("alpha", "alpha_mid"):
             lbg[self._g_slices[name]], ubg[self._g_slices[name]] = -a_max, a_max
         lim = self._channel_limits(limits, backoff)
-        for c in self.channels:
-            sl = self._g_slices[f"{c}_mid"]
-            rows = np.tile([lim[c][0], lim[c][1]], (sl.stop - sl.start) // 2)
-            lbg[sl], ubg[sl] = -rows, rows
+        for name in self.path_limits:
+            c, row = PATH_ROWS[name]
+            if c in self.channels:
+                sl = self._g_slices[f"{name}_mid"]
+                lbg[sl], ubg[sl] = -lim[c][row], lim[c][row]
         p = 0.0
         if "floor" in self._g_slices:
             sl = self._g_slices["floor"]
@@ -429,13 +450,13 @@ class CycleNLP:
         idx = self._u_index[i]
         return float(np.sum(lam_x[idx] * np.sign(w[idx])))
 
-    def state_multipliers(self, result: NLPResult, channel: str, row: int) -> float:
-        """As :meth:`control_multipliers`, for the limit on a channel's position (row 0) or
-        rate (row 1): its bounds at the nodes and its constraints at the check points."""
-        i = self.channels.index(channel)
-        idx = self._x_index[2 * i + row]
+    def state_multipliers(self, result: NLPResult, name: str) -> float:
+        """As :meth:`control_multipliers`, for a state limit (``heave_rate``, ``pitch_rate``,
+        ``heave_amplitude``): its bounds at the nodes and its constraints at the check points."""
+        c, row = PATH_ROWS[name]
+        idx = self._x_index[2 * self.channels.index(c) + row]
         total = np.sum(result.lam_x[idx] * np.sign(result.w[idx]))
-        sl = self._g_slices[f"{channel}_mid"]
-        gv = np.array(self._g_fn(result.w, [0.0, 0.0])).ravel()[sl][row::2]
-        total += np.sum(result.lam_g[sl][row::2] * np.sign(gv))
+        sl = self._g_slices[f"{name}_mid"]
+        gv = np.array(self._g_fn(result.w, [0.0, 0.0])).ravel()[sl]
+        total += np.sum(result.lam_g[sl] * np.sign(gv))
         return float(total)

@@ -19,7 +19,7 @@ from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.ocp.build import CycleNLP, NLPResult
 from foilopt.ocp.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.verify import LIMIT_TOL, Verification, continuous_excess, limit_values, verify
-from foilopt.studies.baseline import Baseline, best_beta
+from foilopt.studies.baseline import Baseline, Baselines
 
 MESH_TOL = 1e-3
 #: Limits imposed at nodes and check points only, whose between-node excess is backed off.
@@ -109,6 +109,7 @@ class Solution:
     notes: list[str] = field(default_factory=list)
     trajectory: pd.DataFrame | None = field(default=None, repr=False)
     nlp_result: NLPResult | None = field(default=None, repr=False)
+    fine_result: NLPResult | None = field(default=None, repr=False)
 
     @property
     def ok(self) -> bool:
@@ -123,7 +124,7 @@ class Solution:
             "limits_si": {k: v for k, v in self.limits.as_dict().items() if math.isfinite(v)},
             "limit_units": {**LIMIT_UNITS, "heave_amplitude": "m"},
         }
-        skip = {"problem", "limits", "trajectory", "nlp_result"}
+        skip = {"problem", "limits", "trajectory", "nlp_result", "fine_result"}
         for key, value in self.__dict__.items():
             if key not in skip:
                 out[key] = value
@@ -186,18 +187,150 @@ def _trajectory_start(nlp: CycleNLP, traj: pd.DataFrame) -> np.ndarray:
     return nlp.pack(traj.t.to_numpy(), {c: traj[c].to_numpy() for c in traj.columns})
 
 
-def smallest_accel(problem: Problem, limits: Limits, channel: str) -> tuple[float, NLPResult, CycleNLP]:
-    """The smallest peak acceleration of ``channel`` ("heave" or "pitch") that any admissible
-    cycle can meet under the other limits: an NLP that minimises the peak itself.
+class Optimizer:
+    """Build once, call many: the NLPs of one problem, solved for any limits.
 
-    Returns the peak (SI; NaN when that NLP fails), its result and its NLP.
+    Holds the N-interval NLP, the 2N one for the mesh check (built on first use) and
+    the beta families of the baseline. :meth:`solve` can warm-start from a neighbouring
+    solution (primal and dual), which is how a front is traced. Holds CasADi objects:
+    rebuild it from the problem in each worker process, never pickle it.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case; its ``[limits]`` are the default limits of :meth:`solve` and decide
+        which state limits the NLP checks between nodes.
+    verify_solution : bool
+        Run the mesh (2N) and regularization re-solves on every optimum.
     """
-    goal = "min-heave-accel" if channel == "heave" else "min-pitch-accel"
-    nlp = CycleNLP(problem, goal=goal)  # type: ignore[arg-type]
-    free_limits = limits.with_(**{f"{channel}_accel": math.inf})
-    w0 = _trajectory_start(nlp, evaluate(problem, "harmonic").trajectory)
-    res, _ = _solve_with_backoff(nlp, free_limits, w0, floor=None)
-    return (nlp.slack_value(res.w) if res.success else math.nan), res, nlp
+
+    def __init__(self, problem: Problem, verify_solution: bool = True) -> None:
+        self.problem = problem
+        self.ref = reference_of(problem)
+        self.limits = resolve_limits(problem, self.ref)
+        self.verify_solution = verify_solution
+        self.nlp = CycleNLP(problem)
+        self.baselines = Baselines(problem)
+        self._fine: CycleNLP | None = None
+        self._min_peak: dict[str, tuple[float, NLPResult, CycleNLP]] = {}
+        self.floor = _floor(problem)
+
+    def smallest_accel(self, channel: str, limits: Limits | None = None) -> tuple[float, NLPResult, CycleNLP]:
+        """The smallest peak acceleration of ``channel`` ("heave" or "pitch") that any admissible
+        cycle can meet under the other limits: an NLP that minimises the peak itself.
+
+        Returns the peak (SI; NaN when that NLP fails), its result and its NLP.
+        """
+        limits = limits or self.limits
+        key = (channel, tuple(v for k, v in limits.as_dict().items() if k != f"{channel}_accel"))
+        if key not in self._min_peak:
+            goal = "min-heave-accel" if channel == "heave" else "min-pitch-accel"
+            nlp = CycleNLP(self.problem, goal=goal, path_limits=self.nlp.path_limits)  # type: ignore[arg-type]
+            free_limits = limits.with_(**{f"{channel}_accel": math.inf})
+            w0 = _trajectory_start(nlp, evaluate(self.problem, "harmonic").trajectory)
+            res, _ = _solve_with_backoff(nlp, free_limits, w0, floor=None)
+            self._min_peak[key] = ((nlp.slack_value(res.w) if res.success else math.nan), res, nlp)
+        return self._min_peak[key]
+
+    def _start(self, sol: Solution, limits: Limits, baseline: Baseline) -> np.ndarray | None:
+        """Initial point from the baseline, or from the minimum-peak cycle; None when infeasible
+        (``sol`` then carries the status and reason)."""
+        nlp = self.nlp
+        if baseline.beta is not None:
+            sol.warm_start = f"modified({baseline.beta:.6g}) baseline, {baseline.mode}"
+            return _trajectory_start(nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
+        sol.notes.append("no modified(beta) profile meets the limits")
+        w0 = None
+        for channel in nlp.channels:
+            limit = getattr(limits, f"{channel}_accel")
+            if not math.isfinite(limit):
+                continue
+            smallest, res_min, nlp_min = self.smallest_accel(channel, limits)
+            sol.smallest_limit[f"{channel}_accel"] = smallest
+            if math.isnan(smallest):
+                sol.status, sol.ipopt_status = _status(res_min), res_min.return_status
+                sol.reason = f"no admissible cycle under the other limits (minimum-peak NLP: {res_min.return_status})"
+                return None
+            if limit < smallest * (1 - 1e-9):
+                unit = LIMIT_UNITS[f"{channel}_accel"]
+                sol.status, sol.ipopt_status = "infeasible", "not run"
+                sol.reason = (
+                    f"{channel}_accel = {limit:.6g} {unit} is below the smallest peak {channel} acceleration "
+                    f"any admissible cycle needs, {smallest:.6g} {unit}"
+                )
+                return None
+            if w0 is None:
+                t, st = nlp_min.dense(res_min.w, self.problem.solver.verify_factor)
+                w0 = nlp.pack(t, st)
+                sol.warm_start = f"minimum-peak-{channel}-acceleration cycle (no feasible beta)"
+        if w0 is None:
+            w0 = _trajectory_start(nlp, evaluate(self.problem, "harmonic").trajectory)
+            sol.warm_start = "reference harmonic motion (no feasible beta)"
+        sol.notes.append(f"started from the {sol.warm_start.split(' (')[0]}")
+        return w0
+
+    def solve(
+        self,
+        limits: Limits | None = None,
+        warm: Solution | None = None,
+        on_phase: Callable[[str], None] | None = None,
+    ) -> Solution:
+        """Solve for ``limits`` (default: the problem's), warm-starting from ``warm`` if given.
+
+        A failed warm start falls back to a cold start from the baseline (or the
+        minimum-peak cycle), and the notes say so.
+        """
+        t_start = time.perf_counter()
+        phase = on_phase or (lambda name: None)
+        limits = limits or self.limits
+        nlp = self.nlp
+        sol = Solution(status="failed", ipopt_status="not run", reason="", problem=self.problem, limits=limits)
+
+        phase("baseline")
+        baseline = self.baselines.best(limits)
+        if baseline.beta is not None:
+            sol.baseline_beta, sol.baseline_ct, sol.baseline_mode = baseline.beta, baseline.ct, baseline.mode or ""
+
+        phase("solve")
+        res = None
+        backoff: dict[str, float] = {}
+        prev = warm.nlp_result if warm is not None else None
+        if prev is not None and prev.success:
+            res, backoff = _solve_with_backoff(nlp, limits, prev.w, self.floor, (prev.lam_x, prev.lam_g), warm.backoff)
+            sol.warm_start = "neighbouring solution (primal and dual)"
+            if not res.success:
+                sol.notes.append(f"warm start failed ({res.return_status}); cold start")
+        if res is None or not res.success:
+            w0 = self._start(sol, limits, baseline)
+            if w0 is None:
+                sol.total_time = time.perf_counter() - t_start
+                return sol
+            tried = res
+            res, backoff = _solve_with_backoff(nlp, limits, w0, self.floor)
+            if tried is not None:
+                res.solve_time += tried.solve_time
+                res.iterations += tried.iterations
+        sol.nlp_result, sol.backoff = res, backoff
+        sol.ipopt_status, sol.iterations, sol.solve_time = res.return_status, res.iterations, res.solve_time
+        sol.status = _status(res)
+        if sol.status != "optimal":
+            sol.reason = f"Ipopt: {res.return_status}"
+        _fill_metrics(sol, nlp, res)
+
+        phase("verify")
+        ver = verify(nlp, res.w, limits)
+        _fill_verification(sol, ver)
+        if sol.status == "optimal" and not ver.passed:
+            sol.status, sol.reason = "failed", f"verification failed: {ver.reason()}"
+        if sol.status == "optimal":
+            sol.sensitivity = _sensitivity(nlp, res, limits)
+            if self.verify_solution:
+                _regularization_check(sol, nlp, res, limits, self.floor, backoff)
+                if self._fine is None:
+                    self._fine = CycleNLP(self.problem, intervals=2 * nlp.N, path_limits=nlp.path_limits)
+                _mesh_check(sol, self._fine, ver, limits, self.floor, backoff, warm.fine_result if warm else None)
+        sol.total_time = time.perf_counter() - t_start
+        return sol
 
 
 def optimize(
@@ -226,72 +359,18 @@ def optimize(
     Solution
         Never raises on a solver failure: the status says what happened, and a failed
         solve carries its last iterate, flagged.
+
+    Examples
+    --------
+    >>> sol = foilopt.optimize(foilopt.Problem(), heave_accel_ratio=0.9)  # doctest: +SKIP
+    >>> sol.status, round(sol.ct, 3), round(sol.gain, 3)  # doctest: +SKIP
+    ('optimal', 1.102, 0.175)
     """
     t_start = time.perf_counter()
-    phase = on_phase or (lambda name: None)
-    phase("build")
-    problem = with_limits(problem, **limit_overrides)
-    limits = resolve_limits(problem, reference_of(problem))
-    floor = _floor(problem)
-    nlp = CycleNLP(problem)
-    sol = Solution(status="failed", ipopt_status="not run", reason="", problem=problem, limits=limits)
-
-    phase("baseline")
-    baseline: Baseline = best_beta(problem, limits)
-    if baseline.beta is not None:
-        sol.baseline_beta, sol.baseline_ct, sol.baseline_mode = baseline.beta, baseline.ct, baseline.mode or ""
-        w0 = _trajectory_start(nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
-        sol.warm_start = f"modified({baseline.beta:.6g}) baseline, {baseline.mode}"
-    else:
-        sol.notes.append("no modified(beta) profile meets the limits")
-        w0 = None
-        for channel in nlp.channels:
-            limit = getattr(limits, f"{channel}_accel")
-            if not math.isfinite(limit):
-                continue
-            smallest, res_min, nlp_min = smallest_accel(problem, limits, channel)
-            sol.smallest_limit[f"{channel}_accel"] = smallest
-            if math.isnan(smallest):
-                sol.status, sol.ipopt_status = _status(res_min), res_min.return_status
-                sol.reason = f"no admissible cycle under the other limits (minimum-peak NLP: {res_min.return_status})"
-                sol.total_time = time.perf_counter() - t_start
-                return sol
-            if limit < smallest * (1 - 1e-9):
-                unit = LIMIT_UNITS[f"{channel}_accel"]
-                sol.status, sol.ipopt_status = "infeasible", "not run"
-                sol.reason = (
-                    f"{channel}_accel = {limit:.6g} {unit} is below the smallest peak {channel} acceleration "
-                    f"any admissible cycle needs, {smallest:.6g} {unit}"
-                )
-                sol.total_time = time.perf_counter() - t_start
-                return sol
-            if w0 is None:
-                t, st = nlp_min.dense(res_min.w, problem.solver.verify_factor)
-                w0 = nlp.pack(t, st)
-                sol.warm_start = f"minimum-peak-{channel}-acceleration cycle (no feasible beta)"
-        if w0 is None:
-            w0 = _trajectory_start(nlp, evaluate(problem, "harmonic").trajectory)
-            sol.warm_start = "reference harmonic motion (no feasible beta)"
-        sol.notes.append(f"started from the {sol.warm_start.split(' (')[0]}")
-
-    phase("solve")
-    res, backoff = _solve_with_backoff(nlp, limits, w0, floor)
-    sol.nlp_result, sol.backoff = res, backoff
-    sol.ipopt_status, sol.iterations, sol.solve_time = res.return_status, res.iterations, res.solve_time
-    sol.status = _status(res)
-    if sol.status != "optimal":
-        sol.reason = f"Ipopt: {res.return_status}"
-    _fill_metrics(sol, nlp, res)
-    phase("verify")
-    ver = verify(nlp, res.w, limits)
-    _fill_verification(sol, ver)
-    if sol.status == "optimal" and not ver.passed:
-        sol.status, sol.reason = "failed", f"verification failed: {ver.reason()}"
-    if sol.status == "optimal":
-        sol.sensitivity = _sensitivity(nlp, res, limits)
-        if verify_solution:
-            _regularization_check(sol, nlp, res, limits, floor, backoff)
-            _mesh_check(sol, nlp, ver, limits, floor, backoff)
+    if on_phase:
+        on_phase("build")
+    opt = Optimizer(with_limits(problem, **limit_overrides), verify_solution=verify_solution)
+    sol = opt.solve(on_phase=on_phase)
     sol.total_time = time.perf_counter() - t_start
     return sol
 
@@ -322,9 +401,9 @@ def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, flo
         if math.isfinite(getattr(limits, f"{c}_accel")):
             out[f"{c}_accel"] = nlp.control_multipliers(res.lam_x, res.w, c) / nlp.scales[c][2]
         if math.isfinite(getattr(limits, f"{c}_rate")):
-            out[f"{c}_rate"] = nlp.state_multipliers(res, c, 1) / nlp.scales[c][1]
+            out[f"{c}_rate"] = nlp.state_multipliers(res, f"{c}_rate") / nlp.scales[c][1]
     if "heave" in nlp.channels and math.isfinite(limits.heave_amplitude):
-        out["heave_amplitude"] = nlp.state_multipliers(res, "heave", 0) / nlp.scales["heave"][0]
+        out["heave_amplitude"] = nlp.state_multipliers(res, "heave_amplitude") / nlp.scales["heave"][0]
     return out
 
 
@@ -343,14 +422,25 @@ def _regularization_check(
 
 
 def _mesh_check(
-    sol: Solution, nlp: CycleNLP, ver: Verification, limits: Limits, floor: float | None, backoff: dict[str, float]
+    sol: Solution,
+    fine: CycleNLP,
+    ver: Verification,
+    limits: Limits,
+    floor: float | None,
+    backoff: dict[str, float],
+    warm: NLPResult | None = None,
 ) -> None:
-    """Re-solve on 2N intervals from the solution and report the relative CT change."""
-    fine = CycleNLP(sol.problem, intervals=2 * nlp.N)
-    w0 = _trajectory_start(fine, ver.trajectory)
-    r2, _ = _solve_with_backoff(fine, limits, w0, floor, backoff={k: v / 4 for k, v in backoff.items()})
+    """Re-solve on the 2N-interval NLP ``fine`` and report the relative CT change: warm from the
+    neighbouring point's fine solution when there is one, else from this solution interpolated."""
+    r2 = None
+    if warm is not None and warm.success:
+        r2, _ = _solve_with_backoff(fine, limits, warm.w, floor, (warm.lam_x, warm.lam_g), backoff)
+    if r2 is None or not r2.success:
+        w0 = _trajectory_start(fine, ver.trajectory)
+        r2, _ = _solve_with_backoff(fine, limits, w0, floor, backoff={k: v / 4 for k, v in backoff.items()})
+    sol.fine_result = r2
     if r2.success:
         sol.mesh_change = fine.ct_cp(r2.w)[0] / sol.ct - 1
         sol.converged = abs(sol.mesh_change) < MESH_TOL
     else:
-        sol.notes.append(f"re-solve on {2 * nlp.N} intervals: {r2.return_status}")
+        sol.notes.append(f"re-solve on {fine.N} intervals: {r2.return_status}")

@@ -1,16 +1,19 @@
 """The modified(beta) baseline: the beta profile that respects the limits with the largest CT.
 
-Peak accelerations and rates are the exact ones of :meth:`Motion.peak`. The
-search scans beta, locates each feasibility boundary with Brent's method and
-maximises CT on every feasible interval with a bounded scalar search, so the
-answer is not a grid value. In ``free`` mode both prescribed families are
-candidates (each must also keep |h| <= h0).
+Peak accelerations and rates are the exact ones of :meth:`Motion.peak`. A
+:class:`BetaFamily` caches peaks and CT per beta (they do not depend on the
+limits), so a sweep over limits pays for the family once. For given limits the
+search scans a beta grid, locates each feasibility boundary with Brent's method,
+and refines the CT maximum of each feasible interval with a bounded scalar
+search around its best grid point: the answer is not a grid value. In ``free``
+mode both prescribed families are candidates (each must also keep |h| <= h0).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -22,6 +25,7 @@ from foilopt.ocp.limits import Limits
 BETA_MIN = 1e-3
 #: Feasibility slack on the limits (relative): peaks are exact, this only absorbs round-off.
 _REL = 1e-12
+_PEAK_KEYS = {"heave_accel": "hddot", "pitch_accel": "thetaddot", "heave_rate": "hdot", "pitch_rate": "thetadot"}
 
 
 @dataclass
@@ -47,81 +51,90 @@ class Baseline:
         return self.metrics.ct if self.metrics is not None else math.nan
 
 
-def _margins(problem: Problem, beta: float, limits: Limits) -> dict[str, float]:
-    """limit - peak for every finite limit (>= 0 when feasible), relative to the limit."""
-    motion = motion_of(problem, "modified", beta)
-    checks = {
-        "heave_accel": ("hddot", limits.heave_accel),
-        "pitch_accel": ("thetaddot", limits.pitch_accel),
-        "heave_rate": ("hdot", limits.heave_rate),
-        "pitch_rate": ("thetadot", limits.pitch_rate),
-    }
-    out = {}
-    for name, (key, lim) in checks.items():
-        if math.isfinite(lim):
-            out[name] = 1.0 - motion.peak(key) / lim
-    if math.isfinite(limits.heave_amplitude):
-        amp = evaluate(problem, "modified", beta).heave_amplitude * problem.foil.chord
-        out["heave_amplitude"] = 1.0 - amp / limits.heave_amplitude
-    return out
+NO_BASELINE = Baseline(None, None, None)
 
 
-def _feasible(m: dict[str, float]) -> bool:
-    return all(v >= -_REL for v in m.values())
+class BetaFamily:
+    """modified(beta) in one prescribed mode, with its peaks and CT cached per beta.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case, in ``pitch-harmonic`` or ``heave-harmonic`` mode.
+    grid : int
+        Beta values scanned in [1e-3, 1] before refinement.
+    """
+
+    def __init__(self, problem: Problem, grid: int = 41) -> None:
+        self.problem = problem
+        self.betas = np.linspace(BETA_MIN, 1.0, grid)
+        self.peak = cache(lambda beta, name: motion_of(problem, "modified", beta).peak(_PEAK_KEYS[name]))
+        # CT and heave amplitude per beta (not the trajectories: a long sweep visits many betas).
+        self._scalars = cache(lambda beta: (lambda m: (m.ct, m.heave_amplitude))(evaluate(problem, "modified", beta)))
+        self.ct = lambda beta: self._scalars(beta)[0]
+
+    def worst_margin(self, beta: float, limits: Limits) -> float:
+        """min over the finite limits of ``1 - peak/limit`` (>= 0 when beta is feasible)."""
+        beta = float(beta)
+        margins = [
+            1.0 - self.peak(beta, n) / getattr(limits, n) for n in _PEAK_KEYS if math.isfinite(getattr(limits, n))
+        ]
+        if math.isfinite(limits.heave_amplitude):
+            amp = self._scalars(beta)[1] * self.problem.foil.chord
+            margins.append(1.0 - amp / limits.heave_amplitude)
+        return min(margins, default=1.0)
+
+    def best(self, limits: Limits) -> Baseline:
+        """Best feasible beta for ``limits`` (or none)."""
+        margin = lambda b: self.worst_margin(b, limits)
+        betas = self.betas
+        ok = np.array([margin(b) >= -_REL for b in betas])
+        if not ok.any():
+            return NO_BASELINE
+        best_beta, best_ct = None, -math.inf
+        i, n = 0, betas.size
+        while i < n:
+            if not ok[i]:
+                i += 1
+                continue
+            j = i
+            while j + 1 < n and ok[j + 1]:
+                j += 1
+            lo = float(betas[i]) if i == 0 else brentq(margin, betas[i - 1], betas[i], xtol=1e-12)
+            hi = float(betas[j]) if j == n - 1 else brentq(margin, betas[j], betas[j + 1], xtol=1e-12)
+            inner = [float(b) for b in betas[i : j + 1]]
+            points = sorted({lo, hi, *inner})
+            cts = [self.ct(b) for b in points]
+            k = int(np.argmax(cts))
+            candidates = [points[k]]
+            if 0 < k < len(points) - 1:  # interior maximum: refine between its neighbours
+                res = minimize_scalar(
+                    lambda b: -self.ct(float(b)), bounds=(points[k - 1], points[k + 1]), method="bounded",
+                    options={"xatol": 1e-8},
+                )  # fmt: skip
+                candidates.append(float(res.x))
+            for b in candidates:
+                if margin(b) >= -_REL and self.ct(b) > best_ct:
+                    best_beta, best_ct = b, self.ct(b)
+            i = j + 1
+        if best_beta is None:
+            return NO_BASELINE
+        return Baseline(best_beta, self.problem.motion.kinematics, evaluate(self.problem, "modified", best_beta))
 
 
-def best_beta_in_mode(problem: Problem, limits: Limits, grid: int = 41) -> Baseline:
-    """Best feasible modified(beta) in the problem's (prescribed) kinematic mode."""
-    betas = np.linspace(BETA_MIN, 1.0, grid)
-    margins = [_margins(problem, float(b), limits) for b in betas]
-    ok = np.array([_feasible(m) for m in margins])
-    if not ok.any():
-        return Baseline(None, None, None)
+class Baselines:
+    """The beta families a problem's baseline is chosen from (both prescribed ones in ``free`` mode)."""
 
-    def worst(beta: float) -> float:
-        return min(_margins(problem, beta, limits).values(), default=1.0)
+    def __init__(self, problem: Problem) -> None:
+        modes = ("pitch-harmonic", "heave-harmonic") if problem.motion.kinematics == "free" else (None,)
+        self.families = [BetaFamily(problem if m is None else problem.replace(kinematics=m)) for m in modes]
 
-    # Feasible intervals of the grid, each end refined to the exact boundary.
-    intervals = []
-    i = 0
-    while i < grid:
-        if not ok[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < grid and ok[j + 1]:
-            j += 1
-        lo = float(betas[i]) if i == 0 else brentq(worst, betas[i - 1], betas[i], xtol=1e-12)
-        hi = float(betas[j]) if j == grid - 1 else brentq(worst, betas[j], betas[j + 1], xtol=1e-12)
-        intervals.append((lo, hi))
-        i = j + 1
-
-    ct = lambda b: evaluate(problem, "modified", b).ct
-    best_beta, best_ct = None, -math.inf
-    for lo, hi in intervals:
-        candidates = [lo, hi]
-        if hi > lo:
-            res = minimize_scalar(lambda b: -ct(b), bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
-            candidates.append(float(res.x))
-        for b in candidates:
-            if not _feasible(_margins(problem, b, limits)):
-                continue  # a refined boundary can fall a hair outside
-            value = ct(b)
-            if value > best_ct:
-                best_beta, best_ct = b, value
-    if best_beta is None:
-        return Baseline(None, None, None)
-    return Baseline(best_beta, problem.motion.kinematics, evaluate(problem, "modified", best_beta))
+    def best(self, limits: Limits) -> Baseline:
+        """The best feasible modified(beta) over the families, or none."""
+        found = [b for b in (f.best(limits) for f in self.families) if b.beta is not None]
+        return max(found, key=lambda b: b.ct) if found else NO_BASELINE
 
 
 def best_beta(problem: Problem, limits: Limits) -> Baseline:
-    """Best feasible modified(beta) profile for ``limits`` in the problem's mode.
-
-    In ``free`` mode the pitch-harmonic and heave-harmonic families are both searched
-    (with |h| <= h0) and the better one is returned.
-    """
-    if problem.motion.kinematics != "free":
-        return best_beta_in_mode(problem, limits)
-    found = [best_beta_in_mode(problem.replace(kinematics=m), limits) for m in ("pitch-harmonic", "heave-harmonic")]
-    found = [b for b in found if b.beta is not None]
-    return max(found, key=lambda b: b.ct) if found else Baseline(None, None, None)
+    """Best feasible modified(beta) profile for ``limits`` in the problem's mode."""
+    return Baselines(problem).best(limits)

@@ -1,0 +1,134 @@
+"""Pareto fronts of optimal CT against an acceleration limit, and the beta family beside them."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from foilopt.io.schema import Problem
+from foilopt.model.evaluate import evaluate, reference_of
+from foilopt.ocp.solve import Optimizer
+from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains, split
+
+LOOSEST_RATIO = 3.0
+#: The tightest default point sits this fraction above the smallest feasible limit.
+TIGHT_MARGIN = 1e-3
+
+
+def default_channel(problem: Problem) -> str:
+    """The swept limit: pitch acceleration in heave-harmonic mode, else heave acceleration."""
+    return "pitch" if problem.motion.kinematics == "heave-harmonic" else "heave"
+
+
+def reference_peak(problem: Problem, channel: str) -> float:
+    """Peak acceleration of the harmonic motion: h0 omega^2 (m/s^2) or theta0 omega^2 (rad/s^2)."""
+    ref = reference_of(problem)
+    return ref.heave_accel if channel == "heave" else ref.pitch_accel
+
+
+def smallest_limit(problem: Problem, channel: str) -> float:
+    """The smallest acceleration limit any admissible cycle can meet (an NLP minimising the peak)."""
+    value, _, _ = Optimizer(problem, verify_solution=False).smallest_accel(channel)
+    return value
+
+
+def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
+    """Geometrically spaced limits from 3x the harmonic peak down to just above the smallest
+    feasible one; and that smallest limit."""
+    smallest = smallest_limit(problem, channel)
+    if not math.isfinite(smallest):
+        raise RuntimeError(f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits")
+    top = LOOSEST_RATIO * reference_peak(problem, channel)
+    low = smallest * (1 + TIGHT_MARGIN)
+    return [float(v) for v in np.geomspace(max(top, 1.5 * low), low, points)], smallest
+
+
+def pareto(
+    problem: Problem,
+    limits: Sequence[float] | None = None,
+    jobs: int = 1,
+    *,
+    points: int = 40,
+    channel: str | None = None,
+    scheduler: str | None = None,
+    cache_dir: str | None = None,
+    verify: bool = True,
+    show_progress: bool = False,
+) -> pd.DataFrame:
+    """The front of optimal CT against one acceleration limit, traced loose to tight.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case; its other limits stay as they are.
+    limits : sequence of float, optional
+        Limit values (m/s^2 for heave, rad/s^2 for pitch). Default: ``points`` values,
+        geometrically spaced from 3x the harmonic motion's peak down to the smallest
+        limit any admissible cycle can meet (found by an NLP minimising the peak).
+    jobs : int
+        Split the front into this many contiguous sub-chains, solved in parallel worker
+        processes (each sub-chain starts cold from its baseline).
+    points : int
+        Number of default limit values.
+    channel : {"heave", "pitch"}, optional
+        The swept limit (default: pitch in heave-harmonic mode, else heave).
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:port``) to run the sub-chains on.
+    cache_dir : str, optional
+        Cache finished points here; a rerun skips them.
+    verify : bool
+        Mesh (2N) and regularization re-solves at every point (``converged`` column).
+    show_progress : bool
+        A progress line on stderr.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per limit, loose to tight: ``limit, limit_ratio, ct, cp, efficiency,
+        status, iterations, solve_time, baseline_beta, baseline_ct, gain, slope`` (dCT/dlimit
+        from the multiplier), ``converged``, ``mesh_change``, ``attempts``, ``reason`` and
+        ``smallest_limit`` (NaN when ``limits`` are given).
+    """
+    channel = channel or default_channel(problem)
+    if channel not in ("heave", "pitch"):
+        raise ValueError(f"channel must be 'heave' or 'pitch', got {channel!r}")
+    smallest = math.nan
+    if limits is None:
+        values, smallest = front_limits(problem, channel, points)
+    else:
+        values = sorted((float(v) for v in limits), reverse=True)
+    spec = problem.to_dict()
+    chains = [Chain(spec, channel, tuple(chunk), verify=verify) for chunk in split(values, jobs)]
+    rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
+                      label=f"pareto {problem.name}")  # fmt: skip
+    df = pd.DataFrame(rows, columns=list(FRONT_COLUMNS))
+    df["smallest_limit"] = smallest
+    return df
+
+
+def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The beta family's CT against its exact peak acceleration, and the named profiles.
+
+    In ``free`` mode the pitch-harmonic family is drawn (the paper's).
+
+    Returns
+    -------
+    curve : DataFrame
+        ``beta, peak, ct`` for beta in (0, 1].
+    named : DataFrame
+        ``profile, peak, ct`` for harmonic, cosine, sawtooth and square (peak may be inf).
+    """
+    p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
+    attr = "peak_heave_accel" if channel == "heave" else "peak_pitch_accel"
+    rows = []
+    for b in np.geomspace(0.02, 1.0, betas):
+        m = evaluate(p, "modified", float(b))
+        rows.append({"beta": float(b), "peak": getattr(m, attr), "ct": m.ct})
+    named = []
+    for name in ("harmonic", "cosine", "sawtooth", "square"):
+        m = evaluate(p, name)
+        named.append({"profile": name, "peak": getattr(m, attr), "ct": m.ct})
+    return pd.DataFrame(rows), pd.DataFrame(named)
