@@ -28,6 +28,6 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
 def regenerated(tmp_path_factory) -> Path:
     """A fresh ``foilopt regenerate`` of every shipped problem, once per test session."""
     out = tmp_path_factory.mktemp("results")
-    proc = run_cli("regenerate", "--problems", str(ROOT / "problems"), "--out", str(out), "--quiet")
+    proc = run_cli("regenerate", "--problems", str(ROOT / "problems"), "--out", str(out), "--quiet", "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
     return out

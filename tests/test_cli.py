@@ -85,6 +85,8 @@ def test_console_script_help():
 def _compare_tables(a: pd.DataFrame, b: pd.DataFrame) -> None:
     assert list(a.columns) == list(b.columns) and len(a) == len(b)
     for col in a.columns:
+        if col in ("solve_time", "total_time"):  # wall times differ run to run
+            continue
         if a[col].dtype.kind in "fi":
             np.testing.assert_allclose(a[col], b[col], rtol=1e-9, atol=1e-12, err_msg=col)
         else:

@@ -10,10 +10,13 @@ from foilopt.io.schema import Problem
 
 from .conftest import ROOT
 
+# The committed results: test_cli.test_committed_results_are_reproduced checks a fresh run gives them.
+RESULTS = ROOT / "results"
+
 
 @pytest.fixture(scope="module")
-def table(regenerated):
-    df = pd.read_csv(regenerated / "paper-st04" / "profiles.csv")
+def table():
+    df = pd.read_csv(RESULTS / "paper-st04" / "profiles.csv")
     return df.pivot(index="St", columns="profile", values="ct")
 
 
@@ -60,15 +63,15 @@ def test_cosine_second_to_square_above_half(table):
     assert (second == "cosine").all()
 
 
-def test_table1_beta_grows_with_st(regenerated):
-    t1 = pd.read_csv(regenerated / "paper-st04" / "table1.csv")
+def test_table1_beta_grows_with_st():
+    t1 = pd.read_csv(RESULTS / "paper-st04" / "table1.csv")
     assert np.all(np.diff(t1.beta) > 0)
     assert (t1.beta > 0).all() and (t1.beta <= 1).all()
 
 
-def test_model_overpredicts_experiments(regenerated):
+def test_model_overpredicts_experiments():
     """MODEL.md: the quasi-steady model over-predicts CT (~55-60%) and efficiency. Reported, not tuned."""
-    val = pd.read_csv(regenerated / "paper-st04" / "validation.csv")
+    val = pd.read_csv(RESULTS / "paper-st04" / "validation.csv")
     dig = val[val.source == "digitised"]
     ct_err = dig[dig.quantity == "CT"].rel_error.mean()
     eta_err = dig[dig.quantity == "eta"].rel_error.mean()

@@ -45,8 +45,11 @@ def test_roundtrip_and_replace():
 
 
 def test_key_names_are_unique_and_documented():
+    """Every key is reachable as section.key; bare names are unique outside [sweep]."""
     n_fields = sum(len(dataclasses.fields(c)) for c in SECTIONS.values())
-    assert len(KEY_SECTION) == n_fields
+    assert len([k for k in KEY_SECTION if "." in k]) == n_fields
+    bare = [f.name for sec, c in SECTIONS.items() if sec != "sweep" for f in dataclasses.fields(c)]
+    assert len(bare) == len(set(bare))
     for row in key_table():
         assert row["unit"] and row["meaning"] and row["accepts"]
 

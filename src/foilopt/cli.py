@@ -104,7 +104,7 @@ def cmd_pareto(
     problem: Problem,
     out: Path,
     quiet: bool = False,
-    points: int = 40,
+    points: int | None = None,
     jobs: int = 1,
     scheduler: str | None = None,
     limit: str | None = None,
@@ -118,6 +118,8 @@ def cmd_pareto(
     from foilopt.io.results import write_csv, write_figure
     from foilopt.studies.pareto import default_channel, family_curve, pareto, reference_peak
 
+    points = points or problem.pareto.points
+    limit = limit or (None if problem.pareto.limit == "auto" else problem.pareto.limit)
     channel = limit or default_channel(problem)
     if channel == "heave" and problem.motion.kinematics == "heave-harmonic":
         raise ProblemError(f"{problem.source}: --limit heave: the heave is prescribed in heave-harmonic mode")
@@ -141,26 +143,76 @@ def cmd_pareto(
     return EXIT_OK if n_bad == 0 else EXIT_FAILED
 
 
-STUDY_COMMANDS: dict[str, Callable[..., int]] = {"profiles": cmd_profiles, "solve": cmd_solve, "pareto": cmd_pareto}
+def cmd_sweep(
+    problem: Problem, out: Path, quiet: bool = False, jobs: int = 1, scheduler: str | None = None, verify: bool = True
+) -> int:
+    """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from foilopt import plots
+    from foilopt.io.results import write_csv, write_figure
+    from foilopt.studies.sweep import map_axes, sweep, sweep_axes
+
+    try:
+        sweep_axes(problem)
+    except ValueError as exc:
+        raise ProblemError(f"{problem.source}: {exc}") from None
+    folder = out / problem.name
+    t0 = time.perf_counter()
+    table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"), verify=verify,
+                  show_progress=not quiet)  # fmt: skip
+    write_csv(folder / "sweep.csv", table)
+    axes = map_axes(problem, table)
+    if axes:
+        write_figure(folder / "sweep.png", plots.sweep_map(table, axes, problem))
+    n_bad = int((table.status != "optimal").sum())
+    if not quiet:
+        _say(f"sweep: {len(table)} points ({n_bad} not optimal) in {time.perf_counter() - t0:.1f} s; wrote {folder}/")
+    return EXIT_OK if n_bad == 0 else EXIT_FAILED
 
 
-def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool) -> int:
-    """Run every shipped problem file's declared ``studies`` into ``out``."""
+STUDY_COMMANDS: dict[str, Callable[..., int]] = {
+    "profiles": cmd_profiles,
+    "solve": cmd_solve,
+    "pareto": cmd_pareto,
+    "sweep": cmd_sweep,
+}
+
+
+def _run_study(source: str, study: str, out: Path, quiet: bool) -> int:
+    problem = Problem.from_toml(source)
+    try:
+        return STUDY_COMMANDS[study](problem, out, quiet)
+    except ModelError as exc:
+        raise ProblemError(f"{problem.source}: {exc}") from None
+
+
+def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool, jobs: int = 1) -> int:
+    """Run every shipped problem file's declared ``studies`` into ``out`` (the committed results)."""
     files = sorted(problems_dir.glob("*.toml"))
     if not files:
         _say(f"{problems_dir}: no *.toml problem files")
         return EXIT_BAD_INPUT
     problems = [Problem.from_toml(f) for f in files]  # validate all before writing anything
-    status = EXIT_OK
-    for problem in problems:
-        for study in problem.studies:
+    tasks = [(p.source, study) for p in problems for study in p.studies]
+    if jobs <= 1:
+        status = EXIT_OK
+        for source, study in tasks:
             if not quiet:
-                _say(f"regenerate: {problem.source} -> {study}")
-            try:
-                status = max(status, STUDY_COMMANDS[study](problem, out, quiet))
-            except ModelError as exc:
-                raise ProblemError(f"{problem.source}: {exc}") from None
-    return status
+                _say(f"regenerate: {source} -> {study}")
+            status = max(status, _run_study(source, study, out, quiet))
+        return status
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(_run_study, source, study, out, True) for source, study in tasks]
+        codes = []
+        for (source, study), fut in zip(tasks, futures, strict=True):
+            codes.append(fut.result())
+            if not quiet:
+                _say(f"regenerate: {source} -> {study}: exit {codes[-1]}")
+    return max(codes, default=EXIT_OK)
 
 
 def cmd_keys() -> int:
@@ -186,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     pa = sub.add_parser("pareto", help="the front of optimal CT against an acceleration limit")
     pa.add_argument("file", type=Path, help="TOML problem file")
-    pa.add_argument("--points", type=int, default=40, help="limits on the front (default 40)")
+    pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
     pa.add_argument("--jobs", type=int, default=1, help="parallel sub-chains in worker processes (default 1)")
     pa.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port")
     pa.add_argument("--limit", choices=("heave", "pitch"), default=None, help="which acceleration limit to sweep")
@@ -194,10 +246,19 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
     pa.add_argument("--quiet", action="store_true", help="no progress output")
 
+    sw = sub.add_parser("sweep", help="optimise over the [sweep] grid of St, h0/c, alpha_max and limit ratio")
+    sw.add_argument("file", type=Path, help="TOML problem file with a [sweep] section")
+    sw.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    sw.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port")
+    sw.add_argument("--no-verify", action="store_true", help="skip the 2N mesh re-solve at each point")
+    sw.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
+    sw.add_argument("--quiet", action="store_true", help="no progress output")
+
     r = sub.add_parser("regenerate", help="rerun every shipped problem's studies (the committed results)")
     r.add_argument("--problems", type=Path, default=Path("problems"), help="folder of *.toml problem files")
     r.add_argument("--out", type=Path, default=Path("results"), help="results root")
     r.add_argument("--quiet", action="store_true", help="no progress output")
+    r.add_argument("--jobs", type=int, default=1, help="run that many (file, study) tasks in parallel")
 
     sub.add_parser("keys", help="print every problem-file key with unit, default and range")
     return parser
@@ -209,15 +270,17 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "keys":
             return cmd_keys()
         if args.command == "regenerate":
-            return cmd_regenerate(args.problems, args.out, args.quiet)
+            return cmd_regenerate(args.problems, args.out, args.quiet, args.jobs)
         problem = Problem.from_toml(args.file)
         extra = {}
+        if args.command in ("pareto", "sweep"):
+            if args.jobs < 1:
+                raise ProblemError(f"--jobs = {args.jobs}: expected an integer >= 1")
+            extra = {"jobs": args.jobs, "scheduler": args.scheduler, "verify": not args.no_verify}
         if args.command == "pareto":
-            for name, value in (("points", args.points), ("jobs", args.jobs)):
-                if value < 1 or (name == "points" and value < 2):
-                    raise ProblemError(f"--{name} = {value}: expected an integer >= {2 if name == 'points' else 1}")
-            extra = {"points": args.points, "jobs": args.jobs, "scheduler": args.scheduler, "limit": args.limit,
-                     "verify": not args.no_verify}  # fmt: skip
+            if args.points is not None and args.points < 2:
+                raise ProblemError(f"--points = {args.points}: expected an integer >= 2")
+            extra.update(points=args.points, limit=args.limit)
         try:
             return STUDY_COMMANDS[args.command](problem, args.out, args.quiet, **extra)
         except ModelError as exc:  # the file is valid but the model cannot serve it

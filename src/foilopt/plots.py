@@ -198,8 +198,41 @@ def pareto_front(front, curve, named, problem, channel: str, reference_peak: flo
     ax2.plot(ok.limit, 100 * ok.gain, "o-", color="tab:red", ms=3.5)
     ax2.set_ylabel("gain over beta baseline (%)")
     ax2.set_xlabel(f"{channel} acceleration limit ({unit})")
-    ax2.set_xlim(0, 1.08 * front.limit.max())
+    if front.limit.max() > 30 * front.limit.min():
+        ax2.set_xscale("log")  # a front down to ~0 (free mode: pure pitching needs no heave)
+    else:
+        ax2.set_xlim(0, 1.08 * front.limit.max())
     fig.suptitle(f"{problem.name}: {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
                  f"h0/c = {problem.motion.heave_amplitude:g}", fontsize=9)  # fmt: skip
+    fig.tight_layout()
+    return fig
+
+
+def sweep_map(table, axes, problem):
+    """Gain over the beta baseline as contours over two sweep axes (other axes at their first value)."""
+    x, y = axes
+    sub = table.copy()
+    fixed = []
+    for col in ("strouhal", "heave_amplitude", "alpha_max_deg", "heave_accel_ratio", "pitch_accel_ratio"):
+        if col in sub and col not in axes and sub[col].nunique() > 1:
+            first = sorted(sub[col].unique())[0]
+            sub = sub[sub[col] == first]
+            fixed.append(f"{col} = {first:g}")
+    grid = sub.pivot_table(index=y, columns=x, values="gain", aggfunc="first") * 100
+    fig, ax = plt.subplots(figsize=(7, 5))
+    if grid.shape[0] >= 2 and grid.shape[1] >= 2:
+        cf = ax.contourf(grid.columns, grid.index, grid.values, levels=12, cmap="viridis")
+        cs = ax.contour(grid.columns, grid.index, grid.values, levels=cf.levels, colors="k", linewidths=0.4)
+        ax.clabel(cs, fontsize=7, fmt="%.0f")
+        fig.colorbar(cf, ax=ax, label="gain over beta baseline (%)")
+    xs, ys = np.meshgrid(grid.columns, grid.index)
+    bad = ~np.isfinite(grid.values)
+    ax.plot(xs[~bad], ys[~bad], "k.", ms=3)
+    if bad.any():
+        ax.plot(xs[bad], ys[bad], "rx", ms=6, label="no baseline or not optimal")
+        ax.legend(fontsize=8)
+    ax.set(xlabel=x, ylabel=y)
+    title = f"{problem.name}: gain of the optimum over the best feasible beta profile"
+    fig.suptitle(title + (f"\n({', '.join(fixed)})" if fixed else ""), fontsize=9)
     fig.tight_layout()
     return fig

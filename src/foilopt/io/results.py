@@ -11,6 +11,15 @@ from typing import Any
 
 import pandas as pd
 
+#: Suffix of in-progress files: only a process killed outright (SIGKILL) can leave one behind.
+TMP_SUFFIX = ".tmp"
+
+
+def remove_stale_temporaries(folder: Path) -> None:
+    """Delete in-progress files left in ``folder`` by a killed run."""
+    for p in Path(folder).glob(f".*{TMP_SUFFIX}"):
+        p.unlink(missing_ok=True)
+
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     """Write ``path`` by calling ``write(tmp)`` on a temporary file in the same folder, then renaming.
@@ -19,7 +28,7 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=TMP_SUFFIX)
     os.close(fd)
     tmp = Path(tmp_name)
     try:

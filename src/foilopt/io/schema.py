@@ -50,10 +50,22 @@ def option(
 
 def expectation(f: dataclasses.Field) -> str:
     """Human-readable statement of what a key accepts, e.g. ``a number in (0, 100]``."""
-    m = f.metadata
+    m, kind_name = f.metadata, _kind(f)
+    if kind_name.startswith("tuple["):
+        elem = _elem_kind(kind_name)
+        what = {"float": "finite numbers", "str": "strings"}[elem]
+        return (
+            f"a non-empty list of {what}"
+            + (_range_text(m) or "")
+            + (" from " + ", ".join(f'"{c}"' for c in m["choices"]) if m["choices"] else "")
+        )
     if m["choices"]:
         return "one of " + ", ".join(f'"{c}"' for c in m["choices"])
-    kind = {"float": "a finite number", "int": "an integer", "str": "a string"}[_kind(f)]
+    return {"float": "a finite number", "int": "an integer", "str": "a string"}[kind_name] + _range_text(m)
+
+
+def _range_text(m) -> str:
+    kind = ""
     if m["lo"] is not None and m["hi"] is not None:
         left = "(" if m["lo_open"] else "["
         right = ")" if m["hi_open"] else "]"
@@ -63,6 +75,11 @@ def expectation(f: dataclasses.Field) -> str:
     if m["multiple_of"]:
         kind += f", a multiple of {m['multiple_of']}"
     return kind
+
+
+def _elem_kind(kind: str) -> str:
+    """``tuple[float, ...]`` -> ``float``."""
+    return kind.removeprefix("tuple[").split(",")[0].strip()
 
 
 def _kind(f: dataclasses.Field) -> str:
@@ -80,6 +97,14 @@ def _check_value(f: dataclasses.Field, value: Any) -> Any:
     m, kind = f.metadata, _kind(f)
     if value is None and _optional(f):
         return None
+    if kind.startswith("tuple["):
+        if not isinstance(value, list | tuple) or not 0 < len(value) <= 10_000:
+            raise ValueError(expectation(f))
+        return tuple(_check_scalar(_elem_kind(kind), m, v, f) for v in value)
+    return _check_scalar(kind, m, value, f)
+
+
+def _check_scalar(kind: str, m, value: Any, f: dataclasses.Field) -> Any:
     if kind == "str":
         if not isinstance(value, str) or (m["choices"] and value not in m["choices"]):
             raise ValueError(expectation(f))
@@ -238,6 +263,44 @@ class Solver:
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
 
 
+@dataclass(frozen=True)
+class Pareto:
+    """``[pareto]``: the default front of ``foilopt pareto`` (the command line overrides it)."""
+
+    points: int = option(40, unit="-", doc="limits on the front, loose to tight", lo=2, hi=10000)
+    limit: str = option(
+        "auto", unit="-", doc="swept acceleration limit (auto: pitch in heave-harmonic mode, else heave)",
+        choices=("auto", "heave", "pitch"),
+    )  # fmt: skip
+
+
+SWEEP_AXES = ("strouhal", "heave_amplitude", "alpha_max_deg", "heave_accel_ratio", "pitch_accel_ratio")
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """``[sweep]``: the design-space grid of ``foilopt sweep`` (each axis optional: default the
+    problem's own value). Points with the same St, h0/c and alpha_max form one continuation
+    chain over the acceleration ratio, loose to tight."""
+
+    strouhal: tuple[float, ...] | None = option(None, unit="-", doc="Strouhal numbers", lo=0, hi=2, lo_open=True)
+    heave_amplitude: tuple[float, ...] | None = option(
+        None, unit="h0/c", doc="heave amplitudes over chord", lo=0, hi=20, lo_open=True
+    )
+    alpha_max_deg: tuple[float, ...] | None = option(
+        None, unit="deg", doc="angle-of-attack amplitudes", lo=0, hi=90, lo_open=True, hi_open=True
+    )
+    heave_accel_ratio: tuple[float, ...] | None = option(
+        None, unit="-", doc="heave acceleration limits over h0 omega^2", lo=0, hi=1e4, lo_open=True
+    )
+    pitch_accel_ratio: tuple[float, ...] | None = option(
+        None, unit="-", doc="pitch acceleration limits over theta0 omega^2", lo=0, hi=1e4, lo_open=True
+    )
+    map_axes: tuple[str, ...] | None = option(
+        None, unit="-", doc="the two axes of the gain map (default: the first two that vary)", choices=SWEEP_AXES
+    )
+
+
 SECTIONS: dict[str, type] = {
     "flow": Flow,
     "foil": Foil,
@@ -247,18 +310,23 @@ SECTIONS: dict[str, type] = {
     "limits": Limits,
     "objective": Objective,
     "solver": Solver,
+    "pareto": Pareto,
+    "sweep": Sweep,
 }
 #: What ``foilopt regenerate`` runs for a file that lists them in its top-level ``studies`` key.
-STUDIES: tuple[str, ...] = ("profiles", "solve")
+STUDIES: tuple[str, ...] = ("profiles", "solve", "pareto", "sweep")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,79}$")
 
 
 def _key_index() -> dict[str, str]:
-    """Map each key name to its section (key names are unique across sections)."""
+    """Map each key name to its section. Names are unique outside ``[sweep]``, whose axes
+    repeat the keys they sweep; those are reached as ``"sweep.<key>"``."""
     index: dict[str, str] = {}
     for sec, cls in SECTIONS.items():
         for f in dataclasses.fields(cls):
-            index[f.name] = sec
+            index[f"{sec}.{f.name}"] = sec
+            if sec != "sweep":
+                index[f.name] = sec
     return index
 
 
@@ -282,6 +350,8 @@ class Problem:
     limits: Limits = field(default_factory=Limits)
     objective: Objective = field(default_factory=Objective)
     solver: Solver = field(default_factory=Solver)
+    pareto: Pareto = field(default_factory=Pareto)
+    sweep: Sweep = field(default_factory=Sweep)
     studies: tuple[str, ...] = ()
     source: str = field(default="<dict>", compare=False)
 
@@ -370,6 +440,9 @@ class Problem:
                         None,
                         f'a {axis} acceleration limit ({axis}_accel or {axis}_accel_ratio): kinematics = "free" needs both',
                     )
+        axes = self.sweep.map_axes
+        if axes is not None and (len(axes) != 2 or axes[0] == axes[1]):
+            fail("[sweep] map_axes", list(axes), "two different axis names")
         if obj.maximize == "efficiency":
             if obj.min_ct is None:
                 fail("[objective] min_ct", None, 'a CT floor when maximize = "efficiency"')
@@ -390,7 +463,8 @@ class Problem:
     def replace(self, **changes: Any) -> Problem:
         """A validated copy with some keys changed, by key name: ``p.replace(strouhal=0.3)``.
 
-        ``name`` may be changed too. Key names are unique across sections.
+        ``name`` and ``studies`` may be changed too. Key names are unique outside ``[sweep]``,
+        whose axes are reached as ``p.replace(**{"sweep.strouhal": [0.2, 0.4]})``.
         """
         data = self.to_dict()
         for key, value in changes.items():
@@ -398,10 +472,9 @@ class Problem:
                 data[key] = value
                 continue
             if key not in KEY_SECTION:
-                raise ProblemError(
-                    f"{self.source}: unknown key {key!r} in replace(): expected one of {', '.join(KEY_SECTION)}"
-                )
-            data[KEY_SECTION[key]][key] = value
+                names = ", ".join(k for k in KEY_SECTION if "." not in k)
+                raise ProblemError(f"{self.source}: unknown key {key!r} in replace(): expected one of {names}")
+            data[KEY_SECTION[key]][key.split(".")[-1]] = value
         return Problem.from_dict(data, source=self.source)
 
 

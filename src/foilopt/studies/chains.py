@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from foilopt import __version__
-from foilopt.io.results import _jsonable, atomic_write
+from foilopt.io.results import _jsonable, atomic_write, remove_stale_temporaries
 from foilopt.io.schema import Problem
 from foilopt.ocp.build import NLPResult
 from foilopt.ocp.solve import Optimizer, Solution
@@ -206,6 +206,9 @@ def run_chains(
 ) -> list[dict]:
     """Run chains in-process (``jobs=1``), in ``jobs`` worker processes, or on the Dask
     cluster at ``scheduler`` (``tcp://host:port``). Rows come back in chain order."""
+    if cache_dir:
+        Path(cache_dir).mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(Path(cache_dir))
     bar = Progress(sum(len(c.limits) for c in chains), label, show_progress)
     results: list[list[dict] | None] = [None] * len(chains)
     if scheduler:

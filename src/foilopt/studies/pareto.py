@@ -14,8 +14,11 @@ from foilopt.ocp.solve import Optimizer
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains, split
 
 LOOSEST_RATIO = 3.0
-#: The tightest default point sits this fraction above the smallest feasible limit.
+#: The tightest default point sits this fraction above the smallest feasible limit...
 TIGHT_MARGIN = 1e-3
+#: ...but not below this fraction of the harmonic peak (in free mode pure pitching needs no heave
+#: acceleration at all, and a geometric grid down to zero would spend its points on nothing).
+FLOOR_RATIO = 0.02
 
 
 def default_channel(problem: Problem) -> str:
@@ -37,12 +40,13 @@ def smallest_limit(problem: Problem, channel: str) -> float:
 
 def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
     """Geometrically spaced limits from 3x the harmonic peak down to just above the smallest
-    feasible one; and that smallest limit."""
+    feasible one (or 2% of the harmonic peak, if that is larger); and that smallest limit."""
     smallest = smallest_limit(problem, channel)
     if not math.isfinite(smallest):
         raise RuntimeError(f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits")
-    top = LOOSEST_RATIO * reference_peak(problem, channel)
-    low = smallest * (1 + TIGHT_MARGIN)
+    peak = reference_peak(problem, channel)
+    top = LOOSEST_RATIO * peak
+    low = max(smallest * (1 + TIGHT_MARGIN), FLOOR_RATIO * peak)
     return [float(v) for v in np.geomspace(max(top, 1.5 * low), low, points)], smallest
 
 
@@ -67,7 +71,8 @@ def pareto(
     limits : sequence of float, optional
         Limit values (m/s^2 for heave, rad/s^2 for pitch). Default: ``points`` values,
         geometrically spaced from 3x the harmonic motion's peak down to the smallest
-        limit any admissible cycle can meet (found by an NLP minimising the peak).
+        limit any admissible cycle can meet (found by an NLP minimising the peak), or to
+        2% of the harmonic peak where that smallest limit is below it.
     jobs : int
         Split the front into this many contiguous sub-chains, solved in parallel worker
         processes (each sub-chain starts cold from its baseline).

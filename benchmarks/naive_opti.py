@@ -1,0 +1,67 @@
+"""The naive way, for comparison only: the same pitch-harmonic cycle NLP written directly with
+CasADi's Opti (MX), rebuilt from scratch for every limit and cold-started from the harmonic
+motion. The physics is foilopt's own force model (one source); only the transcription is
+restated here, in the plainest form, so the benchmark measures build-once/warm-start against
+rebuild/cold-start on the same problem.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import casadi as ca
+import numpy as np
+
+import foilopt
+from foilopt.model.evaluate import constants_of, reference_of
+from foilopt.model.forces import loads
+from foilopt.ocp.transcription import Collocation
+
+
+def solve_naive(problem: foilopt.Problem, heave_accel: float) -> tuple[float, str, float]:
+    """Build and solve the pitch-harmonic NLP at one heave-acceleration limit.
+
+    Returns CT, Ipopt's status and the wall time (s), build included.
+    """
+    t0 = time.perf_counter()
+    ref, fc = reference_of(problem), constants_of(problem)
+    N, col = problem.solver.intervals, Collocation.make(problem.solver.scheme, problem.solver.degree)
+    d, w, U = col.degree, ref.omega, fc.speed
+    Hd, Hdd = ref.h0 * w, ref.h0 * w**2
+    opti = ca.Opti()
+    X = opti.variable(2, N * (d + 1))  # scaled h, hdot at every node
+    u = opti.variable(1, N)  # scaled hddot per interval
+    tau = ((np.arange(N)[:, None] + col.tau[None, :]) / N).ravel()
+    theta = ref.theta0 * np.sin(2 * math.pi * tau + ref.phase)
+    thetadot = ref.theta0 * w * np.cos(2 * math.pi * tau + ref.phase)
+    thetaddot = -ref.theta0 * w**2 * np.sin(2 * math.pi * tau + ref.phase)
+    thrust, h_mean = 0, 0
+    for k in range(N):
+        Xk = X[:, k * (d + 1) : (k + 1) * (d + 1)]
+        for j in range(1, d + 1):
+            dX = ca.mtimes(Xk, col.C[:, j])
+            opti.subject_to(dX[0] == 2 * math.pi / N * Xk[1, j])
+            opti.subject_to(dX[1] == 2 * math.pi / N * u[k])
+            i = k * (d + 1) + j
+            ld = loads(fc, theta[i], thetadot[i], thetaddot[i], Hd * Xk[1, j], Hdd * u[k])
+            thrust += col.B[j] / N * ld.thrust
+            h_mean += col.B[j] / N * Xk[0, j]
+        nxt = ((k + 1) % N) * (d + 1)
+        opti.subject_to(ca.mtimes(Xk, col.D) == X[:, nxt])
+        for j in range(d + 1):
+            i = k * (d + 1) + j
+            opti.subject_to(opti.bounded(-ref.alpha_max, theta[i] - ca.atan(Hd * Xk[1, j] / U), ref.alpha_max))
+    opti.subject_to(h_mean == 0)
+    opti.subject_to(opti.bounded(-heave_accel / Hdd, u, heave_accel / Hdd))
+    ct = thrust / (0.5 * fc.density * U**2 * fc.chord)
+    opti.minimize(-ct)
+    opti.set_initial(X[0, :], np.sin(2 * math.pi * tau))
+    opti.set_initial(X[1, :], np.cos(2 * math.pi * tau))
+    opti.set_initial(u, -np.sin(2 * math.pi * (np.arange(N) + 0.5) / N))
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": problem.solver.tol})
+    try:
+        sol = opti.solve()
+        return float(sol.value(ct)), opti.stats()["return_status"], time.perf_counter() - t0
+    except RuntimeError:
+        return math.nan, opti.stats()["return_status"], time.perf_counter() - t0

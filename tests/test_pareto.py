@@ -1,0 +1,149 @@
+"""Fronts and sweeps: monotone, above the baseline, multiplier slopes, resume, Dask = local."""
+
+import math
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import foilopt
+from foilopt.studies.pareto import family_curve, pareto
+from foilopt.studies.sweep import sweep
+
+from .conftest import ROOT
+
+FRONT = {"limits": {"heave_accel_ratio": 0.9}, "solver": {"intervals": 40}}
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return foilopt.Problem.from_dict(FRONT)
+
+
+@pytest.fixture(scope="module")
+def front(problem):
+    return pareto(problem, points=14, verify=False)
+
+
+def test_front_spans_from_loose_to_the_smallest_feasible_limit(front, problem):
+    ref = problem.motion.heave_amplitude * problem.foil.chord * (2 * math.pi * 0.4 * 0.4 / 0.15) ** 2
+    assert front.limit.iloc[0] == pytest.approx(3 * ref)
+    smallest = front.smallest_limit.iloc[0]
+    assert 0 < smallest < front.limit.min() <= smallest * 1.01
+    assert (np.diff(front.limit) < 0).all()
+    assert (front.status == "optimal").all()
+    np.testing.assert_allclose(front.limit_ratio, front.limit / ref)
+
+
+def test_front_is_monotone(front):
+    """CT cannot rise as the limit tightens (every tighter cycle is feasible for a looser limit)."""
+    assert (np.diff(front.ct) <= 1e-7 * front.ct.abs().max()).all()
+
+
+def test_every_point_at_least_its_baseline(front):
+    has = front.baseline_ct.notna()
+    assert has.sum() >= 5 and (~has).sum() >= 1  # both regimes are on the front
+    assert (front.ct[has] >= front.baseline_ct[has]).all()
+    np.testing.assert_allclose(front.gain[has], front.ct[has] / front.baseline_ct[has] - 1)
+
+
+def test_multiplier_slope_agrees_with_the_front(front, problem):
+    """The multiplier slope dCT/dlimit, integrated along the front, gives its CT drop; and at
+    points of the front it matches a central finite difference of CT(limit) (+-1%).
+
+    Pointwise, where the front is steep: where it is nearly flat (loose limits) the slope is
+    small and, on this coarse mesh, dominated by switches moving from one interval to the next."""
+    lim, ct, slope = front.limit.to_numpy(), front.ct.to_numpy(), front.slope.to_numpy()
+    integral = np.sum(0.5 * (slope[1:] + slope[:-1]) * -np.diff(lim))
+    assert integral == pytest.approx(ct[0] - ct[-1], rel=0.05)
+    for i in (8, 10):
+        assert slope[i] > 0.2
+        a = lim[i]
+        around = pareto(problem, limits=[1.01 * a, a, 0.99 * a], verify=False)
+        fd = (around.ct.iloc[0] - around.ct.iloc[2]) / (0.02 * a)
+        assert around.slope.iloc[1] == pytest.approx(fd, rel=0.05)
+
+
+def test_explicit_limits_and_parallel_sub_chains(problem, front):
+    values = front.limit.iloc[[2, 5, 8]].tolist()
+    two = pareto(problem, limits=values, jobs=2, verify=False)
+    assert two.limit.tolist() == sorted(values, reverse=True)
+    assert (two.status == "optimal").all()
+    # Another warm-start path: the NLP is not convex, and on this coarse mesh (N = 40) the two
+    # paths can settle in optima that differ below the mesh-convergence tolerance.
+    np.testing.assert_allclose(two.ct, front.ct.iloc[[2, 5, 8]], rtol=1e-3)
+
+
+def test_family_curve(problem):
+    curve, named = family_curve(problem, "heave", betas=10)
+    assert (np.diff(curve.peak) < 0).all()  # smoother profiles need less acceleration
+    sq = named.set_index("profile").loc["square"]
+    assert math.isinf(sq.peak) and curve.ct.max() <= sq.ct + 0.01
+
+
+SWEEP = """
+name = "{name}"
+[solver]
+intervals = 30
+[sweep]
+strouhal = [0.3, 0.4, 0.5]
+heave_accel_ratio = [1.5, 1.2, 1.0, 0.9]
+"""
+
+
+def run(args, **kw):
+    return subprocess.run([sys.executable, "-m", "foilopt.cli", *args], capture_output=True, text=True, cwd=ROOT, **kw)
+
+
+def test_sweep_killed_midway_resumes_to_the_same_table(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text(SWEEP.format(name="s"))
+    full = tmp_path / "full"
+    assert run(["sweep", str(f), "--out", str(full), "--quiet", "--no-verify"]).returncode == 0
+    part = tmp_path / "part"
+    proc = subprocess.Popen([sys.executable, "-m", "foilopt.cli", "sweep", str(f), "--out", str(part), "--quiet",
+                             "--no-verify"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    cache = part / "s" / ".cache" / "sweep"
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(cache.glob("*.npz"))) < 4:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    cached = len(list(cache.glob("*.npz")))
+    assert 4 <= cached < 12, "the kill should land mid-sweep"
+    assert not (part / "s" / "sweep.csv").exists()
+    for p in cache.glob("*.npz"):  # every cached point is whole (writes are atomic)
+        with np.load(p) as data:
+            assert "row" in data
+    assert run(["sweep", str(f), "--out", str(part), "--quiet", "--no-verify"]).returncode == 0
+    a = pd.read_csv(full / "s" / "sweep.csv").drop(columns="solve_time")
+    b = pd.read_csv(part / "s" / "sweep.csv").drop(columns="solve_time")
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_dask_cluster_equals_local(tmp_path):
+    distributed = pytest.importorskip("distributed", reason="the test extras install distributed")
+    p = foilopt.Problem.from_dict({"solver": {"intervals": 30}, "sweep": {"strouhal": [0.3, 0.4],
+                                   "heave_accel_ratio": [1.2, 0.95]}})  # fmt: skip
+    local = sweep(p, jobs=1, verify=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                                  processes=True) as cluster:  # fmt: skip
+        remote = sweep(p, scheduler=cluster.scheduler_address, verify=False)
+    pd.testing.assert_frame_equal(local.drop(columns="solve_time"), remote.drop(columns="solve_time"))
+    assert (local.status == "optimal").all()
+
+
+def test_sweep_table_layout(tmp_path):
+    p = foilopt.Problem.from_dict({"solver": {"intervals": 30}, "sweep": {"strouhal": [0.3, 0.4],
+                                   "heave_accel_ratio": [1.0, 1.2]}})  # fmt: skip
+    t = sweep(p, jobs=2, verify=False)
+    assert list(t.columns[:4]) == ["strouhal", "heave_amplitude", "alpha_max_deg", "heave_accel_ratio"]
+    assert len(t) == 4
+    # within a chain the ratios run loose to tight
+    for _, g in t.groupby("strouhal"):
+        assert g.heave_accel_ratio.tolist() == [1.2, 1.0]
+    assert (t.ct >= t.baseline_ct - 1e-12).all()
