@@ -106,3 +106,18 @@ def test_toml_errors(tmp_path):
 def test_public_api_names():
     for name in ("Problem", "evaluate", "ProblemError"):
         assert hasattr(foilopt, name)
+
+
+def test_public_api_is_documented():
+    """help(foilopt.X) is enough: every public function documents its parameters (with units)."""
+    import inspect
+
+    for name in foilopt.__all__:
+        obj = getattr(foilopt, name)
+        if name.startswith("__"):
+            continue
+        doc = inspect.getdoc(obj) or ""
+        assert len(doc) > 40, name
+        if inspect.isfunction(obj):
+            assert "Parameters" in doc and "Returns" in doc, name
+    assert "m/s^2" in inspect.getdoc(foilopt.optimize)

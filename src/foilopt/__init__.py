@@ -1,4 +1,16 @@
-"""foilopt: thrust-optimal angle-of-attack profiles for heaving and pitching foils."""
+"""foilopt: thrust-optimal angle-of-attack profiles for heaving and pitching foils.
+
+The public API:
+
+- :class:`Problem` -- a validated problem file (``Problem.from_toml``, ``from_dict``, ``replace``);
+- :func:`evaluate` -- CT, CP, efficiency, exact peaks and the cycle of a prescribed alpha profile;
+- :func:`optimize` -- the thrust-optimal cycle under actuation limits, verified (:class:`Solution`);
+- :func:`pareto` -- the front of optimal CT against an acceleration limit;
+- :func:`sweep` -- optimal CT and gain over a grid of St, h0/c, alpha_max and limit ratio;
+- :func:`profile_study` -- the source paper's profile comparison (Figs. 5, 9, 10, Table 1);
+- :func:`family_curve` -- the modified(beta) family's CT against its peak acceleration;
+- ``foilopt.plots`` -- the figures, from those tables.
+"""
 
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.evaluate import Metrics, evaluate
@@ -7,5 +19,29 @@ from foilopt.model.kinematics import ModelError
 __version__ = "0.1.0"
 
 from foilopt.ocp.solve import Solution, optimize  # noqa: E402  (needs __version__)
+from foilopt.studies.pareto import family_curve, pareto  # noqa: E402
+from foilopt.studies.profiles import run_profile_study as profile_study  # noqa: E402
+from foilopt.studies.sweep import sweep  # noqa: E402
 
-__all__ = ["Metrics", "ModelError", "Problem", "ProblemError", "Solution", "evaluate", "optimize", "__version__"]
+__all__ = [
+    "Metrics",
+    "ModelError",
+    "Problem",
+    "ProblemError",
+    "Solution",
+    "__version__",
+    "evaluate",
+    "family_curve",
+    "optimize",
+    "pareto",
+    "profile_study",
+    "sweep",
+]
+
+
+def __getattr__(name: str):
+    if name == "plots":  # imported on first use: it pulls in matplotlib
+        import importlib
+
+        return importlib.import_module("foilopt.plots")
+    raise AttributeError(f"module 'foilopt' has no attribute {name!r}")

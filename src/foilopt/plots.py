@@ -184,11 +184,12 @@ def pareto_front(front, curve, named, problem, channel: str, reference_peak: flo
     if len(bad):
         ax.plot(bad.limit, np.full(len(bad), ax.get_ylim()[0]), "kx", ms=8, label=f"not optimal ({len(bad)})")
     smallest = front.smallest_limit.iloc[0] if "smallest_limit" in front else np.nan
+    near = np.isfinite(smallest) and smallest >= 0.5 * front.limit.min()  # else it only stretches the axis
     for a in (ax, ax2):
-        if np.isfinite(smallest):
+        if near:
             a.axvline(smallest, color="tab:purple", lw=0.9, ls="--")
         a.grid(alpha=0.3)
-    if np.isfinite(smallest):
+    if near:
         ax.text(smallest, 0.5 * sum(ax.get_ylim()), " smallest feasible limit", color="tab:purple", fontsize=8,
                 rotation=90, va="center")  # fmt: skip
     ax.set_ylabel("mean thrust coefficient CT")
@@ -200,10 +201,12 @@ def pareto_front(front, curve, named, problem, channel: str, reference_peak: flo
     ax2.set_xlabel(f"{channel} acceleration limit ({unit})")
     if front.limit.max() > 30 * front.limit.min():
         ax2.set_xscale("log")  # a front down to ~0 (free mode: pure pitching needs no heave)
+        ax2.set_xlim(0.7 * front.limit.min(), 1.4 * front.limit.max())
     else:
         ax2.set_xlim(0, 1.08 * front.limit.max())
+    note = f"; smallest feasible limit {smallest:.3g} {unit}" if np.isfinite(smallest) else ""
     fig.suptitle(f"{problem.name}: {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
-                 f"h0/c = {problem.motion.heave_amplitude:g}", fontsize=9)  # fmt: skip
+                 f"h0/c = {problem.motion.heave_amplitude:g}{note}", fontsize=9)  # fmt: skip
     fig.tight_layout()
     return fig
 
