@@ -119,6 +119,15 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
 
     In ``free`` mode the pitch-harmonic family is drawn (the paper's).
 
+    Parameters
+    ----------
+    problem : Problem
+        The case.
+    channel : {"heave", "pitch"}
+        Peak heave acceleration (m/s^2) or peak pitch acceleration (rad/s^2).
+    betas : int
+        Beta values, geometrically spaced in [0.02, 1].
+
     Returns
     -------
     curve : DataFrame
