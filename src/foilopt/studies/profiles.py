@@ -94,6 +94,12 @@ def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileS
         The case; ``[profiles]`` sets the St range, the beta grid and the thrust loss.
     show_progress : bool
         Print a progress line to stderr.
+
+    Returns
+    -------
+    ProfileStudy
+        The tables behind the paper's Figs. 5, 9, 10 and Table 1 (CT, CP, efficiency per
+        profile and St; peaks in m/s^2 and rad/s^2).
     """
     cfg = problem.profiles
     st_grid = np.linspace(cfg.strouhal_min, cfg.strouhal_max, cfg.strouhal_points)
