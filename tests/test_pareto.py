@@ -125,6 +125,29 @@ def test_sweep_killed_midway_resumes_to_the_same_table(tmp_path):
     pd.testing.assert_frame_equal(a, b)
 
 
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_interrupt_is_clean_and_resumes(tmp_path, sig):
+    f = tmp_path / "s.toml"
+    f.write_text(SWEEP.format(name="s"))
+    out = tmp_path / "res"
+    args = [sys.executable, "-m", "foilopt.cli", "sweep", str(f), "--out", str(out), "--quiet", "--no-verify"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    cache = out / "s" / ".cache" / "sweep"
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(cache.glob("*.npz"))) < 3:
+        time.sleep(0.05)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0] and "Traceback" not in err
+    assert not (out / "s" / "sweep.csv").exists()
+    assert not list((out / "s").rglob("*.tmp"))
+    done = run(["sweep", str(f), "--out", str(out), "--quiet", "--no-verify"])
+    assert done.returncode == 0
+    assert len(pd.read_csv(out / "s" / "sweep.csv")) == 12
+
+
 def test_dask_cluster_equals_local(tmp_path):
     distributed = pytest.importorskip("distributed", reason="the test extras install distributed")
     p = foilopt.Problem.from_dict({"solver": {"intervals": 30}, "sweep": {"strouhal": [0.3, 0.4],

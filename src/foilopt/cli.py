@@ -215,6 +215,24 @@ def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool, jobs: int = 1) ->
     return max(codes, default=EXIT_OK)
 
 
+def cmd_check(problem: Problem) -> int:
+    """Validate a problem file and the model's preconditions; print one line."""
+    import math
+
+    from foilopt.model.evaluate import motion_of, reference_of
+    from foilopt.ocp.limits import resolve_limits
+
+    ref = reference_of(problem)
+    if problem.motion.kinematics != "free":
+        motion_of(problem, "harmonic")  # raises ModelError where the mode cannot serve the problem
+    limits = {k: v for k, v in resolve_limits(problem, ref).as_dict().items() if math.isfinite(v)}
+    shown = ", ".join(f"{k} = {v:.4g}" for k, v in limits.items()) or "none"
+    note = f" ({ref.note})" if ref.note else ""
+    print(f"{problem.source}: valid: {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
+          f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}")  # fmt: skip
+    return EXIT_OK
+
+
 def cmd_keys() -> int:
     """Print the problem-file reference as a Markdown table."""
     print(key_table_markdown())
@@ -261,17 +279,45 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--jobs", type=int, default=1, help="run that many (file, study) tasks in parallel")
 
     sub.add_parser("keys", help="print every problem-file key with unit, default and range")
+    ck = sub.add_parser("check", help="validate a problem file (exit 0, or one line and exit 2)")
+    ck.add_argument("file", type=Path, help="TOML problem file")
     return parser
+
+
+EXIT_INTERRUPTED = 130
+
+
+def _terminate(signum, frame) -> None:
+    raise KeyboardInterrupt  # SIGTERM takes the same clean path as Ctrl-C
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    import signal
+
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        return _dispatch(args)
+    except KeyboardInterrupt:
+        # Files are written whole or not at all; finished points of fronts and sweeps are cached.
+        _say(f"foilopt {args.command}: interrupted; no partial files were written, a rerun resumes from the cache")
+        return EXIT_INTERRUPTED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     try:
         if args.command == "keys":
             return cmd_keys()
         if args.command == "regenerate":
             return cmd_regenerate(args.problems, args.out, args.quiet, args.jobs)
         problem = Problem.from_toml(args.file)
+        if args.command == "check":
+            try:
+                return cmd_check(problem)
+            except ModelError as exc:
+                raise ProblemError(f"{problem.source}: {exc}") from None
         extra = {}
         if args.command in ("pareto", "sweep"):
             if args.jobs < 1:

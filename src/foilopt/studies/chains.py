@@ -221,11 +221,14 @@ def run_chains(
                 results[futures[fut]] = fut.result()
                 bar.update(results[futures[fut]])  # type: ignore[arg-type]
     elif jobs > 1 and len(chains) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        pool = ProcessPoolExecutor(max_workers=jobs)
+        try:
             futs = {pool.submit(run_chain, c, cache_dir): i for i, c in enumerate(chains)}
             for fut in as_completed(futs):
                 results[futs[fut]] = fut.result()
                 bar.update(results[futs[fut]])  # type: ignore[arg-type]
+        finally:  # on an interrupt, do not wait for the queued chains
+            pool.shutdown(wait=True, cancel_futures=True)
     else:
         for i, c in enumerate(chains):
             results[i] = run_chain(c, cache_dir, on_point=bar.update)
