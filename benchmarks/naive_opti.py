@@ -33,9 +33,7 @@ def solve_naive(problem: foilopt.Problem, heave_accel: float) -> tuple[float, st
     X = opti.variable(2, N * (d + 1))  # scaled h, hdot at every node
     u = opti.variable(1, N)  # scaled hddot per interval
     tau = ((np.arange(N)[:, None] + col.tau[None, :]) / N).ravel()
-    theta = ref.theta0 * np.sin(2 * math.pi * tau + ref.phase)
-    thetadot = ref.theta0 * w * np.cos(2 * math.pi * tau + ref.phase)
-    thetaddot = -ref.theta0 * w**2 * np.sin(2 * math.pi * tau + ref.phase)
+    theta, thetadot, thetaddot = ref.pitch(tau)
     thrust, h_mean = 0, 0
     for k in range(N):
         Xk = X[:, k * (d + 1) : (k + 1) * (d + 1)]

@@ -173,5 +173,6 @@ def test_to_json_roundtrip(paper_solution):
 def test_failure_is_a_status_not_an_exception(coarse_problem):
     s = foilopt.optimize(coarse_problem.replace(max_iter=2))
     assert s.status == "failed" and "Maximum_Iterations_Exceeded" in s.reason
+    assert any("retry from the harmonic motion" in n for n in s.notes)  # the retries ran first
     assert s.trajectory is not None  # the last iterate, flagged
     assert not s.ok

@@ -5,6 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from foilopt.model.evaluate import reference_of
 from foilopt.studies.profiles import ProfileStudy, error_summary
 
 PROFILE_STYLE = {
@@ -111,8 +112,7 @@ def cycle(solution, references: dict):
     references : dict
         Label -> trajectory DataFrame (e.g. the beta baseline, square, cosine).
     """
-    period = 1.0 / (solution.problem.motion.strouhal * solution.problem.flow.speed
-                    / (2 * solution.problem.motion.heave_amplitude * solution.problem.foil.chord))  # fmt: skip
+    period = reference_of(solution.problem).period
     chord = solution.problem.foil.chord
     panels = (
         ("alpha", "alpha (deg)", np.degrees),

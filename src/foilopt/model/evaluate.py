@@ -39,8 +39,7 @@ def reference_of(problem: Problem) -> Reference:
 
 def reduced_frequency(problem: Problem) -> float:
     """k = pi f c / U (-), with f from the nominal heave amplitude."""
-    f = problem.motion.strouhal * problem.flow.speed / (2 * problem.motion.heave_amplitude * problem.foil.chord)
-    return pi * f * problem.foil.chord / problem.flow.speed
+    return pi * reference_of(problem).frequency * problem.foil.chord / problem.flow.speed
 
 
 def constants_of(problem: Problem) -> FoilConstants:

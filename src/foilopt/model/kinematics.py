@@ -82,6 +82,16 @@ class Reference:
         """Peak pitch acceleration of the reference motion, theta0 omega^2 (rad/s^2)."""
         return self.theta0 * self.omega**2
 
+    def heave(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The reference heave h0 sin(omega t): h (m), hdot (m/s), hddot (m/s^2) at phases tau."""
+        wt, w = 2 * pi * np.asarray(tau, dtype=float), self.omega
+        return self.h0 * np.sin(wt), self.h0 * w * np.cos(wt), -self.h0 * w**2 * np.sin(wt)
+
+    def pitch(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The reference pitch theta0 sin(omega t + psi): theta (rad), rate (rad/s), accel (rad/s^2)."""
+        arg, w = 2 * pi * np.asarray(tau, dtype=float) + self.phase, self.omega
+        return self.theta0 * np.sin(arg), self.theta0 * w * np.cos(arg), -self.theta0 * w**2 * np.sin(arg)
+
 
 def _harmonic_alpha(tau: np.ndarray, theta0: float, pi_st: float, phase: float) -> np.ndarray:
     return theta0 * np.sin(2 * pi * tau + phase) - np.arctan(pi_st * np.cos(2 * pi * tau))
@@ -195,16 +205,8 @@ class Motion:
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         w, U = ref.omega, ref.speed
         wt = 2 * pi * tau
-        h_harm = {
-            "h": ref.h0 * np.sin(wt),
-            "hdot": ref.h0 * w * np.cos(wt),
-            "hddot": -ref.h0 * w**2 * np.sin(wt),
-        }
-        th_harm = {
-            "theta": ref.theta0 * np.sin(wt + ref.phase),
-            "thetadot": ref.theta0 * w * np.cos(wt + ref.phase),
-            "thetaddot": -ref.theta0 * w**2 * np.sin(wt + ref.phase),
-        }
+        h_harm = dict(zip(("h", "hdot", "hddot"), ref.heave(tau), strict=True))
+        th_harm = dict(zip(("theta", "thetadot", "thetaddot"), ref.pitch(tau), strict=True))
         if self.shape is None:
             out = {**h_harm, **th_harm}
             out["alpha"] = out["theta"] - np.arctan(out["hdot"] / U)

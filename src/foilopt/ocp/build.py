@@ -27,6 +27,8 @@ from foilopt.ocp.limits import Limits, resolve_limits
 from foilopt.ocp.transcription import Collocation
 
 Goal = Literal["thrust", "efficiency", "min-heave-accel", "min-pitch-accel"]
+#: Position, rate and acceleration of each channel, as the trajectory tables name them.
+CHANNEL_KEYS = {"heave": ("h", "hdot", "hddot"), "pitch": ("theta", "thetadot", "thetaddot")}
 #: Limits on states, checked between nodes: (channel, row: 0 position, 1 rate).
 PATH_ROWS = {"heave_rate": ("heave", 1), "pitch_rate": ("pitch", 1), "heave_amplitude": ("heave", 0)}
 TWO_PI = 2 * math.pi
@@ -219,19 +221,8 @@ class CycleNLP:
         Free channels come from the scaled states ``X`` and controls ``U_at`` (one
         column per tau); prescribed ones are the reference harmonic motion.
         """
-        ref = self.ref
-        wt = TWO_PI * np.asarray(tau)
-        w = ref.omega
-        presc = {
-            "heave": (ref.h0 * np.sin(wt), ref.h0 * w * np.cos(wt), -ref.h0 * w**2 * np.sin(wt)),
-            "pitch": (
-                ref.theta0 * np.sin(wt + ref.phase),
-                ref.theta0 * w * np.cos(wt + ref.phase),
-                -ref.theta0 * w**2 * np.sin(wt + ref.phase),
-            ),
-        }
+        presc = {"heave": self.ref.heave(tau), "pitch": self.ref.pitch(tau)}
         out = {}
-        names = {"heave": ("h", "hdot", "hddot"), "pitch": ("theta", "thetadot", "thetaddot")}
         for c in ("heave", "pitch"):
             if c in self.channels:
                 i = self.channels.index(c)
@@ -239,7 +230,7 @@ class CycleNLP:
                 vals = (s0 * X[2 * i, :], s1 * X[2 * i + 1, :], s2 * U_at[i, :])
             else:
                 vals = tuple(np.reshape(v, (1, -1)) for v in presc[c])
-            out.update(zip(names[c], vals, strict=True))
+            out.update(zip(CHANNEL_KEYS[c], vals, strict=True))
         return out
 
     # -- bounds ----------------------------------------------------------------------------
@@ -318,9 +309,14 @@ class CycleNLP:
 
     # -- solving ---------------------------------------------------------------------------
 
-    def solver(self, warm: bool) -> ca.Function:
-        """The Ipopt solver (cold or warm-start options), created once each."""
-        if warm not in self._solvers:
+    def solver(self, warm: bool, robust: bool = False) -> ca.Function:
+        """The Ipopt solver (cold, warm-start, or ``robust`` retry options), created once each.
+
+        The robust variant (adaptive barrier, a larger initial barrier and bound push) is
+        the last retry after a failed solve: slower, but it recovers from poor starting points.
+        """
+        key = "robust" if robust else warm
+        if key not in self._solvers:
             opts = {
                 "expand": True,
                 "print_time": False,
@@ -342,8 +338,10 @@ class CycleNLP:
                         "ipopt.warm_start_slack_bound_push": 1e-8,
                     }
                 )
-            self._solvers[warm] = ca.nlpsol("cycle", "ipopt", self._nlp, opts)
-        return self._solvers[warm]
+            if robust:
+                opts.update({"ipopt.mu_strategy": "adaptive", "ipopt.mu_init": 0.5, "ipopt.bound_push": 0.1})
+            self._solvers[key] = ca.nlpsol("cycle", "ipopt", self._nlp, opts)
+        return self._solvers[key]
 
     def solve(
         self,
@@ -354,6 +352,7 @@ class CycleNLP:
         floor: float | None = None,
         backoff: dict[str, float] | None = None,
         regularization: float | None = None,
+        robust: bool = False,
     ) -> NLPResult:
         """Solve for ``limits`` from the initial point ``w0`` (and multipliers, for a warm start).
 
@@ -364,11 +363,11 @@ class CycleNLP:
         lbg, ubg, eta_min = self.constraint_bounds(limits, floor, backoff)
         weight = self.regularization if regularization is None else float(regularization)
         p = [eta_min, weight]
-        warm = lam_x0 is not None and lam_g0 is not None
+        warm = lam_x0 is not None and lam_g0 is not None and not robust
         args = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
         if warm:
             args.update({"lam_x0": lam_x0, "lam_g0": lam_g0})
-        solver = self.solver(warm)
+        solver = self.solver(warm, robust)
         t0 = time.perf_counter()
         try:
             sol = solver(**args)
@@ -402,13 +401,12 @@ class CycleNLP:
         """
         period = self.ref.period
         w = np.zeros(self.n_w)
-        names = {"heave": ("h", "hdot", "hddot"), "pitch": ("theta", "thetadot", "thetaddot")}
         t_nodes = self.tau_nodes * period
         for i, c in enumerate(self.channels):
             for row in range(2):
-                vals = np.interp(t_nodes, traj_t, traj[names[c][row]], period=period)
+                vals = np.interp(t_nodes, traj_t, traj[CHANNEL_KEYS[c][row]], period=period)
                 w[self._x_index[2 * i + row]] = vals / self.scales[c][row]
-            acc = np.interp(t_nodes, traj_t, traj[names[c][2]], period=period).reshape(self.N, -1)
+            acc = np.interp(t_nodes, traj_t, traj[CHANNEL_KEYS[c][2]], period=period).reshape(self.N, -1)
             w[self._u_index[i]] = acc[:, 1:].mean(axis=1) / self.scales[c][2]
         if self._slack_index is not None:
             w[self._slack_index] = slack if slack is not None else np.max(np.abs(w[self._u_index[0]]))

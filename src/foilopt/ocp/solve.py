@@ -72,7 +72,9 @@ class Solution:
     solve_time : float
         Wall time of the main solve and its back-off re-solves, in Ipopt (s).
     warm_start : str
-        What the solver started from.
+        What the solver started from. A failed warm start is retried cold (baseline or
+        minimum-peak cycle), and a failed cold start once more from the harmonic motion
+        with adjusted barrier options; ``notes`` records each retry.
     trajectory : DataFrame
         The dense-grid trajectory, columns as :func:`foilopt.evaluate`'s.
     """
@@ -146,11 +148,12 @@ def _solve_with_backoff(
     backoff: dict[str, float] | None = None,
     regularization: float | None = None,
     rounds: int = 4,
+    robust: bool = False,
 ) -> tuple[NLPResult, dict[str, float]]:
     """Solve, then tighten path limits by their continuous between-node excess and re-solve
     (warm) until each holds; the acceleration limits are exact and need none."""
     backoff = dict(backoff or {})
-    kw = {"floor": floor, "regularization": regularization}
+    kw = {"floor": floor, "regularization": regularization, "robust": robust}
     res = nlp.solve(limits, w0, *(lam or (None, None)), backoff=backoff, **kw)
     values = limit_values(nlp, limits)
     per = 4 * nlp.problem.solver.verify_factor
@@ -305,11 +308,18 @@ class Optimizer:
             if w0 is None:
                 sol.total_time = time.perf_counter() - t_start
                 return sol
-            tried = res
+            tried = [res] if res is not None else []
             res, backoff = _solve_with_backoff(nlp, limits, w0, self.floor)
-            if tried is not None:
-                res.solve_time += tried.solve_time
-                res.iterations += tried.iterations
+            if not res.success and res.return_status not in INFEASIBLE_STATUSES:
+                # Last retry: another initial guess (the reference harmonic motion) and
+                # adjusted barrier options.
+                sol.notes.append(f"cold start failed ({res.return_status}); retry from the harmonic motion")
+                tried.append(res)
+                w_ref = _trajectory_start(nlp, evaluate(self.problem, "harmonic").trajectory)
+                res, backoff = _solve_with_backoff(nlp, limits, w_ref, self.floor, robust=True)
+            for t in tried:
+                res.solve_time += t.solve_time
+                res.iterations += t.iterations
         sol.nlp_result, sol.backoff = res, backoff
         sol.ipopt_status, sol.iterations, sol.solve_time = res.return_status, res.iterations, res.solve_time
         sol.status = _status(res)
