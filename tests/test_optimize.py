@@ -176,3 +176,31 @@ def test_failure_is_a_status_not_an_exception(coarse_problem):
     assert any("retry from the harmonic motion" in n for n in s.notes)  # the retries ran first
     assert s.trajectory is not None  # the last iterate, flagged
     assert not s.ok
+
+
+def test_radau_scheme_agrees_with_legendre(coarse_problem):
+    leg = foilopt.optimize(coarse_problem, verify_solution=False)
+    rad = foilopt.optimize(coarse_problem.replace(scheme="radau"), verify_solution=False)
+    assert rad.status == "optimal" and rad.limits_hold
+    assert rad.ct == pytest.approx(leg.ct, rel=3e-3)  # two quadratures of one problem, within mesh error
+
+
+def test_thrust_with_efficiency_floor(coarse_problem):
+    free = foilopt.optimize(coarse_problem, verify_solution=False)
+    floor = free.efficiency + 0.002
+    s = foilopt.optimize(coarse_problem.replace(min_efficiency=floor), verify_solution=False)
+    assert s.status == "optimal"
+    assert s.efficiency >= floor - 1e-8
+    assert s.ct <= free.ct  # the floor costs thrust
+
+
+def test_pitch_rate_limit_in_heave_harmonic_mode():
+    p = foilopt.Problem.from_dict(
+        {"motion": {"kinematics": "heave-harmonic"}, "limits": {"pitch_accel_ratio": 2.0}, "solver": {"intervals": 40}}
+    )
+    loose = foilopt.optimize(p, verify_solution=False)
+    cap = 0.9 * float(np.max(np.abs(loose.trajectory.thetadot)))
+    s = foilopt.optimize(p, verify_solution=False, pitch_rate=cap)
+    assert s.status == "optimal" and s.limits_hold
+    assert np.max(np.abs(s.trajectory.thetadot)) <= cap * (1 + LIMIT_TOL)
+    assert s.ct <= loose.ct and s.sensitivity["pitch_rate"] > 0
