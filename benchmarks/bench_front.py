@@ -51,7 +51,7 @@ def main() -> None:
     t_naive = float(np.sum(naive_t))
 
     ok = np.isfinite(naive_ct) & (front.status == "optimal").to_numpy()
-    diff = np.max(np.abs(np.asarray(naive_ct)[ok] / front.ct.to_numpy()[ok] - 1)) if ok.any() else math.nan
+    diff = np.max(np.abs(np.asarray(naive_ct)[ok] - front.ct.to_numpy()[ok])) if ok.any() else math.nan
     print(
         f"paper case St = {problem.motion.strouhal}, N = {args.intervals}, d = 3, {args.points} limits from "
         f"{limits[0]:.3g} to {limits[-1]:.4g} m/s^2 (smallest feasible {smallest:.4g}, found in {t_limits:.2f} s)"

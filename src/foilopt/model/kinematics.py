@@ -254,9 +254,10 @@ class Motion:
     def peak(self, key: str) -> float:
         """Exact max |key| over the cycle (inf where the profile makes it unbounded).
 
-        Each smooth piece is sampled on its closed interval (so breakpoints give
-        both one-sided limits) and the largest sample is refined by a bounded
-        scalar search on the exact derivative.
+        Each smooth piece is sampled on its closed interval (so breakpoints give both
+        one-sided limits); the largest sample is then refined by zooming on the exact
+        derivative (three vectorised rounds of 65 points, to ~1e-7 of the piece in tau:
+        the value is then exact to round-off, as the peak is a smooth maximum there).
         """
         if key in self.infinite_peaks():
             return float("inf")
@@ -266,16 +267,12 @@ class Motion:
             if b <= a:
                 continue
             grid = np.linspace(a, b, 513)
-            vals = np.abs(self.states(grid, piece=i)[key])
-            j = int(np.argmax(vals))
-            best = max(best, float(vals[j]))
-            lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
-            if hi > lo:
-                res = minimize_scalar(
-                    lambda t, i=i: -float(np.abs(self.states(np.array([t]), piece=i)[key])[0]),
-                    bounds=(lo, hi),
-                    method="bounded",
-                    options={"xatol": 1e-12 * max(1.0, b - a)},
-                )
-                best = max(best, -float(res.fun))
+            for _ in range(4):
+                vals = np.abs(self.states(grid, piece=i)[key])
+                j = int(np.argmax(vals))
+                best = max(best, float(vals[j]))
+                lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+                if hi <= lo:
+                    break
+                grid = np.linspace(lo, hi, 65)
         return best

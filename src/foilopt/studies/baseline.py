@@ -38,20 +38,27 @@ class Baseline:
         Slope factor (-); None when no beta in (0, 1] meets the limits.
     mode : str or None
         Kinematic mode of the family it was found in.
-    metrics : Metrics or None
-        Its evaluation (CT, peaks, trajectory).
+    ct : float
+        Its mean thrust coefficient (-); NaN without a baseline.
+    problem : Problem or None
+        The problem in that mode (to evaluate the profile's full cycle on demand).
     """
 
     beta: float | None
     mode: str | None
-    metrics: Metrics | None
+    ct: float = math.nan
+    problem: Problem | None = None
 
     @property
-    def ct(self) -> float:
-        return self.metrics.ct if self.metrics is not None else math.nan
+    def metrics(self) -> Metrics | None:
+        """Its full evaluation (peaks, trajectory), computed when asked for: a warm-started
+        sweep needs only the CT."""
+        if self.beta is None or self.problem is None:
+            return None
+        return evaluate(self.problem, "modified", self.beta)
 
 
-NO_BASELINE = Baseline(None, None, None)
+NO_BASELINE = Baseline(None, None)
 
 
 class BetaFamily:
@@ -119,7 +126,7 @@ class BetaFamily:
             i = j + 1
         if best_beta is None:
             return NO_BASELINE
-        return Baseline(best_beta, self.problem.motion.kinematics, evaluate(self.problem, "modified", best_beta))
+        return Baseline(best_beta, self.problem.motion.kinematics, best_ct, self.problem)
 
 
 class Baselines:
