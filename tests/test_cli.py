@@ -105,8 +105,8 @@ def test_committed_results_are_reproduced(regenerated):
     for rel in fresh_csvs:
         for png in (regenerated / rel).parent.glob("*.png"):
             assert (committed / png.relative_to(regenerated)).exists()
-    fresh_json = sorted(p.relative_to(regenerated) for p in regenerated.rglob("summary.json"))
-    assert fresh_json == sorted(p.relative_to(committed) for p in committed.rglob("summary.json"))
+    fresh_json = sorted(p.relative_to(regenerated) for p in regenerated.rglob("*.json"))
+    assert fresh_json == sorted(p.relative_to(committed) for p in committed.rglob("*.json") if p.parent != committed)
     timing = {"solve_time", "total_time"}
     for rel in fresh_json:
         a = json.loads((regenerated / rel).read_text())

@@ -13,7 +13,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from foilopt import __version__
+from foilopt import __version__, interrupt
 from foilopt.io.schema import Problem, ProblemError, key_table_markdown
 from foilopt.model.kinematics import ModelError
 
@@ -30,7 +30,7 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
 
     matplotlib.use("Agg")
     from foilopt import plots
-    from foilopt.io.results import write_csv, write_figure
+    from foilopt.io.results import provenance, write_csv, write_figure, write_json
     from foilopt.studies.profiles import error_summary, run_profile_study
 
     t0 = time.perf_counter()
@@ -41,6 +41,7 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     write_csv(folder / "beta_map.csv", study.beta_map)
     write_csv(folder / "table1.csv", study.table1)
     write_csv(folder / "validation.csv", study.validation)
+    write_json(folder / "profiles.json", provenance(problem))
     for fname, fig in figures.items():
         write_figure(folder / fname, fig)
     if not quiet:
@@ -69,6 +70,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             _say(f"solve: {name} ({time.perf_counter() - started:.1f} s)")
 
     sol = optimize(problem, on_phase=phase)
+    interrupt.check()  # an interrupted solve is not a result
     folder = out / problem.name
     if sol.status != "optimal":
         write_json(folder / "summary.json", sol.to_dict())
@@ -115,7 +117,7 @@ def cmd_pareto(
 
     matplotlib.use("Agg")
     from foilopt import plots
-    from foilopt.io.results import write_csv, write_figure
+    from foilopt.io.results import provenance, write_csv, write_figure, write_json
     from foilopt.studies.pareto import default_channel, family_curve, pareto, reference_peak
 
     points = points or problem.pareto.points
@@ -133,6 +135,7 @@ def cmd_pareto(
     fig = plots.pareto_front(front, curve, named, problem, channel, reference_peak(problem, channel))
     write_csv(folder / "pareto.csv", front)
     write_figure(folder / "pareto.png", fig)
+    write_json(folder / "pareto.json", provenance(problem, channel=channel, points=points, verify=verify))
     n_bad = int((front.status != "optimal").sum())
     if not quiet:
         _say(
@@ -151,7 +154,7 @@ def cmd_sweep(
 
     matplotlib.use("Agg")
     from foilopt import plots
-    from foilopt.io.results import write_csv, write_figure
+    from foilopt.io.results import provenance, write_csv, write_figure, write_json
     from foilopt.studies.sweep import map_axes, sweep, sweep_axes
 
     try:
@@ -163,6 +166,7 @@ def cmd_sweep(
     table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"), verify=verify,
                   show_progress=not quiet)  # fmt: skip
     write_csv(folder / "sweep.csv", table)
+    write_json(folder / "sweep.json", provenance(problem, verify=verify))
     axes = map_axes(problem, table)
     if axes:
         write_figure(folder / "sweep.png", plots.sweep_map(table, axes, problem))
@@ -287,23 +291,15 @@ def build_parser() -> argparse.ArgumentParser:
 EXIT_INTERRUPTED = 130
 
 
-def _terminate(signum, frame) -> None:
-    raise KeyboardInterrupt  # SIGTERM takes the same clean path as Ctrl-C
-
-
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    import signal
-
-    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        return _dispatch(args)
+        with interrupt.handled():  # SIGTERM takes the same clean path as Ctrl-C
+            return _dispatch(args)
     except KeyboardInterrupt:
         # Files are written whole or not at all; finished points of fronts and sweeps are cached.
         _say(f"foilopt {args.command}: interrupted; no partial files were written, a rerun resumes from the cache")
         return EXIT_INTERRUPTED
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _dispatch(args: argparse.Namespace) -> int:

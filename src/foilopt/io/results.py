@@ -39,6 +39,16 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
             tmp.unlink()
 
 
+def provenance(problem: Any, **extra: Any) -> dict[str, Any]:
+    """What a result was made from: package and casadi versions and the validated problem
+    (``Problem.from_dict(record["problem"])`` re-runs it)."""
+    import casadi
+
+    from foilopt import __version__
+
+    return {"foilopt_version": __version__, "casadi_version": casadi.__version__, "problem": problem.to_dict(), **extra}
+
+
 def write_csv(path: Path, frame: pd.DataFrame) -> None:
     """Atomically write a DataFrame as CSV (full float precision, no index)."""
     atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.12g"))

@@ -20,6 +20,7 @@ from typing import Literal
 import casadi as ca
 import numpy as np
 
+from foilopt import interrupt
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import constants_of, reference_of
 from foilopt.model.forces import loads
@@ -370,7 +371,8 @@ class CycleNLP:
         solver = self.solver(warm, robust)
         t0 = time.perf_counter()
         try:
-            sol = solver(**args)
+            with interrupt.deferred():
+                sol = solver(**args)
         except RuntimeError as exc:  # an evaluation error inside Ipopt: a status, not a crash
             return NLPResult(w0, np.zeros(self.n_w), np.zeros(self._lbg.size), math.nan, f"error: {exc}", False, 0,
                              time.perf_counter() - t0)  # fmt: skip

@@ -9,11 +9,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import casadi as ca
 import numpy as np
 import pandas as pd
 
-from foilopt import __version__
+from foilopt.io.results import provenance
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.ocp.build import CycleNLP, NLPResult
@@ -119,13 +118,11 @@ class Solution:
 
     def to_dict(self) -> dict[str, Any]:
         """Everything but the trajectory and the raw NLP vectors, JSON-ready."""
-        out: dict[str, Any] = {
-            "foilopt_version": __version__,
-            "casadi_version": ca.__version__,
-            "problem": self.problem.to_dict(),
-            "limits_si": {k: v for k, v in self.limits.as_dict().items() if math.isfinite(v)},
-            "limit_units": {**LIMIT_UNITS, "heave_amplitude": "m"},
-        }
+        out: dict[str, Any] = provenance(
+            self.problem,
+            limits_si={k: v for k, v in self.limits.as_dict().items() if math.isfinite(v)},
+            limit_units={**LIMIT_UNITS, "heave_amplitude": "m"},
+        )
         skip = {"problem", "limits", "trajectory", "nlp_result", "fine_result"}
         for key, value in self.__dict__.items():
             if key not in skip:

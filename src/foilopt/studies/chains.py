@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from foilopt import __version__
+from foilopt import __version__, interrupt
 from foilopt.io.results import _jsonable, atomic_write, remove_stale_temporaries
 from foilopt.io.schema import Problem
 from foilopt.ocp.build import NLPResult
@@ -150,6 +150,7 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
         else:
             assert opt is not None
             sol = opt.solve(base_limits, warm=last)
+            interrupt.check()  # an interrupted solve is neither cached nor reported
             attempts = 2 if any("warm start failed" in n for n in sol.notes) else 1
             row = solution_row(sol, chain.channel, ref_peak, attempts)
             if sol.ok:
@@ -227,7 +228,11 @@ def run_chains(
             for fut in as_completed(futs):
                 results[futs[fut]] = fut.result()
                 bar.update(results[futs[fut]])  # type: ignore[arg-type]
-        finally:  # on an interrupt, do not wait for the queued chains
+        except KeyboardInterrupt:  # stop the workers now; finished points are cached
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+            raise
+        finally:
             pool.shutdown(wait=True, cancel_futures=True)
     else:
         for i, c in enumerate(chains):
