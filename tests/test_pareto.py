@@ -100,13 +100,14 @@ def run(args, **kw):
 
 
 def test_sweep_killed_midway_resumes_to_the_same_table(tmp_path):
+    """With the per-point mesh checks on: the resumed chains warm-start both meshes from the cache."""
     f = tmp_path / "s.toml"
     f.write_text(SWEEP.format(name="s"))
     full = tmp_path / "full"
-    assert run(["sweep", str(f), "--out", str(full), "--quiet", "--no-verify"]).returncode == 0
+    assert run(["sweep", str(f), "--out", str(full), "--quiet"]).returncode == 0
     part = tmp_path / "part"
-    proc = subprocess.Popen([sys.executable, "-m", "foilopt.cli", "sweep", str(f), "--out", str(part), "--quiet",
-                             "--no-verify"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    proc = subprocess.Popen([sys.executable, "-m", "foilopt.cli", "sweep", str(f), "--out", str(part), "--quiet"],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
     cache = part / "s" / ".cache" / "sweep"
     deadline = time.time() + 120
     while time.time() < deadline and len(list(cache.glob("*.npz"))) < 4:
@@ -119,7 +120,7 @@ def test_sweep_killed_midway_resumes_to_the_same_table(tmp_path):
     for p in cache.glob("*.npz"):  # every cached point is whole (writes are atomic)
         with np.load(p) as data:
             assert "row" in data
-    assert run(["sweep", str(f), "--out", str(part), "--quiet", "--no-verify"]).returncode == 0
+    assert run(["sweep", str(f), "--out", str(part), "--quiet"]).returncode == 0
     a = pd.read_csv(full / "s" / "sweep.csv").drop(columns="solve_time")
     b = pd.read_csv(part / "s" / "sweep.csv").drop(columns="solve_time")
     pd.testing.assert_frame_equal(a, b)

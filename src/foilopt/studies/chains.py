@@ -98,6 +98,9 @@ def _save(path: Path, row: dict[str, Any], sol: Solution | None) -> None:
     if sol is not None and sol.nlp_result is not None and sol.ok:
         r = sol.nlp_result
         arrays.update(w=r.w, lam_x=r.lam_x, lam_g=r.lam_g, backoff=np.array(json.dumps(sol.backoff)))
+        f = sol.fine_result  # the 2N solution warm-starts the next point's mesh check
+        if f is not None and f.success:
+            arrays.update(fine_w=f.w, fine_lam_x=f.lam_x, fine_lam_g=f.lam_g)
 
     def write(tmp: Path) -> None:
         buf = io.BytesIO()
@@ -115,8 +118,12 @@ def _load(path: Path, problem: Problem, limits) -> tuple[dict[str, Any], Solutio
             return row, None
         res = NLPResult(data["w"], data["lam_x"], data["lam_g"], math.nan, "Solve_Succeeded", True, 0, 0.0)
         backoff = json.loads(str(data["backoff"]))
+        fine = None
+        if "fine_w" in data:
+            fine = NLPResult(data["fine_w"], data["fine_lam_x"], data["fine_lam_g"], math.nan, "Solve_Succeeded",
+                             True, 0, 0.0)  # fmt: skip
     stub = Solution(status="optimal", ipopt_status="Solve_Succeeded", reason="", problem=problem, limits=limits,
-                    nlp_result=res, backoff=backoff)  # fmt: skip
+                    nlp_result=res, backoff=backoff, fine_result=fine)  # fmt: skip
     return row, stub
 
 
