@@ -176,3 +176,14 @@ def test_motion_of_reference_and_harmonic(paper):
     mo = motion_of(paper, "harmonic")
     assert mo.peak("hddot") == pytest.approx(mo.ref.heave_accel, rel=1e-12)
     assert mo.peak("thetaddot") == pytest.approx(mo.ref.pitch_accel, rel=1e-12)
+
+
+def test_cycle_means_are_smooth_in_beta_with_jumping_derivatives(paper):
+    """In heave-harmonic mode thetaddot of modified(beta) jumps at (1 +- beta)/4: the mean must
+    not jump each time such a breakpoint crosses a grid sample (cells are split there)."""
+    p = paper.replace(kinematics="heave-harmonic")
+    betas = np.linspace(0.52, 0.53, 21)
+    ct = np.array([foilopt.evaluate(p, "modified", float(b)).ct for b in betas])
+    assert np.max(np.abs(np.diff(ct, 2))) < 1e-6  # the curvature itself is ~1e-7 here; the jumps were 1e-4
+    fine = foilopt.evaluate(p.replace(samples=40000), "modified", 0.5255).ct
+    assert foilopt.evaluate(p, "modified", 0.5255).ct == pytest.approx(fine, abs=1e-6)

@@ -155,11 +155,20 @@ def cycle_means(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray]) -> t
     trajectory : DataFrame
         Columns ``TRAJECTORY_COLUMNS``.
     """
+    ld, ct, cp, lateral = _loads_and_means(problem, st)
+    return ct, cp, lateral, _table(t, st, ld)
+
+
+def _loads_and_means(problem: Problem, st: dict[str, np.ndarray], weights: np.ndarray | None = None):
+    """Loads at the samples, and CT, CP, lateral coefficient as weighted means (weights sum to 1)."""
     fc = constants_of(problem)
     ld = loads(fc, st["theta"], st["thetadot"], st["thetaddot"], st["hdot"], st["hddot"])
     q = 0.5 * fc.density * fc.speed**2 * fc.chord
-    ct = float(np.mean(ld.thrust) / q)
-    cp = float(np.mean(ld.power) / (q * fc.speed))
+    mean = (lambda v: float(np.mean(v))) if weights is None else (lambda v: float(np.dot(v, weights)))
+    return ld, mean(ld.thrust) / q, mean(ld.power) / (q * fc.speed), mean(ld.lateral) / q
+
+
+def _table(t: np.ndarray, st: dict[str, np.ndarray], ld) -> pd.DataFrame:
     traj = pd.DataFrame(
         {
             "t": t,
@@ -170,7 +179,25 @@ def cycle_means(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray]) -> t
             "power": ld.power,
         }
     )
-    return ct, cp, float(np.mean(ld.lateral) / q), traj[list(TRAJECTORY_COLUMNS)]
+    return traj[list(TRAJECTORY_COLUMNS)]
+
+
+def piecewise_means(problem: Problem, motion: Motion, n: int) -> tuple[float, float, float]:
+    """CT, CP and the lateral-force coefficient by the midpoint rule on the uniform grid of
+    ``n`` cells, with every cell that holds a breakpoint of the profile split there.
+
+    MODEL.md's grid (n divisible by 4) keeps samples off the breakpoints at multiples of
+    T/4; modified(beta) also breaks at (1 +- beta)/4 and (3 +- beta)/4, where in
+    heave-harmonic mode thetaddot jumps: an unsplit cell there would make the mean first-order
+    in 1/n and jagged in beta (~1e-4 in CT at n = 4000). Split, it stays second-order.
+    """
+    edges = np.linspace(0.0, 1.0, n + 1)
+    if motion.shape is not None:
+        breaks = motion.shape.breakpoints
+        edges = np.union1d(edges, breaks[(breaks > 0) & (breaks < 1)])
+    mids = 0.5 * (edges[:-1] + edges[1:])
+    _, ct, cp, lateral = _loads_and_means(problem, motion.states(mids), np.diff(edges))
+    return ct, cp, lateral
 
 
 def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metrics:
@@ -201,7 +228,8 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metri
         h_peak = float(np.max(np.abs(st["h"]))) if motion.shape is not None else ref.h0
     else:
         st["h"], h_peak = _heave_from_rate(motion, edges, ref.period)
-    ct, cp, mean_lateral, traj = cycle_means(problem, tau * ref.period, st)
+    _, _, _, traj = cycle_means(problem, tau * ref.period, st)
+    ct, cp, mean_lateral = piecewise_means(problem, motion, n)
     notes = [ref.note] if ref.note else []
     return Metrics(
         profile="harmonic" if motion.shape is None else motion.shape.name,

@@ -87,15 +87,27 @@ class Shape:
         return np.searchsorted(self.breakpoints, tau, side="right") - 1
 
     def __call__(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``S``, ``dS/dtau``, ``d2S/dtau2`` at each tau (right-continuous at breakpoints)."""
-        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        """``S``, ``dS/dtau``, ``d2S/dtau2`` at each tau.
+
+        A tau exactly on a breakpoint gets the mean of the two one-sided values: a grid
+        sample can land on a breakpoint of modified(beta) for some beta, and a one-sided
+        value of a jumping derivative would then bias a cycle mean by a whole sample.
+        """
+        tau = np.mod(np.atleast_1d(np.asarray(tau, dtype=float)), 1.0)
         idx = self.piece_index(tau)
         out = [np.empty_like(tau) for _ in range(3)]
         for i, piece in enumerate(self.pieces):
             sel = idx == i
             if np.any(sel):
-                for arr, val in zip(out, piece.fn(np.mod(tau[sel], 1.0)), strict=True):
+                for arr, val in zip(out, piece.fn(tau[sel]), strict=True):
                     arr[sel] = val
+        on_break = np.abs(tau - self.breakpoints[idx]) < 1e-13
+        for i in np.unique(idx[on_break]):
+            sel = on_break & (idx == i)
+            left = self.pieces[i - 1]  # i = 0 wraps to the last piece, which ends at 1
+            t_left = tau[sel] + (1.0 if i == 0 else 0.0)
+            for arr, val in zip(out, left.fn(t_left), strict=True):
+                arr[sel] = 0.5 * (arr[sel] + val)
         return out[0], out[1], out[2]
 
     def jumps(self) -> list[tuple[float, np.ndarray]]:
