@@ -25,7 +25,9 @@ import numpy as np
 from foilopt import __version__, interrupt
 from foilopt.io.results import _jsonable, atomic_write, remove_stale_temporaries
 from foilopt.io.schema import Problem
+from foilopt.model.evaluate import reference_of
 from foilopt.ocp.build import NLPResult
+from foilopt.ocp.limits import resolve_limits
 from foilopt.ocp.solve import Optimizer, Solution
 
 #: Columns of a front's table, in order.
@@ -136,29 +138,24 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
     on a rerun. This is the function workers run: it takes numbers, returns numbers.
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
-    opt: Optimizer | None = None
-    ref_peak = None
+    ref = reference_of(problem)
+    ref_peak = ref.heave_accel if chain.channel == "heave" else ref.pitch_accel
+    limits = resolve_limits(problem, ref)
+    opt: Optimizer | None = None  # built on the first point not in the cache
     last: Solution | None = None
     rows = []
     cache = Path(cache_dir) if cache_dir else None
     for i, value in enumerate(chain.limits):
         path = cache / f"{chain.point_key(i)}.npz" if cache else None
-        if opt is None and (path is None or not path.exists()):
-            opt = Optimizer(problem, verify_solution=chain.verify)
-        if ref_peak is None:
-            from foilopt.model.evaluate import reference_of
-
-            ref = reference_of(problem)
-            ref_peak = ref.heave_accel if chain.channel == "heave" else ref.pitch_accel
-        base_limits = (opt.limits if opt else _limits_of(problem)).with_(**{f"{chain.channel}_accel": float(value)})
+        point_limits = limits.with_(**{f"{chain.channel}_accel": float(value)})
         if path is not None and path.exists():
-            row, stub = _load(path, problem, base_limits)
+            row, stub = _load(path, problem, point_limits)
             last = stub or last
         else:
-            assert opt is not None
-            sol = opt.solve(base_limits, warm=last)
+            opt = opt or Optimizer(problem, verify_solution=chain.verify)
+            sol = opt.solve(point_limits, warm=last)
             interrupt.check()  # an interrupted solve is neither cached nor reported
-            attempts = 2 if any("warm start failed" in n for n in sol.notes) else 1
+            attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
             row = solution_row(sol, chain.channel, ref_peak, attempts)
             if sol.ok:
                 last = sol
@@ -169,13 +166,6 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
         if on_point:
             on_point(row)
     return rows
-
-
-def _limits_of(problem: Problem):
-    from foilopt.model.evaluate import reference_of
-    from foilopt.ocp.limits import resolve_limits
-
-    return resolve_limits(problem, reference_of(problem))
 
 
 class Progress:
