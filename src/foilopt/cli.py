@@ -10,7 +10,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from foilopt import __version__, interrupt
@@ -118,7 +119,7 @@ def cmd_pareto(
     matplotlib.use("Agg")
     from foilopt import plots
     from foilopt.io.results import provenance, write_csv, write_figure, write_json
-    from foilopt.studies.pareto import default_channel, family_curve, pareto, reference_peak
+    from foilopt.studies.pareto import NoAdmissibleCycle, default_channel, family_curve, pareto, reference_peak
 
     points = points or problem.pareto.points
     limit = limit or (None if problem.pareto.limit == "auto" else problem.pareto.limit)
@@ -129,8 +130,12 @@ def cmd_pareto(
         raise ProblemError(f"{problem.source}: --limit pitch: the pitch is prescribed in pitch-harmonic mode")
     folder = out / problem.name
     t0 = time.perf_counter()
-    front = pareto(problem, jobs=jobs, points=points, channel=channel, scheduler=scheduler,
-                   cache_dir=str(folder / ".cache" / "pareto"), verify=verify, show_progress=not quiet)  # fmt: skip
+    try:
+        front = pareto(problem, jobs=jobs, points=points, channel=channel, scheduler=scheduler,
+                       cache_dir=str(folder / ".cache" / "pareto"), verify=verify, show_progress=not quiet)  # fmt: skip
+    except NoAdmissibleCycle as exc:  # a status, not a traceback
+        _say(str(exc))
+        return EXIT_FAILED
     curve, named = family_curve(problem, channel)
     fig = plots.pareto_front(front, curve, named, problem, channel, reference_peak(problem, channel))
     write_csv(folder / "pareto.csv", front)
@@ -184,12 +189,19 @@ STUDY_COMMANDS: dict[str, Callable[..., int]] = {
 }
 
 
-def _run_study(source: str, study: str, out: Path, quiet: bool) -> int:
-    problem = Problem.from_toml(source)
+@contextmanager
+def _as_bad_input(problem: Problem) -> Iterator[None]:
+    """A valid file the model cannot serve (e.g. theta0 + alpha_max >= 90 deg) is bad input too."""
     try:
-        return STUDY_COMMANDS[study](problem, out, quiet)
+        yield
     except ModelError as exc:
         raise ProblemError(f"{problem.source}: {exc}") from None
+
+
+def _run_study(source: str, study: str, out: Path, quiet: bool) -> int:
+    problem = Problem.from_toml(source)
+    with _as_bad_input(problem):
+        return STUDY_COMMANDS[study](problem, out, quiet)
 
 
 def cmd_regenerate(problems_dir: Path, out: Path, quiet: bool, jobs: int = 1) -> int:
@@ -310,10 +322,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             return cmd_regenerate(args.problems, args.out, args.quiet, args.jobs)
         problem = Problem.from_toml(args.file)
         if args.command == "check":
-            try:
+            with _as_bad_input(problem):
                 return cmd_check(problem)
-            except ModelError as exc:
-                raise ProblemError(f"{problem.source}: {exc}") from None
         extra = {}
         if args.command in ("pareto", "sweep"):
             if args.jobs < 1:
@@ -323,10 +333,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             if args.points is not None and args.points < 2:
                 raise ProblemError(f"--points = {args.points}: expected an integer >= 2")
             extra.update(points=args.points, limit=args.limit)
-        try:
+        with _as_bad_input(problem):
             return STUDY_COMMANDS[args.command](problem, args.out, args.quiet, **extra)
-        except ModelError as exc:  # the file is valid but the model cannot serve it
-            raise ProblemError(f"{problem.source}: {exc}") from None
     except ProblemError as exc:
         _say(f"error: {exc}")
         return EXIT_BAD_INPUT

@@ -21,6 +21,10 @@ TIGHT_MARGIN = 1e-3
 FLOOR_RATIO = 0.02
 
 
+class NoAdmissibleCycle(RuntimeError):
+    """The minimum-peak NLP found no cycle that meets the other limits (one-line message)."""
+
+
 def default_channel(problem: Problem) -> str:
     """The swept limit: pitch acceleration in heave-harmonic mode, else heave acceleration."""
     return "pitch" if problem.motion.kinematics == "heave-harmonic" else "heave"
@@ -43,7 +47,9 @@ def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[floa
     feasible one (or 2% of the harmonic peak, if that is larger); and that smallest limit."""
     smallest = smallest_limit(problem, channel)
     if not math.isfinite(smallest):
-        raise RuntimeError(f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits")
+        raise NoAdmissibleCycle(
+            f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits"
+        )
     peak = reference_peak(problem, channel)
     top = LOOSEST_RATIO * peak
     low = max(smallest * (1 + TIGHT_MARGIN), FLOOR_RATIO * peak)
