@@ -56,7 +56,7 @@ def write_csv(path: Path, frame: pd.DataFrame) -> None:
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Atomically write a JSON document (infinities as the strings "inf"/"-inf")."""
-    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n", encoding="utf-8"))
+    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(jsonable(data), indent=2) + "\n", encoding="utf-8"))
 
 
 def write_figure(path: Path, fig: Any) -> None:
@@ -64,15 +64,16 @@ def write_figure(path: Path, fig: Any) -> None:
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
+    """``obj`` with NumPy scalars as Python numbers and NaN/inf as strings (JSON has neither)."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, float) and obj != obj:
         return "nan"
     if isinstance(obj, float) and obj in (float("inf"), float("-inf")):
         return "inf" if obj > 0 else "-inf"
     if hasattr(obj, "item"):  # numpy scalars
-        return _jsonable(obj.item())
+        return jsonable(obj.item())
     return obj

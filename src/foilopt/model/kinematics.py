@@ -82,6 +82,10 @@ class Reference:
         """Peak pitch acceleration of the reference motion, theta0 omega^2 (rad/s^2)."""
         return self.theta0 * self.omega**2
 
+    def peak_accel(self, channel: str) -> float:
+        """Peak acceleration of the reference motion on ``channel``: "heave" (m/s^2) or "pitch" (rad/s^2)."""
+        return self.heave_accel if channel == "heave" else self.pitch_accel
+
     def heave(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The reference heave h0 sin(omega t): h (m), hdot (m/s), hddot (m/s^2) at phases tau."""
         wt, w = 2 * pi * np.asarray(tau, dtype=float), self.omega

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from foilopt.io.results import provenance
+from foilopt.io.results import jsonable, provenance
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.ocp.build import CycleNLP, NLPResult
@@ -131,9 +131,7 @@ class Solution:
 
     def to_json(self) -> str:
         """The solution as JSON (problem echoed, versions, status, metrics, verification)."""
-        from foilopt.io.results import _jsonable
-
-        return json.dumps(_jsonable(self.to_dict()), indent=2)
+        return json.dumps(jsonable(self.to_dict()), indent=2)
 
 
 def _solve_with_backoff(

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from foilopt.model.evaluate import cycle_means, efficiency
+from foilopt.model.evaluate import cycle_means
 from foilopt.ocp.build import CycleNLP
 from foilopt.ocp.limits import Limits
 
@@ -127,4 +127,4 @@ def verify(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> Verification:
     return Verification(violation, hold, ct, cp, ct_nlp, rel < CT_TOL, peaks, traj)
 
 
-__all__ = ["CT_TOL", "LIMIT_TOL", "Verification", "continuous_excess", "efficiency", "verify"]
+__all__ = ["CT_TOL", "LIMIT_TOL", "Verification", "continuous_excess", "verify"]

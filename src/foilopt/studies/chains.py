@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from foilopt import __version__, interrupt
-from foilopt.io.results import _jsonable, atomic_write, remove_stale_temporaries
+from foilopt.io.results import atomic_write, jsonable, remove_stale_temporaries
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import reference_of
 from foilopt.ocp.build import NLPResult
@@ -96,7 +96,7 @@ def solution_row(sol: Solution, channel: str, reference_peak: float, attempts: i
 
 
 def _save(path: Path, row: dict[str, Any], sol: Solution | None) -> None:
-    arrays: dict[str, np.ndarray] = {"row": np.array(json.dumps(_jsonable(row)))}
+    arrays: dict[str, np.ndarray] = {"row": np.array(json.dumps(jsonable(row)))}
     if sol is not None and sol.nlp_result is not None and sol.ok:
         r = sol.nlp_result
         arrays.update(w=r.w, lam_x=r.lam_x, lam_g=r.lam_g, backoff=np.array(json.dumps(sol.backoff)))
@@ -139,7 +139,7 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
     ref = reference_of(problem)
-    ref_peak = ref.heave_accel if chain.channel == "heave" else ref.pitch_accel
+    ref_peak = ref.peak_accel(chain.channel)
     limits = resolve_limits(problem, ref)
     opt: Optimizer | None = None  # built on the first point not in the cache
     last: Solution | None = None

@@ -32,8 +32,7 @@ def default_channel(problem: Problem) -> str:
 
 def reference_peak(problem: Problem, channel: str) -> float:
     """Peak acceleration of the harmonic motion: h0 omega^2 (m/s^2) or theta0 omega^2 (rad/s^2)."""
-    ref = reference_of(problem)
-    return ref.heave_accel if channel == "heave" else ref.pitch_accel
+    return reference_of(problem).peak_accel(channel)
 
 
 def smallest_limit(problem: Problem, channel: str) -> float:

@@ -47,8 +47,7 @@ def sweep_chains(problem: Problem, verify: bool = True) -> list[Chain]:
     chains = []
     for st, h0c, amax in itertools.product(*(axes[k] for k in DESIGN_AXES)):
         point = problem.replace(strouhal=st, heave_amplitude=h0c, alpha_max_deg=amax)
-        ref = reference_of(point)
-        peak = ref.heave_accel if channel == "heave" else ref.pitch_accel
+        peak = reference_of(point).peak_accel(channel)
         limits = tuple(r * peak for r in axes[ratio_key])
         tags = (("strouhal", st), ("heave_amplitude", h0c), ("alpha_max_deg", amax))
         chains.append(Chain(point.to_dict(), channel, limits, tags=tags, verify=verify))
