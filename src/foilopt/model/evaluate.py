@@ -128,6 +128,28 @@ def _heave_from_rate(motion: Motion, tau_edges: np.ndarray, period: float) -> tu
     return h_all[1::2], float(np.max(np.abs(h_all)))
 
 
+def _heave(motion: Motion, st: dict[str, np.ndarray], edges: np.ndarray) -> tuple[np.ndarray, float]:
+    """h at the midpoints of the cells ``edges`` (states ``st`` there) and max |h| (m)."""
+    if "h" in st:  # prescribed heave
+        return st["h"], float(np.max(np.abs(st["h"]))) if motion.shape is not None else motion.ref.h0
+    return _heave_from_rate(motion, edges, motion.ref.period)
+
+
+def profile_ct(problem: Problem, profile: str, beta: float | None = None) -> float:
+    """The mean thrust coefficient of a profile alone (-): :func:`evaluate`'s CT, to the bit,
+    without the trajectory and the peaks (the baseline search's hot path)."""
+    ct, _, _ = piecewise_means(problem, motion_of(problem, profile, beta), problem.model.samples)
+    return ct
+
+
+def profile_heave_amplitude(problem: Problem, profile: str, beta: float | None = None) -> float:
+    """max |h| / c of a profile (-), as :func:`evaluate` gives it."""
+    motion = motion_of(problem, profile, beta)
+    edges = np.linspace(0.0, 1.0, problem.model.samples + 1)
+    _, h_peak = _heave(motion, motion.states(0.5 * (edges[:-1] + edges[1:])), edges)
+    return h_peak / problem.foil.chord
+
+
 def efficiency(ct: float, cp: float) -> float:
     """eta = CT / CP (-); NaN where no power is put in."""
     return ct / cp if cp != 0 else float("nan")
@@ -224,10 +246,7 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metri
     edges = np.linspace(0.0, 1.0, n + 1)
     tau = 0.5 * (edges[:-1] + edges[1:])
     st = motion.states(tau)
-    if "h" in st:
-        h_peak = float(np.max(np.abs(st["h"]))) if motion.shape is not None else ref.h0
-    else:
-        st["h"], h_peak = _heave_from_rate(motion, edges, ref.period)
+    st["h"], h_peak = _heave(motion, st, edges)
     _, _, _, traj = cycle_means(problem, tau * ref.period, st)
     ct, cp, mean_lateral = piecewise_means(problem, motion, n)
     notes = [ref.note] if ref.note else []

@@ -3,7 +3,13 @@
 States are the free positions and rates (``h, hdot`` and/or ``theta, thetadot``),
 controls the accelerations, piecewise constant on each mesh interval: the
 acceleration limits then hold between the nodes exactly, and the state
-polynomials are exact on each interval. Everything is scaled by the reference
+polynomials are exact on each interval. Each channel is a double integrator, so
+the collocation equations of an interval are linear in its start state and
+control: they are solved once, in closed form (``Collocation.condensed``), and
+only the interval-start states and the controls are NLP variables, joined by
+periodic continuity. The NLP is the collocation NLP with its internal equations
+eliminated: a third of the variables, a quarter of the equality constraints, and
+the same optimum. Everything is scaled by the reference
 harmonic motion, so variables are O(1). All limits are variable or constraint
 *bounds*, given at solve time: a sweep re-solves without rebuilding (rockit's
 "build once, call many"). A small penalty on control jumps between intervals
@@ -33,6 +39,8 @@ CHANNEL_KEYS = {"heave": ("h", "hdot", "hddot"), "pitch": ("theta", "thetadot", 
 #: Limits on states, checked between nodes: (channel, row: 0 position, 1 rate).
 PATH_ROWS = {"heave_rate": ("heave", 1), "pitch_rate": ("pitch", 1), "heave_amplitude": ("heave", 0)}
 TWO_PI = 2 * math.pi
+#: The functions Ipopt's interface evaluates (all solvers of one NLP share them).
+NLP_FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 
 @dataclass
@@ -105,19 +113,26 @@ class CycleNLP:
         self.nx, self.nu = nx, nu
         self.n_nodes = N * (d + 1)
 
-        X = ca.SX.sym("X", nx, self.n_nodes)
+        Xs = ca.SX.sym("X", nx, N)  # (position, rate) of each free channel at interval starts
         U = ca.SX.sym("U", nu, N)
-        parts = [ca.vec(X), ca.vec(U)]
+        parts = [ca.vec(Xs), ca.vec(U)]
         self.min_channel = {"min-heave-accel": "heave", "min-pitch-accel": "pitch"}.get(self.goal)
-        slack = ca.SX.sym("s") if self.min_channel else None
+        # The minimised peak, one copy per interval chained by equalities: a single slack in
+        # every peak row would make a dense Jacobian column, whose colouring alone costs more
+        # than the rest of the build.
+        slack = ca.SX.sym("s", 1, N) if self.min_channel else None
         if slack is not None:
             if self.min_channel not in self.channels:
                 raise ValueError(f"goal {self.goal!r}: the {self.min_channel} is prescribed in {mode} mode")
-            parts.append(slack)
+            parts.append(ca.vec(slack))
         wvec = ca.vertcat(*parts)
         self.n_w = wvec.numel()
-        self._x_index = np.arange(nx * self.n_nodes).reshape(self.n_nodes, nx).T  # [row, node]
-        self._u_index = nx * self.n_nodes + np.arange(nu * N).reshape(N, nu).T  # [row, interval]
+        self._x_index = np.arange(nx * N).reshape(N, nx).T  # [row, interval start]
+        self._u_index = nx * N + np.arange(nu * N).reshape(N, nu).T  # [row, interval]
+
+        # Every node (k, j), j = 0 the interval start: the collocation polynomials in closed form.
+        X = self._node_states(Xs, U)
+        self._nodes_fn = ca.Function("nodes", [wvec], [X])
 
         # Times of every node (k, j), j = 0 is the interval start.
         self.tau_nodes = ((np.arange(N)[:, None] + self.col.tau[None, :]) / N).ravel()
@@ -135,20 +150,9 @@ class CycleNLP:
             ubg.append(np.broadcast_to(hi, n).astype(float))
             self._g_slices[name] = slice(start, start + n)
 
-        # Collocation and continuity (periodic: the last interval ends at the first node).
-        Cm, Dv = self.col.C, self.col.D
-        coll, cont = [], []
-        for k in range(N):
-            Xk = X[:, k * (d + 1) : (k + 1) * (d + 1)]
-            rhs = []
-            for i in range(nu):
-                rhs.append(Xk[2 * i + 1, 1:])  # d pos/d tau = 2 pi rate (scaled)
-                rhs.append(ca.repmat(U[i, k], 1, d))  # d rate/d tau = 2 pi accel (scaled)
-            coll.append(Xk @ Cm[:, 1:] - (TWO_PI / N) * ca.vertcat(*rhs))
-            nxt = ((k + 1) % N) * (d + 1)
-            cont.append(Xk @ Dv - X[:, nxt])
-        add("collocation", ca.horzcat(*coll), 0.0, 0.0)
-        add("continuity", ca.horzcat(*cont), 0.0, 0.0)
+        # Periodic continuity: each interval ends where the next one starts (the last at the first).
+        ends = ca.horzcat(*[X[:, k * (d + 1) : (k + 1) * (d + 1)] @ self.col.D for k in range(N)])
+        add("continuity", ends - Xs[:, [*range(1, N), 0]], 0.0, 0.0)
 
         # Path limits at every node and halfway between nodes: alpha is not polynomial
         # and touches its limit between nodes, and so can rates and |h|. Their bounds are
@@ -161,14 +165,15 @@ class CycleNLP:
         tau_mid = ((np.arange(N)[:, None] + s_mid[None, :]) / N).ravel()
         chan_mid = self._channel_values(tau_mid, X_mid, U_nodes)
         add("alpha_mid", chan_mid["theta"] - ca.atan(chan_mid["hdot"] / fc.speed), -ref.alpha_max, ref.alpha_max)
-        for name in self.path_limits:  # scaled positions and rates between nodes, where limited
+        inner = np.array([k * (d + 1) + j for k in range(N) for j in range(1, d + 1)])
+        for name in self.path_limits:  # scaled positions and rates inside intervals, where limited
             c, row = PATH_ROWS[name]
             if c in self.channels:
                 i = self.channels.index(c)
-                add(f"{name}_mid", X_mid[2 * i + row, :], -np.inf, np.inf)
+                add(f"{name}_path", ca.horzcat(X[2 * i + row, inner.tolist()], X_mid[2 * i + row, :]), -np.inf, np.inf)
 
         # Cycle means by the collocation quadrature.
-        colpts = np.array([k * (d + 1) + j for k in range(N) for j in range(1, d + 1)])
+        colpts = inner
         qw = np.tile(self.col.B[1:], N) / N
         sym = ca.SX.sym("q", 5)
         ld = loads(fc, sym[0], sym[1], sym[2], sym[3], sym[4])
@@ -187,7 +192,9 @@ class CycleNLP:
         # the control-jump penalty, so neither needs a rebuild.
         p = ca.SX.sym("p", 2)
         eta_min, reg_weight = p[0], p[1]
-        if self.goal == "thrust":
+        # The efficiency-floor row exists only where the problem has a floor: an inactive row
+        # would still double the cost of every constraint and Hessian evaluation.
+        if self.goal == "thrust" and problem.objective.min_efficiency is not None:
             add("floor", ct - eta_min * cp, 0.0, np.inf)
         elif self.goal == "efficiency":
             add("floor", ct, -np.inf, np.inf)
@@ -195,6 +202,7 @@ class CycleNLP:
             ui = self.channels.index(self.min_channel)
             add("peak_upper", U[ui, :] - slack, -np.inf, 0.0)
             add("peak_lower", U[ui, :] + slack, 0.0, np.inf)
+            add("peak_chain", slack[:, 1:] - slack[:, :-1], 0.0, 0.0)
 
         dU = U - U[:, [*range(1, N), 0]]
         reg = reg_weight * ca.sumsqr(dU)
@@ -203,16 +211,38 @@ class CycleNLP:
         elif self.goal == "efficiency":
             f = -ct / cp + reg
         else:
-            f = slack + reg
+            f = slack[0, 0] + reg
         self._g = ca.vertcat(*g)
         self._g_fn = ca.Function("g", [wvec, p], [self._g])
         self._n_p = 2
         self._lbg = np.concatenate(lbg)
         self._ubg = np.concatenate(ubg)
         self._nlp = {"x": wvec, "f": f, "g": self._g, "p": p}
-        self._solvers: dict[bool, ca.Function] = {}
-        self._slack_index = self.n_w - 1 if slack is not None else None
+        self._solvers: dict[bool | str, ca.Function] = {}
+        self._functions: dict[str, ca.Function] = {}
+        self._slack_index = np.arange(self.n_w - N, self.n_w) if slack is not None else None
         self.build_time = time.perf_counter() - t0
+
+    # -- the collocation polynomials ---------------------------------------------------------
+
+    def _node_states(self, Xs, U):
+        """Scaled states at every node (k, j) from the interval starts ``Xs`` and controls ``U``:
+        the solution of each interval's (linear) collocation equations."""
+        N, d = self.N, self.col.degree
+        pos_rate, pos_u, rate_u = self.col.condensed()
+        h = TWO_PI / N  # d(scaled state)/d(local time) = h * (scaled rhs)
+        rep = np.repeat(np.arange(N), d + 1).tolist()
+        row = lambda coeff: ca.DM(np.tile(coeff, N)).T  # the same coefficients in every interval
+        rows = []
+        for i in range(self.nu):
+            p0, r0, u = Xs[2 * i, rep], Xs[2 * i + 1, rep], U[i, rep]
+            rows.append(p0 + row(h * pos_rate) * r0 + row(h**2 * pos_u) * u)
+            rows.append(r0 + row(h * rate_u) * u)
+        return ca.vertcat(*rows)
+
+    def nodes(self, w: np.ndarray) -> np.ndarray:
+        """Scaled states at every node (k, j) of a solution: shape (states, N (d+1))."""
+        return np.array(self._nodes_fn(w))
 
     # -- model of the channels -------------------------------------------------------------
 
@@ -294,9 +324,11 @@ class CycleNLP:
         for name in self.path_limits:
             c, row = PATH_ROWS[name]
             if c in self.channels:
-                sl = self._g_slices[f"{name}_mid"]
+                sl = self._g_slices[f"{name}_path"]
                 lbg[sl], ubg[sl] = -lim[c][row], lim[c][row]
         p = 0.0
+        if floor is not None and "floor" not in self._g_slices:
+            raise ValueError(f"goal {self.goal!r} of a problem without a floor: this NLP has no floor constraint")
         if "floor" in self._g_slices:
             sl = self._g_slices["floor"]
             if self.goal == "thrust":
@@ -318,6 +350,9 @@ class CycleNLP:
         """
         key = "robust" if robust else warm
         if key not in self._solvers:
+            # The derivative functions (most of a solver's creation time) are generated once
+            # and shared by every solver of this NLP.
+            shared = {"cache": self._functions} if self._functions else {}
             opts = {
                 "expand": True,
                 "print_time": False,
@@ -341,7 +376,10 @@ class CycleNLP:
                 )
             if robust:
                 opts.update({"ipopt.mu_strategy": "adaptive", "ipopt.mu_init": 0.5, "ipopt.bound_push": 0.1})
-            self._solvers[key] = ca.nlpsol("cycle", "ipopt", self._nlp, opts)
+            solver = ca.nlpsol("cycle", "ipopt", self._nlp, {**opts, **shared})
+            if not self._functions:
+                self._functions = {name: solver.get_function(name) for name in NLP_FUNCTIONS}
+            self._solvers[key] = solver
         return self._solvers[key]
 
     def solve(
@@ -404,20 +442,22 @@ class CycleNLP:
         period = self.ref.period
         w = np.zeros(self.n_w)
         t_nodes = self.tau_nodes * period
+        t_starts = np.arange(self.N) / self.N * period
         for i, c in enumerate(self.channels):
             for row in range(2):
-                vals = np.interp(t_nodes, traj_t, traj[CHANNEL_KEYS[c][row]], period=period)
+                vals = np.interp(t_starts, traj_t, traj[CHANNEL_KEYS[c][row]], period=period)
                 w[self._x_index[2 * i + row]] = vals / self.scales[c][row]
             acc = np.interp(t_nodes, traj_t, traj[CHANNEL_KEYS[c][2]], period=period).reshape(self.N, -1)
             w[self._u_index[i]] = acc[:, 1:].mean(axis=1) / self.scales[c][2]
         if self._slack_index is not None:
-            w[self._slack_index] = slack if slack is not None else np.max(np.abs(w[self._u_index[0]]))
+            ui = self.channels.index(self.min_channel)
+            w[self._slack_index] = slack if slack is not None else np.max(np.abs(w[self._u_index[ui]]))
         return w
 
     def slack_value(self, w: np.ndarray) -> float:
         """The minimised peak acceleration (SI) of a min-peak solution."""
         assert self._slack_index is not None and self.min_channel is not None
-        return float(w[self._slack_index] * self.scales[self.min_channel][2])
+        return float(w[self._slack_index[0]] * self.scales[self.min_channel][2])
 
     def dense(self, w: np.ndarray, per_interval: int, closed: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """States on a uniform grid of ``per_interval`` cells per mesh interval.
@@ -433,7 +473,7 @@ class CycleNLP:
         else:
             s = (np.arange(per_interval) + 0.5) / per_interval
         basis = self.col.basis(s)  # (m, d+1)
-        X = w[self._x_index]  # (nx, nodes)
+        X = self.nodes(w)  # (nx, nodes)
         Xd = np.einsum("mr,xkr->xkm", basis, X.reshape(self.nx, N, d + 1)).reshape(self.nx, -1)
         U = w[self._u_index]  # (nu, N)
         Ud = np.repeat(U, s.size, axis=1)
@@ -452,11 +492,12 @@ class CycleNLP:
 
     def state_multipliers(self, result: NLPResult, name: str) -> float:
         """As :meth:`control_multipliers`, for a state limit (``heave_rate``, ``pitch_rate``,
-        ``heave_amplitude``): its bounds at the nodes and its constraints at the check points."""
+        ``heave_amplitude``): its bounds at the interval starts and its constraints inside the
+        intervals (collocation and check points)."""
         c, row = PATH_ROWS[name]
         idx = self._x_index[2 * self.channels.index(c) + row]
         total = np.sum(result.lam_x[idx] * np.sign(result.w[idx]))
-        sl = self._g_slices[f"{name}_mid"]
+        sl = self._g_slices[f"{name}_path"]
         gv = np.array(self._g_fn(result.w, [0.0, 0.0])).ravel()[sl]
         total += np.sum(result.lam_g[sl] * np.sign(gv))
         return float(total)

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from foilopt.io.schema import Problem
-from foilopt.model.evaluate import Metrics, evaluate, motion_of
+from foilopt.model.evaluate import Metrics, evaluate, motion_of, profile_ct, profile_heave_amplitude
 from foilopt.ocp.limits import Limits
 
 BETA_MIN = 1e-3
@@ -76,9 +76,9 @@ class BetaFamily:
         self.problem = problem
         self.betas = np.linspace(BETA_MIN, 1.0, grid)
         self.peak = cache(lambda beta, name: motion_of(problem, "modified", beta).peak(_PEAK_KEYS[name]))
-        # CT and heave amplitude per beta (not the trajectories: a long sweep visits many betas).
-        self._scalars = cache(lambda beta: (lambda m: (m.ct, m.heave_amplitude))(evaluate(problem, "modified", beta)))
-        self.ct = lambda beta: self._scalars(beta)[0]
+        # CT and heave amplitude per beta, each alone (a long sweep visits many betas).
+        self.ct = cache(lambda beta: profile_ct(problem, "modified", beta))
+        self.amplitude = cache(lambda beta: profile_heave_amplitude(problem, "modified", beta))
 
     def worst_margin(self, beta: float, limits: Limits) -> float:
         """min over the finite limits of ``1 - peak/limit`` (>= 0 when beta is feasible)."""
@@ -87,7 +87,7 @@ class BetaFamily:
             1.0 - self.peak(beta, n) / getattr(limits, n) for n in _PEAK_KEYS if math.isfinite(getattr(limits, n))
         ]
         if math.isfinite(limits.heave_amplitude):
-            amp = self._scalars(beta)[1] * self.problem.foil.chord
+            amp = self.amplitude(beta) * self.problem.foil.chord
             margins.append(1.0 - amp / limits.heave_amplitude)
         return min(margins, default=1.0)
 
