@@ -24,6 +24,12 @@ def solve_naive(problem: foilopt.Problem, heave_accel: float) -> tuple[float, st
 
     Returns CT, Ipopt's status and the wall time (s), build included.
     """
+    ct, status, wall, _, _ = solve_naive_timed(problem, heave_accel)
+    return ct, status, wall
+
+
+def solve_naive_timed(problem: foilopt.Problem, heave_accel: float) -> tuple[float, str, float, float, int]:
+    """As :func:`solve_naive`, also returning the time inside Ipopt (s) and its iterations."""
     t0 = time.perf_counter()
     ref, fc = reference_of(problem), constants_of(problem)
     N, col = problem.solver.intervals, Collocation.make(problem.solver.scheme, problem.solver.degree)
@@ -58,8 +64,18 @@ def solve_naive(problem: foilopt.Problem, heave_accel: float) -> tuple[float, st
     opti.set_initial(X[1, :], np.cos(2 * math.pi * tau))
     opti.set_initial(u, -np.sin(2 * math.pi * (np.arange(N) + 0.5) / N))
     opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": problem.solver.tol})
+    # Opti creates its Ipopt solver inside solve(): a second solve() of the unchanged problem
+    # reuses it and starts from the same initial guess, so it times the cold solve alone.
     try:
-        sol = opti.solve()
-        return float(sol.value(ct)), opti.stats()["return_status"], time.perf_counter() - t0
+        value = float(opti.solve().value(ct))
     except RuntimeError:
-        return math.nan, opti.stats()["return_status"], time.perf_counter() - t0
+        value = math.nan
+    wall = time.perf_counter() - t0
+    stats = opti.stats()
+    t1 = time.perf_counter()
+    try:
+        opti.solve()
+    except RuntimeError:
+        pass
+    ipopt = time.perf_counter() - t1
+    return value, stats["return_status"], wall, ipopt, int(stats["iter_count"])

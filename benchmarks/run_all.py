@@ -1,11 +1,16 @@
 """The benchmark suite: NLP build, warm re-solve, cold solve, cost against mesh size, where a
-sweep's time goes, and the naive way (Opti rebuilt per point, MX, no warm start), all measured
+front's time goes, and the naive way (Opti rebuilt per point, MX, no warm start), all measured
 in one run on this machine. Prints a table and writes results/benchmarks.csv.
 
     python benchmarks/run_all.py
 
 Targets (issue 6): build < 1 s at N = 100; warm re-solve < 50 ms median; cold solve < 300 ms;
 N = 800 within 10x of N = 100; Python-side share of a sweep below a third.
+
+Where the time goes is measured by wrapping foilopt's own functions for the duration of one
+front (this script only): every Ipopt call, graph and solver creation, the baseline search and
+the dense-grid verification each add to their own clock; the rest of the wall time is
+bookkeeping (warm-start packing, tables, I/O).
 """
 
 from __future__ import annotations
@@ -13,21 +18,66 @@ from __future__ import annotations
 import statistics
 import sys
 import time
+from collections import defaultdict
+from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from naive_opti import solve_naive  # noqa: E402
+from naive_opti import solve_naive_timed  # noqa: E402
 
 import foilopt  # noqa: E402
+import foilopt.ocp.solve as solve_module  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
 from foilopt.ocp.build import CycleNLP  # noqa: E402
 from foilopt.ocp.solve import Optimizer, _trajectory_start  # noqa: E402
-from foilopt.studies.baseline import best_beta  # noqa: E402
+from foilopt.studies.baseline import Baselines, best_beta  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
+MESHES = (50, 100, 200, 400, 800)
+REPEATS = 3  # cold solves per mesh size (median)
+
+
+@contextmanager
+def clocks():
+    """Accumulate the time of foilopt's phases while a front runs (monkeypatched, then restored)."""
+    spent: dict[str, float] = defaultdict(float)
+    patched: list[tuple[object, str, Callable]] = []
+
+    def wrap(owner: object, name: str, clock: str) -> None:
+        original = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                spent[clock] += time.perf_counter() - t0
+
+        patched.append((owner, name, original))
+        setattr(owner, name, timed)
+
+    original_solve = CycleNLP.solve
+
+    def timed_solve(self, *args, **kwargs):  # Ipopt's own time, from the result
+        result = original_solve(self, *args, **kwargs)
+        spent["ipopt"] += result.solve_time
+        return result
+
+    patched.append((CycleNLP, "solve", original_solve))
+    CycleNLP.solve = timed_solve
+    wrap(CycleNLP, "__init__", "build")
+    wrap(CycleNLP, "solver", "build")
+    wrap(Baselines, "best", "baseline")
+    wrap(solve_module, "verify", "verify")
+    try:
+        yield spent
+    finally:
+        for owner, name, original in reversed(patched):
+            setattr(owner, name, original)
 
 
 def measure(problem: foilopt.Problem) -> list[dict]:
@@ -35,70 +85,94 @@ def measure(problem: foilopt.Problem) -> list[dict]:
 
     def add(name, value, unit, target="", note=""):
         rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
-        print(f"{name:<55} {value:>10.4g} {unit:<6} {target:<10} {note}", flush=True)
+        print(f"{name:<58} {value:>10.4g} {unit:<6} {target:<8} {note}", flush=True)
 
     opt = Optimizer(problem, verify_solution=False)
     limits = opt.limits
     base = best_beta(problem, limits)
+    w_base = base.metrics.trajectory
 
-    # Build: the SX graph and the cold Ipopt solver (what a new problem costs).
+    # Build: the SX graph and the first Ipopt solver (what a new problem costs).
     builds = []
     for _ in range(3):
         t0 = time.perf_counter()
         nlp = CycleNLP(problem)
         nlp.solver(False)
         builds.append(time.perf_counter() - t0)
-    add("NLP build, N = 100, d = 3 (graph + Ipopt)", statistics.median(builds), "s", "< 1")
+    t0 = time.perf_counter()
+    nlp.solver(True)
+    t_second = time.perf_counter() - t0
+    add("NLP build, N = 100, d = 3 (graph + Ipopt)", statistics.median(builds), "s", "< 1",
+        f"a second solver of the same NLP: {1e3 * t_second:.1f} ms")  # fmt: skip
 
-    w0 = _trajectory_start(nlp, base.metrics.trajectory)
+    w0 = _trajectory_start(nlp, w_base)
     colds = [nlp.solve(limits, w0) for _ in range(5)]
-    add("cold solve from the beta baseline (median of 5)", statistics.median(r.solve_time for r in colds), "s",
-        "< 0.3", f"{colds[0].iterations} iterations")  # fmt: skip
+    t_cold = statistics.median(r.solve_time for r in colds)
+    add("cold solve from the beta baseline (median of 5)", t_cold, "s", "< 0.3", f"{colds[0].iterations} iterations")
 
     prev = colds[0]
     warm_times, warm_its = [], []
-    nlp.solver(True)
     for i in range(1, 21):
         lim = limits.with_(heave_accel=limits.heave_accel * (1 - 0.01 * i))
         r = nlp.solve(lim, prev.w, prev.lam_x, prev.lam_g)
         warm_times.append(r.solve_time)
         warm_its.append(r.iterations)
         prev = r
-    add("warm re-solve at a limit 1% tighter (median of 20)", statistics.median(warm_times), "s", "< 0.05",
+    t_warm = statistics.median(warm_times)
+    add("warm re-solve at a limit 1% tighter (median of 20)", t_warm, "s", "< 0.05",
         f"median {statistics.median(warm_its):.0f} iterations")  # fmt: skip
 
     per_n = {}
-    for n in (50, 100, 200, 400, 800):
+    for n in MESHES:
         nlp_n = CycleNLP(problem, intervals=n)
         t0 = time.perf_counter()
         nlp_n.solver(False)
         build = time.perf_counter() - t0 + nlp_n.build_time
-        r = nlp_n.solve(limits, _trajectory_start(nlp_n, base.metrics.trajectory))
-        per_n[n] = r.solve_time
-        add(f"cold solve, N = {n}", r.solve_time, "s", "", f"{r.iterations} iterations, build {build:.2f} s")
-    add("time ratio N = 800 / N = 100", per_n[800] / per_n[100], "x", "< 10", "linear growth would be 8x")
+        w_n = _trajectory_start(nlp_n, w_base)
+        runs = [nlp_n.solve(limits, w_n) for _ in range(REPEATS)]
+        per_n[n] = statistics.median(r.solve_time for r in runs)
+        its = runs[0].iterations
+        add(f"cold solve, N = {n} (median of {REPEATS})", per_n[n], "s", "",
+            f"{its} iterations, {1e3 * per_n[n] / its:.2f} ms each; build {build:.2f} s")  # fmt: skip
+    ratio = per_n[800] / per_n[100]
+    add("time ratio N = 800 / N = 100", ratio, "x", "<= 10", "linear growth would be 8x")
 
     front_problem = problem.replace(intervals=100)
-    t0 = time.perf_counter()
-    front = foilopt.pareto(front_problem, points=20, verify=False)
-    wall = time.perf_counter() - t0
-    ipopt = float(front.solve_time.sum())
-    add("20-point front, wall time", wall, "s")
-    add("  of which inside Ipopt", ipopt / wall, "share")
-    add("  Python side (build, baseline, verification, I/O)", 1 - ipopt / wall, "share", "< 0.33")
+    with clocks() as spent:
+        t0 = time.perf_counter()
+        front = foilopt.pareto(front_problem, points=20, verify=False)
+        wall = time.perf_counter() - t0
+    add("20-point front, wall time (verification on the dense grid)", wall, "s", "",
+        f"{int((front.status == 'optimal').sum())}/20 optimal")  # fmt: skip
+    add("  inside Ipopt (every NLP solve, minimum-peak NLP included)", spent["ipopt"] / wall, "share")
+    add("  building (graphs and Ipopt solvers)", spent["build"] / wall, "share")
+    add("  baseline (beta search)", spent["baseline"] / wall, "share")
+    add("  verification (dense grid)", spent["verify"] / wall, "share")
+    other = wall - sum(spent[k] for k in ("ipopt", "build", "baseline", "verify"))
+    add("  other (warm-start packing, bookkeeping, tables)", other / wall, "share")
+    add("  Python side: everything outside Ipopt", 1 - spent["ipopt"] / wall, "share", "< 0.33")
 
-    naive = [solve_naive(front_problem, float(v)) for v in front.limit[:5]]
-    t_naive = statistics.median(t for _, _, t in naive)
+    # The naive way on the same points: Opti (MX) rebuilt per point, cold-started.
+    naive = [solve_naive_timed(front_problem, float(v)) for v in front.limit[::4]]
+    naive_wall = statistics.median(r[2] for r in naive)
+    naive_ipopt = statistics.median(r[3] for r in naive)
+    add("naive: per point, Opti (MX) rebuilt and cold-started (median of 5)", naive_wall, "s", "",
+        f"median {statistics.median(r[4] for r in naive):.0f} iterations")  # fmt: skip
+    add("naive: build per point (Opti graph + Ipopt solver)", naive_wall - naive_ipopt, "s")
+    add("naive: solve per point (Ipopt)", naive_ipopt, "s")
+    add("naive: Python side share", 1 - naive_ipopt / naive_wall, "share")
     t_fast = wall / len(front)
-    add("naive: Opti (MX) rebuilt per point, cold (median of 5)", t_naive, "s")
-    add("foilopt front, per point", t_fast, "s")
-    add("ratio naive / foilopt per point", t_naive / t_fast, "x")
+    add("foilopt front, per point (wall)", t_fast, "s")
+    add("ratio naive / foilopt: build", (naive_wall - naive_ipopt) / statistics.median(builds), "x")
+    add("ratio naive / foilopt: cold solve", naive_ipopt / t_cold, "x")
+    add("ratio naive / foilopt: a neighbouring point (rebuild + cold vs warm)", naive_wall / t_warm, "x")
+    add("ratio naive / foilopt: front, per point", naive_wall / t_fast, "x")
     return rows
 
 
 def main() -> None:
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
-    print(f"{'benchmark':<55} {'value':>10} {'unit':<6} {'target':<10} note")
+    print(f"{'benchmark':<58} {'value':>10} {'unit':<6} {'target':<8} note")
     rows = measure(problem)
     write_csv(ROOT / "results" / "benchmarks.csv", pd.DataFrame(rows))
     print(f"\nwrote {ROOT / 'results' / 'benchmarks.csv'}")

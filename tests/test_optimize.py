@@ -204,3 +204,45 @@ def test_pitch_rate_limit_in_heave_harmonic_mode():
     assert s.status == "optimal" and s.limits_hold
     assert np.max(np.abs(s.trajectory.thetadot)) <= cap * (1 + LIMIT_TOL)
     assert s.ct <= loose.ct and s.sensitivity["pitch_rate"] > 0
+
+
+@pytest.mark.parametrize("scheme", ["legendre", "radau"])
+@pytest.mark.parametrize("degree", [1, 2, 3, 5])
+def test_condensed_nodes_solve_the_collocation_equations(scheme, degree):
+    """The closed-form node values satisfy the interval's collocation equations of the double
+    integrator p' = r, r' = u; for d >= 2 the polynomial is the exact quadratic."""
+    from foilopt.ocp.transcription import Collocation
+
+    col = Collocation.make(scheme, degree)
+    a, b, _ = col.condensed()
+    h, p0, r0, u = 0.37, 0.8, -1.3, 2.1
+    p = p0 + h * a * r0 + h**2 * b * u
+    r = r0 + h * a * u
+    assert np.allclose(p @ col.C[:, 1:], h * r[1:], atol=1e-12)
+    assert np.allclose(r @ col.C[:, 1:], h * u, atol=1e-12)
+    if degree >= 2:
+        assert np.allclose(p, p0 + h * col.tau * r0 + 0.5 * (h * col.tau) ** 2 * u, atol=1e-12)
+
+
+def test_shared_derivatives_equal_casadis_own():
+    """The solvers' shared derivative functions (the Lagrangian gradient assembled from grad_f
+    and jac_g) agree with what CasADi generates for the same NLP, parameters included."""
+    import casadi as ca
+
+    from foilopt.ocp.build import NLP_FUNCTIONS, CycleNLP
+
+    problem = foilopt.Problem.from_dict({**PAPER, "objective": {"min_efficiency": 0.2}, "solver": {"intervals": 20}})
+    nlp = CycleNLP(problem)
+    ours = nlp.solver(True)
+    theirs = ca.nlpsol("plain", "ipopt", nlp._nlp, {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"})
+    rng = np.random.default_rng(3)
+    x, lam_g = rng.normal(size=nlp.n_w), rng.normal(size=nlp._lbg.size)
+    args = {"nlp_f": (x, [0.3, 1e-3]), "nlp_g": (x, [0.3, 1e-3]), "nlp_grad_f": (x, [0.3, 1e-3]),
+            "nlp_jac_g": (x, [0.3, 1e-3]), "nlp_grad": (x, [0.3, 1e-3], 1.7, lam_g),
+            "nlp_hess_l": (x, [0.3, 1e-3], 1.7, lam_g)}  # fmt: skip
+    for name in NLP_FUNCTIONS:
+        a = ours.get_function(name)(*args[name])
+        b = theirs.get_function(name)(*args[name])
+        for u, v in zip(a if isinstance(a, tuple) else (a,), b if isinstance(b, tuple) else (b,), strict=True):
+            u, v = ca.DM(u), ca.DM(v)
+            assert float(ca.norm_inf(ca.densify(u) - ca.densify(v))) <= 1e-12 * (1 + float(ca.norm_inf(v))), name

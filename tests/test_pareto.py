@@ -171,3 +171,14 @@ def test_sweep_table_layout(tmp_path):
     for _, g in t.groupby("strouhal"):
         assert g.heave_accel_ratio.tolist() == [1.2, 1.0]
     assert (t.ct >= t.baseline_ct - 1e-12).all()
+
+
+def test_cache_keys_change_with_the_code(monkeypatch):
+    """A point cached by other code is never reused: the key covers foilopt's source."""
+    from foilopt.studies import chains
+
+    chain = chains.Chain(spec=foilopt.Problem().to_dict(), channel="heave", limits=(3.0, 2.0))
+    key = chain.point_key(1)
+    assert key == chain.point_key(1) and key != chain.point_key(0)
+    monkeypatch.setattr(chains, "code_fingerprint", lambda: "edited")
+    assert chain.point_key(1) != key

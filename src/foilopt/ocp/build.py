@@ -352,7 +352,7 @@ class CycleNLP:
         if key not in self._solvers:
             # The derivative functions (most of a solver's creation time) are generated once
             # and shared by every solver of this NLP.
-            shared = {"cache": self._functions} if self._functions else {}
+            shared = {"cache": self._functions or self._first_derivatives()}
             opts = {
                 "expand": True,
                 "print_time": False,
@@ -381,6 +381,30 @@ class CycleNLP:
                 self._functions = {name: solver.get_function(name) for name in NLP_FUNCTIONS}
             self._solvers[key] = solver
         return self._solvers[key]
+
+    def _first_derivatives(self) -> dict[str, ca.Function]:
+        """The objective gradient, the constraint Jacobian and, assembled from them, the gradient
+        of the Lagrangian, for the first solver of this NLP.
+
+        Left to itself, CasADi would build the Lagrangian gradient by differentiating the whole
+        graph once more (a quarter of a solver's creation time), for multipliers of the
+        parameters that foilopt never uses.
+        """
+        x, p, f, g = (self._nlp[k] for k in ("x", "p", "f", "g"))
+        grad_f = ca.Function("nlp_grad_f", [x, p], [f, ca.gradient(f, x)], ["x", "p"], ["f", "grad_f_x"])
+        jac_g = ca.Function("nlp_jac_g", [x, p], [g, ca.jacobian(g, x)], ["x", "p"], ["g", "jac_g_x"])
+        by_p = ca.Function("by_p", [x, p], [ca.jacobian(f, p), ca.jacobian(g, p)])
+        X, P = ca.MX.sym("x", x.numel()), ca.MX.sym("p", p.numel())
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.numel())
+        fv, df = grad_f(X, P)
+        gv, J = jac_g(X, P)
+        f_p, g_p = by_p(X, P)
+        grad = ca.Function(
+            "nlp_grad", [X, P, lam_f, lam_g],
+            [fv, gv, lam_f * df + ca.mtimes(J.T, lam_g), (lam_f * f_p + ca.mtimes(lam_g.T, g_p)).T],
+            ["x", "p", "lam_f", "lam_g"], ["f", "g", "grad_gamma_x", "grad_gamma_p"],
+        )  # fmt: skip
+        return {"nlp_grad_f": grad_f, "nlp_jac_g": jac_g, "nlp_grad": grad}
 
     def solve(
         self,

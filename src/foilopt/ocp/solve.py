@@ -185,6 +185,41 @@ def _trajectory_start(nlp: CycleNLP, traj: pd.DataFrame) -> np.ndarray:
     return nlp.pack(traj.t.to_numpy(), {c: traj[c].to_numpy() for c in traj.columns})
 
 
+def smallest_accel(
+    problem: Problem, channel: str, limits: Limits | None = None, path_limits: tuple[str, ...] | None = None
+) -> tuple[float, NLPResult, CycleNLP]:
+    """The smallest peak acceleration of ``channel`` ("heave" or "pitch") that any admissible
+    cycle can meet under the other limits: an NLP that minimises the peak itself.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case.
+    channel : {"heave", "pitch"}
+        Whose peak acceleration is minimised (it must be free in the problem's mode).
+    limits : Limits, optional
+        The other limits (default: the problem's); this channel's acceleration limit is ignored.
+    path_limits : tuple of str, optional
+        State limits checked between nodes (default: those the problem limits).
+
+    Returns
+    -------
+    peak : float
+        The smallest peak (m/s^2 or rad/s^2); NaN when the NLP fails.
+    result : NLPResult
+        That NLP's solution.
+    nlp : CycleNLP
+        The minimum-peak NLP.
+    """
+    limits = limits or resolve_limits(problem, reference_of(problem))
+    goal = "min-heave-accel" if channel == "heave" else "min-pitch-accel"
+    nlp = CycleNLP(problem, goal=goal, path_limits=path_limits)  # type: ignore[arg-type]
+    free_limits = limits.with_(**{f"{channel}_accel": math.inf})
+    w0 = _trajectory_start(nlp, evaluate(problem, "harmonic").trajectory)
+    res, _ = _solve_with_backoff(nlp, free_limits, w0, floor=None)
+    return (nlp.slack_value(res.w) if res.success else math.nan), res, nlp
+
+
 class Optimizer:
     """Build once, call many: the NLPs of one problem, solved for any limits.
 
@@ -214,20 +249,11 @@ class Optimizer:
         self.floor = _floor(problem)
 
     def smallest_accel(self, channel: str, limits: Limits | None = None) -> tuple[float, NLPResult, CycleNLP]:
-        """The smallest peak acceleration of ``channel`` ("heave" or "pitch") that any admissible
-        cycle can meet under the other limits: an NLP that minimises the peak itself.
-
-        Returns the peak (SI; NaN when that NLP fails), its result and its NLP.
-        """
+        """:func:`smallest_accel` under ``limits`` (default: the problem's), cached per limits."""
         limits = limits or self.limits
         key = (channel, tuple(v for k, v in limits.as_dict().items() if k != f"{channel}_accel"))
         if key not in self._min_peak:
-            goal = "min-heave-accel" if channel == "heave" else "min-pitch-accel"
-            nlp = CycleNLP(self.problem, goal=goal, path_limits=self.nlp.path_limits)  # type: ignore[arg-type]
-            free_limits = limits.with_(**{f"{channel}_accel": math.inf})
-            w0 = _trajectory_start(nlp, evaluate(self.problem, "harmonic").trajectory)
-            res, _ = _solve_with_backoff(nlp, free_limits, w0, floor=None)
-            self._min_peak[key] = ((nlp.slack_value(res.w) if res.success else math.nan), res, nlp)
+            self._min_peak[key] = smallest_accel(self.problem, channel, limits, self.nlp.path_limits)
         return self._min_peak[key]
 
     def _start(self, sol: Solution, limits: Limits, baseline: Baseline) -> np.ndarray | None:

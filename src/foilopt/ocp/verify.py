@@ -3,7 +3,6 @@ NumPy path, on a uniform grid at least 20 times finer than the mesh."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,7 +14,7 @@ from foilopt.ocp.limits import Limits
 
 #: A path limit holds when its largest excess on the dense grid is below this, relative to the limit.
 LIMIT_TOL = 1e-7
-#: The NLP's CT and the NumPy recomputation must agree to this, relative.
+#: The NLP's CT and the NumPy recomputation must agree to this, relative to the mean |CT(t)|.
 CT_TOL = 1e-4
 
 # Which sampled quantity each limit bounds.
@@ -79,7 +78,8 @@ class Verification:
     ct_nlp : float
         CT of the NLP's own quadrature (-).
     ct_agrees : bool
-        ``|ct_dense / ct_nlp - 1| < CT_TOL``.
+        ``|ct_dense - ct_nlp| < CT_TOL`` times the cycle mean of the instantaneous |CT(t)|
+        (which is ``|ct_nlp|`` where the thrust keeps its sign).
     trajectory : DataFrame
         The dense-grid trajectory (columns of :data:`foilopt.model.evaluate.TRAJECTORY_COLUMNS`).
     """
@@ -123,8 +123,13 @@ def verify(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> Verification:
         "heave_amplitude": float(np.max(np.abs(st["h"]))),
         "alpha": float(np.max(np.abs(st["alpha"]))),
     }
-    rel = abs(ct / ct_nlp - 1) if ct_nlp != 0 else math.inf
-    return Verification(violation, hold, ct, cp, ct_nlp, rel < CT_TOL, peaks, traj)
+    # Relative to the cycle mean of |CT(t)|, the size of what the quadratures integrate: a
+    # quadrature error is a fraction of that, and a mean CT near zero would make a plain
+    # relative difference meaningless. Where the thrust keeps its sign this is |CT| itself.
+    fc = nlp.fc
+    scale = float(np.mean(np.abs(traj.thrust))) / (0.5 * fc.density * fc.speed**2 * fc.chord)
+    agrees = abs(ct - ct_nlp) < CT_TOL * scale if scale > 0 else ct == ct_nlp
+    return Verification(violation, hold, ct, cp, ct_nlp, agrees, peaks, traj)
 
 
 __all__ = ["CT_TOL", "LIMIT_TOL", "Verification", "continuous_excess", "verify"]

@@ -17,9 +17,11 @@ import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+import casadi as ca
 import numpy as np
 
 from foilopt import __version__, interrupt
@@ -65,11 +67,24 @@ class Chain:
         """Cache key of point ``i``: the spec, the channel and the path of limits up to it
         (a warm-started point depends on the points before it)."""
         blob = json.dumps(
-            {"v": __version__, "spec": self.spec, "channel": self.channel, "path": self.limits[: i + 1],
-             "verify": self.verify},
+            {"v": __version__, "code": code_fingerprint(), "spec": self.spec, "channel": self.channel,
+             "path": self.limits[: i + 1], "verify": self.verify},
             sort_keys=True, default=str,
         )  # fmt: skip
         return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+@lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """A hash of foilopt's own source and CasADi's version: part of every cache key, so a point
+    cached by other code (an edited checkout, another release under the same version) is never
+    reused as if this code had computed it."""
+    h = hashlib.sha256(ca.__version__.encode())
+    package = Path(__file__).parents[1]
+    for path in sorted(package.rglob("*.py")):
+        h.update(str(path.relative_to(package)).encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
 
 
 def solution_row(sol: Solution, channel: str, reference_peak: float, attempts: int) -> dict[str, Any]:

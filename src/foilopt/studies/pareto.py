@@ -10,7 +10,7 @@ import pandas as pd
 
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, reference_of
-from foilopt.ocp.solve import Optimizer
+from foilopt.ocp.solve import smallest_accel
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains, split
 
 LOOSEST_RATIO = 3.0
@@ -37,7 +37,7 @@ def reference_peak(problem: Problem, channel: str) -> float:
 
 def smallest_limit(problem: Problem, channel: str) -> float:
     """The smallest acceleration limit any admissible cycle can meet (an NLP minimising the peak)."""
-    value, _, _ = Optimizer(problem, verify_solution=False).smallest_accel(channel)
+    value, _, _ = smallest_accel(problem, channel)
     return value
 
 
