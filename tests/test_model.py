@@ -187,3 +187,15 @@ def test_cycle_means_are_smooth_in_beta_with_jumping_derivatives(paper):
     assert np.max(np.abs(np.diff(ct, 2))) < 1e-6  # the curvature itself is ~1e-7 here; the jumps were 1e-4
     fine = foilopt.evaluate(p.replace(samples=40000), "modified", 0.5255).ct
     assert foilopt.evaluate(p, "modified", 0.5255).ct == pytest.approx(fine, abs=1e-6)
+
+
+@pytest.mark.parametrize("mode", ["pitch-harmonic", "heave-harmonic"])
+def test_scalar_evaluations_equal_evaluate(mode):
+    """The baseline's CT-only and amplitude-only paths give evaluate's values to the bit."""
+    from foilopt.model.evaluate import profile_ct, profile_heave_amplitude
+
+    problem = foilopt.Problem().replace(kinematics=mode)
+    for beta in (0.2, 0.63, 1.0):
+        m = foilopt.evaluate(problem, "modified", beta)
+        assert profile_ct(problem, "modified", beta) == m.ct
+        assert profile_heave_amplitude(problem, "modified", beta) == m.heave_amplitude

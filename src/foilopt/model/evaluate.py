@@ -136,14 +136,36 @@ def _heave(motion: Motion, st: dict[str, np.ndarray], edges: np.ndarray) -> tupl
 
 
 def profile_ct(problem: Problem, profile: str, beta: float | None = None) -> float:
-    """The mean thrust coefficient of a profile alone (-): :func:`evaluate`'s CT, to the bit,
-    without the trajectory and the peaks (the baseline search's hot path)."""
+    """The mean thrust coefficient of a profile alone: :func:`evaluate`'s CT, to the bit,
+    without the trajectory and the peaks (the baseline search's hot path).
+
+    Parameters
+    ----------
+    problem, profile, beta
+        As for :func:`evaluate`.
+
+    Returns
+    -------
+    float
+        CT (-).
+    """
     ct, _, _ = piecewise_means(problem, motion_of(problem, profile, beta), problem.model.samples)
     return ct
 
 
 def profile_heave_amplitude(problem: Problem, profile: str, beta: float | None = None) -> float:
-    """max |h| / c of a profile (-), as :func:`evaluate` gives it."""
+    """The heave amplitude of a profile, as :func:`evaluate` gives it.
+
+    Parameters
+    ----------
+    problem, profile, beta
+        As for :func:`evaluate`.
+
+    Returns
+    -------
+    float
+        max |h| / c (-).
+    """
     motion = motion_of(problem, profile, beta)
     edges = np.linspace(0.0, 1.0, problem.model.samples + 1)
     _, h_peak = _heave(motion, motion.states(0.5 * (edges[:-1] + edges[1:])), edges)
