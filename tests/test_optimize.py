@@ -214,7 +214,7 @@ def test_condensed_nodes_solve_the_collocation_equations(scheme, degree):
     from foilopt.ocp.transcription import Collocation
 
     col = Collocation.make(scheme, degree)
-    a, b, _ = col.condensed()
+    a, b = col.condensed()
     h, p0, r0, u = 0.37, 0.8, -1.3, 2.1
     p = p0 + h * a * r0 + h**2 * b * u
     r = r0 + h * a * u

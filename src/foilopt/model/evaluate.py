@@ -128,11 +128,16 @@ def _heave_from_rate(motion: Motion, tau_edges: np.ndarray, period: float) -> tu
     return h_all[1::2], float(np.max(np.abs(h_all)))
 
 
-def _heave(motion: Motion, st: dict[str, np.ndarray], edges: np.ndarray) -> tuple[np.ndarray, float]:
-    """h at the midpoints of the cells ``edges`` (states ``st`` there) and max |h| (m)."""
+def _sampled(motion: Motion, n: int) -> tuple[np.ndarray, dict[str, np.ndarray], float]:
+    """Midpoints of the uniform n-cell grid over one cycle (tau), the states there with h, and max |h| (m)."""
+    edges = np.linspace(0.0, 1.0, n + 1)
+    tau = 0.5 * (edges[:-1] + edges[1:])
+    st = motion.states(tau)
     if "h" in st:  # prescribed heave
-        return st["h"], float(np.max(np.abs(st["h"]))) if motion.shape is not None else motion.ref.h0
-    return _heave_from_rate(motion, edges, motion.ref.period)
+        h_peak = float(np.max(np.abs(st["h"]))) if motion.shape is not None else motion.ref.h0
+    else:
+        st["h"], h_peak = _heave_from_rate(motion, edges, motion.ref.period)
+    return tau, st, h_peak
 
 
 def profile_ct(problem: Problem, profile: str, beta: float | None = None) -> float:
@@ -166,9 +171,7 @@ def profile_heave_amplitude(problem: Problem, profile: str, beta: float | None =
     float
         max |h| / c (-).
     """
-    motion = motion_of(problem, profile, beta)
-    edges = np.linspace(0.0, 1.0, problem.model.samples + 1)
-    _, h_peak = _heave(motion, motion.states(0.5 * (edges[:-1] + edges[1:])), edges)
+    _, _, h_peak = _sampled(motion_of(problem, profile, beta), problem.model.samples)
     return h_peak / problem.foil.chord
 
 
@@ -207,7 +210,7 @@ def _loads_and_means(problem: Problem, st: dict[str, np.ndarray], weights: np.nd
     """Loads at the samples, and CT, CP, lateral coefficient as weighted means (weights sum to 1)."""
     fc = constants_of(problem)
     ld = loads(fc, st["theta"], st["thetadot"], st["thetaddot"], st["hdot"], st["hddot"])
-    q = 0.5 * fc.density * fc.speed**2 * fc.chord
+    q = fc.force_scale
     mean = (lambda v: float(np.mean(v))) if weights is None else (lambda v: float(np.dot(v, weights)))
     return ld, mean(ld.thrust) / q, mean(ld.power) / (q * fc.speed), mean(ld.lateral) / q
 
@@ -265,10 +268,7 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None) -> Metri
     motion = motion_of(problem, profile, beta)
     ref = motion.ref
     n = problem.model.samples
-    edges = np.linspace(0.0, 1.0, n + 1)
-    tau = 0.5 * (edges[:-1] + edges[1:])
-    st = motion.states(tau)
-    st["h"], h_peak = _heave(motion, st, edges)
+    tau, st, h_peak = _sampled(motion, n)
     _, _, _, traj = cycle_means(problem, tau * ref.period, st)
     ct, cp, mean_lateral = piecewise_means(problem, motion, n)
     notes = [ref.note] if ref.note else []

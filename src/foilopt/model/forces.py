@@ -43,6 +43,11 @@ class FoilConstants:
     cd_crossflow: float
     lift_factor: float
 
+    @property
+    def force_scale(self) -> float:
+        """0.5 rho U^2 c (N/m): a force per unit span over this is a force coefficient."""
+        return 0.5 * self.density * self.speed**2 * self.chord
+
 
 @dataclass(frozen=True)
 class Loads:

@@ -180,7 +180,7 @@ class CycleNLP:
         integrand = ca.Function("integrand", [sym], [ca.vertcat(ld.thrust, ld.power)])
         args = ca.vertcat(*[chan[k][:, colpts.tolist()] for k in ("theta", "thetadot", "thetaddot", "hdot", "hddot")])
         vals = integrand.map(colpts.size)(args)
-        qdyn = 0.5 * fc.density * fc.speed**2 * fc.chord
+        qdyn = fc.force_scale
         ct = (vals[0, :] @ qw) / qdyn
         cp = (vals[1, :] @ qw) / (qdyn * fc.speed)
         self._ct_cp_fn = ca.Function("ct_cp", [wvec], [ct, cp])
@@ -229,15 +229,15 @@ class CycleNLP:
         """Scaled states at every node (k, j) from the interval starts ``Xs`` and controls ``U``:
         the solution of each interval's (linear) collocation equations."""
         N, d = self.N, self.col.degree
-        pos_rate, pos_u, rate_u = self.col.condensed()
+        a, b = self.col.condensed()
         h = TWO_PI / N  # d(scaled state)/d(local time) = h * (scaled rhs)
         rep = np.repeat(np.arange(N), d + 1).tolist()
         row = lambda coeff: ca.DM(np.tile(coeff, N)).T  # the same coefficients in every interval
         rows = []
         for i in range(self.nu):
             p0, r0, u = Xs[2 * i, rep], Xs[2 * i + 1, rep], U[i, rep]
-            rows.append(p0 + row(h * pos_rate) * r0 + row(h**2 * pos_u) * u)
-            rows.append(r0 + row(h * rate_u) * u)
+            rows.append(p0 + row(h * a) * r0 + row(h**2 * b) * u)
+            rows.append(r0 + row(h * a) * u)
         return ca.vertcat(*rows)
 
     def nodes(self, w: np.ndarray) -> np.ndarray:

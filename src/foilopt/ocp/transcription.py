@@ -67,13 +67,13 @@ class Collocation:
             B[j] = np.polyint(np.poly1d(coeff))(1.0)
         return cls(scheme, degree, tau, C, D, B)
 
-    def condensed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def condensed(self) -> tuple[np.ndarray, np.ndarray]:
         """The collocation equations of a double integrator, solved on one interval.
 
         For ``p' = r, r' = u`` with ``u`` constant on the interval (primes per unit local time),
         the degree-d polynomials through the start values ``p0, r0`` that satisfy the equations at
         the collocation points take the node values ``p = p0 + a r0 + b u`` and ``r = r0 + a u``.
-        Returns ``(a, b, a)``, each of shape (d+1,) with a zero at the start node. For d >= 2 the
+        Returns ``(a, b)``, each of shape (d+1,) with a zero at the start node. For d >= 2 the
         polynomials are exact, ``a = tau`` and ``b = tau**2 / 2``; for d = 1 ``b`` is the
         collocation (midpoint) value, not the exact one.
         """
@@ -83,7 +83,7 @@ class Collocation:
         a = np.ones(self.degree) @ inv
         b = a @ inv
         assert np.allclose(-c0 @ inv, 1.0)  # a constant has zero derivative
-        return np.append(0.0, a), np.append(0.0, b), np.append(0.0, a)
+        return np.append(0.0, a), np.append(0.0, b)
 
     def basis(self, s: np.ndarray) -> np.ndarray:
         """Lagrange basis values at local positions ``s`` in [0, 1]: shape (len(s), d+1)."""

@@ -126,8 +126,7 @@ def verify(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> Verification:
     # Relative to the cycle mean of |CT(t)|, the size of what the quadratures integrate: a
     # quadrature error is a fraction of that, and a mean CT near zero would make a plain
     # relative difference meaningless. Where the thrust keeps its sign this is |CT| itself.
-    fc = nlp.fc
-    scale = float(np.mean(np.abs(traj.thrust))) / (0.5 * fc.density * fc.speed**2 * fc.chord)
+    scale = float(np.mean(np.abs(traj.thrust))) / nlp.fc.force_scale
     agrees = abs(ct - ct_nlp) < CT_TOL * scale if scale > 0 else ct == ct_nlp
     return Verification(violation, hold, ct, cp, ct_nlp, agrees, peaks, traj)
 
