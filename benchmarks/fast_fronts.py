@@ -88,7 +88,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     add("front, 40 points, N = 100: foilopt unverified", t_unv, "s", "<= 1.0",
         f"{int((unv.status == 'optimal').sum())}/40 optimal, median {unv.iterations.median():.0f} iterations")  # fmt: skip
     add("front, 40 points, N = 100: foilopt verified (2N re-solve)", t_ver, "s", "<= 2.0",
-        f"{int((ver.status == 'optimal').sum())}/40 optimal; N {dict(ver.intervals.value_counts())}")  # fmt: skip
+        f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
 
     careful = [careful_front(problem, limits) for _ in range(repeats)]
     cts_c, statuses_c, build_c, _ = careful[0]

@@ -5,7 +5,9 @@ in one run on this machine. Prints a table and writes results/benchmarks.csv.
     python benchmarks/run_all.py
 
 Targets (issue 6): build < 1 s at N = 100; warm re-solve < 50 ms median; cold solve < 300 ms;
-N = 800 within 10x of N = 100; Python-side share of a sweep below a third.
+N = 800 within 10x of N = 100; Python-side share of a sweep below a third. Then the rows of
+``fast_fronts.py`` (issue 13): the 40-point front against the careful user's Opti script and the
+naive loop, the band formulation against sampled |alpha|, degeneracy, warm re-solves against N.
 
 Where the time goes is measured by wrapping foilopt's own functions for the duration of one
 front (this script only): every Ipopt call, graph and solver creation, the baseline search and
@@ -27,6 +29,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import fast_fronts  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
 
 import foilopt  # noqa: E402
@@ -175,6 +178,8 @@ def main() -> None:
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
     print(f"{'benchmark':<58} {'value':>10} {'unit':<6} {'target':<8} note")
     rows = measure(problem)
+    print("\nfronts against their peers, the band formulation (issue 13):")
+    rows += fast_fronts.measure()
     write_csv(ROOT / "results" / "benchmarks.csv", pd.DataFrame(rows))
     print(f"\nwrote {ROOT / 'results' / 'benchmarks.csv'}")
 
