@@ -165,7 +165,11 @@ def test_solve_end_to_end(tmp_path):
         assert key in summary, key
     tr = pd.read_csv(folder / "trajectory.csv")
     assert list(tr.columns) == ["t", "h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha",
-                                "thrust", "lateral", "moment", "power"]  # fmt: skip
+                                "thrust", "lateral", "moment", "power", "heave_force", "pitch_torque",
+                                "heave_power", "pitch_power"]  # fmt: skip
+    assert set(summary["trajectory_units"]) == set(tr.columns)
+    assert summary["actuators"]["peak_heave_force"] > 0 and summary["baseline_actuators"]["mean_thrust"] > 0
+    assert (folder / "forces.png").stat().st_size > 10_000
     assert len(tr) == summary["intervals"] * 20 and summary["intervals"] >= 40
     assert (folder / "cycle.png").stat().st_size > 10_000
 

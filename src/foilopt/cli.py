@@ -80,6 +80,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Solve the problem's optimal-control problem and write summary, trajectory and cycle plot."""
     from foilopt import plots
     from foilopt.io.results import write_csv, write_figure, write_json
+    from foilopt.model.actuators import Drive, actuator_summary
     from foilopt.model.evaluate import evaluate
     from foilopt.ocp.solve import optimize
 
@@ -92,18 +93,20 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     sol = optimize(problem, on_step=step)
     interrupt.check()  # an interrupted solve is not a result
     folder = out / problem.name
-    write_json(folder / "summary.json", sol.to_dict())
     if not sol.has_numbers:
-        for stale in ("trajectory.csv", "cycle.png"):
+        write_json(folder / "summary.json", sol.to_dict())
+        for stale in ("trajectory.csv", "cycle.png", "forces.png"):
             (folder / stale).unlink(missing_ok=True)
         _say(f"{problem.source}: {sol.status}: {sol.message}")
         return EXIT_FAILED
     mode = sol.baseline_mode or ("pitch-harmonic" if problem.motion.kinematics == "free" else problem.motion.kinematics)
-    refs = {}
+    refs, base, summary = {}, None, sol.to_dict()
     if sol.baseline_profile:
         beta = None if sol.baseline_profile == "harmonic" else sol.baseline_beta
         base = evaluate(problem.replace(kinematics=mode), sol.baseline_profile, beta, sol.baseline_scale)
         refs[f"baseline {baseline_name(sol)} (CT = {sol.baseline_ct:.4f})"] = base
+        summary["baseline_actuators"] = actuator_summary(Drive.of(problem), base.trajectory)
+    write_json(folder / "summary.json", summary)
     for name in ("square", "cosine"):
         m = evaluate(problem.replace(kinematics=mode), name)
         refs[f"{name} (CT = {m.ct:.4f})"] = m
@@ -118,6 +121,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         write_csv(folder / "corrected.csv", corrected.trajectory)
         refs[f"panel-corrected (CT panel = {corrected.ct_panel:.4f})"] = corrected.trajectory
     write_figure(folder / "cycle.png", plots.cycle(sol, refs))
+    write_figure(folder / "forces.png", plots.forces(sol, base, f"baseline {baseline_name(sol)}"))
     if not quiet:
         conv = {True: "converged", False: "NOT converged", None: "not checked"}[sol.converged]
         _say(
@@ -126,6 +130,10 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             f"{sol.achieved_strouhal:.3g}, N = {sol.intervals}, mesh change {sol.mesh_change:.2e} ({conv}); "
             f"solve {sol.solve_time:.2f} s; wrote {folder}/"
         )
+        a = sol.actuators
+        _say(f"  actuators (span {problem.foil.span:g} m): mean thrust {a['mean_thrust']:.4g} N, peak heave force "
+             f"{a['peak_heave_force']:.4g} N, peak pitch torque {a['peak_pitch_torque']:.4g} N m, mean power "
+             f"{a['mean_power']:.4g} W")  # fmt: skip
         if sol.ct_panel == sol.ct_panel:
             _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: gain "
                  f"{sol.gain_panel:+.2%} ({'confirmed' if sol.confirmed else 'NOT confirmed'})")  # fmt: skip

@@ -171,6 +171,65 @@ def cycle(solution, references: dict):
     return fig
 
 
+def forces(solution, baseline=None, baseline_label: str = "baseline"):
+    """The loads over one cycle: thrust, lateral force and moment of the fluid (whole span), the
+    actuators' force and torque, and their power, for the optimum and its baseline.
+
+    Parameters
+    ----------
+    solution : Solution
+        The optimum (its dense-grid trajectory).
+    baseline : Metrics or DataFrame, optional
+        The baseline's evaluation (or trajectory), drawn dashed.
+    baseline_label : str
+        Its name in the legend.
+    """
+    from foilopt.model.actuators import Drive
+
+    p = solution.problem
+    period, span = reference_of(p).period, p.foil.span
+    drive = Drive.of(p)
+    panels = [
+        ("thrust", "thrust (N)", span),
+        ("lateral", "lateral force (N)", span),
+        ("moment", "moment (N m)", span),
+        ("heave_force", "heave actuator\nforce (N)", 1.0),
+        ("pitch_torque", "pitch actuator\ntorque (N m)", 1.0),
+        ("heave_power", "actuator power (W)", 1.0),
+    ]
+    fig = Figure(figsize=(8, 10))
+    axes = fig.subplots(len(panels), 1, sharex=True)
+    status = "" if solution.success else f" [{solution.status}]"
+    curves = [(f"optimum{status}", solution.trajectory, "tab:red", "-")]
+    if baseline is not None:
+        curves.append((baseline_label, getattr(baseline, "trajectory", baseline), "black", "--"))
+    for ax, (col, ylabel, factor) in zip(axes, panels, strict=True):
+        for label, tr, color, ls in curves:
+            x = tr.t / period
+            if col == "heave_power":  # both drives on one panel: heave solid/dashed, pitch thin
+                ax.plot(x, tr.heave_power, color=color, ls=ls, lw=1.4, label=f"{label}: heave")
+                ax.plot(x, tr.pitch_power, color=color, ls=ls, lw=0.8, alpha=0.6, label=f"{label}: pitch")
+            else:
+                ax.plot(x, tr[col] * factor, color=color, ls=ls, lw=1.4, label=label)
+        ax.axhline(0.0, color="0.6", lw=0.6)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1].legend(fontsize=7, ncol=2)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=2, fontsize=8, bbox_to_anchor=(0.5, 0.96))
+    axes[-1].set_xlabel("t / T")
+    a = solution.actuators
+    fig.suptitle(
+        f"{p.name}: loads over one cycle, span {span:g} m, heaving mass {drive.mass:g} kg, pitch inertia "
+        f"{drive.inertia:g} kg m$^2$\noptimum: mean thrust {a.get('mean_thrust', np.nan):.3g} N, peak force "
+        f"{a.get('peak_heave_force', np.nan):.3g} N, peak torque {a.get('peak_pitch_torque', np.nan):.3g} N m, "
+        f"mean power {a.get('mean_power', np.nan):.3g} W",
+        fontsize=8.5, y=0.998,
+    )  # fmt: skip
+    fig.tight_layout(rect=(0, 0, 1, 0.93), h_pad=0.4)
+    return fig
+
+
 #: How each status is drawn: optimal filled, anything else hollow (and said so in the legend).
 STATUS_MARKERS = {"optimal": "o", "unconfirmed": "P", "unconverged": "s", "acceptable": "D", "infeasible": "x",
                   "failed": "X"}  # fmt: skip

@@ -188,6 +188,10 @@ class FoilSection(Section):
     )  # fmt: skip
     cd_friction: float = option(0.02, unit="-", doc="friction drag coefficient CDF (at alpha = 0)", lo=0, hi=10)
     cd_crossflow: float = option(0.0, unit="-", doc="cross-flow drag coefficient CDP (at alpha = 90 deg)", lo=0, hi=10)
+    mass: float = option(
+        0.0, unit="kg", doc="heaving mass m the heave actuator moves: foil plus carriage", lo=0, hi=1e6
+    )
+    inertia: float = option(0.0, unit="kg m^2", doc="pitching inertia I of the foil about the pivot", lo=0, hi=1e6)
 
 
 @dataclass(frozen=True)

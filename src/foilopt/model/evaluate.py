@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.schema import Problem
+from foilopt.model.actuators import ACTUATOR_UNITS, Drive, actuator_columns
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
 from foilopt.model.kinematics import ProfileMotion, Reference, reference
 from foilopt.model.profiles import PROFILES, shape
@@ -18,6 +19,7 @@ from foilopt.model.unsteady import effective_downwash, lag_rates, periodic_lag, 
 
 TRAJECTORY_COLUMNS = (
     "t", "h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha", "thrust", "lateral", "moment", "power",
+    *ACTUATOR_UNITS,
 )  # fmt: skip
 
 # Three-point Gauss-Legendre rule on [0, 1], for integrating hdot into h.
@@ -219,7 +221,7 @@ def cycle_means(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray]) -> t
         Columns ``TRAJECTORY_COLUMNS``.
     """
     ld, ct, cp, lateral = _loads_and_means(problem, st, lag=_lag(problem, st))
-    return ct, cp, lateral, _table(t, st, ld)
+    return ct, cp, lateral, _table(problem, t, st, ld)
 
 
 def _lag(problem: Problem, st: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray] | None:
@@ -257,7 +259,7 @@ def _loads_and_means(
     return ld, mean(ld.thrust) / q, mean(ld.power) / (q * fc.speed), mean(ld.lateral) / q
 
 
-def _table(t: np.ndarray, st: dict[str, np.ndarray], ld) -> pd.DataFrame:
+def _table(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray], ld) -> pd.DataFrame:
     traj = pd.DataFrame(
         {
             "t": t,
@@ -268,6 +270,13 @@ def _table(t: np.ndarray, st: dict[str, np.ndarray], ld) -> pd.DataFrame:
             "power": ld.power,
         }
     )
+    return with_actuators(problem, traj)
+
+
+def with_actuators(problem: Problem, traj: pd.DataFrame) -> pd.DataFrame:
+    """The trajectory with the actuator columns (force, torque, powers: whole span, SI) computed
+    from its motion and fluid loads (:mod:`foilopt.model.actuators`), in ``TRAJECTORY_COLUMNS`` order."""
+    traj = traj.assign(**actuator_columns(Drive.of(problem), traj))
     return traj[list(TRAJECTORY_COLUMNS)]
 
 

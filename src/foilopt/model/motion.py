@@ -19,7 +19,7 @@ import pandas as pd
 from scipy.interpolate import CubicSpline
 
 from foilopt.io.schema import Problem
-from foilopt.model.evaluate import TRAJECTORY_COLUMNS, Metrics, constants_of, reference_of
+from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_actuators
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 
@@ -123,5 +123,5 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
         theta0_deg=float(np.degrees(reference_of(problem).theta0)),
         mean_lateral=float(traj.lateral.mean() / fc.force_scale),
         notes=notes,
-        trajectory=traj[list(TRAJECTORY_COLUMNS)],
+        trajectory=with_actuators(problem, traj),
     )

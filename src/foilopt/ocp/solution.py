@@ -16,6 +16,7 @@ import pandas as pd
 
 from foilopt.io.results import jsonable, provenance
 from foilopt.io.schema import Problem
+from foilopt.model.actuators import SUMMARY_UNITS, TRAJECTORY_UNITS
 from foilopt.model.limits import LIMIT_UNITS, Limits
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.quality import Check
@@ -83,6 +84,9 @@ class Solution:
         Largest |alpha| and |alpha_eff| (the effective angle at the three-quarter chord) (deg).
     heave_amplitude : float
         max |h| / c (-).
+    actuators : dict
+        Peaks and cycle means of the drives' force (N), torque (N m) and power (W), and the mean
+        thrust (N), whole span (:func:`foilopt.model.actuators.actuator_summary`).
     forces : {"quasi-steady", "unsteady"}
         The force model the NLP optimised.
     ct_panel, efficiency_panel : float
@@ -147,6 +151,7 @@ class Solution:
     max_alpha_deg: float = math.nan
     max_alpha_eff_deg: float = math.nan
     heave_amplitude: float = math.nan
+    actuators: dict[str, float] = field(default_factory=dict)
     forces: str = "quasi-steady"
     ct_panel: float = math.nan
     efficiency_panel: float = math.nan
@@ -193,6 +198,8 @@ class Solution:
             self.problem,
             limits_si=self.limits.active(),
             limit_units=LIMIT_UNITS,
+            actuator_units=SUMMARY_UNITS,
+            trajectory_units=TRAJECTORY_UNITS,
         )
         skip = {"problem", "limits", "trajectory", "meshes", "sensitivity", "checks"}
         for key, value in self.__dict__.items():

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.schema import Problem
+from foilopt.model.actuators import Drive, actuator_summary
 from foilopt.model.baseline import Baseline, Baselines
 from foilopt.model.channels import Channel, channel
 from foilopt.model.evaluate import efficiency, evaluate, reference_of
@@ -555,7 +556,8 @@ def _fill_metrics(f: dict, nlp: CycleNLP, res: NLPResult, dense: DenseGridCheck,
              max_alpha_deg=math.degrees(dense.peaks["alpha"]),
              max_alpha_eff_deg=math.degrees(dense.peaks["alpha_eff"]),
              heave_amplitude=dense.peaks["heave_amplitude"] / nlp.problem.foil.chord,
-             achieved_strouhal=2 * dense.peaks["heave_amplitude"] * nlp.ref.frequency / nlp.fc.speed)  # fmt: skip
+             achieved_strouhal=2 * dense.peaks["heave_amplitude"] * nlp.ref.frequency / nlp.fc.speed,
+             actuators=actuator_summary(Drive.of(nlp.problem), dense.trajectory))  # fmt: skip
 
 
 def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, float]:

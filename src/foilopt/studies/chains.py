@@ -83,6 +83,8 @@ def solution_row(sol: Solution, ch: Channel, reference_peak: float, attempts: in
         "efficiency": sol.efficiency,
         "intervals": sol.intervals,
         "achieved_strouhal": sol.achieved_strouhal,
+        "peak_heave_force": sol.actuators.get("peak_heave_force", math.nan),
+        "peak_pitch_torque": sol.actuators.get("peak_pitch_torque", math.nan),
         "baseline_profile": sol.baseline_profile,
         "baseline_beta": sol.baseline_beta,
         "baseline_scale": sol.baseline_scale,

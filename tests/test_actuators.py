@@ -1,0 +1,60 @@
+"""Actuator loads: Newton's law for the drives, checked by limits and invariants."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import foilopt
+from foilopt.model.evaluate import evaluate, reference_of
+
+PAPER = foilopt.Problem().replace(mass=2.0, inertia=0.01)
+
+
+def test_mean_actuator_power_is_the_power_into_the_fluid():
+    """Over a periodic cycle m hddot hdot and I thetaddot thetadot average to zero: the drives'
+    mean powers add up to the power the foil puts into the fluid (span x CP x q U)."""
+    m = evaluate(PAPER, "harmonic")
+    tr = m.trajectory
+    fluid = PAPER.foil.span * m.cp * 0.5 * PAPER.flow.density * PAPER.flow.speed**3 * PAPER.foil.chord
+    total = float(np.mean(tr.heave_power + tr.pitch_power))
+    assert total == pytest.approx(fluid, rel=1e-9)
+    # ... while the inertial parts alone are not small: the test would see a wrong sign on m or I
+    assert np.max(np.abs(PAPER.foil.mass * tr.hddot * tr.hdot)) > 0.5 * abs(fluid)
+
+
+def test_in_a_near_vacuum_the_drives_only_accelerate_their_masses():
+    """With the fluid 1e6 times lighter the force and torque peaks are m h0 w^2 and I theta0 w^2."""
+    p = PAPER.replace(density=1e-3)
+    ref = reference_of(p)
+    tr = evaluate(p, "harmonic").trajectory
+    n = len(tr)
+    # the midpoint grid misses the peak by at most half a cell: cos(pi / n)
+    tol = 1 - math.cos(math.pi / n) + 1e-5
+    assert np.max(np.abs(tr.heave_force)) == pytest.approx(2.0 * ref.h0 * ref.omega**2, rel=tol)
+    assert np.max(np.abs(tr.pitch_torque)) == pytest.approx(0.01 * ref.theta0 * ref.omega**2, rel=tol)
+
+
+def test_force_and_torque_oppose_the_fluid_on_a_massless_foil():
+    """m = I = 0: the actuators hold exactly what the fluid applies to the whole span, opposite."""
+    p = foilopt.Problem()
+    tr = evaluate(p, "square").trajectory
+    np.testing.assert_allclose(tr.heave_force, -p.foil.span * tr.lateral, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tr.pitch_torque, -p.foil.span * tr.moment, rtol=0, atol=1e-12)
+
+
+def test_a_solution_reports_its_drives():
+    sol = foilopt.optimize(PAPER.replace(intervals=40), heave_accel_ratio=0.9, mesh_check=False, rescore=False)
+    a = sol.actuators
+    tr = sol.trajectory
+    assert a["peak_heave_force"] == pytest.approx(float(np.max(np.abs(tr.heave_force))))
+    # mean thrust in newtons: CT of the NLP times q c s (the dense grid agrees to its CT check)
+    q = 0.5 * PAPER.flow.density * PAPER.flow.speed**2 * PAPER.foil.chord
+    assert a["mean_thrust"] == pytest.approx(sol.ct * q * PAPER.foil.span, rel=1e-4)
+    # the heave drive must at least accelerate its mass: its peak force is above m times a
+    # typical acceleration and below m a_max plus the span's largest lateral force
+    assert a["peak_heave_force"] <= 2.0 * sol.peak_heave_accel + PAPER.foil.span * np.max(np.abs(tr.lateral)) + 1e-9
+    # the drives' mean power is the NLP's CP (its own quadrature) times q U s
+    assert a["mean_power"] == pytest.approx(sol.cp * q * PAPER.flow.speed * PAPER.foil.span, rel=1e-4)
