@@ -286,6 +286,54 @@ def cmd_evaluate(
     return EXIT_OK
 
 
+def cmd_export(
+    problem: Problem,
+    out: Path,
+    quiet: bool = False,
+    rate: float = 1000.0,
+    cycles: int = 1,
+    fmt: str = "csv",
+    harmonics: int | None = None,
+) -> int:
+    """Solve, then write the optimum's setpoints for a motion controller (and its Fourier series)."""
+    from foilopt.io.results import provenance, write_csv, write_json
+    from foilopt.ocp.solve import optimize
+
+    sol = optimize(problem)
+    interrupt.check()
+    if not sol.has_numbers:
+        _say(f"{problem.source}: {sol.status}: {sol.message}; nothing exported")
+        return EXIT_FAILED
+    sp = sol.setpoints(rate, cycles)
+    meta = provenance(problem, status=sol.status, message=sol.message, ct=sol.ct, intervals=sol.intervals,
+                      period=sp.period, rate=sp.rate, requested_rate=sp.requested_rate,
+                      samples_per_cycle=sp.samples_per_cycle, cycles=sp.cycles, units=sp.units,
+                      columns=list(sp.table.columns))  # fmt: skip
+    folder = out / problem.name
+    lines = []
+    if harmonics:
+        tr = sol.fourier(harmonics)
+        meta["fourier"] = tr.summary()
+        write_csv(folder / "fourier.csv", tr.coefficients())
+        worst = max(tr.excess.items(), key=lambda kv: kv[1])
+        lines.append(f"  {harmonics} harmonics: CT {tr.ct:.5f} ({tr.ct_change:+.2%} against the optimum); largest "
+                     f"excess over a limit: {worst[0]} {worst[1]:+.2%}" + (" (violated)" if worst[1] > 1e-6 else ""))  # fmt: skip
+    if fmt == "json":
+        write_json(folder / "setpoints.json", {**meta, "data": {c: sp.table[c].tolist() for c in sp.table.columns}})
+        written = "setpoints.json"
+    else:
+        write_csv(folder / "setpoints.csv", sp.table)
+        write_json(folder / "setpoints.meta.json", meta)
+        written = "setpoints.csv, setpoints.meta.json"
+    if not quiet:
+        _say(f"export: {sol.status}{': ' + sol.message if sol.message else ''}; {len(sp.table)} samples at "
+             f"{sp.rate:.6g} Hz ({sp.samples_per_cycle} per cycle of {sp.period:.6g} s, {sp.cycles} cycles; asked "
+             f"{sp.requested_rate:g} Hz); wrote {folder}/{{{written}{', fourier.csv' if harmonics else ''}}}")  # fmt: skip
+        for line in lines:
+            _say(line)
+    return EXIT_OK if sol.success else EXIT_FAILED
+
+
 def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     """The optimum, its baseline and the paper's profiles scored by the three force models."""
     from foilopt import plots
@@ -314,6 +362,7 @@ STUDY_COMMANDS: dict[str, Callable[..., int]] = {
     "sweep": cmd_sweep,
     "evaluate": cmd_evaluate,
     "crosscheck": cmd_crosscheck,
+    "export": cmd_export,
 }
 
 
@@ -492,6 +541,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="force model (default: all three)")  # fmt: skip
     study("crosscheck", "the optimum, its baseline and the paper's profiles scored by all three force models")
     study("solve", "maximise thrust under the limits: one periodic cycle as an NLP, verified")
+    ex = study("export", "solve, then write the optimum's setpoints for a motion controller")
+    ex.add_argument("--rate", type=float, default=1000.0, help="sampling rate in Hz (default 1000; rounded so "
+                    "that a cycle holds a whole number of samples)")  # fmt: skip
+    ex.add_argument("--cycles", type=int, default=1, help="cycles to write (default 1)")
+    ex.add_argument("--format", choices=("csv", "json"), default="csv", help="csv (with a JSON sidecar) or json")
+    ex.add_argument("--harmonics", type=int, default=None,
+                    help="also fit M harmonics of h(t) and theta(t) and re-evaluate the truncated motion")  # fmt: skip
     for name, help in (("pareto", "the front of optimal CT against an acceleration limit"),
                        ("sweep", "optimise over the [sweep] grid of St, h0/c, alpha_max and limit ratio")):  # fmt: skip
         p = study(name, help)
@@ -565,6 +621,14 @@ def _dispatch(args: argparse.Namespace) -> int:
             if args.panel_every is not None and args.panel_every < 1:
                 raise ProblemError(f"--panel-every = {args.panel_every}: expected an integer >= 1")
             extra.update(points=args.points, limit=args.limit, panel_every=args.panel_every)
+        if args.command == "export":
+            if not (args.rate > 0 and args.rate < 1e7):
+                raise ProblemError(f"--rate = {args.rate}: expected a rate in Hz, > 0 and < 1e7")
+            if args.cycles < 1 or args.cycles > 10000:
+                raise ProblemError(f"--cycles = {args.cycles}: expected an integer from 1 to 10000")
+            if args.harmonics is not None and not 1 <= args.harmonics <= 1000:
+                raise ProblemError(f"--harmonics = {args.harmonics}: expected an integer from 1 to 1000")
+            extra = {"rate": args.rate, "cycles": args.cycles, "fmt": args.format, "harmonics": args.harmonics}
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
             extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models}

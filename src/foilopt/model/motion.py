@@ -23,6 +23,9 @@ from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_act
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 
+#: The six kinematic columns of a motion (SI, rad).
+KINEMATICS = ("h", "hdot", "hddot", "theta", "thetadot", "thetaddot")
+
 
 def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     """The motion on the problem's uniform midpoint grid with its derivatives (periodic splines).
@@ -57,15 +60,26 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
             "(the last sample of a cycle is not the first of the next)"
         )
     closed = np.append(t, t[0] + period)
-    n = problem.model.samples
-    grid = (np.arange(n) + 0.5) * period / n
-    out: dict[str, np.ndarray] = {"t": grid}
+    grid = midpoint_grid(problem)
+    cols: dict[str, np.ndarray] = {}
     for name, values in (("h", h), ("theta", theta)):
         spline = CubicSpline(closed, np.append(values, values[0]), bc_type="periodic")
         tau = np.mod(grid - t[0], period) + t[0]
-        out[name], out[f"{name}dot"], out[f"{name}ddot"] = spline(tau), spline(tau, 1), spline(tau, 2)
-    out["alpha"] = angle_of_attack(out["theta"], out["hdot"], problem.flow.speed)
-    return pd.DataFrame({k: out[k] for k in ("t", "h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha")})
+        cols[name], cols[f"{name}dot"], cols[f"{name}ddot"] = spline(tau), spline(tau, 1), spline(tau, 2)
+    return kinematics_table(problem, grid, cols)
+
+
+def midpoint_grid(problem: Problem) -> np.ndarray:
+    """Times of the problem's uniform midpoint grid over one cycle (``[model] samples`` cells) (s)."""
+    n = problem.model.samples
+    return (np.arange(n) + 0.5) * reference_of(problem).period / n
+
+
+def kinematics_table(problem: Problem, t: np.ndarray, cols: dict[str, np.ndarray]) -> pd.DataFrame:
+    """``t, h, hdot, hddot, theta, thetadot, thetaddot, alpha`` from the six kinematic columns (SI)."""
+    table = pd.DataFrame({"t": t, **{k: np.asarray(cols[k], dtype=float) for k in KINEMATICS}})
+    table["alpha"] = angle_of_attack(table.theta, table.hdot, problem.flow.speed)
+    return table
 
 
 def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = None) -> Metrics:
@@ -91,10 +105,19 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
         (m/s^2, rad/s^2), heave amplitude (h/c), max |alpha| and |alpha_eff| (deg), and the
         trajectory with the chosen model's loads.
     """
+    notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples"]
+    return evaluate_trajectory(problem, motion_trajectory(problem, t, h, theta), model, notes)
+
+
+def evaluate_trajectory(
+    problem: Problem, traj: pd.DataFrame, model: ForceModel | None = None, notes: list[str] | None = None
+) -> Metrics:
+    """:func:`evaluate_motion` for a motion already on the problem's midpoint grid (the columns of
+    :func:`kinematics_table`): scored by ``model`` (default ``[model] forces``), peaks from the samples."""
     model = model or problem.model.forces  # type: ignore[assignment]
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
-    traj = motion_trajectory(problem, t, h, theta)
+    traj = traj.copy()
     score = score_trajectory(problem, traj, model)  # type: ignore[arg-type]
     loads = score.loads
     period = reference_of(problem).period
@@ -104,9 +127,7 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
     fc = constants_of(problem)
     arm = (0.75 - fc.pivot) * fc.chord
     alpha_eff = effective_angle_of_attack(traj.theta, traj.thetadot, traj.hdot, fc.speed, arm)
-    notes = [
-        f"scored by the {model} model; derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples"
-    ]
+    notes = [f"scored by the {model} model", *(notes or [])]
     if model == "panel" and math.isfinite(score.periodic_change) and score.periodic_change > 5e-3:
         notes.append(f"panel method: the last two cycles' mean thrust differ by {score.periodic_change:.2%}")
     return Metrics(

@@ -672,21 +672,33 @@ class CycleNLP:
         Returns times (s) and ``h, hdot, hddot, theta, thetadot, thetaddot, alpha`` (SI, rad),
         from the collocation polynomials and the piecewise-constant controls.
         """
-        N, d = self.N, self.col.degree
+        N = self.N
         if closed:
             s = np.arange(per_interval + 1) / per_interval
         else:
             s = (np.arange(per_interval) + 0.5) / per_interval
-        basis = self.col.basis(s)  # (m, d+1)
-        X = self.nodes(w)  # (nx, nodes)
-        Xd = np.einsum("mr,xkr->xkm", basis, X.reshape(self.nx, N, d + 1)).reshape(self.nx, -1)
-        Ud = np.repeat(w[self.u_index], s.size, axis=1)
-        tau = ((np.arange(N)[:, None] + s[None, :]) / N).ravel()
-        st = {k: np.asarray(v).ravel() for k, v in self._channel_values(tau, Xd, Ud).items()}
+        k = np.repeat(np.arange(N), s.size)
+        tau, st = self.states_at(w, k, np.tile(s, N))
+        return tau * self.ref.period, st
+
+    def states_at(self, w: np.ndarray, k: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """States at local positions ``s`` in [0, 1] of mesh intervals ``k`` (arrays of one shape).
+
+        Returns the phases ``tau = (k + s) / N`` and ``h, hdot, hddot, theta, thetadot,
+        thetaddot, alpha, alpha_eff`` (SI, rad) there, from the collocation polynomials and the
+        piecewise-constant controls (at ``s = 1`` the interval's own control: the left limit).
+        """
+        k, s = np.asarray(k, dtype=int).ravel(), np.asarray(s, dtype=float).ravel()
+        d = self.col.degree
+        X = self.nodes(w).reshape(self.nx, self.N, d + 1)
+        Xd = np.einsum("mr,xmr->xm", self.col.basis(s), X[:, k, :])
+        Ud = w[self.u_index][:, k]
+        tau = (k + s) / self.N
+        st = {key: np.asarray(v).ravel() for key, v in self._channel_values(tau, Xd, Ud).items()}
         st["alpha"] = angle_of_attack(st["theta"], st["hdot"], self.fc.speed)
         arm = (0.75 - self.fc.pivot) * self.fc.chord
         st["alpha_eff"] = effective_angle_of_attack(st["theta"], st["thetadot"], st["hdot"], self.fc.speed, arm)
-        return tau * self.ref.period, st
+        return tau, st
 
     # -- multipliers -------------------------------------------------------------------------
 

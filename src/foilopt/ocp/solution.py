@@ -192,6 +192,20 @@ class Solution:
         mesh = self.meshes.get(self.intervals)
         return mesh.result if mesh else None
 
+    def setpoints(self, rate: float = 1000.0, cycles: int = 1):
+        """The motion sampled for a controller from t = 0 at ``rate`` (Hz) over ``cycles`` cycles:
+        :func:`foilopt.ocp.setpoints.setpoints`."""
+        from foilopt.ocp.setpoints import setpoints
+
+        return setpoints(self, rate, cycles)
+
+    def fourier(self, harmonics: int):
+        """The first ``harmonics`` harmonics of h(t) and theta(t), the truncated motion
+        re-evaluated: :func:`foilopt.ocp.setpoints.fourier`."""
+        from foilopt.ocp.setpoints import fourier
+
+        return fourier(self, harmonics)
+
     def to_dict(self) -> dict[str, Any]:
         """Everything but the trajectory and the raw NLP vectors, JSON-ready."""
         out: dict[str, Any] = provenance(

@@ -1,0 +1,103 @@
+"""Setpoints for a motion controller and the Fourier series of the optimum."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import foilopt
+from foilopt.cli import main
+from foilopt.model.evaluate import reference_of
+from foilopt.model.fourier import FourierSeries
+from foilopt.model.motion import evaluate_motion
+from foilopt.ocp.setpoints import one_cycle
+
+PROBLEM = foilopt.Problem().replace(intervals=60, mass=2.0, inertia=0.01)
+
+
+@pytest.fixture(scope="module")
+def sol():
+    s = foilopt.optimize(PROBLEM, heave_accel_ratio=0.9, mesh_check=False, rescore=False)
+    assert s.has_numbers
+    return s
+
+
+def test_setpoints_rescored_give_the_reported_ct(sol):
+    sp = sol.setpoints(rate=1000.0, cycles=1)
+    tb = sp.table
+    m = evaluate_motion(PROBLEM, tb.t, tb.h, tb.theta, "quasi-steady")
+    assert m.ct == pytest.approx(sol.ct, rel=1e-4)
+
+
+def test_setpoints_are_exactly_periodic_from_zero(sol):
+    sp = sol.setpoints(rate=700.0, cycles=3)
+    n, tb = sp.samples_per_cycle, sp.table
+    period = reference_of(PROBLEM).period
+    assert len(tb) == 3 * n and tb.t.iloc[0] == 0.0
+    assert n == round(700.0 * period) and sp.rate == pytest.approx(n / period)
+    # the next sample after the table would be t = 3 T: the last is not the next cycle's first
+    assert tb.t.iloc[-1] + 1 / sp.rate == pytest.approx(3 * period, rel=1e-12)
+    cycle = tb.drop(columns="t").to_numpy()
+    np.testing.assert_array_equal(cycle[:n], cycle[n : 2 * n])
+    np.testing.assert_array_equal(cycle[:n], cycle[2 * n :])
+    assert list(tb.columns) == ["t", "h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "heave_force",
+                                "pitch_torque"]  # fmt: skip
+
+
+def test_samples_at_interval_starts_are_the_nlp_states(sol):
+    """N samples per cycle fall on the mesh's interval starts: the NLP's own start states."""
+    _, st = one_cycle(sol, sol.intervals)
+    res = sol.nlp_result
+    from foilopt.ocp.nlp import CycleNLP
+
+    nlp = CycleNLP(sol.problem, intervals=sol.intervals)
+    s0, s1, s2 = nlp.scales["heave"]
+    np.testing.assert_allclose(st["h"], res.w[nlp.x_index[0]] * s0, rtol=0, atol=1e-12 * s0)
+    np.testing.assert_allclose(st["hdot"], res.w[nlp.x_index[1]] * s1, rtol=0, atol=1e-12 * s1)
+    np.testing.assert_allclose(st["hddot"], res.w[nlp.u_index[0]] * s2, rtol=0, atol=1e-12 * s2)
+
+
+def test_fourier_series_recovers_a_known_series_and_its_derivatives():
+    period = 0.8
+    t = np.arange(256) / 256 * period
+    w = 2 * np.pi / period
+    x = 0.3 + 0.5 * np.cos(w * t) - 0.2 * np.sin(3 * w * t)
+    s = FourierSeries.fit(x, period, 4)
+    np.testing.assert_allclose(s.cos, [0.5, 0, 0, 0], atol=1e-14)
+    np.testing.assert_allclose(s.sin, [0, 0, -0.2, 0], atol=1e-14)
+    tt = np.linspace(0, period, 37)
+    np.testing.assert_allclose(s(tt, 2), -0.5 * w**2 * np.cos(w * tt) + 0.2 * 9 * w**2 * np.sin(3 * w * tt), atol=1e-11)
+
+
+def test_truncation_of_the_optimum(sol):
+    """The prescribed pitch is one harmonic of amplitude theta0; the heave needs many, and the
+    truncated motion's CT approaches the optimum's as harmonics are added."""
+    one, many = sol.fourier(1), sol.fourier(20)
+    theta0 = reference_of(PROBLEM).theta0
+    assert math.hypot(one.pitch.cos[0], one.pitch.sin[0]) == pytest.approx(theta0, rel=1e-9)
+    assert np.max(np.abs(many.pitch.cos[1:])) < 1e-12 * theta0
+    assert abs(many.ct_change) < abs(one.ct_change)
+    assert abs(many.ct_change) < 1e-4
+    # a series cannot follow an acceleration that jumps: its peak overshoots the limit (Gibbs)
+    assert many.excess["heave_accel"] > 0.01
+
+
+def test_export_cli(tmp_path):
+    f = tmp_path / "ex.toml"
+    f.write_text('name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n')
+    code = main(["export", str(f), "--out", str(tmp_path), "--quiet", "--cycles", "2", "--harmonics", "3"])
+    assert code == 0
+    folder = tmp_path / "ex"
+    meta = json.loads((folder / "setpoints.meta.json").read_text())
+    tb = pd.read_csv(folder / "setpoints.csv")
+    assert len(tb) == 2 * meta["samples_per_cycle"] and meta["units"]["heave_force"] == "N"
+    assert set(meta["units"]) == set(tb.columns) and meta["fourier"]["harmonics"] == 3
+    assert pd.read_csv(folder / "fourier.csv").shape[0] == 4
+    assert main(["export", str(f), "--out", str(tmp_path), "--rate", "0"]) == 2
+    code = main(["export", str(f), "--out", str(tmp_path / "j"), "--quiet", "--format", "json"])
+    data = json.loads((tmp_path / "j" / "ex" / "setpoints.json").read_text())
+    assert code == 0 and len(data["data"]["t"]) == data["samples_per_cycle"]
