@@ -16,7 +16,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from foilopt import interrupt
-from foilopt.io.schema import Problem, ProblemError, json_schema, key_table_markdown
+from foilopt.io.schema import Problem, ProblemError, json_schema, key_table_markdown, parse_assignment
 from foilopt.model.kinematics import ModelError
 from foilopt.version import __version__
 
@@ -393,11 +393,12 @@ def _prepare(problem: Problem, study: str, out: Path, quiet: bool) -> Path:
     return folder
 
 
-def run_study(source: str, study: str, out: Path, quiet: bool, **extra) -> int:
-    """Check, lock the results folder and run one study of one problem file (a worker's task)."""
+def run_study(source: str, study: str, out: Path, quiet: bool, overrides: dict | None = None, **extra) -> int:
+    """Check, lock the results folder and run one study of one problem file (a worker's task);
+    ``overrides`` are ``--set`` keys over the file's."""
     from foilopt.io.results import folder_lock
 
-    problem = Problem.from_toml(source)
+    problem = Problem.from_toml(source, overrides)
     folder = _prepare(problem, study, out, quiet)
     with folder_lock(folder, study), _as_bad_input(problem):
         return STUDY_COMMANDS[study](problem, out, quiet, **extra)
@@ -505,6 +506,22 @@ def cmd_report(out: Path) -> int:
     return EXIT_OK
 
 
+def cmd_init(name: str, folder: Path) -> int:
+    """Write ``folder/name.toml``: a commented template of every key (never over an existing file)."""
+    from foilopt.io.results import atomic_write
+    from foilopt.io.schema import template
+
+    text = template(name)
+    path = folder / f"{name}.toml"
+    if path.exists():
+        raise ProblemError(f"{path}: the file exists: expected a new name (init never overwrites)")
+    if not folder.is_dir():
+        raise ProblemError(f"--dir {folder}: expected an existing folder")
+    atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    print(f"{path}: written; edit it, then `foilopt check {path}` and `foilopt solve {path}`")
+    return EXIT_OK
+
+
 def cmd_keys() -> int:
     """Print the problem-file reference as a Markdown table."""
     print(key_table_markdown())
@@ -524,9 +541,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"foilopt {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
+    def add_set(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE", dest="assignments",
+                       help="override a key of the file (validated like the file), e.g. --set motion.strouhal=0.3; "
+                       "repeatable")  # fmt: skip
+
     def study(name: str, help: str) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help)
         p.add_argument("file", type=Path, help="TOML problem file")
+        add_set(p)
         p.add_argument("--out", type=Path, default=Path("results"), help="results root; files go to OUT/<name>/")
         p.add_argument("--quiet", action="store_true", help="no progress output")
         return p
@@ -576,6 +599,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("schema", help="print the JSON Schema of problem files (for editors that check TOML)")
     ck = sub.add_parser("check", help="validate a problem file (exit 0, or one line and exit 2)")
     ck.add_argument("file", type=Path, help="TOML problem file")
+    add_set(ck)
+    it = sub.add_parser("init", help="write NAME.toml: a commented template of every key")
+    it.add_argument("name", help="the problem's name (names its results folder too)")
+    it.add_argument("--dir", type=Path, default=Path("."), help="folder to write it in (default: here)")
     return parser
 
 
@@ -606,8 +633,11 @@ def _dispatch(args: argparse.Namespace) -> int:
             if args.jobs < 1:
                 raise ProblemError(f"--jobs = {args.jobs}: expected an integer >= 1")
             return cmd_regenerate(args.problems, args.out, args.quiet, args.jobs)
+        if args.command == "init":
+            return cmd_init(args.name, args.dir)
+        overrides = dict(parse_assignment(a) for a in args.assignments)
         if args.command == "check":
-            problem = Problem.from_toml(args.file)
+            problem = Problem.from_toml(args.file, overrides)
             with _as_bad_input(problem):
                 return cmd_check(problem)
         extra = {}
@@ -632,7 +662,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
             extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models}
-        return run_study(str(args.file), args.command, args.out, args.quiet, **extra)
+        return run_study(str(args.file), args.command, args.out, args.quiet, overrides, **extra)
     except (ProblemError, FolderInUse) as exc:
         _say(f"error: {exc}")
         return EXIT_BAD_INPUT

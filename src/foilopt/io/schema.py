@@ -168,7 +168,7 @@ class FlowSection(Section):
 
 @dataclass(frozen=True)
 class FoilSection(Section):
-    """``[foil]``: the NACA0012 foil and its drag coefficients."""
+    """``[foil]``: the foil's section, drag coefficients and the masses its actuators move."""
 
     section: ClassVar[str] = "foil"
 
@@ -510,8 +510,16 @@ class Problem:
                     )
 
     @classmethod
-    def from_toml(cls, path: str | Path) -> Problem:
+    def from_toml(cls, path: str | Path, overrides: dict[str, Any] | None = None) -> Problem:
         """Read and validate a TOML problem file (UTF-8, with or without a byte-order mark).
+
+        Parameters
+        ----------
+        path : str or Path
+            The file.
+        overrides : dict, optional
+            ``{"section.key": value}`` (or ``{"name": value}``) set over the file's keys before
+            validation, as the command line's ``--set section.key=value`` does.
 
         Raises
         ------
@@ -529,6 +537,8 @@ class Problem:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ProblemError(f"{path}: not valid TOML ({exc})") from None
+        for dotted, value in (overrides or {}).items():
+            _set_key(data, dotted, value, f"{path}: --set {dotted}")
         return cls.from_dict(data, source=str(path))
 
     @classmethod
@@ -582,6 +592,76 @@ class Problem:
                 raise ProblemError(f"{self.source}: unknown key {key!r} in replace(): expected one of {names}")
             data[KEY_SECTION[key]][key.split(".")[-1]] = value
         return Problem.from_dict(data, source=self.source)
+
+
+def _set_key(data: dict[str, Any], dotted: str, value: Any, where: str) -> None:
+    """Set ``section.key`` (or a top-level ``name``/``studies``) in a raw problem dict."""
+    if dotted in ("name", "studies"):
+        data[dotted] = value
+        return
+    sec, _, key = dotted.partition(".")
+    if sec not in SECTIONS or not key:
+        raise ProblemError(f"{where}: expected section.key with a section of " + ", ".join(SECTIONS))
+    names = [f.name for f in dataclasses.fields(SECTIONS[sec])]
+    if key not in names:
+        raise ProblemError(f"{where}: unknown key {key!r} in [{sec}]: expected one of {', '.join(names)}")
+    section = data.setdefault(sec, {})
+    if not isinstance(section, dict):
+        raise ProblemError(f"{where}: the file's {sec} is not a section")
+    section[key] = value
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """``"motion.strouhal=0.3"`` -> ``("motion.strouhal", 0.3)``: the value as a TOML value
+    (numbers, booleans, quoted strings, arrays), or as a bare string where it is not one
+    (``motion.kinematics=free``)."""
+    key, sep, raw = text.partition("=")
+    key, raw = key.strip(), raw.strip()
+    if not sep or not key or not raw:
+        raise ProblemError(f"--set {text}: expected section.key=value, e.g. --set motion.strouhal=0.3")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def template(name: str) -> str:
+    """A commented problem file: every key with its unit, range and meaning, at its default
+    (commented out, so the file states only what the user changes). ``foilopt init`` writes it."""
+    if not _NAME_RE.match(name):
+        raise ProblemError(f"name = {name!r}: expected 1-80 characters of letters, digits, '.', '_' or '-'")
+    start = {"limits": {"heave_accel_ratio": "0.9"}}  # a case that solves as it stands
+    lines = [
+        f"# foilopt problem file {name!r}: uncomment a key to change it from its default.",
+        "# Units are SI unless stated. `foilopt check FILE` validates it; `foilopt schema > foilopt.schema.json`",
+        "# and a first line `#:schema foilopt.schema.json` let an editor complete and check keys as you type.",
+        "",
+        f'name = "{name}"',
+        '# studies = ["solve", "pareto"]   # what `foilopt regenerate` runs for this file',
+    ]
+    for sec, cls in SECTIONS.items():
+        lines += ["", f"[{sec}]", f"# {(cls.__doc__ or '').strip().splitlines()[0].split(': ', 1)[-1]}"]
+        for f in dataclasses.fields(cls):
+            unit = "" if f.metadata["unit"] in ("-", "") else f" [{f.metadata['unit']}]"
+            lines.append(f"# {f.name}{unit}: {f.metadata['doc']}; {expectation(f)}")
+            if key_value := start.get(sec, {}).get(f.name):
+                lines.append(f"{f.name} = {key_value}")
+            else:
+                lines.append(f"# {f.name} = {_toml_value(f.default)}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(value: Any) -> str:
+    if value is None:
+        return "<unset>"
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(value)
 
 
 def key_table() -> list[dict[str, str]]:

@@ -1,0 +1,64 @@
+"""foilopt init (a commented template) and --set section.key=value."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import pytest
+
+import foilopt
+from foilopt.cli import main
+from foilopt.io.schema import SECTIONS, ProblemError, parse_assignment, template
+
+
+def test_template_is_the_defaults_and_names_every_key(tmp_path):
+    text = template("demo")
+    path = tmp_path / "demo.toml"
+    path.write_text(text)
+    expected = foilopt.Problem(name="demo").replace(heave_accel_ratio=0.9)
+    assert foilopt.Problem.from_toml(path) == expected
+    for sec, cls in SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            assert re.search(rf"^# {f.name}( \[.*\])?: ", text, re.M), f"[{sec}] {f.name}"
+    # uncommented, every default line is valid TOML and gives the same problem
+    opened = re.sub(r"^# (\w+ = (?!<unset>).*)$", r"\1", text, flags=re.M)
+    opened = opened.replace("studies = [", "# studies = [")
+    (tmp_path / "open.toml").write_text(opened)
+    assert foilopt.Problem.from_toml(tmp_path / "open.toml") == dataclasses.replace(expected, source="x")
+
+
+def test_init_writes_once(tmp_path, capsys):
+    assert main(["init", "rig", "--dir", str(tmp_path)]) == 0
+    assert main(["check", str(tmp_path / "rig.toml")]) == 0
+    assert main(["init", "rig", "--dir", str(tmp_path)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert main(["init", "bad name", "--dir", str(tmp_path)]) == 2
+
+
+@pytest.mark.parametrize(
+    "text, key, value",
+    [("motion.strouhal=0.3", "motion.strouhal", 0.3), ("motion.kinematics=free", "motion.kinematics", "free"),
+     ("sweep.strouhal=[0.2, 0.4]", "sweep.strouhal", [0.2, 0.4]), ("panel.rescore=false", "panel.rescore", False),
+     ("solver.intervals = 40", "solver.intervals", 40), ('name="x"', "name", "x")],
+)  # fmt: skip
+def test_parse_assignment(text, key, value):
+    assert parse_assignment(text) == (key, value)
+
+
+def test_set_overrides_the_file_and_is_validated(tmp_path, capsys):
+    path = tmp_path / "p.toml"
+    path.write_text("[motion]\nstrouhal = 0.4\n")
+    p = foilopt.Problem.from_toml(path, {"motion.strouhal": 0.3, "limits.heave_accel": 6.0})
+    assert p.motion.strouhal == 0.3 and p.limits.heave_accel == 6.0
+    with pytest.raises(ProblemError, match=r"strouhal = 5: expected a finite number in \[0.001, 2\]"):
+        foilopt.Problem.from_toml(path, {"motion.strouhal": 5})
+    with pytest.raises(ProblemError, match="unknown key 'speeed' in \\[flow\\]"):
+        foilopt.Problem.from_toml(path, {"flow.speeed": 1})
+    capsys.readouterr()
+    assert main(["check", str(path), "--set", "motion.strouhal=abc"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "strouhal = 'abc'" in err
+    assert main(["check", str(path), "--set", "limits.heave_accel_ratio=0.8"]) == 0
+    assert "heave_accel = " in capsys.readouterr().out
+    assert main(["solve", str(path), "--set", "nosuch", "--out", str(tmp_path)]) == 2
