@@ -310,6 +310,13 @@ class LimitsSection(Section):
         lo_open=True,
     )
     heave_rate: float | None = option(None, unit="m/s", doc="max |hdot|", lo=0, hi=1e4, lo_open=True)
+    heave_stroke: float | None = option(
+        None, unit="m", doc="max |h|, half the carriage's travel (pitch-harmonic and free modes; free mode also "
+        "keeps |h| <= h0)", lo=0, hi=1e4, lo_open=True,
+    )  # fmt: skip
+    pitch_amplitude_deg: float | None = option(
+        None, unit="deg", doc="max |theta| (heave-harmonic and free modes)", lo=0, hi=90, lo_open=True, hi_open=True
+    )
     pitch_rate: float | None = option(None, unit="rad/s", doc="max |thetadot|", lo=0, hi=1e5, lo_open=True)
     alpha_eff_max_deg: float | None = option(
         None, unit="deg", doc="max |alpha_eff|, the effective angle at the three-quarter chord (pitch-rate downwash "

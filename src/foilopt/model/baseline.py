@@ -51,6 +51,7 @@ _NO_VALUE = 1e6
 _PEAK_KEYS = {
     **{ch.accel_limit: ch.accel for ch in CHANNELS.values()},
     **{ch.rate_limit: ch.rate for ch in CHANNELS.values()},
+    "pitch_amplitude": "theta",
 }
 
 

@@ -51,6 +51,16 @@ class Channel:
         return f"{self.name}_rate"
 
     @property
+    def position_limit(self) -> str:
+        """Name of its position limit in SI (``heave_amplitude`` in m, ``pitch_amplitude`` in rad)."""
+        return f"{self.name}_amplitude"
+
+    @property
+    def position_key(self) -> str:
+        """The problem file's key of that limit (``heave_stroke`` in m, ``pitch_amplitude_deg``)."""
+        return "heave_stroke" if self.name == "heave" else "pitch_amplitude_deg"
+
+    @property
     def ratio_key(self) -> str:
         """Name of its acceleration limit relative to the reference motion's peak."""
         return f"{self.name}_accel_ratio"

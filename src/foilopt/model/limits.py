@@ -17,6 +17,7 @@ LIMIT_UNITS = {
     **{ch.accel_limit: ch.units[2] for ch in CHANNELS.values()},
     **{ch.rate_limit: ch.units[1] for ch in CHANNELS.values()},
     "heave_amplitude": "m",
+    "pitch_amplitude": "rad",
     "alpha_eff": "rad",
 }
 
@@ -36,7 +37,9 @@ class Limits:
     pitch_rate : float
         max |thetadot| (rad/s).
     heave_amplitude : float
-        max |h| (m): the nominal h0 in ``free`` mode, else inf.
+        max |h| (m): ``[limits] heave_stroke``, and at most the nominal h0 in ``free`` mode.
+    pitch_amplitude : float
+        max |theta| (rad): ``[limits] pitch_amplitude_deg``.
     alpha_eff : float
         max |alpha_eff|, the effective angle at the three-quarter chord (rad).
     """
@@ -46,6 +49,7 @@ class Limits:
     heave_rate: float = INF
     pitch_rate: float = INF
     heave_amplitude: float = INF
+    pitch_amplitude: float = INF
     alpha_eff: float = INF
 
     def as_dict(self) -> dict[str, float]:
@@ -76,9 +80,10 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
     """
     raw = {f.name: getattr(problem.limits, f.name) for f in fields(problem.limits)}
     overrides = dict(overrides)
-    if "alpha_eff" in overrides:  # the SI name of a limit given in degrees in the file
-        value = overrides.pop("alpha_eff")
-        overrides["alpha_eff_max_deg"] = None if value is None else math.degrees(value)
+    for si_name, key in (("alpha_eff", "alpha_eff_max_deg"), ("pitch_amplitude", "pitch_amplitude_deg")):
+        if si_name in overrides:  # the SI name of a limit given in degrees in the file
+            value = overrides.pop(si_name)
+            overrides[key] = None if value is None else math.degrees(value)
     ratio_of = {ch.ratio_key: ch.accel_limit for ch in CHANNELS.values()}
     si_of = {v: k for k, v in ratio_of.items()}
     for ratio_key, si_key in ratio_of.items():
@@ -113,8 +118,10 @@ def resolve_limits(problem: Problem, ref: Reference) -> Limits:
         values[ch.accel_limit] = INF if si is None else float(si)
         rate = getattr(checked, ch.rate_limit)
         values[ch.rate_limit] = INF if rate is None else float(rate)
-    if problem.motion.kinematics == "free":
-        values["heave_amplitude"] = ref.h0
+    stroke = INF if checked.heave_stroke is None else float(checked.heave_stroke)
+    values["heave_amplitude"] = min(ref.h0, stroke) if problem.motion.kinematics == "free" else stroke
+    if checked.pitch_amplitude_deg is not None:
+        values["pitch_amplitude"] = math.radians(checked.pitch_amplitude_deg)
     if checked.alpha_eff_max_deg is not None:
         values["alpha_eff"] = math.radians(checked.alpha_eff_max_deg)
     return Limits(**values)

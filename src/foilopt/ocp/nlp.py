@@ -50,6 +50,7 @@ PATH_ROWS: dict[str, tuple[Channel, int]] = {
     "heave_rate": (HEAVE, 1),
     "pitch_rate": (PITCH, 1),
     "heave_amplitude": (HEAVE, 0),
+    "pitch_amplitude": (PITCH, 0),
 }
 TWO_PI = 2 * math.pi
 #: The linear (banded) form of |alpha| <= alpha_max in the prescribed modes; False restores the
@@ -477,7 +478,11 @@ class CycleNLP:
                 limits.heave_rate - bo("heave_rate"),
                 limits.heave_accel,
             ),
-            "pitch": (np.inf, limits.pitch_rate - bo("pitch_rate"), limits.pitch_accel),
+            "pitch": (
+                limits.pitch_amplitude - bo("pitch_amplitude"),
+                limits.pitch_rate - bo("pitch_rate"),
+                limits.pitch_accel,
+            ),
         }
         return {
             ch.name: tuple(v / s for v, s in zip(si[ch.name], self.scales[ch.name], strict=True))
@@ -708,13 +713,22 @@ class CycleNLP:
         idx = self.u_index[self.channels.index(ch)]
         return float(np.sum(lam_x[idx] * np.sign(w[idx])))
 
-    def state_multipliers(self, w: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray, name: str) -> float:
+    def state_multipliers(
+        self, w: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray, name: str, limit: float = np.inf
+    ) -> float:
         """As :meth:`control_multipliers`, for a state limit (``heave_rate``, ``pitch_rate``,
-        ``heave_amplitude``): its bounds at the interval starts and its constraints inside the
-        intervals (collocation and check points)."""
+        ``heave_amplitude``, ``pitch_amplitude``): its bounds at the interval starts and its
+        constraints inside the intervals (collocation and check points). Where the alpha band
+        bounds the same start state (theta in heave-harmonic mode), a start nearer the band's
+        edge than the limit ``limit`` (scaled) holds the band's multiplier and is left out."""
         ch, row = PATH_ROWS[name]
         idx = self.x_index[2 * self.channels.index(ch) + row]
-        total = np.sum(lam_x[idx] * np.sign(w[idx]))
+        lam = lam_x[idx]
+        if self.band is not None and self.mode == "heave-harmonic" and ch is PITCH and row == self.band[0]:
+            lo, hi, _, _ = self.band_edges(self.ref.alpha_max)
+            to_edge = np.minimum(np.abs(w[idx] - lo), np.abs(w[idx] - hi))
+            lam = np.where(to_edge < np.abs(np.abs(w[idx]) - limit), 0.0, lam)
+        total = np.sum(lam * np.sign(w[idx]))
         sl = self.rows.slices[f"{name}_path"]
         gv = np.array(self._g_fn(w, np.zeros(self.p.numel()))).ravel()[sl]
         total += np.sum(lam_g[sl] * np.sign(gv))

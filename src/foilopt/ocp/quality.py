@@ -31,6 +31,7 @@ LIMIT_KEYS = {
     **{ch.accel_limit: ch.accel for ch in CHANNELS.values()},
     **{ch.rate_limit: ch.rate for ch in CHANNELS.values()},
     "heave_amplitude": "h",
+    "pitch_amplitude": "theta",
     "alpha_eff": "alpha_eff",
 }
 
@@ -161,6 +162,7 @@ def dense_grid_check(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> DenseGridC
     peaks = {
         **{ch.accel_limit: float(np.max(np.abs(st[ch.accel]))) for ch in CHANNELS.values()},
         "heave_amplitude": float(np.max(np.abs(st["h"]))),
+        "pitch_amplitude": float(np.max(np.abs(st["theta"]))),
         "alpha": float(np.max(np.abs(st["alpha"]))),
         "alpha_eff": float(np.max(np.abs(st["alpha_eff"]))),
     }

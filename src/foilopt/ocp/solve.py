@@ -40,7 +40,7 @@ from foilopt.ocp.quality import (
 from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
 
 #: Limits imposed at nodes and check points only, whose between-node excess is backed off.
-PATH_LIMITS = ("alpha", "alpha_eff", "heave_rate", "pitch_rate", "heave_amplitude")
+PATH_LIMITS = ("alpha", "alpha_eff", "heave_rate", "pitch_rate", "heave_amplitude", "pitch_amplitude")
 INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
 
 
@@ -570,10 +570,10 @@ def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, flo
             out[ch.accel_limit] = nlp.control_multipliers(res.lam_x, res.w, ch) / scales[2]
         if math.isfinite(limits.rate(ch)):
             out[ch.rate_limit] = nlp.state_multipliers(res.w, res.lam_x, res.lam_g, ch.rate_limit) / scales[1]
-    if any(ch.name == "heave" for ch in nlp.channels) and math.isfinite(limits.heave_amplitude):
-        out["heave_amplitude"] = (
-            nlp.state_multipliers(res.w, res.lam_x, res.lam_g, "heave_amplitude") / nlp.scales["heave"][0]
-        )
+        position = getattr(limits, ch.position_limit)
+        if math.isfinite(position):
+            lam = nlp.state_multipliers(res.w, res.lam_x, res.lam_g, ch.position_limit, position / scales[0])
+            out[ch.position_limit] = lam / scales[0]
     return out
 
 
