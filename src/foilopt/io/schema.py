@@ -318,6 +318,22 @@ class LimitsSection(Section):
         None, unit="deg", doc="max |theta| (heave-harmonic and free modes)", lo=0, hi=90, lo_open=True, hi_open=True
     )
     pitch_rate: float | None = option(None, unit="rad/s", doc="max |thetadot|", lo=0, hi=1e5, lo_open=True)
+    heave_force: float | None = option(
+        None, unit="N", doc="max |F_h|, the heave actuator's force on the foil (m hddot - span x lateral force)",
+        lo=0, hi=1e9, lo_open=True,
+    )  # fmt: skip
+    pitch_torque: float | None = option(
+        None, unit="N m", doc="max |Q|, the pitch actuator's torque (I thetaddot - span x moment)", lo=0, hi=1e9,
+        lo_open=True,
+    )  # fmt: skip
+    heave_power: float | None = option(
+        None, unit="W", doc="max F_h hdot, the power the heave drive delivers (what the foil gives back is not "
+        "limited)", lo=0, hi=1e9, lo_open=True,
+    )  # fmt: skip
+    pitch_power: float | None = option(
+        None, unit="W", doc="max Q thetadot, the power the pitch drive delivers (what it absorbs is not limited)",
+        lo=0, hi=1e9, lo_open=True,
+    )  # fmt: skip
     alpha_eff_max_deg: float | None = option(
         None, unit="deg", doc="max |alpha_eff|, the effective angle at the three-quarter chord (pitch-rate downwash "
         "included): keeps the flow attached", lo=0, hi=90, lo_open=True, hi_open=True,

@@ -108,6 +108,20 @@ class Baseline:
 
 
 NO_BASELINE = Baseline(None)
+#: The actuator limits, checked on a profile's sampled cycle.
+LOAD_NAMES = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
+
+
+def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float) -> dict[str, float]:
+    """Peak actuator force and torque (magnitudes) and delivered powers of a profile, from its
+    cycle sampled on the ``[model] samples`` grid (a jump of the acceleration is seen within a cell)."""
+    tr = evaluate(problem, profile, beta, scale).trajectory
+    return {
+        "heave_force": float(np.max(np.abs(tr.heave_force))),
+        "pitch_torque": float(np.max(np.abs(tr.pitch_torque))),
+        "heave_power": float(max(np.max(tr.heave_power), 0.0)),
+        "pitch_power": float(max(np.max(tr.pitch_power), 0.0)),
+    }
 
 
 class BetaFamily:
@@ -133,6 +147,8 @@ class BetaFamily:
         grid = (np.arange(4096) + 0.5) / 4096
         self.samples = cache(lambda beta: motion_of(problem, "modified", beta).states(grid))
         self.alpha_eff_peak = cache(lambda beta, s: motion_of(problem, "modified", beta, s).peak("alpha_eff"))
+        # The actuators' loads are not states of a profile: their peaks come from its sampled cycle.
+        self.load_peak = cache(lambda beta, s, name: load_peaks(problem, "modified", beta, s)[name])
         # Cycle means and heave amplitude per beta, each alone (a long sweep visits many betas).
         self.means = cache(lambda beta, s=1.0: profile_ct_cp(problem, "modified", beta, s))
         self.amplitude = cache(lambda beta: profile_heave_amplitude(problem, "modified", beta))
@@ -166,6 +182,14 @@ class BetaFamily:
             alpha = angle_of_attack(s * st["theta"], st["hdot"], self.problem.flow.speed)
         return float(np.max(np.abs(alpha)))
 
+    def _load_margins(self, beta: float | None, limits: Limits, s: float, profile: str = "modified") -> list[float]:
+        """1 - peak/limit of every finite actuator limit, at scale s (sampled peaks)."""
+        names = [n for n in LOAD_NAMES if math.isfinite(getattr(limits, n))]
+        if profile == "harmonic":
+            peaks = load_peaks(self.problem, "harmonic", None, s) if names else {}
+            return [1.0 - peaks[n] / getattr(limits, n) for n in names]
+        return [1.0 - self.load_peak(beta, s, n) / getattr(limits, n) for n in names]
+
     def worst_margin(
         self, beta: float, limits: Limits, s: float = 1.0, min_ct: float | None = None, sampled: bool = False
     ) -> float:
@@ -185,6 +209,7 @@ class BetaFamily:
             margins.append(1.0 - self.alpha_eff_peak(beta, s) / limits.alpha_eff)
         if min_ct is not None:
             margins.append(self.means(beta, s)[0] / min_ct - 1.0)
+        margins += self._load_margins(beta, limits, s)
         return min(margins, default=1.0)
 
     def best(self, limits: Limits, objective: str = "ct", min_ct: float | None = None) -> Baseline:
@@ -215,6 +240,8 @@ class BetaFamily:
             return NO_BASELINE
         ct, cp = profile_ct_cp(self.problem, "harmonic", None, s)
         if min_ct is not None and ct < min_ct:
+            return NO_BASELINE
+        if min(self._load_margins(None, limits, s, "harmonic"), default=1.0) < -_REL:
             return NO_BASELINE
         return Baseline(None, s, self.problem.motion.kinematics, ct, efficiency(ct, cp), self.problem, "harmonic")
 
@@ -257,12 +284,19 @@ class BetaFamily:
     def _largest_scale(self, beta: float, limits: Limits, min_ct: float | None, sampled: bool = False) -> float | None:
         """The largest s in (0, 1] at which modified(beta) is admissible (None if none): the
         smallest ratio of a scaling limit to its peak, if the others, alpha and a CT floor hold there
-        (alpha on the fine sample grid when ``sampled``, else exact)."""
+        (alpha on the fine sample grid when ``sampled``, else exact). The actuator loads are not
+        proportional to s: where one is exceeded there, s is lowered to where it holds (a root)."""
         peaks = self._peaks(beta, limits)
         ratios = [getattr(limits, n) / p for n, p in peaks.items() if n in self.scaling and p > 0]
         s = min([1.0, *ratios]) * (1 - 1e-12)
-        if not ratios or s <= 0 or not math.isfinite(s):
+        has_loads = any(math.isfinite(getattr(limits, n)) for n in LOAD_NAMES)
+        if not (ratios or has_loads) or s <= 0 or not math.isfinite(s):
             return None
+        load = lambda x: min(self._load_margins(beta, limits, x), default=1.0)
+        if has_loads and load(s) < -_REL:
+            if load(1e-3) < 0:
+                return None
+            s = brentq(load, 1e-3, s, xtol=1e-9) * (1 - 1e-9)
         return s if self.worst_margin(beta, limits, s, min_ct, sampled) >= -_REL else None
 
     def _best_scaled(self, limits: Limits, objective: str, min_ct: float | None) -> Baseline:

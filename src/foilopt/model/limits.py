@@ -19,6 +19,10 @@ LIMIT_UNITS = {
     "heave_amplitude": "m",
     "pitch_amplitude": "rad",
     "alpha_eff": "rad",
+    "heave_force": "N",
+    "pitch_torque": "N m",
+    "heave_power": "W",
+    "pitch_power": "W",
 }
 
 
@@ -42,6 +46,10 @@ class Limits:
         max |theta| (rad): ``[limits] pitch_amplitude_deg``.
     alpha_eff : float
         max |alpha_eff|, the effective angle at the three-quarter chord (rad).
+    heave_force, pitch_torque : float
+        max |F_h| (N) and max |Q| (N m) of the actuators (:mod:`foilopt.model.actuators`).
+    heave_power, pitch_power : float
+        max of the power each drive delivers, F_h hdot and Q thetadot (W).
     """
 
     heave_accel: float = INF
@@ -51,6 +59,10 @@ class Limits:
     heave_amplitude: float = INF
     pitch_amplitude: float = INF
     alpha_eff: float = INF
+    heave_force: float = INF
+    pitch_torque: float = INF
+    heave_power: float = INF
+    pitch_power: float = INF
 
     def as_dict(self) -> dict[str, float]:
         """Every limit by name (SI; inf where unset)."""
@@ -122,6 +134,9 @@ def resolve_limits(problem: Problem, ref: Reference) -> Limits:
     values["heave_amplitude"] = min(ref.h0, stroke) if problem.motion.kinematics == "free" else stroke
     if checked.pitch_amplitude_deg is not None:
         values["pitch_amplitude"] = math.radians(checked.pitch_amplitude_deg)
+    for name in ("heave_force", "pitch_torque", "heave_power", "pitch_power"):
+        if getattr(checked, name) is not None:
+            values[name] = float(getattr(checked, name))
     if checked.alpha_eff_max_deg is not None:
         values["alpha_eff"] = math.radians(checked.alpha_eff_max_deg)
     return Limits(**values)

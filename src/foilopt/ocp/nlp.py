@@ -36,6 +36,7 @@ import casadi as ca
 import numpy as np
 
 from foilopt.io.schema import Problem
+from foilopt.model.actuators import Drive
 from foilopt.model.channels import HEAVE, PITCH, Channel, channel, free_channels
 from foilopt.model.evaluate import constants_of, reference_of
 from foilopt.model.forces import loads, relative_flow
@@ -52,6 +53,8 @@ PATH_ROWS: dict[str, tuple[Channel, int]] = {
     "heave_amplitude": (HEAVE, 0),
     "pitch_amplitude": (PITCH, 0),
 }
+#: Limits on the actuators' loads (:mod:`foilopt.model.actuators`), in the order of their rows.
+LOAD_LIMITS = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
 TWO_PI = 2 * math.pi
 #: The linear (banded) form of |alpha| <= alpha_max in the prescribed modes; False restores the
 #: nonlinear rows at every node and midpoint (kept for the benchmark of the two formulations).
@@ -118,6 +121,7 @@ class CycleNLP:
         self.col = Collocation.make(problem.solver.scheme, problem.solver.degree)  # type: ignore[arg-type]
         self.ref = reference_of(problem)
         self.fc = constants_of(problem)
+        self.drive = Drive.of(problem)
         if path_limits is None:
             finite = resolve_limits(problem, self.ref).active()
             path_limits = tuple(name for name in PATH_ROWS if name in finite)
@@ -147,6 +151,7 @@ class CycleNLP:
         self._add_continuity()
         self._add_path_rows()
         self._add_lag()
+        self._add_load_rows()
         self._add_quadrature()
         self._add_parameters()
         self._add_floor()
@@ -299,6 +304,7 @@ class CycleNLP:
         X_mid = ca.horzcat(*[X[:, k * (d + 1) : (k + 1) * (d + 1)] @ basis_mid.T for k in range(N)])
         tau_mid = ((np.arange(N)[:, None] + s_mid[None, :]) / N).ravel()
         chan_mid = self._channel_values(tau_mid, X_mid, self.U_nodes)
+        self.basis_mid, self.X_mid, self.chan_mid = basis_mid, X_mid, chan_mid  # the load rows check here too
         if self.band is not None:
             # |alpha| <= alpha_max as a band on one state, linear in the variables, at the interval
             # starts (variable bounds) and at a few points inside (rows): hdot is a line on each
@@ -364,6 +370,62 @@ class CycleNLP:
             self.lag_inner.append(ca.horzcat(*vals))
             ends.append(ca.horzcat(*end))
         self.rows.add("lag_continuity", ca.vertcat(*ends) - self.Zs[:, [*range(1, N), 0]], 0.0, 0.0)
+
+    def _lag_nodes(self):
+        """The lag states at every node (2, N (d+1)): interval starts and collocation points."""
+        N, d = self.N, self.col.degree
+        rows = []
+        for i in range(self.n_lag):
+            inner = self.lag_inner[i]
+            rows.append(ca.horzcat(*[ca.horzcat(self.Zs[i, k], inner[:, k * d : (k + 1) * d]) for k in range(N)]))
+        return ca.vertcat(*rows)
+
+    def _load_function(self) -> ca.Function:
+        """(theta, thetadot, thetaddot, hdot, hddot[, zeta1, zeta2]) -> actuator force, torque and
+        their powers (N, N m, W, W), by the problem's force model."""
+        fc, drive = self.fc, self.drive
+        sym = ca.SX.sym("q", 5 + self.n_lag)
+        th, thd, thdd, hd, hdd = (sym[i] for i in range(5))
+        if self.unsteady:
+            w = relative_flow(fc, th, thd, hd).vn_three_quarter
+            ld = unsteady_loads(fc, th, thd, thdd, hd, hdd, effective_downwash(w, sym[5], sym[6], fc.speed))
+        else:
+            ld = loads(fc, th, thd, thdd, hd, hdd)
+        force, torque = drive.heave_force(hdd, ld.lateral), drive.pitch_torque(thdd, ld.moment)
+        return ca.Function("actuators", [sym], [ca.vertcat(force, torque, force * hd, torque * thd)])
+
+    def _add_load_rows(self) -> None:
+        """Actuator force, torque and power limits, where set: nonlinear in the states, checked at
+        every node, halfway between nodes and at each interval's end with its own control (the
+        accelerations jump between intervals, so force and torque do too: both one-sided values
+        are checked). Rows are in units of the reference loads (``load_scales``); bounds per solve."""
+        limits = resolve_limits(self.problem, self.ref)
+        self.load_limits = tuple(name for name in LOAD_LIMITS if math.isfinite(getattr(limits, name)))
+        if not self.load_limits:
+            return
+        N, d = self.N, self.col.degree
+        fn = self._load_fn = self._load_function()
+        keys = ("theta", "thetadot", "thetaddot", "hdot", "hddot")
+        nxt = [*range(1, N), 0]
+        X_end = self.Xs[:, nxt]
+        chan_end = self._channel_values((np.arange(N) + 1.0) / N, X_end, self.U)
+        args = [ca.vertcat(*[c[k] for k in keys]) for c in (self.chan, self.chan_mid, chan_end)]
+        if self.unsteady:
+            Z = self._lag_nodes()
+            Z_mid = ca.horzcat(*[Z[:, k * (d + 1) : (k + 1) * (d + 1)] @ self.basis_mid.T for k in range(N)])
+            args = [ca.vertcat(a, z) for a, z in zip(args, (Z, Z_mid, self.Zs[:, nxt]), strict=True)]
+            self._lag_fn = ca.Function("lag_nodes", [self.w], [Z])
+        vals = ca.horzcat(*[fn.map(int(a.shape[1]))(a) for a in args])
+        for name in self.load_limits:
+            i = LOAD_LIMITS.index(name)
+            self.rows.add(f"{name}_load", vals[i, :] / self.load_scales[name], -np.inf, np.inf)
+
+    @property
+    def load_scales(self) -> dict[str, float]:
+        """Reference sizes of the actuator loads (N, N m, W): q c s, q c^2 s and q c s U."""
+        q = self.fc.force_scale * self.drive.span
+        return {"heave_force": q, "pitch_torque": q * self.fc.chord, "heave_power": q * self.fc.speed,
+                "pitch_power": q * self.fc.speed}  # fmt: skip
 
     def _add_quadrature(self) -> None:
         """Cycle means by the collocation quadrature, and h of zero cycle mean where h is free."""
@@ -603,6 +665,15 @@ class CycleNLP:
             if ch in self.channels:
                 rows = sl[f"{name}_path"]
                 lbg[rows], ubg[rows] = -lim[ch.name][row], lim[ch.name][row]
+        for name in LOAD_LIMITS:
+            value = getattr(limits, name)
+            if math.isfinite(value) and name not in self.load_limits:
+                raise ValueError(f"this NLP was built without {name} rows: build it with that limit")
+            if name in self.load_limits:
+                bound = (value - backoff.get(name, 0.0)) / self.load_scales[name]
+                rows = sl[f"{name}_load"]
+                # a power limit bounds the power the drive delivers; what the foil gives back is free
+                lbg[rows], ubg[rows] = (-np.inf if name.endswith("power") else -bound), bound
         p = 0.0
         if floor is not None and "floor" not in sl:
             raise ValueError(f"goal {self.goal!r} of a problem without a floor: this NLP has no floor constraint")
@@ -703,6 +774,16 @@ class CycleNLP:
         st["alpha"] = angle_of_attack(st["theta"], st["hdot"], self.fc.speed)
         arm = (0.75 - self.fc.pivot) * self.fc.chord
         st["alpha_eff"] = effective_angle_of_attack(st["theta"], st["thetadot"], st["hdot"], self.fc.speed, arm)
+        if self.load_limits:  # the actuators' loads, from the NLP's own lag polynomials where unsteady
+            args = [st[k] for k in ("theta", "thetadot", "thetaddot", "hdot", "hddot")]
+            if self.unsteady:
+                Z = np.array(self._lag_fn(w)).reshape(self.n_lag, self.N, d + 1)
+                args += list(np.einsum("mr,xmr->xm", self.col.basis(s), Z[:, k, :]))
+            vals = np.array(self._load_fn.map(s.size)(np.vstack(args)))
+            for i, name in enumerate(LOAD_LIMITS):
+                st[name] = vals[i]
+            for name in ("heave_power", "pitch_power"):  # what the power limits bound
+                st[f"{name}_delivered"] = np.maximum(st[name], 0.0)
         return tau, st
 
     # -- multipliers -------------------------------------------------------------------------
@@ -733,6 +814,12 @@ class CycleNLP:
         gv = np.array(self._g_fn(w, np.zeros(self.p.numel()))).ravel()[sl]
         total += np.sum(lam_g[sl] * np.sign(gv))
         return float(total)
+
+    def row_multipliers(self, w: np.ndarray, lam_g: np.ndarray, rows: str) -> float:
+        """Sum of the multipliers of a group of limit rows, signed by the side that is active."""
+        sl = self.rows.slices[rows]
+        gv = np.array(self._g_fn(w, np.zeros(self.p.numel()))).ravel()[sl]
+        return float(np.sum(lam_g[sl] * np.sign(gv)))
 
 
 def peak_goal(ch: Channel | str) -> Goal:

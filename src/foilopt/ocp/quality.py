@@ -33,6 +33,10 @@ LIMIT_KEYS = {
     "heave_amplitude": "h",
     "pitch_amplitude": "theta",
     "alpha_eff": "alpha_eff",
+    "heave_force": "heave_force",
+    "pitch_torque": "pitch_torque",
+    "heave_power": "heave_power_delivered",
+    "pitch_power": "pitch_power_delivered",
 }
 
 

@@ -61,7 +61,7 @@ class Setpoints:
     units: dict[str, str] = field(default_factory=lambda: dict(SETPOINT_UNITS))
 
 
-def _nlp_and_w(sol) -> tuple[CycleNLP, np.ndarray]:
+def solution_nlp(sol) -> tuple[CycleNLP, np.ndarray]:
     """The solution's NLP rebuilt (CasADi objects are not kept in a Solution) and its variables."""
     res = sol.nlp_result
     if res is None or not sol.has_numbers:
@@ -74,7 +74,7 @@ def _nlp_and_w(sol) -> tuple[CycleNLP, np.ndarray]:
 
 def one_cycle(sol, samples: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The solution's states at ``samples`` uniform times from t = 0 over one cycle (s; SI, rad)."""
-    nlp, w = _nlp_and_w(sol)
+    nlp, w = solution_nlp(sol)
     tau = np.arange(samples) / samples
     k = np.minimum((tau * nlp.N).astype(int), nlp.N - 1)
     _, st = nlp.states_at(w, k, tau * nlp.N - k)

@@ -26,7 +26,7 @@ from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.model.limits import Limits, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.ipopt import IpoptSolver, NLPResult
-from foilopt.ocp.nlp import CycleNLP, peak_goal
+from foilopt.ocp.nlp import LOAD_LIMITS, CycleNLP, peak_goal
 from foilopt.ocp.quality import (
     LIMIT_TOL,
     Check,
@@ -40,7 +40,7 @@ from foilopt.ocp.quality import (
 from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
 
 #: Limits imposed at nodes and check points only, whose between-node excess is backed off.
-PATH_LIMITS = ("alpha", "alpha_eff", "heave_rate", "pitch_rate", "heave_amplitude", "pitch_amplitude")
+PATH_LIMITS = ("alpha", "alpha_eff", "heave_rate", "pitch_rate", "heave_amplitude", "pitch_amplitude", *LOAD_LIMITS)
 INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
 
 
@@ -574,6 +574,8 @@ def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, flo
         if math.isfinite(position):
             lam = nlp.state_multipliers(res.w, res.lam_x, res.lam_g, ch.position_limit, position / scales[0])
             out[ch.position_limit] = lam / scales[0]
+    for name in nlp.load_limits:
+        out[name] = nlp.row_multipliers(res.w, res.lam_g, f"{name}_load") / nlp.load_scales[name]
     return out
 
 

@@ -1,0 +1,77 @@
+"""Limits on the actuators' force, torque and power: they hold between nodes (on the dense grid
+and in the trajectory the NumPy evaluation path recomputes), bind where tightest, and their
+sensitivities are the derivative of the optimum."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import foilopt
+from foilopt.model.baseline import load_peaks
+from foilopt.model.limits import with_limits
+from foilopt.ocp.quality import continuous_excess
+from foilopt.ocp.setpoints import solution_nlp
+from foilopt.ocp.solve import Optimizer
+
+RIG = foilopt.Problem().replace(intervals=60, mass=2.0, inertia=0.01, heave_accel_ratio=1.5)
+
+
+@pytest.fixture(scope="module")
+def unlimited():
+    return foilopt.optimize(RIG, mesh_check=False, rescore=False)
+
+
+def _peak(sol, column):
+    values = sol.trajectory[column].to_numpy()
+    return float(np.max(values)) if column.endswith("power") else float(np.max(np.abs(values)))
+
+
+@pytest.mark.parametrize("name", ["heave_force", "pitch_torque", "heave_power"])
+def test_load_limit_holds_binds_and_costs_thrust(unlimited, name):
+    limit = 0.85 * _peak(unlimited, name)
+    sol = foilopt.optimize(RIG, mesh_check=False, rescore=False, **{name: limit})
+    assert sol.status == "optimal" and sol.limits_hold
+    assert _peak(sol, name) <= limit * (1 + 1e-7)  # the NumPy evaluation path's trajectory
+    # it binds: the largest excess on closed intervals (both one-sided ends of each, where the
+    # acceleration jumps) is zero to the back-off
+    nlp, w = solution_nlp(sol)
+    excess = continuous_excess(nlp, w, sol.limits, 80)[name]
+    assert -1e-4 * limit < excess <= 1e-7 * limit
+    assert sol.ct < unlimited.ct
+    assert sol.sensitivity[name] > 0
+    if sol.baseline_profile:  # the baseline meets the limit too
+        beta = None if sol.baseline_profile == "harmonic" else sol.baseline_beta
+        assert load_peaks(RIG, sol.baseline_profile, beta, sol.baseline_scale)[name] <= limit * (1 + 1e-9)
+
+
+def test_power_limit_bounds_only_the_delivered_power(unlimited):
+    limit = 0.5 * _peak(unlimited, "heave_power")
+    sol = foilopt.optimize(RIG, heave_power=limit, mesh_check=False, rescore=False)
+    assert sol.has_numbers and np.max(sol.trajectory.heave_power) <= limit * (1 + 1e-7)
+    # the absorbed side is free: the cycle still takes power back beyond -limit somewhere, or at
+    # least is not clipped to it
+    assert np.min(sol.trajectory.heave_power) < 0
+
+
+def test_force_sensitivity_is_the_derivative(unlimited):
+    limit = 0.85 * _peak(unlimited, "heave_force")
+    opt = Optimizer(with_limits(RIG, heave_force=limit), mesh_check=False)
+    s0 = opt.solve(rescore=False)
+    step = 1e-4 * limit
+    up = opt.solve(limits=opt.limits.with_(heave_force=limit + step), rescore=False)
+    down = opt.solve(limits=opt.limits.with_(heave_force=limit - step), rescore=False)
+    assert s0.sensitivity["heave_force"] == pytest.approx((up.ct - down.ct) / (2 * step), rel=0.02)
+
+
+def test_unsteady_model_force_limit_holds_in_the_independent_evaluation():
+    """The NLP checks the unsteady model's force with its own lag polynomials; the trajectory is
+    recomputed with the lag solved periodically on the uniform grid (a second method)."""
+    p = RIG.replace(forces="unsteady")
+    free = foilopt.optimize(p, mesh_check=False, rescore=False)
+    limit = 0.85 * _peak(free, "heave_force")
+    sol = foilopt.optimize(p, heave_force=limit, mesh_check=False, rescore=False)
+    assert sol.status == "optimal"
+    assert _peak(sol, "heave_force") <= limit * (1 + 1e-5)
+    nlp, w = solution_nlp(sol)
+    assert continuous_excess(nlp, w, sol.limits, 80)["heave_force"] > -1e-4 * limit  # binds
