@@ -75,3 +75,19 @@ def test_unsteady_model_force_limit_holds_in_the_independent_evaluation():
     assert _peak(sol, "heave_force") <= limit * (1 + 1e-5)
     nlp, w = solution_nlp(sol)
     assert continuous_excess(nlp, w, sol.limits, 80)["heave_force"] > -1e-4 * limit  # binds
+
+
+def test_front_against_the_heave_force():
+    """A front of CT against the heave actuator's force: CT falls as the limit tightens, every
+    point holds its limit, and the smallest feasible force is where feasibility ends."""
+    from foilopt.ocp.solve import min_peak_cycle
+
+    p = RIG.replace(intervals=40, rescore=False)
+    front = foilopt.pareto(p, points=5, channel="heave_force", mesh_check=False)
+    assert list(front.status) == ["optimal"] * 5
+    assert np.all(np.diff(front.ct) <= 1e-6)
+    assert np.all(np.diff(front.limit) < 0) and front.limit_ratio.iloc[0] == pytest.approx(3.0)
+    smallest = front.smallest_limit.iloc[0]
+    assert smallest == pytest.approx(min_peak_cycle(p, "heave_force")[0])
+    assert foilopt.optimize(p, heave_force=1.01 * smallest, mesh_check=False).has_numbers
+    assert foilopt.optimize(p, heave_force=0.99 * smallest, mesh_check=False).status == "infeasible"

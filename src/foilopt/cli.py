@@ -154,10 +154,11 @@ def cmd_pareto(
     mesh_check: bool = True,
     panel_every: int | None = None,
 ) -> int:
-    """Trace the front of optimal CT against an acceleration limit; write pareto.csv and pareto.png."""
+    """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
     from foilopt.io.results import provenance, write_csv, write_figure, write_json
     from foilopt.studies.pareto import NoAdmissibleCycle, default_channel, family_curve, pareto, reference_peak
+    from foilopt.studies.swept import axis_label
 
     points = points or problem.pareto.points
     limit = limit or (None if problem.pareto.limit == "auto" else problem.pareto.limit)
@@ -180,7 +181,7 @@ def cmd_pareto(
     if not quiet:
         _say(
             f"pareto: {status_counts(front.status)} in {time.perf_counter() - t0:.1f} s; smallest feasible "
-            f"{channel} accel {front.smallest_limit.iloc[0]:.4g}; largest gain over beta (optimal points) "
+            f"{axis_label(channel)[0]} {front.smallest_limit.iloc[0]:.4g} {axis_label(channel)[1]}; largest gain over beta (optimal points) "
             f"{front.gain[front.status == 'optimal'].max():+.1%}; wrote {folder}/"
         )
     return EXIT_OK if n_bad == 0 else EXIT_FAILED
@@ -571,7 +572,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--format", choices=("csv", "json"), default="csv", help="csv (with a JSON sidecar) or json")
     ex.add_argument("--harmonics", type=int, default=None,
                     help="also fit M harmonics of h(t) and theta(t) and re-evaluate the truncated motion")  # fmt: skip
-    for name, help in (("pareto", "the front of optimal CT against an acceleration limit"),
+    for name, help in (("pareto", "the front of optimal CT against one limit (an acceleration or an actuator load)"),
                        ("sweep", "optimise over the [sweep] grid of St, h0/c, alpha_max and limit ratio")):  # fmt: skip
         p = study(name, help)
         p.add_argument("--jobs", type=int, default=1, help="parallel worker processes (default 1)")
@@ -579,7 +580,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--no-mesh-check", action="store_true", help="skip the 2N mesh re-solve at each point")
     pa = sub.choices["pareto"]
     pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
-    pa.add_argument("--limit", choices=("heave", "pitch"), default=None, help="which acceleration limit to sweep")
+    pa.add_argument("--limit", choices=("heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power"),
+                    default=None, help="which limit to sweep: an acceleration (heave, pitch) or an actuator load")  # fmt: skip
     pa.add_argument("--panel-every", type=int, default=None,
                     help="re-score every k-th point by the panel method (default [panel] every)")  # fmt: skip
 

@@ -267,7 +267,10 @@ def pareto_front(front, curve, named, problem, channel: str, reference_peak: flo
     reference_peak : float
         The harmonic motion's peak acceleration (for the relative axis).
     """
-    unit = "m/s$^2$" if channel == "heave" else "rad/s$^2$"
+    from foilopt.studies.swept import axis_label
+
+    what, si_unit = axis_label(channel)
+    unit = si_unit.replace("^2", "$^2$")
     limit, ct, status = front.limit.to_numpy(), front.ct.to_numpy(), front.status
     fig = Figure(figsize=(8, 8))
     (ax, ax2) = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2.2, 1]})
@@ -281,7 +284,7 @@ def pareto_front(front, curve, named, problem, channel: str, reference_peak: flo
             ax.plot(r.peak, r.ct, ls="none", ms=8, label=f"{r.profile} (CT = {r.ct:.3f})", **style)
         else:
             ax.axhline(
-                r.ct, color=style["color"], ls=":", lw=1.2, label=f"{r.profile}: CT = {r.ct:.3f} at infinite accel"
+                r.ct, color=style["color"], ls=":", lw=1.2, label=f"{r.profile}: CT = {r.ct:.3f} at an infinite peak"
             )
     if "ct_panel" in front and front.ct_panel.notna().any():  # the same cycles, re-scored by the panel method
         sel = front.ct_panel.notna().to_numpy()
@@ -329,7 +332,7 @@ def pareto_front(front, curve, named, problem, channel: str, reference_peak: flo
         ax2.set_title("at tight limits the baseline is modified(beta) at a reduced amplitude (baseline_scale < 1)",
                       fontsize=7, loc="left")  # fmt: skip
     ax2.set_ylabel("gain over beta baseline (%)")
-    ax2.set_xlabel(f"{channel} acceleration limit ({unit})")
+    ax2.set_xlabel(f"{what} limit ({unit})")
     if front.limit.max() > 30 * front.limit.min():
         ax2.set_xscale("log")  # a front down to ~0 (free mode: pure pitching needs no heave)
         ax2.set_xlim(0.7 * front.limit.min(), 1.4 * front.limit.max())

@@ -114,8 +114,12 @@ LOAD_NAMES = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
 
 def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float) -> dict[str, float]:
     """Peak actuator force and torque (magnitudes) and delivered powers of a profile, from its
-    cycle sampled on the ``[model] samples`` grid (a jump of the acceleration is seen within a cell)."""
-    tr = evaluate(problem, profile, beta, scale).trajectory
+    cycle sampled on the ``[model] samples`` grid (a jump of the acceleration is seen within a cell);
+    infinite where the profile's acceleration is (an impulse: added mass and inertia need one too)."""
+    m = evaluate(problem, profile, beta, scale)
+    if {"hddot", "thetaddot"} & set(m.unbounded):
+        return dict.fromkeys(LOAD_NAMES, math.inf)
+    tr = m.trajectory
     return {
         "heave_force": float(np.max(np.abs(tr.heave_force))),
         "pitch_torque": float(np.max(np.abs(tr.pitch_torque))),

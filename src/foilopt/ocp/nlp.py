@@ -45,7 +45,13 @@ from foilopt.model.limits import Limits, resolve_limits
 from foilopt.model.unsteady import effective_downwash, lag_rates, periodic_lag, unsteady_loads
 from foilopt.ocp.transcription import Collocation
 
-Goal = Literal["thrust", "efficiency", "min-heave-accel", "min-pitch-accel"]
+#: What an NLP optimises: thrust, efficiency, or the peak of one limited quantity (the smallest
+#: limit any admissible cycle can meet): ``min-heave-accel``, ``min-pitch-accel`` or ``min-<load>``
+#: for a load of :data:`LOAD_LIMITS` (``min-heave_force``, ...).
+Goal = Literal[
+    "thrust", "efficiency", "min-heave-accel", "min-pitch-accel", "min-heave_force", "min-pitch_torque",
+    "min-heave_power", "min-pitch_power",
+]  # fmt: skip
 #: State limits checked inside the intervals: limit name -> (channel, 0 position / 1 rate).
 PATH_ROWS: dict[str, tuple[Channel, int]] = {
     "heave_rate": (HEAVE, 1),
@@ -132,6 +138,7 @@ class CycleNLP:
         self.min_channel: Channel | None = {"min-heave-accel": HEAVE, "min-pitch-accel": PITCH}.get(self.goal)
         if self.min_channel is not None and self.min_channel not in self.channels:
             raise ValueError(f"goal {self.goal!r}: the {self.min_channel.name} is prescribed in {self.mode} mode")
+        self.min_load: str | None = self.goal[4:] if self.goal[4:] in LOAD_LIMITS else None
         self.nx, self.nu = 2 * len(self.channels), len(self.channels)
         self.unsteady = problem.model.forces == "unsteady"
         self.n_lag = 2 if self.unsteady else 0
@@ -184,7 +191,7 @@ class CycleNLP:
         # The minimised peak, one copy per interval chained by equalities: a single slack in
         # every peak row would make a dense Jacobian column, whose colouring alone costs more
         # than the rest of the build.
-        self.slack = ca.SX.sym("s", 1, N) if self.min_channel is not None else None
+        self.slack = ca.SX.sym("s", 1, N) if (self.min_channel or self.min_load) is not None else None
         if self.slack is not None:
             parts.append(ca.vec(self.slack))
         self.w = ca.vertcat(*parts)
@@ -400,7 +407,9 @@ class CycleNLP:
         accelerations jump between intervals, so force and torque do too: both one-sided values
         are checked). Rows are in units of the reference loads (``load_scales``); bounds per solve."""
         limits = resolve_limits(self.problem, self.ref)
-        self.load_limits = tuple(name for name in LOAD_LIMITS if math.isfinite(getattr(limits, name)))
+        self.load_limits = tuple(
+            name for name in LOAD_LIMITS if math.isfinite(getattr(limits, name)) or name == self.min_load
+        )
         if not self.load_limits:
             return
         N, d = self.N, self.col.degree
@@ -416,9 +425,13 @@ class CycleNLP:
             args = [ca.vertcat(a, z) for a, z in zip(args, (Z, Z_mid, self.Zs[:, nxt]), strict=True)]
             self._lag_fn = ca.Function("lag_nodes", [self.w], [Z])
         vals = ca.horzcat(*[fn.map(int(a.shape[1]))(a) for a in args])
+        # the interval each row checks: nodes and midpoints (d + 1 of each per interval), then ends
+        self.load_interval = np.concatenate([np.repeat(np.arange(N), d + 1)] * 2 + [np.arange(N)])
+        self.load_rows: dict = {}
         for name in self.load_limits:
             i = LOAD_LIMITS.index(name)
-            self.rows.add(f"{name}_load", vals[i, :] / self.load_scales[name], -np.inf, np.inf)
+            self.load_rows[name] = vals[i, :] / self.load_scales[name]
+            self.rows.add(f"{name}_load", self.load_rows[name], -np.inf, np.inf)
 
     @property
     def load_scales(self) -> dict[str, float]:
@@ -470,9 +483,15 @@ class CycleNLP:
         """-s <= u <= s on every interval for the minimised peak s (min-peak goals)."""
         if self.slack is None:
             return
-        ui = self.channels.index(self.min_channel)
-        self.rows.add("peak_upper", self.U[ui, :] - self.slack, -np.inf, 0.0)
-        self.rows.add("peak_lower", self.U[ui, :] + self.slack, 0.0, np.inf)
+        if self.min_load is not None:  # -s <= load <= s at each load row, s that row's interval's copy
+            vals, s = self.load_rows[self.min_load], self.slack[:, self.load_interval.tolist()]
+            self.rows.add("peak_upper", vals - s, -np.inf, 0.0)
+            if not self.min_load.endswith("power"):  # a power limit bounds the delivered side only
+                self.rows.add("peak_lower", vals + s, 0.0, np.inf)
+        else:
+            ui = self.channels.index(self.min_channel)
+            self.rows.add("peak_upper", self.U[ui, :] - self.slack, -np.inf, 0.0)
+            self.rows.add("peak_lower", self.U[ui, :] + self.slack, 0.0, np.inf)
         self.rows.add("peak_chain", self.slack[:, 1:] - self.slack[:, :-1], 0.0, 0.0)
 
     def _add_objective(self) -> None:
@@ -710,7 +729,9 @@ class CycleNLP:
                 w[self.x_index[2 * i + row]] = vals / scales[row]
             acc = np.interp(t_nodes, traj_t, traj[ch.accel], period=period).reshape(self.N, -1)
             w[self.u_index[i]] = acc[:, 1:].mean(axis=1) / scales[2]
-        if self.slack_index is not None:
+        if self.slack_index is not None and self.min_load is not None:
+            w[self.slack_index] = slack if slack is not None else self._load_peak_of(w)
+        elif self.slack_index is not None:
             ui = self.channels.index(self.min_channel)
             w[self.slack_index] = slack if slack is not None else np.max(np.abs(w[self.u_index[ui]]))
         if self.unsteady:  # the lag states of the sampled motion, solved periodically
@@ -723,9 +744,18 @@ class CycleNLP:
             w[self.t_index] = self.tangent_points(w)
         return w
 
+    def _load_peak_of(self, w: np.ndarray) -> float:
+        """The minimised load's peak (scaled) at the start ``w`` (slack entries not yet set)."""
+        w = w.copy()
+        w[self.slack_index] = 0.0
+        g = np.array(self._g_fn(w, np.zeros(self.p.numel()))).ravel()[self.rows.slices[f"{self.min_load}_load"]]
+        return float(np.max(g) if self.min_load.endswith("power") else np.max(np.abs(g)))
+
     def slack_value(self, w: np.ndarray) -> float:
-        """The minimised peak acceleration (SI) of a min-peak solution."""
-        assert self.slack_index is not None and self.min_channel is not None
+        """The minimised peak (SI) of a min-peak solution."""
+        assert self.slack_index is not None
+        if self.min_load is not None:
+            return float(w[self.slack_index[0]] * self.load_scales[self.min_load])
         return float(w[self.slack_index[0]] * self.scales[self.min_channel.name][2])
 
     def peak_accels(self, w: np.ndarray) -> dict[str, float]:

@@ -131,23 +131,30 @@ def objective_of(nlp: CycleNLP, w: np.ndarray, objective: str) -> float:
 
 
 def min_peak_cycle(
-    problem: Problem, ch: Channel, limits: Limits | None = None, path_limits: tuple[str, ...] | None = None
+    problem: Problem, ch: Channel | str, limits: Limits | None = None, path_limits: tuple[str, ...] | None = None
 ) -> tuple[float, NLPResult, Transcribed]:
-    """The smallest peak acceleration of channel ``ch`` that any admissible cycle can meet under
-    the other limits (an NLP that minimises the peak itself), with that NLP and its solution.
+    """The smallest peak acceleration of channel ``ch`` (or, given a name of
+    :data:`~foilopt.ocp.nlp.LOAD_LIMITS`, the smallest peak of that actuator load) that any
+    admissible cycle can meet under the other limits (an NLP that minimises the peak itself),
+    with that NLP and its solution.
 
     Returns
     -------
     peak : float
-        The smallest peak (m/s^2 or rad/s^2); NaN when the NLP fails.
+        The smallest peak (SI: m/s^2, rad/s^2, N, N m or W); NaN when the NLP fails.
     result : NLPResult
         That NLP's solution.
     transcribed : Transcribed
         The minimum-peak NLP.
     """
     limits = limits or resolve_limits(problem, reference_of(problem))
-    tr = Transcribed.build(problem, goal=peak_goal(ch), path_limits=path_limits)
-    free_limits = limits.with_(**{ch.accel_limit: math.inf})
+    if isinstance(ch, str) and ch in LOAD_LIMITS:
+        goal, name = f"min-{ch}", ch
+    else:
+        ch = channel(ch) if isinstance(ch, str) else ch
+        goal, name = peak_goal(ch), ch.accel_limit
+    tr = Transcribed.build(problem, goal=goal, path_limits=path_limits)  # type: ignore[arg-type]
+    free_limits = limits.with_(**{name: math.inf})
     w0 = _trajectory_start(tr.nlp, evaluate(problem, "harmonic").trajectory)
     res, _ = _solve_with_backoff(tr, free_limits, w0, floor=None)
     return (tr.nlp.slack_value(res.w) if res.success else math.nan), res, tr

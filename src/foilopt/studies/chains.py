@@ -19,14 +19,15 @@ from foilopt import interrupt
 from foilopt.io.cache import PointCache, cache_key
 from foilopt.io.results import remove_stale_temporaries
 from foilopt.io.schema import Problem
-from foilopt.model.channels import Channel, channel
 from foilopt.model.evaluate import reference_of
-from foilopt.model.limits import Limits, resolve_limits
+from foilopt.model.limits import Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
+from foilopt.ocp.nlp import LOAD_LIMITS
 from foilopt.ocp.solution import MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer
 from foilopt.progress import bar
 from foilopt.studies.parallel import run_tasks
+from foilopt.studies.swept import limit_name, reference_peak
 
 #: Columns of a front's table, in order.
 FRONT_COLUMNS = (
@@ -45,7 +46,8 @@ class Chain:
     spec : dict
         The problem, as :meth:`Problem.to_dict` gives it.
     channel : str
-        "heave" or "pitch": which acceleration limit is swept.
+        Which limit is swept: "heave" or "pitch" (an acceleration limit) or an actuator load
+        limit (:data:`foilopt.studies.swept.SWEPT`).
     limits : tuple of float
         The limit values (m/s^2 or rad/s^2), in the order solved.
     tags : tuple of (str, value)
@@ -70,10 +72,11 @@ class Chain:
                           "mesh_check": self.mesh_check, "rescore": self.rescore[i] if self.rescore else None})  # fmt: skip
 
 
-def solution_row(sol: Solution, ch: Channel, reference_peak: float, attempts: int) -> dict[str, Any]:
-    """One table row of a solved point: figures wherever the status has them (optimal,
-    unconverged, acceptable), NaN elsewhere; ``converged`` empty where the mesh check did not run."""
-    limit = sol.limits.accel(ch)
+def solution_row(sol: Solution, name: str, reference_peak: float, attempts: int) -> dict[str, Any]:
+    """One table row of a solved point, whose swept limit is ``name`` (a :class:`Limits` field):
+    figures wherever the status has them (optimal, unconverged, acceptable), NaN elsewhere;
+    ``converged`` empty where the mesh check did not run."""
+    limit = getattr(sol.limits, name)
     return {
         "limit": limit,
         "limit_ratio": limit / reference_peak,
@@ -96,7 +99,7 @@ def solution_row(sol: Solution, ch: Channel, reference_peak: float, attempts: in
         "baseline_ct_panel": sol.baseline_ct_panel,
         "gain_panel": sol.gain_panel,
         "confirmed": sol.confirmed,
-        "slope": sol.sensitivity.get(ch.accel_limit, math.nan),
+        "slope": sol.sensitivity.get(name, math.nan),
         "converged": sol.converged,
         "mesh_change": sol.mesh_change,
         "iterations": sol.iterations,
@@ -139,17 +142,18 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
     function workers run: it takes numbers, returns numbers.
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
-    ch = channel(chain.channel)
-    ref = reference_of(problem)
-    ref_peak = ch.reference_peak(ref)
-    limits = resolve_limits(problem, ref)
+    name = limit_name(chain.channel)
+    ref_peak = reference_peak(problem, chain.channel)
+    if name in LOAD_LIMITS and chain.limits:  # its rows exist only in an NLP built with the limit set
+        problem = with_limits(problem, **{name: float(chain.limits[0])})
+    limits = resolve_limits(problem, reference_of(problem))
     cache = PointCache(cache_dir)
     opt: Optimizer | None = None  # built on the first point not in the cache
     last: Solution | None = None
     rows = []
     for i, value in enumerate(chain.limits):
         key = chain.point_key(i)
-        point_limits = limits.with_(**{ch.accel_limit: float(value)})
+        point_limits = limits.with_(**{name: float(value)})
         cached = cache.load(key)
         if cached is not None:
             row, arrays = cached
@@ -159,7 +163,7 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
             sol = opt.solve(point_limits, warm=last, rescore=chain.rescore[i] if chain.rescore else None)
             interrupt.check()  # an interrupted solve is neither cached nor reported
             attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
-            row = solution_row(sol, ch, ref_peak, attempts)
+            row = solution_row(sol, name, ref_peak, attempts)
             if any(m.result.success for m in sol.meshes.values()):
                 last = sol
             cache.save(key, row, _arrays(sol))

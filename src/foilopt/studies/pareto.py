@@ -1,4 +1,5 @@
-"""Pareto fronts of optimal CT against an acceleration limit, and the beta family beside them."""
+"""Pareto fronts of optimal CT against one limit (an acceleration or an actuator load), and the
+beta family beside them."""
 
 from __future__ import annotations
 
@@ -9,13 +10,15 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.schema import Problem, ProblemError
+from foilopt.model.baseline import load_peaks
+from foilopt.model.channels import CHANNELS, free_channels
 from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
-from foilopt.model.channels import free_channels
-from foilopt.model.evaluate import evaluate, reference_of
+from foilopt.model.evaluate import evaluate
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.solve import min_peak_cycle
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains, split
+from foilopt.studies.swept import SWEPT, reference_peak
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -34,15 +37,10 @@ def default_channel(problem: Problem) -> str:
     return default_channel_of(problem.motion.kinematics).name
 
 
-def reference_peak(problem: Problem, channel: str) -> float:
-    """Peak acceleration of the harmonic motion: h0 omega^2 (m/s^2) or theta0 omega^2 (rad/s^2)."""
-    return channel_named(channel).reference_peak(reference_of(problem))
-
-
 def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
     """Geometrically spaced limits from 3x the harmonic peak down to just above the smallest
     feasible one (or 2% of the harmonic peak, if that is larger); and that smallest limit."""
-    smallest, _, _ = min_peak_cycle(problem, channel_named(channel))
+    smallest, _, _ = min_peak_cycle(problem, channel_named(channel) if channel in CHANNELS else channel)
     if not math.isfinite(smallest):
         raise NoAdmissibleCycle(
             f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits"
@@ -82,8 +80,10 @@ def pareto(
         processes (each sub-chain starts cold from its baseline).
     points : int
         Number of default limit values.
-    channel : {"heave", "pitch"}, optional
-        The swept limit (default: pitch in heave-harmonic mode, else heave).
+    channel : str, optional
+        The swept limit (:data:`foilopt.studies.swept.SWEPT`): an acceleration limit, "heave" or
+        "pitch" (default: pitch in heave-harmonic mode, else heave), or an actuator load limit,
+        "heave_force" (N), "pitch_torque" (N m), "heave_power" or "pitch_power" (W).
     scheduler : str, optional
         Address of a Dask scheduler (``tcp://host:port``) to run the sub-chains on.
     cache_dir : str, optional
@@ -110,11 +110,12 @@ def pareto(
             f"{problem.source}: [objective] maximize = {problem.objective.maximize!r}: expected "
             '"thrust" for a front (it draws CT against the limit; solve efficiency problems one by one)'
         )
-    ch = channel_named(channel or default_channel(problem))
-    if ch not in free_channels(problem.motion.kinematics):
-        raise ProblemError(f"{problem.source}: --limit {ch.name}: expected a limit the optimiser decides: the "
-                           f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
-    channel = ch.name
+    channel = channel or default_channel(problem)
+    if channel not in SWEPT:
+        raise ProblemError(f"{problem.source}: --limit {channel}: expected one of {', '.join(SWEPT)}")
+    if channel in CHANNELS and channel_named(channel) not in free_channels(problem.motion.kinematics):
+        raise ProblemError(f"{problem.source}: --limit {channel}: expected a limit the optimiser decides: the "
+                           f"{channel} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     smallest = math.nan
     if limits is None:
         values, smallest = front_limits(problem, channel, points)
@@ -152,8 +153,8 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
     ----------
     problem : Problem
         The case.
-    channel : {"heave", "pitch"}
-        Peak heave acceleration (m/s^2) or peak pitch acceleration (rad/s^2).
+    channel : str
+        The swept limit (:data:`foilopt.studies.swept.SWEPT`): the peak of that quantity is drawn.
     betas : int
         Beta values, geometrically spaced in [0.02, 1].
 
@@ -165,13 +166,18 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
         ``profile, peak, ct`` for harmonic, cosine, sawtooth and square (peak may be inf).
     """
     p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
-    attr = "peak_heave_accel" if channel == "heave" else "peak_pitch_accel"
+
+    def peak(m, profile: str, beta: float | None) -> float:
+        if channel in CHANNELS:
+            return getattr(m, "peak_heave_accel" if channel == "heave" else "peak_pitch_accel")
+        return load_peaks(p, profile, beta, 1.0)[channel]
+
     rows = []
     for b in np.geomspace(0.02, 1.0, betas):
         m = evaluate(p, "modified", float(b))
-        rows.append({"beta": float(b), "peak": getattr(m, attr), "ct": m.ct})
+        rows.append({"beta": float(b), "peak": peak(m, "modified", float(b)), "ct": m.ct})
     named = []
     for name in ("harmonic", "cosine", "sawtooth", "square"):
         m = evaluate(p, name)
-        named.append({"profile": name, "peak": getattr(m, attr), "ct": m.ct})
+        named.append({"profile": name, "peak": peak(m, name, None), "ct": m.ct})
     return pd.DataFrame(rows), pd.DataFrame(named)
