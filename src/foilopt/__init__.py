@@ -6,7 +6,9 @@ The public API:
 - :func:`evaluate` -- CT, CP, efficiency, exact peaks and the cycle of a prescribed alpha profile;
 - :func:`evaluate_motion` -- any periodic heave and pitch motion, by any of the three force models;
 - :func:`optimize` -- the thrust-optimal cycle under actuation limits, verified (:class:`Solution`);
-- :func:`pareto` -- the front of optimal CT against an acceleration limit;
+- :func:`pareto` -- the front of optimal CT against one limit (an acceleration or an actuator load);
+- :func:`smallest_limit_for` -- the smallest limit that still gives a CT target (the inverse question);
+- ``Solution.setpoints`` and ``Solution.fourier`` -- the optimum for a motion controller;
 - :func:`sweep` -- optimal CT and gain over a grid of St, h0/c, alpha_max and limit ratio;
 - :func:`profile_study` -- the source paper's profile comparison (Figs. 5, 9, 10, Table 1);
 - :func:`family_curve` -- the modified(beta) family's CT against its peak acceleration;
@@ -24,6 +26,7 @@ from foilopt.model.kinematics import ModelError
 from foilopt.model.motion import evaluate_motion
 from foilopt.model.scoring import score_trajectory
 from foilopt.ocp.correct import panel_corrected
+from foilopt.ocp.size import smallest_limit_for
 from foilopt.ocp.solution import Solution
 from foilopt.ocp.solve import optimize, smallest_limit
 from foilopt.studies.crosscheck import crosscheck
@@ -50,6 +53,7 @@ __all__ = [
     "profile_study",
     "score_trajectory",
     "smallest_limit",
+    "smallest_limit_for",
     "sweep",
 ]
 

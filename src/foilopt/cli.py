@@ -335,6 +335,29 @@ def cmd_export(
     return EXIT_OK if sol.success else EXIT_FAILED
 
 
+def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, limit: str = "heave_accel") -> int:
+    """The smallest value of one limit that still admits CT >= ct; write size.json."""
+    from dataclasses import asdict
+
+    from foilopt.io.results import provenance, write_json
+    from foilopt.ocp.size import smallest_limit_for
+
+    sz = smallest_limit_for(problem, ct, limit)
+    interrupt.check()
+    folder = out / problem.name
+    write_json(folder / "size.json", provenance(problem, **asdict(sz)))
+    if sz.status == "unreachable":
+        _say(f"size: CT >= {ct:g} is out of reach: the largest CT under the other limits is {sz.best_ct:.5f}; "
+             f"wrote {folder}/size.json")  # fmt: skip
+    elif sz.status == "failed":
+        _say(f"size: failed: {sz.message}")
+    elif not quiet or not sz.success:
+        _say(f"size: {sz.status}{': ' + sz.message if sz.message else ''}; smallest {limit} for CT >= {ct:g}: "
+             f"{sz.value:.6g} {sz.unit} ({sz.ratio:.4g} x the harmonic motion's peak); forward solve there: "
+             f"{sz.forward_status}, CT = {sz.forward_ct:.6f}; wrote {folder}/size.json")  # fmt: skip
+    return EXIT_OK if sz.success else EXIT_FAILED
+
+
 def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     """The optimum, its baseline and the paper's profiles scored by the three force models."""
     from foilopt import plots
@@ -364,6 +387,7 @@ STUDY_COMMANDS: dict[str, Callable[..., int]] = {
     "evaluate": cmd_evaluate,
     "crosscheck": cmd_crosscheck,
     "export": cmd_export,
+    "size": cmd_size,
 }
 
 
@@ -565,6 +589,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="force model (default: all three)")  # fmt: skip
     study("crosscheck", "the optimum, its baseline and the paper's profiles scored by all three force models")
     study("solve", "maximise thrust under the limits: one periodic cycle as an NLP, verified")
+    sz = study("size", "the smallest limit (an acceleration or an actuator load) that still gives a CT target")
+    sz.add_argument("--ct", type=float, required=True, help="the thrust coefficient to reach")
+    sz.add_argument("--limit", default="heave_accel", choices=("heave_accel", "pitch_accel", "heave_force",
+                    "pitch_torque", "heave_power", "pitch_power"), help="what to size (default heave_accel)")  # fmt: skip
     ex = study("export", "solve, then write the optimum's setpoints for a motion controller")
     ex.add_argument("--rate", type=float, default=1000.0, help="sampling rate in Hz (default 1000; rounded so "
                     "that a cycle holds a whole number of samples)")  # fmt: skip
@@ -661,6 +689,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             if args.harmonics is not None and not 1 <= args.harmonics <= 1000:
                 raise ProblemError(f"--harmonics = {args.harmonics}: expected an integer from 1 to 1000")
             extra = {"rate": args.rate, "cycles": args.cycles, "fmt": args.format, "harmonics": args.harmonics}
+        if args.command == "size":
+            extra = {"ct": args.ct, "limit": args.limit}
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
             extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models}

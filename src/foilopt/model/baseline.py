@@ -112,6 +112,19 @@ NO_BASELINE = Baseline(None)
 LOAD_NAMES = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
 
 
+def reference_peak(problem: Problem, limit: str) -> float:
+    """The reference harmonic motion's peak of a limited quantity (SI): ``heave_accel`` h0 omega^2,
+    ``pitch_accel`` theta0 omega^2, or an actuator load (evaluated in a prescribed mode: in free
+    mode, pitch-harmonic). The unit of every ``*_ratio`` and ``limit_ratio``."""
+    for ch in CHANNELS.values():
+        if limit == ch.accel_limit:
+            return ch.reference_peak(reference_of(problem))
+    if limit not in LOAD_NAMES:
+        raise ValueError(f"limit {limit!r}: expected heave_accel, pitch_accel or one of {', '.join(LOAD_NAMES)}")
+    p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
+    return load_peaks(p, "harmonic", None, 1.0)[limit]
+
+
 def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float) -> dict[str, float]:
     """Peak actuator force and torque (magnitudes) and delivered powers of a profile, from its
     cycle sampled on the ``[model] samples`` grid (a jump of the acceleration is seen within a cell);

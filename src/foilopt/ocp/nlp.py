@@ -107,6 +107,9 @@ class CycleNLP:
     correction : bool
         Add a linear term ``g . w`` to the maximised objective, ``g`` a parameter (one per
         variable): the first-order model correction of :mod:`foilopt.ocp.correct`.
+    ct_floor : bool
+        A min-peak goal with a CT floor (its value the ``floor`` of each solve): the smallest
+        limit that still admits a given thrust (:func:`foilopt.ocp.size.smallest_limit_for`).
     """
 
     def __init__(
@@ -117,10 +120,12 @@ class CycleNLP:
         regularization: float | None = None,
         path_limits: tuple[str, ...] | None = None,
         correction: bool = False,
+        ct_floor: bool = False,
     ) -> None:
         t0 = time.perf_counter()
         self.problem = problem
         self.correction = correction
+        self.ct_floor = ct_floor
         self.goal: Goal = goal or problem.objective.maximize  # type: ignore[assignment]
         self.N = int(intervals or problem.solver.intervals)
         self.regularization = problem.solver.regularization if regularization is None else float(regularization)
@@ -476,7 +481,7 @@ class CycleNLP:
         evaluation."""
         if self.goal == "thrust" and self.problem.objective.min_efficiency is not None:
             self.rows.add("floor", self.ct - self.p[0] * self.cp, 0.0, np.inf)
-        elif self.goal == "efficiency":
+        elif self.goal == "efficiency" or (self.goal.startswith("min-") and self.ct_floor):
             self.rows.add("floor", self.ct, -np.inf, np.inf)
 
     def _add_peak_rows(self) -> None:

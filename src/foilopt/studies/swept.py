@@ -5,9 +5,8 @@
 from __future__ import annotations
 
 from foilopt.io.schema import Problem
-from foilopt.model.baseline import load_peaks
+from foilopt.model.baseline import reference_peak as limit_reference_peak
 from foilopt.model.channels import CHANNELS, channel
-from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import LIMIT_UNITS
 from foilopt.ocp.nlp import LOAD_LIMITS
 
@@ -28,12 +27,8 @@ def limit_name(swept: str) -> str:
 
 def reference_peak(problem: Problem, swept: str) -> float:
     """The reference harmonic motion's peak of the swept quantity (SI): h0 omega^2, theta0 omega^2,
-    or its actuator load (evaluated in a prescribed mode: in free mode, pitch-harmonic)."""
-    if swept in CHANNELS:
-        return channel(swept).reference_peak(reference_of(problem))
-    limit_name(swept)
-    p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
-    return load_peaks(p, "harmonic", None, 1.0)[swept]
+    or its actuator load (:func:`foilopt.model.baseline.reference_peak`)."""
+    return limit_reference_peak(problem, limit_name(swept))
 
 
 def axis_label(swept: str) -> tuple[str, str]:

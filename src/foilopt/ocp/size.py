@@ -1,0 +1,157 @@
+"""The inverse question: the smallest actuator that still gives a thrust target.
+
+``smallest_limit_for(problem, ct=TARGET, limit="heave_accel")`` solves one NLP: minimise the
+peak of the limited quantity subject to CT >= TARGET and the problem's other limits (the
+minimum-peak NLP of :mod:`foilopt.ocp.nlp` with a CT floor), started from the optimum without
+that limit. Its answer is verified by a forward :func:`~foilopt.ocp.solve.optimize` at that
+limit, which must reach the target (to ``[solver] mesh_tol``: it refines its mesh, the sizing
+NLP does not). Where even the optimum without that limit falls short of the target, the answer
+is "unreachable", with the largest CT that is reachable.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from foilopt.io.schema import Problem, ProblemError
+from foilopt.model.baseline import reference_peak
+from foilopt.model.channels import CHANNELS, free_channels
+from foilopt.model.evaluate import evaluate, reference_of
+from foilopt.model.limits import LIMIT_UNITS, resolve_limits, with_limits
+from foilopt.model.preconditions import check_problem
+from foilopt.ocp.nlp import LOAD_LIMITS, peak_goal
+from foilopt.ocp.solve import Transcribed, _solve_with_backoff, _trajectory_start, optimize
+
+#: Sizing NLPs solved at most, each re-started from the forward optimum at the previous answer.
+MAX_ROUNDS = 5
+#: The limits :func:`smallest_limit_for` can size.
+SIZABLE = ("heave_accel", "pitch_accel", *LOAD_LIMITS)
+
+
+@dataclass(frozen=True)
+class Sizing:
+    """The smallest limit that admits a thrust target.
+
+    Attributes
+    ----------
+    status : {"optimal", "unverified", "unreachable", "failed"}
+        ``optimal``: the sizing NLP converged and a forward optimize at its answer reaches the
+        target. ``unverified``: the forward solve fell short (a local optimum of either NLP).
+        ``unreachable``: the target is above the best CT under the other limits.
+        ``failed``: the sizing NLP did not converge (see ``message``).
+    message : str
+        What went wrong (empty when optimal).
+    limit : str
+        The sized limit (``heave_accel``, ``heave_force``, ...).
+    unit : str
+        Its SI unit.
+    target_ct : float
+        The thrust target (-).
+    value : float
+        The smallest limit (SI); NaN unless optimal or unverified.
+    ratio : float
+        ``value`` over the reference harmonic motion's peak of the same quantity (-).
+    forward_ct, forward_status : float, str
+        CT and status of the forward optimize at ``value``.
+    best_ct : float
+        CT of the optimum without this limit (the most any value of it can give).
+    intervals : int
+        Mesh intervals of the sizing NLP.
+    """
+
+    status: Literal["optimal", "unverified", "unreachable", "failed"]
+    message: str
+    limit: str
+    unit: str
+    target_ct: float
+    value: float = math.nan
+    ratio: float = math.nan
+    forward_ct: float = math.nan
+    forward_status: str = ""
+    best_ct: float = math.nan
+    intervals: int = 0
+
+    @property
+    def success(self) -> bool:
+        return self.status == "optimal"
+
+
+def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") -> Sizing:
+    """The smallest value of one limit that still admits CT >= ``ct`` under the problem's other limits.
+
+    Parameters
+    ----------
+    problem : Problem
+        The case; its other ``[limits]`` apply (its own value of ``limit``, if any, is replaced).
+    ct : float
+        The thrust target (-).
+    limit : {"heave_accel", "pitch_accel", "heave_force", "pitch_torque", "heave_power", "pitch_power"}
+        What to size (SI: m/s^2, rad/s^2, N, N m, W).
+
+    Returns
+    -------
+    Sizing
+        The smallest limit, verified by a forward solve, or why there is none.
+
+    Raises
+    ------
+    ProblemError
+        A limit name it cannot size, a channel the mode prescribes, a target that is not a number.
+    """
+    if limit not in SIZABLE:
+        raise ProblemError(f"{problem.source}: --limit {limit}: expected one of {', '.join(SIZABLE)}")
+    if not (isinstance(ct, int | float) and math.isfinite(ct)):
+        raise ProblemError(f"{problem.source}: --ct {ct!r}: expected a finite thrust coefficient")
+    ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
+    if ch is not None and ch not in free_channels(problem.motion.kinematics):
+        raise ProblemError(f"{problem.source}: --limit {limit}: expected a limit the optimiser decides: the "
+                           f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
+    if problem.objective.maximize != "thrust":
+        raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')
+    check_problem(problem, studies=("solve",))
+    unit = LIMIT_UNITS[limit]
+    free = with_limits(problem, **{limit: None})
+    best = optimize(free, rescore=False)
+    if not best.has_numbers:
+        return Sizing("failed", f"the optimum without {limit}: {best.status}: {best.message}", limit, unit, ct)
+    if best.ct < ct:
+        return Sizing("unreachable", f"CT = {ct:g} is above the best CT {best.ct:.6g} under the other limits",
+                      limit, unit, ct, best_ct=best.ct, intervals=best.intervals)  # fmt: skip
+    sizing_problem = free.replace(intervals=best.intervals)
+    goal = peak_goal(ch) if ch is not None else f"min-{limit}"
+    tr = Transcribed.build(sizing_problem, goal=goal, ct_floor=True)
+    limits = resolve_limits(sizing_problem, reference_of(sizing_problem))
+    start = best.trajectory if best.trajectory is not None else evaluate(problem, "harmonic").trajectory
+    tol = problem.solver.mesh_tol * max(abs(ct), 1e-12)
+    value, forward = math.nan, None
+    # Both NLPs are nonconvex: where the forward optimum at the answer beats the target by more
+    # than the tolerance, the sizing NLP stopped in a local optimum; it is re-solved from that
+    # forward optimum (feasible for it, in another basin) until the two agree.
+    for _ in range(MAX_ROUNDS):
+        res, _ = _solve_with_backoff(tr, limits, _trajectory_start(tr.nlp, start), floor=ct)
+        if not res.success:
+            if forward is not None:
+                break  # keep the last verified answer
+            return Sizing("failed", f"the sizing NLP: Ipopt: {res.return_status}", limit, unit, ct,
+                          best_ct=best.ct, intervals=best.intervals)  # fmt: skip
+        candidate = tr.nlp.slack_value(res.w)
+        if forward is not None and not candidate < value:
+            break
+        value = candidate
+        forward = optimize(with_limits(sizing_problem, **{limit: value}), rescore=False)
+        if not (forward.has_numbers and forward.ct > ct + tol) or forward.trajectory is None:
+            break
+        start = forward.trajectory
+    reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in ("optimal", "unconfirmed")
+    if reached and forward.ct <= ct + tol:
+        status, message = "optimal", ""
+    elif reached:
+        status, message = "unverified", (f"the forward optimum at {value:.6g} {unit} gives CT = {forward.ct:.6g}, "
+                                         f"above the target: a smaller limit may reach it (local optima)")  # fmt: skip
+    else:
+        status, message = "unverified", (f"the forward solve at {value:.6g} {unit} gives {forward.status}, "
+                                         f"CT = {forward.ct:.6g} against the target {ct:g}")  # fmt: skip
+    return Sizing(status, message, limit, unit, ct, value, value / reference_peak(problem, limit), forward.ct,
+                  forward.status, best.ct, best.intervals)  # fmt: skip

@@ -1,0 +1,45 @@
+"""The inverse question: the smallest limit for a thrust target, against forward solves."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import foilopt
+from foilopt.cli import main
+from foilopt.model.evaluate import reference_of
+from foilopt.ocp.size import smallest_limit_for
+
+P = foilopt.Problem().replace(intervals=60, rescore=False)
+
+
+def test_size_inverts_a_forward_solve():
+    """Size for the CT a forward solve gives at 2.5 m/s^2: the answer is 2.5 m/s^2, and forward
+    solves just below and above it fall short of and reach the target."""
+    forward = foilopt.optimize(P, heave_accel=2.5)
+    assert forward.status == "optimal"
+    sz = smallest_limit_for(P, forward.ct, "heave_accel")
+    assert sz.status == "optimal", sz.message
+    assert sz.value == pytest.approx(2.5, rel=2e-3)
+    tol = P.solver.mesh_tol * forward.ct
+    assert foilopt.optimize(P, heave_accel=0.98 * sz.value).ct < forward.ct - tol / 10
+    assert foilopt.optimize(P, heave_accel=1.02 * sz.value).ct >= forward.ct
+    assert sz.ratio == pytest.approx(sz.value / reference_of(P).heave_accel)
+
+
+def test_size_out_of_reach_reports_the_largest_ct():
+    best = foilopt.optimize(P)
+    sz = smallest_limit_for(P, best.ct + 0.1, "heave_accel")
+    assert sz.status == "unreachable" and sz.best_ct == pytest.approx(best.ct)
+
+
+def test_size_cli(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text('name = "s"\n[solver]\nintervals = 60\n[panel]\nrescore = false\n')
+    assert main(["size", str(f), "--ct", "5", "--out", str(tmp_path)]) == 1
+    assert "out of reach" in capsys.readouterr().err
+    data = json.loads((tmp_path / "s" / "size.json").read_text())
+    assert data["status"] == "unreachable" and data["best_ct"] > 1
+    assert main(["size", str(f), "--ct", "1", "--limit", "pitch_accel", "--out", str(tmp_path)]) == 2
+    assert "prescribed in pitch-harmonic mode" in capsys.readouterr().err
