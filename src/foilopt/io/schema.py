@@ -310,6 +310,14 @@ class LimitsSection(Section):
         lo_open=True,
     )
     heave_rate: float | None = option(None, unit="m/s", doc="max |hdot|", lo=0, hi=1e4, lo_open=True)
+    heave_jerk: float | None = option(
+        None, unit="m/s^3", doc="max |dhddot/dt|: the heave acceleration becomes continuous (piecewise linear)",
+        lo=0, hi=1e9, lo_open=True,
+    )  # fmt: skip
+    pitch_jerk: float | None = option(
+        None, unit="rad/s^3", doc="max |dthetaddot/dt|: the pitch acceleration becomes continuous (piecewise linear)",
+        lo=0, hi=1e10, lo_open=True,
+    )  # fmt: skip
     heave_stroke: float | None = option(
         None, unit="m", doc="max |h|, half the carriage's travel (pitch-harmonic and free modes; free mode also "
         "keeps |h| <= h0)", lo=0, hi=1e4, lo_open=True,

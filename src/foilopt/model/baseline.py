@@ -112,6 +112,31 @@ NO_BASELINE = Baseline(None)
 LOAD_NAMES = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
 
 
+def jerk_peak(motion, ch) -> float:
+    """max |d(accel)/dt| of channel ``ch`` over a profile's cycle (SI), infinite where its
+    acceleration jumps at a breakpoint (or is itself unbounded). Within each smooth piece the
+    acceleration is differenced on 2048 cells (the peak to ~1e-6 relative for smooth pieces)."""
+    if ch.accel in motion.infinite_peaks():
+        return math.inf
+    period, best, scale = motion.ref.period, 0.0, 1.0
+    for i in range(motion.n_pieces):
+        a, b = motion.piece_bounds(i)
+        if b <= a:
+            continue
+        tau = np.linspace(a, b, 2049)
+        acc = motion.states(tau, piece=i)[ch.accel]
+        scale = max(scale, float(np.max(np.abs(acc))))
+        best = max(best, float(np.max(np.abs(np.diff(acc)))) / ((b - a) / 2048 * period))
+    if motion.shape is not None:  # a jump of the acceleration at a breakpoint: an infinite jerk
+        for i in range(motion.n_pieces):
+            _, b = motion.piece_bounds(i)
+            left = motion.states(np.array([b]), piece=i)[ch.accel][0]
+            right = motion.states(np.array([b % 1.0]), piece=(i + 1) % motion.n_pieces)[ch.accel][0]
+            if abs(left - right) > 1e-9 * scale:
+                return math.inf
+    return best
+
+
 def reference_peak(problem: Problem, limit: str) -> float:
     """The reference harmonic motion's peak of a limited quantity (SI): ``heave_accel`` h0 omega^2,
     ``pitch_accel`` theta0 omega^2, or an actuator load (evaluated in a prescribed mode: in free
@@ -172,9 +197,12 @@ class BetaFamily:
         self.coarse = problem.replace(samples=max(8, min(problem.model.samples, 400)))
         free = "heave" if problem.motion.kinematics == "pitch-harmonic" else "pitch"
         #: The limits that scale with the free channel's amplitude (the others do not move).
-        self.scaling = {n for n in _PEAK_KEYS if n.startswith(free)} | (
-            {"heave_amplitude"} if free == "heave" else set()
+        self.scaling = (
+            {n for n in _PEAK_KEYS if n.startswith(free)}
+            | {f"{free}_jerk"}
+            | ({"heave_amplitude"} if free == "heave" else set())
         )
+        self.jerk = cache(lambda beta, name: jerk_peak(motion_of(problem, "modified", beta), CHANNELS[name]))
 
     def value(self, beta: float, objective: str, s: float = 1.0) -> float:
         """CT or efficiency of modified(beta) at scale s."""
@@ -184,6 +212,8 @@ class BetaFamily:
     def _peaks(self, beta: float, limits: Limits) -> dict[str, float]:
         """The nominal profile's peak of every finite limit (SI)."""
         out = {n: self.peak(beta, n) for n in _PEAK_KEYS if math.isfinite(getattr(limits, n))}
+        out.update({ch.jerk_limit: self.jerk(beta, ch.name) for ch in CHANNELS.values()
+                    if math.isfinite(limits.jerk(ch))})  # fmt: skip
         if math.isfinite(limits.alpha_eff):
             out["alpha_eff"] = self.alpha_eff_peak(beta, 1.0)
         if math.isfinite(limits.heave_amplitude):
@@ -243,6 +273,9 @@ class BetaFamily:
         own profile: where no modified(beta) is admissible it may still be)."""
         motion = motion_of(self.problem, "harmonic")
         peaks = {n: motion.peak(_PEAK_KEYS[n]) for n in _PEAK_KEYS if math.isfinite(getattr(limits, n))}
+        ref = reference_of(self.problem)
+        peaks.update({ch.jerk_limit: ch.reference_peak(ref) * ref.omega for ch in CHANNELS.values()
+                      if math.isfinite(limits.jerk(ch))})  # fmt: skip
         if math.isfinite(limits.heave_amplitude):
             peaks["heave_amplitude"] = profile_heave_amplitude(self.problem, "harmonic") * self.problem.foil.chord
         if any(p > getattr(limits, n) * (1 + _REL) for n, p in peaks.items() if n not in self.scaling):

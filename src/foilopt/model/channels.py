@@ -51,6 +51,20 @@ class Channel:
         return f"{self.name}_rate"
 
     @property
+    def jerk(self) -> str:
+        """Its jerk column (``hdddot`` or ``thetadddot``)."""
+        return f"{self.position}dddot"
+
+    @property
+    def jerk_limit(self) -> str:
+        """Name of its jerk limit (``heave_jerk`` or ``pitch_jerk``)."""
+        return f"{self.name}_jerk"
+
+    @property
+    def jerk_unit(self) -> str:
+        return self.units[2].replace("^2", "^3")
+
+    @property
     def position_limit(self) -> str:
         """Name of its position limit in SI (``heave_amplitude`` in m, ``pitch_amplitude`` in rad)."""
         return f"{self.name}_amplitude"

@@ -16,6 +16,7 @@ INF = math.inf
 LIMIT_UNITS = {
     **{ch.accel_limit: ch.units[2] for ch in CHANNELS.values()},
     **{ch.rate_limit: ch.units[1] for ch in CHANNELS.values()},
+    **{ch.jerk_limit: ch.jerk_unit for ch in CHANNELS.values()},
     "heave_amplitude": "m",
     "pitch_amplitude": "rad",
     "alpha_eff": "rad",
@@ -40,6 +41,10 @@ class Limits:
         max |hdot| (m/s).
     pitch_rate : float
         max |thetadot| (rad/s).
+    heave_jerk : float
+        max |dhddot/dt| (m/s^3).
+    pitch_jerk : float
+        max |dthetaddot/dt| (rad/s^3).
     heave_amplitude : float
         max |h| (m): ``[limits] heave_stroke``, and at most the nominal h0 in ``free`` mode.
     pitch_amplitude : float
@@ -56,6 +61,8 @@ class Limits:
     pitch_accel: float = INF
     heave_rate: float = INF
     pitch_rate: float = INF
+    heave_jerk: float = INF
+    pitch_jerk: float = INF
     heave_amplitude: float = INF
     pitch_amplitude: float = INF
     alpha_eff: float = INF
@@ -79,6 +86,10 @@ class Limits:
     def rate(self, ch: Channel) -> float:
         """The rate limit of channel ``ch`` (SI)."""
         return getattr(self, ch.rate_limit)
+
+    def jerk(self, ch: Channel) -> float:
+        """The jerk limit of channel ``ch`` (SI)."""
+        return getattr(self, ch.jerk_limit)
 
     def with_(self, **changes: float) -> Limits:
         """A copy with some limits changed (SI)."""
@@ -130,6 +141,8 @@ def resolve_limits(problem: Problem, ref: Reference) -> Limits:
         values[ch.accel_limit] = INF if si is None else float(si)
         rate = getattr(checked, ch.rate_limit)
         values[ch.rate_limit] = INF if rate is None else float(rate)
+        jerk = getattr(checked, ch.jerk_limit)
+        values[ch.jerk_limit] = INF if jerk is None else float(jerk)
     stroke = INF if checked.heave_stroke is None else float(checked.heave_stroke)
     values["heave_amplitude"] = min(ref.h0, stroke) if problem.motion.kinematics == "free" else stroke
     if checked.pitch_amplitude_deg is not None:

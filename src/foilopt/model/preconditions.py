@@ -110,11 +110,13 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
         peak, unit = pres.reference_peak(ref), pres.accel_unit
         amplitude = (f"amplitude {ref.h0:.6g} m" if pres.name == "heave" else
                      f"amplitude {math.degrees(ref.theta0):.6g} deg")  # fmt: skip
-        for key in (pres.accel_limit, pres.ratio_key, pres.rate_limit, pres.position_key):
+        for key in (pres.accel_limit, pres.ratio_key, pres.rate_limit, pres.position_key, pres.jerk_limit):
             value = getattr(problem.limits, key)
             if value is not None:
                 own = {pres.rate_limit: f"peak rate {pres.reference_peak(ref) / ref.omega:.6g} {pres.units[1]}",
-                       pres.position_key: amplitude}.get(key, f"peak acceleration {peak:.6g} {unit}")  # fmt: skip
+                       pres.position_key: amplitude,
+                       pres.jerk_limit: f"peak jerk {peak * ref.omega:.6g} {pres.jerk_unit}"}.get(
+                    key, f"peak acceleration {peak:.6g} {unit}")  # fmt: skip
                 _fail(problem, f"[limits] {key}", value,
                       f"no {pres.name} limit: the {pres.name} is prescribed in {mode} mode (its harmonic motion's "
                       f"{own})")  # fmt: skip

@@ -144,7 +144,13 @@ class CycleNLP:
         if self.min_channel is not None and self.min_channel not in self.channels:
             raise ValueError(f"goal {self.goal!r}: the {self.min_channel.name} is prescribed in {self.mode} mode")
         self.min_load: str | None = self.goal[4:] if self.goal[4:] in LOAD_LIMITS else None
-        self.nx, self.nu = 2 * len(self.channels), len(self.channels)
+        # With a jerk limit, every free channel is a triple integrator: (position, rate,
+        # acceleration) states and the jerk as the control, so the acceleration is continuous
+        # (piecewise linear: its limit still holds exactly between nodes, by its bounds at the
+        # interval starts) and the jerk limit is the control's bound.
+        self.jerk = any(math.isfinite(resolve_limits(problem, self.ref).jerk(ch)) for ch in self.channels)
+        self.ns = 3 if self.jerk else 2  # states per free channel
+        self.nx, self.nu = self.ns * len(self.channels), len(self.channels)
         self.unsteady = problem.model.forces == "unsteady"
         self.n_lag = 2 if self.unsteady else 0
         # With one channel prescribed, |alpha| <= alpha_max is exactly a band on one state, linear in
@@ -152,10 +158,14 @@ class CycleNLP:
         # hdot in [U tan(theta - alpha_max), U tan(theta + alpha_max)] in pitch-harmonic mode, a
         # line inside each interval; theta in [phi - alpha_max, phi + alpha_max] in heave-harmonic
         # mode, a parabola, checked at three points inside. In free mode it stays the nonlinear row.
+        # With a jerk limit hdot is a parabola too, and is checked the same way.
+        inside = (0.25, 0.5, 0.75)
         self.band: tuple[int, tuple[float, ...]] | None = (
-            {"pitch-harmonic": (1, ()), "heave-harmonic": (0, (0.25, 0.5, 0.75))}.get(self.mode)
+            {"pitch-harmonic": (1, inside if self.jerk else ()), "heave-harmonic": (0, inside)}.get(self.mode)
             if LINEAR_ALPHA else None
         )  # fmt: skip
+        #: The exact tangent rows of the pitch-harmonic band (hdot a line on each interval).
+        self.tangent_band = self.band is not None and self.mode == "pitch-harmonic" and not self.jerk
         self.n_nodes = self.N * (self.col.degree + 1)
         self.rows = _Rows()
 
@@ -190,7 +200,7 @@ class CycleNLP:
         if self.n_lag:
             parts.append(ca.vec(self.Zs))
         self.n_tangent = 0
-        if self.band is not None and self.mode == "pitch-harmonic":
+        if self.tangent_band:
             self._band_quadratics()
             parts.append(self.Ts)
         # The minimised peak, one copy per interval chained by equalities: a single slack in
@@ -326,7 +336,7 @@ class CycleNLP:
             # (band_excess): the limit then holds everywhere, at the price of only the intervals
             # where it binds between check points.
             row, s_in = self.band
-            if self.mode == "pitch-harmonic":
+            if self.tangent_band:
                 self._add_band_tangent_rows()
             if s_in:
                 basis = self.col.basis(np.array(s_in))
@@ -349,7 +359,7 @@ class CycleNLP:
         for name in self.path_limits:  # scaled positions and rates inside intervals, where limited
             ch, row = PATH_ROWS[name]
             if ch in self.channels:
-                i = 2 * self.channels.index(ch) + row
+                i = self.ns * self.channels.index(ch) + row
                 rows.add(f"{name}_path", ca.horzcat(X[i, inner.tolist()], X_mid[i, :]), -np.inf, np.inf)
 
     def _add_lag(self) -> None:
@@ -495,8 +505,9 @@ class CycleNLP:
                 self.rows.add("peak_lower", vals + s, 0.0, np.inf)
         else:
             ui = self.channels.index(self.min_channel)
-            self.rows.add("peak_upper", self.U[ui, :] - self.slack, -np.inf, 0.0)
-            self.rows.add("peak_lower", self.U[ui, :] + self.slack, 0.0, np.inf)
+            acc = self.Xs[self.ns * ui + 2, :] if self.jerk else self.U[ui, :]
+            self.rows.add("peak_upper", acc - self.slack, -np.inf, 0.0)
+            self.rows.add("peak_lower", acc + self.slack, 0.0, np.inf)
         self.rows.add("peak_chain", self.slack[:, 1:] - self.slack[:, :-1], 0.0, 0.0)
 
     def _add_objective(self) -> None:
@@ -521,15 +532,23 @@ class CycleNLP:
         """Scaled states at every node (k, j) from the interval starts ``Xs`` and controls ``U``:
         the solution of each interval's (linear) collocation equations."""
         N, d = self.N, self.col.degree
-        a, b = self.col.condensed()
         h = TWO_PI / N  # d(scaled state)/d(local time) = h * (scaled rhs)
         rep = np.repeat(np.arange(N), d + 1).tolist()
         row = lambda coeff: ca.DM(np.tile(coeff, N)).T  # the same coefficients in every interval
         out = []
         for i in range(self.nu):
-            p0, r0, u = Xs[2 * i, rep], Xs[2 * i + 1, rep], U[i, rep]
-            out.append(p0 + row(h * a) * r0 + row(h**2 * b) * u)
-            out.append(r0 + row(h * a) * u)
+            b0 = self.ns * i
+            p0, r0, u = Xs[b0, rep], Xs[b0 + 1, rep], U[i, rep]
+            if self.jerk:  # the scaled jerk is d(scaled accel)/d(omega t), as the other states
+                A, B, C = self.col.condensed_triple()
+                a0 = Xs[b0 + 2, rep]
+                out.append(p0 + row(h * A) * r0 + row(h**2 * B) * a0 + row(h**3 * C) * u)
+                out.append(r0 + row(h * A) * a0 + row(h**2 * B) * u)
+                out.append(a0 + row(h * A) * u)
+            else:
+                a, b = self.col.condensed()
+                out.append(p0 + row(h * a) * r0 + row(h**2 * b) * u)
+                out.append(r0 + row(h * a) * u)
         return ca.vertcat(*out)
 
     def nodes(self, w: np.ndarray) -> np.ndarray:
@@ -547,7 +566,12 @@ class CycleNLP:
             if ch in self.channels:
                 i = self.channels.index(ch)
                 s0, s1, s2 = self.scales[ch.name]
-                vals = (s0 * X[2 * i, :], s1 * X[2 * i + 1, :], s2 * U_at[i, :])
+                b0 = self.ns * i
+                if self.jerk:
+                    vals = (s0 * X[b0, :], s1 * X[b0 + 1, :], s2 * X[b0 + 2, :])
+                    out[ch.jerk] = s2 * self.ref.omega * U_at[i, :]
+                else:
+                    vals = (s0 * X[b0, :], s1 * X[b0 + 1, :], s2 * U_at[i, :])
             else:
                 vals = tuple(np.reshape(v, (1, -1)) for v in ch.reference_motion(self.ref, tau))
             out.update(zip(ch.keys, vals, strict=True))
@@ -590,11 +614,11 @@ class CycleNLP:
         ubx = np.full(self.n_w, np.inf)
         lim = self._channel_limits(limits, backoff)
         for i, ch in enumerate(self.channels):
-            for row in range(2):
-                idx = self.x_index[2 * i + row]
+            for row in range(self.ns):  # with a jerk limit, the acceleration (row 2) is a state
+                idx = self.x_index[self.ns * i + row]
                 lbx[idx], ubx[idx] = -lim[ch.name][row], lim[ch.name][row]
-            a = lim[ch.name][2]
-            lbx[self.u_index[i]], ubx[self.u_index[i]] = -a, a
+            u = limits.jerk(ch) / (self.scales[ch.name][2] * self.ref.omega) if self.jerk else lim[ch.name][2]
+            lbx[self.u_index[i]], ubx[self.u_index[i]] = -u, u
         if self.mode == "free":
             # Phase fixing: the cycle starts at an upward zero crossing of h.
             lbx[self.x_index[0, 0]] = ubx[self.x_index[0, 0]] = 0.0
@@ -602,7 +626,7 @@ class CycleNLP:
         if self.band is not None:  # the alpha band at the interval starts
             idx = self.x_index[self.band[0]]
             lo, hi, _, _ = self.band_edges(self.ref.alpha_max, self._band_backoff(backoff))
-            if self.mode == "pitch-harmonic":  # a start with a row on either side is held by that row
+            if self.tangent_band:  # a start with a row on either side is held by that row
                 lo, hi = (
                     np.where(self._row_at_node("alpha_lo"), -np.inf, lo),
                     np.where(self._row_at_node("alpha_hi"), np.inf, hi),
@@ -729,16 +753,19 @@ class CycleNLP:
         t_starts = np.arange(self.N) / self.N * period
         for i, ch in enumerate(self.channels):
             scales = self.scales[ch.name]
-            for row in range(2):
+            for row in range(self.ns):
                 vals = np.interp(t_starts, traj_t, traj[ch.keys[row]], period=period)
-                w[self.x_index[2 * i + row]] = vals / scales[row]
-            acc = np.interp(t_nodes, traj_t, traj[ch.accel], period=period).reshape(self.N, -1)
-            w[self.u_index[i]] = acc[:, 1:].mean(axis=1) / scales[2]
+                w[self.x_index[self.ns * i + row]] = vals / scales[row]
+            if self.jerk:  # the jerk that joins the accelerations at the interval starts
+                a = w[self.x_index[self.ns * i + 2]]
+                w[self.u_index[i]] = (np.roll(a, -1) - a) / (TWO_PI / self.N)
+            else:
+                acc = np.interp(t_nodes, traj_t, traj[ch.accel], period=period).reshape(self.N, -1)
+                w[self.u_index[i]] = acc[:, 1:].mean(axis=1) / scales[2]
         if self.slack_index is not None and self.min_load is not None:
             w[self.slack_index] = slack if slack is not None else self._load_peak_of(w)
         elif self.slack_index is not None:
-            ui = self.channels.index(self.min_channel)
-            w[self.slack_index] = slack if slack is not None else np.max(np.abs(w[self.u_index[ui]]))
+            w[self.slack_index] = slack if slack is not None else np.max(np.abs(w[self.accel_index(self.min_channel)]))
         if self.unsteady:  # the lag states of the sampled motion, solved periodically
             fc = self.fc
             vn = relative_flow(fc, traj["theta"], traj["thetadot"], traj["hdot"]).vn_three_quarter
@@ -768,9 +795,8 @@ class CycleNLP:
         controls), the reference motion's for the prescribed one."""
         out = {}
         for ch in (HEAVE, PITCH):
-            if ch in self.channels:
-                u = w[self.u_index[self.channels.index(ch)]]
-                out[ch.name] = float(np.max(np.abs(u))) * self.scales[ch.name][2]
+            if ch in self.channels:  # piecewise constant, or piecewise linear: the extremes are in w
+                out[ch.name] = float(np.max(np.abs(w[self.accel_index(ch)]))) * self.scales[ch.name][2]
             else:
                 out[ch.name] = ch.reference_peak(self.ref)
         return out
@@ -823,10 +849,17 @@ class CycleNLP:
 
     # -- multipliers -------------------------------------------------------------------------
 
-    def control_multipliers(self, lam_x: np.ndarray, w: np.ndarray, ch: Channel) -> float:
-        """Sum over intervals of the bound multipliers of a channel's acceleration, signed by
-        the side that is active: d(objective)/d(limit), in the NLP's scaled units."""
-        idx = self.u_index[self.channels.index(ch)]
+    def accel_index(self, ch: Channel) -> np.ndarray:
+        """Where a free channel's scaled acceleration is in ``w``: the controls (one per interval),
+        or with a jerk limit the acceleration states at the interval starts."""
+        i = self.channels.index(ch)
+        return self.x_index[self.ns * i + 2] if self.jerk else self.u_index[i]
+
+    def control_multipliers(self, lam_x: np.ndarray, w: np.ndarray, ch: Channel, jerk: bool = False) -> float:
+        """Sum over intervals of the bound multipliers of a channel's acceleration (or, with
+        ``jerk``, of its jerk control), signed by the side that is active: d(objective)/d(limit),
+        in the NLP's scaled units."""
+        idx = self.u_index[self.channels.index(ch)] if jerk else self.accel_index(ch)
         return float(np.sum(lam_x[idx] * np.sign(w[idx])))
 
     def state_multipliers(
@@ -838,7 +871,7 @@ class CycleNLP:
         bounds the same start state (theta in heave-harmonic mode), a start nearer the band's
         edge than the limit ``limit`` (scaled) holds the band's multiplier and is left out."""
         ch, row = PATH_ROWS[name]
-        idx = self.x_index[2 * self.channels.index(ch) + row]
+        idx = self.x_index[self.ns * self.channels.index(ch) + row]
         lam = lam_x[idx]
         if self.band is not None and self.mode == "heave-harmonic" and ch is PITCH and row == self.band[0]:
             lo, hi, _, _ = self.band_edges(self.ref.alpha_max)

@@ -30,6 +30,7 @@ LIMIT_KEYS = {
     "alpha": "alpha",
     **{ch.accel_limit: ch.accel for ch in CHANNELS.values()},
     **{ch.rate_limit: ch.rate for ch in CHANNELS.values()},
+    **{ch.jerk_limit: ch.jerk for ch in CHANNELS.values()},
     "heave_amplitude": "h",
     "pitch_amplitude": "theta",
     "alpha_eff": "alpha_eff",

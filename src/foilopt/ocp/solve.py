@@ -577,6 +577,8 @@ def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, flo
             out[ch.accel_limit] = nlp.control_multipliers(res.lam_x, res.w, ch) / scales[2]
         if math.isfinite(limits.rate(ch)):
             out[ch.rate_limit] = nlp.state_multipliers(res.w, res.lam_x, res.lam_g, ch.rate_limit) / scales[1]
+        if nlp.jerk and math.isfinite(limits.jerk(ch)):
+            out[ch.jerk_limit] = nlp.control_multipliers(res.lam_x, res.w, ch, jerk=True) / (scales[2] * nlp.ref.omega)
         position = getattr(limits, ch.position_limit)
         if math.isfinite(position):
             lam = nlp.state_multipliers(res.w, res.lam_x, res.lam_g, ch.position_limit, position / scales[0])

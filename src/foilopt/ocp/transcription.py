@@ -72,6 +72,15 @@ class Collocation:
         assert np.allclose(-c0 @ inv, 1.0)  # a constant has zero derivative
         return np.append(0.0, a), np.append(0.0, b)
 
+    def condensed_triple(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """As :meth:`condensed`, for a triple integrator ``p' = r, r' = a, a' = j`` with ``j``
+        constant: ``a = a0 + A j``, ``r = r0 + A a0 + B j``, ``p = p0 + A r0 + B a0 + C j``.
+        Returns ``(A, B, C)`` (each (d+1,), zero at the start); for d >= 3 they are exact,
+        ``tau``, ``tau**2 / 2`` and ``tau**3 / 6``."""
+        inv = np.linalg.inv(self.C[1:, :])
+        a, b = self.condensed()
+        return a, b, np.append(0.0, b[1:] @ inv)
+
     def basis(self, s: np.ndarray) -> np.ndarray:
         """Lagrange basis values at local positions ``s`` in [0, 1]: shape (len(s), d+1)."""
         s = np.asarray(s, dtype=float)
