@@ -70,3 +70,14 @@ def test_pitch_jerk_in_heave_harmonic_mode():
 def test_jerk_limit_on_a_prescribed_channel_is_bad_input():
     with pytest.raises(ProblemError, match="pitch is prescribed in pitch-harmonic mode .*peak jerk"):
         foilopt.optimize(P, pitch_jerk=100.0)
+
+
+@pytest.mark.parametrize("name, key", [("heave_jerk", "heave_jerk"), ("heave_stroke", "heave_stroke")])
+def test_front_against_a_jerk_or_stroke_limit(name, key):
+    p = P.replace(intervals=40)
+    front = foilopt.pareto(p, points=4, channel=name, mesh_check=False)
+    assert list(front.status) == ["optimal"] * 4
+    assert np.all(np.diff(front.ct) <= 1e-6) and front.limit_ratio.iloc[0] == pytest.approx(3.0)
+    smallest = front.smallest_limit.iloc[0]
+    assert foilopt.optimize(p, mesh_check=False, **{key: 1.01 * smallest}).has_numbers
+    assert foilopt.optimize(p, mesh_check=False, **{key: 0.99 * smallest}).status == "infeasible"

@@ -21,6 +21,10 @@ from foilopt.model.kinematics import ModelError
 from foilopt.version import __version__
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+#: What ``pareto --limit`` sweeps (:data:`foilopt.studies.swept.SWEPT`; spelled out so that
+#: ``--help`` needs no import of the numerical stack).
+SWEPT_NAMES = ("heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power", "heave_jerk",
+               "pitch_jerk", "heave_stroke", "pitch_amplitude")  # fmt: skip
 #: Commands whose interrupted runs resume from a cache.
 CACHED = ("pareto", "sweep")
 
@@ -608,8 +612,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--no-mesh-check", action="store_true", help="skip the 2N mesh re-solve at each point")
     pa = sub.choices["pareto"]
     pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
-    pa.add_argument("--limit", choices=("heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power"),
-                    default=None, help="which limit to sweep: an acceleration (heave, pitch) or an actuator load")  # fmt: skip
+    pa.add_argument("--limit", choices=SWEPT_NAMES, default=None,
+                    help="which limit to sweep: an acceleration (heave, pitch), an actuator load, a jerk or an "
+                    "amplitude")  # fmt: skip
     pa.add_argument("--panel-every", type=int, default=None,
                     help="re-score every k-th point by the panel method (default [panel] every)")  # fmt: skip
 

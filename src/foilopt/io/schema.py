@@ -429,7 +429,9 @@ class ParetoSection(Section):
     points: int = option(40, unit="-", doc="limits on the front, loose to tight", lo=2, hi=10000)
     limit: str = option(
         "auto", unit="-", doc="swept limit: an acceleration (auto: pitch in heave-harmonic mode, else heave) or an "
-        "actuator load", choices=("auto", "heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power"),
+        "actuator load, jerk or amplitude limit",
+        choices=("auto", "heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power", "heave_jerk",
+                 "pitch_jerk", "heave_stroke", "pitch_amplitude"),
     )  # fmt: skip
 
 

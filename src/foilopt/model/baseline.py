@@ -139,13 +139,19 @@ def jerk_peak(motion, ch) -> float:
 
 def reference_peak(problem: Problem, limit: str) -> float:
     """The reference harmonic motion's peak of a limited quantity (SI): ``heave_accel`` h0 omega^2,
-    ``pitch_accel`` theta0 omega^2, or an actuator load (evaluated in a prescribed mode: in free
+    ``pitch_accel`` theta0 omega^2, the jerks h0 omega^3 and theta0 omega^3, the amplitudes h0 and
+    theta0, or an actuator load (evaluated in a prescribed mode: in free
     mode, pitch-harmonic). The unit of every ``*_ratio`` and ``limit_ratio``."""
+    ref = reference_of(problem)
     for ch in CHANNELS.values():
         if limit == ch.accel_limit:
-            return ch.reference_peak(reference_of(problem))
+            return ch.reference_peak(ref)
+        if limit == ch.jerk_limit:
+            return ch.reference_peak(ref) * ref.omega
+    if limit in ("heave_amplitude", "pitch_amplitude"):
+        return ref.h0 if limit == "heave_amplitude" else ref.theta0
     if limit not in LOAD_NAMES:
-        raise ValueError(f"limit {limit!r}: expected heave_accel, pitch_accel or one of {', '.join(LOAD_NAMES)}")
+        raise ValueError(f"limit {limit!r}: expected an acceleration, jerk, amplitude or actuator load limit")
     p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
     return load_peaks(p, "harmonic", None, 1.0)[limit]
 

@@ -50,7 +50,8 @@ from foilopt.ocp.transcription import Collocation
 #: for a load of :data:`LOAD_LIMITS` (``min-heave_force``, ...).
 Goal = Literal[
     "thrust", "efficiency", "min-heave-accel", "min-pitch-accel", "min-heave_force", "min-pitch_torque",
-    "min-heave_power", "min-pitch_power",
+    "min-heave_power", "min-pitch_power", "min-heave_jerk", "min-pitch_jerk", "min-heave_amplitude",
+    "min-pitch_amplitude",
 ]  # fmt: skip
 #: State limits checked inside the intervals: limit name -> (channel, 0 position / 1 rate).
 PATH_ROWS: dict[str, tuple[Channel, int]] = {
@@ -59,6 +60,11 @@ PATH_ROWS: dict[str, tuple[Channel, int]] = {
     "heave_amplitude": (HEAVE, 0),
     "pitch_amplitude": (PITCH, 0),
 }
+#: Min-peak goals on a state or the control: the channel, and which quantity.
+MIN_STATE_GOALS = {
+    "min-heave_jerk": (HEAVE, "jerk"), "min-pitch_jerk": (PITCH, "jerk"),
+    "min-heave_amplitude": (HEAVE, "position"), "min-pitch_amplitude": (PITCH, "position"),
+}  # fmt: skip
 #: Limits on the actuators' loads (:mod:`foilopt.model.actuators`), in the order of their rows.
 LOAD_LIMITS = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
 TWO_PI = 2 * math.pi
@@ -144,6 +150,9 @@ class CycleNLP:
         if self.min_channel is not None and self.min_channel not in self.channels:
             raise ValueError(f"goal {self.goal!r}: the {self.min_channel.name} is prescribed in {self.mode} mode")
         self.min_load: str | None = self.goal[4:] if self.goal[4:] in LOAD_LIMITS else None
+        self.min_state: tuple[Channel, str] | None = MIN_STATE_GOALS.get(self.goal)
+        if self.min_state is not None and self.min_state[0] not in self.channels:
+            raise ValueError(f"goal {self.goal!r}: the {self.min_state[0].name} is prescribed in {self.mode} mode")
         # With a jerk limit, every free channel is a triple integrator: (position, rate,
         # acceleration) states and the jerk as the control, so the acceleration is continuous
         # (piecewise linear: its limit still holds exactly between nodes, by its bounds at the
@@ -151,6 +160,8 @@ class CycleNLP:
         self.jerk = any(math.isfinite(resolve_limits(problem, self.ref).jerk(ch)) for ch in self.channels)
         self.ns = 3 if self.jerk else 2  # states per free channel
         self.nx, self.nu = self.ns * len(self.channels), len(self.channels)
+        if self.min_state is not None and self.min_state[1] == "jerk" and not self.jerk:
+            raise ValueError(f"goal {self.goal!r}: a jerk is a control only in an NLP built with a jerk limit")
         self.unsteady = problem.model.forces == "unsteady"
         self.n_lag = 2 if self.unsteady else 0
         # With one channel prescribed, |alpha| <= alpha_max is exactly a band on one state, linear in
@@ -206,7 +217,8 @@ class CycleNLP:
         # The minimised peak, one copy per interval chained by equalities: a single slack in
         # every peak row would make a dense Jacobian column, whose colouring alone costs more
         # than the rest of the build.
-        self.slack = ca.SX.sym("s", 1, N) if (self.min_channel or self.min_load) is not None else None
+        minimised = (self.min_channel, self.min_load, self.min_state)
+        self.slack = ca.SX.sym("s", 1, N) if any(m is not None for m in minimised) else None
         if self.slack is not None:
             parts.append(ca.vec(self.slack))
         self.w = ca.vertcat(*parts)
@@ -503,11 +515,22 @@ class CycleNLP:
             self.rows.add("peak_upper", vals - s, -np.inf, 0.0)
             if not self.min_load.endswith("power"):  # a power limit bounds the delivered side only
                 self.rows.add("peak_lower", vals + s, 0.0, np.inf)
-        else:
-            ui = self.channels.index(self.min_channel)
-            acc = self.Xs[self.ns * ui + 2, :] if self.jerk else self.U[ui, :]
-            self.rows.add("peak_upper", acc - self.slack, -np.inf, 0.0)
-            self.rows.add("peak_lower", acc + self.slack, 0.0, np.inf)
+        elif self.min_state is not None and self.min_state[1] == "position":  # at nodes and halfway between
+            ch, _ = self.min_state
+            b0 = self.ns * self.channels.index(ch)
+            vals = ca.horzcat(self.X[b0, :], self.X_mid[b0, :])
+            s = self.slack[:, np.tile(np.repeat(np.arange(self.N), self.col.degree + 1), 2).tolist()]
+            self.rows.add("peak_upper", vals - s, -np.inf, 0.0)
+            self.rows.add("peak_lower", vals + s, 0.0, np.inf)
+        else:  # an acceleration (a control, or a state with a jerk limit) or a jerk (the control)
+            ch = self.min_channel or self.min_state[0]
+            ui = self.channels.index(ch)
+            if self.min_state is not None:
+                vals = self.U[ui, :]
+            else:
+                vals = self.Xs[self.ns * ui + 2, :] if self.jerk else self.U[ui, :]
+            self.rows.add("peak_upper", vals - self.slack, -np.inf, 0.0)
+            self.rows.add("peak_lower", vals + self.slack, 0.0, np.inf)
         self.rows.add("peak_chain", self.slack[:, 1:] - self.slack[:, :-1], 0.0, 0.0)
 
     def _add_objective(self) -> None:
@@ -764,6 +787,11 @@ class CycleNLP:
                 w[self.u_index[i]] = acc[:, 1:].mean(axis=1) / scales[2]
         if self.slack_index is not None and self.min_load is not None:
             w[self.slack_index] = slack if slack is not None else self._load_peak_of(w)
+        elif self.slack_index is not None and self.min_state is not None:
+            ch, kind = self.min_state
+            i = self.channels.index(ch)
+            idx = self.u_index[i] if kind == "jerk" else self.x_index[self.ns * i]
+            w[self.slack_index] = slack if slack is not None else np.max(np.abs(w[idx]))
         elif self.slack_index is not None:
             w[self.slack_index] = slack if slack is not None else np.max(np.abs(w[self.accel_index(self.min_channel)]))
         if self.unsteady:  # the lag states of the sampled motion, solved periodically
@@ -788,6 +816,10 @@ class CycleNLP:
         assert self.slack_index is not None
         if self.min_load is not None:
             return float(w[self.slack_index[0]] * self.load_scales[self.min_load])
+        if self.min_state is not None:
+            ch, kind = self.min_state
+            s0, _, s2 = self.scales[ch.name]
+            return float(w[self.slack_index[0]] * (s2 * self.ref.omega if kind == "jerk" else s0))
         return float(w[self.slack_index[0]] * self.scales[self.min_channel.name][2])
 
     def peak_accels(self, w: np.ndarray) -> dict[str, float]:

@@ -26,7 +26,7 @@ from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.model.limits import Limits, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.ipopt import IpoptSolver, NLPResult
-from foilopt.ocp.nlp import LOAD_LIMITS, CycleNLP, peak_goal
+from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
 from foilopt.ocp.quality import (
     LIMIT_TOL,
     Check,
@@ -148,7 +148,7 @@ def min_peak_cycle(
         The minimum-peak NLP.
     """
     limits = limits or resolve_limits(problem, reference_of(problem))
-    if isinstance(ch, str) and ch in LOAD_LIMITS:
+    if isinstance(ch, str) and (ch in LOAD_LIMITS or f"min-{ch}" in MIN_STATE_GOALS):
         goal, name = f"min-{ch}", ch
     else:
         ch = channel(ch) if isinstance(ch, str) else ch

@@ -22,12 +22,11 @@ from foilopt.io.schema import Problem
 from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
-from foilopt.ocp.nlp import LOAD_LIMITS
 from foilopt.ocp.solution import MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer
 from foilopt.progress import bar
 from foilopt.studies.parallel import run_tasks
-from foilopt.studies.swept import limit_name, reference_peak
+from foilopt.studies.swept import limit_name, reference_peak, swept
 
 #: Columns of a front's table, in order.
 FRONT_COLUMNS = (
@@ -144,8 +143,8 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
     name = limit_name(chain.channel)
     ref_peak = reference_peak(problem, chain.channel)
-    if name in LOAD_LIMITS and chain.limits:  # its rows exist only in an NLP built with the limit set
-        problem = with_limits(problem, **{name: float(chain.limits[0])})
+    if swept(chain.channel).structural and chain.limits:  # its rows exist only in an NLP built with it set
+        problem = with_limits(problem, **{swept(chain.channel).key: float(chain.limits[0])})
     limits = resolve_limits(problem, reference_of(problem))
     cache = PointCache(cache_dir)
     opt: Optimizer | None = None  # built on the first point not in the cache

@@ -1,5 +1,5 @@
-"""Pareto fronts of optimal CT against one limit (an acceleration or an actuator load), and the
-beta family beside them."""
+"""Pareto fronts of optimal CT against one limit (an acceleration, an actuator load, a jerk or an
+amplitude: :data:`foilopt.studies.swept.SWEPT`), and the beta family beside them."""
 
 from __future__ import annotations
 
@@ -10,15 +10,16 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.schema import Problem, ProblemError
-from foilopt.model.baseline import load_peaks
+from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
 from foilopt.model.channels import CHANNELS, free_channels
 from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
-from foilopt.model.evaluate import evaluate
+from foilopt.model.evaluate import evaluate, motion_of
+from foilopt.model.limits import with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.solve import min_peak_cycle
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains, split
-from foilopt.studies.swept import SWEPT, reference_peak
+from foilopt.studies.swept import SWEPT, reference_peak, swept
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -40,7 +41,12 @@ def default_channel(problem: Problem) -> str:
 def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
     """Geometrically spaced limits from 3x the harmonic peak down to just above the smallest
     feasible one (or 2% of the harmonic peak, if that is larger); and that smallest limit."""
-    smallest, _, _ = min_peak_cycle(problem, channel_named(channel) if channel in CHANNELS else channel)
+    if channel in CHANNELS:
+        smallest, _, _ = min_peak_cycle(problem, channel_named(channel))
+    else:  # the NLP needs the limit's rows (or its jerk control): built with the limit set, loose
+        s = swept(channel)
+        loose = with_limits(problem, **{s.key: LOOSEST_RATIO * reference_peak(problem, channel)})
+        smallest, _, _ = min_peak_cycle(loose, s.field)
     if not math.isfinite(smallest):
         raise NoAdmissibleCycle(
             f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits"
@@ -113,9 +119,14 @@ def pareto(
     channel = channel or default_channel(problem)
     if channel not in SWEPT:
         raise ProblemError(f"{problem.source}: --limit {channel}: expected one of {', '.join(SWEPT)}")
-    if channel in CHANNELS and channel_named(channel) not in free_channels(problem.motion.kinematics):
+    axis = channel.split("_")[0]  # heave or pitch
+    if (
+        axis in CHANNELS
+        and channel not in ("heave_force", "heave_power", "pitch_torque", "pitch_power")
+        and (channel_named(axis) not in free_channels(problem.motion.kinematics))
+    ):
         raise ProblemError(f"{problem.source}: --limit {channel}: expected a limit the optimiser decides: the "
-                           f"{channel} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
+                           f"{axis} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     smallest = math.nan
     if limits is None:
         values, smallest = front_limits(problem, channel, points)
@@ -170,7 +181,12 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
     def peak(m, profile: str, beta: float | None) -> float:
         if channel in CHANNELS:
             return getattr(m, "peak_heave_accel" if channel == "heave" else "peak_pitch_accel")
-        return load_peaks(p, profile, beta, 1.0)[channel]
+        if channel in LOAD_NAMES:
+            return load_peaks(p, profile, beta, 1.0)[channel]
+        motion = motion_of(p, profile, beta)
+        if channel.endswith("_jerk"):
+            return jerk_peak(motion, CHANNELS[channel.split("_")[0]])
+        return m.heave_amplitude * p.foil.chord if channel == "heave_stroke" else motion.peak("theta")
 
     rows = []
     for b in np.geomspace(0.02, 1.0, betas):

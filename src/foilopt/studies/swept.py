@@ -1,38 +1,73 @@
-"""What a front sweeps: an acceleration limit ("heave", "pitch") or an actuator load limit
-(``heave_force``, ``pitch_torque``, ``heave_power``, ``pitch_power``), with its reference size
-(the harmonic motion's peak) and its axis label."""
+"""What a front sweeps: an acceleration limit ("heave", "pitch"), an actuator load limit
+(``heave_force``, ``pitch_torque``, ``heave_power``, ``pitch_power``), a jerk limit
+(``heave_jerk``, ``pitch_jerk``) or a position limit (``heave_stroke``, ``pitch_amplitude``), with
+its reference size (the harmonic motion's peak) and its axis label."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import reference_peak as limit_reference_peak
-from foilopt.model.channels import CHANNELS, channel
 from foilopt.model.limits import LIMIT_UNITS
-from foilopt.ocp.nlp import LOAD_LIMITS
-
-#: Every limit a front can sweep.
-SWEPT = ("heave", "pitch", *LOAD_LIMITS)
-_LABELS = {"heave_force": "heave actuator force", "pitch_torque": "pitch actuator torque",
-           "heave_power": "heave drive power", "pitch_power": "pitch drive power"}  # fmt: skip
 
 
-def limit_name(swept: str) -> str:
+@dataclass(frozen=True)
+class Swept:
+    """One limit a front can sweep.
+
+    Attributes
+    ----------
+    field : str
+        Its :class:`~foilopt.model.limits.Limits` field (SI).
+    key : str
+        The name :func:`~foilopt.model.limits.with_limits` takes for it in SI.
+    label : str
+        What it bounds, in words.
+    structural : bool
+        Whether an NLP has rows for it only when built with it set (all but the accelerations).
+    """
+
+    field: str
+    key: str
+    label: str
+    structural: bool = True
+
+
+SWEPT: dict[str, Swept] = {
+    "heave": Swept("heave_accel", "heave_accel", "heave acceleration", structural=False),
+    "pitch": Swept("pitch_accel", "pitch_accel", "pitch acceleration", structural=False),
+    "heave_force": Swept("heave_force", "heave_force", "heave actuator force"),
+    "pitch_torque": Swept("pitch_torque", "pitch_torque", "pitch actuator torque"),
+    "heave_power": Swept("heave_power", "heave_power", "heave drive power"),
+    "pitch_power": Swept("pitch_power", "pitch_power", "pitch drive power"),
+    "heave_jerk": Swept("heave_jerk", "heave_jerk", "heave jerk"),
+    "pitch_jerk": Swept("pitch_jerk", "pitch_jerk", "pitch jerk"),
+    "heave_stroke": Swept("heave_amplitude", "heave_stroke", "heave stroke max |h|"),
+    "pitch_amplitude": Swept("pitch_amplitude", "pitch_amplitude", "pitch amplitude max |theta|"),
+}
+
+
+def swept(name: str) -> Swept:
+    """The swept limit called ``name`` (a key of :data:`SWEPT`)."""
+    try:
+        return SWEPT[name]
+    except KeyError:
+        raise ValueError(f"limit {name!r}: expected one of {', '.join(SWEPT)}") from None
+
+
+def limit_name(name: str) -> str:
     """The :class:`~foilopt.model.limits.Limits` field a swept name sets (``heave`` -> ``heave_accel``)."""
-    if swept in CHANNELS:
-        return channel(swept).accel_limit
-    if swept in LOAD_LIMITS:
-        return swept
-    raise ValueError(f"limit {swept!r}: expected one of {', '.join(SWEPT)}")
+    return swept(name).field
 
 
-def reference_peak(problem: Problem, swept: str) -> float:
-    """The reference harmonic motion's peak of the swept quantity (SI): h0 omega^2, theta0 omega^2,
-    or its actuator load (:func:`foilopt.model.baseline.reference_peak`)."""
-    return limit_reference_peak(problem, limit_name(swept))
+def reference_peak(problem: Problem, name: str) -> float:
+    """The reference harmonic motion's peak of the swept quantity (SI)
+    (:func:`foilopt.model.baseline.reference_peak`)."""
+    return limit_reference_peak(problem, limit_name(name))
 
 
-def axis_label(swept: str) -> tuple[str, str]:
+def axis_label(name: str) -> tuple[str, str]:
     """``(what, unit)`` of the swept limit, e.g. ``("heave acceleration", "m/s^2")``."""
-    name = limit_name(swept)
-    what = f"{swept} acceleration" if swept in CHANNELS else _LABELS[swept]
-    return what, LIMIT_UNITS[name]
+    s = swept(name)
+    return s.label, LIMIT_UNITS[s.field]
