@@ -91,3 +91,19 @@ def test_front_against_the_heave_force():
     assert smallest == pytest.approx(min_peak_cycle(p, "heave_force")[0])
     assert foilopt.optimize(p, heave_force=1.01 * smallest, mesh_check=False).has_numbers
     assert foilopt.optimize(p, heave_force=0.99 * smallest, mesh_check=False).status == "infeasible"
+
+
+def test_sweep_over_a_load_limit():
+    from foilopt.io.schema import ProblemError
+
+    p = RIG.replace(intervals=40, rescore=False, **{"sweep.strouhal": [0.3, 0.4], "sweep.limit": "heave_force",
+                                                      "sweep.limit_ratio": [1.0, 2.0]})  # fmt: skip
+    table = foilopt.sweep(p, mesh_check=False)
+    assert list(table.status) == ["optimal"] * 4 and set(table.swept_limit) == {"heave_force"}
+    assert np.all(table.peak_heave_force <= table.limit * (1 + 1e-6))
+    for _, chain in table.groupby("strouhal"):
+        assert list(chain.limit_ratio) == [2.0, 1.0] and chain.ct.iloc[0] >= chain.ct.iloc[1]
+    with pytest.raises(ProblemError, match="limit and limit_ratio together"):
+        RIG.replace(**{"sweep.limit": "heave_force"})
+    with pytest.raises(ProblemError, match="pitch is prescribed in pitch-harmonic mode"):
+        foilopt.sweep(RIG.replace(**{"sweep.limit": "pitch_jerk", "sweep.limit_ratio": [1.0]}))

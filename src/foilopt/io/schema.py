@@ -435,7 +435,10 @@ class ParetoSection(Section):
     )  # fmt: skip
 
 
-SWEEP_AXES = ("strouhal", "heave_amplitude", "alpha_max_deg", "heave_accel_ratio", "pitch_accel_ratio")
+SWEEP_AXES = ("strouhal", "heave_amplitude", "alpha_max_deg", "heave_accel_ratio", "pitch_accel_ratio", "limit_ratio")
+#: What ``[sweep] limit`` (and ``[pareto] limit``) may name besides the accelerations.
+OTHER_LIMITS = ("heave_force", "pitch_torque", "heave_power", "pitch_power", "heave_jerk", "pitch_jerk",
+                "heave_stroke", "pitch_amplitude")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -459,6 +462,13 @@ class SweepSection(Section):
     pitch_accel_ratio: tuple[float, ...] | None = option(
         None, unit="-", doc="pitch acceleration limits over theta0 omega^2", lo=0, hi=1e4, lo_open=True
     )
+    limit: str | None = option(
+        None, unit="-", doc="chain over another limit than an acceleration: its values are limit_ratio times the "
+        "harmonic motion's peak of it", choices=OTHER_LIMITS,
+    )  # fmt: skip
+    limit_ratio: tuple[float, ...] | None = option(
+        None, unit="-", doc="values of [sweep] limit over the harmonic motion's peak of it", lo=0, hi=1e4, lo_open=True
+    )
     map_axes: tuple[str, ...] | None = option(
         None, unit="-", doc="the two axes of the gain map (default: the first two that vary)", choices=SWEEP_AXES
     )
@@ -467,6 +477,10 @@ class SweepSection(Section):
         axes = self.map_axes
         if axes is not None and (len(axes) != 2 or axes[0] == axes[1]):
             self._fail("map_axes", list(axes), "two different axis names")
+        if (self.limit is None) != (self.limit_ratio is None):
+            self._fail("limit_ratio" if self.limit is not None else "limit",
+                       list(self.limit_ratio) if self.limit_ratio else None,
+                       "limit and limit_ratio together (which limit, and its ratios)")  # fmt: skip
 
 
 SECTIONS: dict[str, type[Section]] = {

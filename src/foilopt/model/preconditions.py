@@ -50,6 +50,18 @@ def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
     sw = problem.sweep
     mode = problem.motion.kinematics
     given = [ch for ch in CHANNELS.values() if getattr(sw, ch.ratio_key) is not None]
+    if sw.limit is not None:  # another limit than an acceleration: [sweep] limit and limit_ratio
+        if given:
+            _fail(problem, f"[sweep] {given[0].ratio_key}", list(getattr(sw, given[0].ratio_key)),
+                  f"one swept limit, not both it and [sweep] limit = {sw.limit!r}")  # fmt: skip
+        axis = sw.limit.split("_")[0]
+        drives_prescribed = sw.limit.endswith(("_jerk", "_stroke", "_amplitude"))
+        if drives_prescribed and CHANNELS[axis] not in free_channels(mode):
+            _fail(problem, "[sweep] limit", sw.limit, f"a limit the optimiser decides: the {axis} is prescribed in "
+                  f"{mode} mode")  # fmt: skip
+        axes = {key: tuple(getattr(sw, key) or (getattr(problem.motion, key),)) for key in DESIGN_AXES}
+        axes["limit_ratio"] = tuple(sorted(sw.limit_ratio, reverse=True))
+        return axes, "limit_ratio"
     if len(given) == 2:
         _fail(problem, "[sweep] pitch_accel_ratio", list(sw.pitch_accel_ratio), "one swept limit, not both")
     ch = given[0] if given else (CHANNELS["pitch"] if mode == "heave-harmonic" else CHANNELS["heave"])

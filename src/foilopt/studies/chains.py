@@ -30,8 +30,8 @@ from foilopt.studies.swept import limit_name, reference_peak, swept
 
 #: Columns of a front's table, in order.
 FRONT_COLUMNS = (
-    "limit", "limit_ratio", "status", "ct", "cp", "efficiency", "intervals", "achieved_strouhal", "baseline_profile", "baseline_beta",
-    "baseline_scale", "baseline_ct", "baseline_efficiency", "gain", "ct_panel", "efficiency_panel", "baseline_ct_panel",
+    "limit", "limit_ratio", "status", "ct", "cp", "efficiency", "intervals", "achieved_strouhal", "peak_heave_force",
+    "peak_pitch_torque", "baseline_profile", "baseline_beta", "baseline_scale", "baseline_ct", "baseline_efficiency", "gain", "ct_panel", "efficiency_panel", "baseline_ct_panel",
     "gain_panel", "confirmed", "slope", "converged", "mesh_change", "iterations", "solve_time", "attempts", "message",
 )  # fmt: skip
 

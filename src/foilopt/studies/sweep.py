@@ -7,24 +7,24 @@ import pandas as pd
 
 from foilopt.io.schema import SWEEP_AXES, Problem, ProblemError
 from foilopt.model.channels import CHANNELS
-from foilopt.model.evaluate import reference_of
 from foilopt.model.preconditions import DESIGN_AXES, check_problem, sweep_grid, sweep_points
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains
 from foilopt.studies.pareto import rescore_flags
+from foilopt.studies.swept import reference_peak
 
 
 def sweep_chains(problem: Problem, mesh_check: bool = True) -> list[Chain]:
     """One chain per (St, h0/c, alpha_max) of the ``[sweep]`` grid, over the limit ratios loose
     to tight (the grid as :func:`foilopt.model.preconditions.sweep_grid` validates it)."""
     axes, ratio_key = sweep_grid(problem)
-    ch = next(c for c in CHANNELS.values() if c.ratio_key == ratio_key)
+    name = problem.sweep.limit or next(c.name for c in CHANNELS.values() if c.ratio_key == ratio_key)
     chains = []
     for point in sweep_points(problem):
-        peak = ch.reference_peak(reference_of(point))
+        peak = reference_peak(point, name)
         limits = tuple(r * peak for r in axes[ratio_key])
         tags = tuple((k, getattr(point.motion, k)) for k in DESIGN_AXES)
         flags = tuple(rescore_flags(problem, len(limits)))
-        chains.append(Chain(point.to_dict(), ch.name, limits, tags=tags, mesh_check=mesh_check, rescore=flags))
+        chains.append(Chain(point.to_dict(), name, limits, tags=tags, mesh_check=mesh_check, rescore=flags))
     return chains
 
 
@@ -70,6 +70,9 @@ def sweep(
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
                       label=f"sweep {problem.name}")  # fmt: skip
     df = pd.DataFrame(rows)
+    if ratio_key == "limit_ratio":  # [sweep] limit: the front's own limit_ratio column is the axis
+        df.insert(3, "swept_limit", problem.sweep.limit)
+        return df[[*DESIGN_AXES, "swept_limit", *FRONT_COLUMNS]]
     df.insert(3, ratio_key, df["limit_ratio"])
     return df[[*DESIGN_AXES, ratio_key, *FRONT_COLUMNS]]
 
