@@ -101,3 +101,19 @@ def test_export_cli(tmp_path):
     code = main(["export", str(f), "--out", str(tmp_path / "j"), "--quiet", "--format", "json"])
     data = json.loads((tmp_path / "j" / "ex" / "setpoints.json").read_text())
     assert code == 0 and len(data["data"]["t"]) == data["samples_per_cycle"]
+
+
+def test_evaluate_a_motion_against_the_optimum(tmp_path):
+    """The exported setpoints, evaluated as a measured motion, score as the optimum does."""
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n')
+    assert main(["export", str(f), "--out", str(tmp_path), "--quiet"]) == 0
+    sp = pd.read_csv(tmp_path / "m" / "setpoints.csv")
+    sp[["t", "h", "theta"]].to_csv(tmp_path / "motion.csv", index=False)
+    code = main(["evaluate", str(f), "--motion", str(tmp_path / "motion.csv"), "--optimum", "--model", "quasi-steady",
+                 "--out", str(tmp_path), "--quiet"])  # fmt: skip
+    assert code == 0
+    table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
+    assert len(table) == 2 and table.motion.iloc[1].startswith("optimum")
+    assert table.ct.iloc[0] == pytest.approx(table.ct.iloc[1], rel=1e-4)
+    assert (tmp_path / "m" / "evaluate.png").stat().st_size > 10_000

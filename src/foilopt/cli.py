@@ -250,11 +250,14 @@ def cmd_evaluate(
     profile: str | None = None,
     beta: float | None = None,
     models: tuple[str, ...] = ("quasi-steady", "unsteady", "panel"),
+    optimum: bool = False,
 ) -> int:
-    """Score a measured or hand-made motion (``--motion``) or a profile by the force models."""
+    """Score a measured or hand-made motion (``--motion``) or a profile by the force models; with
+    ``optimum``, the problem's optimum beside it (table rows and one plot, evaluate.png)."""
     import pandas as pd
 
-    from foilopt.io.results import provenance, write_csv, write_json
+    from foilopt import plots
+    from foilopt.io.results import provenance, write_csv, write_figure, write_json
     from foilopt.model.evaluate import evaluate
     from foilopt.model.motion import evaluate_motion, motion_trajectory
     from foilopt.model.scoring import score_trajectory
@@ -273,19 +276,34 @@ def cmd_evaluate(
         except ValueError as exc:
             raise ProblemError(f"{problem.source}: {exc}") from None
         traj, label = metrics.trajectory, metrics.profile
+    scored = [(label, traj, metrics, metrics.trajectory)]  # (name, scored motion, metrics, what is drawn)
+    if optimum:
+        from foilopt.ocp.solve import optimize
+
+        sol = optimize(problem)
+        interrupt.check()
+        if not sol.has_numbers:
+            _say(f"{problem.source}: the optimum: {sol.status}: {sol.message}; not compared")
+        else:
+            opt_metrics = evaluate_motion(problem, sol.trajectory.t, sol.trajectory.h, sol.trajectory.theta,
+                                          "quasi-steady")  # fmt: skip
+            scored.append((f"optimum [{sol.status}]", sol.trajectory, opt_metrics, sol.trajectory))
     rows = []
-    for model in models:
-        s = score_trajectory(problem, traj, model)  # type: ignore[arg-type]
-        rows.append({"motion": label, "model": model, "ct": s.ct, "cp": s.cp, "efficiency": s.efficiency,
-                     "peak_heave_accel": metrics.peak_heave_accel, "peak_pitch_accel": metrics.peak_pitch_accel,
-                     "heave_amplitude": metrics.heave_amplitude, "max_alpha_deg": metrics.max_alpha_deg,
-                     "max_alpha_eff_deg": metrics.max_alpha_eff_deg, "run_time": s.run_time})  # fmt: skip
+    for name, tr, m, _ in scored:
+        for model in models:
+            s = score_trajectory(problem, tr, model)  # type: ignore[arg-type]
+            rows.append({"motion": name, "model": model, "ct": s.ct, "cp": s.cp, "efficiency": s.efficiency,
+                         "peak_heave_accel": m.peak_heave_accel, "peak_pitch_accel": m.peak_pitch_accel,
+                         "heave_amplitude": m.heave_amplitude, "max_alpha_deg": m.max_alpha_deg,
+                         "max_alpha_eff_deg": m.max_alpha_eff_deg, "run_time": s.run_time})  # fmt: skip
     table = pd.DataFrame(rows)
     folder = out / problem.name
     write_csv(folder / "evaluate.csv", table)
+    write_figure(folder / "evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
     write_json(folder / "evaluate.json", provenance(problem, motion=label, rows=rows))
     if not quiet:
-        print(table[["model", "ct", "cp", "efficiency"]].to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+        print(table[["motion", "model", "ct", "cp", "efficiency"]].to_string(index=False,
+                                                                           float_format=lambda v: f"{v:.4f}"))  # fmt: skip
         _say(f"evaluate: {label}: peak heave accel {metrics.peak_heave_accel:.4g} m/s^2, peak pitch accel "
              f"{metrics.peak_pitch_accel:.4g} rad/s^2, max |alpha| {metrics.max_alpha_deg:.3g} deg; wrote {folder}/")  # fmt: skip
     return EXIT_OK
@@ -591,6 +609,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--beta", type=float, default=None, help="slope factor of --profile modified")
     ev.add_argument("--model", choices=("quasi-steady", "unsteady", "panel", "all"), default="all",
                     help="force model (default: all three)")  # fmt: skip
+    ev.add_argument("--optimum", action="store_true",
+                    help="solve the problem too and compare its optimum with the motion (rows and evaluate.png)")  # fmt: skip
     study("crosscheck", "the optimum, its baseline and the paper's profiles scored by all three force models")
     study("solve", "maximise thrust under the limits: one periodic cycle as an NLP, verified")
     sz = study("size", "the smallest limit (an acceleration or an actuator load) that still gives a CT target")
@@ -698,7 +718,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             extra = {"ct": args.ct, "limit": args.limit}
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
-            extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models}
+            extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models,
+                     "optimum": args.optimum}  # fmt: skip
         return run_study(str(args.file), args.command, args.out, args.quiet, overrides, **extra)
     except (ProblemError, FolderInUse) as exc:
         _say(f"error: {exc}")

@@ -230,6 +230,37 @@ def forces(solution, baseline=None, baseline_label: str = "baseline"):
     return fig
 
 
+def motions(problem, curves: dict):
+    """Several motions over one cycle on shared axes: h/c, theta, alpha, thrust and the heave
+    actuator's force (e.g. a measured motion against the optimum).
+
+    Parameters
+    ----------
+    problem : Problem
+        The case (its period and chord).
+    curves : dict
+        Label -> trajectory DataFrame (columns of :func:`foilopt.evaluate`'s trajectories).
+    """
+    period, chord, span = reference_of(problem).period, problem.foil.chord, problem.foil.span
+    panels = [("h", "h / c", lambda v: v / chord), ("theta", "theta (deg)", np.degrees),
+              ("alpha", "alpha (deg)", np.degrees), ("thrust", "thrust (N)", lambda v: v * span),
+              ("heave_force", "heave actuator\nforce (N)", lambda v: v)]  # fmt: skip
+    fig = Figure(figsize=(8, 9))
+    axes = fig.subplots(len(panels), 1, sharex=True)
+    styles = [("tab:red", "-"), ("black", "--"), ("tab:blue", "-."), ("tab:green", ":")]
+    for ax, (col, ylabel, fn) in zip(axes, panels, strict=True):
+        for i, (label, tr) in enumerate(curves.items()):
+            color, ls = styles[i % len(styles)]
+            ax.plot(tr.t / period, fn(tr[col].to_numpy()), color=color, ls=ls, lw=1.3, label=label)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("t / T")
+    fig.suptitle(f"{problem.name}: motions over one cycle (T = {period:.4g} s)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 #: How each status is drawn: optimal filled, anything else hollow (and said so in the legend).
 STATUS_MARKERS = {"optimal": "o", "unconfirmed": "P", "unconverged": "s", "acceptable": "D", "infeasible": "x",
                   "failed": "X"}  # fmt: skip
