@@ -27,7 +27,7 @@ def _peak(sol, column):
     return float(np.max(values)) if column.endswith("power") else float(np.max(np.abs(values)))
 
 
-@pytest.mark.parametrize("name", ["heave_force", "pitch_torque", "heave_power"])
+@pytest.mark.parametrize("name", ["heave_force", "pitch_torque", "heave_power", "pitch_power"])
 def test_load_limit_holds_binds_and_costs_thrust(unlimited, name):
     limit = 0.85 * _peak(unlimited, name)
     sol = foilopt.optimize(RIG, mesh_check=False, rescore=False, **{name: limit})

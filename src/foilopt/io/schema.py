@@ -310,6 +310,7 @@ class LimitsSection(Section):
         lo_open=True,
     )
     heave_rate: float | None = option(None, unit="m/s", doc="max |hdot|", lo=0, hi=1e4, lo_open=True)
+    pitch_rate: float | None = option(None, unit="rad/s", doc="max |thetadot|", lo=0, hi=1e5, lo_open=True)
     heave_jerk: float | None = option(
         None, unit="m/s^3", doc="max |dhddot/dt|: the heave acceleration becomes continuous (piecewise linear)",
         lo=0, hi=1e9, lo_open=True,
@@ -325,7 +326,6 @@ class LimitsSection(Section):
     pitch_amplitude_deg: float | None = option(
         None, unit="deg", doc="max |theta| (heave-harmonic and free modes)", lo=0, hi=90, lo_open=True, hi_open=True
     )
-    pitch_rate: float | None = option(None, unit="rad/s", doc="max |thetadot|", lo=0, hi=1e5, lo_open=True)
     heave_force: float | None = option(
         None, unit="N", doc="max |F_h|, the heave actuator's force on the foil (m hddot - span x lateral force)",
         lo=0, hi=1e9, lo_open=True,
