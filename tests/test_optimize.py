@@ -37,7 +37,7 @@ def test_paper_case_is_optimal_and_verified(paper_solution):
     assert s.status == "optimal" and s.success and s.ipopt_status == "Solve_Succeeded" and s.message == ""
     assert s.limits_hold and all(v <= LIMIT_TOL * 15 for v in s.max_violation.values())
     assert abs(s.objective_dense / s.ct - 1) < CT_TOL
-    assert s.intervals == 100 and all(c.passed for c in s.checks)
+    assert s.intervals == 200 and all(c.passed for c in s.checks)  # N = 100 judged against 50 failed: refined
     assert s.converged and abs(s.mesh_change) < 1e-3
     assert abs(s.regularization_change) < 1e-4
     assert s.baseline_beta == pytest.approx(0.6366, abs=1e-3)
@@ -80,7 +80,7 @@ def test_dense_trajectory_is_a_consistent_cycle_within_the_limits(paper_solution
     assert np.max(np.abs(hddot)) == pytest.approx(s.limits.heave_accel, rel=1e-7)  # binds (to the barrier)
     ct, _, _, _ = cycle_means(s.problem, tr.t.to_numpy(), {c: tr[c].to_numpy() for c in tr.columns})
     assert ct == pytest.approx(s.ct, rel=CT_TOL)
-    assert len(tr) == s.problem.solver.intervals * s.problem.solver.verify_factor
+    assert len(tr) == s.intervals * s.problem.solver.verify_factor
 
 
 @pytest.mark.parametrize("ratio", [0.85, 1.0, 1.3, 2.0])

@@ -629,7 +629,9 @@ def build_parser() -> argparse.ArgumentParser:
         p = study(name, help)
         p.add_argument("--jobs", type=int, default=1, help="parallel worker processes (default 1)")
         p.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port")
-        p.add_argument("--no-mesh-check", action="store_true", help="skip the 2N mesh re-solve at each point")
+        p.add_argument(
+            "--no-mesh-check", action="store_true", help="skip the mesh check (the N/2 or 2N solve) at each point"
+        )
     pa = sub.choices["pareto"]
     pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
     pa.add_argument("--limit", choices=SWEPT_NAMES, default=None,

@@ -400,8 +400,14 @@ class SolverSection(Section):
         20, unit="-", doc="dense verification grid: this many uniform cells per mesh interval", lo=20, hi=400
     )
     mesh_tol: float = option(
-        1e-3, unit="-", doc="converged when the objective changes by less than this from N to 2N intervals",
-        lo=1e-9, hi=0.5,
+        1e-3, unit="-", doc="converged when the objective changes by less than this between the two meshes of the "
+        "mesh check", lo=1e-9, hi=0.5,
+    )  # fmt: skip
+    mesh_estimate: str = option(
+        "half", unit="-", doc="how the mesh check judges a mesh: against a solve on half its intervals, reporting the finer "
+        "mesh of the pair that passes (its change bounded the error of the reported CT at 39/40 points of "
+        "paper-st04), or against a re-solve on twice its intervals, reporting the coarser (the change "
+        "understated that error at 40/40)", choices=("half", "double"),
     )  # fmt: skip
     max_intervals: int | None = option(
         None, unit="-", doc="refine the mesh (doubling N) up to this many intervals (unset: 8 x intervals)",

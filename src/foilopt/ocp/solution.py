@@ -47,7 +47,7 @@ class Solution:
     ----------
     status : {"optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"}
         ``optimal``: Ipopt's ``Solve_Succeeded``, every dense-grid check passed, where the
-        mesh check ran the objective changed by less than ``[solver] mesh_tol`` from N to 2N
+        mesh check ran the objective changed by less than ``[solver] mesh_tol`` from N/2 to N
         intervals (refined up to ``[solver] max_intervals``), and where the panel method
         re-scored it (``[panel] rescore``) it confirms the gain over the baseline (the optimum
         is at least as good as the baseline there too). A verified *local* optimum: the NLP is
@@ -106,7 +106,10 @@ class Solution:
     objective_dense : float
         The objective recomputed by the NumPy evaluation path on the dense grid (-).
     mesh_change : float
-        Relative change of the objective from ``intervals`` to twice as many; where
+        Relative change of the objective from half of ``intervals`` to ``intervals``
+        (``[solver] mesh_estimate = "half"``, the default: an estimate of the reported objective's
+        error, which bounded it against N = 800 at 39 of 40 points of paper-st04); with
+        ``"double"``, from ``intervals`` to twice as many (which understated it at 40 of 40); where
         ``max_intervals`` stopped the refinement, from half as many to ``intervals`` (the finest
         mesh solved). NaN if the mesh check did not run.
     converged : bool or None

@@ -194,8 +194,8 @@ class Optimizer:
         The case; its ``[limits]`` are the default limits of :meth:`solve` and decide which
         state limits the NLP checks between nodes.
     mesh_check : bool
-        Re-solve every optimum on 2N intervals, refining while the objective changes by more
-        than ``[solver] mesh_tol`` (up to ``[solver] max_intervals``), and once without the
+        Check every optimum's mesh against N/2 (or 2N: ``[solver] mesh_estimate``), refining
+        while the objective changes by more than ``[solver] mesh_tol`` (up to ``[solver] max_intervals``), and once without the
         anti-chattering penalty. Without it ``converged`` is None (unknown).
 
     Raises
@@ -314,6 +314,10 @@ class Optimizer:
         """
         tol, finest = self.problem.solver.mesh_tol, self.problem.solver.finest
         f["meshes"][coarse.intervals] = coarse
+        if self.problem.solver.mesh_estimate == "half" and coarse.intervals % 2 == 0 and coarse.intervals >= 16:
+            found = self._refine_from_half(f, limits, coarse, warm)
+            if found is not None:
+                return found
         change, against = math.nan, 2 * coarse.intervals
         while True:
             n_fine = 2 * coarse.intervals
@@ -336,9 +340,46 @@ class Optimizer:
             f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} above {tol:g}; refined to {n_fine}")
             coarse, against = fine, coarse.intervals
 
+    def _refine_from_half(
+        self, f: dict, limits: Limits, mesh: MeshSolve, warm: Solution | None
+    ) -> tuple[MeshSolve, float, int] | None:
+        """``[solver] mesh_estimate = "half"``: judge each mesh by the objective's change from half
+        its intervals (a solve on N/2 costs about a fifth of one on 2N), doubling until a mesh
+        passes, and report that mesh: the finer of the pair, its error estimated from below.
+        None where the half-mesh solve fails (the doubling check takes over)."""
+        tol, finest = self.problem.solver.mesh_tol, self.problem.solver.finest
+        half = self._solve_on(mesh.intervals // 2, limits, mesh, warm)
+        if not half.result.success:
+            f["notes"].append(f"solve on {half.intervals} intervals: {half.result.return_status}; checked on 2N")
+            return None
+        f["meshes"][half.intervals] = half
+        coarse, fine = half, mesh
+        while True:
+            nlp_c, nlp_f = self.transcribed(coarse.intervals).nlp, self.transcribed(fine.intervals).nlp
+            change = (
+                objective_of(nlp_f, fine.result.w, self.objective)
+                / objective_of(nlp_c, coarse.result.w, self.objective)
+                - 1
+            )
+            n_next = 2 * fine.intervals
+            if abs(change) < tol:
+                return fine, change, coarse.intervals
+            if n_next > finest:
+                f["notes"].append(f"mesh not refined beyond N = {fine.intervals} ([solver] max_intervals = {finest})")
+                return fine, change, coarse.intervals
+            f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} above {tol:g}; "
+                              f"refined to {n_next}")  # fmt: skip
+            nxt = self._solve_on(n_next, limits, fine, warm)
+            f["meshes"][n_next] = nxt
+            if not nxt.result.success:
+                f["notes"].append(f"re-solve on {n_next} intervals: {nxt.result.return_status}")
+                return fine, math.nan, n_next
+            coarse, fine = fine, nxt
+
     def _solve_on(self, intervals: int, limits: Limits, coarse: MeshSolve, warm: Solution | None) -> MeshSolve:
         """Solve on ``intervals`` intervals: warm from the neighbouring point's solution on that
-        mesh when there is one, else from the coarser solution interpolated."""
+        mesh when there is one, else from another mesh's solution (``coarse``, finer or coarser)
+        interpolated."""
         tr = self.transcribed(intervals)
         prev = warm.meshes.get(intervals) if warm is not None else None
         res = None
@@ -349,7 +390,10 @@ class Optimizer:
             nlp_c = self.transcribed(coarse.intervals).nlp
             t, st = nlp_c.dense(coarse.result.w, self.problem.solver.verify_factor)
             w0 = tr.nlp.pack(t, st)
-            res, backoff = _solve_with_backoff(tr, limits, w0, self.floor, backoff=_finer_backoff(coarse.backoff))
+            ratio = intervals / coarse.intervals
+            res, backoff = _solve_with_backoff(
+                tr, limits, w0, self.floor, backoff=_rescaled_backoff(coarse.backoff, ratio)
+            )
         return MeshSolve(intervals, res, backoff)
 
     def solve(
@@ -478,13 +522,17 @@ class Optimizer:
                 f"other limits, {best:.4g} (at CT >= 0.001)")  # fmt: skip
 
 
-def _finer_backoff(backoff: dict) -> dict:
-    """A back-off for twice the intervals, from a coarser mesh's: what a check point misses
-    between nodes scales with the square of the spacing (a quarter), and a per-interval
-    back-off goes to both halves of its interval."""
+def _rescaled_backoff(backoff: dict, ratio: float) -> dict:
+    """A back-off for ``ratio`` times the intervals (2 or 1/2), from another mesh's: what a check
+    point misses between nodes scales with the square of the spacing, and a per-interval back-off
+    goes to both halves of its interval (or the larger of two goes to their union)."""
     out = {}
     for key, value in backoff.items():
-        out[key] = np.repeat(np.asarray(value, dtype=float) / 4, 2).tolist() if isinstance(value, list) else value / 4
+        if isinstance(value, list):
+            arr = np.asarray(value, dtype=float)
+            out[key] = (np.repeat(arr / 4, 2) if ratio > 1 else 4 * arr.reshape(-1, 2).max(axis=1)).tolist()
+        else:
+            out[key] = value / 4 if ratio > 1 else 4 * value
     return out
 
 
@@ -512,9 +560,9 @@ def optimize(
     problem : Problem
         The case; ``[limits]``, ``[objective]`` and ``[solver]`` set up the NLP.
     mesh_check : bool
-        Re-solve on 2N intervals (refining the mesh while the objective still changes by more
-        than ``[solver] mesh_tol``) and without the anti-chattering penalty. The dense-grid
-        check always runs.
+        Check the mesh against N/2 or 2N intervals (``[solver] mesh_estimate``; refining while
+        the objective still changes by more than ``[solver] mesh_tol``) and without the
+        anti-chattering penalty. The dense-grid check always runs.
     rescore : bool, optional
         Re-score the optimum and its baseline by the 2-D panel method (``ct_panel``,
         ``gain_panel``, ``confirmed``); default ``[panel] rescore`` (true).
