@@ -84,6 +84,9 @@ def test_truncation_of_the_optimum(sol):
     assert abs(many.ct_change) < 1e-4
     # a series cannot follow an acceleration that jumps: its peak overshoots the limit (Gibbs)
     assert many.excess["heave_accel"] > 0.01
+    # every limit's quantity is reported, the actuators' among them (their peaks near the optimum's)
+    assert many.peaks["heave_force"] == pytest.approx(sol.actuators["peak_heave_force"], rel=0.1)
+    assert set(many.peaks) >= {"heave_jerk", "pitch_amplitude", "pitch_torque", "heave_power", "alpha"}
 
 
 def test_export_cli(tmp_path):

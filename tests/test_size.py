@@ -34,6 +34,11 @@ def test_size_out_of_reach_reports_the_largest_ct():
     assert sz.status == "unreachable" and sz.best_ct == pytest.approx(best.ct)
 
 
+def test_size_refuses_an_efficiency_floor():
+    with pytest.raises(foilopt.ProblemError, match="min_efficiency = 0.5: expected none"):
+        smallest_limit_for(P.replace(min_efficiency=0.5), 1.0, "heave_accel")
+
+
 def test_size_cli(tmp_path, capsys):
     f = tmp_path / "s.toml"
     f.write_text('name = "s"\n[solver]\nintervals = 60\n[panel]\nrescore = false\n')

@@ -14,6 +14,10 @@ drive does work on the foil, negative when the foil drives it back (a drive abso
 braking resistor or regenerates it; the power limits bound the positive side only). Over a
 cycle the inertial parts average to zero, so the mean powers add up to the power the foil puts
 into the fluid, ``s * power``.
+
+Assumptions: the heave is horizontal or the weight is carried apart from the actuator (gravity
+and buoyancy, (m - rho V) g, are not in F_h), and the pitching parts' centre of mass is on the
+pivot (no coupling of the heave acceleration into the torque, m_p x_cg hddot).
 """
 
 from __future__ import annotations

@@ -451,9 +451,13 @@ class CycleNLP:
             Z_mid = ca.horzcat(*[Z[:, k * (d + 1) : (k + 1) * (d + 1)] @ self.basis_mid.T for k in range(N)])
             args = [ca.vertcat(a, z) for a, z in zip(args, (Z, Z_mid, self.Zs[:, nxt]), strict=True)]
             self._lag_fn = ca.Function("lag_nodes", [self.w], [Z])
+        if self.jerk:  # the acceleration is continuous: an interval's end row is the next start's (degenerate)
+            args = args[:2]
         vals = ca.horzcat(*[fn.map(int(a.shape[1]))(a) for a in args])
         # the interval each row checks: nodes and midpoints (d + 1 of each per interval), then ends
-        self.load_interval = np.concatenate([np.repeat(np.arange(N), d + 1)] * 2 + [np.arange(N)])
+        self.load_interval = np.concatenate(
+            [np.repeat(np.arange(N), d + 1)] * 2 + ([] if self.jerk else [np.arange(N)])
+        )
         self.load_rows: dict = {}
         for name in self.load_limits:
             i = LOAD_LIMITS.index(name)
@@ -640,6 +644,8 @@ class CycleNLP:
             for row in range(self.ns):  # with a jerk limit, the acceleration (row 2) is a state
                 idx = self.x_index[self.ns * i + row]
                 lbx[idx], ubx[idx] = -lim[ch.name][row], lim[ch.name][row]
+            if not self.jerk and math.isfinite(limits.jerk(ch)):
+                raise ValueError(f"this NLP was built without a jerk limit: build it with {ch.jerk_limit} set")
             u = limits.jerk(ch) / (self.scales[ch.name][2] * self.ref.omega) if self.jerk else lim[ch.name][2]
             lbx[self.u_index[i]], ubx[self.u_index[i]] = -u, u
         if self.mode == "free":

@@ -125,9 +125,9 @@ class Truncation:
     ct_change : float
         Its CT over the optimum's, minus 1 (-).
     peaks : dict
-        Peak ``heave_accel`` (m/s^2), ``pitch_accel`` (rad/s^2), ``heave_rate`` (m/s),
-        ``pitch_rate`` (rad/s), ``heave_amplitude`` (m), ``alpha`` and ``alpha_eff`` (rad) of
-        the truncated motion.
+        Peaks of the truncated motion, by the names of the limits (SI): accelerations, jerks,
+        rates, ``heave_amplitude`` (m) and ``pitch_amplitude`` (rad), ``alpha`` and
+        ``alpha_eff`` (rad), the actuators' force and torque and delivered powers.
     excess : dict
         For each limit of the solve (and alpha_max): peak over limit, minus 1 (> 0: violated).
     """
@@ -164,9 +164,17 @@ def fourier(sol, harmonics: int, samples: int = 4096) -> Truncation:
     _, st = one_cycle(sol, samples)
     heave = FourierSeries.fit(st["h"], period, harmonics)
     pitch = FourierSeries.fit(st["theta"], period, harmonics)
-    m = evaluate_trajectory(sol.problem, truncated_motion(sol.problem, heave, pitch), sol.problem.model.forces)
+    truncated = truncated_motion(sol.problem, heave, pitch)
+    m = evaluate_trajectory(sol.problem, truncated, sol.problem.model.forces)
     tr = m.trajectory
     peaks = {
+        "heave_jerk": float(np.max(np.abs(heave(truncated.t, 3)))),
+        "pitch_jerk": float(np.max(np.abs(pitch(truncated.t, 3)))),
+        "pitch_amplitude": float(np.max(np.abs(tr.theta))),
+        "heave_force": float(np.max(np.abs(tr.heave_force))),
+        "pitch_torque": float(np.max(np.abs(tr.pitch_torque))),
+        "heave_power": float(max(np.max(tr.heave_power), 0.0)),
+        "pitch_power": float(max(np.max(tr.pitch_power), 0.0)),
         "heave_accel": m.peak_heave_accel,
         "pitch_accel": m.peak_pitch_accel,
         "heave_rate": float(np.max(np.abs(tr.hdot))),

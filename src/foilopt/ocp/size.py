@@ -15,6 +15,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import reference_peak
 from foilopt.model.channels import CHANNELS, free_channels
@@ -22,6 +24,7 @@ from foilopt.model.evaluate import evaluate, reference_of
 from foilopt.model.limits import LIMIT_UNITS, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.nlp import LOAD_LIMITS, peak_goal
+from foilopt.ocp.quality import LIMIT_KEYS, refined_peaks
 from foilopt.ocp.solve import Transcribed, _solve_with_backoff, _trajectory_start, optimize
 
 #: Sizing NLPs solved at most, each re-started from the forward optimum at the previous answer.
@@ -78,6 +81,13 @@ class Sizing:
         return self.status == "optimal"
 
 
+def continuous_peak(nlp, w: np.ndarray, limit: str, per_interval: int = 80) -> float:
+    """The peak of the sized quantity between nodes (SI): the minimum-peak NLP bounds it at its check
+    points only, and a forward solve at a value below the continuous peak would be tighter."""
+    _, st = nlp.dense(w, per_interval, closed=True)
+    return refined_peaks(st[LIMIT_KEYS[limit]].reshape(nlp.N, -1))
+
+
 def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") -> Sizing:
     """The smallest value of one limit that still admits CT >= ``ct`` under the problem's other limits.
 
@@ -110,6 +120,9 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
                            f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     if problem.objective.maximize != "thrust":
         raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')
+    if problem.objective.min_efficiency is not None:
+        raise ProblemError(f"{problem.source}: [objective] min_efficiency = {problem.objective.min_efficiency!r}: "
+                           "expected none to size for CT (the sizing NLP has a CT floor only)")  # fmt: skip
     check_problem(problem, studies=("solve",))
     unit = LIMIT_UNITS[limit]
     free = with_limits(problem, **{limit: None})
@@ -136,7 +149,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
                 break  # keep the last verified answer
             return Sizing("failed", f"the sizing NLP: Ipopt: {res.return_status}", limit, unit, ct,
                           best_ct=best.ct, intervals=best.intervals)  # fmt: skip
-        candidate = tr.nlp.slack_value(res.w)
+        candidate = max(tr.nlp.slack_value(res.w), continuous_peak(tr.nlp, res.w, limit))
         if forward is not None and not candidate < value:
             break
         value = candidate

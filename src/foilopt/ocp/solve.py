@@ -345,7 +345,8 @@ class Optimizer:
     ) -> tuple[MeshSolve, float, int] | None:
         """``[solver] mesh_estimate = "half"``: judge each mesh by the objective's change from half
         its intervals (a solve on N/2 costs about a fifth of one on 2N), doubling until a mesh
-        passes, and report that mesh: the finer of the pair, its error estimated from below.
+        passes, and report that mesh: the finer of the pair, its error estimated from above (for a
+        converging scheme the change from N/2 exceeds N's own error).
         None where the half-mesh solve fails (the doubling check takes over)."""
         tol, finest = self.problem.solver.mesh_tol, self.problem.solver.finest
         half = self._solve_on(mesh.intervals // 2, limits, mesh, warm)
