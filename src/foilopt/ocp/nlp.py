@@ -13,10 +13,14 @@ reference harmonic motion, so variables are O(1). All limits are variable or con
 many"). A small penalty on control jumps between intervals suppresses chattering; its
 effect on CT is measured by the quality checks.
 
+With a jerk limit every free channel is a triple integrator instead: the acceleration is a state
+and the jerk the control (continuous, piecewise-linear accelerations), condensed the same way.
+
 The NLP is assembled by small steps, in this order (the order of the constraint rows):
 :meth:`CycleNLP._add_states`, ``_add_continuity``, ``_add_path_rows``, ``_add_lag``,
-``_add_quadrature``, ``_add_parameters``, ``_add_floor``, ``_add_peak_rows`` and
-``_add_objective``. Solving it is :mod:`foilopt.ocp.ipopt`'s job.
+``_add_load_rows`` (the actuators' force, torque and power limits), ``_add_quadrature``,
+``_add_parameters``, ``_add_floor``, ``_add_peak_rows`` and ``_add_objective``. Solving it is
+:mod:`foilopt.ocp.ipopt`'s job.
 
 With ``[model] forces = "unsteady"`` the two lag states of Wagner's function
 (:mod:`foilopt.model.unsteady`) are states of the NLP too, periodic like the others: their

@@ -189,7 +189,8 @@ def dense_grid_check(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> DenseGridC
 
 def mesh_check(change: float, tol: float, intervals: int, against: int) -> Check:
     """The mesh check: the objective's relative change between ``intervals`` and ``against``
-    (twice as many, or half where the refinement stopped at ``max_intervals``)."""
+    (half as many with ``[solver] mesh_estimate = "half"``; twice as many with ``"double"``, or
+    half where the refinement stopped at ``max_intervals``)."""
     ran = math.isfinite(change)
     lo, hi = sorted((intervals, against))
     return Check("mesh", abs(change) if ran else math.nan, tol, (abs(change) < tol) if ran else False, "-",
