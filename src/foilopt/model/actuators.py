@@ -34,6 +34,8 @@ ACTUATOR_UNITS: dict[str, str] = {
     "heave_power": "W",
     "pitch_power": "W",
 }
+#: The actuator loads a problem may limit (``[limits]`` keys of the same names), in this order.
+LOADS: tuple[str, ...] = tuple(ACTUATOR_UNITS)
 #: Units of every trajectory column (the fluid loads per unit span).
 TRAJECTORY_UNITS: dict[str, str] = {
     "t": "s", "h": "m", "hdot": "m/s", "hddot": "m/s^2", "theta": "rad", "thetadot": "rad/s",
@@ -88,7 +90,8 @@ def actuator_columns(drive: Drive, traj: pd.DataFrame | dict) -> dict[str, np.nd
 
 
 def actuator_summary(drive: Drive, traj: pd.DataFrame) -> dict[str, float]:
-    """Peaks and cycle means of the actuator loads of one cycle on a uniform grid.
+    """Peaks and cycle means of the actuator loads of one cycle on a uniform grid (a trajectory
+    with the actuator columns, as every trajectory of foilopt has).
 
     Returns
     -------
@@ -100,16 +103,24 @@ def actuator_summary(drive: Drive, traj: pd.DataFrame) -> dict[str, float]:
         Peaks are the largest samples of the grid (the NLP's limits are checked on a finer,
         closed grid).
     """
-    cols = actuator_columns(drive, traj)
+    heave, pitch = np.asarray(traj["heave_power"]), np.asarray(traj["pitch_power"])
     return {
-        "peak_heave_force": float(np.max(np.abs(cols["heave_force"]))),
-        "peak_pitch_torque": float(np.max(np.abs(cols["pitch_torque"]))),
-        "peak_heave_power": float(max(np.max(cols["heave_power"]), 0.0)),
-        "peak_pitch_power": float(max(np.max(cols["pitch_power"]), 0.0)),
-        "mean_heave_power": float(np.mean(cols["heave_power"])),
-        "mean_pitch_power": float(np.mean(cols["pitch_power"])),
-        "mean_power": float(np.mean(cols["heave_power"] + cols["pitch_power"])),
+        **{f"peak_{name}": value for name, value in load_peaks_of(traj).items()},
+        "mean_heave_power": float(np.mean(heave)),
+        "mean_pitch_power": float(np.mean(pitch)),
+        "mean_power": float(np.mean(heave + pitch)),
         "mean_thrust": float(np.mean(traj["thrust"]) * drive.span),
+    }
+
+
+def load_peaks_of(traj: pd.DataFrame) -> dict[str, float]:
+    """What each load limit bounds, at its largest over a trajectory's samples: |force| (N),
+    |torque| (N m) and the delivered powers (W; 0 if never positive)."""
+    return {
+        "heave_force": float(np.max(np.abs(traj["heave_force"]))),
+        "pitch_torque": float(np.max(np.abs(traj["pitch_torque"]))),
+        "heave_power": float(max(np.max(traj["heave_power"]), 0.0)),
+        "pitch_power": float(max(np.max(traj["pitch_power"]), 0.0)),
     }
 
 

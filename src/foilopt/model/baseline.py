@@ -29,6 +29,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from foilopt.io.schema import Problem
+from foilopt.model.actuators import LOADS, load_peaks_of
 from foilopt.model.channels import CHANNELS
 from foilopt.model.evaluate import (
     Metrics,
@@ -109,7 +110,7 @@ class Baseline:
 
 NO_BASELINE = Baseline(None)
 #: The actuator limits, checked on a profile's sampled cycle.
-LOAD_NAMES = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
+LOAD_NAMES = LOADS
 
 
 def jerk_peak(motion, ch) -> float:
@@ -163,13 +164,7 @@ def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float)
     m = evaluate(problem, profile, beta, scale)
     if {"hddot", "thetaddot"} & set(m.unbounded):
         return dict.fromkeys(LOAD_NAMES, math.inf)
-    tr = m.trajectory
-    return {
-        "heave_force": float(np.max(np.abs(tr.heave_force))),
-        "pitch_torque": float(np.max(np.abs(tr.pitch_torque))),
-        "heave_power": float(max(np.max(tr.heave_power), 0.0)),
-        "pitch_power": float(max(np.max(tr.pitch_power), 0.0)),
-    }
+    return load_peaks_of(m.trajectory)
 
 
 class BetaFamily:

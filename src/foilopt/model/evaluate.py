@@ -240,12 +240,22 @@ def model_loads(problem: Problem, st: dict[str, np.ndarray], lag: tuple | None =
     """Loads at the samples ``st`` by the problem's force model (``[model] forces``): quasi-steady
     (MODEL.md section 4) or unsteady (:mod:`foilopt.model.unsteady`, whose lag states ``lag`` at
     the same samples come from :func:`_lag`)."""
-    fc = constants_of(problem)
     args = (st["theta"], st["thetadot"], st["thetaddot"], st["hdot"], st["hddot"])
-    if problem.model.forces != "unsteady":
-        return loads(fc, *args)
-    w = relative_flow(fc, st["theta"], st["thetadot"], st["hdot"]).vn_three_quarter
-    return unsteady_loads(fc, *args, effective_downwash(w, lag[0], lag[1], 1.0))
+    return loads_by_model(constants_of(problem), problem.model.forces, *args, lag=lag)
+
+
+def loads_by_model(
+    fc: FoilConstants, forces: str, theta, thetadot, thetaddot, hdot, hddot, lag=None, lag_scale: float = 1.0
+) -> Loads:
+    """The one switch between the force models, over NumPy arrays or CasADi symbols alike:
+    quasi-steady (:func:`foilopt.model.forces.loads`) or unsteady
+    (:func:`foilopt.model.unsteady.unsteady_loads`, whose lag states ``lag`` are in m/s, or
+    scaled by ``lag_scale``)."""
+    if forces != "unsteady":
+        return loads(fc, theta, thetadot, thetaddot, hdot, hddot)
+    w = relative_flow(fc, theta, thetadot, hdot).vn_three_quarter
+    return unsteady_loads(fc, theta, thetadot, thetaddot, hdot, hddot,
+                          effective_downwash(w, lag[0], lag[1], lag_scale))  # fmt: skip
 
 
 def _loads_and_means(

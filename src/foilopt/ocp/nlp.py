@@ -40,13 +40,13 @@ import casadi as ca
 import numpy as np
 
 from foilopt.io.schema import Problem
-from foilopt.model.actuators import Drive
+from foilopt.model.actuators import LOADS, Drive
 from foilopt.model.channels import HEAVE, PITCH, Channel, channel, free_channels
-from foilopt.model.evaluate import constants_of, reference_of
-from foilopt.model.forces import loads, relative_flow
+from foilopt.model.evaluate import constants_of, loads_by_model, reference_of
+from foilopt.model.forces import relative_flow
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
 from foilopt.model.limits import Limits, resolve_limits
-from foilopt.model.unsteady import effective_downwash, lag_rates, periodic_lag, unsteady_loads
+from foilopt.model.unsteady import lag_rates, periodic_lag
 from foilopt.ocp.transcription import Collocation
 
 #: What an NLP optimises: thrust, efficiency, or the peak of one limited quantity (the smallest
@@ -70,7 +70,7 @@ MIN_STATE_GOALS = {
     "min-heave_amplitude": (HEAVE, "position"), "min-pitch_amplitude": (PITCH, "position"),
 }  # fmt: skip
 #: Limits on the actuators' loads (:mod:`foilopt.model.actuators`), in the order of their rows.
-LOAD_LIMITS = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
+LOAD_LIMITS = LOADS
 TWO_PI = 2 * math.pi
 #: The linear (banded) form of |alpha| <= alpha_max in the prescribed modes; False restores the
 #: nonlinear rows at every node and midpoint (kept for the benchmark of the two formulations).
@@ -418,17 +418,21 @@ class CycleNLP:
             rows.append(ca.horzcat(*[ca.horzcat(self.Zs[i, k], inner[:, k * d : (k + 1) * d]) for k in range(N)]))
         return ca.vertcat(*rows)
 
+    def _symbolic_loads(self):
+        """A symbol (theta, thetadot, thetaddot, hdot, hddot[, zeta1, zeta2]) and the loads per unit
+        span at it, by the problem's force model (the scaled lag states zeta = lambda z / U)."""
+        sym = ca.SX.sym("q", 5 + self.n_lag)
+        lag = (sym[5], sym[6]) if self.unsteady else None
+        ld = loads_by_model(self.fc, self.problem.model.forces, *(sym[i] for i in range(5)), lag=lag,
+                            lag_scale=self.fc.speed)  # fmt: skip
+        return sym, ld
+
     def _load_function(self) -> ca.Function:
         """(theta, thetadot, thetaddot, hdot, hddot[, zeta1, zeta2]) -> actuator force, torque and
         their powers (N, N m, W, W), by the problem's force model."""
-        fc, drive = self.fc, self.drive
-        sym = ca.SX.sym("q", 5 + self.n_lag)
-        th, thd, thdd, hd, hdd = (sym[i] for i in range(5))
-        if self.unsteady:
-            w = relative_flow(fc, th, thd, hd).vn_three_quarter
-            ld = unsteady_loads(fc, th, thd, thdd, hd, hdd, effective_downwash(w, sym[5], sym[6], fc.speed))
-        else:
-            ld = loads(fc, th, thd, thdd, hd, hdd)
+        drive = self.drive
+        sym, ld = self._symbolic_loads()
+        thd, thdd, hd, hdd = sym[1], sym[2], sym[3], sym[4]
         force, torque = drive.heave_force(hdd, ld.lateral), drive.pitch_torque(thdd, ld.moment)
         return ca.Function("actuators", [sym], [ca.vertcat(force, torque, force * hd, torque * thd)])
 
@@ -480,14 +484,7 @@ class CycleNLP:
         N, fc = self.N, self.fc
         inner = self.inner.tolist()
         self.qw = np.tile(self.col.B, N) / N
-        sym = ca.SX.sym("q", 5 + self.n_lag)
-        if self.unsteady:
-            w = relative_flow(fc, sym[0], sym[1], sym[3]).vn_three_quarter
-            ld = unsteady_loads(
-                fc, sym[0], sym[1], sym[2], sym[3], sym[4], effective_downwash(w, sym[5], sym[6], fc.speed)
-            )
-        else:
-            ld = loads(fc, sym[0], sym[1], sym[2], sym[3], sym[4])
+        sym, ld = self._symbolic_loads()
         integrand = ca.Function("integrand", [sym], [ca.vertcat(ld.thrust, ld.power)])
         args = ca.vertcat(
             *[self.chan[k][:, inner] for k in ("theta", "thetadot", "thetaddot", "hdot", "hddot")], *self.lag_inner

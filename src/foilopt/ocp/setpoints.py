@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from foilopt.model.actuators import TRAJECTORY_UNITS
+from foilopt.model.actuators import TRAJECTORY_UNITS, load_peaks_of
 from foilopt.model.evaluate import cycle_means, reference_of
 from foilopt.model.fourier import FourierSeries, truncated_motion
 from foilopt.model.motion import evaluate_trajectory
@@ -171,10 +171,7 @@ def fourier(sol, harmonics: int, samples: int = 4096) -> Truncation:
         "heave_jerk": float(np.max(np.abs(heave(truncated.t, 3)))),
         "pitch_jerk": float(np.max(np.abs(pitch(truncated.t, 3)))),
         "pitch_amplitude": float(np.max(np.abs(tr.theta))),
-        "heave_force": float(np.max(np.abs(tr.heave_force))),
-        "pitch_torque": float(np.max(np.abs(tr.pitch_torque))),
-        "heave_power": float(max(np.max(tr.heave_power), 0.0)),
-        "pitch_power": float(max(np.max(tr.pitch_power), 0.0)),
+        **load_peaks_of(tr),
         "heave_accel": m.peak_heave_accel,
         "pitch_accel": m.peak_pitch_accel,
         "heave_rate": float(np.max(np.abs(tr.hdot))),

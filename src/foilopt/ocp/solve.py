@@ -329,16 +329,16 @@ class Optimizer:
             if not fine.result.success:
                 f["notes"].append(f"re-solve on {n_fine} intervals: {fine.result.return_status}")
                 return coarse, math.nan, n_fine
-            nlp_c, nlp_f = self.transcribed(coarse.intervals).nlp, self.transcribed(n_fine).nlp
-            change = (
-                objective_of(nlp_f, fine.result.w, self.objective)
-                / objective_of(nlp_c, coarse.result.w, self.objective)
-                - 1
-            )
+            change = self._mesh_change(coarse, fine)
             if abs(change) < tol:
                 return coarse, change, n_fine
             f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} above {tol:g}; refined to {n_fine}")
             coarse, against = fine, coarse.intervals
+
+    def _mesh_change(self, coarse: MeshSolve, fine: MeshSolve) -> float:
+        """The objective's relative change from the ``coarse`` mesh's solution to the ``fine`` one's."""
+        fine_value = objective_of(self.transcribed(fine.intervals).nlp, fine.result.w, self.objective)
+        return fine_value / objective_of(self.transcribed(coarse.intervals).nlp, coarse.result.w, self.objective) - 1
 
     def _refine_from_half(
         self, f: dict, limits: Limits, mesh: MeshSolve, warm: Solution | None
@@ -356,12 +356,7 @@ class Optimizer:
         f["meshes"][half.intervals] = half
         coarse, fine = half, mesh
         while True:
-            nlp_c, nlp_f = self.transcribed(coarse.intervals).nlp, self.transcribed(fine.intervals).nlp
-            change = (
-                objective_of(nlp_f, fine.result.w, self.objective)
-                / objective_of(nlp_c, coarse.result.w, self.objective)
-                - 1
-            )
+            change = self._mesh_change(coarse, fine)
             n_next = 2 * fine.intervals
             if abs(change) < tol:
                 return fine, change, coarse.intervals
