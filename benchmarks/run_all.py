@@ -9,9 +9,12 @@ N = 800 within 10x of N = 100; Python-side share of a sweep below a third. Then 
 ``fast_fronts.py`` (issue 13): the 40-point front against the careful user's Opti script and the
 naive loop, the band formulation against sampled |alpha|, degeneracy, warm re-solves against N.
 
+Then ``fatrop_stagewise.py`` (fatrop against Ipopt on a stage-wise NLP) and ``sweep_map.py``
+(the 10,000-point map, extrapolated from a 1,000-point subset, and Dask with 1 and 2 workers).
+
 Where the time goes is measured by wrapping foilopt's own functions for the duration of one
-front (this script only): every Ipopt call, graph and solver creation, the baseline search and
-the dense-grid verification each add to their own clock; the rest of the wall time is
+front (this script only): every Ipopt call, graph and solver creation, the baseline search,
+the dense-grid verification and the panel re-score each add to their own clock; the rest of the wall time is
 bookkeeping (warm-start packing, tables, I/O).
 """
 
@@ -30,6 +33,8 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).parent))
 
 import fast_fronts  # noqa: E402
+import fatrop_stagewise  # noqa: E402
+import sweep_map  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
 
 import foilopt  # noqa: E402
@@ -77,6 +82,7 @@ def clocks():
     wrap(IpoptSolver, "function", "build")
     wrap(Baselines, "best", "baseline")
     wrap(solve_module, "dense_grid_check", "verify")
+    wrap(Optimizer, "_rescore", "panel")
     try:
         yield spent
     finally:
@@ -152,7 +158,8 @@ def measure(problem: foilopt.Problem) -> list[dict]:
     add("  building (graphs and Ipopt solvers)", spent["build"] / wall, "share")
     add("  baseline (beta search)", spent["baseline"] / wall, "share")
     add("  verification (dense grid)", spent["verify"] / wall, "share")
-    other = wall - sum(spent[k] for k in ("ipopt", "build", "baseline", "verify"))
+    add("  panel re-score (optimum and baseline, [panel] every)", spent["panel"] / wall, "share")
+    other = wall - sum(spent[k] for k in ("ipopt", "build", "baseline", "verify", "panel"))
     add("  other (warm-start packing, bookkeeping, tables)", other / wall, "share")
     add("  Python side: everything outside Ipopt", 1 - spent["ipopt"] / wall, "share", "< 0.33")
 
@@ -180,6 +187,10 @@ def main() -> None:
     rows = measure(problem)
     print("\nfronts against their peers, the band formulation (issue 13):")
     rows += fast_fronts.measure()
+    print("\na structure-exploiting solve: fatrop on the stage-wise NLP (issue 13):")
+    rows += fatrop_stagewise.measure()
+    print("\nthe 10,000-point map, extrapolated from a 1,000-point subset, and Dask (issue 13):")
+    rows += sweep_map.measure()
     write_csv(ROOT / "results" / "benchmarks.csv", pd.DataFrame(rows))
     print(f"\nwrote {ROOT / 'results' / 'benchmarks.csv'}")
 

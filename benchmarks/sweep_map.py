@@ -1,0 +1,141 @@
+"""Benchmark (issue 13): the 10,000-point design map St x h0/c x alpha_max x limit ratio, and the
+same work on a Dask ``LocalCluster`` with 1 and 2 workers. Prints a table; ``run_all.py`` adds the
+rows to ``results/benchmarks.csv``. Not a test: timings depend on the machine and its load.
+
+    python benchmarks/sweep_map.py [--every 10] [--dask-chains 10] [--jobs 2]
+
+The full map (the paper's quasi-steady case, N = 100, d = 3) is 10 x 10 x 10 x 10 points: 1,000
+continuation chains (one per St, h0/c, alpha_max) of 10 limit ratios each. Running it all takes
+too long for a benchmark, so one chain in ``--every`` is run (drawn at random, seed 0) (a subset spread over the whole
+map, 1,000 points at the default) with ``foilopt.sweep(..., jobs=2)``, verified (the mesh check
+at every point) and not, and the full map's time is extrapolated linearly in the number of
+chains (chains are independent and of equal length). No panel re-score: both peers of the
+front benchmarks use the quasi-steady model alone, and a re-score at every point of a map is a
+separate cost (``[panel] every``), measured here on a few chains.
+
+The Dask rows run ``--dask-chains`` chains of the same subset through ``foilopt.sweep(...,
+scheduler=...)`` on a ``LocalCluster`` of 1 and then 2 single-threaded worker processes (started
+before the clock), and the same chains with local worker processes (``jobs``) for comparison.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import foilopt
+from foilopt.io.schema import Problem
+from foilopt.studies.sweep import sweep
+
+ROOT = Path(__file__).parents[1]
+
+#: The full map's axes: 10 values each.
+AXES = {
+    "strouhal": [round(float(v), 4) for v in np.linspace(0.2, 0.6, 10)],
+    "heave_amplitude": [round(float(v), 4) for v in np.linspace(0.5, 1.0, 10)],
+    "alpha_max_deg": [round(float(v), 4) for v in np.linspace(10.0, 20.0, 10)],
+    "heave_accel_ratio": [round(float(v), 4) for v in np.linspace(2.0, 0.8, 10)],
+}
+
+
+def map_problem(strouhal=None, heave_amplitude=None, alpha_max_deg=None, rescore: bool = False) -> Problem:
+    """The sweep problem over the given design values (default: the full map's axes)."""
+    spec = foilopt.Problem.from_toml(ROOT / "problems" / "sweep-st-limit.toml").to_dict()
+    spec["name"] = "sweep-map-benchmark"
+    spec["panel"]["rescore"] = rescore
+    spec["sweep"].update(
+        strouhal=strouhal or AXES["strouhal"],
+        heave_amplitude=heave_amplitude or AXES["heave_amplitude"],
+        alpha_max_deg=alpha_max_deg or AXES["alpha_max_deg"],
+        heave_accel_ratio=AXES["heave_accel_ratio"],
+        map_axes=None,
+    )
+    return Problem.from_dict(spec, source="sweep_map.py")
+
+
+def subset_problems(every: int, rescore: bool = False) -> list[Problem]:
+    """One problem per design point of one in ``every`` chains of the full map, drawn at random
+    (seed 0) so the subset spreads over all three axes (a stride would fix alpha_max)."""
+    points = [(s, h, a) for s in AXES["strouhal"] for h in AXES["heave_amplitude"] for a in AXES["alpha_max_deg"]]
+    pick = np.sort(np.random.default_rng(0).choice(len(points), size=len(points) // every, replace=False))
+    return [map_problem([points[i][0]], [points[i][1]], [points[i][2]], rescore) for i in pick]
+
+
+def run_subset(problems: list[Problem], mesh_check: bool, jobs: int = 1, scheduler: str | None = None):
+    """Sweep the chains of ``problems`` as one sweep (so they share the workers): the wall time and
+    the table. The chains are gathered into one :func:`foilopt.studies.chains.run_chains` call."""
+    from foilopt.studies.chains import run_chains
+    from foilopt.studies.sweep import sweep_chains
+
+    chains = [c for p in problems for c in sweep_chains(p, mesh_check=mesh_check)]
+    t0 = time.perf_counter()
+    rows = run_chains(chains, jobs=jobs, scheduler=scheduler)
+    return time.perf_counter() - t0, rows
+
+
+def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains: int = 2) -> list[dict]:
+    rows: list[dict] = []
+
+    def add(name, value, unit, target="", note=""):
+        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
+        print(f"{name:<62} {value:>10.4g} {unit:<6} {target:<9} {note}", flush=True)
+
+    full_chains = len(AXES["strouhal"]) * len(AXES["heave_amplitude"]) * len(AXES["alpha_max_deg"])
+    per_chain = len(AXES["heave_accel_ratio"])
+    problems = subset_problems(every)
+    n_points = len(problems) * per_chain
+    assert sweep(map_problem([0.4], [0.75], [15.0])).shape[0] == per_chain  # the public entry runs this map
+
+    for mesh_check in (False, True):
+        wall, table = run_subset(problems, mesh_check, jobs=jobs)
+        status = {s: sum(r["status"] == s for r in table) for s in sorted({r["status"] for r in table})}
+        scale = full_chains / len(problems)
+        what = "verified" if mesh_check else "unverified"
+        add(f"sweep map, {n_points}-point subset, {what}, jobs {jobs}", wall, "s", "",
+            ", ".join(f"{k}: {v}" for k, v in status.items()))  # fmt: skip
+        add(f"  10,000-point map, {what}, extrapolated ({scale:.0f}x the subset)", wall * scale / 60, "min",
+            "<= 10" if mesh_check else "", f"{1e3 * wall * jobs / n_points:.0f} ms per point per core")  # fmt: skip
+
+    # A panel re-score at every point, on a few chains (its cost per point, not the map's target).
+    few = subset_problems(every * max(1, len(problems) // panel_chains), rescore=True)[:panel_chains]
+    wall_p, _ = run_subset(few, True, jobs=jobs)
+    wall_q, _ = run_subset([p.replace(rescore=False) for p in few], True, jobs=jobs)
+    add(f"  panel re-score at every point: added per point ({len(few) * per_chain} points)",
+        (wall_p - wall_q) * jobs / (len(few) * per_chain), "s", "", "per core")  # fmt: skip
+
+    from distributed import LocalCluster
+
+    some = problems[:dask_chains]
+    n_some = len(some) * per_chain
+    local = {}
+    for workers in (1, 2):
+        local[workers], _ = run_subset(some, True, jobs=workers)
+        add(f"  {n_some} points verified, local processes: jobs {workers}", local[workers], "s")
+    add("  speed-up, local processes 2 / 1", local[1] / local[2], "x", "")
+    dask = {}
+    for workers in (1, 2):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+            dask[workers], table = run_subset(some, True, scheduler=cluster.scheduler_address)
+        ok = sum(r["status"] == "optimal" for r in table)
+        add(f"  {n_some} points verified, Dask LocalCluster: {workers} worker(s)", dask[workers], "s", "",
+            f"{ok}/{n_some} optimal")  # fmt: skip
+    add("  speed-up, Dask 2 workers / 1", dask[1] / dask[2], "x", "")
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--every", type=int, default=10, help="run every k-th chain of the 1,000 (default 10)")
+    ap.add_argument("--dask-chains", type=int, default=10, help="chains for the Dask rows (default 10)")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    print(f"{'benchmark':<62} {'value':>10} {'unit':<6} {'target':<9} note", file=sys.stdout)
+    measure(args.every, args.dask_chains, args.jobs)
+
+
+if __name__ == "__main__":
+    main()
