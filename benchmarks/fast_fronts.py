@@ -6,7 +6,7 @@ the rows to ``results/benchmarks.csv``. Not a test: timings depend on the machin
 
 Rows:
 - the front at N = 100, d = 3, quasi-steady, no panel re-score: foilopt unverified (dense-grid
-  check only) and verified (the 2N mesh re-solve at every point), the careful user's Opti script
+  check only) and verified (the mesh check at every point: ``[solver] mesh_estimate``), the careful user's Opti script
   (``careful_opti.py``: built once, the limit a parameter, primal-dual warm start) and the naive
   loop (``naive_opti.py``: Opti rebuilt per point, cold; timed on a subset, scaled to 40);
 - their CT agreement, point by point;
@@ -87,7 +87,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     t_ver, ver = _front(problem, limits, True, 1 if quick else repeats)
     add("front, 40 points, N = 100: foilopt unverified", t_unv, "s", "<= 1.0",
         f"{int((unv.status == 'optimal').sum())}/40 optimal, median {unv.iterations.median():.0f} iterations")  # fmt: skip
-    add("front, 40 points, N = 100: foilopt verified (2N re-solve)", t_ver, "s", "<= 2.0",
+    add("front, 40 points, N = 100: foilopt verified (mesh check)", t_ver, "s", "<= 2.0",
         f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
 
     careful = [careful_front(problem, limits) for _ in range(repeats)]

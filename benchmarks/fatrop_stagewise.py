@@ -20,10 +20,14 @@ The stage-wise NLP (for comparison only; the physics is foilopt's own force mode
   regularization ``1e-6 a_k^2 / N`` (stage-wise: foilopt's control-jump penalty couples two stages).
 
 So the figures compare solvers on one NLP (fatrop against Ipopt) and that NLP against foilopt's
-(CTs differ by the two formulations' band checks and regularization, about 1e-4). Each mesh
-solves a chain of 10 limits 1% apart from 0.9 of the harmonic heave's peak, warm from the last
-(Ipopt: primal and dual, foilopt's warm-start options; fatrop: primal and dual given, and
-``mu_init`` 1e-5, its best setting here: fatrop has no warm-start option for the duals).
+(CTs differ by the two formulations' band checks and regularization: 1e-5 at N = 50, 1e-6 at
+N = 100, less on finer meshes). Each mesh solves a chain of 10 limits 1% apart from 0.9 of the
+harmonic heave's peak, each warm from the last success (Ipopt: primal and dual, with foilopt's
+warm-start options; fatrop: the primal only, as it ignores given multipliers, and ``mu_init``
+1e-5, its best setting here).
+
+Only the case it restates: pitch-harmonic mode, quasi-steady forces, an acceleration limit on the
+heave and no other limit (anything else raises).
 """
 
 from __future__ import annotations
@@ -40,19 +44,28 @@ import numpy as np
 import foilopt
 from foilopt.model.evaluate import constants_of, reference_of
 from foilopt.model.forces import loads
+from foilopt.model.limits import resolve_limits
 from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start, objective_of
 from foilopt.ocp.transcription import Collocation
 
 ROOT = Path(__file__).parents[1]
 MESHES = (50, 100, 200, 400, 800)
 CHECKS = np.array([0.0, 0.25, 0.5, 0.75])  # band checks per interval (its end is the next start)
+#: foilopt's warm-start options (``foilopt.ocp.ipopt``), so that only the NLP differs.
 IPOPT_WARM = {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-8,
-              "warm_start_mult_bound_push": 1e-8}  # fmt: skip
+              "warm_start_mult_bound_push": 1e-8, "warm_start_slack_bound_push": 1e-8, "bound_relax_factor": 0.0}  # fmt: skip
 
 
 def stagewise_nlp(problem: foilopt.Problem, N: int) -> dict:
     """The stage-wise NLP: ``nlp`` (x, f, g), bounds, initial guess (the harmonic heave), the
     ``equality`` flags fatrop's structure detection needs, and the mask of the accelerations."""
+    others = set(resolve_limits(problem, reference_of(problem)).active()) - {"heave_accel"}
+    if problem.motion.kinematics != "pitch-harmonic" or problem.model.forces != "quasi-steady" or others:
+        raise ValueError(
+            f"{problem.name}: the stage-wise NLP restates only the pitch-harmonic, quasi-steady case with a heave "
+            f"acceleration limit (this one: {problem.motion.kinematics}, {problem.model.forces}, limits "
+            f"{sorted(others) or 'none'} besides)"
+        )
     ref, fc = reference_of(problem), constants_of(problem)
     col = Collocation.make(problem.solver.scheme, problem.solver.degree)
     d, U, amax = col.degree, fc.speed, ref.alpha_max
@@ -116,7 +129,7 @@ def solver(stage: dict, name: str, tol: float) -> ca.Function:
 
 
 def chain(stage: dict, S: ca.Function, limits: list[float]) -> list[tuple[float, bool, int, float]]:
-    """Solve ``limits`` in turn, each warm from the last: (CT, success, iterations, wall s)."""
+    """Solve ``limits`` in turn, each warm from the last success: (CT, success, iterations, wall s)."""
     out, start = [], {"x0": stage["x0"]}
     for value in limits:
         lbx, ubx = stage["lbx"].copy(), stage["ubx"].copy()
@@ -126,7 +139,8 @@ def chain(stage: dict, S: ca.Function, limits: list[float]) -> list[tuple[float,
         wall = time.perf_counter() - t0
         stats = S.stats()
         out.append((float(stage["ct"](sol["x"])), bool(stats["success"]), int(stats["iter_count"]), wall))
-        start = {"x0": sol["x"], "lam_x0": sol["lam_x"], "lam_g0": sol["lam_g"]}
+        if stats["success"]:
+            start = {"x0": sol["x"], "lam_x0": sol["lam_x"], "lam_g0": sol["lam_g"]}
     return out
 
 
@@ -140,7 +154,7 @@ def foilopt_chain(problem: foilopt.Problem, N: int, limits: list[float]) -> list
     for value in limits[1:]:
         r = tr.ipopt.solve(opt.limits.with_(heave_accel=value), prev.w, prev.lam_x, prev.lam_g)
         out.append((objective_of(tr.nlp, r.w, "ct"), r.success, r.iterations, r.solve_time))
-        prev = r
+        prev = r if r.success else prev
     return out
 
 
@@ -175,10 +189,12 @@ def measure(meshes=MESHES) -> list[dict]:
         own = foilopt_chain(problem, N, limits)
         t_own = statistics.median(r[3] for r in own)
         per[("foilopt", N)] = t_own
-        rel_own = np.array([a[0] / b[0] - 1 for a, b in zip(res["fatrop"], own, strict=True)])
+        both = [(a[0], b[0]) for a, b in zip(res["fatrop"], own, strict=True) if a[1] and b[1]]
+        rel_own = np.array([a / b - 1 for a, b in both])
         add(f"  foilopt's own NLP (Ipopt), same limits, N = {N}", t_own, "s", "",
-            f"median {statistics.median(r[2] for r in own):.0f} iterations; CT fatrop / foilopt - 1: "
-            f"median {np.median(rel_own):.1e}")  # fmt: skip
+            f"median {statistics.median(r[2] for r in own):.0f} iterations; {sum(r[1] for r in own)}/10 succeeded; "
+            f"CT fatrop / foilopt - 1 where both succeeded: median {np.median(rel_own):.1e}, "
+            f"min {rel_own.min():.1e}, max {rel_own.max():.1e}")  # fmt: skip
     top = max(meshes)
     if 100 in meshes and top > 100:
         for name in ("ipopt", "fatrop", "foilopt"):

@@ -7,20 +7,22 @@ rows to ``results/benchmarks.csv``. Not a test: timings depend on the machine an
 The full map (the paper's quasi-steady case, N = 100, d = 3) is 10 x 10 x 10 x 10 points: 1,000
 continuation chains (one per St, h0/c, alpha_max) of 10 limit ratios each. Running it all takes
 too long for a benchmark, so one chain in ``--every`` is run (drawn at random, seed 0) (a subset spread over the whole
-map, 1,000 points at the default) with ``foilopt.sweep(..., jobs=2)``, verified (the mesh check
-at every point) and not, and the full map's time is extrapolated linearly in the number of
+map, 1,000 points at the default) as ``foilopt sweep --jobs 2`` runs them (its chains, through
+:func:`foilopt.studies.chains.run_chains`), verified (the mesh check at every point) and not, and the full map's time is extrapolated linearly in the number of
 chains (chains are independent and of equal length). No panel re-score: both peers of the
 front benchmarks use the quasi-steady model alone, and a re-score at every point of a map is a
 separate cost (``[panel] every``), measured here on a few chains.
 
-The Dask rows run ``--dask-chains`` chains of the same subset through ``foilopt.sweep(...,
-scheduler=...)`` on a ``LocalCluster`` of 1 and then 2 single-threaded worker processes (started
-before the clock), and the same chains with local worker processes (``jobs``) for comparison.
+The Dask rows run ``--dask-chains`` chains of the same subset, evenly spaced in it, as ``foilopt
+sweep --scheduler`` does, on a ``LocalCluster`` of 1 and then 2 single-threaded worker processes
+(started, and foilopt imported on each, before the clock), and the same chains in this process
+(jobs 1) and in 2 local worker processes (jobs 2) for comparison.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 import time
 from pathlib import Path
@@ -29,7 +31,6 @@ import numpy as np
 
 import foilopt
 from foilopt.io.schema import Problem
-from foilopt.studies.sweep import sweep
 
 ROOT = Path(__file__).parents[1]
 
@@ -88,8 +89,6 @@ def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains:
     per_chain = len(AXES["heave_accel_ratio"])
     problems = subset_problems(every)
     n_points = len(problems) * per_chain
-    assert sweep(map_problem([0.4], [0.75], [15.0])).shape[0] == per_chain  # the public entry runs this map
-
     for mesh_check in (False, True):
         wall, table = run_subset(problems, mesh_check, jobs=jobs)
         status = {s: sum(r["status"] == s for r in table) for s in sorted({r["status"] for r in table})}
@@ -107,18 +106,23 @@ def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains:
     add(f"  panel re-score at every point: added per point ({len(few) * per_chain} points)",
         (wall_p - wall_q) * jobs / (len(few) * per_chain), "s", "", "per core")  # fmt: skip
 
-    from distributed import LocalCluster
+    from distributed import Client, LocalCluster
 
-    some = problems[:dask_chains]
+    some = problems[:: max(1, len(problems) // dask_chains)][:dask_chains]  # spread over the subset
     n_some = len(some) * per_chain
     local = {}
     for workers in (1, 2):
         local[workers], _ = run_subset(some, True, jobs=workers)
-        add(f"  {n_some} points verified, local processes: jobs {workers}", local[workers], "s")
+        where = "in this process" if workers == 1 else f"{workers} local worker processes"
+        add(f"  {n_some} points verified, {where}", local[workers], "s")
     add("  speed-up, local processes 2 / 1", local[1] / local[2], "x", "")
     dask = {}
     for workers in (1, 2):
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with (
+            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+            Client(cluster) as client,
+        ):
+            client.run(importlib.import_module, "foilopt.studies.chains")  # imports are not the speed-up's
             dask[workers], table = run_subset(some, True, scheduler=cluster.scheduler_address)
         ok = sum(r["status"] == "optimal" for r in table)
         add(f"  {n_some} points verified, Dask LocalCluster: {workers} worker(s)", dask[workers], "s", "",
@@ -129,7 +133,7 @@ def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--every", type=int, default=10, help="run every k-th chain of the 1,000 (default 10)")
+    ap.add_argument("--every", type=int, default=10, help="run one chain in k of the 1,000, at random (default 10)")
     ap.add_argument("--dask-chains", type=int, default=10, help="chains for the Dask rows (default 10)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()

@@ -1,8 +1,10 @@
 """A second transcription of the paper case, written stage by stage for a structure-exploiting
 solver (``benchmarks/fatrop_stagewise.py``): its optimum, by fatrop and by Ipopt, against
-foilopt's own NLP. The two NLPs share the force model and nothing else (states, band checks,
-regularization, periodicity by augmented states), so agreement checks foilopt's transcription,
-and the stage counts check that fatrop sees the Riccati structure the augmentation is for."""
+foilopt's own NLP. The two share the force model, the reference motion and the collocation
+points; the states, the band checks, the regularization, the periodicity (by augmented states)
+and the zero-mean row are written independently, so agreement of CT and of the trajectory
+checks foilopt's transcription, and the stage counts check that fatrop sees the Riccati
+structure the augmentation is for."""
 
 import sys
 
@@ -24,20 +26,24 @@ pytestmark = pytest.mark.skipif(not ca.has_nlpsol("fatrop"), reason="this CasADi
 @pytest.fixture(scope="module")
 def case():
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
-    sol = Optimizer(problem, mesh_check=False).solve()
+    opt = Optimizer(problem, mesh_check=False)
+    sol = opt.solve()
     assert sol.status == "optimal"
-    return problem, sol, sw.stagewise_nlp(problem, problem.solver.intervals)
+    return problem, sol, opt.main.nlp, sw.stagewise_nlp(problem, problem.solver.intervals)
 
 
 def _solve(stage, name, limit):
-    return sw.chain(stage, sw.solver(stage, name, 1e-9), [limit])[0]
+    """CT, success, the solver's stats and the stage-wise solution at one heave-acceleration limit."""
+    S = sw.solver(stage, name, 1e-9)
+    lbx, ubx = stage["lbx"].copy(), stage["ubx"].copy()
+    lbx[stage["accel"]], ubx[stage["accel"]] = -limit / stage["accel_scale"], limit / stage["accel_scale"]
+    x = np.asarray(S(x0=stage["x0"], lbx=lbx, ubx=ubx, lbg=stage["lbg"], ubg=stage["ubg"])["x"]).ravel()
+    return float(stage["ct"](x)), bool(S.stats()["success"]), S.stats(), x
 
 
 def test_fatrop_sees_one_stage_per_interval(case):
-    problem, sol, stage = case
-    S = sw.solver(stage, "fatrop", 1e-9)
-    ct, ok, _, _ = sw.chain(stage, S, [sol.limits.heave_accel])[0]
-    stats = S.stats()
+    problem, sol, _, stage = case
+    _, ok, stats, _ = _solve(stage, "fatrop", sol.limits.heave_accel)
     n = problem.solver.intervals
     assert ok
     # The wrap-round and the mean are carried by states: N + 1 stages of 5 states, 1 control each.
@@ -49,24 +55,17 @@ def test_fatrop_sees_one_stage_per_interval(case):
 def test_second_transcription_matches_foilopt(case):
     """Both solvers on the stage-wise NLP, and foilopt's NLP, at the file's limit (0.9 x the
     harmonic peak): the same optimum. The stage-wise band is checked at four points per interval
-    where foilopt's holds exactly between nodes, so its CT may be higher, by about 1e-6."""
-    _, sol, stage = case
-    ct_fatrop, ok_f, _, _ = _solve(stage, "fatrop", sol.limits.heave_accel)
+    where foilopt's holds exactly between nodes, so its CT may be higher (by 1.2e-6 here)."""
+    problem, sol, nlp, stage = case
+    ct_fatrop, ok_f, _, x = _solve(stage, "fatrop", sol.limits.heave_accel)
     ct_ipopt, ok_i, _, _ = _solve(stage, "ipopt", sol.limits.heave_accel)
     assert ok_f and ok_i
     assert ct_fatrop == pytest.approx(ct_ipopt, rel=1e-6)
-    assert ct_fatrop == pytest.approx(sol.ct, rel=2e-5)
+    assert ct_fatrop == pytest.approx(sol.ct, rel=5e-6)
     assert ct_fatrop >= sol.ct * (1 - 1e-6)  # the looser band cannot lose thrust
-
-
-def test_stagewise_limit_binds_and_holds(case):
-    """The stage-wise optimum's accelerations meet the limit and touch it (the front's premise)."""
-    _, sol, stage = case
-    limit = sol.limits.heave_accel
-    S = sw.solver(stage, "fatrop", 1e-9)
-    lbx, ubx = stage["lbx"].copy(), stage["ubx"].copy()
-    lbx[stage["accel"]], ubx[stage["accel"]] = -limit / stage["accel_scale"], limit / stage["accel_scale"]
-    x = np.asarray(S(x0=stage["x0"], lbx=lbx, ubx=ubx, lbg=stage["lbg"], ubg=stage["ubg"])["x"]).ravel()
-    peak = np.abs(x[stage["accel"]]).max() * stage["accel_scale"]
-    assert peak <= limit * (1 + 1e-8)
-    assert peak >= limit * (1 - 1e-6)
+    # The trajectory too: CT does not see the level of h, so the zero-mean row and the heave's
+    # parabola are checked by h itself (scaled by h0; both NLPs scale alike), and hdot.
+    w = sol.meshes[problem.solver.intervals].result.w
+    starts = 6 * np.arange(problem.solver.intervals)  # x_k = (h, hdot, h_0, hdot_0, m), then a_k
+    np.testing.assert_allclose(x[starts], w[nlp.x_index[0]], atol=1e-5)
+    np.testing.assert_allclose(x[starts + 1], w[nlp.x_index[1]], atol=1e-4)
