@@ -9,7 +9,8 @@ N = 800 within 10x of N = 100; Python-side share of a sweep below a third. Then 
 ``fast_fronts.py`` (issue 13): the 40-point front against the careful user's Opti script and the
 naive loop, the band formulation against sampled |alpha|, degeneracy, warm re-solves against N.
 
-Then ``fatrop_stagewise.py`` (fatrop against Ipopt on a stage-wise NLP) and ``sweep_map.py``
+Then ``fatrop_stagewise.py`` (fatrop against Ipopt on a stage-wise NLP), ``fatrop_foilopt.py``
+(fatrop on foilopt's own NLP in stage form, against foilopt's Ipopt) and ``sweep_map.py``
 (the 10,000-point map, extrapolated from a 1,000-point subset, and Dask with 1 and 2 workers).
 
 Where the time goes is measured by wrapping foilopt's own functions for the duration of one
@@ -33,6 +34,7 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).parent))
 
 import fast_fronts  # noqa: E402
+import fatrop_foilopt  # noqa: E402
 import fatrop_stagewise  # noqa: E402
 import sweep_map  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
@@ -189,6 +191,8 @@ def main() -> None:
     rows += fast_fronts.measure()
     print("\na structure-exploiting solve: fatrop on the stage-wise NLP (issue 13):")
     rows += fatrop_stagewise.measure()
+    print("\nfatrop on foilopt's own NLP in stage form (issue 13):")
+    rows += fatrop_foilopt.measure()
     print("\nthe 10,000-point map, extrapolated from a 1,000-point subset, and Dask (issue 13):")
     rows += sweep_map.measure()
     write_csv(ROOT / "results" / "benchmarks.csv", pd.DataFrame(rows))

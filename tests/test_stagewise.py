@@ -69,3 +69,30 @@ def test_second_transcription_matches_foilopt(case):
     starts = 6 * np.arange(problem.solver.intervals)  # x_k = (h, hdot, h_0, hdot_0, m), then a_k
     np.testing.assert_allclose(x[starts], w[nlp.x_index[0]], atol=1e-5)
     np.testing.assert_allclose(x[starts + 1], w[nlp.x_index[1]], atol=1e-4)
+
+
+@pytest.mark.parametrize("forces", ["quasi-steady", "unsteady"])
+def test_fatrop_solves_foilopts_own_nlp(forces):
+    """foilopt's own NLP rewritten in stage form (``benchmarks/fatrop_foilopt.py``: the wrap-round,
+    the mean and the control-jump penalty carried by augmented states) and solved by fatrop, a
+    second solver with another linear algebra: Ipopt's optimum, and the limits hold."""
+    import fatrop_foilopt as ff
+
+    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False, forces=forces)
+    opt = Optimizer(problem, mesh_check=False)
+    sol = opt.solve()
+    assert sol.status == "optimal"
+    nlp = opt.main.nlp
+    sf = ff.StageForm(nlp)
+    S = sf.solver(1e-9)
+    # from the optimum of a 5% looser limit, so fatrop has to move the active set
+    start = opt.solve(sol.limits.with_(heave_accel=1.05 * sol.limits.heave_accel)).meshes[nlp.N].result.w
+    w, ok, _, _ = ff.fatrop_solve(sf, S, sol.limits, sol.meshes[nlp.N].backoff, start)
+    assert ok
+    n_own = nlp.nx + nlp.n_lag
+    assert set(S.stats()["nx"]) == {2 * n_own + 3}  # own states, their carried copy, mean, previous and first control
+    assert nlp.ct_cp(w)[0] == pytest.approx(sol.ct, rel=1e-6)
+    ref = sol.meshes[nlp.N].result.w
+    np.testing.assert_allclose(w[nlp.x_index], ref[nlp.x_index], atol=1e-4)
+    peak = np.abs(w[nlp.u_index]).max() * nlp.scales["heave"][2]
+    assert peak <= sol.limits.heave_accel * (1 + 1e-7)
