@@ -15,7 +15,8 @@ no row may join stages other than neighbours, and the objective must be a sum of
 - **the zero-mean heave row**, a sum over all intervals: an accumulator state ``m_k`` (``m_0 = 0``,
   ``m_{k+1} = m_k + `` the interval's quadrature, ``m_N = 0``);
 - **the control-jump penalty**, which joins neighbouring controls and the last with the first:
-  a state ``p_k`` holding the previous control and a constant state ``q_k`` holding the first;
+  a state ``p_k`` holding the previous control (``p_0``, which has none, pinned to 0) and a
+  constant state ``q_k`` holding the first;
 - **rows that read the next interval's start** (the exact tangent band rows, the load rows at
   interval ends): that start is replaced by the interval's end, which the continuity rows make
   equal at every feasible point.
@@ -48,8 +49,11 @@ class StageForm:
     ``equality`` flags, with the maps between its variables and the NLP's ``w``."""
 
     def __init__(self, nlp: CycleNLP) -> None:
-        if nlp.goal != "thrust" or nlp.slack is not None or nlp.correction or "floor" in nlp.rows.slices:
-            raise ValueError("stage form: a thrust goal without a floor, minimised peak or correction only")
+        if nlp.goal != "thrust" or nlp.correction or "floor" in nlp.rows.slices:
+            raise ValueError(
+                f"the stage form handles goal 'thrust' without an efficiency floor or model correction only "
+                f"(got goal {nlp.goal!r}, floor {'floor' in nlp.rows.slices}, correction {nlp.correction})"
+            )
         self.nlp = nlp
         N, nu, d = nlp.N, nlp.nu, nlp.col.degree
         sl, g, w = nlp.rows.slices, nlp.g, nlp.w
@@ -70,7 +74,8 @@ class StageForm:
         # Each interval's end (states, lag states) as expressions of its start and control.
         ends = ca.horzcat(*[nlp.X[:, k * (d + 1) : (k + 1) * (d + 1)] @ nlp.col.D for k in range(N)])
         nxt = [*range(1, N), 0]
-        if nlp.n_lag:
+        if nlp.n_lag:  # the lag rows are ends - Zs[:, nxt]; SX simplifies (a - z) + z to a, so the ends
+            # no longer read the next start (if they did, fatrop would refuse the structure, loudly)
             lag = sl["lag_continuity"]
             ends = ca.vertcat(ends, ca.reshape(g[lag.start : lag.stop], nlp.n_lag, N) + Zs[:, nxt])
         starts = ca.vertcat(Xs, Zs) if nlp.n_lag else Xs
@@ -131,13 +136,15 @@ class StageForm:
                 put(w[ctl], ctl)
         assert (self.w_pos >= 0).all()
 
-        exprs, self.row_of, equality = [], [], []  # row_of: the NLP row a path row is (-1: new)
+        # row_of: the NLP row a row is (-1: a new row, an equality at 0). fatrop fixes which rows are
+        # equalities when its solver is made: the NLP's own rows are those its default bounds make so.
+        exprs, self.row_of, equality = [], [], []
 
-        def row(expr, source=None, eq=True) -> None:
+        def row(expr, source=None) -> None:
             exprs.append(expr)
             n = int(expr.numel())
             self.row_of += list(source) if source is not None else [-1] * n
-            equality.extend([eq] * n if source is None else [bool(nlp.lbg[i] == nlp.ubg[i]) for i in source])
+            equality.extend([True] * n if source is None else [bool(nlp.lbg[i] == nlp.ubg[i]) for i in source])
 
         for k in range(N):
             nxt_start = starts[:, k + 1] if k < N - 1 else x_end
@@ -149,13 +156,13 @@ class StageForm:
                 e = g[rows_of[k]]
                 if reads_next[k]:
                     e = ca.substitute([e], [starts[:, (k + 1) % N]], [ends[:, k]])[0]
-                row(e, rows_of[k], eq=False)
+                row(e, rows_of[k])
         row(ca.vertcat(x_end - c[N], m[N]))
 
         jumps = sum(ca.sumsqr(prev[k] - nlp.U[:, k]) for k in range(1, N)) + ca.sumsqr(prev[N] - first[N])
         self.x, self.g, self.p = ca.vertcat(*parts), ca.vertcat(*exprs), nlp.p
         self.f = -nlp.ct + nlp.p[1] * jumps
-        self.equality = equality
+        self.equality = np.array(equality)
         self.row_of = np.array(self.row_of)
         # w -> the stage variables: the augmented states are what they carry at a feasible point.
         acc = [ca.SX.zeros(m[0].numel())]
@@ -181,11 +188,14 @@ class StageForm:
         lbg, ubg = np.zeros(self.row_of.size), np.zeros(self.row_of.size)
         own = self.row_of >= 0
         lbg[own], ubg[own] = lbg_w[self.row_of[own]], ubg_w[self.row_of[own]]
+        if ((lbg == ubg) != self.equality).any():
+            raise ValueError("these bounds make a row an equality that the solver was made with as an inequality")
         return lbx, ubx, lbg, ubg
 
     def solver(self, tol: float) -> ca.Function:
-        opts = {"expand": True, "print_time": False, "structure_detection": "auto", "equality": self.equality,
+        opts = {"expand": True, "print_time": False, "structure_detection": "auto",
                 "fatrop": {"print_level": 0, "tol": tol, "mu_init": 1e-5}}  # fmt: skip
+        opts["equality"] = [bool(e) for e in self.equality]
         return ca.nlpsol("fatrop", "fatrop", {"x": self.x, "f": self.f, "g": self.g, "p": self.p}, opts)
 
 
@@ -236,7 +246,7 @@ def measure(meshes=MESHES) -> list[dict]:
             w_f = w if ok else w_f
         t_i, t_f = statistics.median(x[2] for x in ipopt), statistics.median(x[2] for x in fatrop)
         per[(model, N)] = (t_i, t_f)
-        rel = np.array(rel)
+        rel = np.array(rel or [np.nan])
         add(f"foilopt's NLP, {model}, N = {N}: Ipopt warm re-solve (median of 10)", t_i, "s", "",
             f"median {statistics.median(x[1] for x in ipopt):.0f} iterations; {sum(x[0] for x in ipopt)}/10 succeeded")  # fmt: skip
         add("  the same in stage form, fatrop (primal warm start)", t_f, "s", "",

@@ -1,10 +1,14 @@
-"""A second transcription of the paper case, written stage by stage for a structure-exploiting
-solver (``benchmarks/fatrop_stagewise.py``): its optimum, by fatrop and by Ipopt, against
-foilopt's own NLP. The two share the force model, the reference motion and the collocation
-points; the states, the band checks, the regularization, the periodicity (by augmented states)
-and the zero-mean row are written independently, so agreement of CT and of the trajectory
-checks foilopt's transcription, and the stage counts check that fatrop sees the Riccati
-structure the augmentation is for."""
+"""Two independent looks at foilopt's NLP through a structure-exploiting solver, fatrop:
+
+- a second transcription of the paper case, written stage by stage (``benchmarks/
+  fatrop_stagewise.py``): its optimum, by fatrop and by Ipopt, against foilopt's. The two share
+  the force model, the reference motion and the collocation points; the states, the band checks,
+  the regularization, the periodicity (by augmented states) and the zero-mean row are written
+  independently, so agreement of CT and of the trajectory checks foilopt's transcription;
+- foilopt's own NLP rewritten in stage form (``benchmarks/fatrop_foilopt.py``): the same
+  objective and rows at every point, and fatrop's optimum is Ipopt's (a second solver).
+
+The stage counts check that fatrop sees the Riccati structure the augmentation is for."""
 
 import sys
 
@@ -71,28 +75,57 @@ def test_second_transcription_matches_foilopt(case):
     np.testing.assert_allclose(x[starts + 1], w[nlp.x_index[1]], atol=1e-4)
 
 
-@pytest.mark.parametrize("forces", ["quasi-steady", "unsteady"])
-def test_fatrop_solves_foilopts_own_nlp(forces):
-    """foilopt's own NLP rewritten in stage form (``benchmarks/fatrop_foilopt.py``: the wrap-round,
-    the mean and the control-jump penalty carried by augmented states) and solved by fatrop, a
-    second solver with another linear algebra: Ipopt's optimum, and the limits hold."""
+@pytest.fixture(scope="module", params=["quasi-steady", "unsteady"])
+def own(request):
+    """foilopt's optimum of the paper case by Ipopt, its NLP, and that NLP in stage form."""
     import fatrop_foilopt as ff
 
-    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False, forces=forces)
+    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    problem = problem.replace(rescore=False, forces=request.param)
     opt = Optimizer(problem, mesh_check=False)
     sol = opt.solve()
     assert sol.status == "optimal"
-    nlp = opt.main.nlp
-    sf = ff.StageForm(nlp)
+    return opt, sol, opt.main.nlp, ff.StageForm(opt.main.nlp)
+
+
+def test_stage_form_is_the_same_nlp(own):
+    """At any point (not only feasible ones: a random w) the objective is the NLP's, with the
+    control-jump penalty at full weight so that it counts; at the optimum every stage-form row
+    holds exactly, and the map back to w is the identity."""
+    _, sol, nlp, sf = own
+    rng = np.random.default_rng(1)
+    w = rng.normal(size=nlp.n_w)
+    f_nlp = ca.Function("f", [nlp.w, nlp.p], [nlp.f])
+    f_stage = ca.Function("f", [sf.x, sf.p], [sf.f])
+    assert float(f_stage(sf.to_stage(w), [0.0, 1.0])) == pytest.approx(float(f_nlp(w, [0.0, 1.0])), rel=1e-12)
+    w_opt = sol.meshes[nlp.N].result.w
+    np.testing.assert_array_equal(sf.to_w(sf.to_stage(w_opt)), w_opt)
+    backoff = sol.meshes[nlp.N].backoff
+    lbg_w, ubg_w, eta = nlp.constraint_bounds(sol.limits, None, backoff)
+    _, _, lbg, ubg = sf.bounds(*nlp.bounds(sol.limits, backoff), lbg_w, ubg_w)
+    g = np.array(ca.Function("g", [sf.x, sf.p], [sf.g])(sf.to_stage(w_opt), [eta, nlp.regularization])).ravel()
+    assert np.all(g >= lbg - 1e-12) and np.all(g <= ubg + 1e-12)
+
+
+def test_fatrop_solves_foilopts_own_nlp(own):
+    """fatrop on the stage form (the wrap-round, the mean and the control-jump penalty carried by
+    augmented states), started from the optimum of a 5% looser limit so that it has to move the
+    active set: Ipopt's optimum, and every row and bound of the NLP holds (to fatrop's bound
+    relaxation, about 1e-8)."""
+    import fatrop_foilopt as ff
+
+    opt, sol, nlp, sf = own
     S = sf.solver(1e-9)
-    # from the optimum of a 5% looser limit, so fatrop has to move the active set
     start = opt.solve(sol.limits.with_(heave_accel=1.05 * sol.limits.heave_accel)).meshes[nlp.N].result.w
-    w, ok, _, _ = ff.fatrop_solve(sf, S, sol.limits, sol.meshes[nlp.N].backoff, start)
+    backoff = sol.meshes[nlp.N].backoff
+    w, ok, _, _ = ff.fatrop_solve(sf, S, sol.limits, backoff, start)
     assert ok
-    n_own = nlp.nx + nlp.n_lag
-    assert set(S.stats()["nx"]) == {2 * n_own + 3}  # own states, their carried copy, mean, previous and first control
+    n_own = nlp.nx + nlp.n_lag  # one control and the mean row here: + 3 (mean, previous and first control)
+    assert set(S.stats()["nx"]) == {2 * n_own + 3}
     assert nlp.ct_cp(w)[0] == pytest.approx(sol.ct, rel=1e-6)
-    ref = sol.meshes[nlp.N].result.w
-    np.testing.assert_allclose(w[nlp.x_index], ref[nlp.x_index], atol=1e-4)
-    peak = np.abs(w[nlp.u_index]).max() * nlp.scales["heave"][2]
-    assert peak <= sol.limits.heave_accel * (1 + 1e-7)
+    np.testing.assert_allclose(w[nlp.x_index], sol.meshes[nlp.N].result.w[nlp.x_index], atol=1e-4)
+    lbx, ubx = nlp.bounds(sol.limits, backoff)
+    lbg, ubg, eta = nlp.constraint_bounds(sol.limits, None, backoff)
+    g = np.array(nlp._g_fn(w, [eta, nlp.regularization])).ravel()
+    assert np.all(w >= lbx - 2e-8) and np.all(w <= ubx + 2e-8)
+    assert np.all(g >= lbg - 2e-8) and np.all(g <= ubg + 2e-8)
