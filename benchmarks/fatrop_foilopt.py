@@ -193,6 +193,8 @@ class StageForm:
         return lbx, ubx, lbg, ubg
 
     def solver(self, tol: float) -> ca.Function:
+        """fatrop on the stage form (structure detected; ``mu_init`` 1e-5, its best setting for a
+        warm primal start here), to the given tolerance."""
         opts = {"expand": True, "print_time": False, "structure_detection": "auto",
                 "fatrop": {"print_level": 0, "tol": tol, "mu_init": 1e-5}}  # fmt: skip
         opts["equality"] = [bool(e) for e in self.equality]
