@@ -29,15 +29,25 @@ def test_notebook_is_committed_with_outputs_and_uses_the_public_api(path):
 
 
 def _texts(nb):
-    """Every text output of a notebook, cell by cell."""
+    """Every text output of a notebook, cell by cell. Consecutive stdout chunks of a cell are one
+    text: how the kernel splits a cell's prints into messages depends on timing, not on content."""
     out = []
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
+        streaming = False
         for o in cell.outputs:
             if o.output_type == "stream" and o.name == "stdout":
-                out.append(o.text)
-            elif o.output_type in ("execute_result", "display_data") and "text/plain" in o.get("data", {}):
+                if streaming:
+                    out[-1] += o.text
+                else:
+                    out.append(o.text)
+                streaming = True
+                continue
+            if o.output_type == "stream":  # stderr (warnings) is not compared, and does not split stdout
+                continue
+            streaming = False
+            if o.output_type in ("execute_result", "display_data") and "text/plain" in o.get("data", {}):
                 if "image/png" not in o["data"]:  # a figure's repr names its id: not a result
                     out.append(o["data"]["text/plain"])
     return out
