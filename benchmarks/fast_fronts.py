@@ -32,6 +32,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+from bench_table import Rows, header  # noqa: E402
 from careful_opti import careful_front  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
 
@@ -74,11 +75,8 @@ def degeneracy(problem: foilopt.Problem, ratio: float) -> dict:
 
 
 def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> list[dict]:
-    rows: list[dict] = []
-
-    def add(name, value, unit, target="", note=""):
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
-        print(f"{name:<62} {value:>10.4g} {unit:<6} {target:<9} {note}", flush=True)
+    rows = Rows()
+    add = rows.add
 
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
     limits, _ = front_limits(problem, "heave", 40)
@@ -171,7 +169,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="fewer repeats and meshes (a smoke run)")
     args = ap.parse_args()
-    print(f"{'benchmark':<62} {'value':>10} {'unit':<6} {'target':<9} note")
+    header()
     measure(args.naive_points, 1 if args.quick else args.repeats, args.quick)
 
 

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from bench_table import Rows, header
 
 import foilopt
 from foilopt.ocp.nlp import CycleNLP
@@ -214,11 +215,8 @@ def fatrop_solve(sf: StageForm, S: ca.Function, limits, backoff: dict, w0: np.nd
 
 
 def measure(meshes=MESHES) -> list[dict]:
-    rows: list[dict] = []
-
-    def add(name, value, unit, target="", note=""):
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
-        print(f"{name:<62} {value:>10.4g} {unit:<6} {target:<9} {note}", flush=True)
+    rows = Rows()
+    add = rows.add
 
     base = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
     cases = [(base.replace(intervals=n), "quasi-steady") for n in meshes]
@@ -267,7 +265,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--meshes", type=int, nargs="+", default=list(MESHES))
     args = ap.parse_args()
-    print(f"{'benchmark':<62} {'value':>10} {'unit':<6} {'target':<9} note")
+    header()
     measure(tuple(args.meshes))
 
 

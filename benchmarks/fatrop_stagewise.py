@@ -40,6 +40,7 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from bench_table import Rows, header
 
 import foilopt
 from foilopt.model.evaluate import constants_of, reference_of
@@ -159,11 +160,8 @@ def foilopt_chain(problem: foilopt.Problem, N: int, limits: list[float]) -> list
 
 
 def measure(meshes=MESHES) -> list[dict]:
-    rows: list[dict] = []
-
-    def add(name, value, unit, target="", note=""):
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
-        print(f"{name:<62} {value:>10.4g} {unit:<6} {target:<9} {note}", flush=True)
+    rows = Rows()
+    add = rows.add
 
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
     peak = Optimizer(problem, mesh_check=False).limits.heave_accel / 0.9  # the file's limit is 0.9 x the peak
@@ -207,7 +205,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--meshes", type=int, nargs="+", default=list(MESHES))
     args = ap.parse_args()
-    print(f"{'benchmark':<62} {'value':>10} {'unit':<6} {'target':<9} note")
+    header()
     measure(tuple(args.meshes))
 
 

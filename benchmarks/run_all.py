@@ -37,6 +37,7 @@ import fast_fronts  # noqa: E402
 import fatrop_foilopt  # noqa: E402
 import fatrop_stagewise  # noqa: E402
 import sweep_map  # noqa: E402
+from bench_table import Rows, header  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
 
 import foilopt  # noqa: E402
@@ -93,11 +94,8 @@ def clocks():
 
 
 def measure(problem: foilopt.Problem) -> list[dict]:
-    rows = []
-
-    def add(name, value, unit, target="", note=""):
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
-        print(f"{name:<58} {value:>10.4g} {unit:<6} {target:<8} {note}", flush=True)
+    rows = Rows()
+    add = rows.add
 
     opt = Optimizer(problem, mesh_check=False)
     limits = opt.limits
@@ -185,7 +183,7 @@ def measure(problem: foilopt.Problem) -> list[dict]:
 
 def main() -> None:
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
-    print(f"{'benchmark':<58} {'value':>10} {'unit':<6} {'target':<8} note")
+    header()
     rows = measure(problem)
     print("\nfronts against their peers, the band formulation (issue 13):")
     rows += fast_fronts.measure()

@@ -20,6 +20,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pandas as pd
+from bench_table import Rows, header
 
 import foilopt
 from foilopt.io.results import write_csv
@@ -34,11 +35,8 @@ QP_OPTIONS = {
 
 
 def measure(points: int = 3, max_iter: int = 30) -> list[dict]:
-    rows: list[dict] = []
-
-    def add(name, value, unit, target="", note=""):
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
-        print(f"{name:<62} {value:>10.4g} {unit:<6} {target:<9} {note}", flush=True)
+    rows = Rows()
+    add = rows.add
 
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
     opt = Optimizer(problem, mesh_check=False)
@@ -83,7 +81,7 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=3)
     ap.add_argument("--max-iter", type=int, default=30)
     args = ap.parse_args()
-    print(f"{'benchmark':<62} {'value':>10} {'unit':<6} {'target':<9} note")
+    header()
     rows = measure(args.points, args.max_iter)
     write_csv(ROOT / "results" / "sqp_warm.csv", pd.DataFrame(rows))
     print(f"\nwrote {ROOT / 'results' / 'sqp_warm.csv'}")

@@ -23,11 +23,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from bench_table import Rows, header
 
 import foilopt
 from foilopt.io.schema import Problem
@@ -79,11 +79,8 @@ def run_subset(problems: list[Problem], mesh_check: bool, jobs: int = 1, schedul
 
 
 def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains: int = 2) -> list[dict]:
-    rows: list[dict] = []
-
-    def add(name, value, unit, target="", note=""):
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
-        print(f"{name:<62} {value:>10.4g} {unit:<6} {target:<9} {note}", flush=True)
+    rows = Rows()
+    add = rows.add
 
     full_chains = len(AXES["strouhal"]) * len(AXES["heave_amplitude"]) * len(AXES["alpha_max_deg"])
     per_chain = len(AXES["heave_accel_ratio"])
@@ -137,7 +134,7 @@ def main() -> None:
     ap.add_argument("--dask-chains", type=int, default=10, help="chains for the Dask rows (default 10)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
-    print(f"{'benchmark':<62} {'value':>10} {'unit':<6} {'target':<9} note", file=sys.stdout)
+    header()
     measure(args.every, args.dask_chains, args.jobs)
 
 
