@@ -1,29 +1,15 @@
-"""Benchmark (issue 13, item 2): fatrop on foilopt's own NLP. :class:`StageForm` rewrites a
-:class:`~foilopt.ocp.nlp.CycleNLP` in the stage form fatrop's structure detection reads, with the
-same rows, bounds and objective; this script times fatrop on it against foilopt's Ipopt solver
-on the original, point by point along one chain of limits. Prints a table; ``run_all.py`` adds
-the rows to ``results/benchmarks.csv``. Not a test: timings depend on the machine and its load.
+"""Benchmark (issue 13, item 2): fatrop on foilopt's own NLP. :class:`~foilopt.ocp.stageform.StageForm`
+rewrites a :class:`~foilopt.ocp.nlp.CycleNLP` in the stage form fatrop's structure detection
+reads, with the same rows, bounds and objective; this script times fatrop alone on it against
+foilopt's Ipopt solver on the original, point by point along one chain of limits, and then the
+whole ``[solver] nlp_solver = "fatrop"`` path (fatrop, the multipliers mapped back, the Ipopt
+polish: :mod:`foilopt.ocp.fatrop`). Prints a table; ``run_all.py`` adds the rows to
+``results/benchmarks.csv``. Not a test: timings depend on the machine and its load.
 
     python benchmarks/fatrop_foilopt.py [--meshes 50 100 200 400 800]
 
-What the stage form changes (and why: a Riccati recursion runs forward through the stages, so
-no row may join stages other than neighbours, and the objective must be a sum of stage terms):
-
-- **the periodic wrap-round**: the last interval ends at a new final state ``x_N`` instead of at
-  the first start; the first start (and lag states) are carried along as constant states
-  ``c_k`` and the last stage closes ``x_N = c_N``;
-- **the zero-mean heave row**, a sum over all intervals: an accumulator state ``m_k`` (``m_0 = 0``,
-  ``m_{k+1} = m_k + `` the interval's quadrature, ``m_N = 0``);
-- **the control-jump penalty**, which joins neighbouring controls and the last with the first:
-  a state ``p_k`` holding the previous control (``p_0``, which has none, pinned to 0) and a
-  constant state ``q_k`` holding the first;
-- **rows that read the next interval's start** (the exact tangent band rows, the load rows at
-  interval ends): that start is replaced by the interval's end, which the continuity rows make
-  equal at every feasible point.
-
-Everything else (band and path rows, loads, the lag model, bounds and back-off) is the NLP's own
-expression. Only thrust goals without a floor or correction term are handled (anything else
-raises). fatrop ignores given multipliers, so its warm start is the primal point only.
+fatrop ignores given multipliers, so its warm start is the primal point only. What the stage
+form changes is in :mod:`foilopt.ocp.stageform`.
 """
 
 from __future__ import annotations
@@ -38,168 +24,12 @@ import numpy as np
 from bench_table import Rows, header
 
 import foilopt
-from foilopt.ocp.nlp import CycleNLP
+from foilopt.ocp.fatrop import FatropSolver
 from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start
+from foilopt.ocp.stageform import StageForm
 
 ROOT = Path(__file__).parents[1]
 MESHES = (50, 100, 200, 400, 800)
-
-
-class StageForm:
-    """A :class:`CycleNLP` in stage order: ``x`` (variables), ``f``, ``g``, ``p`` and the
-    ``equality`` flags, with the maps between its variables and the NLP's ``w``."""
-
-    def __init__(self, nlp: CycleNLP) -> None:
-        if nlp.goal != "thrust" or nlp.correction or "floor" in nlp.rows.slices:
-            raise ValueError(
-                f"the stage form handles goal 'thrust' without an efficiency floor or model correction only "
-                f"(got goal {nlp.goal!r}, floor {'floor' in nlp.rows.slices}, correction {nlp.correction})"
-            )
-        self.nlp = nlp
-        N, nu, d = nlp.N, nlp.nu, nlp.col.degree
-        sl, g, w = nlp.rows.slices, nlp.g, nlp.w
-        Xs, Zs = nlp.Xs, nlp.Zs
-        nst = nlp.nx + nlp.n_lag  # the NLP's own states per stage
-
-        # Which stage owns each variable, and which are states.
-        stage = np.full(nlp.n_w, -1)
-        is_state = np.zeros(nlp.n_w, dtype=bool)
-        for idx, state in ((nlp.x_index, True), (nlp.u_index, False), (nlp.z_index, True)):
-            if idx.size:
-                stage[idx] = np.arange(N)[None, :].repeat(idx.shape[0], axis=0)
-                is_state[idx] = state
-        if nlp.n_tangent:
-            stage[nlp.t_index] = np.concatenate([nlp.band_quad[n][0] for n in ("alpha_hi", "alpha_lo")])
-        assert (stage >= 0).all(), "every variable belongs to one interval"
-
-        # Each interval's end (states, lag states) as expressions of its start and control.
-        ends = ca.horzcat(*[nlp.X[:, k * (d + 1) : (k + 1) * (d + 1)] @ nlp.col.D for k in range(N)])
-        nxt = [*range(1, N), 0]
-        if nlp.n_lag:  # the lag rows are ends - Zs[:, nxt]; SX simplifies (a - z) + z to a, so the ends
-            # no longer read the next start (if they did, fatrop would refuse the structure, loudly)
-            lag = sl["lag_continuity"]
-            ends = ca.vertcat(ends, ca.reshape(g[lag.start : lag.stop], nlp.n_lag, N) + Zs[:, nxt])
-        starts = ca.vertcat(Xs, Zs) if nlp.n_lag else Xs
-        quad = None
-        if "heave_mean" in sl:  # the mean row, split by interval
-            hq = (nlp.chan["h"][:, nlp.inner.tolist()] / nlp.ref.h0) * ca.DM(nlp.qw).T
-            quad = [ca.sum2(hq[:, k * d : (k + 1) * d]) for k in range(N)]
-        coupled = {r for name in ("continuity", "lag_continuity", "heave_mean") if name in sl
-                   for r in range(sl[name].start, sl[name].stop)}  # fmt: skip
-
-        # Every other row to the one stage it belongs to (reading, at most, the next start).
-        rows_of: list[list[int]] = [[] for _ in range(N)]
-        reads_next = [False] * N
-        deps: list[list[int]] = [[] for _ in range(g.numel())]
-        for r, c in zip(*ca.jacobian_sparsity(g, w).get_triplet(), strict=True):
-            deps[r].append(c)
-        for r in range(g.numel()):
-            if r in coupled:
-                continue
-            cols = np.array(deps[r], dtype=int)
-            owners = set(stage[cols].tolist())
-            if len(owners) == 1:
-                rows_of[owners.pop()].append(r)
-                continue
-            k = next((k for k in owners if owners - {k} == {(k + 1) % N}
-                      and is_state[cols[stage[cols] != k]].all()), None)  # fmt: skip
-            if k is None:
-                raise ValueError(f"stage form: row {r} joins intervals {sorted(owners)}")
-            rows_of[k].append(r)
-            reads_next[k] = True
-
-        # Augmented states: the final start, the carried first start, the mean, previous and first controls.
-        x_end = ca.SX.sym("x_N", nst)
-        c = [ca.SX.sym(f"c{k}", nst) for k in range(N + 1)]
-        m = [ca.SX.sym(f"m{k}", 1 if quad is not None else 0) for k in range(N + 1)]
-        prev = [ca.SX.sym(f"p{k}", nu) for k in range(N + 1)]
-        first = [ca.SX.sym(f"q{k}", nu) for k in range(N + 1)]
-
-        parts, self.w_pos, size = [], np.full(nlp.n_w, -1), 0
-
-        def put(expr, index=None) -> None:
-            nonlocal size
-            n = int(expr.numel())
-            parts.append(expr)
-            if index is not None:
-                self.w_pos[np.asarray(index, dtype=int)] = size + np.arange(n)
-            size += n
-
-        for k in range(N + 1):
-            if k < N:
-                own = [*nlp.x_index[:, k], *(nlp.z_index[:, k] if nlp.n_lag else [])]
-                put(w[own], own)
-            else:
-                put(x_end)
-            put(ca.vertcat(c[k], m[k], prev[k], first[k]))
-            if k < N:
-                ctl = [*nlp.u_index[:, k], *(nlp.t_index[stage[nlp.t_index] == k] if nlp.n_tangent else [])]
-                put(w[ctl], ctl)
-        assert (self.w_pos >= 0).all()
-
-        # row_of: the NLP row a row is (-1: a new row, an equality at 0). fatrop fixes which rows are
-        # equalities when its solver is made: the NLP's own rows are those its default bounds make so.
-        exprs, self.row_of, equality = [], [], []
-
-        def row(expr, source=None) -> None:
-            exprs.append(expr)
-            n = int(expr.numel())
-            self.row_of += list(source) if source is not None else [-1] * n
-            equality.extend([True] * n if source is None else [bool(nlp.lbg[i] == nlp.ubg[i]) for i in source])
-
-        for k in range(N):
-            nxt_start = starts[:, k + 1] if k < N - 1 else x_end
-            step = ca.vertcat(ends[:, k], c[k], (m[k] + quad[k]) if quad is not None else m[k], nlp.U[:, k], first[k])
-            row(ca.vertcat(nxt_start, c[k + 1], m[k + 1], prev[k + 1], first[k + 1]) - step)  # x_{k+1} = F(x_k, u_k)
-            if k == 0:
-                row(ca.vertcat(c[0] - starts[:, 0], m[0], prev[0], first[0] - nlp.U[:, 0]))
-            if rows_of[k]:
-                e = g[rows_of[k]]
-                if reads_next[k]:
-                    e = ca.substitute([e], [starts[:, (k + 1) % N]], [ends[:, k]])[0]
-                row(e, rows_of[k])
-        row(ca.vertcat(x_end - c[N], m[N]))
-
-        jumps = sum(ca.sumsqr(prev[k] - nlp.U[:, k]) for k in range(1, N)) + ca.sumsqr(prev[N] - first[N])
-        self.x, self.g, self.p = ca.vertcat(*parts), ca.vertcat(*exprs), nlp.p
-        self.f = -nlp.ct + nlp.p[1] * jumps
-        self.equality = np.array(equality)
-        self.row_of = np.array(self.row_of)
-        # w -> the stage variables: the augmented states are what they carry at a feasible point.
-        acc = [ca.SX.zeros(m[0].numel())]
-        for k in range(N):
-            acc.append(acc[-1] + (quad[k] if quad is not None else 0))
-        values = [starts[:, 0], *[starts[:, 0]] * (N + 1), *acc, ca.SX.zeros(nu),
-                  *[nlp.U[:, k - 1] for k in range(1, N + 1)], *[nlp.U[:, 0]] * (N + 1)]  # fmt: skip
-        full = ca.substitute([self.x], [x_end, *c, *m, *prev, *first], values)[0]
-        self._to_stage = ca.Function("to_stage", [w], [full])
-
-    def to_stage(self, w: np.ndarray) -> np.ndarray:
-        """The stage variables of a point ``w`` of the NLP."""
-        return np.array(self._to_stage(w)).ravel()
-
-    def to_w(self, x) -> np.ndarray:
-        """The NLP's ``w`` from the stage variables."""
-        return np.asarray(x).ravel()[self.w_pos]
-
-    def bounds(self, lbx_w, ubx_w, lbg_w, ubg_w) -> tuple[np.ndarray, ...]:
-        """Variable and row bounds of the stage form from the NLP's (new rows are equalities)."""
-        lbx, ubx = np.full(self.x.numel(), -np.inf), np.full(self.x.numel(), np.inf)
-        lbx[self.w_pos], ubx[self.w_pos] = lbx_w, ubx_w
-        lbg, ubg = np.zeros(self.row_of.size), np.zeros(self.row_of.size)
-        own = self.row_of >= 0
-        lbg[own], ubg[own] = lbg_w[self.row_of[own]], ubg_w[self.row_of[own]]
-        if ((lbg == ubg) != self.equality).any():
-            raise ValueError("these bounds make a row an equality that the solver was made with as an inequality")
-        return lbx, ubx, lbg, ubg
-
-    def solver(self, tol: float) -> ca.Function:
-        """fatrop on the stage form (structure detected; ``mu_init`` 1e-5, its best setting for a
-        warm primal start here), to the given tolerance."""
-        opts = {"expand": True, "print_time": False, "structure_detection": "auto",
-                "fatrop": {"print_level": 0, "tol": tol, "mu_init": 1e-5}}  # fmt: skip
-        opts["equality"] = [bool(e) for e in self.equality]
-        return ca.nlpsol("fatrop", "fatrop", {"x": self.x, "f": self.f, "g": self.g, "p": self.p}, opts)
 
 
 def fatrop_solve(sf: StageForm, S: ca.Function, limits, backoff: dict, w0: np.ndarray):
@@ -233,29 +63,42 @@ def measure(meshes=MESHES) -> list[dict]:
         start = opt.solve(rescore=False)
         prev = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, start.trajectory))
         w_f = prev.w
-        ipopt, fatrop, rel = [], [], []
+        path = FatropSolver(tr.nlp, tr.ipopt)  # the [solver] nlp_solver = "fatrop" path
+        path.solve(opt.limits, prev.w, prev.lam_x, prev.lam_g)  # builds its solver before the clock
+        prev_p = prev
+        ipopt, fatrop, full, rel, rel_p = [], [], [], [], []
         for i in range(1, 11):  # a chain of limits 1% apart, each warm from the last (fatrop: primal only)
             lim = opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 - 0.01 * i))
             r = tr.ipopt.solve(lim, prev.w, prev.lam_x, prev.lam_g)
             w, ok, its, wall = fatrop_solve(sf, S, lim, {}, w_f)
+            rp = path.solve(lim, prev_p.w, prev_p.lam_x, prev_p.lam_g)
             ipopt.append((r.success, r.iterations, r.solve_time))
             fatrop.append((ok, its, wall))
+            full.append((rp.success and rp.solver == "fatrop+ipopt", rp.iterations, rp.solve_time))
             if ok and r.success:
                 rel.append(tr.nlp.ct_cp(w)[0] / tr.nlp.ct_cp(r.w)[0] - 1)
+            if rp.success and r.success:
+                rel_p.append(tr.nlp.ct_cp(rp.w)[0] / tr.nlp.ct_cp(r.w)[0] - 1)
             prev = r if r.success else prev
+            prev_p = rp if rp.success else prev_p
             w_f = w if ok else w_f
         t_i, t_f = statistics.median(x[2] for x in ipopt), statistics.median(x[2] for x in fatrop)
-        per[(model, N)] = (t_i, t_f)
-        rel = np.array(rel or [np.nan])
+        t_p = statistics.median(x[2] for x in full)
+        per[(model, N)] = (t_i, t_f, t_p)
+        rel, rel_p = np.array(rel or [np.nan]), np.array(rel_p or [np.nan])
         add(f"foilopt's NLP, {model}, N = {N}: Ipopt warm re-solve (median of 10)", t_i, "s", "",
             f"median {statistics.median(x[1] for x in ipopt):.0f} iterations; {sum(x[0] for x in ipopt)}/10 succeeded")  # fmt: skip
         add("  the same in stage form, fatrop (primal warm start)", t_f, "s", "",
             f"median {statistics.median(x[1] for x in fatrop):.0f} iterations; {sum(x[0] for x in fatrop)}/10 "
             f"succeeded; stage form and solver {build:.2f} s; CT fatrop / Ipopt - 1: median {np.median(rel):.1e}, "
             f"min {rel.min():.1e}, max {rel.max():.1e}")  # fmt: skip
+        add('  nlp_solver = "fatrop": fatrop, multipliers mapped, Ipopt polish', t_p, "s", "",
+            f"median {statistics.median(x[1] for x in full):.0f} iterations (both solvers); "
+            f"{sum(x[0] for x in full)}/10 by fatrop+ipopt; CT against Ipopt - 1: median {np.median(rel_p):.1e}, "
+            f"min {rel_p.min():.1e}, max {rel_p.max():.1e}")  # fmt: skip
     top = max(meshes)
     if 100 in meshes and top > 100:
-        for i, name in enumerate(("Ipopt", "fatrop")):
+        for i, name in enumerate(("Ipopt", "fatrop", 'nlp_solver = "fatrop"')):
             ratio = per[("quasi-steady", top)][i] / per[("quasi-steady", 100)][i]
             add(f"  foilopt's NLP, {name}: re-solve N = {top} / N = 100", ratio, "x", f"{top // 100}x linear")
     return rows

@@ -5,7 +5,7 @@
   the force model, the reference motion and the collocation points; the states, the band checks,
   the regularization, the periodicity (by augmented states) and the zero-mean row are written
   independently, so agreement of CT and of the trajectory checks foilopt's transcription;
-- foilopt's own NLP rewritten in stage form (``benchmarks/fatrop_foilopt.py``): the same
+- foilopt's own NLP rewritten in stage form (:mod:`foilopt.ocp.stageform`): the same
   objective and rows at every point, and fatrop's optimum is Ipopt's (a second solver).
 
 The stage counts check that fatrop sees the Riccati structure the augmentation is for."""
@@ -18,6 +18,7 @@ import pytest
 
 import foilopt
 from foilopt.ocp.solve import Optimizer
+from foilopt.ocp.stageform import StageForm
 
 from .conftest import ROOT
 
@@ -78,14 +79,12 @@ def test_second_transcription_matches_foilopt(case):
 @pytest.fixture(scope="module", params=["quasi-steady", "unsteady"])
 def own(request):
     """foilopt's optimum of the paper case by Ipopt, its NLP, and that NLP in stage form."""
-    import fatrop_foilopt as ff
-
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
     problem = problem.replace(rescore=False, forces=request.param)
     opt = Optimizer(problem, mesh_check=False)
     sol = opt.solve()
     assert sol.status == "optimal"
-    return opt, sol, opt.main.nlp, ff.StageForm(opt.main.nlp)
+    return opt, sol, opt.main.nlp, StageForm(opt.main.nlp)
 
 
 def test_stage_form_is_the_same_nlp(own):

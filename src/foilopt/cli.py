@@ -132,7 +132,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             f"solve: {sol.status}{': ' + sol.message if sol.message else ''}; CT = {sol.ct:.5f}, baseline "
             f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, gain {sol.gain:+.2%}, achieved St "
             f"{sol.achieved_strouhal:.3g}, N = {sol.intervals}, mesh change {sol.mesh_change:.2e} ({conv}); "
-            f"solve {sol.solve_time:.2f} s; wrote {folder}/"
+            f"solve {sol.solve_time:.2f} s ({sol.solver or 'not run'}); wrote {folder}/"
         )
         a = sol.actuators
         _say(f"  actuators (span {problem.foil.span:g} m): mean thrust {a['mean_thrust']:.4g} N, peak heave force "

@@ -413,6 +413,12 @@ class SolverSection(Section):
         None, unit="-", doc="refine the mesh (doubling N) up to this many intervals (unset: 8 x intervals)",
         lo=8, hi=64000,
     )  # fmt: skip
+    nlp_solver: str = option(
+        "ipopt", unit="-", doc="the NLP solver: Ipopt, or fatrop (a Riccati interior-point method on the NLP in stage "
+        "form, then an Ipopt polish, Ipopt alone where it fails; thrust goals without an efficiency floor): its "
+        "solves are faster from N = 400, but its solver takes longer to build (benchmarks/fatrop_foilopt.py)",
+        choices=("ipopt", "fatrop"),
+    )  # fmt: skip
     max_iter: int = option(3000, unit="-", doc="Ipopt iteration limit", lo=1, hi=100000)
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
 

@@ -13,6 +13,7 @@ import itertools
 import math
 from collections.abc import Iterable
 
+import casadi as ca
 import numpy as np
 
 from foilopt.io.schema import Problem, ProblemError
@@ -132,6 +133,14 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
                 _fail(problem, f"[limits] {key}", value,
                       f"no {pres.name} limit: the {pres.name} is prescribed in {mode} mode (its harmonic motion's "
                       f"{own})")  # fmt: skip
+
+    # fatrop takes the NLP in stage form, which has no row for a floor (a sum over the cycle).
+    obj = problem.objective
+    if problem.solver.nlp_solver == "fatrop" and not ca.has_nlpsol("fatrop"):
+        _fail(problem, "[solver] nlp_solver", "fatrop", f'"ipopt": this CasADi ({ca.__version__}) has no fatrop plugin')
+    if problem.solver.nlp_solver == "fatrop" and (obj.maximize != "thrust" or obj.min_efficiency is not None):
+        _fail(problem, "[solver] nlp_solver", "fatrop", '"ipopt" or "auto" with maximize = "efficiency" or an '
+              "efficiency floor (fatrop handles thrust goals without a floor)")  # fmt: skip
 
     if "profiles" in studies:
         p = problem.profiles

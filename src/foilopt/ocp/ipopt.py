@@ -42,7 +42,10 @@ class NLPResult:
     iterations : int
         Ipopt iterations.
     solve_time : float
-        Wall time inside Ipopt (s).
+        Wall time inside the solver (s).
+    solver : str
+        Which solver produced ``w``: ``ipopt``, or ``fatrop+ipopt`` (fatrop, then an Ipopt
+        polish: :mod:`foilopt.ocp.fatrop`), or ``ipopt (fatrop: <why>)`` (its fallback).
     """
 
     w: np.ndarray
@@ -53,6 +56,7 @@ class NLPResult:
     success: bool
     iterations: int
     solve_time: float
+    solver: str = "ipopt"
 
 
 def first_derivatives(nlp: dict) -> dict[str, ca.Function]:

@@ -122,7 +122,12 @@ class Solution:
     smallest_limit : dict
         The smallest acceleration limit any admissible cycle can meet, where it was needed.
     iterations, solve_time : int, float
-        Ipopt iterations and wall time inside Ipopt (s), every solve of the reported mesh included.
+        Solver iterations and wall time inside the solvers (s), every solve of the reported mesh
+        included.
+    solver : str
+        Which solver produced the reported mesh's solution: ``ipopt``, ``fatrop+ipopt`` (fatrop,
+        then an Ipopt polish) or ``ipopt (fatrop: <why>)`` (Ipopt after fatrop failed):
+        ``[solver] nlp_solver``, :mod:`foilopt.ocp.fatrop`.
     warm_start : str
         What the solver started from.
     notes : tuple of str
@@ -173,6 +178,7 @@ class Solution:
     smallest_limit: dict[str, float] = field(default_factory=dict)
     iterations: int = 0
     solve_time: float = 0.0
+    solver: str = ""
     total_time: float = 0.0
     warm_start: str = ""
     notes: tuple[str, ...] = ()

@@ -25,6 +25,7 @@ from foilopt.model.channels import Channel, channel
 from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.model.limits import Limits, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
+from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
 from foilopt.ocp.ipopt import IpoptSolver, NLPResult
 from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
 from foilopt.ocp.quality import (
@@ -46,16 +47,23 @@ INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
 
 @dataclass
 class Transcribed:
-    """One NLP and its Ipopt solver (built together, used together)."""
+    """One NLP and its solvers (built together, used together): Ipopt, and fatrop where
+    ``[solver] nlp_solver`` asks for it on this NLP (:func:`foilopt.ocp.fatrop.uses_fatrop`)."""
 
     nlp: CycleNLP
     ipopt: IpoptSolver
+    fatrop: FatropSolver | None = None
 
     @classmethod
     def build(cls, problem: Problem, **kwargs: Any) -> Transcribed:
         """Transcribe ``problem`` (keyword arguments as :class:`CycleNLP`'s)."""
         nlp = CycleNLP(problem, **kwargs)
-        return cls(nlp, IpoptSolver(nlp))
+        ipopt = IpoptSolver(nlp)
+        return cls(nlp, ipopt, FatropSolver(nlp, ipopt) if uses_fatrop(nlp) else None)
+
+    def solve(self, *args: Any, **kwargs: Any) -> NLPResult:
+        """:meth:`IpoptSolver.solve`, by fatrop first where this NLP uses it."""
+        return (self.fatrop or self.ipopt).solve(*args, **kwargs)
 
 
 def _solve_with_backoff(
@@ -76,7 +84,7 @@ def _solve_with_backoff(
     nlp = tr.nlp
     backoff = dict(backoff or {})
     kw = {"floor": floor, "regularization": regularization, "robust": robust, "box": box, "correction": correction}
-    res = tr.ipopt.solve(limits, w0, *(lam or (None, None)), backoff=backoff, **kw)
+    res = tr.solve(limits, w0, *(lam or (None, None)), backoff=backoff, **kw)
     values = limit_values(nlp, limits)
     per = 4 * nlp.problem.solver.verify_factor
     # Banded alpha (the prescribed modes) is backed off per interval, the rest by limit.
@@ -98,7 +106,7 @@ def _solve_with_backoff(
             add = np.where(band_alpha > band_tol, 1.05 * np.maximum(band, 0.0) + 1e-9, 0.0)
             backoff["alpha_band"] = (local + add).tolist()
         t, it = res.solve_time, res.iterations
-        res = tr.ipopt.solve(limits, res.w, res.lam_x, res.lam_g, backoff=backoff, **kw)
+        res = tr.solve(limits, res.w, res.lam_x, res.lam_g, backoff=backoff, **kw)
         res.solve_time += t
         res.iterations += it
     return res, backoff
@@ -440,7 +448,7 @@ class Optimizer:
         tr = self.transcribed(mesh.intervals)
         res = mesh.result
         f.update(intervals=mesh.intervals, ipopt_status=res.return_status, iterations=res.iterations,
-                 solve_time=res.solve_time)  # fmt: skip
+                 solve_time=res.solve_time, solver=res.solver)  # fmt: skip
         dense = dense_grid_check(tr.nlp, res.w, limits)
         checks = [Check("ipopt", float(res.iterations), float(self.problem.solver.max_iter),
                         res.return_status == "Solve_Succeeded", "iterations", res.return_status)]  # fmt: skip

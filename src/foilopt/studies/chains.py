@@ -32,7 +32,7 @@ from foilopt.studies.swept import limit_name, reference_peak, swept
 FRONT_COLUMNS = (
     "limit", "limit_ratio", "status", "ct", "cp", "efficiency", "intervals", "achieved_strouhal", "peak_heave_force",
     "peak_pitch_torque", "baseline_profile", "baseline_beta", "baseline_scale", "baseline_ct", "baseline_efficiency", "gain", "ct_panel", "efficiency_panel", "baseline_ct_panel",
-    "gain_panel", "confirmed", "slope", "converged", "mesh_change", "iterations", "solve_time", "attempts", "message",
+    "gain_panel", "confirmed", "slope", "converged", "mesh_change", "iterations", "solve_time", "solver", "attempts", "message",
 )  # fmt: skip
 
 
@@ -103,6 +103,7 @@ def solution_row(sol: Solution, name: str, reference_peak: float, attempts: int)
         "mesh_change": sol.mesh_change,
         "iterations": sol.iterations,
         "solve_time": sol.solve_time,
+        "solver": sol.solver,
         "attempts": attempts,
         "message": sol.message,
     }
