@@ -88,6 +88,17 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     add("front, 40 points, N = 100: foilopt verified (mesh check)", t_ver, "s", "<= 2.0",
         f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
 
+    fatrop = problem.replace(nlp_solver="fatrop")  # the same fronts, [solver] nlp_solver = "fatrop"
+    for check, t_ipopt, ref in ((False, t_unv, unv), (True, t_ver, ver)):
+        t_f, tab = _front(fatrop, limits, check, 1 if (quick or check) else repeats)
+        rel_f = (tab.ct.to_numpy() - ref.ct.to_numpy()) / np.abs(ref.ct.to_numpy())
+        add(f"  the same, nlp_solver = fatrop ({'verified' if check else 'unverified'})", t_f, "s", "",
+            f"{t_f / t_ipopt:.2f}x Ipopt's time; in the solvers, on the reported meshes, {tab.solve_time.sum():.2f} s against "
+            f"{ref.solve_time.sum():.2f} s; {int((tab.status == 'optimal').sum())}/40 optimal; solver "
+            f"{', '.join(f'{k}: {v}' for k, v in tab.solver.value_counts().items())}; CT against Ipopt's: "
+            f"higher at {int((rel_f > 1e-6).sum())}, within 1e-6 at {int((np.abs(rel_f) <= 1e-6).sum())}, "
+            f"lower at {int((rel_f < -1e-6).sum())} (min {rel_f.min():.1e}, max {rel_f.max():.1e})")  # fmt: skip
+
     careful = [careful_front(problem, limits) for _ in range(repeats)]
     cts_c, statuses_c, build_c, _ = careful[0]
     t_careful = min(b + s for _, _, b, s in careful)
