@@ -71,7 +71,7 @@ def nlp_multipliers(
     rest = grad_f + jac.T @ lam_g + lam_x
     Jr = jac[rewritten, :].tocsc()
     # Normal equations: Jr has full row rank (each rewritten row has a start of its own), and
-    # J Jr^T is small and sparse.
+    # Jr Jr^T is small and sparse.
     lam_g[rewritten] = spl.spsolve((Jr @ Jr.T).tocsc(), -(Jr @ rest))
     residual = np.linalg.norm(grad_f + jac.T @ lam_g + lam_x, np.inf) / max(1.0, np.linalg.norm(grad_f, np.inf))
     return lam_x, lam_g, float(residual)
