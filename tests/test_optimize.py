@@ -378,3 +378,27 @@ def test_the_banded_optimum_satisfies_licq_where_the_sampled_one_did_not():
         active = np.vstack([jac[rows], np.eye(nlp.n_w)[np.abs(r.lam_x) > thr]])
         deficiency[linear] = active.shape[0] - np.linalg.matrix_rank(active, tol=1e-9 * np.abs(active).max())
     assert deficiency[False] > 100 and deficiency[True] == 0, deficiency
+
+
+def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
+    """A warm start that stalls (here: allowed a single iteration) is not followed by a cold
+    start from the baseline but by a restart from the same point without its multipliers: the
+    neighbour's optimum is still the best start, only the warm barrier failed there."""
+    import foilopt.ocp.ipopt as ipopt
+    from foilopt.ocp.solve import Optimizer
+
+    problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9)
+    ref_opt = Optimizer(problem, mesh_check=False)
+    first = ref_opt.solve()
+    tighter = first.limits.with_(heave_accel=0.97 * first.limits.heave_accel)
+    ref = ref_opt.solve(tighter, warm=first)
+    assert ref.status == "optimal" and ref.warm_start == "neighbouring solution (primal and dual)"
+
+    monkeypatch.setattr(ipopt, "WARM_MAX_ITER", 1)
+    opt = Optimizer(problem, mesh_check=False)
+    sol = opt.solve(tighter, warm=opt.solve())
+    assert sol.status == "optimal"
+    assert sol.warm_start == "neighbouring solution (primal only)"
+    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded); restart") for n in sol.notes)
+    assert not any("cold start" in n for n in sol.notes)
+    assert sol.ct == pytest.approx(ref.ct, rel=1e-8)

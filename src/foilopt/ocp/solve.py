@@ -292,8 +292,15 @@ class Optimizer:
             p = prev.result
             res, backoff = _solve_with_backoff(main, limits, p.w, self.floor, (p.lam_x, p.lam_g), prev.backoff)
             f["warm_start"] = "neighbouring solution (primal and dual)"
+            if not res.success:  # the same point without its multipliers: Ipopt's own barrier from there
+                f["notes"].append(f"warm start failed ({res.return_status}); restart from the neighbour's primal")
+                stalled = res
+                res, backoff = _solve_with_backoff(main, limits, p.w, self.floor, backoff=prev.backoff)
+                res.solve_time += stalled.solve_time
+                res.iterations += stalled.iterations
+                f["warm_start"] = "neighbouring solution (primal only)"
             if not res.success:
-                f["notes"].append(f"warm start failed ({res.return_status}); cold start")
+                f["notes"].append(f"restart from the neighbour failed ({res.return_status}); cold start")
         if res is None or not res.success:
             w0 = self._start(f, limits, baseline)
             if w0 is None:
