@@ -381,10 +381,11 @@ def test_the_banded_optimum_satisfies_licq_where_the_sampled_one_did_not():
 
 
 def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
-    """A warm start that stalls (here: allowed a single iteration) is not followed by a cold
-    start from the baseline but by a restart from the same point without its multipliers: the
-    neighbour's optimum is still the best start, only the warm barrier failed there."""
-    import foilopt.ocp.ipopt as ipopt
+    """A warm start that stalls (here every primal-dual warm start is made to fail, as one did
+    at 3,000 iterations on paper-st02-unsteady) is followed not by a cold start from the
+    baseline but by a restart from the same point without its multipliers: the neighbour's
+    optimum is still the best start, only the warm barrier failed there."""
+    from foilopt.ocp.ipopt import IpoptSolver, NLPResult
     from foilopt.ocp.solve import Optimizer
 
     problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9)
@@ -394,11 +395,20 @@ def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
     ref = ref_opt.solve(tighter, warm=first)
     assert ref.status == "optimal" and ref.warm_start == "neighbouring solution (primal and dual)"
 
-    monkeypatch.setattr(ipopt, "WARM_MAX_ITER", 1)
+    solve = IpoptSolver.solve
+
+    def stalls(self, limits, w0, lam_x0=None, lam_g0=None, **kw):
+        if lam_x0 is not None:
+            return NLPResult(w0, lam_x0, lam_g0, math.nan, "Maximum_Iterations_Exceeded", False, 3000, 0.0)
+        return solve(self, limits, w0, **kw)
+
     opt = Optimizer(problem, mesh_check=False)
-    sol = opt.solve(tighter, warm=opt.solve())
+    start = opt.solve()
+    monkeypatch.setattr(IpoptSolver, "solve", stalls)
+    sol = opt.solve(tighter, warm=start)
     assert sol.status == "optimal"
     assert sol.warm_start == "neighbouring solution (primal only)"
     assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded); restart") for n in sol.notes)
     assert not any("cold start" in n for n in sol.notes)
     assert sol.ct == pytest.approx(ref.ct, rel=1e-8)
+    assert sol.iterations > 3000  # the stalled attempt counts

@@ -21,10 +21,6 @@ from foilopt import interrupt
 from foilopt.model.limits import Limits
 from foilopt.ocp.nlp import CycleNLP
 
-#: Iterations a warm start (from a neighbour's primal-dual optimum) may take. Warm solves of the
-#: shipped fronts take 12-250 iterations, and a few ran on to 2,000-3,000: a stall, at 4 ms an
-#: iteration on N = 400, where a primal-only restart from the same point succeeds in ~25.
-WARM_MAX_ITER = 500
 #: The functions Ipopt's interface evaluates (all solvers of one NLP share them).
 NLP_FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
@@ -120,7 +116,6 @@ class IpoptSolver:
             if warm:
                 opts.update(
                     {
-                        "ipopt.max_iter": min(self.nlp.problem.solver.max_iter, WARM_MAX_ITER),
                         "ipopt.warm_start_init_point": "yes",
                         "ipopt.mu_init": 1e-5,
                         "ipopt.warm_start_bound_push": 1e-8,
