@@ -85,7 +85,7 @@ def test_fatrop_failure_falls_back_to_ipopt(monkeypatch):
     """Where fatrop (or its polish) fails, Ipopt solves from the original start, and the point
     says so."""
     ref = Optimizer(_paper(), mesh_check=False).solve()
-    monkeypatch.setattr(FatropSolver, "_fatrop", lambda self, *args: ("MaxIter", 7))
+    monkeypatch.setattr(FatropSolver, "_fatrop", lambda self, *args: (None, "MaxIter", 7, 0.0))
     sol = Optimizer(_paper(nlp_solver="fatrop"), mesh_check=False).solve()
     assert sol.status == "optimal"
     assert sol.solver == "ipopt (fatrop: MaxIter)"
@@ -108,3 +108,48 @@ def test_front_says_which_solver_made_each_point():
 def test_fatrop_refuses_goals_with_a_floor(changes):
     with pytest.raises(ProblemError, match=r"\[solver\] nlp_solver = 'fatrop': expected \"ipopt\""):
         check_problem(_paper(nlp_solver="fatrop", **changes))
+
+
+def _spy_polish(monkeypatch, fail_polish: bool = False) -> list:
+    """Record every Ipopt call made from inside the fatrop path (the polish, and any fallback);
+    with ``fail_polish`` the first of them, the polish, reports a failure."""
+    import foilopt.ocp.fatrop as fatrop_module
+
+    calls = []
+    solve = fatrop_module.IpoptSolver.solve
+
+    def spy(self, limits, w0, lam_x0=None, lam_g0=None, **kw):
+        res = solve(self, limits, w0, lam_x0, lam_g0, **kw)
+        if fail_polish and not calls:
+            res.success, res.return_status = False, "Maximum_Iterations_Exceeded"
+        calls.append((lam_x0 is not None, res.iterations, res.success))
+        return res
+
+    monkeypatch.setattr(fatrop_module.IpoptSolver, "solve", spy)
+    return calls
+
+
+def test_the_polish_starts_from_fatrops_multipliers(monkeypatch):
+    """The polish gets the mapped multipliers and so takes a few iterations at most: from the
+    primal alone it took about 20 (measured), which would undo what fatrop saved."""
+    opt = Optimizer(_paper(nlp_solver="fatrop"), mesh_check=False)
+    first = opt.solve()
+    calls = _spy_polish(monkeypatch)
+    sol = opt.solve(opt.limits.with_(heave_accel=0.99 * opt.limits.heave_accel), warm=first)
+    assert sol.status == "optimal" and sol.solver == "fatrop+ipopt"
+    assert len(calls) == 1  # the polish, and no back-off round or fallback
+    warm, iterations, ok = calls[0]
+    assert warm and ok
+    assert iterations <= 3
+
+
+def test_a_failed_polish_falls_back_to_ipopt_from_the_start(monkeypatch):
+    ref_opt = Optimizer(_paper(), mesh_check=False)
+    ref = ref_opt.solve()
+    opt = Optimizer(_paper(nlp_solver="fatrop"), mesh_check=False)
+    calls = _spy_polish(monkeypatch, fail_polish=True)
+    sol = opt.solve()
+    assert sol.status == "optimal"
+    assert sol.solver == "ipopt (fatrop: polish Maximum_Iterations_Exceeded)"
+    assert [c[0] for c in calls[:2]] == [True, False]  # the polish (warm), then Ipopt cold from the start
+    assert sol.ct == pytest.approx(ref.ct, rel=1e-10)

@@ -139,8 +139,8 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     if problem.solver.nlp_solver == "fatrop" and not ca.has_nlpsol("fatrop"):
         _fail(problem, "[solver] nlp_solver", "fatrop", f'"ipopt": this CasADi ({ca.__version__}) has no fatrop plugin')
     if problem.solver.nlp_solver == "fatrop" and (obj.maximize != "thrust" or obj.min_efficiency is not None):
-        _fail(problem, "[solver] nlp_solver", "fatrop", '"ipopt" or "auto" with maximize = "efficiency" or an '
-              "efficiency floor (fatrop handles thrust goals without a floor)")  # fmt: skip
+        _fail(problem, "[solver] nlp_solver", "fatrop", '"ipopt" (fatrop handles maximize = "thrust" without '
+              "min_efficiency)")  # fmt: skip
 
     if "profiles" in studies:
         p = problem.profiles

@@ -32,6 +32,8 @@ from foilopt.ocp.stageform import StageForm, handles
 #: fatrop stops here; the Ipopt polish takes the point to ``[solver] tol`` (fatrop alone reached
 #: 1e-9 at 9 of 10 unsteady points, 1e-8 at all of them).
 FATROP_TOL = 1e-8
+#: fatrop's iteration limit (it takes 15-60 on the shipped cases): past it, Ipopt takes over.
+FATROP_MAX_ITER = 500
 #: fatrop's initial barrier parameter from a neighbour's optimum, and from any other start: from a
 #: beta baseline the small one found a worse local optimum of paper-st04 (CT 7.7e-4 lower at
 #: 3x the harmonic peak), fatrop's default found Ipopt's.
@@ -52,10 +54,13 @@ def nlp_multipliers(
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """The NLP's multipliers at ``w`` from the stage form's.
 
-    The bound multipliers and those of every row the stage form keeps carry over (the feasible
-    sets coincide, so the multiplier of a row both share is the same). The rows it rewrote (the
+    The bound multipliers and those of every row the stage form keeps carry over: with its extra
+    states at the values the NLP's point forces on them, the stage form's objective is the NLP's,
+    and a kept row that reads the interval's end instead of the next start differs from the NLP's
+    row only by terms that vanish where continuity holds, so its gradient differs by continuity
+    rows' gradients, which their multipliers absorb. Those rows the stage form rewrote (the
     continuity, lag-continuity and zero-mean rows) are solved for from stationarity,
-    ``grad f + J^T lam_g + lam_x = 0``, in least squares. Returns ``lam_x``, ``lam_g`` and the
+    ``grad f + J^T lam_g + lam_x = 0`` (CasADi's signs), in least squares. Returns ``lam_x``, ``lam_g`` and the
     stationarity residual (inf-norm, relative to that of ``grad f``).
     """
     lam_x = np.asarray(lam_x_stage).ravel()[sf.w_pos]
@@ -70,8 +75,9 @@ def nlp_multipliers(
     jac = sp.csc_matrix((np.asarray(jac.nonzeros()), np.asarray(row), np.asarray(colind)), shape=jac.shape)
     rest = grad_f + jac.T @ lam_g + lam_x
     Jr = jac[rewritten, :].tocsc()
-    # Normal equations: Jr has full row rank (each rewritten row has a start of its own), and
-    # Jr Jr^T is small and sparse.
+    # Normal equations (Jr Jr^T is small and sparse). Jr has full row rank here (smallest singular
+    # value 0.06 quasi-steady, 0.003 unsteady, on paper-st04); were it singular, the residual is
+    # not finite or large and the polish starts from the primal alone.
     lam_g[rewritten] = spl.spsolve((Jr @ Jr.T).tocsc(), -(Jr @ rest))
     residual = np.linalg.norm(grad_f + jac.T @ lam_g + lam_x, np.inf) / max(1.0, np.linalg.norm(grad_f, np.inf))
     return lam_x, lam_g, float(residual)
@@ -108,7 +114,8 @@ class FatropSolver:
             tol = max(nlp.problem.solver.tol, FATROP_TOL)
             mu = WARM_MU if warm else COLD_MU
             like = next(iter(self._solvers.values()), None)
-            self._solvers[warm] = self._stage.solver(tol, nlp.problem.solver.max_iter, mu, like)
+            max_iter = min(nlp.problem.solver.max_iter, FATROP_MAX_ITER)
+            self._solvers[warm] = self._stage.solver(tol, max_iter, mu, like)
         return self._stage, self._solvers[warm], self._derivatives  # type: ignore[return-value]
 
     def solve(
@@ -127,31 +134,31 @@ class FatropSolver:
         Keywords as :meth:`IpoptSolver.solve`."""
         if robust:
             return self.ipopt.solve(limits, w0, lam_x0, lam_g0, robust=True, **kw)
-        t0 = time.perf_counter()
-        why, iterations = self._fatrop(limits, w0, lam_x0 is not None and lam_g0 is not None, kw)
-        if isinstance(why, NLPResult):
-            return why
+        polished, why, iterations, seconds = self._fatrop(limits, w0, lam_x0 is not None and lam_g0 is not None, kw)
+        if polished is not None:
+            return polished
         res = self.ipopt.solve(limits, w0, lam_x0, lam_g0, **kw)
         res.solver = f"ipopt (fatrop: {why})"
-        res.solve_time = time.perf_counter() - t0  # the fatrop attempt counts too
+        res.solve_time += seconds  # the failed attempt counts too
         res.iterations += iterations
         return res
 
-    def _fatrop(self, limits: Limits, w0: np.ndarray, warm: bool, kw: dict) -> tuple[NLPResult | str, int]:
-        """fatrop and the polish: their result, or why they failed (and fatrop's iterations)."""
+    def _fatrop(self, limits: Limits, w0: np.ndarray, warm: bool, kw: dict) -> tuple[NLPResult | None, str, int, float]:
+        """fatrop and the polish: the polished result (None where either failed), why it failed,
+        and the iterations and solve time (s) spent where it did."""
         nlp = self.nlp
         sf, S, derivatives = self._built(warm)
         lbx_w, ubx_w = nlp.bounds(limits, kw.get("backoff"))
-        box = kw.get("box")
+        box = kw.get("box")  # a trust region: only the panel correction passes one, on an NLP fatrop never gets
         if box is not None:
             lbx_w, ubx_w = np.maximum(lbx_w, box[0]), np.minimum(ubx_w, box[1])
         lbg_w, ubg_w, eta = nlp.constraint_bounds(limits, kw.get("floor"), kw.get("backoff"))
         if (lbx_w > ubx_w).any():
-            return "empty bounds", 0
+            return None, "empty bounds", 0, 0.0
         try:
             lbx, ubx, lbg, ubg = sf.bounds(lbx_w, ubx_w, lbg_w, ubg_w)
         except ValueError:
-            return "a bound turns a row into an equality", 0
+            return None, "a bound turns a row into an equality", 0, 0.0
         weight = nlp.regularization if kw.get("regularization") is None else float(kw["regularization"])
         p = [eta, weight]
         t0 = time.perf_counter()
@@ -159,11 +166,11 @@ class FatropSolver:
             with interrupt.deferred():
                 out = S(x0=sf.to_stage(w0), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
         except RuntimeError as exc:
-            return f"error {str(exc).splitlines()[0][:60]}", 0
+            return None, f"error {str(exc).splitlines()[0][:60]}", 0, time.perf_counter() - t0
         stats = S.stats()
         iterations = int(stats.get("iter_count", 0))
         if not stats.get("success", False):
-            return str(stats.get("return_status", "failed")), iterations
+            return None, str(stats.get("return_status", "failed")), iterations, time.perf_counter() - t0
         w = sf.to_w(out["x"])
         lam_x, lam_g, residual = nlp_multipliers(nlp, sf, derivatives, w, p, out["lam_x"], out["lam_g"])
         t_fatrop = time.perf_counter() - t0
@@ -171,8 +178,8 @@ class FatropSolver:
             lam_x, lam_g = None, None
         polish = self.ipopt.solve(limits, w, lam_x, lam_g, **kw)
         if not polish.success:
-            return f"polish {polish.return_status}", iterations + polish.iterations
+            return None, f"polish {polish.return_status}", iterations + polish.iterations, t_fatrop + polish.solve_time
         polish.solver = "fatrop+ipopt"
         polish.solve_time += t_fatrop
         polish.iterations += iterations
-        return polish, 0
+        return polish, "", iterations, t_fatrop

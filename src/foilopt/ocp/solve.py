@@ -292,7 +292,7 @@ class Optimizer:
             p = prev.result
             res, backoff = _solve_with_backoff(main, limits, p.w, self.floor, (p.lam_x, p.lam_g), prev.backoff)
             f["warm_start"] = "neighbouring solution (primal and dual)"
-            if not res.success:  # the same point without its multipliers: Ipopt's own barrier from there
+            if not res.success:  # the same point without its multipliers: the solver's cold barrier from there
                 f["notes"].append(f"warm start failed ({res.return_status}); restart from the neighbour's primal")
                 stalled = res
                 res, backoff = _solve_with_backoff(main, limits, p.w, self.floor, backoff=prev.backoff)
