@@ -107,8 +107,8 @@ def pareto(
     pandas.DataFrame
         One row per limit, loose to tight: ``limit, limit_ratio, ct, cp, efficiency,
         status, iterations, solve_time, baseline_beta, baseline_ct, gain, slope`` (dCT/dlimit
-        from the multiplier), ``converged``, ``mesh_change``, ``attempts``, ``reason`` and
-        ``smallest_limit`` (NaN when ``limits`` are given).
+        from the multiplier), ``converged``, ``mesh_change``, ``solver`` (which made the point),
+        ``attempts``, ``reason`` and ``smallest_limit`` (NaN when ``limits`` are given).
     """
     check_problem(problem, studies=("pareto",))
     if problem.objective.maximize != "thrust":
