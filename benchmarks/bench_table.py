@@ -3,6 +3,12 @@
 
 from __future__ import annotations
 
+import argparse
+from collections.abc import Callable
+
+#: The meshes the scaling benchmarks run on (N = 800 / N = 100 is the issue's linearity check).
+MESHES = (50, 100, 200, 400, 800)
+
 
 def header() -> None:
     """The table's header line."""
@@ -16,3 +22,12 @@ class Rows(list):
         """Keep one row and print it at once (a long run shows its progress)."""
         self.append({"benchmark": name, "value": value, "unit": unit, "target": target, "note": note})
         print(f"{name:<62} {value:>10.4g} {unit:<6} {target:<9} {note}", flush=True)
+
+
+def main_over_meshes(doc: str, measure: Callable[[tuple[int, ...]], list]) -> None:
+    """A script's ``main``: ``--meshes`` (default :data:`MESHES`), the header, then ``measure``."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--meshes", type=int, nargs="+", default=list(MESHES))
+    args = ap.parse_args()
+    header()
+    measure(tuple(args.meshes))

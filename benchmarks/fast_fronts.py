@@ -32,7 +32,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from bench_table import Rows, header  # noqa: E402
+from bench_table import MESHES, Rows, header  # noqa: E402
 from careful_opti import careful_front  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
 
@@ -42,7 +42,6 @@ from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa:
 from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
-MESHES = (50, 100, 200, 400, 800)
 
 
 def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool, repeats: int):

@@ -14,14 +14,13 @@ form changes is in :mod:`foilopt.ocp.stageform`.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
-from bench_table import Rows, header
+from bench_table import MESHES, Rows, main_over_meshes
 
 import foilopt
 from foilopt.ocp.fatrop import FatropSolver
@@ -29,17 +28,14 @@ from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start
 from foilopt.ocp.stageform import StageForm
 
 ROOT = Path(__file__).parents[1]
-MESHES = (50, 100, 200, 400, 800)
 
 
 def fatrop_solve(sf: StageForm, S: ca.Function, limits, backoff: dict, w0: np.ndarray):
     """fatrop on the stage form at ``limits``: (w, success, iterations, wall s)."""
-    nlp = sf.nlp
-    lbx_w, ubx_w = nlp.bounds(limits, backoff)
-    lbg_w, ubg_w, eta = nlp.constraint_bounds(limits, None, backoff)
-    lbx, ubx, lbg, ubg = sf.bounds(lbx_w, ubx_w, lbg_w, ubg_w)
+    *bounds, p = sf.nlp.solve_data(limits, backoff=backoff)
+    lbx, ubx, lbg, ubg = sf.bounds(*bounds)
     t0 = time.perf_counter()
-    r = S(x0=sf.to_stage(w0), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=[eta, nlp.regularization])
+    r = S(x0=sf.to_stage(w0), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
     wall = time.perf_counter() - t0
     return sf.to_w(r["x"]), bool(S.stats()["success"]), int(S.stats()["iter_count"]), wall
 
@@ -105,11 +101,7 @@ def measure(meshes=MESHES) -> list[dict]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--meshes", type=int, nargs="+", default=list(MESHES))
-    args = ap.parse_args()
-    header()
-    measure(tuple(args.meshes))
+    main_over_meshes(__doc__, measure)
 
 
 if __name__ == "__main__":

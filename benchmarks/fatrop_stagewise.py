@@ -32,7 +32,6 @@ heave and no other limit (anything else raises).
 
 from __future__ import annotations
 
-import argparse
 import math
 import statistics
 import time
@@ -40,7 +39,7 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-from bench_table import Rows, header
+from bench_table import MESHES, Rows, main_over_meshes
 
 import foilopt
 from foilopt.model.evaluate import constants_of, reference_of
@@ -50,7 +49,6 @@ from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start, objecti
 from foilopt.ocp.transcription import Collocation
 
 ROOT = Path(__file__).parents[1]
-MESHES = (50, 100, 200, 400, 800)
 CHECKS = np.array([0.0, 0.25, 0.5, 0.75])  # band checks per interval (its end is the next start)
 #: foilopt's warm-start options (``foilopt.ocp.ipopt``), so that only the NLP differs.
 IPOPT_WARM = {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-8,
@@ -202,11 +200,7 @@ def measure(meshes=MESHES) -> list[dict]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--meshes", type=int, nargs="+", default=list(MESHES))
-    args = ap.parse_args()
-    header()
-    measure(tuple(args.meshes))
+    main_over_meshes(__doc__, measure)
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ import fast_fronts  # noqa: E402
 import fatrop_foilopt  # noqa: E402
 import fatrop_stagewise  # noqa: E402
 import sweep_map  # noqa: E402
-from bench_table import Rows, header  # noqa: E402
+from bench_table import MESHES, Rows, header  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
 
 import foilopt  # noqa: E402
@@ -49,7 +49,6 @@ from foilopt.ocp.nlp import CycleNLP  # noqa: E402
 from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
-MESHES = (50, 100, 200, 400, 800)
 REPEATS = 3  # cold solves per mesh size (median)
 
 

@@ -71,7 +71,7 @@ def test_mapped_multipliers_are_ipopts():
     p = [eta, nlp.regularization]
     out = S(x0=sf.to_stage(start), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
     assert S.stats()["success"]
-    derivatives = FatropSolver(nlp, opt.main.ipopt)._built(True)[2]
+    derivatives = opt.main.ipopt.derivatives()
     lam_x, lam_g, residual = nlp_multipliers(nlp, sf, derivatives, sf.to_w(out["x"]), p, out["lam_x"], out["lam_g"])
     assert residual < 1e-8  # fatrop's own tolerance
     scale = max(np.abs(ref.lam_g).max(), np.abs(ref.lam_x).max())

@@ -50,7 +50,13 @@ def uses_fatrop(nlp: CycleNLP) -> bool:
 
 
 def nlp_multipliers(
-    nlp: CycleNLP, sf: StageForm, derivatives: ca.Function, w: np.ndarray, p: list[float], lam_x_stage, lam_g_stage
+    nlp: CycleNLP,
+    sf: StageForm,
+    derivatives: tuple[ca.Function, ca.Function],
+    w: np.ndarray,
+    p: list[float],
+    lam_x_stage,
+    lam_g_stage,
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """The NLP's multipliers at ``w`` from the stage form's.
 
@@ -61,7 +67,8 @@ def nlp_multipliers(
     rows' gradients, which their multipliers absorb. Those rows the stage form rewrote (the
     continuity, lag-continuity and zero-mean rows) are solved for from stationarity,
     ``grad f + J^T lam_g + lam_x = 0`` (CasADi's signs), in least squares. Returns ``lam_x``, ``lam_g`` and the
-    stationarity residual (inf-norm, relative to that of ``grad f``).
+    stationarity residual (inf-norm, relative to that of ``grad f``). ``derivatives``: the NLP's
+    gradient and Jacobian functions, :meth:`IpoptSolver.derivatives`.
     """
     lam_x = np.asarray(lam_x_stage).ravel()[sf.w_pos]
     lam_s = np.asarray(lam_g_stage).ravel()
@@ -69,8 +76,9 @@ def nlp_multipliers(
     lam_g = np.zeros(nlp.lbg.size)
     lam_g[sf.row_of[own]] = lam_s[own]
     rewritten = np.setdiff1d(np.arange(nlp.lbg.size), sf.row_of[own])
-    grad_f, jac = derivatives(w, p)
-    grad_f = np.asarray(grad_f).ravel()
+    grad_fn, jac_fn = derivatives
+    grad_f = np.asarray(grad_fn(w, p)[1]).ravel()
+    jac = jac_fn(w, p)[1]
     colind, row = jac.sparsity().get_ccs()  # CasADi's own compressed columns (no dense copy)
     jac = sp.csc_matrix((np.asarray(jac.nonzeros()), np.asarray(row), np.asarray(colind)), shape=jac.shape)
     rest = grad_f + jac.T @ lam_g + lam_x
@@ -99,24 +107,19 @@ class FatropSolver:
         self.nlp, self.ipopt = nlp, ipopt
         self._stage: StageForm | None = None
         self._solvers: dict[bool, ca.Function] = {}
-        self._derivatives: ca.Function | None = None
 
-    def _built(self, warm: bool) -> tuple[StageForm, ca.Function, ca.Function]:
-        """The stage form, its fatrop solver (warm or cold) and the NLP's gradient and Jacobian,
-        each on first use."""
+    def _built(self, warm: bool) -> tuple[StageForm, ca.Function]:
+        """The stage form and its fatrop solver (warm or cold), each on first use."""
         nlp = self.nlp
         if self._stage is None:
             self._stage = StageForm(nlp)
-            d = nlp.nlp_dict()
-            self._derivatives = ca.Function("grad_jac", [d["x"], d["p"]],
-                                            [ca.gradient(d["f"], d["x"]), ca.jacobian(d["g"], d["x"])])  # fmt: skip
         if warm not in self._solvers:
             tol = max(nlp.problem.solver.tol, FATROP_TOL)
             mu = WARM_MU if warm else COLD_MU
             like = next(iter(self._solvers.values()), None)
             max_iter = min(nlp.problem.solver.max_iter, FATROP_MAX_ITER)
             self._solvers[warm] = self._stage.solver(tol, max_iter, mu, like)
-        return self._stage, self._solvers[warm], self._derivatives  # type: ignore[return-value]
+        return self._stage, self._solvers[warm]
 
     def solve(
         self,
@@ -147,20 +150,14 @@ class FatropSolver:
         """fatrop and the polish: the polished result (None where either failed), why it failed,
         and the iterations and solve time (s) spent where it did."""
         nlp = self.nlp
-        sf, S, derivatives = self._built(warm)
-        lbx_w, ubx_w = nlp.bounds(limits, kw.get("backoff"))
-        box = kw.get("box")  # a trust region: only the panel correction passes one, on an NLP fatrop never gets
-        if box is not None:
-            lbx_w, ubx_w = np.maximum(lbx_w, box[0]), np.minimum(ubx_w, box[1])
-        lbg_w, ubg_w, eta = nlp.constraint_bounds(limits, kw.get("floor"), kw.get("backoff"))
+        sf, S = self._built(warm)
+        lbx_w, ubx_w, lbg_w, ubg_w, p = nlp.solve_data(limits, **kw)
         if (lbx_w > ubx_w).any():
             return None, "empty bounds", 0, 0.0
         try:
             lbx, ubx, lbg, ubg = sf.bounds(lbx_w, ubx_w, lbg_w, ubg_w)
         except ValueError:
             return None, "a bound turns a row into an equality", 0, 0.0
-        weight = nlp.regularization if kw.get("regularization") is None else float(kw["regularization"])
-        p = [eta, weight]
         t0 = time.perf_counter()
         try:
             with interrupt.deferred():
@@ -172,7 +169,7 @@ class FatropSolver:
         if not stats.get("success", False):
             return None, str(stats.get("return_status", "failed")), iterations, time.perf_counter() - t0
         w = sf.to_w(out["x"])
-        lam_x, lam_g, residual = nlp_multipliers(nlp, sf, derivatives, w, p, out["lam_x"], out["lam_g"])
+        lam_x, lam_g, residual = nlp_multipliers(nlp, sf, self.ipopt.derivatives(), w, p, out["lam_x"], out["lam_g"])
         t_fatrop = time.perf_counter() - t0
         if not math.isfinite(residual) or residual > RECOVERY_TOL:
             lam_x, lam_g = None, None

@@ -131,6 +131,14 @@ class IpoptSolver:
             self._solvers[key] = solver
         return self._solvers[key]
 
+    def derivatives(self) -> tuple[ca.Function, ca.Function]:
+        """The objective gradient (``x, p -> f, grad_f``) and the constraint Jacobian
+        (``x, p -> g, jac_g``) every solver of this NLP shares (building the warm solver if no
+        solver exists yet: the first one pays for the differentiation)."""
+        if not self._functions:
+            self.function(warm=True)
+        return self._functions["nlp_grad_f"], self._functions["nlp_jac_g"]
+
     def solve(
         self,
         limits: Limits,
@@ -153,18 +161,11 @@ class IpoptSolver:
         Ipopt is a status, not an exception.
         """
         nlp = self.nlp
-        lbx, ubx = nlp.bounds(limits, backoff)
-        if box is not None:
-            lbx, ubx = np.maximum(lbx, box[0]), np.minimum(ubx, box[1])
-        lbg, ubg, eta_min = nlp.constraint_bounds(limits, floor, backoff)
+        lbx, ubx, lbg, ubg, p = nlp.solve_data(limits, floor, backoff, box, regularization, correction)
         if (lbx > ubx).any():  # e.g. a rate limit outside the alpha band: no cycle, and Ipopt would refuse it
             return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, "Infeasible_Problem_Detected",
                              False, 0, 0.0)  # fmt: skip
-        weight = nlp.regularization if regularization is None else float(regularization)
         warm = lam_x0 is not None and lam_g0 is not None and not robust
-        p = [eta_min, weight]
-        if nlp.correction:
-            p += list(np.zeros(nlp.n_w) if correction is None else correction)
         args = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
         if warm:
             args.update({"lam_x0": lam_x0, "lam_g0": lam_g0})

@@ -767,6 +767,28 @@ class CycleNLP:
 
     # -- packing and unpacking ---------------------------------------------------------------
 
+    def solve_data(
+        self,
+        limits: Limits,
+        floor: float | None = None,
+        backoff: dict[str, float] | None = None,
+        box: tuple[np.ndarray, np.ndarray] | None = None,
+        regularization: float | None = None,
+        correction: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[float]]:
+        """What any solver of this NLP needs besides a start: ``lbx, ubx`` (the variable bounds,
+        within ``box`` where a trust region is given), ``lbg, ubg`` and the parameters ``p`` (the
+        floor, the control-jump weight, default ``regularization`` of the NLP, and ``correction``
+        where the NLP has one)."""
+        lbx, ubx = self.bounds(limits, backoff)
+        if box is not None:
+            lbx, ubx = np.maximum(lbx, box[0]), np.minimum(ubx, box[1])
+        lbg, ubg, eta_min = self.constraint_bounds(limits, floor, backoff)
+        p = [eta_min, self.regularization if regularization is None else float(regularization)]
+        if self.correction:
+            p += list(np.zeros(self.n_w) if correction is None else correction)
+        return lbx, ubx, lbg, ubg, p
+
     def ct_cp(self, w: np.ndarray) -> tuple[float, float]:
         """CT and CP of the NLP's own quadrature at ``w``."""
         ct, cp = self._ct_cp_fn(w)
