@@ -199,3 +199,19 @@ def test_scalar_evaluations_equal_evaluate(mode):
         m = foilopt.evaluate(problem, "modified", beta)
         assert profile_ct_cp(problem, "modified", beta) == (m.ct, m.cp)
         assert profile_heave_amplitude(problem, "modified", beta) == m.heave_amplitude
+
+
+@pytest.mark.parametrize("mode", ["pitch-harmonic", "heave-harmonic"])
+def test_a_memoized_motion_gives_evaluates_means_at_every_scale(mode):
+    """The baseline's search over scales reuses one motion's unscaled states: whatever scales it
+    visited before (each rescales the states it is handed), the means at a scale are evaluate's,
+    to the bit."""
+    from foilopt.model.evaluate import piecewise_means
+
+    problem = foilopt.Problem().replace(kinematics=mode, samples=400)
+    memo = motion_of(problem, "modified", 0.4).memoized()
+    for s in (0.5, 1.0, 0.3, 1.0, 0.5):
+        ct, cp, _ = piecewise_means(problem, memo.with_scale(s), problem.model.samples)
+        m = foilopt.evaluate(problem, "modified", 0.4, s)
+        assert (ct, cp) == (m.ct, m.cp)
+    assert memo.memo  # the states were kept

@@ -36,6 +36,7 @@ from foilopt.model.evaluate import (
     efficiency,
     evaluate,
     motion_of,
+    piecewise_means,
     profile_ct_cp,
     profile_heave_amplitude,
     reference_of,
@@ -196,6 +197,9 @@ class BetaFamily:
         self.means = cache(lambda beta, s=1.0: profile_ct_cp(problem, "modified", beta, s))
         self.amplitude = cache(lambda beta: profile_heave_amplitude(problem, "modified", beta))
         self.coarse = problem.replace(samples=max(8, min(problem.model.samples, 400)))
+        # The search over scales (_best_scaled) visits each beta at many scales: its states on the
+        # coarse grid are computed once per beta.
+        self.coarse_motion = cache(lambda beta: motion_of(self.coarse, "modified", beta).memoized())
         free = "heave" if problem.motion.kinematics == "pitch-harmonic" else "pitch"
         #: The limits that scale with the free channel's amplitude (the others do not move).
         self.scaling = (
@@ -358,7 +362,9 @@ class BetaFamily:
             s = self._largest_scale(float(b), limits, min_ct, sampled=True)
             if s is None:
                 return _NO_VALUE
-            ct, cp = profile_ct_cp(self.coarse, "modified", float(b), s)
+            ct, cp, _ = piecewise_means(
+                self.coarse, self.coarse_motion(float(b)).with_scale(s), self.coarse.model.samples
+            )
             value = ct if objective == "ct" else efficiency(ct, cp)
             return -value if math.isfinite(value) else _NO_VALUE
 

@@ -8,7 +8,7 @@ returns the exact states and derivatives of one alpha profile in one mode; the h
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from math import atan, pi
 from typing import Literal
 
@@ -204,6 +204,8 @@ class ProfileMotion:
     shape: Shape | None
     scale: float = 1.0
     arm: float = 0.0  # pivot to three-quarter chord, (3/4 - x0) c (m): for alpha_eff
+    #: The unscaled states per sample grid, once computed (:meth:`memoized`); None: not kept.
+    memo: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.mode == "free" and self.shape is not None:
@@ -218,6 +220,17 @@ class ProfileMotion:
                 f"at St = {self.ref.strouhal:g}: pitch-harmonic mode needs theta0 + alpha_max < 90 deg, got "
                 f"{np.degrees(self.ref.theta0):.4g} + {np.degrees(self.ref.alpha_max):.4g} deg"
             )
+
+    def memoized(self) -> ProfileMotion:
+        """This motion, keeping the unscaled states of every sample grid it is evaluated on (and
+        sharing them with its :meth:`with_scale` copies): a search over scales evaluates each grid
+        once. The states are those computed without the memo, to the bit."""
+        return replace(self, memo={})
+
+    def with_scale(self, scale: float) -> ProfileMotion:
+        """This motion with its free channel scaled by ``scale`` (the memo, if any, shared: the
+        unscaled states do not depend on the scale)."""
+        return replace(self, scale=scale)
 
     @property
     def n_pieces(self) -> int:
@@ -237,7 +250,7 @@ class ProfileMotion:
 
         ``piece`` evaluates with that smooth piece's formula (one-sided limits at its ends), one
         index for all of ``tau`` or one per sample."""
-        out = self._unscaled(tau, piece)
+        out = self._unscaled_kept(tau, piece)
         if self.scale != 1.0:
             keys = ("hdot", "hddot", "h") if self.mode == "pitch-harmonic" else ("theta", "thetadot", "thetaddot")
             for k in keys:
@@ -249,6 +262,16 @@ class ProfileMotion:
                 out["theta"], out["thetadot"], out["hdot"], self.ref.speed, self.arm
             )
         return out
+
+    def _unscaled_kept(self, tau: np.ndarray, piece: int | np.ndarray | None) -> dict[str, np.ndarray]:
+        """:meth:`_unscaled`, from the memo where there is one (a new dict: the caller rescales it)."""
+        if self.memo is None or isinstance(piece, np.ndarray):
+            return self._unscaled(tau, piece)
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        key = (tau.tobytes(), piece)
+        if key not in self.memo:
+            self.memo[key] = self._unscaled(tau, piece)
+        return dict(self.memo[key])
 
     def _unscaled(self, tau: np.ndarray, piece: int | np.ndarray | None = None) -> dict[str, np.ndarray]:
         """States and derivatives at phases ``tau`` (without ``h`` in pitch-harmonic mode).
