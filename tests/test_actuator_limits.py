@@ -107,3 +107,50 @@ def test_sweep_over_a_load_limit():
         RIG.replace(**{"sweep.limit": "heave_force"})
     with pytest.raises(ProblemError, match="pitch is prescribed in pitch-harmonic mode"):
         foilopt.sweep(RIG.replace(**{"sweep.limit": "pitch_jerk", "sweep.limit_ratio": [1.0]}))
+
+
+@pytest.mark.parametrize("forces", ["quasi-steady", "unsteady"])
+@pytest.mark.parametrize("mode", ["pitch-harmonic", "heave-harmonic"])
+def test_sampled_load_peaks_are_those_of_the_evaluated_trajectory(forces, mode):
+    """The baseline's direct load peaks, one scale or many in one pass, are what the full
+    evaluation's trajectory holds, to the bit."""
+    from foilopt.model.actuators import load_peaks_of
+    from foilopt.model.evaluate import motion_of, sampled_load_peaks
+
+    problem = RIG.replace(forces=forces, kinematics=mode, samples=400)
+    scales = np.array([1.0, 0.8, 0.35])
+    over = sampled_load_peaks(problem, motion_of(problem, "modified", 0.6), scales)
+    for i, s in enumerate(scales):
+        want = load_peaks_of(foilopt.evaluate(problem, "modified", 0.6, float(s)).trajectory)
+        assert sampled_load_peaks(problem, motion_of(problem, "modified", 0.6, float(s))) == want
+        assert {k: float(v[i]) for k, v in over.items()} == want
+
+
+def test_baseline_is_found_where_only_a_window_of_scales_meets_a_force_limit():
+    """A pitching foil with little heave meets the flow at a large angle: its heave force falls
+    as the heave grows before the inertia makes it rise again, so under a tight force limit the
+    admissible scales of modified(beta) are a window inside (0, 1). The baseline must be found
+    there (it used to be reported missing), be admissible by the full evaluation, and beat
+    every member of a brute-force grid."""
+    from foilopt.model.actuators import load_peaks_of
+    from foilopt.model.baseline import Baselines, BetaFamily
+    from foilopt.model.evaluate import reference_of
+    from foilopt.model.limits import resolve_limits
+
+    problem = foilopt.Problem.from_toml("problems/paper-st04-rig.toml")
+    limits = resolve_limits(problem, reference_of(problem)).with_(heave_force=5.76)
+    family = BetaFamily(problem)
+    assert family._load_margins(0.4, limits, 0.05)[0] < 0 < family._load_margins(0.4, limits, 0.78)[0]
+    base = Baselines(problem).best(limits)
+    assert base.exists and base.scale < 1
+    m = base.metrics
+    assert load_peaks_of(m.trajectory)["heave_force"] <= 5.76 * (1 + 1e-9)
+    assert m.max_alpha_deg <= np.degrees(reference_of(problem).alpha_max) * (1 + 1e-9)
+    grid_best = -np.inf
+    for beta in (0.3, 0.4, 0.5, 0.6, 0.7):
+        for s in np.arange(0.70, 0.86, 0.01):
+            e = foilopt.evaluate(problem, "modified", beta, float(s))
+            alpha_ok = e.max_alpha_deg <= np.degrees(reference_of(problem).alpha_max) * (1 + 1e-9)
+            if alpha_ok and load_peaks_of(e.trajectory)["heave_force"] <= 5.76:
+                grid_best = max(grid_best, e.ct)
+    assert np.isfinite(grid_best) and base.ct >= grid_best

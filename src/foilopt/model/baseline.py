@@ -22,6 +22,7 @@ In ``free`` mode both prescribed families are candidates (each must also keep |h
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 
@@ -29,7 +30,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from foilopt.io.schema import Problem
-from foilopt.model.actuators import LOADS, load_peaks_of
+from foilopt.model.actuators import LOADS
 from foilopt.model.channels import CHANNELS
 from foilopt.model.evaluate import (
     Metrics,
@@ -40,6 +41,7 @@ from foilopt.model.evaluate import (
     profile_ct_cp,
     profile_heave_amplitude,
     reference_of,
+    sampled_load_peaks,
 )
 from foilopt.model.kinematics import angle_of_attack
 from foilopt.model.limits import Limits
@@ -47,6 +49,8 @@ from foilopt.model.limits import Limits
 BETA_MIN = 1e-3
 #: Feasibility slack on the limits (relative): peaks are exact, this only absorbs round-off.
 _REL = 1e-12
+#: Scales scanned for the largest one that meets the actuator load limits (spacing top / 128).
+_LOAD_SCAN = 129
 #: What the scalar search over beta sees where no member is admissible (it cannot take inf).
 _NO_VALUE = 1e6
 #: The sampled quantity each limit bounds.
@@ -162,10 +166,10 @@ def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float)
     """Peak actuator force and torque (magnitudes) and delivered powers of a profile, from its
     cycle sampled on the ``[model] samples`` grid (a jump of the acceleration is seen within a cell);
     infinite where the profile's acceleration is (an impulse: added mass and inertia need one too)."""
-    m = evaluate(problem, profile, beta, scale)
-    if {"hddot", "thetaddot"} & set(m.unbounded):
+    motion = motion_of(problem, profile, beta, scale)
+    if {"hddot", "thetaddot"} & motion.infinite_peaks():
         return dict.fromkeys(LOAD_NAMES, math.inf)
-    return load_peaks_of(m.trajectory)
+    return sampled_load_peaks(problem, motion)  # type: ignore[return-value]
 
 
 class BetaFamily:
@@ -349,10 +353,36 @@ class BetaFamily:
             return None
         load = lambda x: min(self._load_margins(beta, limits, x), default=1.0)
         if has_loads and load(s) < -_REL:
-            if load(1e-3) < 0:
+            s = self._largest_load_scale(beta, limits, s, load)
+            if s is None:
                 return None
-            s = brentq(load, 1e-3, s, xtol=1e-9) * (1 - 1e-9)
         return s if self.worst_margin(beta, limits, s, min_ct, sampled) >= -_REL else None
+
+    def _largest_load_scale(
+        self, beta: float, limits: Limits, top: float, load: Callable[[float], float]
+    ) -> float | None:
+        """The largest s below ``top`` at which modified(beta) meets the actuator load limits
+        (``load``: the smallest load margin at a scale; negative at ``top``), or None.
+
+        The margin need not fall as the scale grows: with little heave a pitching foil meets
+        the flow at a large angle, and its lateral force can exceed a limit that a larger heave
+        (a smaller angle) meets, so the admissible scales can be a window well inside (0, top).
+        The scales are scanned from ``top`` down on the coarse grid (all in one pass), and the
+        edge of the first admissible one is refined on the problem's own grid. A window
+        narrower than the scan's spacing (``top`` / 128) can be missed.
+        """
+        names = [n for n in LOAD_NAMES if math.isfinite(getattr(limits, n))]
+        grid = np.linspace(top, 1e-3, _LOAD_SCAN)
+        peaks = sampled_load_peaks(self.coarse, self.coarse_motion(beta), grid)
+        coarse = np.min([1.0 - peaks[n] / getattr(limits, n) for n in names], axis=0)
+        for j in np.flatnonzero(coarse >= 0):  # the coarse grid's admissible scales, largest first
+            if j == 0 or load(grid[j]) < 0:  # the problem's grid may see a little more
+                continue
+            above = float(grid[j - 1])
+            if load(above) >= 0:  # already admissible just above: the coarse grid missed it
+                return above
+            return brentq(load, float(grid[j]), above, xtol=1e-9) * (1 - 1e-9)
+        return None
 
     def _best_scaled(self, limits: Limits, objective: str, min_ct: float | None) -> Baseline:
         # The scale differs at every limit, so nothing is reused from one point to the next: the

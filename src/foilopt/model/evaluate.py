@@ -156,6 +156,49 @@ def _sampled(motion: ProfileMotion, n: int) -> tuple[np.ndarray, dict[str, np.nd
     return tau, st, h_peak
 
 
+def sampled_load_peaks(
+    problem: Problem, motion: ProfileMotion, scales: np.ndarray | None = None
+) -> dict[str, np.ndarray | float]:
+    """The actuators' load peaks of a profile on :func:`evaluate`'s sample grid: what
+    :func:`foilopt.model.actuators.load_peaks_of` finds in its trajectory, to the bit, without
+    the rest of the evaluation (the baseline search's hot path where loads are limited).
+
+    Parameters
+    ----------
+    problem : Problem
+        The case (its ``[model] samples`` set the grid).
+    motion : ProfileMotion
+        The profile's motion.
+    scales : array, optional
+        Evaluate the motion with its free channel scaled by each of these instead (one peak
+        per scale, in one vectorised pass).
+
+    Returns
+    -------
+    dict
+        ``heave_force`` (N), ``pitch_torque`` (N m): largest magnitudes; ``heave_power``,
+        ``pitch_power`` (W): largest delivered powers (0 if never positive). Floats, or arrays
+        over ``scales``.
+    """
+    n = problem.model.samples
+    edges = np.linspace(0.0, 1.0, n + 1)
+    st = motion.states(0.5 * (edges[:-1] + edges[1:]))
+    if scales is not None:
+        free = ("hdot", "hddot") if motion.mode == "pitch-harmonic" else ("theta", "thetadot", "thetaddot")
+        col = np.asarray(scales, dtype=float)[:, None]
+        st = {k: (col * v if k in free else np.broadcast_to(v, (col.size, v.size))) for k, v in st.items()}
+    ld = model_loads(problem, st, lag=_lag(problem, st))
+    cols = actuator_columns(Drive.of(problem), {**st, "lateral": ld.lateral, "moment": ld.moment})
+    axis = None if scales is None else 1
+    peaks = {
+        "heave_force": np.max(np.abs(cols["heave_force"]), axis=axis),
+        "pitch_torque": np.max(np.abs(cols["pitch_torque"]), axis=axis),
+        "heave_power": np.maximum(np.max(cols["heave_power"], axis=axis), 0.0),
+        "pitch_power": np.maximum(np.max(cols["pitch_power"], axis=axis), 0.0),
+    }
+    return {k: (float(v) if scales is None else v) for k, v in peaks.items()}
+
+
 def profile_ct_cp(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> tuple[float, float]:
     """The mean thrust and power coefficients of a profile alone: :func:`evaluate`'s, to the bit,
     without the trajectory and the peaks (the baseline search's hot path).
@@ -226,14 +269,18 @@ def cycle_means(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray]) -> t
 
 def _lag(problem: Problem, st: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray] | None:
     """The unsteady model's lag states ``lambda_i z_i`` (m/s), solved periodically on the uniform
-    midpoint grid ``st`` is sampled on (None for the quasi-steady model, which has none)."""
+    midpoint grid ``st`` is sampled on (None for the quasi-steady model, which has none); for
+    states of shape (cycles, samples), one periodic solution per cycle."""
     if problem.model.forces != "unsteady":
         return None
     fc = constants_of(problem)
     w = np.asarray(relative_flow(fc, st["theta"], st["thetadot"], st["hdot"]).vn_three_quarter, dtype=float)
     period = reference_of(problem).period
-    t = (np.arange(w.size) + 0.5) * period / w.size
-    return tuple(periodic_lag(t, w, period, rate) for rate in lag_rates(fc))  # type: ignore[return-value]
+    n = w.shape[-1]
+    t = (np.arange(n) + 0.5) * period / n
+    if w.ndim == 1:
+        return tuple(periodic_lag(t, w, period, rate) for rate in lag_rates(fc))  # type: ignore[return-value]
+    return tuple(np.array([periodic_lag(t, row, period, rate) for row in w]) for rate in lag_rates(fc))  # type: ignore[return-value]
 
 
 def model_loads(problem: Problem, st: dict[str, np.ndarray], lag: tuple | None = None) -> Loads:
