@@ -6,7 +6,8 @@ the rows to ``results/benchmarks.csv``. Not a test: timings depend on the machin
 
 Rows:
 - the front at N = 100, d = 3, quasi-steady, no panel re-score: foilopt unverified (dense-grid
-  check only) and verified (the mesh check at every point: ``[solver] mesh_estimate``), the careful user's Opti script
+  check only) and verified (the mesh check at every point: ``[solver] mesh_estimate``), in one
+  process and in two (``pareto(jobs=2)``: two sub-chains, one per core), the careful user's Opti script
   (``careful_opti.py``: built once, the limit a parameter, primal-dual warm start) and the naive
   loop (``naive_opti.py``: Opti rebuilt per point, cold; timed on a subset, scaled to 40);
 - their CT agreement, point by point;
@@ -44,11 +45,11 @@ from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 ROOT = Path(__file__).parents[1]
 
 
-def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool, repeats: int):
+def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool, repeats: int, jobs: int = 1):
     best, table = np.inf, None
     for _ in range(repeats):
         t0 = time.perf_counter()
-        table = pareto(problem, limits=limits, mesh_check=mesh_check)
+        table = pareto(problem, limits=limits, mesh_check=mesh_check, jobs=jobs)
         best = min(best, time.perf_counter() - t0)
     return best, table
 
@@ -86,6 +87,15 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         f"{int((unv.status == 'optimal').sum())}/40 optimal, median {unv.iterations.median():.0f} iterations")  # fmt: skip
     add("front, 40 points, N = 100: foilopt verified (mesh check)", t_ver, "s", "<= 2.0",
         f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
+
+    for check, t_one, ref in ((False, t_unv, unv), (True, t_ver, ver)):  # both cores: two sub-chains
+        t_two, tab = _front(problem, limits, check, 1 if (quick and check) else repeats, jobs=2)
+        rel_2 = (tab.ct.to_numpy() - ref.ct.to_numpy()) / np.abs(ref.ct.to_numpy())
+        add(f"  the same, 2 worker processes (pareto jobs = 2, {'verified' if check else 'unverified'})", t_two, "s",
+            "<= 2.0" if check else "<= 1.0",
+            f"{t_one / t_two:.2f}x faster than one process; {int((tab.status == 'optimal').sum())}/40 optimal; CT against "
+            f"one process: higher at {int((rel_2 > 1e-6).sum())}, within 1e-6 at {int((np.abs(rel_2) <= 1e-6).sum())}, "
+            f"lower at {int((rel_2 < -1e-6).sum())} (the second sub-chain starts cold)")  # fmt: skip
 
     fatrop = problem.replace(nlp_solver="fatrop")  # the same fronts, [solver] nlp_solver = "fatrop"
     for check, t_ipopt, ref in ((False, t_unv, unv), (True, t_ver, ver)):
