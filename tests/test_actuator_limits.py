@@ -124,33 +124,46 @@ def test_sampled_load_peaks_are_those_of_the_evaluated_trajectory(forces, mode):
         want = load_peaks_of(foilopt.evaluate(problem, "modified", 0.6, float(s)).trajectory)
         assert sampled_load_peaks(problem, motion_of(problem, "modified", 0.6, float(s))) == want
         assert {k: float(v[i]) for k, v in over.items()} == want
+    # the scales replace the motion's own scale (they do not multiply it), and stay in (0, 1]
+    halved = sampled_load_peaks(problem, motion_of(problem, "modified", 0.6, 0.5), scales)
+    assert all(np.array_equal(halved[k], over[k]) for k in over)
+    with pytest.raises(ValueError, match="scales"):
+        sampled_load_peaks(problem, motion_of(problem, "modified", 0.6), np.array([1.2]))
 
 
-def test_baseline_is_found_where_only_a_window_of_scales_meets_a_force_limit():
+@pytest.mark.parametrize("loads", [{"heave_force": 5.76}, {"heave_force": 5.76, "heave_power": 2.13}])
+def test_baseline_is_found_where_only_a_window_of_scales_meets_a_force_limit(loads):
     """A pitching foil with little heave meets the flow at a large angle: its heave force falls
     as the heave grows before the inertia makes it rise again, so under a tight force limit the
     admissible scales of modified(beta) are a window inside (0, 1). The baseline must be found
-    there (it used to be reported missing), be admissible by the full evaluation, and beat
-    every member of a brute-force grid."""
+    there (it used to be reported missing), be admissible by the full evaluation with a load
+    limit active (the largest admissible scale), and beat every member of a brute-force grid."""
     from foilopt.model.actuators import load_peaks_of
     from foilopt.model.baseline import Baselines, BetaFamily
     from foilopt.model.evaluate import reference_of
     from foilopt.model.limits import resolve_limits
 
-    problem = foilopt.Problem.from_toml("problems/paper-st04-rig.toml")
-    limits = resolve_limits(problem, reference_of(problem)).with_(heave_force=5.76)
+    from .conftest import ROOT
+
+    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04-rig.toml")
+    limits = resolve_limits(problem, reference_of(problem)).with_(**loads)
     family = BetaFamily(problem)
     assert family._load_margins(0.4, limits, 0.05)[0] < 0 < family._load_margins(0.4, limits, 0.78)[0]
+    alpha_max = np.degrees(reference_of(problem).alpha_max)
+
+    def admissible(m) -> bool:
+        peaks = load_peaks_of(m.trajectory)
+        return m.max_alpha_deg <= alpha_max * (1 + 1e-9) and all(peaks[k] <= v * (1 + 1e-9) for k, v in loads.items())
+
     base = Baselines(problem).best(limits)
     assert base.exists and base.scale < 1
-    m = base.metrics
-    assert load_peaks_of(m.trajectory)["heave_force"] <= 5.76 * (1 + 1e-9)
-    assert m.max_alpha_deg <= np.degrees(reference_of(problem).alpha_max) * (1 + 1e-9)
+    assert admissible(base.metrics)
+    peaks = load_peaks_of(base.metrics.trajectory)
+    assert max(peaks[k] / v for k, v in loads.items()) > 1 - 1e-6  # a load limit binds: no larger scale
     grid_best = -np.inf
     for beta in (0.3, 0.4, 0.5, 0.6, 0.7):
         for s in np.arange(0.70, 0.86, 0.01):
             e = foilopt.evaluate(problem, "modified", beta, float(s))
-            alpha_ok = e.max_alpha_deg <= np.degrees(reference_of(problem).alpha_max) * (1 + 1e-9)
-            if alpha_ok and load_peaks_of(e.trajectory)["heave_force"] <= 5.76:
+            if admissible(e):
                 grid_best = max(grid_best, e.ct)
     assert np.isfinite(grid_best) and base.ct >= grid_best

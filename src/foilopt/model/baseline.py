@@ -16,6 +16,12 @@ scaled motion's alpha is no longer the profile's, so it must still keep |alpha| 
 (exact peak). Then the best beta. Its ``scale`` is reported with it. Every such member is a
 motion the optimiser could choose too: the gain over it is never negative.
 
+The actuators' loads do not scale with ``s``, and need not even grow with it: with little heave a
+pitching foil meets the flow at a large angle, and its lateral force (so the heave actuator's
+force) can first fall as the heave grows, before the inertia makes it rise. Under a load limit the
+admissible scales can then be a window well inside (0, 1): the largest admissible ``s`` is found
+by a scan of the scales, not a single root (:meth:`BetaFamily._largest_load_scale`).
+
 In ``free`` mode both prescribed families are candidates (each must also keep |h| <= h0).
 """
 
@@ -43,13 +49,15 @@ from foilopt.model.evaluate import (
     reference_of,
     sampled_load_peaks,
 )
-from foilopt.model.kinematics import angle_of_attack
+from foilopt.model.kinematics import ProfileMotion, angle_of_attack
 from foilopt.model.limits import Limits
 
 BETA_MIN = 1e-3
 #: Feasibility slack on the limits (relative): peaks are exact, this only absorbs round-off.
 _REL = 1e-12
-#: Scales scanned for the largest one that meets the actuator load limits (spacing top / 128).
+#: The smallest amplitude scale searched under actuator load limits.
+_SCALE_MIN = 1e-3
+#: Scales scanned, from the top one down to _SCALE_MIN, for the largest that meets the load limits.
 _LOAD_SCAN = 129
 #: What the scalar search over beta sees where no member is admissible (it cannot take inf).
 _NO_VALUE = 1e6
@@ -162,6 +170,11 @@ def reference_peak(problem: Problem, limit: str) -> float:
     return load_peaks(p, "harmonic", None, 1.0)[limit]
 
 
+def _load_limits(limits: Limits) -> list[str]:
+    """The actuator load limits that are set (finite)."""
+    return [n for n in LOAD_NAMES if math.isfinite(getattr(limits, n))]
+
+
 def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float) -> dict[str, float]:
     """Peak actuator force and torque (magnitudes) and delivered powers of a profile, from its
     cycle sampled on the ``[model] samples`` grid (a jump of the acceleration is seen within a cell);
@@ -240,7 +253,7 @@ class BetaFamily:
 
     def _load_margins(self, beta: float | None, limits: Limits, s: float, profile: str = "modified") -> list[float]:
         """1 - peak/limit of every finite actuator limit, at scale s (sampled peaks)."""
-        names = [n for n in LOAD_NAMES if math.isfinite(getattr(limits, n))]
+        names = _load_limits(limits)
         if profile == "harmonic":
             peaks = load_peaks(self.problem, "harmonic", None, s) if names else {}
             return [1.0 - peaks[n] / getattr(limits, n) for n in names]
@@ -295,12 +308,15 @@ class BetaFamily:
         s = s * (1 - 1e-12) if s < 1.0 else 1.0
         if s <= 0:
             return NO_BASELINE
+        load = lambda x: min(self._load_margins(None, limits, x, "harmonic"), default=1.0)
+        if load(s) < -_REL:
+            s = self._largest_load_scale(motion_of(self.coarse, "harmonic"), limits, s, load)
+            if s is None:
+                return NO_BASELINE
         if s < 1.0 and motion_of(self.problem, "harmonic", scale=s).peak("alpha") > self.alpha_max * (1 + _REL):
             return NO_BASELINE
         ct, cp = profile_ct_cp(self.problem, "harmonic", None, s)
         if min_ct is not None and ct < min_ct:
-            return NO_BASELINE
-        if min(self._load_margins(None, limits, s, "harmonic"), default=1.0) < -_REL:
             return NO_BASELINE
         return Baseline(None, s, self.problem.motion.kinematics, ct, efficiency(ct, cp), self.problem, "harmonic")
 
@@ -344,44 +360,62 @@ class BetaFamily:
         """The largest s in (0, 1] at which modified(beta) is admissible (None if none): the
         smallest ratio of a scaling limit to its peak, if the others, alpha and a CT floor hold there
         (alpha on the fine sample grid when ``sampled``, else exact). The actuator loads are not
-        proportional to s: where one is exceeded there, s is lowered to where it holds (a root)."""
+        proportional to s: where one is exceeded there, s is lowered to the largest scale at which
+        they hold (:meth:`_largest_load_scale`)."""
         peaks = self._peaks(beta, limits)
         ratios = [getattr(limits, n) / p for n, p in peaks.items() if n in self.scaling and p > 0]
         s = min([1.0, *ratios]) * (1 - 1e-12)
-        has_loads = any(math.isfinite(getattr(limits, n)) for n in LOAD_NAMES)
+        has_loads = bool(_load_limits(limits))
         if not (ratios or has_loads) or s <= 0 or not math.isfinite(s):
             return None
         load = lambda x: min(self._load_margins(beta, limits, x), default=1.0)
         if has_loads and load(s) < -_REL:
-            s = self._largest_load_scale(beta, limits, s, load)
+            s = self._largest_load_scale(self.coarse_motion(beta), limits, s, load)
             if s is None:
                 return None
         return s if self.worst_margin(beta, limits, s, min_ct, sampled) >= -_REL else None
 
     def _largest_load_scale(
-        self, beta: float, limits: Limits, top: float, load: Callable[[float], float]
+        self, coarse: ProfileMotion, limits: Limits, top: float, load: Callable[[float], float]
     ) -> float | None:
-        """The largest s below ``top`` at which modified(beta) meets the actuator load limits
-        (``load``: the smallest load margin at a scale; negative at ``top``), or None.
+        """The largest scale below ``top`` at which a profile meets the actuator load limits.
 
-        The margin need not fall as the scale grows: with little heave a pitching foil meets
-        the flow at a large angle, and its lateral force can exceed a limit that a larger heave
-        (a smaller angle) meets, so the admissible scales can be a window well inside (0, top).
-        The scales are scanned from ``top`` down on the coarse grid (all in one pass), and the
-        edge of the first admissible one is refined on the problem's own grid. A window
-        narrower than the scan's spacing (``top`` / 128) can be missed.
+        The load margin need not fall as the scale grows (see the module's docstring), so the
+        scales from ``top`` down to ``_SCALE_MIN`` are scanned on the coarse sample grid (in one
+        vectorised pass), and the first one the problem's own grid admits too is walked up to the
+        last admissible scan point; the edge above it is then refined by Brent's method. A window
+        of admissible scales narrower than the scan's spacing, ``(top - _SCALE_MIN) / 128``, can
+        be missed.
+
+        Parameters
+        ----------
+        coarse : ProfileMotion
+            The profile's motion at scale 1, for the coarse sample grid.
+        limits : Limits
+            The limits; at least one actuator load limit is finite.
+        top : float
+            The largest scale the other limits allow (-), where ``load`` is negative.
+        load : callable
+            The smallest load margin ``1 - peak/limit`` at a scale, on the problem's own grid.
+
+        Returns
+        -------
+        float or None
+            The scale (-), or None where no scanned scale is admissible.
         """
-        names = [n for n in LOAD_NAMES if math.isfinite(getattr(limits, n))]
-        grid = np.linspace(top, 1e-3, _LOAD_SCAN)
-        peaks = sampled_load_peaks(self.coarse, self.coarse_motion(beta), grid)
-        coarse = np.min([1.0 - peaks[n] / getattr(limits, n) for n in names], axis=0)
-        for j in np.flatnonzero(coarse >= 0):  # the coarse grid's admissible scales, largest first
+        if top <= _SCALE_MIN:
+            return None
+        names = _load_limits(limits)
+        grid = np.linspace(top, _SCALE_MIN, _LOAD_SCAN)
+        peaks = sampled_load_peaks(self.coarse, coarse, grid)
+        coarse_margin = np.min([1.0 - peaks[n] / getattr(limits, n) for n in names], axis=0)
+        for j in np.flatnonzero(coarse_margin >= 0):  # admissible on the coarse grid, largest first
             if j == 0 or load(grid[j]) < 0:  # the problem's grid may see a little more
                 continue
-            above = float(grid[j - 1])
-            if load(above) >= 0:  # already admissible just above: the coarse grid missed it
-                return above
-            return brentq(load, float(grid[j]), above, xtol=1e-9) * (1 - 1e-9)
+            while load(grid[j - 1]) >= 0:  # the problem's grid admits more than the coarse one
+                j -= 1  # (stops at 1: load(top) < 0)
+            edge = brentq(load, float(grid[j]), float(grid[j - 1]), xtol=1e-14)
+            return edge * (1 - 1e-9) if load(edge * (1 - 1e-9)) >= 0 else float(grid[j])
         return None
 
     def _best_scaled(self, limits: Limits, objective: str, min_ct: float | None) -> Baseline:

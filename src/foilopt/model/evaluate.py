@@ -170,22 +170,30 @@ def sampled_load_peaks(
     motion : ProfileMotion
         The profile's motion.
     scales : array, optional
-        Evaluate the motion with its free channel scaled by each of these instead (one peak
-        per scale, in one vectorised pass).
+        Evaluate the motion with its free channel scaled by each of these, in (0, 1], instead
+        of the motion's own scale (one peak per scale, in one vectorised pass).
 
     Returns
     -------
     dict
         ``heave_force`` (N), ``pitch_torque`` (N m): largest magnitudes; ``heave_power``,
         ``pitch_power`` (W): largest delivered powers (0 if never positive). Floats, or arrays
-        over ``scales``.
+        over ``scales``. A profile whose acceleration is impulsive is not flagged here (see
+        :func:`foilopt.model.baseline.load_peaks`).
     """
     n = problem.model.samples
     edges = np.linspace(0.0, 1.0, n + 1)
-    st = motion.states(0.5 * (edges[:-1] + edges[1:]))
-    if scales is not None:
+    tau = 0.5 * (edges[:-1] + edges[1:])
+    if scales is None:
+        st = motion.states(tau)
+    else:
+        col = np.atleast_1d(np.asarray(scales, dtype=float))[:, None]
+        if not np.all((col > 0) & (col <= 1)):
+            raise ValueError(f"scales: expected numbers in (0, 1], got {np.ravel(scales)!r}")
+        # the unscaled states, each free-channel state times each scale (as ProfileMotion.states
+        # does; alpha and alpha_eff are left unscaled: the loads do not use them)
+        st = motion.with_scale(1.0).states(tau)
         free = ("hdot", "hddot") if motion.mode == "pitch-harmonic" else ("theta", "thetadot", "thetaddot")
-        col = np.asarray(scales, dtype=float)[:, None]
         st = {k: (col * v if k in free else np.broadcast_to(v, (col.size, v.size))) for k, v in st.items()}
     ld = model_loads(problem, st, lag=_lag(problem, st))
     cols = actuator_columns(Drive.of(problem), {**st, "lateral": ld.lateral, "moment": ld.moment})

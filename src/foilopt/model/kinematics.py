@@ -204,8 +204,10 @@ class ProfileMotion:
     shape: Shape | None
     scale: float = 1.0
     arm: float = 0.0  # pivot to three-quarter chord, (3/4 - x0) c (m): for alpha_eff
-    #: The unscaled states per sample grid, once computed (:meth:`memoized`); None: not kept.
-    memo: dict | None = field(default=None, compare=False, repr=False)
+    #: The unscaled states per sample grid, once computed (:meth:`memoized`); None: not kept. Keyed
+    #: by the grid alone: only :meth:`with_scale` copies may share it (another reference, mode or
+    #: shape has other states).
+    memo: dict[tuple[bytes, int | None], dict[str, np.ndarray]] | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.mode == "free" and self.shape is not None:
