@@ -209,7 +209,7 @@ class BetaFamily:
         self.samples = cache(lambda beta: motion_of(problem, "modified", beta).states(grid))
         self.alpha_eff_peak = cache(lambda beta, s: motion_of(problem, "modified", beta, s).peak("alpha_eff"))
         # The actuators' loads are not states of a profile: their peaks come from its sampled cycle.
-        self.load_peak = cache(lambda beta, s, name: load_peaks(problem, "modified", beta, s)[name])
+        self.load_peaks_at = cache(lambda beta, s: load_peaks(problem, "modified", beta, s))
         # Cycle means and heave amplitude per beta, each alone (a long sweep visits many betas).
         self.means = cache(lambda beta, s=1.0: profile_ct_cp(problem, "modified", beta, s))
         self.amplitude = cache(lambda beta: profile_heave_amplitude(problem, "modified", beta))
@@ -257,7 +257,7 @@ class BetaFamily:
         if profile == "harmonic":
             peaks = load_peaks(self.problem, "harmonic", None, s) if names else {}
             return [1.0 - peaks[n] / getattr(limits, n) for n in names]
-        return [1.0 - self.load_peak(beta, s, n) / getattr(limits, n) for n in names]
+        return [1.0 - self.load_peaks_at(beta, s)[n] / getattr(limits, n) for n in names]
 
     def worst_margin(
         self, beta: float, limits: Limits, s: float = 1.0, min_ct: float | None = None, sampled: bool = False
