@@ -23,6 +23,7 @@ pivot (no coupling of the heave acceleration into the torque, m_p x_cg hddot).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -113,15 +114,17 @@ def actuator_summary(drive: Drive, traj: pd.DataFrame) -> dict[str, float]:
     }
 
 
-def load_peaks_of(traj: pd.DataFrame) -> dict[str, float]:
+def load_peaks_of(traj: pd.DataFrame | dict, axis: int | None = None) -> dict[str, Any]:
     """What each load limit bounds, at its largest over a trajectory's samples: |force| (N),
-    |torque| (N m) and the delivered powers (W; 0 if never positive)."""
-    return {
-        "heave_force": float(np.max(np.abs(traj["heave_force"]))),
-        "pitch_torque": float(np.max(np.abs(traj["pitch_torque"]))),
-        "heave_power": float(max(np.max(traj["heave_power"]), 0.0)),
-        "pitch_power": float(max(np.max(traj["pitch_power"]), 0.0)),
+    |torque| (N m) and the delivered powers (W; 0 if never positive). Floats; with ``axis``,
+    arrays of the peaks along that axis of 2-D columns (one cycle per row)."""
+    peaks = {
+        "heave_force": np.max(np.abs(traj["heave_force"]), axis=axis),
+        "pitch_torque": np.max(np.abs(traj["pitch_torque"]), axis=axis),
+        "heave_power": np.maximum(np.max(traj["heave_power"], axis=axis), 0.0),
+        "pitch_power": np.maximum(np.max(traj["pitch_power"], axis=axis), 0.0),
     }
+    return {k: (float(v) if axis is None else v) for k, v in peaks.items()}
 
 
 #: Units of :func:`actuator_summary`'s figures.

@@ -10,9 +10,9 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.schema import Problem
-from foilopt.model.actuators import ACTUATOR_UNITS, Drive, actuator_columns
+from foilopt.model.actuators import ACTUATOR_UNITS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
-from foilopt.model.kinematics import ProfileMotion, Reference, reference
+from foilopt.model.kinematics import SCALED_STATES, ProfileMotion, Reference, reference
 from foilopt.model.profiles import PROFILES, shape
 from foilopt.model.theodorsen import lift_factor
 from foilopt.model.unsteady import effective_downwash, lag_rates, periodic_lag, unsteady_loads
@@ -193,18 +193,11 @@ def sampled_load_peaks(
         # the unscaled states, each free-channel state times each scale (as ProfileMotion.states
         # does; alpha and alpha_eff are left unscaled: the loads do not use them)
         st = motion.with_scale(1.0).states(tau)
-        free = ("hdot", "hddot") if motion.mode == "pitch-harmonic" else ("theta", "thetadot", "thetaddot")
+        free = SCALED_STATES[motion.mode]
         st = {k: (col * v if k in free else np.broadcast_to(v, (col.size, v.size))) for k, v in st.items()}
     ld = model_loads(problem, st, lag=_lag(problem, st))
     cols = actuator_columns(Drive.of(problem), {**st, "lateral": ld.lateral, "moment": ld.moment})
-    axis = None if scales is None else 1
-    peaks = {
-        "heave_force": np.max(np.abs(cols["heave_force"]), axis=axis),
-        "pitch_torque": np.max(np.abs(cols["pitch_torque"]), axis=axis),
-        "heave_power": np.maximum(np.max(cols["heave_power"], axis=axis), 0.0),
-        "pitch_power": np.maximum(np.max(cols["pitch_power"], axis=axis), 0.0),
-    }
-    return {k: (float(v) if scales is None else v) for k, v in peaks.items()}
+    return load_peaks_of(cols, axis=None if scales is None else 1)
 
 
 def profile_ct_cp(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> tuple[float, float]:

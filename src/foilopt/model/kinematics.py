@@ -189,6 +189,15 @@ def reference(speed: float, h0: float, strouhal: float, alpha_max: float, phase:
     return Reference(speed, h0, strouhal, frequency, theta0, phase, alpha_max, achieved, note)
 
 
+#: The states a motion's ``scale`` multiplies in each mode: the free channel's (in ``free`` mode,
+#: where only the harmonic reference is a motion, its pitch).
+SCALED_STATES: dict[str, tuple[str, ...]] = {
+    "pitch-harmonic": ("hdot", "hddot", "h"),
+    "heave-harmonic": ("theta", "thetadot", "thetaddot"),
+    "free": ("theta", "thetadot", "thetaddot"),
+}
+
+
 @dataclass(frozen=True)
 class ProfileMotion:
     """Exact kinematics of one alpha profile in one prescribed mode.
@@ -254,8 +263,7 @@ class ProfileMotion:
         index for all of ``tau`` or one per sample."""
         out = self._unscaled_kept(tau, piece)
         if self.scale != 1.0:
-            keys = ("hdot", "hddot", "h") if self.mode == "pitch-harmonic" else ("theta", "thetadot", "thetaddot")
-            for k in keys:
+            for k in SCALED_STATES[self.mode]:
                 if k in out:
                     out[k] = self.scale * out[k]
             out["alpha"] = angle_of_attack(out["theta"], out["hdot"], self.ref.speed)
