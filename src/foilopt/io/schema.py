@@ -393,6 +393,12 @@ class SolverSection(Section):
     scheme: str = option("legendre", unit="-", doc="collocation points", choices=("legendre", "radau"))
     degree: int = option(3, unit="-", doc="collocation polynomial degree d", lo=1, hi=9)
     intervals: int = option(100, unit="-", doc="mesh intervals N over one cycle", lo=8, hi=4000)
+    control: str = option(
+        "constant", unit="-", doc="the free accelerations on each mesh interval: constant (one control per interval), "
+        "or linear (two, its end values; they may jump between intervals), whose mesh error at N = 100 is about a "
+        "fifth (benchmarks/fast_fronts.py); with a jerk limit they are continuous and piecewise linear either way",
+        choices=("constant", "linear"),
+    )  # fmt: skip
     regularization: float = option(
         1e-6, unit="-", doc="weight of the penalty on control jumps between intervals (against chattering)", lo=0, hi=1
     )
@@ -415,7 +421,8 @@ class SolverSection(Section):
     )  # fmt: skip
     nlp_solver: str = option(
         "ipopt", unit="-", doc="the NLP solver: Ipopt, or fatrop (a Riccati interior-point method on the NLP in stage "
-        "form, then an Ipopt polish, Ipopt alone where it fails; thrust goals without an efficiency floor): its "
+        "form, then an Ipopt polish, Ipopt alone where it fails; thrust goals without an efficiency floor, constant "
+        "controls): its "
         "solves are faster from N = 400, but its solver takes longer to build (benchmarks/fatrop_foilopt.py)",
         choices=("ipopt", "fatrop"),
     )  # fmt: skip
@@ -423,6 +430,8 @@ class SolverSection(Section):
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
 
     def _cross_check(self) -> None:
+        if self.control == "linear" and self.degree < 2:
+            self._fail("control", self.control, "degree >= 2 (a linear acceleration makes the rate a parabola)")
         if self.max_intervals is not None and self.max_intervals < self.intervals:
             self._fail("max_intervals", self.max_intervals, f"at least intervals = {self.intervals}")
 

@@ -13,6 +13,13 @@ reference harmonic motion, so variables are O(1). All limits are variable or con
 many"). A small penalty on control jumps between intervals suppresses chattering; its
 effect on CT is measured by the quality checks.
 
+With ``[solver] control = "linear"`` each acceleration is linear on an interval instead, its two
+end values the controls, free to jump between intervals: the rate a parabola, the position a
+cubic, condensed the same way, and the alpha band of the pitch-harmonic mode held between nodes
+by linear rows (:meth:`CycleNLP._add_band_bernstein_rows`). It costs one more control per
+interval and cuts the mesh error (about 5x at N = 100 on paper-st04, ``benchmarks/fast_fronts.py``):
+the constant control's error is mostly its lines under the band's curved edges.
+
 With a jerk limit every free channel is a triple integrator instead: the acceleration is a state
 and the jerk the control (continuous, piecewise-linear accelerations), condensed the same way.
 
@@ -163,6 +170,10 @@ class CycleNLP:
         # interval starts) and the jerk limit is the control's bound.
         self.jerk = any(math.isfinite(resolve_limits(problem, self.ref).jerk(ch)) for ch in self.channels)
         self.ns = 3 if self.jerk else 2  # states per free channel
+        # ``[solver] control = "linear"``: each free acceleration is linear on an interval, its two
+        # end values the controls (bounded, so the limit holds between nodes exactly), and may jump
+        # between intervals. With a jerk limit the accelerations are piecewise linear already.
+        self.linear = problem.solver.control == "linear" and not self.jerk
         self.nx, self.nu = self.ns * len(self.channels), len(self.channels)
         if self.min_state is not None and self.min_state[1] == "jerk" and not self.jerk:
             raise ValueError(f"goal {self.goal!r}: a jerk is a control only in an NLP built with a jerk limit")
@@ -180,7 +191,12 @@ class CycleNLP:
             if LINEAR_ALPHA else None
         )  # fmt: skip
         #: The exact tangent rows of the pitch-harmonic band (hdot a line on each interval).
-        self.tangent_band = self.band is not None and self.mode == "pitch-harmonic" and not self.jerk
+        self.tangent_band = (
+            self.band is not None and self.mode == "pitch-harmonic" and not self.jerk and not self.linear
+        )
+        #: With linear accelerations hdot is a parabola on each interval: the band holds between nodes
+        #: by its Bernstein coefficients (:meth:`_add_band_bernstein_rows`).
+        self.bernstein_band = self.band is not None and self.mode == "pitch-harmonic" and self.linear
         self.n_nodes = self.N * (self.col.degree + 1)
         self.rows = _Rows()
 
@@ -206,10 +222,14 @@ class CycleNLP:
     def _add_states(self) -> None:
         """Interval-start states, controls (and the minimised peak), and the node values of
         the collocation polynomials in closed form."""
-        N, d, nx, nu = self.N, self.col.degree, self.nx, self.nu
+        N, nx, nu = self.N, self.nx, self.nu
         self.Xs = ca.SX.sym("X", nx, N)  # (position, rate) of each free channel at interval starts
-        self.U = ca.SX.sym("U", nu, N)
+        self.U = ca.SX.sym("U", nu, N)  # the accelerations (with linear ones: at the interval starts)
         parts = [ca.vec(self.Xs), ca.vec(self.U)]
+        self.U1 = ca.SX.sym("U1", nu, N) if self.linear else None  # linear: the accelerations at the ends
+        if self.linear:
+            parts.append(ca.vec(self.U1))
+        n_ctl = nu * (2 if self.linear else 1)  # controls per interval
         # Scaled lag states zeta_i = lambda_i z_i / U at the interval starts (unsteady model only).
         self.Zs = ca.SX.sym("Z", self.n_lag, N)
         if self.n_lag:
@@ -229,16 +249,26 @@ class CycleNLP:
         self.n_w = self.w.numel()
         self.x_index = np.arange(nx * N).reshape(N, nx).T  # [row, interval start]
         self.u_index = nx * N + np.arange(nu * N).reshape(N, nu).T  # [row, interval]
-        self.z_index = (nx + nu) * N + np.arange(self.n_lag * N).reshape(N, self.n_lag).T  # [lag state, interval]
+        self.u1_index = (nx + nu) * N + np.arange(nu * N).reshape(N, nu).T if self.linear else None
+        self.z_index = (nx + n_ctl) * N + np.arange(self.n_lag * N).reshape(N, self.n_lag).T  # [lag state, interval]
         self.slack_index = np.arange(self.n_w - N, self.n_w) if self.slack is not None else None
-        start = (nx + nu + self.n_lag) * N
+        start = (nx + n_ctl + self.n_lag) * N
         self.t_index = np.arange(start, start + self.n_tangent)
 
         self.X = self._node_states(self.Xs, self.U)  # every node (k, j), j = 0 the interval start
         self._nodes_fn = ca.Function("nodes", [self.w], [self.X])
         self.tau_nodes = ((np.arange(N)[:, None] + self.col.tau[None, :]) / N).ravel()
-        self.U_nodes = ca.repmat(self.U, 1, 1)[:, np.repeat(np.arange(N), d + 1).tolist()]
+        self.U_nodes = self._accel_at(self.col.tau)
         self.chan = self._channel_values(self.tau_nodes, self.X, self.U_nodes)
+
+    def _accel_at(self, s: np.ndarray):
+        """The scaled free accelerations (or jerks, with a jerk limit) at local positions ``s`` of
+        every interval: (nu, N len(s)), interval by interval."""
+        rep = np.repeat(np.arange(self.N), len(s)).tolist()
+        if not self.linear:
+            return self.U[:, rep]
+        s_all = ca.repmat(ca.DM(np.tile(np.asarray(s, dtype=float), self.N)).T, self.nu, 1)
+        return self.U[:, rep] * (1 - s_all) + self.U1[:, rep] * s_all
 
     def _add_continuity(self) -> None:
         """Periodic continuity: each interval ends where the next one starts (the last at the first)."""
@@ -246,22 +276,66 @@ class CycleNLP:
         ends = ca.horzcat(*[self.X[:, k * (d + 1) : (k + 1) * (d + 1)] @ self.col.D for k in range(N)])
         self.rows.add("continuity", ends - self.Xs[:, [*range(1, N), 0]], 0.0, 0.0)
 
-    def _band_quadratics(self) -> None:
-        """The pitch-harmonic band's edges as quadratics on the intervals where they bend towards
-        hdot, and one tangent-point variable for each (see :meth:`_add_band_tangent_rows`)."""
+    def _edge_quadratics(self) -> dict[str, np.ndarray]:
+        """The pitch-harmonic band's edges, signed (``alpha_hi`` +1, ``alpha_lo`` -1: the limit is
+        sign * hdot <= sign * edge), as quadratics ``c0 + c1 s + c2 s^2`` on each interval through
+        their values at s = 0, 1/2, 1: (N, 3) coefficients by edge name (scaled)."""
         N, a_max = self.N, self.ref.alpha_max
         s = np.array([0.0, 0.5, 1.0])
         lo, hi = (e.reshape(N, 3) for e in self.alpha_band(((np.arange(N)[:, None] + s) / N).ravel(), a_max))
-        self.band_quad: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._quad_error: dict[tuple[str, float], np.ndarray] = {}
+        out = {}
         for name, edge, sign in (("alpha_hi", hi, 1.0), ("alpha_lo", lo, -1.0)):
-            # sign * edge as c0 + c1 s + c2 s^2 through its values at s = 0, 1/2, 1
             c2 = sign * 2 * (edge[:, 0] - 2 * edge[:, 1] + edge[:, 2])
             c1 = sign * (edge[:, 2] - edge[:, 0]) - c2
-            k = np.flatnonzero(c2 > 0)  # bending towards the line: a check at the ends is not enough
-            self.band_quad[name] = (k, np.column_stack([sign * edge[:, 0], c1, c2])[k])
+            out[name] = np.column_stack([sign * edge[:, 0], c1, c2])
+        return out
+
+    def _band_quadratics(self) -> None:
+        """The pitch-harmonic band's edges as quadratics on the intervals where they bend towards
+        hdot, and one tangent-point variable for each (see :meth:`_add_band_tangent_rows`)."""
+        self.edge_quad = self._edge_quadratics()
+        self.band_quad: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for name, c in self.edge_quad.items():
+            k = np.flatnonzero(c[:, 2] > 0)  # bending towards the line: a check at the ends is not enough
+            self.band_quad[name] = (k, c[k])
         self.n_tangent = sum(k.size for k, _ in self.band_quad.values())
         self.Ts = ca.SX.sym("t", self.n_tangent)
+
+    def _add_band_bernstein_rows(self) -> None:
+        """The pitch-harmonic band between nodes, exactly, with linear accelerations: rows linear
+        in the variables.
+
+        On an interval hdot is the parabola r(s) = r0 + h u0 s + h (u1 - u0) s^2 / 2 (s in [0, 1],
+        ``h`` the interval in scaled time), and so is e - r for an edge's quadratic e (signed). A
+        parabola lies above the smallest of its three Bernstein coefficients: its values at the two
+        ends, which the start bounds hold, and the middle one, e(0) + e'(0)/2 - (r0 + h u0 / 2),
+        one row per interval and edge. Their bound is the quadratic's largest error on the interval
+        (:meth:`_edge_fit_error`; at the ends too, by the start bounds: :meth:`bounds`), so the
+        limit holds everywhere. The condition is sufficient, and necessary where the parabola
+        follows the edge (all three coefficients alike), as it does where alpha rides its limit.
+        """
+        N, row = self.N, self.band[0]
+        self.edge_quad = self._edge_quadratics()
+        h = TWO_PI / N
+        middle = self.Xs[row, :] + 0.5 * h * self.U[0, :]  # the free channel is the heave
+        for name, sign in (("alpha_hi", 1.0), ("alpha_lo", -1.0)):
+            c = self.edge_quad[name]
+            self.rows.add(f"{name}_bernstein", ca.DM(c[:, 0] + 0.5 * c[:, 1]).T - sign * middle, 0.0, np.inf)
+
+    def _edge_fit_error(self, name: str, a_max: float, per_interval: int = 64) -> np.ndarray:
+        """How far the edge's quadratic (:meth:`_edge_quadratics`) exceeds the edge itself on each
+        interval (N,; scaled, >= 0), by how much the limit's rows must keep inside it."""
+        key = (f"{name}_all", float(a_max))
+        if key not in self._quad_error:
+            c = self.edge_quad[name]
+            s = np.arange(per_interval + 1) / per_interval
+            tau = ((np.arange(self.N)[:, None] + s) / self.N).ravel()
+            lo, hi = (e.reshape(self.N, -1) for e in self.alpha_band(tau, a_max))
+            edge, sign = (hi, 1.0) if name == "alpha_hi" else (lo, -1.0)
+            quad = c[:, :1] + c[:, 1:2] * s + c[:, 2:] * s**2
+            self._quad_error[key] = np.maximum((quad - sign * edge).max(axis=1), 0.0) + 1e-12
+        return self._quad_error[key]
 
     def _add_band_tangent_rows(self) -> None:
         """The pitch-harmonic band between nodes, exactly, by linear-in-the-line smooth rows.
@@ -317,19 +391,8 @@ class CycleNLP:
 
     def _band_quad_error(self, name: str, a_max: float, per_interval: int = 64) -> np.ndarray:
         """How far the edge's quadratic exceeds the edge itself on each interval of the
-        ``name`` rows (scaled; >= 0): what their bound must add for the limit to hold exactly."""
-        key = (name, float(a_max))
-        if key in self._quad_error:
-            return self._quad_error[key]
-        k, c = self.band_quad[name]
-        s = np.arange(per_interval + 1) / per_interval
-        lo, hi = (
-            e.reshape(self.N, -1) for e in self.alpha_band(((np.arange(self.N)[:, None] + s) / self.N).ravel(), a_max)
-        )
-        edge, sign = (hi, 1.0) if name == "alpha_hi" else (lo, -1.0)
-        quad = c[:, :1] + c[:, 1:2] * s + c[:, 2:] * s**2
-        self._quad_error[key] = np.maximum((quad - sign * edge[k]).max(axis=1), 0.0) + 1e-12
-        return self._quad_error[key]
+        ``name`` tangent rows (scaled; >= 0): what their bound must add for the limit to hold exactly."""
+        return self._edge_fit_error(name, a_max, per_interval)[self.band_quad[name][0]]
 
     def _add_path_rows(self) -> None:
         """Path limits at every node and halfway between nodes: alpha is not polynomial and
@@ -341,7 +404,7 @@ class CycleNLP:
         basis_mid = self.col.basis(s_mid)  # (d+1 checks, d+1 nodes)
         X_mid = ca.horzcat(*[X[:, k * (d + 1) : (k + 1) * (d + 1)] @ basis_mid.T for k in range(N)])
         tau_mid = ((np.arange(N)[:, None] + s_mid[None, :]) / N).ravel()
-        chan_mid = self._channel_values(tau_mid, X_mid, self.U_nodes)
+        chan_mid = self._channel_values(tau_mid, X_mid, self._accel_at(s_mid))
         self.basis_mid, self.X_mid, self.chan_mid = basis_mid, X_mid, chan_mid  # the load rows check here too
         if self.band is not None:
             # |alpha| <= alpha_max as a band on one state, linear in the variables, at the interval
@@ -354,6 +417,8 @@ class CycleNLP:
             row, s_in = self.band
             if self.tangent_band:
                 self._add_band_tangent_rows()
+            if self.bernstein_band:
+                self._add_band_bernstein_rows()
             if s_in:
                 basis = self.col.basis(np.array(s_in))
                 vals = ca.horzcat(*[X[row, k * (d + 1) : (k + 1) * (d + 1)] @ basis.T for k in range(N)])
@@ -452,7 +517,7 @@ class CycleNLP:
         keys = ("theta", "thetadot", "thetaddot", "hdot", "hddot")
         nxt = [*range(1, N), 0]
         X_end = self.Xs[:, nxt]
-        chan_end = self._channel_values((np.arange(N) + 1.0) / N, X_end, self.U)
+        chan_end = self._channel_values((np.arange(N) + 1.0) / N, X_end, self.U1 if self.linear else self.U)
         args = [ca.vertcat(*[c[k] for k in keys]) for c in (self.chan, self.chan_mid, chan_end)]
         if self.unsteady:
             Z = self._lag_nodes()
@@ -534,12 +599,16 @@ class CycleNLP:
                 vals = self.U[ui, :]
             else:
                 vals = self.Xs[self.ns * ui + 2, :] if self.jerk else self.U[ui, :]
-            self.rows.add("peak_upper", vals - self.slack, -np.inf, 0.0)
-            self.rows.add("peak_lower", vals + self.slack, 0.0, np.inf)
+            slack = self.slack
+            if self.linear and self.min_state is None:  # both ends of each interval
+                vals, slack = ca.horzcat(vals, self.U1[ui, :]), ca.horzcat(slack, slack)
+            self.rows.add("peak_upper", vals - slack, -np.inf, 0.0)
+            self.rows.add("peak_lower", vals + slack, 0.0, np.inf)
         self.rows.add("peak_chain", self.slack[:, 1:] - self.slack[:, :-1], 0.0, 0.0)
 
     def _add_objective(self) -> None:
-        dU = self.U - self.U[:, [*range(1, self.N), 0]]
+        # the jumps between intervals: each interval's (end) acceleration against the next one's start
+        dU = (self.U1 if self.linear else self.U) - self.U[:, [*range(1, self.N), 0]]
         reg = self.p[1] * ca.sumsqr(dU)
         if self.correction:  # maximise objective + g . w
             reg = reg - ca.dot(self.p[2:], self.w)
@@ -573,6 +642,11 @@ class CycleNLP:
                 out.append(p0 + row(h * A) * r0 + row(h**2 * B) * a0 + row(h**3 * C) * u)
                 out.append(r0 + row(h * A) * a0 + row(h**2 * B) * u)
                 out.append(a0 + row(h * A) * u)
+            elif self.linear:
+                a, A0, A1, B0, B1 = self.col.condensed_linear()
+                u1 = self.U1[i, rep]
+                out.append(p0 + row(h * a) * r0 + row(h**2 * B0) * u + row(h**2 * B1) * u1)
+                out.append(r0 + row(h * A0) * u + row(h * A1) * u1)
             else:
                 a, b = self.col.condensed()
                 out.append(p0 + row(h * a) * r0 + row(h**2 * b) * u)
@@ -649,6 +723,8 @@ class CycleNLP:
                 raise ValueError(f"this NLP was built without a jerk limit: build it with {ch.jerk_limit} set")
             u = limits.jerk(ch) / (self.scales[ch.name][2] * self.ref.omega) if self.jerk else lim[ch.name][2]
             lbx[self.u_index[i]], ubx[self.u_index[i]] = -u, u
+            if self.linear:
+                lbx[self.u1_index[i]], ubx[self.u1_index[i]] = -u, u
         if self.mode == "free":
             # Phase fixing: the cycle starts at an upward zero crossing of h.
             lbx[self.x_index[0, 0]] = ubx[self.x_index[0, 0]] = 0.0
@@ -661,6 +737,10 @@ class CycleNLP:
                     np.where(self._row_at_node("alpha_lo"), -np.inf, lo),
                     np.where(self._row_at_node("alpha_hi"), np.inf, hi),
                 )
+            if self.bernstein_band:  # a start is an end of two intervals: inside both one's quadratics
+                fit = {n: self._edge_fit_error(n, self.ref.alpha_max) for n in ("alpha_lo", "alpha_hi")}
+                lo = lo + np.maximum(fit["alpha_lo"], np.roll(fit["alpha_lo"], 1))
+                hi = hi - np.maximum(fit["alpha_hi"], np.roll(fit["alpha_hi"], 1))
             lbx[idx], ubx[idx] = np.maximum(lbx[idx], lo), np.minimum(ubx[idx], hi)
         if self.slack_index is not None:
             lbx[self.slack_index] = 0.0
@@ -730,6 +810,9 @@ class CycleNLP:
                     k = self.band_quad[name][0]
                     bound = self._band_quad_error(name, self.ref.alpha_max) + (0.0 if local is None else local[k])
                     lbg[sl[name]] = np.tile(bound, 2)
+                if f"{name}_bernstein" in sl:
+                    bound = self._edge_fit_error(name, self.ref.alpha_max) + (0.0 if local is None else local)
+                    lbg[sl[f"{name}_bernstein"]] = bound
         else:
             for name in ("alpha", "alpha_mid"):
                 lbg[sl[name]], ubg[sl[name]] = -a_max, a_max
@@ -811,6 +894,11 @@ class CycleNLP:
             if self.jerk:  # the jerk that joins the accelerations at the interval starts
                 a = w[self.x_index[self.ns * i + 2]]
                 w[self.u_index[i]] = (np.roll(a, -1) - a) / (TWO_PI / self.N)
+            elif self.linear:  # the line through the collocation points' accelerations, least squares
+                acc = np.interp(t_nodes, traj_t, traj[ch.accel], period=period).reshape(self.N, -1)[:, 1:]
+                basis = np.column_stack([1.0 - self.col.tau[1:], self.col.tau[1:]])
+                ends = np.linalg.lstsq(basis, acc.T, rcond=None)[0]
+                w[self.u_index[i]], w[self.u1_index[i]] = ends[0] / scales[2], ends[1] / scales[2]
             else:
                 acc = np.interp(t_nodes, traj_t, traj[ch.accel], period=period).reshape(self.N, -1)
                 w[self.u_index[i]] = acc[:, 1:].mean(axis=1) / scales[2]
@@ -852,8 +940,8 @@ class CycleNLP:
         return float(w[self.slack_index[0]] * self.scales[self.min_channel.name][2])
 
     def peak_accels(self, w: np.ndarray) -> dict[str, float]:
-        """Peak acceleration of each channel (SI): exact for the free ones (piecewise-constant
-        controls), the reference motion's for the prescribed one."""
+        """Peak acceleration of each channel (SI): exact for the free ones (piecewise constant or
+        linear), the reference motion's for the prescribed one."""
         out = {}
         for ch in (HEAVE, PITCH):
             if ch in self.channels:  # piecewise constant, or piecewise linear: the extremes are in w
@@ -868,7 +956,7 @@ class CycleNLP:
         By default at the cell midpoints (a uniform midpoint grid over the cycle); with
         ``closed`` at the ``per_interval + 1`` cell edges of each interval, both ends included.
         Returns times (s) and ``h, hdot, hddot, theta, thetadot, thetaddot, alpha`` (SI, rad),
-        from the collocation polynomials and the piecewise-constant controls.
+        from the collocation polynomials and the controls.
         """
         N = self.N
         if closed:
@@ -884,13 +972,15 @@ class CycleNLP:
 
         Returns the phases ``tau = (k + s) / N`` and ``h, hdot, hddot, theta, thetadot,
         thetaddot, alpha, alpha_eff`` (SI, rad) there, from the collocation polynomials and the
-        piecewise-constant controls (at ``s = 1`` the interval's own control: the left limit).
+        controls, piecewise constant or linear (at ``s = 1`` the interval's own: the left limit).
         """
         k, s = np.asarray(k, dtype=int).ravel(), np.asarray(s, dtype=float).ravel()
         d = self.col.degree
         X = self.nodes(w).reshape(self.nx, self.N, d + 1)
         Xd = np.einsum("mr,xmr->xm", self.col.basis(s), X[:, k, :])
         Ud = w[self.u_index][:, k]
+        if self.linear:
+            Ud = Ud * (1 - s) + w[self.u1_index][:, k] * s
         tau = (k + s) / self.N
         st = {key: np.asarray(v).ravel() for key, v in self._channel_values(tau, Xd, Ud).items()}
         st["alpha"] = angle_of_attack(st["theta"], st["hdot"], self.fc.speed)
@@ -911,9 +1001,12 @@ class CycleNLP:
     # -- multipliers -------------------------------------------------------------------------
 
     def accel_index(self, ch: Channel) -> np.ndarray:
-        """Where a free channel's scaled acceleration is in ``w``: the controls (one per interval),
-        or with a jerk limit the acceleration states at the interval starts."""
+        """Where a free channel's scaled acceleration is in ``w``: the controls (one per interval,
+        or with linear ones its two ends: the extremes), or with a jerk limit the acceleration
+        states at the interval starts."""
         i = self.channels.index(ch)
+        if self.linear:
+            return np.concatenate([self.u_index[i], self.u1_index[i]])
         return self.x_index[self.ns * i + 2] if self.jerk else self.u_index[i]
 
     def control_multipliers(self, lam_x: np.ndarray, w: np.ndarray, ch: Channel, jerk: bool = False) -> float:

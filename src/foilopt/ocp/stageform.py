@@ -29,8 +29,9 @@ from foilopt.ocp.nlp import CycleNLP
 
 
 def handles(nlp: CycleNLP) -> bool:
-    """Whether :class:`StageForm` can rewrite ``nlp``: a thrust goal, no floor, no correction term."""
-    return nlp.goal == "thrust" and not nlp.correction and "floor" not in nlp.rows.slices
+    """Whether :class:`StageForm` can rewrite ``nlp``: a thrust goal, no floor, no correction term,
+    piecewise-constant controls."""
+    return nlp.goal == "thrust" and not nlp.correction and "floor" not in nlp.rows.slices and not nlp.linear
 
 
 class StageForm:
@@ -40,8 +41,9 @@ class StageForm:
     def __init__(self, nlp: CycleNLP) -> None:
         if not handles(nlp):
             raise ValueError(
-                f"the stage form handles goal 'thrust' without an efficiency floor or model correction only "
-                f"(got goal {nlp.goal!r}, floor {'floor' in nlp.rows.slices}, correction {nlp.correction})"
+                f"the stage form handles goal 'thrust' without an efficiency floor or model correction, with "
+                f"constant controls, only (got goal {nlp.goal!r}, floor {'floor' in nlp.rows.slices}, "
+                f"correction {nlp.correction}, control {nlp.problem.solver.control!r})"
             )
         self.nlp = nlp
         N, nu, d = nlp.N, nlp.nu, nlp.col.degree

@@ -72,6 +72,18 @@ class Collocation:
         assert np.allclose(-c0 @ inv, 1.0)  # a constant has zero derivative
         return np.append(0.0, a), np.append(0.0, b)
 
+    def condensed_linear(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """As :meth:`condensed`, for a double integrator driven by a linear ``u = u0 (1 - s) + u1 s``
+        (``s`` the local time in [0, 1]): ``r = r0 + A0 u0 + A1 u1`` and ``p = p0 + a r0 + B0 u0 + B1 u1``.
+        Returns ``(a, A0, A1, B0, B1)`` (each (d+1,), zero at the start). ``r`` is a parabola, exact for
+        d >= 2 (``A0 = s - s**2/2``, ``A1 = s**2/2``); ``p`` a cubic, exact for d >= 3
+        (``B0 = s**2/2 - s**3/6``, ``B1 = s**3/6``)."""
+        inv = np.linalg.inv(self.C[1:, :])
+        s = self.tau[1:]
+        a, _ = self.condensed()
+        r0, r1 = (1.0 - s) @ inv, s @ inv  # r_inner - r0 = (u at the collocation points) inv
+        return a, np.append(0.0, r0), np.append(0.0, r1), np.append(0.0, r0 @ inv), np.append(0.0, r1 @ inv)
+
     def condensed_triple(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """As :meth:`condensed`, for a triple integrator ``p' = r, r' = a, a' = j`` with ``j``
         constant: ``a = a0 + A j``, ``r = r0 + A a0 + B j``, ``p = p0 + A r0 + B a0 + C j``.
