@@ -11,6 +11,8 @@ Rows:
   (``careful_opti.py``: built once, the limit a parameter, primal-dual warm start) and the naive
   loop (``naive_opti.py``: Opti rebuilt per point, cold; timed on a subset, scaled to 40);
 - their CT agreement, point by point;
+- the same front with ``[solver] control = "linear"`` (two controls per interval), and the mesh
+  error of either control at one point against a reference at N = 800;
 - the same front with |alpha| sampled at 8 points per interval (the formulation before the band,
   ``LINEAR_ALPHA = False``): time, iterations and CT difference;
 - degeneracy at the optimum (active constraints against the rank of their Jacobian) for both
@@ -87,6 +89,24 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         f"{int((unv.status == 'optimal').sum())}/40 optimal, median {unv.iterations.median():.0f} iterations")  # fmt: skip
     add("front, 40 points, N = 100: foilopt verified (mesh check)", t_ver, "s", "<= 2.0",
         f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
+
+    linear = problem.replace(control="linear")  # the same fronts, [solver] control = "linear"
+    for check, t_c, ref in ((False, t_unv, unv), (True, t_ver, ver)):
+        t_l, tab = _front(linear, limits, check, 1 if (quick and check) else repeats)
+        rel_l = (tab.ct.to_numpy() - ref.ct.to_numpy()) / np.abs(ref.ct.to_numpy())
+        meshes = ", ".join(f"{k}: {v}" for k, v in tab.intervals.value_counts().items())
+        add(f"  the same, control = linear ({'verified' if check else 'unverified'})", t_l, "s",
+            "<= 2.0" if check else "<= 1.0",
+            f"{t_c / t_l:.2f}x faster than constant; {int((tab.status == 'optimal').sum())}/40 optimal; N {meshes}; "
+            f"median {tab.iterations.median():.0f} iterations; CT against constant's: higher at {int((rel_l > 1e-6).sum())}, "
+            f"within 1e-6 at {int((np.abs(rel_l) <= 1e-6).sum())}, lower at {int((rel_l < -1e-6).sum())} "
+            f"(min {rel_l.min():.1e}, max {rel_l.max():.1e})")  # fmt: skip
+    reference = foilopt.optimize(problem.replace(intervals=800), mesh_check=False, heave_accel_ratio=0.9).ct
+    for n in (50, 100, 200):
+        err = {c: foilopt.optimize(problem.replace(control=c, intervals=n), mesh_check=False,
+                                   heave_accel_ratio=0.9).ct / reference - 1 for c in ("constant", "linear")}  # fmt: skip
+        add(f"  mesh error at ratio 0.9, N = {n}, control = linear (against constant at N = 800)", err["linear"], "-",
+            "", f"constant: {err['constant']:.2e} ({err['constant'] / err['linear']:.1f}x)")  # fmt: skip
 
     for check, t_one, ref in ((False, t_unv, unv), (True, t_ver, ver)):  # both cores: two sub-chains
         t_two, tab = _front(problem, limits, check, 1 if (quick and check) else repeats, jobs=2)
@@ -180,6 +200,11 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         f"{int((fu.status == 'optimal').sum())}/40 optimal, median {fu.iterations.median():.0f} iterations")  # fmt: skip
     add("unsteady front, 40 points, N = 100: verified", t_uv, "s", "",
         f"{int((fuv.status == 'optimal').sum())}/40 optimal")  # fmt: skip
+    for check, t_c in ((False, t_u), (True, t_uv)):
+        t_l, tab = _front(unsteady.replace(control="linear"), lim_u, check, 1)
+        add(f"  the same, control = linear ({'verified' if check else 'unverified'})", t_l, "s", "",
+            f"{t_c / t_l:.2f}x faster than constant; {int((tab.status == 'optimal').sum())}/40 optimal; N "
+            f"{', '.join(f'{k}: {v}' for k, v in tab.intervals.value_counts().items())}")  # fmt: skip
     return rows
 
 

@@ -8,7 +8,8 @@ The full map (the paper's quasi-steady case, N = 100, d = 3) is 10 x 10 x 10 x 1
 continuation chains (one per St, h0/c, alpha_max) of 10 limit ratios each. Running it all takes
 too long for a benchmark, so one chain in ``--every`` is run (drawn at random, seed 0) (a subset spread over the whole
 map, 1,000 points at the default) as ``foilopt sweep --jobs 2`` runs them (its chains, through
-:func:`foilopt.studies.chains.run_chains`), verified (the mesh check at every point) and not, and the full map's time is extrapolated linearly in the number of
+:func:`foilopt.studies.chains.run_chains`), verified (the mesh check at every point) and not, with
+each ``[solver] control`` (constant, the default, and linear), and the full map's time is extrapolated linearly in the number of
 chains (chains are independent and of equal length). No panel re-score: both peers of the
 front benchmarks use the quasi-steady model alone, and a re-score at every point of a map is a
 separate cost (``[panel] every``), measured here on a few chains.
@@ -86,15 +87,28 @@ def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains:
     per_chain = len(AXES["heave_accel_ratio"])
     problems = subset_problems(every)
     n_points = len(problems) * per_chain
-    for mesh_check in (False, True):
-        wall, table = run_subset(problems, mesh_check, jobs=jobs)
-        status = {s: sum(r["status"] == s for r in table) for s in sorted({r["status"] for r in table})}
-        scale = full_chains / len(problems)
-        what = "verified" if mesh_check else "unverified"
-        add(f"sweep map, {n_points}-point subset, {what}, jobs {jobs}", wall, "s", "",
-            ", ".join(f"{k}: {v}" for k, v in status.items()))  # fmt: skip
-        add(f"  10,000-point map, {what}, extrapolated ({scale:.0f}x the subset)", wall * scale / 60, "min",
-            "<= 10" if mesh_check else "", f"{1e3 * wall * jobs / n_points:.0f} ms per point per core")  # fmt: skip
+    verified = {}
+    for control in ("constant", "linear"):
+        subset = [p.replace(control=control) for p in problems]
+        for mesh_check in (False, True):
+            wall, table = run_subset(subset, mesh_check, jobs=jobs)
+            if mesh_check:
+                verified[control] = table
+            status = {s: sum(r["status"] == s for r in table) for s in sorted({r["status"] for r in table})}
+            meshes = {n: sum(r["intervals"] == n for r in table) for n in sorted({r["intervals"] for r in table})}
+            scale = full_chains / len(problems)
+            what = f"{'verified' if mesh_check else 'unverified'}, control = {control}"
+            add(f"sweep map, {n_points}-point subset, {what}, jobs {jobs}", wall, "s", "",
+                ", ".join(f"{k}: {v}" for k, v in status.items()) + "; N "
+                + ", ".join(f"{k}: {v}" for k, v in meshes.items()))  # fmt: skip
+            add(f"  10,000-point map, {what}, extrapolated ({scale:.0f}x the subset)", wall * scale / 60, "min",
+                "<= 10" if mesh_check else "", f"{1e3 * wall * jobs / n_points:.0f} ms per point per core")  # fmt: skip
+    both = [(a["ct"], b["ct"]) for a, b in zip(verified["constant"], verified["linear"], strict=True)
+            if a["status"] == b["status"] == "optimal"]  # fmt: skip
+    rel = np.array([(b - a) / abs(a) for a, b in both])
+    add("  CT, verified, linear against constant, relative: median", float(np.median(rel)), "-", "",
+        f"min {rel.min():.1e}, max {rel.max():.1e}; lower by more than 1e-3 (mesh_tol) at {int((rel < -1e-3).sum())} "
+        f"of {rel.size} points both optimal")  # fmt: skip
 
     # A panel re-score at every point, on a few chains (its cost per point, not the map's target).
     few = subset_problems(every * max(1, len(problems) // panel_chains), rescore=True)[:panel_chains]

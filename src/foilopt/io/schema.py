@@ -396,7 +396,9 @@ class SolverSection(Section):
     control: str = option(
         "constant", unit="-", doc="the free accelerations on each mesh interval: constant (one control per interval), "
         "or linear (two, its end values; they may jump between intervals), whose mesh error at N = 100 is about a "
-        "fifth (benchmarks/fast_fronts.py); with a jerk limit they are continuous and piecewise linear either way",
+        "fifth in the prescribed modes (benchmarks/fast_fronts.py; in free mode it left the shipped fronts "
+        "unconverged: other local optima from mesh to mesh); with a jerk limit they are continuous and piecewise "
+        "linear either way",
         choices=("constant", "linear"),
     )  # fmt: skip
     regularization: float = option(
