@@ -68,7 +68,9 @@ def degeneracy(problem: foilopt.Problem, ratio: float) -> dict:
     active = np.vstack([jac[rows], np.eye(nlp.n_w)[np.abs(r.lam_x) > thr]])
     rank = np.linalg.matrix_rank(active, tol=1e-9 * np.abs(active).max())
     sl = nlp.rows.slices
-    names = [n for n in ("alpha", "alpha_mid", "alpha_hi", "alpha_lo") if n in sl]
+    names = [
+        n for n in ("alpha", "alpha_mid", "alpha_hi", "alpha_lo", "alpha_hi_bernstein", "alpha_lo_bernstein") if n in sl
+    ]
     n_alpha = sum(sl[n].stop - sl[n].start for n in names)
     a_active = sum(int(np.count_nonzero(np.abs(r.lam_g[sl[n]]) > thr)) for n in names)
     return {"variables": nlp.n_w, "rows": nlp.lbg.size, "alpha_rows": n_alpha, "alpha_active": a_active,
@@ -172,6 +174,10 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
             add(f"degeneracy at ratio {ratio}, {'band' if linear else 'sampled'}: rank deficiency", g["deficiency"],
                 "rows", "", f"{g['active']} active of {g['rows']} rows + bounds, {g['variables']} variables; "
                 f"alpha rows {g['alpha_active']}/{g['alpha_rows']} active; {g['iterations']} iterations")  # fmt: skip
+        g = degeneracy(problem.replace(control="linear"), ratio)
+        add(f"degeneracy at ratio {ratio}, band, control = linear: rank deficiency", g["deficiency"], "rows", "",
+            f"{g['active']} active of {g['rows']} rows + bounds, {g['variables']} variables; "
+            f"alpha rows {g['alpha_active']}/{g['alpha_rows']} active; {g['iterations']} iterations")  # fmt: skip
 
     opt = Optimizer(problem, mesh_check=False)
     base = opt.solve()

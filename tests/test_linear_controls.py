@@ -203,3 +203,15 @@ def test_a_start_from_a_linear_acceleration_recovers_its_two_ends():
     w2 = nlp.pack(t, st)
     np.testing.assert_allclose(w2[nlp.u_index], w[nlp.u_index], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(w2[nlp.u1_index], w[nlp.u1_index], rtol=1e-9, atol=1e-12)
+
+
+def test_a_force_limited_arc_converges_with_linear_controls():
+    """A force-limited arc needs a varying acceleration: constant controls converge as 1/N there
+    (0.814 / 0.837 / 0.848 / 0.854 at N = 100 / 200 / 400 / 800, the rig case at 8 N without its
+    jerk limit), linear ones follow it (0.8585 / 0.8589 / 0.8590 / 0.8590)."""
+    rig = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04-rig.toml").replace(rescore=False, heave_jerk=None)
+    ct = {(c, n): foilopt.optimize(rig.replace(control=c, intervals=n), mesh_check=False, heave_force=8.0).ct
+          for c in ("constant", "linear") for n in (100, 200)}  # fmt: skip
+    assert abs(ct["linear", 100] / ct["linear", 200] - 1) < 1e-3  # converged where constant moves by 3%
+    assert abs(ct["constant", 100] / ct["constant", 200] - 1) > 1e-2
+    assert ct["linear", 100] > ct["constant", 200]
