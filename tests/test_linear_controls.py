@@ -69,6 +69,13 @@ def test_node_states_and_interval_ends_are_the_exact_polynomials():
     _, st = nlp.states_at(w, k, sl)
     np.testing.assert_allclose(st["hddot"], scale[2] * (0.7 * u0 + 0.3 * u1), rtol=1e-12)
     np.testing.assert_allclose(st["hdot"], scale[1] * (r0 + h * (u0 * (0.3 - 0.045) + u1 * 0.045)), rtol=1e-10)
+    # in physical time, independently of the scaling: d(hdot)/dt is hddot, d(h)/dt is hdot (central differences)
+    ds = 1e-4
+    (t_a, a), (t_b, b) = (nlp.states_at(w, k, np.full(nlp.N, x)) for x in (0.5 - ds, 0.5 + ds))
+    _, mid = nlp.states_at(w, k, np.full(nlp.N, 0.5))
+    dt = (t_b - t_a) * nlp.ref.period
+    np.testing.assert_allclose((b["hdot"] - a["hdot"]) / dt, mid["hddot"], rtol=1e-6)
+    np.testing.assert_allclose((b["h"] - a["h"]) / dt, mid["hdot"], rtol=1e-6)
 
 
 def test_a_constant_acceleration_gives_the_constant_control_cycle():
@@ -108,6 +115,24 @@ def test_linear_controls_hold_the_band_between_nodes_without_a_back_off(fronts_a
     limit = sol.limits.heave_accel
     assert np.max(np.abs(sol.trajectory.hddot)) <= limit * (1 + 1e-12)
     assert sol.peak_heave_accel == pytest.approx(limit, rel=1e-7)  # binds (Ipopt stays inside by ~1e-8)
+
+
+@pytest.mark.parametrize(
+    "case",
+    [{"intervals": 10}, {"intervals": 16, "alpha_max_deg": 5.0},
+     {"intervals": 24, "strouhal": 0.6, "alpha_max_deg": 10.0, "heave_amplitude": 0.5}],
+)  # fmt: skip
+def test_the_band_holds_exactly_on_coarse_meshes(case):
+    """Where the parabola follows the edge at its margin, it touches the edge where the edge's
+    quadratic fits worst: the margin must be that error's true peak (a 64-point sample of it let
+    alpha exceed its limit by 5e-7 rad at N = 10, a reviewer found). Checked on 2000 cells per
+    interval, and with no back-off needed."""
+    sol = foilopt.optimize(_paper(control="linear", **case), mesh_check=False, heave_accel_ratio=0.9)
+    assert sol.status == "optimal"
+    nlp, w = solution_nlp(sol)
+    assert not np.any(sol.meshes[nlp.N].backoff.get("alpha_band", [0.0]))
+    _, alpha = nlp.band_excess(w, nlp.ref.alpha_max, 2000)
+    assert alpha.max() <= 1e-9  # rad
 
 
 def test_linear_controls_cut_the_mesh_error(fronts_at_n100):
@@ -153,17 +178,42 @@ def test_linear_controls_in_the_other_modes(mode):
     const = foilopt.optimize(p.replace(control="constant"), mesh_check=False)
     sol = foilopt.optimize(p, mesh_check=False)
     assert sol.status == "optimal" and sol.limits_hold
+    assert solution_nlp(sol)[0].linear
     for ch in ("heave", "pitch"):
         key = "hddot" if ch == "heave" else "thetaddot"
         limit = getattr(sol.limits, f"{ch}_accel")
         if np.isfinite(limit):
             assert np.max(np.abs(sol.trajectory[key])) <= limit * (1 + 1e-12)
     assert sol.ct > const.ct * (1 - 1e-3)  # a richer control: not worse than the mesh tolerance
+    assert sol.ct != const.ct  # and not the constant NLP under another name
+
+
+def test_linear_controls_with_the_unsteady_model_and_an_efficiency_goal():
+    unsteady = foilopt.optimize(_paper(control="linear", forces="unsteady", intervals=40), mesh_check=False)
+    assert unsteady.status == "optimal" and unsteady.limits_hold and solution_nlp(unsteady)[0].linear
+    eff = foilopt.optimize(_paper(control="linear", intervals=40, maximize="efficiency", min_ct=0.8), mesh_check=False)
+    assert eff.status == "optimal" and eff.limits_hold
+    assert eff.ct >= 0.8 * (1 - 1e-6)
+
+
+def test_the_smallest_limit_with_linear_controls_is_the_peak_it_meets():
+    """The min-peak goal bounds both ends of every interval: the minimised peak is the cycle's
+    own peak acceleration on the dense grid, and a front starting there is feasible."""
+    from foilopt.ocp.solve import smallest_limit
+
+    p = _paper(control="linear", intervals=40)
+    a_min = smallest_limit(p, "heave")
+    sol = foilopt.optimize(p, mesh_check=False, heave_accel=a_min * (1 + 1e-6))
+    assert sol.status == "optimal"
+    assert np.max(np.abs(sol.trajectory.hddot)) <= a_min * (1 + 1e-6) * (1 + 1e-12)
+    assert foilopt.optimize(p, mesh_check=False, heave_accel=a_min * (1 - 1e-3)).status == "infeasible"
 
 
 def test_a_front_with_linear_controls():
     tab = foilopt.pareto(_paper(control="linear", intervals=40), points=4, mesh_check=False)
+    const = foilopt.pareto(_paper(intervals=40), points=4, mesh_check=False)
     assert (tab.status == "optimal").all()
+    assert not np.allclose(tab.ct, const.ct, rtol=1e-9)  # the option reached the NLP
     assert np.all(np.diff(tab.ct.to_numpy()) < 0)  # tighter limits, less thrust
     assert (tab.solver == "ipopt").all()
 
@@ -193,13 +243,15 @@ def test_the_jump_penalty_sees_only_jumps_between_intervals():
     assert penalty(w) == pytest.approx(0.25, rel=1e-12)
 
 
-def test_a_start_from_a_linear_acceleration_recovers_its_two_ends():
+@pytest.mark.parametrize("scheme", ["legendre", "radau"])
+def test_a_start_from_a_linear_acceleration_recovers_its_two_ends(scheme):
     """pack() fits each interval's line to the sampled acceleration: a trajectory whose
-    acceleration is piecewise linear gives back its own controls."""
-    nlp = CycleNLP(_paper(control="linear", intervals=12))
+    acceleration is piecewise linear gives back its own controls (Radau's last collocation point
+    is the interval's end, where the acceleration jumps: pack must not read it)."""
+    nlp = CycleNLP(_paper(control="linear", intervals=12, scheme=scheme))
     rng = np.random.default_rng(4)
     w = rng.normal(size=nlp.n_w)
-    t, st = nlp.dense(w, 40)  # cell midpoints: the collocation points lie between samples of their interval
+    t, st = nlp.dense(w, 40)  # cell midpoints: every sample inside its own interval
     w2 = nlp.pack(t, st)
     np.testing.assert_allclose(w2[nlp.u_index], w[nlp.u_index], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(w2[nlp.u1_index], w[nlp.u1_index], rtol=1e-9, atol=1e-12)

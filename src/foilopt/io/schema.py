@@ -395,9 +395,9 @@ class SolverSection(Section):
     intervals: int = option(100, unit="-", doc="mesh intervals N over one cycle", lo=8, hi=4000)
     control: str = option(
         "constant", unit="-", doc="the free accelerations on each mesh interval: constant (one control per interval), "
-        "or linear (two, its end values; they may jump between intervals), whose mesh error at N = 100 is about a "
-        "fifth in the prescribed modes (benchmarks/fast_fronts.py; in free mode it left the shipped fronts "
-        "unconverged: other local optima from mesh to mesh); with a jerk limit they are continuous and piecewise "
+        "or linear (two, its end values; they may jump between intervals): a fifth of the mesh error at N = 100 on "
+        "paper-st04, less thrust near a front's tightest limits, and in free mode other local optima from mesh to "
+        "mesh (benchmarks/fast_fronts.py, linear_controls.py); with a jerk limit they are continuous and piecewise "
         "linear either way",
         choices=("constant", "linear"),
     )  # fmt: skip

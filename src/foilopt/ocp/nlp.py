@@ -16,9 +16,10 @@ effect on CT is measured by the quality checks.
 With ``[solver] control = "linear"`` each acceleration is linear on an interval instead, its two
 end values the controls, free to jump between intervals: the rate a parabola, the position a
 cubic, condensed the same way, and the alpha band of the pitch-harmonic mode held between nodes
-by linear rows (:meth:`CycleNLP._add_band_bernstein_rows`). It costs one more control per
-interval and cuts the mesh error (about 5x at N = 100 on paper-st04, ``benchmarks/fast_fronts.py``):
-the constant control's error is mostly its lines under the band's curved edges.
+by linear rows (:meth:`CycleNLP._add_band_bernstein_rows`). It costs one more control per free
+channel and interval and cuts the mesh error (about 5x at N = 100 on paper-st04 at 0.9 of the
+harmonic peak, ``benchmarks/fast_fronts.py``): the constant control's error is mostly its lines
+under the band's curved edges.
 
 With a jerk limit every free channel is a triple integrator instead: the acceleration is a state
 and the jerk the control (continuous, piecewise-linear accelerations), condensed the same way.
@@ -311,9 +312,13 @@ class CycleNLP:
         parabola lies above the smallest of its three Bernstein coefficients: its values at the two
         ends, which the start bounds hold, and the middle one, e(0) + e'(0)/2 - (r0 + h u0 / 2),
         one row per interval and edge. Their bound is the quadratic's largest error on the interval
-        (:meth:`_edge_fit_error`; at the ends too, by the start bounds: :meth:`bounds`), so the
+        (:meth:`_bernstein_margin`; at the ends too, by the start bounds: :meth:`bounds`), so the
         limit holds everywhere. The condition is sufficient, and necessary where the parabola
         follows the edge (all three coefficients alike), as it does where alpha rides its limit.
+        It is conservative where the parabola only touches the edge inside an interval (its middle
+        coefficient can then be negative): near a front's tightest limits, where alpha touches its
+        limit at single points with the acceleration saturated, linear controls lose CT against
+        constant ones at the same N (3.5e-3 at N = 100 on paper-st04 at CT ~ -0.1).
         """
         N, row = self.N, self.band[0]
         self.edge_quad = self._edge_quadratics()
@@ -325,8 +330,9 @@ class CycleNLP:
 
     def _edge_fit_error(self, name: str, a_max: float, per_interval: int = 64) -> np.ndarray:
         """How far the edge's quadratic (:meth:`_edge_quadratics`) exceeds the edge itself on each
-        interval (N,; scaled, >= 0), by how much the limit's rows must keep inside it."""
-        key = (f"{name}_all", float(a_max))
+        interval (N,; scaled, >= 0), its largest value on ``per_interval`` cells: by how much the
+        limit's rows must keep inside it."""
+        key = (f"{name}_all", float(a_max), per_interval)
         if key not in self._quad_error:
             c = self.edge_quad[name]
             s = np.arange(per_interval + 1) / per_interval
@@ -336,6 +342,14 @@ class CycleNLP:
             quad = c[:, :1] + c[:, 1:2] * s + c[:, 2:] * s**2
             self._quad_error[key] = np.maximum((quad - sign * edge).max(axis=1), 0.0) + 1e-12
         return self._quad_error[key]
+
+    def _bernstein_margin(self, name: str) -> np.ndarray:
+        """The Bernstein rows' and start bounds' margin (N,; scaled): the edge quadratic's fit error,
+        sampled finely enough and with 0.1% to spare. The rows hold a parabola that follows the
+        edge at the margin everywhere, so it touches the edge where the fit error peaks: 64 samples
+        miss that peak by ~1e-3 of it (alpha over its limit by up to 5e-7 rad at N = 10), 1024 by
+        ~4e-6 of it."""
+        return self._edge_fit_error(name, self.ref.alpha_max, per_interval=1024) * 1.001
 
     def _add_band_tangent_rows(self) -> None:
         """The pitch-harmonic band between nodes, exactly, by linear-in-the-line smooth rows.
@@ -738,7 +752,7 @@ class CycleNLP:
                     np.where(self._row_at_node("alpha_hi"), np.inf, hi),
                 )
             if self.bernstein_band:  # a start is an end of two intervals: inside both one's quadratics
-                fit = {n: self._edge_fit_error(n, self.ref.alpha_max) for n in ("alpha_lo", "alpha_hi")}
+                fit = {n: self._bernstein_margin(n) for n in ("alpha_lo", "alpha_hi")}
                 lo = lo + np.maximum(fit["alpha_lo"], np.roll(fit["alpha_lo"], 1))
                 hi = hi - np.maximum(fit["alpha_hi"], np.roll(fit["alpha_hi"], 1))
             lbx[idx], ubx[idx] = np.maximum(lbx[idx], lo), np.minimum(ubx[idx], hi)
@@ -811,7 +825,7 @@ class CycleNLP:
                     bound = self._band_quad_error(name, self.ref.alpha_max) + (0.0 if local is None else local[k])
                     lbg[sl[name]] = np.tile(bound, 2)
                 if f"{name}_bernstein" in sl:
-                    bound = self._edge_fit_error(name, self.ref.alpha_max) + (0.0 if local is None else local)
+                    bound = self._bernstein_margin(name) + (0.0 if local is None else local)
                     lbg[sl[f"{name}_bernstein"]] = bound
         else:
             for name in ("alpha", "alpha_mid"):
@@ -880,7 +894,8 @@ class CycleNLP:
     def pack(self, traj_t: np.ndarray, traj: dict[str, np.ndarray], slack: float | None = None) -> np.ndarray:
         """Initial point from a trajectory sampled over one cycle (SI; periodic interpolation).
 
-        Controls take the mean of the sampled acceleration over each interval.
+        Constant controls take the mean of the sampled acceleration at each interval's collocation
+        points; linear ones the line through its samples at a quarter and three quarters of it.
         """
         period = self.ref.period
         w = np.zeros(self.n_w)
@@ -894,11 +909,11 @@ class CycleNLP:
             if self.jerk:  # the jerk that joins the accelerations at the interval starts
                 a = w[self.x_index[self.ns * i + 2]]
                 w[self.u_index[i]] = (np.roll(a, -1) - a) / (TWO_PI / self.N)
-            elif self.linear:  # the line through the collocation points' accelerations, least squares
-                acc = np.interp(t_nodes, traj_t, traj[ch.accel], period=period).reshape(self.N, -1)[:, 1:]
-                basis = np.column_stack([1.0 - self.col.tau[1:], self.col.tau[1:]])
-                ends = np.linalg.lstsq(basis, acc.T, rcond=None)[0]
-                w[self.u_index[i]], w[self.u1_index[i]] = ends[0] / scales[2], ends[1] / scales[2]
+            elif self.linear:  # strictly inside the interval: a Radau point at its end would read the jump
+                t_in = t_starts[:, None] + np.array([0.25, 0.75]) * period / self.N
+                a1, a3 = np.interp(t_in, traj_t, traj[ch.accel], period=period).T  # u at 1/4 and 3/4
+                w[self.u_index[i]] = (1.5 * a1 - 0.5 * a3) / scales[2]
+                w[self.u1_index[i]] = (1.5 * a3 - 0.5 * a1) / scales[2]
             else:
                 acc = np.interp(t_nodes, traj_t, traj[ch.accel], period=period).reshape(self.N, -1)
                 w[self.u_index[i]] = acc[:, 1:].mean(axis=1) / scales[2]

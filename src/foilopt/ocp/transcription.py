@@ -81,8 +81,8 @@ class Collocation:
         inv = np.linalg.inv(self.C[1:, :])
         s = self.tau[1:]
         a, _ = self.condensed()
-        r0, r1 = (1.0 - s) @ inv, s @ inv  # r_inner - r0 = (u at the collocation points) inv
-        return a, np.append(0.0, r0), np.append(0.0, r1), np.append(0.0, r0 @ inv), np.append(0.0, r1 @ inv)
+        by_u0, by_u1 = (1.0 - s) @ inv, s @ inv  # r_inner - r0 = (u at the collocation points) inv
+        return a, *(np.append(0.0, c) for c in (by_u0, by_u1, by_u0 @ inv, by_u1 @ inv))
 
     def condensed_triple(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """As :meth:`condensed`, for a triple integrator ``p' = r, r' = a, a' = j`` with ``j``
