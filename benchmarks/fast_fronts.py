@@ -56,6 +56,23 @@ def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool, repe
     return best, table
 
 
+def _relative(ct, ref) -> np.ndarray:
+    """Each point's CT against the reference front's, relative."""
+    ct, ref = np.asarray(ct, dtype=float), np.asarray(ref, dtype=float)
+    return (ct - ref) / np.abs(ref)
+
+
+def _counts(rel: np.ndarray) -> str:
+    """How many points are higher, within 1e-6, and lower."""
+    return (f"higher at {int((rel > 1e-6).sum())}, within 1e-6 at {int((np.abs(rel) <= 1e-6).sum())}, "
+            f"lower at {int((rel < -1e-6).sum())}")  # fmt: skip
+
+
+def _degeneracy_note(g: dict) -> str:
+    return (f"{g['active']} active of {g['rows']} rows + bounds, {g['variables']} variables; "
+            f"alpha rows {g['alpha_active']}/{g['alpha_rows']} active; {g['iterations']} iterations")  # fmt: skip
+
+
 def degeneracy(problem: foilopt.Problem, ratio: float) -> dict:
     """Active constraints at the optimum (|multiplier| > 1e-8 of the largest, and every equality),
     the rank of their Jacobian, and the active |alpha| rows."""
@@ -95,13 +112,12 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     linear = problem.replace(control="linear")  # the same fronts, [solver] control = "linear"
     for check, t_c, ref in ((False, t_unv, unv), (True, t_ver, ver)):
         t_l, tab = _front(linear, limits, check, 1 if (quick and check) else repeats)
-        rel_l = (tab.ct.to_numpy() - ref.ct.to_numpy()) / np.abs(ref.ct.to_numpy())
+        rel_l = _relative(tab.ct, ref.ct)
         meshes = ", ".join(f"{k}: {v}" for k, v in tab.intervals.value_counts().items())
         add(f"  the same, control = linear ({'verified' if check else 'unverified'})", t_l, "s",
             "<= 2.0" if check else "<= 1.0",
             f"{t_c / t_l:.2f}x faster than constant; {int((tab.status == 'optimal').sum())}/40 optimal; N {meshes}; "
-            f"median {tab.iterations.median():.0f} iterations; CT against constant's: higher at {int((rel_l > 1e-6).sum())}, "
-            f"within 1e-6 at {int((np.abs(rel_l) <= 1e-6).sum())}, lower at {int((rel_l < -1e-6).sum())} "
+            f"median {tab.iterations.median():.0f} iterations; CT against constant's: {_counts(rel_l)} "
             f"(min {rel_l.min():.1e}, max {rel_l.max():.1e})")  # fmt: skip
     reference = foilopt.optimize(problem.replace(intervals=800), mesh_check=False, heave_accel_ratio=0.9).ct
     for n in (50, 100, 200):
@@ -112,23 +128,21 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
 
     for check, t_one, ref in ((False, t_unv, unv), (True, t_ver, ver)):  # both cores: two sub-chains
         t_two, tab = _front(problem, limits, check, 1 if (quick and check) else repeats, jobs=2)
-        rel_2 = (tab.ct.to_numpy() - ref.ct.to_numpy()) / np.abs(ref.ct.to_numpy())
+        rel_2 = _relative(tab.ct, ref.ct)
         add(f"  the same, 2 worker processes (pareto jobs = 2, {'verified' if check else 'unverified'})", t_two, "s",
             "<= 2.0" if check else "<= 1.0",
             f"{t_one / t_two:.2f}x faster than one process; {int((tab.status == 'optimal').sum())}/40 optimal; CT against "
-            f"one process: higher at {int((rel_2 > 1e-6).sum())}, within 1e-6 at {int((np.abs(rel_2) <= 1e-6).sum())}, "
-            f"lower at {int((rel_2 < -1e-6).sum())} (the second sub-chain starts cold)")  # fmt: skip
+            f"one process: {_counts(rel_2)} (the second sub-chain starts cold)")  # fmt: skip
 
     fatrop = problem.replace(nlp_solver="fatrop")  # the same fronts, [solver] nlp_solver = "fatrop"
     for check, t_ipopt, ref in ((False, t_unv, unv), (True, t_ver, ver)):
         t_f, tab = _front(fatrop, limits, check, 1 if (quick or check) else repeats)
-        rel_f = (tab.ct.to_numpy() - ref.ct.to_numpy()) / np.abs(ref.ct.to_numpy())
+        rel_f = _relative(tab.ct, ref.ct)
         add(f"  the same, nlp_solver = fatrop ({'verified' if check else 'unverified'})", t_f, "s", "",
             f"{t_f / t_ipopt:.2f}x Ipopt's time; in the solvers, on the reported meshes, {tab.solve_time.sum():.2f} s against "
             f"{ref.solve_time.sum():.2f} s; {int((tab.status == 'optimal').sum())}/40 optimal; solver "
             f"{', '.join(f'{k}: {v}' for k, v in tab.solver.value_counts().items())}; CT against Ipopt's: "
-            f"higher at {int((rel_f > 1e-6).sum())}, within 1e-6 at {int((np.abs(rel_f) <= 1e-6).sum())}, "
-            f"lower at {int((rel_f < -1e-6).sum())} (min {rel_f.min():.1e}, max {rel_f.max():.1e})")  # fmt: skip
+            f"{_counts(rel_f)} (min {rel_f.min():.1e}, max {rel_f.max():.1e})")  # fmt: skip
 
     careful = [careful_front(problem, limits) for _ in range(repeats)]
     cts_c, statuses_c, build_c, _ = careful[0]
@@ -159,10 +173,9 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         nlp_module.LINEAR_ALPHA = True
     add("front unverified, |alpha| sampled at 8 points/interval (before)", t_old, "s", "",
         f"median {old.iterations.median():.0f} iterations")  # fmt: skip
-    d = (unv.ct.to_numpy() - old.ct.to_numpy()) / np.abs(old.ct.to_numpy())
+    d = _relative(unv.ct, old.ct)
     add("  CT, band - sampled, relative: median", float(np.median(d)), "-", "",
-        f"higher at {int((d > 1e-6).sum())}, within 1e-6 at {int((np.abs(d) <= 1e-6).sum())}, lower at "
-        f"{int((d < -1e-6).sum())} (min {d.min():.2e} at ratio {unv.limit_ratio[int(np.argmin(d))]:.3f})")  # fmt: skip
+        f"{_counts(d)} (min {d.min():.2e} at ratio {unv.limit_ratio[int(np.argmin(d))]:.3f})")  # fmt: skip
 
     for ratio in (3.0, 0.9, 0.5):
         for linear in (False, True):
@@ -172,12 +185,15 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
             finally:
                 nlp_module.LINEAR_ALPHA = True
             add(f"degeneracy at ratio {ratio}, {'band' if linear else 'sampled'}: rank deficiency", g["deficiency"],
-                "rows", "", f"{g['active']} active of {g['rows']} rows + bounds, {g['variables']} variables; "
-                f"alpha rows {g['alpha_active']}/{g['alpha_rows']} active; {g['iterations']} iterations")  # fmt: skip
+                "rows", "", _degeneracy_note(g))  # fmt: skip
         g = degeneracy(problem.replace(control="linear"), ratio)
-        add(f"degeneracy at ratio {ratio}, band, control = linear: rank deficiency", g["deficiency"], "rows", "",
-            f"{g['active']} active of {g['rows']} rows + bounds, {g['variables']} variables; "
-            f"alpha rows {g['alpha_active']}/{g['alpha_rows']} active; {g['iterations']} iterations")  # fmt: skip
+        add(
+            f"degeneracy at ratio {ratio}, band, control = linear: rank deficiency",
+            g["deficiency"],
+            "rows",
+            "",
+            _degeneracy_note(g),
+        )
 
     opt = Optimizer(problem, mesh_check=False)
     base = opt.solve()

@@ -200,6 +200,7 @@ class CycleNLP:
         self.bernstein_band = self.band is not None and self.mode == "pitch-harmonic" and self.linear
         self.n_nodes = self.N * (self.col.degree + 1)
         self.rows = _Rows()
+        self._quad_error: dict[tuple, np.ndarray] = {}  # the band edges' fit errors, by edge, alpha_max, samples
 
         self._add_states()
         self._add_continuity()
@@ -284,7 +285,6 @@ class CycleNLP:
         N, a_max = self.N, self.ref.alpha_max
         s = np.array([0.0, 0.5, 1.0])
         lo, hi = (e.reshape(N, 3) for e in self.alpha_band(((np.arange(N)[:, None] + s) / N).ravel(), a_max))
-        self._quad_error: dict[tuple[str, float], np.ndarray] = {}
         out = {}
         for name, edge, sign in (("alpha_hi", hi, 1.0), ("alpha_lo", lo, -1.0)):
             c2 = sign * 2 * (edge[:, 0] - 2 * edge[:, 1] + edge[:, 2])
