@@ -255,9 +255,12 @@ class ProfileMotion:
         p = self.shape.pieces[i]
         return p.start, p.end
 
-    def states(self, tau: np.ndarray, piece: int | np.ndarray | None = None) -> dict[str, np.ndarray]:
+    def states(
+        self, tau: np.ndarray, piece: int | np.ndarray | None = None, alpha_eff: bool = True
+    ) -> dict[str, np.ndarray]:
         """States and derivatives at phases ``tau`` (without ``h`` in pitch-harmonic mode), the
-        free channel scaled by ``scale``; ``alpha_eff`` too when the motion has an ``arm``.
+        free channel scaled by ``scale``; ``alpha_eff`` too when the motion has an ``arm`` (and
+        ``alpha_eff`` is not False: it costs a third of the call).
 
         ``piece`` evaluates with that smooth piece's formula (one-sided limits at its ends), one
         index for all of ``tau`` or one per sample."""
@@ -267,7 +270,7 @@ class ProfileMotion:
                 if k in out:
                     out[k] = self.scale * out[k]
             out["alpha"] = angle_of_attack(out["theta"], out["hdot"], self.ref.speed)
-        if self.arm:
+        if self.arm and alpha_eff:
             out["alpha_eff"] = effective_angle_of_attack(
                 out["theta"], out["thetadot"], out["hdot"], self.ref.speed, self.arm
             )
@@ -305,8 +308,12 @@ class ProfileMotion:
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         w, U = ref.omega, ref.speed
         wt = 2 * pi * tau
-        h_harm = dict(zip(("h", "hdot", "hddot"), ref.heave(tau), strict=True))
         th_harm = dict(zip(("theta", "thetadot", "thetaddot"), ref.pitch(tau), strict=True))
+        # the reference heave is a part of the motion in heave-harmonic mode and of the harmonic motion only
+        h_harm = (
+            dict(zip(("h", "hdot", "hddot"), ref.heave(tau), strict=True))
+            if self.shape is None or self.mode != "pitch-harmonic" else {}
+        )  # fmt: skip
         if self.shape is None:
             out = {**h_harm, **th_harm}
             out["alpha"] = angle_of_attack(out["theta"], out["hdot"], U)
@@ -380,7 +387,7 @@ class ProfileMotion:
         for _ in range(4):
             tau = np.concatenate([g for _, g in work])
             idx = np.concatenate([np.full(g.size, i) for i, g in work]) if self.shape is not None else None
-            vals = np.abs(self.states(tau, piece=idx)[key])
+            vals = np.abs(self.states(tau, piece=idx, alpha_eff=key == "alpha_eff")[key])
             nxt, start = [], 0
             for i, g in work:
                 v = vals[start : start + g.size]

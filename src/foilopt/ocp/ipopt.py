@@ -103,7 +103,7 @@ class IpoptSolver:
         if key not in self._solvers:
             shared = {"cache": self._functions or first_derivatives(self.nlp.nlp_dict())}
             opts = {
-                "expand": True,
+                "expand": False,
                 "print_time": False,
                 "ipopt.print_level": 0,
                 "ipopt.sb": "yes",

@@ -777,11 +777,14 @@ class CycleNLP:
             )
         return lo[:, 0], hi[:, 0], lo[:, 1:], hi[:, 1:]
 
-    def band_excess(self, w: np.ndarray, a_max: float, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
+    def band_excess(
+        self, w: np.ndarray, a_max: float, per_interval: int, states: dict[str, np.ndarray] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """How far the banded state crosses the band on each interval (N,; <= 0 inside), on a
         closed grid of ``per_interval`` cells per interval: in the state's scaled units (what a
-        back-off must take off the band) and as the excess of |alpha| over ``a_max`` (rad)."""
-        _, st = self.dense(w, per_interval, closed=True)
+        back-off must take off the band) and as the excess of |alpha| over ``a_max`` (rad).
+        ``states``: ``dense(w, per_interval, closed=True)``'s, where the caller has them already."""
+        st = self.dense(w, per_interval, closed=True)[1] if states is None else states
         tau = ((np.arange(self.N)[:, None] + np.arange(per_interval + 1)[None, :] / per_interval) / self.N).ravel()
         lo, hi = self.alpha_band(tau, a_max)
         row, ch = self.band[0], (HEAVE if self.mode == "pitch-harmonic" else PITCH)

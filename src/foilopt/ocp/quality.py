@@ -64,10 +64,13 @@ def refined_peaks(values: np.ndarray) -> float:
     return float(best.max())
 
 
-def continuous_excess(nlp: CycleNLP, w: np.ndarray, limits: Limits, per_interval: int) -> dict[str, float]:
+def continuous_excess(
+    nlp: CycleNLP, w: np.ndarray, limits: Limits, per_interval: int, states: dict[str, np.ndarray] | None = None
+) -> dict[str, float]:
     """Excess of each path limit over its value (SI; <= 0 when it holds), from the continuous
-    peak on each mesh interval (closed intervals sampled at ``per_interval + 1`` points)."""
-    _, st = nlp.dense(w, per_interval, closed=True)
+    peak on each mesh interval (closed intervals sampled at ``per_interval + 1`` points; ``states``:
+    ``nlp.dense(w, per_interval, closed=True)``'s, where the caller has them already)."""
+    st = nlp.dense(w, per_interval, closed=True)[1] if states is None else states
     out = {}
     for name, value in limit_values(nlp, limits).items():
         key = LIMIT_KEYS[name]

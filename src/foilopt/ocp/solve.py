@@ -93,9 +93,10 @@ def _solve_with_backoff(
     for _ in range(rounds):
         if not res.success:
             break
-        excess = continuous_excess(nlp, res.w, limits, per)
+        _, st = nlp.dense(res.w, per, closed=True)  # one dense grid for both checks
+        excess = continuous_excess(nlp, res.w, limits, per, st)
         over = {k: v for k, v in excess.items() if k in path and v > 0.05 * LIMIT_TOL * values[k]}
-        band, band_alpha = nlp.band_excess(res.w, nlp.ref.alpha_max, per) if nlp.band is not None else (None, None)
+        band, band_alpha = nlp.band_excess(res.w, nlp.ref.alpha_max, per, st) if nlp.band is not None else (None, None)
         band_over = band is not None and bool((band_alpha > band_tol).any())
         if not over and not band_over:
             break
