@@ -24,6 +24,9 @@ from foilopt.ocp.nlp import CycleNLP
 LIMIT_TOL = 1e-7
 #: The NLP's CT and the NumPy recomputation must agree to this, relative to the mean |CT(t)|.
 CT_TOL = 1e-4
+#: Above this share of ``CT_TOL`` the agreement is judged again against a more accurate
+#: recomputation (see :func:`dense_grid_check`).
+REFINE_SHARE = 0.25
 
 #: Which sampled quantity each limit bounds.
 LIMIT_KEYS = {
@@ -177,17 +180,36 @@ def dense_grid_check(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> DenseGridC
     # Relative to the cycle mean of |CT(t)| (|CP(t)|), the size of what the quadratures
     # integrate: a quadrature error is a fraction of that, and a mean near zero would make a
     # plain relative difference meaningless. Where the sign is kept this is |CT| itself.
+    #
+    # The midpoint rule's own error is the cell width squared over 24 times the integrand's mean
+    # curvature. Where the accelerations are large and vary inside intervals (linear controls at
+    # loose limits) it reaches 1e-4 at 20 cells per interval, while the NLP's quadrature is good to
+    # 3e-5 (as 100 and 400 cells show). So an agreement not clearly inside the tolerance is judged
+    # again against the midpoint rule on twice the cells, Richardson-extrapolated: the cells never
+    # straddle an interval's end, where the controls jump, so the error is even in the cell width.
     q = nlp.fc.force_scale
+    fine: tuple[float, float] | None = None
     for name, dense, own, inst in (
         ("ct", ct, ct_nlp, traj.thrust / q),
         ("cp", cp, cp_nlp, traj.power / (q * nlp.fc.speed)),
     ):
         scale = float(np.mean(np.abs(inst)))
-        diff = abs(dense - own) / scale if scale > 0 else (0.0 if dense == own else math.inf)
+        diff, how = _agreement(dense, own, scale), ""
+        if math.isfinite(diff) and diff >= REFINE_SHARE * CT_TOL:
+            if fine is None:
+                fine = cycle_means(problem, *nlp.dense(w, 2 * problem.solver.verify_factor))[:2]
+            finer = fine[0] if name == "ct" else fine[1]
+            dense = finer + (finer - dense) / 3
+            diff, how = _agreement(dense, own, scale), " (the midpoint rule on twice the cells too, extrapolated)"
         checks.append(Check(f"{name} agreement", diff, CT_TOL, diff < CT_TOL, "-",
-                            f"NumPy path {dense:.8g} against the NLP's {own:.8g}, relative to mean |{name}(t)|"))  # fmt: skip
+                            f"NumPy path {dense:.8g} against the NLP's {own:.8g}, relative to mean |{name}(t)|{how}"))  # fmt: skip
     hold = all(c.passed for c in checks if c.name.startswith("limit "))
     return DenseGridCheck(violation, hold, ct, cp, ct_nlp, cp_nlp, checks, peaks, traj)
+
+
+def _agreement(value: float, own: float, scale: float) -> float:
+    """|value - own| relative to ``scale`` (mean |CT(t)| or |CP(t)|)."""
+    return abs(value - own) / scale if scale > 0 else (0.0 if value == own else math.inf)
 
 
 def mesh_check(change: float, tol: float, intervals: int, against: int) -> Check:
