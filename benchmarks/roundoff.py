@@ -4,9 +4,11 @@ The 40-point ``paper-st04`` front (quasi-steady, N = 100, d = 3, no panel re-sco
 twice: as shipped, and with the flow speed U multiplied by 1 + 4e-16 (a few units in the last
 place: the physics moves by about 1e-15 of CT). Every floating-point result downstream changes
 in its last bits, and with it Ipopt's path: where a point moves by more than that, the solver went
-to a nearby local optimum, or stopped elsewhere inside its tolerance. The difference is a floor
-under any claim that two runs, machines or formulations give "the same CT": a change of the code
-that only reorders floating-point operations moves the fronts by as much.
+to a nearby local optimum, or stopped elsewhere inside its tolerance. Where a point is reported on
+another mesh than before (its mesh change near ``mesh_tol``), the change includes that mesh's
+error, and is reported apart. The change on the same mesh is a floor under any claim that two
+runs, machines or formulations give "the same CT": a change of the code that only reorders
+floating-point operations moves the fronts by as much.
 
     python benchmarks/roundoff.py
 
@@ -47,15 +49,21 @@ def measure() -> list[dict]:
             base = problem.replace(control=control)
             a = pareto(base, limits=limits, mesh_check=check)
             b = pareto(base.replace(speed=nudged_speed), limits=limits, mesh_check=check)
-            both = (a.status == "optimal") & (b.status == "optimal")
-            rel = ((b.ct - a.ct) / a.ct.abs())[both].to_numpy()
-            moved = np.abs(rel) > 1e-9
+            both = ((a.status == "optimal") & (b.status == "optimal")).to_numpy()
+            same_mesh = (a.intervals == b.intervals).to_numpy()
+            rel = ((b.ct - a.ct) / a.ct.abs()).to_numpy()
+            same = rel[both & same_mesh]  # the same mesh reported: what moved is the optimum on it
+            moved = np.abs(same) > 1e-9
+            other = rel[both & ~same_mesh]  # another mesh reported: the change includes the mesh error
             what = f"control = {control}, {'verified' if check else 'unverified'}"
-            rows.add(f"CT moved by U x (1 + {NUDGE:g}): largest |relative|, {what}", float(np.max(np.abs(rel))), "-",
-                     "", f"{int(moved.sum())} of {int(both.sum())} points both optimal moved by more than 1e-9 "
-                     f"(higher at {int((rel > 1e-9).sum())}, lower at {int((rel < -1e-9).sum())}); status changed at "
-                     f"{int((a.status != b.status).sum())}, reported mesh at {int((a.intervals != b.intervals).sum())}; "
-                     f"iterations differ at {int((a.iterations != b.iterations).sum())}")  # fmt: skip
+            rows.add(f"CT moved by U x (1 + {NUDGE:g}): largest |relative|, same mesh, {what}",
+                     float(np.max(np.abs(same))), "-", "",
+                     f"{int(moved.sum())} of {same.size} points both optimal on the same mesh moved by more than "
+                     f"1e-9 (higher at {int((same > 1e-9).sum())}, lower at {int((same < -1e-9).sum())}); reported "
+                     f"on another mesh: {other.size} point(s)"
+                     + (f", moved by {', '.join(f'{v:+.1e}' for v in other)}" if other.size else "")
+                     + f"; status changed at {int((a.status != b.status).sum())}; iterations differ at "
+                     f"{int((a.iterations != b.iterations).sum())}")  # fmt: skip
     return rows
 
 

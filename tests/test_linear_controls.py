@@ -273,21 +273,22 @@ def test_the_agreement_check_is_not_fooled_by_its_own_coarse_midpoint_rule():
     """At a loose limit (20 x the harmonic peak) linear accelerations make CP's integrand curve
     strongly inside each interval: the midpoint rule on the dense grid's 20 cells per interval is
     then off by more than the tolerance, while 400 cells agree with the NLP's quadrature. The
-    check extrapolates from 20 and 40 cells instead, and lands on what 400 cells give."""
+    check extrapolates from 20 and 40 cells instead, and lands on what 400 cells give (to 1e-6 of
+    mean |CP(t)|: an extrapolation by another factor than 1/3 misses it by 1e-5 or more)."""
     from foilopt.model.evaluate import cycle_means
-    from foilopt.ocp.quality import CT_TOL
+    from foilopt.ocp.quality import CT_TOL, dense_grid_check
 
-    problem = _paper(control="linear")
-    opt = Optimizer(problem.replace(heave_accel_ratio=20.0), mesh_check=False)
+    problem = _paper(control="linear", heave_accel_ratio=20.0)
+    opt = Optimizer(problem, mesh_check=False)
     sol = opt.solve(rescore=False)
     nlp, w = opt.main.nlp, sol.nlp_result.w
     own = nlp.ct_cp(w)[1]
-
-    def plain(cells: int) -> float:  # the midpoint rule alone, against the NLP's CP
-        _, cp, _, traj = cycle_means(problem, *nlp.dense(w, cells))
-        return abs(cp - own) / float(np.mean(np.abs(traj.power / (nlp.fc.force_scale * nlp.fc.speed))))
+    _, cp400, _, traj = cycle_means(problem, *nlp.dense(w, 400))
+    _, cp20, _, _ = cycle_means(problem, *nlp.dense(w, 20))
+    scale = float(np.mean(np.abs(traj.power / (nlp.fc.force_scale * nlp.fc.speed))))
 
     check = next(c for c in sol.checks if c.name == "cp agreement")
     assert sol.status == "optimal" and check.passed and "extrapolated" in check.note
-    assert plain(20) > CT_TOL  # the plain rule alone would call this cycle failed
-    assert abs(check.value - plain(400)) < 0.1 * plain(20)
+    assert abs(cp20 - own) / scale > CT_TOL  # the plain rule alone would call this cycle failed
+    assert abs(cp400 - own) / scale < 0.25 * CT_TOL  # and it is the rule's error, not the NLP's
+    assert abs(dense_grid_check(nlp, w, sol.limits).cp_dense - cp400) / scale < 1e-6

@@ -412,3 +412,22 @@ def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
     assert not any("cold start" in n for n in sol.notes)
     assert sol.ct == pytest.approx(ref.ct, rel=1e-8)
     assert sol.iterations > 3000  # the stalled attempt counts
+
+
+def test_the_penalty_check_from_the_optimum_finds_what_a_plain_warm_start_finds():
+    """The check without the anti-chattering penalty re-solves from the penalised optimum with a
+    barrier starting at 1e-9 (``from_optimum``). A plain warm start (1e-5) from the same point
+    reaches the same unpenalised optimum, in more iterations: the shortcut changes the cost of the
+    check, not its figure."""
+    from foilopt.ocp.solve import Optimizer, _solve_with_backoff
+
+    opt = Optimizer(foilopt.Problem.from_dict(PAPER), mesh_check=False)
+    sol = opt.solve(rescore=False)
+    tr, r = opt.main, sol.nlp_result
+    start = (tr, sol.limits, r.w, opt.floor, (r.lam_x, r.lam_g), {})
+    fast, _ = _solve_with_backoff(*start, regularization=0.0, from_optimum=True)
+    plain, _ = _solve_with_backoff(*start, regularization=0.0)
+    assert fast.success and plain.success
+    ct_fast, ct_plain = tr.nlp.ct_cp(fast.w)[0], tr.nlp.ct_cp(plain.w)[0]
+    assert abs(ct_fast / ct_plain - 1) < 1e-8
+    assert fast.iterations < plain.iterations

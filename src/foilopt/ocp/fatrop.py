@@ -128,15 +128,16 @@ class FatropSolver:
         lam_x0: np.ndarray | None = None,
         lam_g0: np.ndarray | None = None,
         robust: bool = False,
+        from_optimum: bool = False,
         **kw: Any,
     ) -> NLPResult:
         """Solve for ``limits`` from ``w0``: fatrop (primal start: it takes no multipliers; a small
         initial barrier where ``lam_x0`` and ``lam_g0`` say ``w0`` is a neighbour's optimum), then
         Ipopt from fatrop's point and mapped multipliers. Where fatrop or the polish fails, Ipopt
-        from ``w0`` (and ``lam_x0``, ``lam_g0``). ``robust`` retries are Ipopt's alone.
-        Keywords as :meth:`IpoptSolver.solve`."""
-        if robust:
-            return self.ipopt.solve(limits, w0, lam_x0, lam_g0, robust=True, **kw)
+        from ``w0`` (and ``lam_x0``, ``lam_g0``). ``robust`` retries and re-solves
+        ``from_optimum`` are Ipopt's alone. Keywords as :meth:`IpoptSolver.solve`."""
+        if robust or from_optimum:
+            return self.ipopt.solve(limits, w0, lam_x0, lam_g0, robust=robust, from_optimum=from_optimum, **kw)
         polished, why, iterations, seconds = self._fatrop(limits, w0, lam_x0 is not None and lam_g0 is not None, kw)
         if polished is not None:
             return polished

@@ -93,13 +93,16 @@ class IpoptSolver:
         self._solvers: dict[bool | str, ca.Function] = {}
         self._functions: dict[str, ca.Function] = {}
 
-    def function(self, warm: bool, robust: bool = False) -> ca.Function:
-        """The CasADi solver function (cold, warm-start, or ``robust`` retry options).
+    def function(self, warm: bool, robust: bool = False, from_optimum: bool = False) -> ca.Function:
+        """The CasADi solver function (cold, warm-start, ``from_optimum`` or ``robust`` retry options).
 
         The robust variant (adaptive barrier, a larger initial barrier and bound push) is the
-        last retry after a failed solve: slower, but it recovers from poor starting points.
+        last retry after a failed solve: slower, but it recovers from poor starting points. The
+        ``from_optimum`` variant is a warm start whose barrier begins at 1e-9 instead of 1e-5, for
+        a start that is the optimum of a nearly identical NLP (the same limits without the
+        control-jump penalty): 2-6 iterations there instead of 4-13.
         """
-        key = "robust" if robust else warm
+        key = "robust" if robust else ("from_optimum" if from_optimum and warm else warm)
         if key not in self._solvers:
             shared = {"cache": self._functions or first_derivatives(self.nlp.nlp_dict())}
             opts = {
@@ -117,7 +120,7 @@ class IpoptSolver:
                 opts.update(
                     {
                         "ipopt.warm_start_init_point": "yes",
-                        "ipopt.mu_init": 1e-5,
+                        "ipopt.mu_init": 1e-9 if key == "from_optimum" else 1e-5,
                         "ipopt.warm_start_bound_push": 1e-8,
                         "ipopt.warm_start_mult_bound_push": 1e-8,
                         "ipopt.warm_start_slack_bound_push": 1e-8,
@@ -151,8 +154,10 @@ class IpoptSolver:
         robust: bool = False,
         box: tuple[np.ndarray, np.ndarray] | None = None,
         correction: np.ndarray | None = None,
+        from_optimum: bool = False,
     ) -> NLPResult:
-        """Solve for ``limits`` from the initial point ``w0`` (and multipliers, for a warm start).
+        """Solve for ``limits`` from the initial point ``w0`` (and multipliers, for a warm start;
+        ``from_optimum``: from the optimum of a nearly identical NLP, see :meth:`function`).
 
         ``floor`` is the efficiency floor (goal thrust) or the CT floor (goal efficiency);
         ``regularization`` overrides the control-jump penalty weight for this solve; ``box``
@@ -169,7 +174,7 @@ class IpoptSolver:
         args = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
         if warm:
             args.update({"lam_x0": lam_x0, "lam_g0": lam_g0})
-        solver = self.function(warm, robust)
+        solver = self.function(warm, robust, from_optimum)
         t0 = time.perf_counter()
         try:
             with interrupt.deferred():

@@ -74,6 +74,10 @@ def continuous_excess(
     peak on each mesh interval (closed intervals sampled at ``per_interval + 1`` points; ``states``:
     ``nlp.dense(w, per_interval, closed=True)``'s, where the caller has them already)."""
     st = nlp.dense(w, per_interval, closed=True)[1] if states is None else states
+    if st["alpha"].size != nlp.N * (per_interval + 1):
+        raise ValueError(
+            f"states on {st['alpha'].size} samples: expected the closed grid of {per_interval} cells per interval"
+        )
     out = {}
     for name, value in limit_values(nlp, limits).items():
         key = LIMIT_KEYS[name]
@@ -125,7 +129,8 @@ class DenseGridCheck:
     limits_hold : bool
         Every excess below ``LIMIT_TOL`` times its limit.
     ct_dense, cp_dense : float
-        CT and CP recomputed by the NumPy evaluation path on the dense grid (-).
+        CT and CP recomputed by the NumPy evaluation path on the dense grid (-); where the
+        agreement was judged again (see :func:`dense_grid_check`), the extrapolated values.
     ct_nlp, cp_nlp : float
         CT and CP of the NLP's own quadrature (-).
     checks : list of Check
@@ -157,7 +162,10 @@ class DenseGridCheck:
 
 
 def dense_grid_check(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> DenseGridCheck:
-    """Check a solution on the uniform midpoint grid of ``verify_factor`` cells per interval."""
+    """Check a solution on the uniform midpoint grid of ``verify_factor`` cells per interval:
+    every limit, and CT and CP recomputed by the NumPy path against the NLP's quadrature (where
+    they differ by more than a quarter of ``CT_TOL``, recomputed on twice the cells too and
+    Richardson-extrapolated)."""
     problem = nlp.problem
     t, st = nlp.dense(w, problem.solver.verify_factor)
     ct, cp, _, traj = cycle_means(problem, t, st)
@@ -183,28 +191,32 @@ def dense_grid_check(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> DenseGridC
     #
     # The midpoint rule's own error is the cell width squared over 24 times the integrand's mean
     # curvature. Where the accelerations are large and vary inside intervals (linear controls at
-    # loose limits) it reaches 1e-4 at 20 cells per interval, while the NLP's quadrature is good to
-    # 3e-5 (as 100 and 400 cells show). So an agreement not clearly inside the tolerance is judged
-    # again against the midpoint rule on twice the cells, Richardson-extrapolated: the cells never
-    # straddle an interval's end, where the controls jump, so the error is even in the cell width.
+    # loose limits) it reaches 1.6e-4 at 20 cells per interval, while the NLP's quadrature is good
+    # to 1e-5-3e-5 (as 100 and 400 cells show). So an agreement not clearly inside the tolerance is
+    # judged again against the midpoint rule on twice the cells, Richardson-extrapolated. The
+    # cells never straddle an interval's end, where the controls jump, so the error is even in the
+    # cell width (the unsteady model's lag states are solved across those ends, but doubling the
+    # cells cuts its error 4.0x too: measured with either model, in every mode).
     q = nlp.fc.force_scale
-    fine: tuple[float, float] | None = None
-    for name, dense, own, inst in (
-        ("ct", ct, ct_nlp, traj.thrust / q),
-        ("cp", cp, cp_nlp, traj.power / (q * nlp.fc.speed)),
-    ):
+    recomputed = {"ct": ct, "cp": cp}
+    fine: dict[str, float] | None = None
+    for name, own, inst in (("ct", ct_nlp, traj.thrust / q), ("cp", cp_nlp, traj.power / (q * nlp.fc.speed))):
         scale = float(np.mean(np.abs(inst)))
-        diff, how = _agreement(dense, own, scale), ""
+        diff, how = _agreement(recomputed[name], own, scale), ""
         if math.isfinite(diff) and diff >= REFINE_SHARE * CT_TOL:
             if fine is None:
-                fine = cycle_means(problem, *nlp.dense(w, 2 * problem.solver.verify_factor))[:2]
-            finer = fine[0] if name == "ct" else fine[1]
-            dense = finer + (finer - dense) / 3
-            diff, how = _agreement(dense, own, scale), " (the midpoint rule on twice the cells too, extrapolated)"
+                ct2, cp2, _, _ = cycle_means(problem, *nlp.dense(w, 2 * problem.solver.verify_factor))
+                fine = {"ct": ct2, "cp": cp2}
+            recomputed[name] = fine[name] + (fine[name] - recomputed[name]) / 3
+            diff, how = (
+                _agreement(recomputed[name], own, scale),
+                " (the midpoint rule on twice the cells too, extrapolated)",
+            )
         checks.append(Check(f"{name} agreement", diff, CT_TOL, diff < CT_TOL, "-",
-                            f"NumPy path {dense:.8g} against the NLP's {own:.8g}, relative to mean |{name}(t)|{how}"))  # fmt: skip
+                            f"NumPy path {recomputed[name]:.8g} against the NLP's {own:.8g}, relative to mean "
+                            f"|{name}(t)|{how}"))  # fmt: skip
     hold = all(c.passed for c in checks if c.name.startswith("limit "))
-    return DenseGridCheck(violation, hold, ct, cp, ct_nlp, cp_nlp, checks, peaks, traj)
+    return DenseGridCheck(violation, hold, recomputed["ct"], recomputed["cp"], ct_nlp, cp_nlp, checks, peaks, traj)
 
 
 def _agreement(value: float, own: float, scale: float) -> float:

@@ -78,12 +78,14 @@ def _solve_with_backoff(
     robust: bool = False,
     box: tuple[np.ndarray, np.ndarray] | None = None,
     correction: np.ndarray | None = None,
+    from_optimum: bool = False,
 ) -> tuple[NLPResult, dict[str, float]]:
     """Solve, then tighten path limits by their continuous between-node excess and re-solve
     (warm) until each holds; the acceleration limits are exact and need none."""
     nlp = tr.nlp
     backoff = dict(backoff or {})
-    kw = {"floor": floor, "regularization": regularization, "robust": robust, "box": box, "correction": correction}
+    kw = {"floor": floor, "regularization": regularization, "robust": robust, "box": box, "correction": correction,
+          "from_optimum": from_optimum}  # fmt: skip
     res = tr.solve(limits, w0, *(lam or (None, None)), backoff=backoff, **kw)
     values = limit_values(nlp, limits)
     per = 4 * nlp.problem.solver.verify_factor
@@ -655,7 +657,11 @@ def _regularization_change(
     if tr.nlp.regularization == 0:
         return 0.0
     res = mesh.result
-    r0, _ = _solve_with_backoff(tr, limits, res.w, floor, (res.lam_x, res.lam_g), mesh.backoff, regularization=0.0)
+    lam = (res.lam_x, res.lam_g)
+    # from the penalised optimum with a barrier starting at 1e-9, else a plain warm start
+    r0, _ = _solve_with_backoff(tr, limits, res.w, floor, lam, mesh.backoff, regularization=0.0, from_optimum=True)
+    if not r0.success:
+        r0, _ = _solve_with_backoff(tr, limits, res.w, floor, lam, mesh.backoff, regularization=0.0)
     if not r0.success:
         return math.nan
     return objective_of(tr.nlp, r0.w, objective) / objective_of(tr.nlp, res.w, objective) - 1
