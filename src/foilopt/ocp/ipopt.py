@@ -80,7 +80,7 @@ def first_derivatives(nlp: dict) -> dict[str, ca.Function]:
 
 
 class IpoptSolver:
-    """Ipopt for one NLP: cold, warm-start and robust variants, created on first use.
+    """Ipopt for one NLP: cold, warm-start, from-the-optimum and robust variants, created on first use.
 
     Parameters
     ----------
@@ -106,7 +106,7 @@ class IpoptSolver:
         if key not in self._solvers:
             shared = {"cache": self._functions or first_derivatives(self.nlp.nlp_dict())}
             opts = {
-                "expand": False,
+                "expand": False,  # the NLP is SX already: expanding would only copy its graph
                 "print_time": False,
                 "ipopt.print_level": 0,
                 "ipopt.sb": "yes",
