@@ -13,8 +13,10 @@ import pandas as pd
 import pytest
 
 import foilopt
+from foilopt.io.results import write_csv
 from foilopt.io.schema import FlowSection, ProblemError
 from foilopt.model.evaluate import efficiency
+from foilopt.studies.pareto import front_limits
 
 from .conftest import run_cli, run_cli_process
 
@@ -178,6 +180,17 @@ def test_a_front_without_the_mesh_check_leaves_convergence_unknown(tmp_path):
     assert proc.returncode == 0, proc.stderr
     front = pd.read_csv(tmp_path / "n" / "pareto.csv")
     assert front.converged.isna().all() and (front.status == "optimal").all()
+    # The limits read back to the bit, so that pareto(problem, limits=front.limit) retraces the chain.
+    traced, _ = front_limits(foilopt.Problem.from_toml(f), "heave", 3)
+    assert front.limit.tolist() == list(traced)
+
+
+def test_exact_columns_read_back_to_the_bit_and_the_others_keep_twelve_digits(tmp_path):
+    v = np.array([10.106474906712345, 1 / 3, math.nan])
+    write_csv(tmp_path / "t.csv", pd.DataFrame({"limit": v, "ct": v}), exact=("limit",))
+    back = pd.read_csv(tmp_path / "t.csv")
+    assert back.limit[:2].tolist() == v[:2].tolist() and math.isnan(back.limit[2])
+    assert back.ct[0] != v[0] and back.ct[0] == pytest.approx(v[0], rel=1e-11) and math.isnan(back.ct[2])
 
 
 # -- files -----------------------------------------------------------------------------------

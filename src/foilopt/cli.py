@@ -178,7 +178,7 @@ def cmd_pareto(
         return EXIT_FAILED
     curve, named = family_curve(problem, channel)
     fig = plots.pareto_front(front, curve, named, problem, channel, reference_peak(problem, channel))
-    write_csv(folder / "pareto.csv", front)
+    write_csv(folder / "pareto.csv", front, exact=("limit",))
     write_figure(folder / "pareto.png", fig)
     write_json(folder / "pareto.json", provenance(problem, channel=channel, points=points, mesh_check=mesh_check))
     n_bad = int((front.status != "optimal").sum())
@@ -208,7 +208,7 @@ def cmd_sweep(
     t0 = time.perf_counter()
     table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"),
                   mesh_check=mesh_check, show_progress=not quiet)  # fmt: skip
-    write_csv(folder / "sweep.csv", table)
+    write_csv(folder / "sweep.csv", table, exact=("limit",))
     write_json(folder / "sweep.json", provenance(problem, mesh_check=mesh_check))
     axes = map_axes(problem, table)
     if axes:

@@ -129,8 +129,16 @@ def provenance(problem: Any, **extra: Any) -> dict[str, Any]:
     return {"foilopt_version": __version__, "casadi_version": casadi.__version__, "problem": problem.to_dict(), **extra}
 
 
-def write_csv(path: Path, frame: pd.DataFrame) -> None:
-    """Atomically write a DataFrame as CSV (full float precision, no index)."""
+def write_csv(path: Path, frame: pd.DataFrame, exact: tuple[str, ...] = ()) -> None:
+    """Atomically write a DataFrame as CSV (no index): floats to 12 significant digits, those of
+    the ``exact`` columns to the last bit (the shortest text that reads back as the same float).
+
+    A front's limits are ``exact``: a chain of warm-started points run again at limits changed
+    by 1e-12 can land a few points on a neighbouring local optimum (2e-4 in CT on paper-st04),
+    so only the limits themselves retrace it."""
+    frame = frame.copy() if exact else frame
+    for col in exact:
+        frame[col] = [repr(float(v)) if math.isfinite(v) else "" for v in frame[col]]
     atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.12g"))
 
 
