@@ -75,7 +75,7 @@ def check_front(name: str, factor: int, largest: int) -> pd.DataFrame:
         out = {"problem": name, "limit": value, "status": sol.status, "committed_status": row.status,
                "intervals": sol.intervals, "ct": sol.ct, "committed_ct": row.ct,
                "reproduced": bool(np.isclose(sol.ct, row.ct, rtol=1e-9, atol=0.0)),
-               "mesh_change": sol.mesh_change}  # fmt: skip
+               "mesh_change": sol.mesh_change, "mesh_tol": problem.solver.mesh_tol}  # fmt: skip
         out.update(reference_n=math.nan, reference_status="", error=math.nan)
         if sol.status in VERIFIED and sol.intervals in sol.meshes:
             mesh = sol.meshes[sol.intervals]
@@ -102,7 +102,7 @@ def summarise(df: pd.DataFrame) -> dict:
     ns = ", ".join(f"{k}: {c}" for k, c in df.intervals[df.status.isin(VERIFIED)].value_counts().sort_index().items())
     return {"problem": df.problem.iloc[0], "points": len(df), "reproduced": int(df.reproduced.sum()),
             "verified": int(df.status.isin(VERIFIED).sum()), "references": len(v), "bounded": int(bounded.sum()),
-            "worst error / estimate": ratio, "median |error|": err.median() if len(v) else math.nan,
+            "worst error / estimate": ratio, "above mesh_tol": int((err > v.mesh_tol).sum()), "median |error|": err.median() if len(v) else math.nan,
             "max |error|": err.max() if len(v) else math.nan, "N": ns}  # fmt: skip
 
 
@@ -110,8 +110,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", nargs="+", default=None, help="front names (default: every shipped front)")
     ap.add_argument("--factor", type=int, default=4, help="reference mesh = this x the reported N (default 4)")
-    ap.add_argument("--largest", type=int, default=800,
-                    help="the largest reference mesh (default 800; at least twice the reported N)")
+    ap.add_argument(
+        "--largest",
+        type=int,
+        default=800,
+        help="the largest reference mesh (default 800; at least twice the reported N)",
+    )
     ap.add_argument("--out", default=str(ROOT / "results" / "mesh_bound.csv"))
     args = ap.parse_args()
     names = args.problems or sorted(shipped_fronts(), key=lambda n: n.startswith("free"))  # free mode is slowest
@@ -126,6 +130,7 @@ def main() -> None:
         print(
             f"{s['problem']:<26} points {s['points']:3d}  reproduced {s['reproduced']:3d}  verified {s['verified']:3d}  "
             f"bounded {s['bounded']:3d}/{s['references']:<3d} worst error/estimate {s['worst error / estimate']:6.2f}  "
+            f"error above mesh_tol {s['above mesh_tol']}  "
             f"median |error| {s['median |error|']:.1e}  max {s['max |error|']:.1e}  [{s['N']}]  {s['time (s)']:.0f} s",
             flush=True,
         )
