@@ -8,7 +8,10 @@ limits, loose to tight, warm-started; no panel re-score, which does not move the
 and each point's CT is checked against the committed one. Then every verified point (status
 ``optimal`` or ``unconfirmed``: both passed the mesh check) is solved once more on ``--factor``
 times its reported mesh (at most ``--largest``, and at least twice), started from its own reported solution (so that the reference is the
-same local optimum, not the neighbour's), and its reported CT is compared with that reference.
+same local optimum, not the neighbour's; reached by doubling, each solve from the last), and its
+reported CT is compared with that reference. A reference that lands lower than the reported CT
+by more than ``mesh_tol`` has left the point's basin (it could have kept the reported cycle): it
+is counted apart, not as an error.
 
 The mesh check's figure, ``mesh_change``, is the relative change of CT from N/2 to the reported
 N (``[solver] mesh_estimate = "half"``). It is meant as an estimate from above of the reported CT's
@@ -76,20 +79,35 @@ def check_front(name: str, factor: int, largest: int) -> pd.DataFrame:
                "intervals": sol.intervals, "ct": sol.ct, "committed_ct": row.ct,
                "reproduced": bool(np.isclose(sol.ct, row.ct, rtol=1e-9, atol=0.0)),
                "mesh_change": sol.mesh_change, "mesh_tol": problem.solver.mesh_tol}  # fmt: skip
-        out.update(reference_n=math.nan, reference_status="", error=math.nan)
+        out.update(reference_n=math.nan, reference_status="", error=math.nan, left_basin=False)
         if sol.status in VERIFIED and sol.intervals in sol.meshes:
-            mesh = sol.meshes[sol.intervals]
-            n_ref = factor * sol.intervals
-            while n_ref > largest and n_ref > 2 * sol.intervals:
-                n_ref //= 2
-            ref = opt._solve_on(n_ref, limits, mesh, warm=None)  # from the point's own solution
-            out.update(reference_n=n_ref, reference_status=ref.result.return_status)
-            if ref.result.success:
-                reported = objective_of(opt.transcribed(sol.intervals).nlp, mesh.result.w, objective)
-                fine = objective_of(opt.transcribed(n_ref).nlp, ref.result.w, objective)
-                out["error"] = reported / fine - 1
+            out.update(_reference(opt, limits, sol.meshes[sol.intervals], factor, largest, objective))
         rows.append(out)
     return pd.DataFrame(rows)
+
+
+def _reference(opt: Optimizer, limits, mesh, factor: int, largest: int, objective: str) -> dict:
+    """The reported mesh's objective against a solve on ``factor`` times its intervals (at most
+    ``largest``, at least twice), reached by doubling, each solve started from the one before.
+
+    Each doubling can represent the coarser cycle (the same controls on both halves of an
+    interval), so a finer optimum of the same basin is no worse than a coarser one, up to the
+    mesh error of the quadrature. A finer solve that lands lower than the reported objective by
+    more than ``mesh_tol`` has left that basin (in free mode the start's barrier pushes it out):
+    it is flagged, not counted as an error."""
+    n, top = mesh.intervals, factor * mesh.intervals
+    while top > largest and top > 2 * n:
+        top //= 2
+    reported = objective_of(opt.transcribed(n).nlp, mesh.result.w, objective)
+    current = mesh
+    while current.intervals < top:
+        current = opt._solve_on(2 * current.intervals, limits, current, warm=None)
+        if not current.result.success:
+            return {"reference_n": current.intervals, "reference_status": current.result.return_status}
+    fine = objective_of(opt.transcribed(top).nlp, current.result.w, objective)
+    left = (fine - reported) / abs(reported) < -opt.problem.solver.mesh_tol
+    return {"reference_n": top, "reference_status": current.result.return_status,
+            "error": math.nan if left else reported / fine - 1, "left_basin": bool(left)}  # fmt: skip
 
 
 def summarise(df: pd.DataFrame) -> dict:
@@ -102,7 +120,8 @@ def summarise(df: pd.DataFrame) -> dict:
     ns = ", ".join(f"{k}: {c}" for k, c in df.intervals[df.status.isin(VERIFIED)].value_counts().sort_index().items())
     return {"problem": df.problem.iloc[0], "points": len(df), "reproduced": int(df.reproduced.sum()),
             "verified": int(df.status.isin(VERIFIED).sum()), "references": len(v), "bounded": int(bounded.sum()),
-            "worst error / estimate": ratio, "above mesh_tol": int((err > v.mesh_tol).sum()), "median |error|": err.median() if len(v) else math.nan,
+            "worst error / estimate": ratio, "above mesh_tol": int((err > v.mesh_tol).sum()),
+            "left the basin": int(df.left_basin.sum()), "median |error|": err.median() if len(v) else math.nan,
             "max |error|": err.max() if len(v) else math.nan, "N": ns}  # fmt: skip
 
 
@@ -130,11 +149,11 @@ def main() -> None:
         print(
             f"{s['problem']:<26} points {s['points']:3d}  reproduced {s['reproduced']:3d}  verified {s['verified']:3d}  "
             f"bounded {s['bounded']:3d}/{s['references']:<3d} worst error/estimate {s['worst error / estimate']:6.2f}  "
-            f"error above mesh_tol {s['above mesh_tol']}  "
+            f"error above mesh_tol {s['above mesh_tol']}  reference left the basin {s['left the basin']}  "
             f"median |error| {s['median |error|']:.1e}  max {s['max |error|']:.1e}  [{s['N']}]  {s['time (s)']:.0f} s",
             flush=True,
         )
-    write_csv(Path(args.out), pd.concat(tables, ignore_index=True))
+        write_csv(Path(args.out), pd.concat(tables, ignore_index=True))  # after each front: a stop keeps them
     print(f"wrote {args.out}")
 
 

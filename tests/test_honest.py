@@ -186,10 +186,10 @@ def test_a_front_without_the_mesh_check_leaves_convergence_unknown(tmp_path):
 
 
 def test_exact_columns_read_back_to_the_bit_and_the_others_keep_twelve_digits(tmp_path):
-    v = np.array([10.106474906712345, 1 / 3, math.nan])
+    v = np.array([10.106474906712345, 1 / 3, math.nan, math.inf])
     write_csv(tmp_path / "t.csv", pd.DataFrame({"limit": v, "ct": v}), exact=("limit",))
     back = pd.read_csv(tmp_path / "t.csv")
-    assert back.limit[:2].tolist() == v[:2].tolist() and math.isnan(back.limit[2])
+    assert back.limit[:2].tolist() == v[:2].tolist() and math.isnan(back.limit[2]) and back.limit[3] == math.inf
     assert back.ct[0] != v[0] and back.ct[0] == pytest.approx(v[0], rel=1e-11) and math.isnan(back.ct[2])
 
 

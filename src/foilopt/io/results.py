@@ -138,7 +138,7 @@ def write_csv(path: Path, frame: pd.DataFrame, exact: tuple[str, ...] = ()) -> N
     so only the limits themselves retrace it."""
     frame = frame.copy() if exact else frame
     for col in exact:
-        frame[col] = [repr(float(v)) if math.isfinite(v) else "" for v in frame[col]]
+        frame[col] = ["" if math.isnan(v) else repr(float(v)) for v in frame[col]]  # NaN: an empty cell
     atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.12g"))
 
 

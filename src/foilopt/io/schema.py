@@ -413,9 +413,11 @@ class SolverSection(Section):
     )  # fmt: skip
     mesh_estimate: str = option(
         "half", unit="-", doc="how the mesh check judges a mesh: against a solve on half its intervals, reporting the finer "
-        "mesh of the pair that passes (its change bounded the error of the reported CT at 39/40 points of "
-        "paper-st04), or against a re-solve on twice its intervals, reporting the coarser (the change "
-        "understated that error at 40/40)", choices=("half", "double"),
+        "mesh of the pair that passes (against 4N, its change bounded the reported CT's error at 210 of 219 verified "
+        "points of the shipped fronts in the prescribed modes, within 1.5x at the others, and at 12 of 16 in free "
+        "mode, within 7.8x; no error reached mesh_tol: benchmarks/mesh_bound.py), or against a re-solve on twice "
+        "its intervals, reporting the coarser (the change understated that error at 40/40 of paper-st04)",
+        choices=("half", "double"),
     )  # fmt: skip
     max_intervals: int | None = option(
         None, unit="-", doc="refine the mesh (doubling N) up to this many intervals (unset: 8 x intervals)",
