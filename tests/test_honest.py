@@ -180,15 +180,19 @@ def test_a_front_without_the_mesh_check_leaves_convergence_unknown(tmp_path):
     assert proc.returncode == 0, proc.stderr
     front = pd.read_csv(tmp_path / "n" / "pareto.csv")
     assert front.converged.isna().all() and (front.status == "optimal").all()
-    # The limits read back to the bit, so that pareto(problem, limits=front.limit) retraces the chain.
+    # The limits read back to the bit (the CSV with a float converter, which older pandas needs,
+    # and pareto.json), so that pareto(problem, limits=...) retraces the chain.
     traced, _ = front_limits(foilopt.Problem.from_toml(f), "heave", 3)
-    assert front.limit.tolist() == list(traced)
+    exact = pd.read_csv(tmp_path / "n" / "pareto.csv", converters={"limit": float})
+    assert exact.limit.tolist() == list(traced)
+    assert json.loads((tmp_path / "n" / "pareto.json").read_text())["limits"] == list(traced)
 
 
 def test_exact_columns_read_back_to_the_bit_and_the_others_keep_twelve_digits(tmp_path):
-    v = np.array([10.106474906712345, 1 / 3, math.nan, math.inf])
-    write_csv(tmp_path / "t.csv", pd.DataFrame({"limit": v, "ct": v}), exact=("limit",))
-    back = pd.read_csv(tmp_path / "t.csv")
+    # 10.106474906715503 is one of the values pandas before 3.1 read 1 ulp off without a converter
+    v = np.array([10.106474906715503, 1 / 3, math.nan, math.inf])
+    write_csv(tmp_path / "t.csv", pd.DataFrame({"limit": v, "ct": v}), exact="limit")
+    back = pd.read_csv(tmp_path / "t.csv", converters={"limit": lambda t: float(t) if t else math.nan})
     assert back.limit[:2].tolist() == v[:2].tolist() and math.isnan(back.limit[2]) and back.limit[3] == math.inf
     assert back.ct[0] != v[0] and back.ct[0] == pytest.approx(v[0], rel=1e-11) and math.isnan(back.ct[2])
 

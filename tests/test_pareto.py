@@ -12,6 +12,7 @@ import pytest
 
 import foilopt
 from foilopt.studies.pareto import family_curve, pareto
+from foilopt.studies.sweep import sweep_chains
 from foilopt.studies.sweep import sweep
 
 from .conftest import ROOT
@@ -155,7 +156,11 @@ def test_interrupt_is_clean_and_resumes(tmp_path, sig):
     assert not list((out / "s").rglob("*.tmp"))
     done = run(["sweep", str(f), "--out", str(out), "--quiet", "--no-mesh-check"])
     assert done.returncode == 0
-    assert len(pd.read_csv(out / "s" / "sweep.csv")) == 12
+    table = pd.read_csv(out / "s" / "sweep.csv", converters={"limit": float})
+    assert len(table) == 12
+    # Its limits are the chains' own, to the bit (not rounded to the table's 12 digits).
+    chains = sweep_chains(foilopt.Problem.from_toml(f), mesh_check=False)
+    assert sorted(table.limit) == sorted(v for c in chains for v in c.limits)
 
 
 @pytest.mark.slow

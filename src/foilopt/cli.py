@@ -180,7 +180,9 @@ def cmd_pareto(
     fig = plots.pareto_front(front, curve, named, problem, channel, reference_peak(problem, channel))
     write_csv(folder / "pareto.csv", front, exact=("limit",))
     write_figure(folder / "pareto.png", fig)
-    write_json(folder / "pareto.json", provenance(problem, channel=channel, points=points, mesh_check=mesh_check))
+    # The limits again, in JSON (exact in any reader): pareto(problem, limits=...) retraces the chain.
+    write_json(folder / "pareto.json", provenance(problem, channel=channel, points=points, mesh_check=mesh_check,
+                                                  limits=[float(v) for v in front.limit]))  # fmt: skip
     n_bad = int((front.status != "optimal").sum())
     if not quiet:
         _say(

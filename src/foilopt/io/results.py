@@ -129,16 +129,19 @@ def provenance(problem: Any, **extra: Any) -> dict[str, Any]:
     return {"foilopt_version": __version__, "casadi_version": casadi.__version__, "problem": problem.to_dict(), **extra}
 
 
-def write_csv(path: Path, frame: pd.DataFrame, exact: tuple[str, ...] = ()) -> None:
+def write_csv(path: Path, frame: pd.DataFrame, exact: str | tuple[str, ...] = ()) -> None:
     """Atomically write a DataFrame as CSV (no index): floats to 12 significant digits, those of
     the ``exact`` columns to the last bit (the shortest text that reads back as the same float).
 
     A front's limits are ``exact``: a chain of warm-started points run again at limits changed
-    by 1e-12 can land a few points on a neighbouring local optimum (2e-4 in CT on paper-st04),
-    so only the limits themselves retrace it."""
+    by 1e-12 can land a few points on a neighbouring local optimum (1e-4 in CT on paper-st04) or
+    another mesh (2e-4), so only the limits themselves retrace it. pandas reads such a column
+    back to the bit from 3.1 on; older versions can be 1 ulp off unless given
+    ``converters={col: float}``."""
+    exact = (exact,) if isinstance(exact, str) else tuple(exact)
     frame = frame.copy() if exact else frame
     for col in exact:
-        frame[col] = ["" if math.isnan(v) else repr(float(v)) for v in frame[col]]  # NaN: an empty cell
+        frame[col] = ["" if pd.isna(v) else repr(float(v)) for v in frame[col]]  # missing: an empty cell
     atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.12g"))
 
 

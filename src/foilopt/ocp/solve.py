@@ -540,18 +540,16 @@ class Optimizer:
 
 
 def _rescaled_backoff(backoff: dict, ratio: float) -> dict:
-    """A back-off for ``ratio`` times the intervals (a power of 2, or its inverse), from another
-    mesh's: what a check point misses between nodes scales with the square of the spacing, and a
-    per-interval back-off goes to each part of its interval (or the largest of the parts goes to
-    their union)."""
-    r = round(ratio if ratio > 1 else 1 / ratio)
+    """A back-off for ``ratio`` times the intervals (2 or 1/2), from another mesh's: what a check
+    point misses between nodes scales with the square of the spacing, and a per-interval back-off
+    goes to both halves of its interval (or the larger of two goes to their union)."""
     out = {}
     for key, value in backoff.items():
         if isinstance(value, list):
             arr = np.asarray(value, dtype=float)
-            out[key] = (np.repeat(arr / r**2, r) if ratio > 1 else r**2 * arr.reshape(-1, r).max(axis=1)).tolist()
+            out[key] = (np.repeat(arr / 4, 2) if ratio > 1 else 4 * arr.reshape(-1, 2).max(axis=1)).tolist()
         else:
-            out[key] = value / r**2 if ratio > 1 else r**2 * value
+            out[key] = value / 4 if ratio > 1 else 4 * value
     return out
 
 
