@@ -189,7 +189,7 @@ def test_a_front_without_the_mesh_check_leaves_convergence_unknown(tmp_path):
 
 
 def test_exact_columns_read_back_to_the_bit_and_the_others_keep_twelve_digits(tmp_path):
-    # 10.106474906715503 is one of the values pandas before 3.1 read 1 ulp off without a converter
+    # 10.106474906715503 is one of the values pandas 2.x reads 1 ulp off without a converter
     v = np.array([10.106474906715503, 1 / 3, math.nan, math.inf])
     write_csv(tmp_path / "t.csv", pd.DataFrame({"limit": v, "ct": v}), exact="limit")
     back = pd.read_csv(tmp_path / "t.csv", converters={"limit": lambda t: float(t) if t else math.nan})

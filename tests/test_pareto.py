@@ -12,8 +12,7 @@ import pytest
 
 import foilopt
 from foilopt.studies.pareto import family_curve, pareto
-from foilopt.studies.sweep import sweep_chains
-from foilopt.studies.sweep import sweep
+from foilopt.studies.sweep import sweep, sweep_chains
 
 from .conftest import ROOT
 

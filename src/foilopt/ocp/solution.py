@@ -108,11 +108,11 @@ class Solution:
     mesh_change : float
         Relative change of the objective from half of ``intervals`` to ``intervals``
         (``[solver] mesh_estimate = "half"``, the default: an estimate of the reported objective's
-        error, which bounded it against 4N at 222 of 235 verified points of the shipped fronts
-        and was within 1.5x of it at the others in the prescribed modes, 7.8x in free mode; no
-        error reached ``mesh_tol``; two more free-mode references left their point's basin:
+        error, which bounded it, against a solve on 4N (2N above N = 400), at 224 of the 237
+        verified points of the shipped fronts and was within 1.52x of it at the others in the
+        prescribed modes, 7.8x in free mode; no error reached ``mesh_tol``:
         ``benchmarks/mesh_bound.py``); with ``"double"``, from ``intervals`` to twice as many (which
-        understated it at 40 of 40 of paper-st04); where
+        understated it, against N = 800, at 40 of paper-st04's 40 points); where
         ``max_intervals`` stopped the refinement, from half as many to ``intervals`` (the finest
         mesh solved). NaN if the mesh check did not run.
     converged : bool or None

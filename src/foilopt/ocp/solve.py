@@ -365,9 +365,10 @@ class Optimizer:
         its intervals (a solve on N/2 costs about a fifth of one on 2N), doubling until a mesh
         passes, and report that mesh: the finer of the pair. Where the error falls as 1/N^p with
         p >= 1 the change from N/2 exceeds N's own error; the convergence is not that regular
-        everywhere (the switches of the controls move from mesh to mesh), and against 4N the change
-        understated the error at 13 of 235 verified points of the shipped fronts, by up to 1.5x
-        in the prescribed modes and 7.8x in free mode (``benchmarks/mesh_bound.py``).
+        everywhere (the switches of the controls move from mesh to mesh), and against a solve on
+        4N (2N above N = 400) the change understated the error at 13 of the 237 verified points
+        of the shipped fronts, by up to 1.52x in the prescribed modes and 7.8x in free mode
+        (``benchmarks/mesh_bound.py``).
         None where the half-mesh solve fails (the doubling check takes over)."""
         tol, finest = self.problem.solver.mesh_tol, self.problem.solver.finest
         half = self._solve_on(mesh.intervals // 2, limits, mesh, warm)
