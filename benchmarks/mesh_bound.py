@@ -41,11 +41,9 @@ import pandas as pd
 
 from foilopt.io.results import write_csv
 from foilopt.io.schema import Problem
-from foilopt.model.evaluate import reference_of
-from foilopt.model.limits import resolve_limits, with_limits
-from foilopt.ocp.solution import MeshSolve
-from foilopt.ocp.solve import Optimizer, _rescaled_backoff, _solve_with_backoff, objective_of
-from foilopt.studies.swept import limit_name, swept
+from foilopt.ocp.solution import MeshSolve, Solution
+from foilopt.ocp.solve import Optimizer, objective_of
+from foilopt.studies.chains import Chain, run_chain
 
 ROOT = Path(__file__).resolve().parents[1]
 VERIFIED = ("optimal", "unconfirmed")
@@ -60,46 +58,33 @@ def check_front(name: str, factor: int, largest: int) -> pd.DataFrame:
     """One row per point of the committed front: the CT reproduced, the estimate, the reference."""
     meta = json.loads((ROOT / "results" / name / "pareto.json").read_text())
     committed = pd.read_csv(ROOT / "results" / name / "pareto.csv")
-    spec, channel = meta["problem"], meta["channel"]
+    spec = meta["problem"]
     spec["panel"]["rescore"] = False
-    problem = Problem.from_dict(spec, source=f"results/{name}/pareto.json")
-    values = [float(v) for v in meta["limits"]]  # exact: the CSV's text need not read back to the bit
+    values = tuple(float(v) for v in meta["limits"])  # exact: the CSV's text need not read back to the bit
     if len(values) != len(committed):
         raise SystemExit(f"{name}: pareto.json lists {len(values)} limits, pareto.csv has {len(committed)} rows")
-    if swept(channel).structural:  # as run_chain: the swept limit's rows exist only if it is set
-        problem = with_limits(problem, **{swept(channel).key: float(values[0])})
-    base = resolve_limits(problem, reference_of(problem))
-    opt = Optimizer(problem, mesh_check=bool(meta.get("mesh_check", True)))
-    objective = opt.objective
-    rows, last = [], None
-    for value, (_, row) in zip(values, committed.iterrows(), strict=True):
-        limits = base.with_(**{limit_name(channel): float(value)})
-        sol = opt.solve(limits, warm=last, rescore=False)
-        if any(m.result.success for m in sol.meshes.values()):
-            last = sol
-        out = {"problem": name, "limit": value, "status": sol.status, "committed_status": row.status,
-               "intervals": sol.intervals, "ct": sol.ct, "committed_ct": row.ct,
-               "reproduced": bool(np.isclose(sol.ct, row.ct, rtol=1e-9, atol=0.0)),
-               "mesh_change": sol.mesh_change, "mesh_tol": problem.solver.mesh_tol}  # fmt: skip
-        out.update(reference_n=math.nan, reference_status="", reference_ct=math.nan, error=math.nan,
-                   left_basin=False, retried=False)  # fmt: skip
+    references: list[dict] = []
+
+    def reference(opt: Optimizer, sol: Solution) -> None:
+        out = {"reference_n": math.nan, "reference_status": "", "reference_ct": math.nan, "error": math.nan,
+               "left_basin": False, "retried": False}  # fmt: skip
         if sol.status in VERIFIED and sol.intervals in sol.meshes:
-            out.update(_reference(opt, limits, sol.meshes[sol.intervals], factor, largest, objective))
-        rows.append(out)
-    return pd.DataFrame(rows)
+            out.update(_reference(opt, sol.limits, sol.meshes[sol.intervals], factor, largest))
+        references.append(out)
+
+    chain = Chain(spec, meta["channel"], values, mesh_check=bool(meta.get("mesh_check", True)))
+    rows = run_chain(chain, on_solution=reference)
+    tol = Problem.from_dict(spec).solver.mesh_tol
+    out = []
+    for row, ref, (_, old) in zip(rows, references, committed.iterrows(), strict=True):
+        out.append({"problem": name, "limit": row["limit"], "status": row["status"],
+                    "committed_status": old.status, "intervals": row["intervals"], "ct": row["ct"],
+                    "committed_ct": old.ct, "reproduced": bool(np.isclose(row["ct"], old.ct, rtol=1e-9, atol=0.0)),
+                    "mesh_change": row["mesh_change"], "mesh_tol": tol, **ref})  # fmt: skip
+    return pd.DataFrame(out)
 
 
-def _finer(opt: Optimizer, limits, coarse: MeshSolve, robust: bool = False) -> MeshSolve:
-    """A solve on twice ``coarse``'s intervals from its cycle (as the mesh check starts one where
-    no neighbour solution exists), with the robust barrier options if asked."""
-    tr, nlp_c = opt.transcribed(2 * coarse.intervals), opt.transcribed(coarse.intervals).nlp
-    t, st = nlp_c.dense(coarse.result.w, opt.problem.solver.verify_factor)
-    res, backoff = _solve_with_backoff(tr, limits, tr.nlp.pack(t, st), opt.floor, robust=robust,
-                                       backoff=_rescaled_backoff(coarse.backoff, 2))  # fmt: skip
-    return MeshSolve(tr.nlp.N, res, backoff)
-
-
-def _reference(opt: Optimizer, limits, mesh: MeshSolve, factor: int, largest: int, objective: str) -> dict:
+def _reference(opt: Optimizer, limits, mesh: MeshSolve, factor: int, largest: int) -> dict:
     """The reported mesh's objective against a solve on ``factor`` times its intervals (fewer
     where that exceeds ``largest``, at least twice), reached by doubling (see the module's
     docstring for the retry and for a reference that leaves the point's basin)."""
@@ -107,14 +92,14 @@ def _reference(opt: Optimizer, limits, mesh: MeshSolve, factor: int, largest: in
     while top > largest and top > 2 * n:
         top //= 2
     tol = opt.problem.solver.mesh_tol
-    reported = objective_of(opt.transcribed(n).nlp, mesh.result.w, objective)
-    value = lambda m: objective_of(opt.transcribed(m.intervals).nlp, m.result.w, objective)  # noqa: E731
+    value = lambda m: objective_of(opt.transcribed(m.intervals).nlp, m.result.w, opt.objective)  # noqa: E731
+    reported = value(mesh)
     current, retried = mesh, False
     while current.intervals < top:
         coarse = current
-        current = _finer(opt, limits, coarse)
+        current = opt.solve_from_coarse(2 * coarse.intervals, limits, coarse)
         if not current.result.success or (value(current) - reported) / abs(reported) < -tol:
-            current, retried = _finer(opt, limits, coarse, robust=True), True
+            current, retried = opt.solve_from_coarse(2 * coarse.intervals, limits, coarse, robust=True), True
         if not current.result.success:
             return {"reference_n": current.intervals, "reference_status": current.result.return_status,
                     "retried": retried}  # fmt: skip

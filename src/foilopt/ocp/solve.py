@@ -405,13 +405,17 @@ class Optimizer:
             p = prev.result
             res, backoff = _solve_with_backoff(tr, limits, p.w, self.floor, (p.lam_x, p.lam_g), prev.backoff)
         if res is None or not res.success:
-            nlp_c = self.transcribed(coarse.intervals).nlp
-            t, st = nlp_c.dense(coarse.result.w, self.problem.solver.verify_factor)
-            w0 = tr.nlp.pack(t, st)
-            ratio = intervals / coarse.intervals
-            res, backoff = _solve_with_backoff(
-                tr, limits, w0, self.floor, backoff=_rescaled_backoff(coarse.backoff, ratio)
-            )
+            return self.solve_from_coarse(intervals, limits, coarse)
+        return MeshSolve(intervals, res, backoff)
+
+    def solve_from_coarse(self, intervals: int, limits: Limits, coarse: MeshSolve, robust: bool = False) -> MeshSolve:
+        """Solve on ``intervals`` (twice or half ``coarse``'s) from ``coarse``'s cycle, interpolated,
+        without multipliers (Ipopt's cold barrier, or its ``robust`` options)."""
+        tr, nlp_c = self.transcribed(intervals), self.transcribed(coarse.intervals).nlp
+        t, st = nlp_c.dense(coarse.result.w, self.problem.solver.verify_factor)
+        ratio = intervals / coarse.intervals
+        res, backoff = _solve_with_backoff(tr, limits, tr.nlp.pack(t, st), self.floor, robust=robust,
+                                           backoff=_rescaled_backoff(coarse.backoff, ratio))  # fmt: skip
         return MeshSolve(intervals, res, backoff)
 
     def solve(

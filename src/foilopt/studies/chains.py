@@ -133,13 +133,19 @@ def _warm_start_from(arrays: dict[str, Any], problem: Problem, limits: Limits) -
     return Solution(status="optimal", message="", problem=problem, limits=limits, meshes=meshes)
 
 
-def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[dict], None] | None = None) -> list[dict]:
+def run_chain(
+    chain: Chain,
+    cache_dir: str | None = None,
+    on_point: Callable[[dict], None] | None = None,
+    on_solution: Callable[[Optimizer, Solution], None] | None = None,
+) -> list[dict]:
     """Solve a chain point by point, warm-starting each from the last optimum.
 
     A point whose warm start fails is retried cold (inside :meth:`Optimizer.solve`); one that
     still fails is recorded with its status and reason and the chain goes on from the last
     optimum. Finished points are cached under ``cache_dir`` and skipped on a rerun. This is the
-    function workers run: it takes numbers, returns numbers.
+    function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
+    each point solved here (not taken from the cache) with its optimizer, before the next.
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
     name = limit_name(chain.channel)
@@ -164,6 +170,8 @@ def run_chain(chain: Chain, cache_dir: str | None = None, on_point: Callable[[di
             interrupt.check()  # an interrupted solve is neither cached nor reported
             attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
             row = solution_row(sol, name, ref_peak, attempts)
+            if on_solution:
+                on_solution(opt, sol)
             if any(m.result.success for m in sol.meshes.values()):
                 last = sol
             cache.save(key, row, _arrays(sol))
