@@ -9,7 +9,7 @@ import pytest
 
 import foilopt
 from foilopt.model.evaluate import cycle_means
-from foilopt.ocp.quality import CT_TOL, LIMIT_TOL
+from foilopt.ocp.quality import CT_TOL, LIMIT_TOL, mesh_tolerance
 
 #: These tests check the NLP and its verification, not the flow: no panel re-score (test_physics.py does that).
 NO_PANEL = {"panel": {"rescore": False}}
@@ -166,6 +166,32 @@ def test_unconverged_is_a_status_with_its_numbers(coarse_problem):
     assert "changes by" in s.message and "from N = 12 to 24" in s.message
     assert s.intervals == 24  # the finest mesh solved
     assert np.isfinite(s.ct) and s.limits_hold
+
+
+def test_mesh_tolerance_is_relative_or_absolute():
+    """The mesh check passes a relative change below mesh_tol, or an absolute one below mesh_atol:
+    near a zero objective the absolute tolerance governs."""
+    assert mesh_tolerance(1.2, 1e-3, 1e-4) == 1e-3  # |CT| above mesh_atol / mesh_tol: relative
+    assert mesh_tolerance(-0.004, 1e-3, 1e-4) == pytest.approx(0.025)  # 1e-4 of CT is 2.5% of -0.004
+    assert mesh_tolerance(-0.004, 1e-3, 0.0) == 1e-3  # mesh_atol = 0: relative alone
+    assert mesh_tolerance(0.0, 1e-3, 1e-4) == math.inf  # any relative change of a zero objective is 0 absolute
+
+
+def test_an_absolute_mesh_change_below_mesh_atol_converges(coarse_problem):
+    """A mesh whose relative change fails mesh_tol passes where its absolute change is below
+    mesh_atol, and fails just above: the threshold is the change in CT itself."""
+    tight = coarse_problem.replace(intervals=12, max_intervals=24, mesh_tol=1e-6, mesh_atol=0.0)
+    s0 = foilopt.optimize(tight)
+    assert s0.status == "unconverged" and s0.intervals == 24
+    ct12 = s0.ct / (1 + s0.mesh_change)  # the change is relative to the coarser mesh's CT
+    delta = abs(s0.ct - ct12)
+    assert delta > 1e-6 * abs(ct12)  # fails the relative tolerance by a wide margin
+    below = foilopt.optimize(tight.replace(mesh_atol=1.01 * delta))
+    assert below.converged and below.intervals == 12  # doubling check: the coarser mesh of the pair
+    assert below.mesh_change == pytest.approx(s0.mesh_change, rel=1e-9)
+    assert below.status == "optimal", below.message
+    above = foilopt.optimize(tight.replace(mesh_atol=0.99 * delta))
+    assert above.status == "unconverged" and above.converged is False
 
 
 def test_without_the_mesh_check_convergence_is_unknown(coarse_problem):

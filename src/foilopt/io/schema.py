@@ -408,8 +408,13 @@ class SolverSection(Section):
         20, unit="-", doc="dense verification grid: this many uniform cells per mesh interval", lo=20, hi=400
     )
     mesh_tol: float = option(
-        1e-3, unit="-", doc="converged when the objective changes by less than this between the two meshes of the "
-        "mesh check", lo=1e-9, hi=0.5,
+        1e-3, unit="-", doc="converged when the objective's relative change between the two meshes of the mesh check "
+        "is less than this (or its absolute change less than mesh_atol)", lo=1e-9, hi=0.5,
+    )  # fmt: skip
+    mesh_atol: float = option(
+        1e-4, unit="-", doc="converged also when the objective changes by less than this in absolute terms (in CT, "
+        "or in efficiency): near a zero objective a relative change is ill-conditioned (a front's point at "
+        "CT = -0.004 needed N = 800 to pass mesh_tol alone); 0 judges by mesh_tol alone", lo=0, hi=0.5,
     )  # fmt: skip
     mesh_estimate: str = option(
         "half", unit="-", doc="how the mesh check judges a mesh: against a solve on half its intervals, reporting the finer "

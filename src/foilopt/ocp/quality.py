@@ -224,10 +224,26 @@ def _agreement(value: float, own: float, scale: float) -> float:
     return abs(value - own) / scale if scale > 0 else (0.0 if value == own else math.inf)
 
 
+def mesh_tolerance(reference: float, tol: float, atol: float) -> float:
+    """The largest relative change of the objective that passes the mesh check (and the
+    penalty check): ``tol``, or where the objective is near zero the relative change that
+    ``atol`` allows in absolute terms, ``atol / |reference|``, whichever is larger.
+
+    ``reference`` is the objective the change is relative to (the coarser mesh's, or the
+    penalised optimum's). A relative change alone is ill-conditioned where the objective
+    crosses zero: a front's point at CT = -0.004 needed N = 800 to move by less than 1e-3 of
+    itself, 1e-5 in CT, a hundred times finer than any other point's error.
+    """
+    if atol <= 0:
+        return tol
+    return max(tol, atol / abs(reference)) if reference != 0 else math.inf
+
+
 def mesh_check(change: float, tol: float, intervals: int, against: int) -> Check:
     """The mesh check: the objective's relative change between ``intervals`` and ``against``
     (half as many with ``[solver] mesh_estimate = "half"``; twice as many with ``"double"``, or
-    half where the refinement stopped at ``max_intervals``)."""
+    half where the refinement stopped at ``max_intervals``), against ``tol``, the relative
+    tolerance of :func:`mesh_tolerance`."""
     ran = math.isfinite(change)
     lo, hi = sorted((intervals, against))
     return Check("mesh", abs(change) if ran else math.nan, tol, (abs(change) < tol) if ran else False, "-",
@@ -235,8 +251,9 @@ def mesh_check(change: float, tol: float, intervals: int, against: int) -> Check
 
 
 def regularization_check(change: float, tol: float) -> Check:
-    """The penalty check: the objective's relative change with the anti-chattering penalty off.
-    A penalty that moves the optimum by more than the mesh tolerance is not negligible."""
+    """The penalty check: the objective's relative change with the anti-chattering penalty off,
+    against ``tol`` (:func:`mesh_tolerance`). A penalty that moves the optimum by more than the
+    mesh tolerance is not negligible."""
     ran = math.isfinite(change)
     return Check("regularization", abs(change) if ran else math.nan, tol, (abs(change) < tol) if ran else None, "-",
                  "relative change of the objective with the control-jump penalty switched off")  # fmt: skip
@@ -244,5 +261,5 @@ def regularization_check(change: float, tol: float) -> Check:
 
 __all__ = [
     "CT_TOL", "LIMIT_TOL", "Check", "DenseGridCheck", "continuous_excess", "dense_grid_check", "mesh_check",
-    "regularization_check",
+    "mesh_tolerance", "regularization_check",
 ]  # fmt: skip

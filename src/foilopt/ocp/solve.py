@@ -36,6 +36,7 @@ from foilopt.ocp.quality import (
     dense_grid_check,
     limit_values,
     mesh_check,
+    mesh_tolerance,
     regularization_check,
 )  # fmt: skip
 from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
@@ -330,7 +331,7 @@ class Optimizer:
         against: the coarsest mesh that passed (against twice its intervals), or, where
         ``max_intervals`` stops the refinement first, the finest mesh solved (against half).
         """
-        tol, finest = self.problem.solver.mesh_tol, self.problem.solver.finest
+        finest = self.problem.solver.finest
         f["meshes"][coarse.intervals] = coarse
         if self.problem.solver.mesh_estimate == "half" and coarse.intervals % 2 == 0 and coarse.intervals >= 16:
             found = self._refine_from_half(f, limits, coarse, warm)
@@ -347,16 +348,23 @@ class Optimizer:
             if not fine.result.success:
                 f["notes"].append(f"re-solve on {n_fine} intervals: {fine.result.return_status}")
                 return coarse, math.nan, n_fine
-            change = self._mesh_change(coarse, fine)
+            change, tol = self._mesh_change(coarse, fine)
             if abs(change) < tol:
                 return coarse, change, n_fine
-            f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} above {tol:g}; refined to {n_fine}")
+            f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} above {tol:.2g}; refined to {n_fine}")
             coarse, against = fine, coarse.intervals
 
-    def _mesh_change(self, coarse: MeshSolve, fine: MeshSolve) -> float:
-        """The objective's relative change from the ``coarse`` mesh's solution to the ``fine`` one's."""
+    def _mesh_change(self, coarse: MeshSolve, fine: MeshSolve) -> tuple[float, float]:
+        """The objective's relative change from the ``coarse`` mesh's solution to the ``fine`` one's,
+        and the largest that passes (:func:`mesh_tolerance`: ``mesh_tol``, or ``mesh_atol`` in
+        absolute terms)."""
         fine_value = objective_of(self.transcribed(fine.intervals).nlp, fine.result.w, self.objective)
-        return fine_value / objective_of(self.transcribed(coarse.intervals).nlp, coarse.result.w, self.objective) - 1
+        coarse_value = objective_of(self.transcribed(coarse.intervals).nlp, coarse.result.w, self.objective)
+        return fine_value / coarse_value - 1, self._tolerance(coarse_value)
+
+    def _tolerance(self, reference: float) -> float:
+        """The largest relative change of the objective from ``reference`` that passes."""
+        return mesh_tolerance(reference, self.problem.solver.mesh_tol, self.problem.solver.mesh_atol)
 
     def _refine_from_half(
         self, f: dict, limits: Limits, mesh: MeshSolve, warm: Solution | None
@@ -370,7 +378,7 @@ class Optimizer:
         of the shipped fronts, by up to 1.52x in the prescribed modes and 7.8x in free mode
         (``benchmarks/mesh_bound.py``).
         None where the half-mesh solve fails (the doubling check takes over)."""
-        tol, finest = self.problem.solver.mesh_tol, self.problem.solver.finest
+        finest = self.problem.solver.finest
         half = self._solve_on(mesh.intervals // 2, limits, mesh, warm)
         if not half.result.success:
             f["notes"].append(f"solve on {half.intervals} intervals: {half.result.return_status}; checked on 2N")
@@ -378,14 +386,14 @@ class Optimizer:
         f["meshes"][half.intervals] = half
         coarse, fine = half, mesh
         while True:
-            change = self._mesh_change(coarse, fine)
+            change, tol = self._mesh_change(coarse, fine)
             n_next = 2 * fine.intervals
             if abs(change) < tol:
                 return fine, change, coarse.intervals
             if n_next > finest:
                 f["notes"].append(f"mesh not refined beyond N = {fine.intervals} ([solver] max_intervals = {finest})")
                 return fine, change, coarse.intervals
-            f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} above {tol:g}; "
+            f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} above {tol:.2g}; "
                               f"refined to {n_next}")  # fmt: skip
             nxt = self._solve_on(n_next, limits, fine, warm)
             f["meshes"][n_next] = nxt
@@ -478,18 +486,23 @@ class Optimizer:
             f["sensitivity"] = _sensitivity(tr.nlp, res, limits)
             if self.mesh_check:
                 f["mesh_change"] = change
-                f["converged"] = bool(abs(change) < self.problem.solver.mesh_tol) if math.isfinite(change) else False
-                checks.append(mesh_check(change, self.problem.solver.mesh_tol, mesh.intervals, against))
+                pair = sorted((mesh.intervals, against))
+                tol = self.problem.solver.mesh_tol
+                if math.isfinite(change):  # relative to the coarser mesh's objective
+                    tol = self._tolerance(objective_of(self.transcribed(pair[0]).nlp, f["meshes"][pair[0]].result.w,
+                                                       self.objective))  # fmt: skip
+                f["converged"] = bool(abs(change) < tol) if math.isfinite(change) else False
+                checks.append(mesh_check(change, tol, mesh.intervals, against))
                 reg = _regularization_change(tr, mesh, limits, self.floor, self.objective)
                 f["regularization_change"] = reg
-                checks.append(regularization_check(reg, self.problem.solver.mesh_tol))
+                reg_tol = self._tolerance(objective_of(tr.nlp, res.w, self.objective))
+                checks.append(regularization_check(reg, reg_tol))
                 if not f["converged"]:
                     status = "unconverged"
-                    pair = sorted((mesh.intervals, against))
                     f["message"] = (f"the objective changes by {change:+.2e} from N = {pair[0]} to {pair[1]} "
-                                    f"(tolerance {self.problem.solver.mesh_tol:g})"
+                                    f"(tolerance {tol:.2g})"
                                     if math.isfinite(change) else f"mesh check failed: {f['notes'][-1]}")  # fmt: skip
-                elif math.isfinite(reg) and abs(reg) >= self.problem.solver.mesh_tol:
+                elif math.isfinite(reg) and abs(reg) >= reg_tol:
                     status = "unconverged"
                     f["message"] = f"the anti-chattering penalty changes the objective by {reg:+.2e}"
         if rescore and status in WITH_NUMBERS:
