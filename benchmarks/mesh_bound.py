@@ -18,10 +18,11 @@ script counts the points where it bounds the error against the reference, and pr
 ratio where it does not.
 
 Each finer mesh can hold the coarser cycle (the same control on both halves of an interval), so
-a reference more than ``mesh_tol`` below the reported CT has left the point's basin: that solve
-is retried with the robust barrier options, and if it is still that low the point is counted
-apart (its reference CT is kept in the table). So an error of that sign is below ``mesh_tol`` by
-this rule; an error of the other sign (the reported CT below the finer one, as with a converging
+a reference below the reported CT by more than the mesh check's tolerance (``mesh_tol``
+relative, or ``mesh_atol`` absolute: :func:`foilopt.ocp.quality.mesh_tolerance`) has left the
+point's basin: that solve is retried with the robust barrier options, and if it is still that low
+the point is counted apart (its reference CT is kept in the table). So an error of that sign is
+below the tolerance by this rule; an error of the other sign (the reported CT below the finer one, as with a converging
 mesh) is measured.
 
 Writes ``results/mesh_bound.csv`` (one row per point, after each front) and prints one summary
@@ -41,6 +42,7 @@ import pandas as pd
 
 from foilopt.io.results import write_csv
 from foilopt.io.schema import Problem
+from foilopt.ocp.quality import mesh_tolerance
 from foilopt.ocp.solution import MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_of
 from foilopt.studies.chains import Chain, run_chain
@@ -67,20 +69,21 @@ def check_front(name: str, factor: int, largest: int) -> pd.DataFrame:
 
     def reference(opt: Optimizer, sol: Solution) -> None:
         out = {"reference_n": math.nan, "reference_status": "", "reference_ct": math.nan, "error": math.nan,
-               "left_basin": False, "retried": False}  # fmt: skip
+               "error_abs": math.nan, "left_basin": False, "retried": False}  # fmt: skip
         if sol.status in VERIFIED and sol.intervals in sol.meshes:
             out.update(_reference(opt, sol.limits, sol.meshes[sol.intervals], factor, largest))
         references.append(out)
 
     chain = Chain(spec, meta["channel"], values, mesh_check=bool(meta.get("mesh_check", True)))
     rows = run_chain(chain, on_solution=reference)
-    tol = Problem.from_dict(spec).solver.mesh_tol
+    solver = Problem.from_dict(spec).solver
     out = []
     for row, ref, (_, old) in zip(rows, references, committed.iterrows(), strict=True):
         out.append({"problem": name, "limit": row["limit"], "status": row["status"],
                     "committed_status": old.status, "intervals": row["intervals"], "ct": row["ct"],
                     "committed_ct": old.ct, "reproduced": bool(np.isclose(row["ct"], old.ct, rtol=1e-9, atol=0.0)),
-                    "mesh_change": row["mesh_change"], "mesh_tol": tol, **ref})  # fmt: skip
+                    "mesh_change": row["mesh_change"],
+                    "tolerance": mesh_tolerance(row["ct"], solver.mesh_tol, solver.mesh_atol), **ref})  # fmt: skip
     return pd.DataFrame(out)
 
 
@@ -91,9 +94,9 @@ def _reference(opt: Optimizer, limits, mesh: MeshSolve, factor: int, largest: in
     n, top = mesh.intervals, factor * mesh.intervals
     while top > largest and top > 2 * n:
         top //= 2
-    tol = opt.problem.solver.mesh_tol
     value = lambda m: objective_of(opt.transcribed(m.intervals).nlp, m.result.w, opt.objective)  # noqa: E731
     reported = value(mesh)
+    tol = mesh_tolerance(reported, opt.problem.solver.mesh_tol, opt.problem.solver.mesh_atol)
     current, retried = mesh, False
     while current.intervals < top:
         coarse = current
@@ -106,7 +109,8 @@ def _reference(opt: Optimizer, limits, mesh: MeshSolve, factor: int, largest: in
     fine = value(current)
     left = (fine - reported) / abs(reported) < -tol
     return {"reference_n": top, "reference_status": current.result.return_status, "reference_ct": fine,
-            "error": math.nan if left else reported / fine - 1, "left_basin": bool(left), "retried": retried}  # fmt: skip
+            "error": math.nan if left else reported / fine - 1, "error_abs": math.nan if left else reported - fine,
+            "left_basin": bool(left), "retried": retried}  # fmt: skip
 
 
 def summarise(df: pd.DataFrame) -> dict:
@@ -118,9 +122,10 @@ def summarise(df: pd.DataFrame) -> dict:
     ns = ", ".join(f"{k}: {c}" for k, c in df.intervals[df.status.isin(VERIFIED)].value_counts().sort_index().items())
     return {"problem": df.problem.iloc[0], "points": len(df), "reproduced": int(df.reproduced.sum()),
             "verified": int(df.status.isin(VERIFIED).sum()), "references": len(v), "bounded": int(bounded.sum()),
-            "worst error / estimate": ratio, "above mesh_tol": int((err > v.mesh_tol).sum()),
+            "worst error / estimate": ratio, "above tolerance": int((err > v.tolerance).sum()),
             "left the basin": int(df.left_basin.sum()), "retried": int(df.retried.sum()), "median |error|": err.median() if len(v) else math.nan,
-            "max |error|": err.max() if len(v) else math.nan, "N": ns}  # fmt: skip
+            "max |error|": err.max() if len(v) else math.nan,
+            "max |error| in CT": v.error_abs.abs().max() if len(v) else math.nan, "N": ns}  # fmt: skip
 
 
 def main() -> None:
@@ -147,8 +152,8 @@ def main() -> None:
         print(
             f"{s['problem']:<26} points {s['points']:3d}  reproduced {s['reproduced']:3d}  verified {s['verified']:3d}  "
             f"bounded {s['bounded']:3d}/{s['references']:<3d} worst error/estimate {s['worst error / estimate']:6.2f}  "
-            f"error above mesh_tol {s['above mesh_tol']}  retried {s['retried']}, left the basin {s['left the basin']}  "
-            f"median |error| {s['median |error|']:.1e}  max {s['max |error|']:.1e}  [{s['N']}]  {s['time (s)']:.0f} s",
+            f"error above the tolerance {s['above tolerance']}  retried {s['retried']}, left the basin {s['left the basin']}  "
+            f"median |error| {s['median |error|']:.1e}  max {s['max |error|']:.1e} ({s['max |error| in CT']:.1e} in CT)  [{s['N']}]  {s['time (s)']:.0f} s",
             flush=True,
         )
         write_csv(

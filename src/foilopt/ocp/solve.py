@@ -207,8 +207,8 @@ class Optimizer:
         state limits the NLP checks between nodes.
     mesh_check : bool
         Check every optimum's mesh against N/2 (or 2N: ``[solver] mesh_estimate``), refining
-        while the objective changes by more than ``[solver] mesh_tol`` (up to ``[solver] max_intervals``), and once without the
-        anti-chattering penalty. Without it ``converged`` is None (unknown).
+        while the objective changes by more than ``[solver] mesh_tol`` (relative) and ``mesh_atol``
+        (absolute; up to ``[solver] max_intervals``), and once without the anti-chattering penalty. Without it ``converged`` is None (unknown).
 
     Raises
     ------
@@ -325,7 +325,8 @@ class Optimizer:
     def _refine(
         self, f: dict, limits: Limits, coarse: MeshSolve, warm: Solution | None
     ) -> tuple[MeshSolve, float, int]:
-        """Re-solve on twice the intervals until the objective changes by less than ``mesh_tol``.
+        """Re-solve on twice the intervals until the objective changes by less than ``mesh_tol``
+        (or ``mesh_atol`` absolute: :meth:`_tolerance`).
 
         Returns the mesh to report, its mesh change and the mesh that change was measured
         against: the coarsest mesh that passed (against twice its intervals), or, where
