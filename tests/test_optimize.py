@@ -177,21 +177,28 @@ def test_mesh_tolerance_is_relative_or_absolute():
     assert mesh_tolerance(0.0, 1e-3, 1e-4) == math.inf  # any relative change of a zero objective is 0 absolute
 
 
-def test_an_absolute_mesh_change_below_mesh_atol_converges(coarse_problem):
+def test_a_pass_by_mesh_atol_alone_needs_the_next_doubling(coarse_problem):
     """A mesh whose relative change fails mesh_tol passes where its absolute change is below
-    mesh_atol, and fails just above: the threshold is the change in CT itself."""
+    mesh_atol, but only once the next doubling passes too: at max_intervals it stays unconverged;
+    one doubling more (max_intervals 48) confirms it, and the coarser mesh of that pair is reported.
+    Just above the absolute change, it fails as before."""
     tight = coarse_problem.replace(intervals=12, max_intervals=24, mesh_tol=1e-6, mesh_atol=0.0)
     s0 = foilopt.optimize(tight)
     assert s0.status == "unconverged" and s0.intervals == 24
     ct12 = s0.ct / (1 + s0.mesh_change)  # the change is relative to the coarser mesh's CT
     delta = abs(s0.ct - ct12)
     assert delta > 1e-6 * abs(ct12)  # fails the relative tolerance by a wide margin
-    below = foilopt.optimize(tight.replace(mesh_atol=1.01 * delta))
-    assert below.converged and below.intervals == 12  # doubling check: the coarser mesh of the pair
-    assert below.mesh_change == pytest.approx(s0.mesh_change, rel=1e-9)
-    assert below.status == "optimal", below.message
-    above = foilopt.optimize(tight.replace(mesh_atol=0.99 * delta))
-    assert above.status == "unconverged" and above.converged is False
+    capped = foilopt.optimize(tight.replace(mesh_atol=1.01 * delta))
+    assert capped.status == "unconverged" and capped.converged is False
+    assert "within mesh_atol" in capped.message and "not confirmed" in capped.message
+    assert capped.mesh_change == pytest.approx(s0.mesh_change, rel=1e-9)  # the same pair, 12 and 24
+    confirmed = foilopt.optimize(tight.replace(mesh_atol=1.01 * delta, max_intervals=48))
+    assert confirmed.converged and confirmed.status == "optimal", confirmed.message
+    assert confirmed.intervals == 24  # the "double" check (N < 16) reports the coarser of the pair 24, 48
+    assert any("within mesh_atol only; refined to 24" in n for n in confirmed.notes)
+    above = foilopt.optimize(tight.replace(mesh_atol=0.99 * delta, max_intervals=48))
+    assert any(n.startswith("N = 12: mesh change") and "above" in n for n in above.notes)  # 12 fails
+    assert above.status == "unconverged" and above.intervals == 48  # 24 passes by mesh_atol alone, unconfirmed
 
 
 def test_without_the_mesh_check_convergence_is_unknown(coarse_problem):

@@ -197,3 +197,25 @@ def test_cache_keys_change_with_the_code(monkeypatch):
     assert key == chain.point_key(1) and key != chain.point_key(0)
     monkeypatch.setattr(cache, "code_fingerprint", lambda: "edited")
     assert chain.point_key(1) != key
+
+
+def test_a_chain_hands_each_point_on_and_a_finer_mesh_holds_its_cycle(problem):
+    """The two hooks ``benchmarks/mesh_bound.py`` retraces fronts with: ``run_chain`` hands each
+    point it solves to ``on_solution``, in order; and a mesh of twice the intervals solved from a
+    point's own cycle (``Optimizer.solve_from_coarse``) finds at least its CT, since it can hold
+    that cycle (each interval's control on both its halves)."""
+    from foilopt.ocp.solve import objective_of
+    from foilopt.studies.chains import Chain, run_chain
+
+    chain = Chain(spec=problem.replace(intervals=24).to_dict(), channel="heave", limits=(3.0, 2.6))
+    seen = []
+    rows = run_chain(chain, on_solution=lambda opt, sol: seen.append((opt, sol)))
+    assert [sol.ct for _, sol in seen] == [row["ct"] for row in rows]
+    assert [sol.limits.heave_accel for _, sol in seen] == [3.0, 2.6]
+    for opt, sol in seen:
+        assert sol.status == "optimal", sol.message
+        mesh = sol.meshes[sol.intervals]
+        fine = opt.solve_from_coarse(2 * mesh.intervals, sol.limits, mesh)
+        assert fine.result.success and fine.intervals == 2 * sol.intervals
+        ct_fine = objective_of(opt.transcribed(fine.intervals).nlp, fine.result.w, "ct")
+        assert ct_fine >= sol.ct * (1 - 1e-6), (ct_fine, sol.ct)

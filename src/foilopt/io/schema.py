@@ -413,8 +413,9 @@ class SolverSection(Section):
     )  # fmt: skip
     mesh_atol: float = option(
         1e-4, unit="-", doc="converged also when the objective changes by less than this in absolute terms (in CT, "
-        "or in efficiency): near a zero objective a relative change is ill-conditioned (a front's point at "
-        "CT = -0.004 needed N = 800 to pass mesh_tol alone); 0 judges by mesh_tol alone", lo=0, hi=0.5,
+        "or in efficiency) on two successive doublings: near a zero objective a relative change is ill-conditioned "
+        "(a front's point at CT = -0.004 needed N = 800 to pass mesh_tol alone); 0 judges by mesh_tol alone",
+        lo=0, hi=0.5,
     )  # fmt: skip
     mesh_estimate: str = option(
         "half", unit="-", doc="how the mesh check judges a mesh: against a solve on half its intervals, reporting the finer "

@@ -48,8 +48,8 @@ class Solution:
     status : {"optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"}
         ``optimal``: Ipopt's ``Solve_Succeeded``, every dense-grid check passed, where the
         mesh check ran the objective changed by less than ``[solver] mesh_tol`` (relative) or
-        ``mesh_atol`` (absolute) from N/2 to N intervals (refined up to ``[solver]
-        max_intervals``), and where the panel method
+        ``mesh_atol`` (absolute, then on the next doubling too) from N/2 to N intervals (refined
+        up to ``[solver] max_intervals``), and where the panel method
         re-scored it (``[panel] rescore``) it confirms the gain over the baseline (the optimum
         is at least as good as the baseline there too). A verified *local* optimum: the NLP is
         not convex. ``unconfirmed``: all that, but the panel method finds the optimum worse
@@ -118,7 +118,8 @@ class Solution:
         mesh solved). NaN if the mesh check did not run.
     converged : bool or None
         ``|mesh_change| < mesh_tol``, or the objective's absolute change below ``mesh_atol``
-        (the mesh check's ``threshold`` in :attr:`checks` is the relative change that allows);
+        here and on the next doubling (the mesh check's ``threshold`` in :attr:`checks` is the
+        relative change that allows);
         None when the mesh check did not run (unknown).
     regularization_change : float
         Relative change of the objective when the anti-chattering penalty is switched off.

@@ -324,13 +324,14 @@ class Optimizer:
 
     def _refine(
         self, f: dict, limits: Limits, coarse: MeshSolve, warm: Solution | None
-    ) -> tuple[MeshSolve, float, int]:
+    ) -> tuple[MeshSolve, float, int, bool]:
         """Re-solve on twice the intervals until the objective changes by less than ``mesh_tol``
         (or ``mesh_atol`` absolute: :meth:`_tolerance`).
 
-        Returns the mesh to report, its mesh change and the mesh that change was measured
-        against: the coarsest mesh that passed (against twice its intervals), or, where
-        ``max_intervals`` stops the refinement first, the finest mesh solved (against half).
+        Returns the mesh to report, its mesh change, the mesh that change was measured against
+        and whether it passed: the coarsest mesh that passed (against twice its intervals), or,
+        where ``max_intervals`` stops the refinement first, the finest mesh solved (against half).
+        A pass by ``mesh_atol`` alone counts once the next doubling passes too (:meth:`_passes`).
         """
         finest = self.problem.solver.finest
         f["meshes"][coarse.intervals] = coarse
@@ -338,21 +339,23 @@ class Optimizer:
             found = self._refine_from_half(f, limits, coarse, warm)
             if found is not None:
                 return found
-        change, against = math.nan, 2 * coarse.intervals
+        change, against, pending = math.nan, 2 * coarse.intervals, False
         while True:
             n_fine = 2 * coarse.intervals
             if n_fine > finest:
                 f["notes"].append(f"mesh not refined beyond N = {coarse.intervals} ([solver] max_intervals = {finest})")
-                return coarse, change, against
+                return coarse, change, against, False
             fine = self._solve_on(n_fine, limits, coarse, warm)
             f["meshes"][n_fine] = fine
             if not fine.result.success:
                 f["notes"].append(f"re-solve on {n_fine} intervals: {fine.result.return_status}")
-                return coarse, math.nan, n_fine
+                return coarse, math.nan, n_fine, False
             change, tol = self._mesh_change(coarse, fine)
-            if abs(change) < tol:
-                return coarse, change, n_fine
-            f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} above {tol:.2g}; refined to {n_fine}")
+            if self._passes(change, tol, pending):
+                return coarse, change, n_fine, True
+            pending = abs(change) < tol
+            f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} "
+                              f"{'within mesh_atol only' if pending else f'above {tol:.2g}'}; refined to {n_fine}")  # fmt: skip
             coarse, against = fine, coarse.intervals
 
     def _mesh_change(self, coarse: MeshSolve, fine: MeshSolve) -> tuple[float, float]:
@@ -367,9 +370,18 @@ class Optimizer:
         """The largest relative change of the objective from ``reference`` that passes."""
         return mesh_tolerance(reference, self.problem.solver.mesh_tol, self.problem.solver.mesh_atol)
 
+    def _passes(self, change: float, tol: float, confirming: bool) -> bool:
+        """Whether a pair of meshes ends the refinement: its change is below ``mesh_tol``, or below
+        ``tol`` (``mesh_atol`` in absolute terms) with the pair before it (``confirming``) below
+        ``tol`` too. A change that passes by ``mesh_atol`` alone is large against the objective, so
+        the error's regular fall with N that makes the half-mesh change an estimate of it is least
+        sure there, and one more doubling checks it: free-st04's tightest point agreed to 9e-5 in
+        CT from N = 100 to 200 and then gained 44% on N = 400."""
+        return abs(change) < tol and (confirming or abs(change) < self.problem.solver.mesh_tol)
+
     def _refine_from_half(
         self, f: dict, limits: Limits, mesh: MeshSolve, warm: Solution | None
-    ) -> tuple[MeshSolve, float, int] | None:
+    ) -> tuple[MeshSolve, float, int, bool] | None:
         """``[solver] mesh_estimate = "half"``: judge each mesh by the objective's change from half
         its intervals (a solve on N/2 costs about a fifth of one on 2N), doubling until a mesh
         passes, and report that mesh: the finer of the pair. Where the error falls as 1/N^p with
@@ -377,7 +389,8 @@ class Optimizer:
         everywhere (the switches of the controls move from mesh to mesh), and against a solve on
         4N (2N above N = 400) the change understated the error at 13 of the 237 verified points
         of the shipped fronts, by up to 1.52x in the prescribed modes and 7.8x in free mode
-        (``benchmarks/mesh_bound.py``).
+        (``benchmarks/mesh_bound.py``). A pass by ``mesh_atol`` alone counts once the next
+        doubling passes too (:meth:`_passes`).
         None where the half-mesh solve fails (the doubling check takes over)."""
         finest = self.problem.solver.finest
         half = self._solve_on(mesh.intervals // 2, limits, mesh, warm)
@@ -385,22 +398,23 @@ class Optimizer:
             f["notes"].append(f"solve on {half.intervals} intervals: {half.result.return_status}; checked on 2N")
             return None
         f["meshes"][half.intervals] = half
-        coarse, fine = half, mesh
+        coarse, fine, pending = half, mesh, False
         while True:
             change, tol = self._mesh_change(coarse, fine)
             n_next = 2 * fine.intervals
-            if abs(change) < tol:
-                return fine, change, coarse.intervals
+            if self._passes(change, tol, pending):
+                return fine, change, coarse.intervals, True
             if n_next > finest:
                 f["notes"].append(f"mesh not refined beyond N = {fine.intervals} ([solver] max_intervals = {finest})")
-                return fine, change, coarse.intervals
-            f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} above {tol:.2g}; "
-                              f"refined to {n_next}")  # fmt: skip
+                return fine, change, coarse.intervals, False
+            pending = abs(change) < tol
+            f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} "
+                              f"{'within mesh_atol only' if pending else f'above {tol:.2g}'}; refined to {n_next}")  # fmt: skip
             nxt = self._solve_on(n_next, limits, fine, warm)
             f["meshes"][n_next] = nxt
             if not nxt.result.success:
                 f["notes"].append(f"re-solve on {n_next} intervals: {nxt.result.return_status}")
-                return fine, math.nan, n_next
+                return fine, math.nan, n_next, False
             coarse, fine = fine, nxt
 
     def _solve_on(self, intervals: int, limits: Limits, coarse: MeshSolve, warm: Solution | None) -> MeshSolve:
@@ -469,9 +483,9 @@ class Optimizer:
                 f["message"] = self._floor_message(limits, baseline)
 
         step("verify")
-        change, against = math.nan, 2 * mesh.intervals
+        change, against, passed = math.nan, 2 * mesh.intervals, False
         if status == "optimal" and self.mesh_check:
-            mesh, change, against = self._refine(f, limits, mesh, warm)
+            mesh, change, against, passed = self._refine(f, limits, mesh, warm)
         tr = self.transcribed(mesh.intervals)
         res = mesh.result
         f.update(intervals=mesh.intervals, ipopt_status=res.return_status, iterations=res.iterations,
@@ -492,16 +506,17 @@ class Optimizer:
                 if math.isfinite(change):  # relative to the coarser mesh's objective
                     tol = self._tolerance(objective_of(self.transcribed(pair[0]).nlp, f["meshes"][pair[0]].result.w,
                                                        self.objective))  # fmt: skip
-                f["converged"] = bool(abs(change) < tol) if math.isfinite(change) else False
-                checks.append(mesh_check(change, tol, mesh.intervals, against))
+                f["converged"] = bool(passed)
+                checks.append(mesh_check(change, tol, mesh.intervals, against, passed))
                 reg = _regularization_change(tr, mesh, limits, self.floor, self.objective)
                 f["regularization_change"] = reg
                 reg_tol = self._tolerance(objective_of(tr.nlp, res.w, self.objective))
                 checks.append(regularization_check(reg, reg_tol))
                 if not f["converged"]:
                     status = "unconverged"
-                    f["message"] = (f"the objective changes by {change:+.2e} from N = {pair[0]} to {pair[1]} "
-                                    f"(tolerance {tol:.2g})"
+                    within = (f"within mesh_atol = {self.problem.solver.mesh_atol:g} only, not confirmed on twice the "
+                              "intervals" if abs(change) < tol else f"tolerance {tol:.2g}")  # fmt: skip
+                    f["message"] = (f"the objective changes by {change:+.2e} from N = {pair[0]} to {pair[1]} ({within})"
                                     if math.isfinite(change) else f"mesh check failed: {f['notes'][-1]}")  # fmt: skip
                 elif math.isfinite(reg) and abs(reg) >= reg_tol:
                     status = "unconverged"
