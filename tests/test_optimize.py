@@ -174,7 +174,7 @@ def test_mesh_tolerance_is_relative_or_absolute():
     assert mesh_tolerance(1.2, 1e-3, 1e-4) == 1e-3  # |CT| above mesh_atol / mesh_tol: relative
     assert mesh_tolerance(-0.004, 1e-3, 1e-4) == pytest.approx(0.025)  # 1e-4 of CT is 2.5% of -0.004
     assert mesh_tolerance(-0.004, 1e-3, 0.0) == 1e-3  # mesh_atol = 0: relative alone
-    assert mesh_tolerance(0.0, 1e-3, 1e-4) == math.inf  # any relative change of a zero objective is 0 absolute
+    assert mesh_tolerance(0.0, 1e-3, 1e-4) == math.inf  # no relative change from zero exists to compare
 
 
 def test_a_pass_by_mesh_atol_alone_needs_the_next_doubling(coarse_problem):
@@ -199,6 +199,63 @@ def test_a_pass_by_mesh_atol_alone_needs_the_next_doubling(coarse_problem):
     above = foilopt.optimize(tight.replace(mesh_atol=0.99 * delta, max_intervals=48))
     assert any(n.startswith("N = 12: mesh change") and "above" in n for n in above.notes)  # 12 fails
     assert above.status == "unconverged" and above.intervals == 48  # 24 passes by mesh_atol alone, unconfirmed
+    assert "not confirmed" in above.message
+
+
+@pytest.fixture(scope="module")
+def half_problem():
+    """The default "half" check from N = 16, a relative tolerance no mesh here meets: CT changes
+    by 0.086, 0.039 and 0.006 from N = 8 to 16, 32 and 64."""
+    return foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": 16, "max_intervals": 64, "mesh_tol": 1e-6}})
+
+
+def test_the_half_check_confirms_a_pass_by_mesh_atol_on_the_next_doubling(half_problem):
+    """8 -> 16 changes CT by 0.086: within mesh_atol = 0.09, far above mesh_tol, so not enough
+    alone; 16 -> 32 (0.039) confirms it, and N = 32, the finer mesh of that pair, is reported
+    without a solve on 64."""
+    s = foilopt.optimize(half_problem.replace(mesh_atol=0.09))
+    assert s.status == "optimal" and s.converged, (s.status, s.notes)
+    assert s.intervals == 32 and sorted(s.meshes) == [8, 16, 32]  # the finer mesh of the confirming pair
+    assert any("N = 16: change" in n and "within mesh_atol only" in n for n in s.notes)
+    mesh = next(c for c in s.checks if c.name == "mesh")
+    assert mesh.passed and mesh.threshold == pytest.approx(0.09 / abs(s.ct / (1 + s.mesh_change)))
+    reg = next(c for c in s.checks if c.name == "regularization")
+    assert reg.threshold == pytest.approx(mesh_tolerance(s.ct, 1e-6, 0.09))  # the penalty check, the same rule
+
+
+def test_the_half_check_unconfirmed_at_max_intervals_fails_in_check_and_status(half_problem):
+    s = foilopt.optimize(half_problem.replace(mesh_atol=0.09, max_intervals=16))
+    assert s.status == "unconverged" and s.converged is False and s.intervals == 16
+    mesh = next(c for c in s.checks if c.name == "mesh")
+    assert mesh.passed is False and abs(s.mesh_change) < mesh.threshold  # the check agrees with converged
+
+
+def _scripted_refinement(monkeypatch, problem, changes):
+    """``Optimizer._refine`` with every solve succeeding and the pairs' relative changes scripted
+    (their tolerance that of a CT of 0.01: mesh_tol 1e-3 and mesh_atol 1e-4 allow 1e-2)."""
+    from types import SimpleNamespace
+
+    from foilopt.ocp.solution import MeshSolve
+    from foilopt.ocp.solve import Optimizer
+
+    opt = Optimizer(problem)
+    ok = SimpleNamespace(success=True, return_status="Solve_Succeeded")
+    monkeypatch.setattr(opt, "_solve_on", lambda n, *args: MeshSolve(n, ok, {}))
+    it = iter(changes)
+    monkeypatch.setattr(opt, "_mesh_change", lambda coarse, fine: (next(it), opt._tolerance(0.01)))
+    return opt._refine({"meshes": {}, "notes": []}, None, MeshSolve(problem.solver.intervals, ok, {}), None)
+
+
+@pytest.mark.parametrize(("estimate", "n0"), [("half", 16), ("double", 12)])
+def test_a_pass_by_mesh_atol_is_not_confirmed_across_a_failing_pair(monkeypatch, estimate, n0):
+    """Pairs: within mesh_atol, failed, within mesh_atol, within mesh_atol: the fourth confirms
+    the third, not the first; a NaN change neither passes nor confirms."""
+    p = foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": n0, "max_intervals": 64 * n0,
+                                                        "mesh_estimate": estimate}})  # fmt: skip
+    mesh, change, _, passed = _scripted_refinement(monkeypatch, p, [5e-3, 5e-2, 5e-3, 4e-3, 1e-4])
+    assert passed and change == 4e-3 and mesh.intervals == 8 * n0  # half: 128, the finer; double: 96, the coarser
+    mesh, change, _, passed = _scripted_refinement(monkeypatch, p, [5e-3, math.nan, 5e-3, 6e-3])
+    assert passed and change == 6e-3
 
 
 def test_without_the_mesh_check_convergence_is_unknown(coarse_problem):

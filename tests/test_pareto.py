@@ -218,4 +218,4 @@ def test_a_chain_hands_each_point_on_and_a_finer_mesh_holds_its_cycle(problem):
         fine = opt.solve_from_coarse(2 * mesh.intervals, sol.limits, mesh)
         assert fine.result.success and fine.intervals == 2 * sol.intervals
         ct_fine = objective_of(opt.transcribed(fine.intervals).nlp, fine.result.w, "ct")
-        assert ct_fine >= sol.ct * (1 - 1e-6), (ct_fine, sol.ct)
+        assert ct_fine >= sol.ct - 1e-6 * abs(sol.ct), (ct_fine, sol.ct)

@@ -409,7 +409,8 @@ class SolverSection(Section):
     )
     mesh_tol: float = option(
         1e-3, unit="-", doc="converged when the objective's relative change between the two meshes of the mesh check "
-        "is less than this (or its absolute change less than mesh_atol)", lo=1e-9, hi=0.5,
+        "is less than this (or, on two successive pairs of meshes, its absolute change less than mesh_atol)",
+        lo=1e-9, hi=0.5,
     )  # fmt: skip
     mesh_atol: float = option(
         1e-4, unit="-", doc="converged also when the objective changes by less than this in absolute terms (in CT, "

@@ -231,8 +231,9 @@ def mesh_tolerance(reference: float, tol: float, atol: float) -> float:
 
     ``reference`` is the objective the change is relative to (the coarser mesh's, or the
     penalised optimum's). A relative change alone is ill-conditioned where the objective
-    crosses zero: a front's point at CT = -0.004 needed N = 800 to move by less than 1e-3 of
-    itself, 1e-5 in CT, a hundred times finer than any other point's error.
+    crosses zero: a front's point at CT = -0.0036 needed N = 800 to move by less than 1e-3 of
+    itself, 4e-6 in CT, where the points at CT = 1 pass with changes of 1e-3 in CT. A reference
+    of exactly zero allows any change (inf): no relative change from it exists.
     """
     if atol <= 0:
         return tol

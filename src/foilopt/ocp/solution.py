@@ -48,8 +48,8 @@ class Solution:
     status : {"optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"}
         ``optimal``: Ipopt's ``Solve_Succeeded``, every dense-grid check passed, where the
         mesh check ran the objective changed by less than ``[solver] mesh_tol`` (relative) or
-        ``mesh_atol`` (absolute, then on the next doubling too) from N/2 to N intervals (refined
-        up to ``[solver] max_intervals``), and where the panel method
+        ``mesh_atol`` (absolute, on two successive pairs: N/4 to N/2 too) from N/2 to N intervals
+        (refined up to ``[solver] max_intervals``), and where the panel method
         re-scored it (``[panel] rescore``) it confirms the gain over the baseline (the optimum
         is at least as good as the baseline there too). A verified *local* optimum: the NLP is
         not convex. ``unconfirmed``: all that, but the panel method finds the optimum worse
@@ -115,11 +115,12 @@ class Solution:
         ``benchmarks/mesh_bound.py``); with ``"double"``, from ``intervals`` to twice as many (which
         understated it, against N = 800, at 40 of paper-st04's 40 points); where
         ``max_intervals`` stopped the refinement, from half as many to ``intervals`` (the finest
-        mesh solved). NaN if the mesh check did not run.
+        mesh solved). NaN if the mesh check did not run. It is the ratio of the two objectives,
+        minus one: where CT is negative its sign is the opposite of the change in CT.
     converged : bool or None
         ``|mesh_change| < mesh_tol``, or the objective's absolute change below ``mesh_atol``
-        here and on the next doubling (the mesh check's ``threshold`` in :attr:`checks` is the
-        relative change that allows);
+        from N/2 to N and from N/4 to N/2 (with ``"double"``: from N/2 to N and N to 2N; the mesh
+        check's ``threshold`` in :attr:`checks` is the relative change that allows);
         None when the mesh check did not run (unknown).
     regularization_change : float
         Relative change of the objective when the anti-chattering penalty is switched off.

@@ -207,8 +207,10 @@ class Optimizer:
         state limits the NLP checks between nodes.
     mesh_check : bool
         Check every optimum's mesh against N/2 (or 2N: ``[solver] mesh_estimate``), refining
-        while the objective changes by more than ``[solver] mesh_tol`` (relative) and ``mesh_atol``
-        (absolute; up to ``[solver] max_intervals``), and once without the anti-chattering penalty. Without it ``converged`` is None (unknown).
+        (up to ``[solver] max_intervals``) while the objective changes by more than ``[solver]
+        mesh_tol`` (relative), or by less than ``mesh_atol`` (absolute) on one pair of meshes only
+        (:meth:`_passes`), and once without the anti-chattering penalty. Without it ``converged``
+        is None (unknown).
 
     Raises
     ------
@@ -329,8 +331,9 @@ class Optimizer:
         (or ``mesh_atol`` absolute: :meth:`_tolerance`).
 
         Returns the mesh to report, its mesh change, the mesh that change was measured against
-        and whether it passed: the coarsest mesh that passed (against twice its intervals), or,
-        where ``max_intervals`` stops the refinement first, the finest mesh solved (against half).
+        and whether it passed: the coarser mesh of the pair that passed (against twice its
+        intervals), or, where ``max_intervals`` stops the refinement first, the finest mesh
+        solved (against half).
         A pass by ``mesh_atol`` alone counts once the next doubling passes too (:meth:`_passes`).
         """
         finest = self.problem.solver.finest
@@ -355,7 +358,7 @@ class Optimizer:
                 return coarse, change, n_fine, True
             pending = abs(change) < tol
             f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} "
-                              f"{'within mesh_atol only' if pending else f'above {tol:.2g}'}; refined to {n_fine}")  # fmt: skip
+                              f"{'within mesh_atol only' if pending else f'above {tol:g}'}; refined to {n_fine}")  # fmt: skip
             coarse, against = fine, coarse.intervals
 
     def _mesh_change(self, coarse: MeshSolve, fine: MeshSolve) -> tuple[float, float]:
@@ -409,7 +412,7 @@ class Optimizer:
                 return fine, change, coarse.intervals, False
             pending = abs(change) < tol
             f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} "
-                              f"{'within mesh_atol only' if pending else f'above {tol:.2g}'}; refined to {n_next}")  # fmt: skip
+                              f"{'within mesh_atol only' if pending else f'above {tol:g}'}; refined to {n_next}")  # fmt: skip
             nxt = self._solve_on(n_next, limits, fine, warm)
             f["meshes"][n_next] = nxt
             if not nxt.result.success:
@@ -515,7 +518,7 @@ class Optimizer:
                 if not f["converged"]:
                     status = "unconverged"
                     within = (f"within mesh_atol = {self.problem.solver.mesh_atol:g} only, not confirmed on twice the "
-                              "intervals" if abs(change) < tol else f"tolerance {tol:.2g}")  # fmt: skip
+                              "intervals" if abs(change) < tol else f"tolerance {tol:g}")  # fmt: skip
                     f["message"] = (f"the objective changes by {change:+.2e} from N = {pair[0]} to {pair[1]} ({within})"
                                     if math.isfinite(change) else f"mesh check failed: {f['notes'][-1]}")  # fmt: skip
                 elif math.isfinite(reg) and abs(reg) >= reg_tol:
