@@ -207,10 +207,10 @@ class Optimizer:
         state limits the NLP checks between nodes.
     mesh_check : bool
         Check every optimum's mesh against N/2 (or 2N: ``[solver] mesh_estimate``), refining
-        (up to ``[solver] max_intervals``) while the objective changes by more than ``[solver]
-        mesh_tol`` (relative), or by less than ``mesh_atol`` (absolute) on one pair of meshes only
-        (:meth:`_passes`), and once without the anti-chattering penalty. Without it ``converged``
-        is None (unknown).
+        (up to ``[solver] max_intervals``) until the objective changes by less than ``[solver]
+        mesh_tol`` (relative), or by less than ``mesh_atol`` (absolute) on two successive pairs of
+        meshes (:meth:`_passes`), and once without the anti-chattering penalty. Without it
+        ``converged`` is None (unknown).
 
     Raises
     ------
@@ -615,7 +615,8 @@ def optimize(
         The case; ``[limits]``, ``[objective]`` and ``[solver]`` set up the NLP.
     mesh_check : bool
         Check the mesh against N/2 or 2N intervals (``[solver] mesh_estimate``; refining while
-        the objective still changes by more than ``[solver] mesh_tol``) and without the
+        the objective still changes by more than ``[solver] mesh_tol``, relative, unless by less
+        than ``mesh_atol``, absolute, on two successive pairs of meshes) and without the
         anti-chattering penalty. The dense-grid check always runs.
     rescore : bool, optional
         Re-score the optimum and its baseline by the 2-D panel method (``ct_panel``,
