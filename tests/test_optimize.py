@@ -252,9 +252,9 @@ def test_a_pass_by_mesh_atol_is_not_confirmed_across_a_failing_pair(monkeypatch,
     the third, not the first; a NaN change neither passes nor confirms."""
     p = foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": n0, "max_intervals": 64 * n0,
                                                         "mesh_estimate": estimate}})  # fmt: skip
-    mesh, change, _, passed = _scripted_refinement(monkeypatch, p, [5e-3, 5e-2, 5e-3, 4e-3, 1e-4])
+    mesh, change, _, _, passed = _scripted_refinement(monkeypatch, p, [5e-3, 5e-2, 5e-3, 4e-3, 1e-4])
     assert passed and change == 4e-3 and mesh.intervals == 8 * n0  # half: 128, the finer; double: 96, the coarser
-    mesh, change, _, passed = _scripted_refinement(monkeypatch, p, [5e-3, math.nan, 5e-3, 6e-3])
+    mesh, change, _, _, passed = _scripted_refinement(monkeypatch, p, [5e-3, math.nan, 5e-3, 6e-3])
     assert passed and change == 6e-3
 
 

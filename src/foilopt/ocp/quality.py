@@ -240,19 +240,19 @@ def mesh_tolerance(reference: float, tol: float, atol: float) -> float:
     return max(tol, atol / abs(reference)) if reference != 0 else math.inf
 
 
-def mesh_check(change: float, tol: float, intervals: int, against: int, passed: bool | None = None) -> Check:
+def mesh_check(change: float, tol: float, intervals: int, against: int, passed: bool) -> Check:
     """The mesh check: the objective's relative change between ``intervals`` and ``against``
     (half as many with ``[solver] mesh_estimate = "half"``; twice as many with ``"double"``, or
     half where the refinement stopped at ``max_intervals``), against ``tol``, the relative
-    tolerance of :func:`mesh_tolerance`. ``passed`` False where the change is below ``tol`` by
-    ``mesh_atol`` alone and the next doubling could not confirm it."""
+    tolerance of :func:`mesh_tolerance`, with the refinement's verdict ``passed``: False also
+    where the change is below ``tol`` by ``mesh_atol`` alone and the next doubling could not
+    confirm it."""
     ran = math.isfinite(change)
     lo, hi = sorted((intervals, against))
-    ok = (abs(change) < tol) if ran else False
     note = f"relative change of the objective from N = {lo} to {hi}"
-    if ok and passed is False:
-        ok, note = False, note + " (within mesh_atol only, not confirmed on twice the intervals)"
-    return Check("mesh", abs(change) if ran else math.nan, tol, ok, "-", note)
+    if ran and abs(change) < tol and not passed:
+        note += " (within mesh_atol only, not confirmed on twice the intervals)"
+    return Check("mesh", abs(change) if ran else math.nan, tol, bool(passed), "-", note)
 
 
 def regularization_check(change: float, tol: float) -> Check:

@@ -13,7 +13,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -114,6 +114,18 @@ def _solve_with_backoff(
         res.solve_time += t
         res.iterations += it
     return res, backoff
+
+
+class MeshVerdict(NamedTuple):
+    """What the mesh check decided: the mesh to report, its relative ``change`` from the mesh
+    ``against``, the largest change that passes there (``tol``: :func:`mesh_tolerance`) and
+    whether it passed (a pass by ``mesh_atol`` alone also needs the next pair: :meth:`Optimizer._passes`)."""
+
+    mesh: MeshSolve
+    change: float
+    against: int
+    tol: float
+    passed: bool
 
 
 def _ipopt_status(res: NLPResult) -> str:
@@ -324,16 +336,12 @@ class Optimizer:
                 res.iterations += t.iterations
         return MeshSolve(main.nlp.N, res, backoff)
 
-    def _refine(
-        self, f: dict, limits: Limits, coarse: MeshSolve, warm: Solution | None
-    ) -> tuple[MeshSolve, float, int, bool]:
+    def _refine(self, f: dict, limits: Limits, coarse: MeshSolve, warm: Solution | None) -> MeshVerdict:
         """Re-solve on twice the intervals until the objective changes by less than ``mesh_tol``
         (or ``mesh_atol`` absolute: :meth:`_tolerance`).
 
-        Returns the mesh to report, its mesh change, the mesh that change was measured against
-        and whether it passed: the coarser mesh of the pair that passed (against twice its
-        intervals), or, where ``max_intervals`` stops the refinement first, the finest mesh
-        solved (against half).
+        Reports the coarser mesh of the pair that passed (against twice its intervals), or,
+        where ``max_intervals`` stops the refinement first, the finest mesh solved (against half).
         A pass by ``mesh_atol`` alone counts once the next doubling passes too (:meth:`_passes`).
         """
         finest = self.problem.solver.finest
@@ -343,19 +351,20 @@ class Optimizer:
             if found is not None:
                 return found
         change, against, pending = math.nan, 2 * coarse.intervals, False
+        tol = self.problem.solver.mesh_tol
         while True:
             n_fine = 2 * coarse.intervals
             if n_fine > finest:
                 f["notes"].append(f"mesh not refined beyond N = {coarse.intervals} ([solver] max_intervals = {finest})")
-                return coarse, change, against, False
+                return MeshVerdict(coarse, change, against, tol, False)
             fine = self._solve_on(n_fine, limits, coarse, warm)
             f["meshes"][n_fine] = fine
             if not fine.result.success:
                 f["notes"].append(f"re-solve on {n_fine} intervals: {fine.result.return_status}")
-                return coarse, math.nan, n_fine, False
+                return MeshVerdict(coarse, math.nan, n_fine, self.problem.solver.mesh_tol, False)
             change, tol = self._mesh_change(coarse, fine)
             if self._passes(change, tol, pending):
-                return coarse, change, n_fine, True
+                return MeshVerdict(coarse, change, n_fine, tol, True)
             pending = abs(change) < tol
             f["notes"].append(f"N = {coarse.intervals}: mesh change {change:.2e} "
                               f"{'within mesh_atol only' if pending else f'above {tol:g}'}; refined to {n_fine}")  # fmt: skip
@@ -382,9 +391,7 @@ class Optimizer:
         CT from N = 100 to 200 and then gained 44% on N = 400."""
         return abs(change) < tol and (confirming or abs(change) < self.problem.solver.mesh_tol)
 
-    def _refine_from_half(
-        self, f: dict, limits: Limits, mesh: MeshSolve, warm: Solution | None
-    ) -> tuple[MeshSolve, float, int, bool] | None:
+    def _refine_from_half(self, f: dict, limits: Limits, mesh: MeshSolve, warm: Solution | None) -> MeshVerdict | None:
         """``[solver] mesh_estimate = "half"``: judge each mesh by the objective's change from half
         its intervals (a solve on N/2 costs about a fifth of one on 2N), doubling until a mesh
         passes, and report that mesh: the finer of the pair. Where the error falls as 1/N^p with
@@ -406,10 +413,10 @@ class Optimizer:
             change, tol = self._mesh_change(coarse, fine)
             n_next = 2 * fine.intervals
             if self._passes(change, tol, pending):
-                return fine, change, coarse.intervals, True
+                return MeshVerdict(fine, change, coarse.intervals, tol, True)
             if n_next > finest:
                 f["notes"].append(f"mesh not refined beyond N = {fine.intervals} ([solver] max_intervals = {finest})")
-                return fine, change, coarse.intervals, False
+                return MeshVerdict(fine, change, coarse.intervals, tol, False)
             pending = abs(change) < tol
             f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} "
                               f"{'within mesh_atol only' if pending else f'above {tol:g}'}; refined to {n_next}")  # fmt: skip
@@ -417,7 +424,7 @@ class Optimizer:
             f["meshes"][n_next] = nxt
             if not nxt.result.success:
                 f["notes"].append(f"re-solve on {n_next} intervals: {nxt.result.return_status}")
-                return fine, math.nan, n_next, False
+                return MeshVerdict(fine, math.nan, n_next, self.problem.solver.mesh_tol, False)
             coarse, fine = fine, nxt
 
     def _solve_on(self, intervals: int, limits: Limits, coarse: MeshSolve, warm: Solution | None) -> MeshSolve:
@@ -486,9 +493,9 @@ class Optimizer:
                 f["message"] = self._floor_message(limits, baseline)
 
         step("verify")
-        change, against, passed = math.nan, 2 * mesh.intervals, False
+        change, against, tol, passed = math.nan, 2 * mesh.intervals, self.problem.solver.mesh_tol, False
         if status == "optimal" and self.mesh_check:
-            mesh, change, against, passed = self._refine(f, limits, mesh, warm)
+            mesh, change, against, tol, passed = self._refine(f, limits, mesh, warm)
         tr = self.transcribed(mesh.intervals)
         res = mesh.result
         f.update(intervals=mesh.intervals, ipopt_status=res.return_status, iterations=res.iterations,
@@ -505,10 +512,6 @@ class Optimizer:
             if self.mesh_check:
                 f["mesh_change"] = change
                 pair = sorted((mesh.intervals, against))
-                tol = self.problem.solver.mesh_tol
-                if math.isfinite(change):  # relative to the coarser mesh's objective
-                    tol = self._tolerance(objective_of(self.transcribed(pair[0]).nlp, f["meshes"][pair[0]].result.w,
-                                                       self.objective))  # fmt: skip
                 f["converged"] = bool(passed)
                 checks.append(mesh_check(change, tol, mesh.intervals, against, passed))
                 reg = _regularization_change(tr, mesh, limits, self.floor, self.objective)
