@@ -65,20 +65,20 @@ def check_front(name: str, factor: int, largest: int) -> pd.DataFrame:
     values = tuple(float(v) for v in meta["limits"])  # exact: the CSV's text need not read back to the bit
     if len(values) != len(committed):
         raise SystemExit(f"{name}: pareto.json lists {len(values)} limits, pareto.csv has {len(committed)} rows")
-    references: list[dict] = []
+    references: dict[int, dict] = {}
 
-    def reference(opt: Optimizer, sol: Solution) -> None:
+    def reference(i: int, opt: Optimizer, sol: Solution) -> None:
         out = {"reference_n": math.nan, "reference_status": "", "reference_ct": math.nan, "error": math.nan,
                "error_abs": math.nan, "left_basin": False, "retried": False}  # fmt: skip
         if sol.status in VERIFIED and sol.intervals in sol.meshes:
             out.update(_reference(opt, sol.limits, sol.meshes[sol.intervals], factor, largest))
-        references.append(out)
+        references[i] = out  # a point the chain's backward pass re-solves is seen again
 
     chain = Chain(spec, meta["channel"], values, mesh_check=bool(meta.get("mesh_check", True)))
     rows = run_chain(chain, on_solution=reference)
     solver = Problem.from_dict(spec).solver
     out = []
-    for row, ref, (_, old) in zip(rows, references, committed.iterrows(), strict=True):
+    for row, ref, (_, old) in zip(rows, (references[i] for i in range(len(rows))), committed.iterrows(), strict=True):
         out.append({"problem": name, "limit": row["limit"], "status": row["status"],
                     "committed_status": old.status, "intervals": row["intervals"], "ct": row["ct"],
                     "committed_ct": old.ct, "reproduced": bool(np.isclose(row["ct"], old.ct, rtol=1e-9, atol=0.0)),

@@ -209,8 +209,8 @@ def test_a_chain_hands_each_point_on_and_a_finer_mesh_holds_its_cycle(problem):
 
     chain = Chain(spec=problem.replace(intervals=24).to_dict(), channel="heave", limits=(3.0, 2.6))
     seen = []
-    rows = run_chain(chain, on_solution=lambda opt, sol: seen.append((opt, sol)))
-    assert [sol.ct for _, sol in seen] == [row["ct"] for row in rows]
+    rows = run_chain(chain, on_solution=lambda i, opt, sol: seen.append((opt, sol)))
+    assert [sol.ct for _, sol in seen] == [row["ct"] for row in rows]  # a monotone chain: no re-solve
     assert [sol.limits.heave_accel for _, sol in seen] == [3.0, 2.6]
     for opt, sol in seen:
         assert sol.status == "optimal", sol.message
@@ -219,3 +219,96 @@ def test_a_chain_hands_each_point_on_and_a_finer_mesh_holds_its_cycle(problem):
         assert fine.result.success and fine.intervals == 2 * sol.intervals
         ct_fine = objective_of(opt.transcribed(fine.intervals).nlp, fine.result.w, "ct")
         assert ct_fine >= sol.ct - 1e-6 * abs(sol.ct), (ct_fine, sol.ct)
+
+
+def _rows(*values, status="optimal"):
+    """Chain rows, loose to tight, with these CTs (NaN: a point without numbers)."""
+    return [{"limit": 3.0 - 0.1 * i, "ct": v, "status": status if math.isfinite(v) else "failed", "message": "",
+             "beaten_by": math.nan} for i, v in enumerate(values)]  # fmt: skip
+
+
+def test_beaten_by_names_the_best_tighter_point_beyond_both_tolerances():
+    """A tighter limit's cycle meets the looser limit too, so the front can only rise as the limit
+    loosens; a dip deeper than both points' mesh tolerances (1e-3 relative, 1e-4 absolute: here
+    2e-3 of CT ~1) is a point the continuation left on a worse local optimum."""
+    from foilopt.studies.chains import beaten_by
+
+    assert beaten_by(_rows(1.0, 0.9, 0.8), "ct", 1e-3, 1e-4) == [None, None, None]
+    assert beaten_by(_rows(0.9, 1.0, 0.95), "ct", 1e-3, 1e-4) == [1, None, None]  # the best tighter one
+    assert beaten_by(_rows(1.0, 1.0019, 0.5), "ct", 1e-3, 1e-4) == [None, None, None]  # within 2e-3
+    assert beaten_by(_rows(1.0, 1.0021, 0.5), "ct", 1e-3, 1e-4) == [1, None, None]
+    assert beaten_by(_rows(0.01, 0.0103, 0.0), "ct", 1e-3, 1e-4) == [1, None, None]  # 3e-4 > 2 x 1e-4
+    assert beaten_by(_rows(0.01, 0.0101, 0.0), "ct", 1e-3, 1e-4) == [None, None, None]
+    assert beaten_by(_rows(math.nan, 0.5, math.nan), "ct", 1e-3, 1e-4) == [1, None, None]  # a failure, a cycle after
+    rows = _rows(0.5, 0.9)
+    rows[1]["status"] = "infeasible"  # no numbers: beats nothing
+    assert beaten_by(rows, "ct", 1e-3, 1e-4) == [None, None]
+
+
+def test_a_beaten_point_loses_optimal_and_infeasible():
+    from foilopt.studies.chains import flag_beaten
+
+    rows = _rows(0.9, math.nan, 1.0, 0.95)
+    rows[1]["status"], rows[1]["message"] = "infeasible", "below the smallest peak"
+    out = flag_beaten(rows, "ct", "m/s^2", 1e-3, 1e-4)
+    assert [r["status"] for r in out] == ["unconverged", "failed", "optimal", "optimal"]
+    assert [r["beaten_by"] for r in out[:2]] == [2.8, 2.8] and all(math.isnan(r["beaten_by"]) for r in out[2:])
+    assert "tighter limit 2.8 m/s^2" in out[0]["message"] and out[1]["message"].endswith("below the smallest peak")
+    assert flag_beaten(out, "ct", "m/s^2", 1e-3, 1e-4) == out  # flagged once
+
+
+@pytest.fixture(scope="module")
+def failing_first(problem):
+    """A chain of two points whose looser point's forward solve is made to fail."""
+    from foilopt.studies.chains import Chain
+
+    return Chain(spec=problem.replace(intervals=24).to_dict(), channel="heave", limits=(3.0, 2.6))
+
+
+def _fail_on(monkeypatch, calls):
+    """``Optimizer.solve`` failing on the calls numbered in ``calls`` (from 0), solving otherwise."""
+    from foilopt.ocp.solution import Solution
+    from foilopt.ocp.solve import Optimizer
+
+    real, count = Optimizer.solve, [0]
+
+    def solve(self, limits=None, warm=None, **kw):
+        n, count[0] = count[0], count[0] + 1
+        if n in calls:
+            return Solution(status="failed", message="made to fail", problem=self.problem, limits=limits)
+        return real(self, limits, warm, **kw)
+
+    monkeypatch.setattr(Optimizer, "solve", solve)
+    return count
+
+
+def test_the_backward_pass_re_solves_a_beaten_point_from_the_tighter_cycle(failing_first, monkeypatch, tmp_path):
+    """The looser point fails forward; the tighter one then starts cold and succeeds; going back,
+    the looser point is re-solved from the tighter cycle, which meets its limit, so it reaches at
+    least that CT. A rerun takes both, the re-solve included, from the cache."""
+    from foilopt.studies.chains import run_chain
+
+    count = _fail_on(monkeypatch, {0})
+    seen = []
+    rows = run_chain(failing_first, cache_dir=str(tmp_path), on_solution=lambda i, opt, sol: seen.append((i, sol)))
+    assert count[0] == 3
+    assert [r["status"] for r in rows] == ["optimal", "optimal"], rows[0]["message"]
+    assert rows[0]["restarted_from"] == 2.6 and math.isnan(rows[1]["restarted_from"])
+    assert all(math.isnan(r["beaten_by"]) for r in rows)
+    assert rows[0]["ct"] >= rows[1]["ct"] - 1e-6
+    assert [(i, sol.status) for i, sol in seen] == [(0, "failed"), (1, "optimal"), (0, "optimal")]  # replaced
+    assert seen[2][1].ct == rows[0]["ct"]
+    count[0] = 100  # solve nothing more
+    rerun = pd.DataFrame(run_chain(failing_first, cache_dir=str(tmp_path)))
+    assert rerun.to_csv() == pd.DataFrame(rows).to_csv()  # (the cache keeps an empty "confirmed" as NaN)
+    assert count[0] == 100
+
+
+def test_a_point_the_re_solve_cannot_mend_is_flagged(failing_first, monkeypatch):
+    from foilopt.studies.chains import run_chain
+
+    _fail_on(monkeypatch, {0, 2})
+    rows = run_chain(failing_first)
+    assert [r["status"] for r in rows] == ["failed", "optimal"]
+    assert rows[0]["beaten_by"] == 2.6 and math.isnan(rows[0]["restarted_from"])
+    assert "re-solved from its cycle: failed" in rows[0]["message"]

@@ -1,5 +1,6 @@
 """Continuation chains: a list of limits solved loose to tight, each point warm-started from its
-neighbour, each finished point cached (:mod:`foilopt.io.cache`).
+neighbour, each finished point cached (:mod:`foilopt.io.cache`); then a backward pass
+(:func:`beaten_by`): a point that a tighter one beats is re-solved from that point's cycle.
 
 A chain is described by numbers only (the problem as a dict, the limit values), so it can be
 shipped to any worker (:mod:`foilopt.studies.parallel`): each worker rebuilds its NLPs from the
@@ -20,9 +21,9 @@ from foilopt.io.cache import PointCache, cache_key
 from foilopt.io.results import remove_stale_temporaries
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import reference_of
-from foilopt.model.limits import Limits, resolve_limits, with_limits
+from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
-from foilopt.ocp.solution import MeshSolve, Solution
+from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer
 from foilopt.progress import bar
 from foilopt.studies.parallel import run_tasks
@@ -32,8 +33,12 @@ from foilopt.studies.swept import limit_name, reference_peak, swept
 FRONT_COLUMNS = (
     "limit", "limit_ratio", "status", "ct", "cp", "efficiency", "intervals", "achieved_strouhal", "peak_heave_force",
     "peak_pitch_torque", "baseline_profile", "baseline_beta", "baseline_scale", "baseline_ct", "baseline_efficiency", "gain", "ct_panel", "efficiency_panel", "baseline_ct_panel",
-    "gain_panel", "confirmed", "slope", "converged", "mesh_change", "iterations", "solve_time", "solver", "attempts", "message",
+    "gain_panel", "confirmed", "slope", "converged", "mesh_change", "iterations", "solve_time", "solver", "attempts",
+    "restarted_from", "beaten_by", "message",
 )  # fmt: skip
+#: Statuses a point that a tighter one beats (:func:`beaten_by`) takes: it is not the best cycle under its
+#: own limits, and a limit that a tighter point's cycle meets is not infeasible.
+BEATEN_STATUS = {"optimal": "unconverged", "unconfirmed": "unconverged", "infeasible": "failed"}
 
 
 @dataclass(frozen=True)
@@ -105,6 +110,8 @@ def solution_row(sol: Solution, name: str, reference_peak: float, attempts: int)
         "solve_time": sol.solve_time,
         "solver": sol.solver,
         "attempts": attempts,
+        "restarted_from": math.nan,
+        "beaten_by": math.nan,
         "message": sol.message,
     }
 
@@ -137,15 +144,21 @@ def run_chain(
     chain: Chain,
     cache_dir: str | None = None,
     on_point: Callable[[dict], None] | None = None,
-    on_solution: Callable[[Optimizer, Solution], None] | None = None,
+    on_solution: Callable[[int, Optimizer, Solution], None] | None = None,
 ) -> list[dict]:
-    """Solve a chain point by point, warm-starting each from the last optimum.
+    """Solve a chain point by point, warm-starting each from the last optimum; then go back
+    over it, tight to loose, re-solving each point that a tighter one beats from that point's cycle
+    (:func:`beaten_by`).
 
     A point whose warm start fails is retried cold (inside :meth:`Optimizer.solve`); one that
     still fails is recorded with its status and reason and the chain goes on from the last
-    optimum. Finished points are cached under ``cache_dir`` and skipped on a rerun. This is the
+    optimum. The backward re-solve replaces a point where it beats it (``restarted_from`` is then
+    the tighter limit); a point still beaten after it is flagged (:func:`flag_beaten`). Finished
+    points, re-solves included, are cached under ``cache_dir`` and skipped on a rerun. This is the
     function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
-    each point solved here (not taken from the cache) with its optimizer, before the next.
+    each point solved here (not taken from the cache) that goes into the table, with its index
+    and optimizer: a point the backward pass replaces is seen twice, the second time replacing the
+    first.
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
     name = limit_name(chain.channel)
@@ -155,31 +168,133 @@ def run_chain(
     limits = resolve_limits(problem, reference_of(problem))
     cache = PointCache(cache_dir)
     opt: Optimizer | None = None  # built on the first point not in the cache
-    last: Solution | None = None
-    rows = []
-    for i, value in enumerate(chain.limits):
-        key = chain.point_key(i)
-        point_limits = limits.with_(**{name: float(value)})
+    tags = dict(chain.tags)
+
+    def point(
+        i: int, key: str, warm: Solution | None, restarted_from: float = math.nan
+    ) -> tuple[dict, Solution | None]:
+        """Point ``i``'s row and what a neighbour warm-starts from, cached under ``key``."""
+        nonlocal opt
+        point_limits = limits.with_(**{name: float(chain.limits[i])})
         cached = cache.load(key)
         if cached is not None:
             row, arrays = cached
-            last = _warm_start_from(arrays, problem, point_limits) or last
-        else:
-            opt = opt or Optimizer(problem, mesh_check=chain.mesh_check)
-            sol = opt.solve(point_limits, warm=last, rescore=chain.rescore[i] if chain.rescore else None)
-            interrupt.check()  # an interrupted solve is neither cached nor reported
-            attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
-            row = solution_row(sol, name, ref_peak, attempts)
-            if on_solution:
-                on_solution(opt, sol)
-            if any(m.result.success for m in sol.meshes.values()):
-                last = sol
-            cache.save(key, row, _arrays(sol))
-        row = {**dict(chain.tags), **row}
+            return {**tags, **row}, _warm_start_from(arrays, problem, point_limits)
+        opt = opt or Optimizer(problem, mesh_check=chain.mesh_check)
+        sol = opt.solve(point_limits, warm=warm, rescore=chain.rescore[i] if chain.rescore else None)
+        interrupt.check()  # an interrupted solve is neither cached nor reported
+        attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
+        row = {**solution_row(sol, name, ref_peak, attempts), "restarted_from": restarted_from}
+        cache.save(key, row, _arrays(sol))
+        solved[key] = sol
+        return {**tags, **row}, _warm_start_from(_arrays(sol), problem, point_limits)  # numbers, not the whole solution
+
+    def seen(i: int, key: str) -> None:
+        sol = solved.pop(key, None)
+        if sol is not None and on_solution:
+            on_solution(i, opt, sol)  # type: ignore[arg-type]
+
+    solved: dict[str, Solution] = {}  # key -> the solution solved here (not cached before)
+    keys = [chain.point_key(i) for i in range(len(chain.limits))]
+    rows: list[dict] = []
+    warm_of: list[Solution | None] = []  # each point's cycle, to warm-start a re-solve from
+    last: Solution | None = None
+    for i in range(len(chain.limits)):
+        row, warm = point(i, keys[i], last)
+        last = warm or last
         rows.append(row)
+        warm_of.append(warm)
+        seen(i, keys[i])
         if on_point:
             on_point(row)
+
+    objective, tol, atol = objective_name(problem), problem.solver.mesh_tol, problem.solver.mesh_atol
+    for i in reversed(range(len(rows) - 1)):  # the points after i are final
+        j = beaten_by(rows, objective, tol, atol)[i]
+        if j is None:
+            continue
+        note = ""
+        if warm_of[j] is not None:
+            key = cache_key({"point": keys[i], "restarted_from": keys[j]})
+            row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
+            if _beats(row, rows[i], objective, tol, atol):
+                rows[i], warm_of[i], keys[i] = row, warm, key
+                seen(i, key)
+            reached = _value(row, objective)
+            note = f"re-solved from its cycle: {row['status']}" + (f", {objective} = {reached:.6g}"
+                                                                   if math.isfinite(reached) else "")  # fmt: skip
+            j = beaten_by(rows, objective, tol, atol)[i]
+        if j is not None:
+            rows[i] = flag_beaten_row(rows[i], rows[j], objective, LIMIT_UNITS[name], note)
     return rows
+
+
+def objective_name(problem: Problem) -> str:
+    """The row column a problem maximises: "ct" or "efficiency"."""
+    return "ct" if problem.objective.maximize == "thrust" else "efficiency"
+
+
+def _value(row: dict, objective: str) -> float:
+    """The row's objective where its status reports numbers, else NaN."""
+    return float(row[objective]) if row["status"] in WITH_NUMBERS else math.nan
+
+
+def _beats(a: dict, b: dict, objective: str, mesh_tol: float, mesh_atol: float) -> bool:
+    """Whether row ``a``'s objective is above row ``b``'s by more than both points' mesh
+    tolerances together (each :func:`foilopt.ocp.quality.mesh_tolerance`, in absolute terms), or
+    ``a`` has one and ``b`` none: more than the two points' mesh errors and the anti-chattering
+    penalty's effect, each within its tolerance, can explain."""
+    va, vb = _value(a, objective), _value(b, objective)
+    if not math.isfinite(va):
+        return False
+    if not math.isfinite(vb):
+        return True
+    tol = lambda v: max(mesh_tol * abs(v), mesh_atol)  # noqa: E731
+    return va - vb > tol(va) + tol(vb)
+
+
+def beaten_by(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: float) -> list[int | None]:
+    """For each row of a chain or front (loose to tight), the index of the tighter point with the
+    best objective where it beats this one (:func:`_beats`), else None.
+
+    Every swept limit is an upper bound, so a tighter point's cycle meets the looser limit too,
+    and the optimum can only grow as the limit loosens. A point that a tighter one beats is a
+    local optimum the continuation did not leave (free-st04's point at 0.118 m/s^2, CT 0.064 on
+    N = 400, below the tighter point's 0.071 on that mesh: re-solved from it, 0.086), or a
+    failure where a cycle exists.
+    """
+    out: list[int | None] = [None] * len(rows)
+    best: int | None = None
+    for i in reversed(range(len(rows))):
+        if best is not None and _beats(rows[best], rows[i], objective, mesh_tol, mesh_atol):
+            out[i] = best
+        v = _value(rows[i], objective)
+        if math.isfinite(v) and (best is None or v > _value(rows[best], objective)):
+            best = i
+    return out
+
+
+def flag_beaten_row(row: dict, by: dict, objective: str, unit: str, note: str = "") -> dict:
+    """``row`` flagged as beaten by the tighter point ``by`` (limits in ``unit``): status
+    :data:`BEATEN_STATUS`, ``beaten_by`` its limit, the message saying so (and ``note``) before
+    the old one."""
+    value, theirs = _value(row, objective), _value(by, objective)
+    what = f"{objective} = {value:.6g}" if math.isfinite(value) else "no cycle"
+    text = (f"the point at the tighter limit {by['limit']:.6g} {unit} reaches {objective} = {theirs:.6g} against this "
+            f"point's {what}, more than both points' mesh tolerances: its cycle meets this limit too, so this is "
+            f"not the best cycle under it{'; ' + note if note else ''}")  # fmt: skip
+    message = f"{text}; {row['message']}" if row.get("message") else text
+    return {**row, "status": BEATEN_STATUS.get(row["status"], row["status"]), "beaten_by": by["limit"],
+            "message": message}  # fmt: skip
+
+
+def flag_beaten(rows: list[dict], objective: str, unit: str, mesh_tol: float, mesh_atol: float) -> list[dict]:
+    """Every row a tighter one beats (:func:`beaten_by`) and not flagged yet, flagged
+    (:func:`flag_beaten_row`): the front of several chains, whose points could be re-solved only
+    within their own chain."""
+    by = beaten_by(rows, objective, mesh_tol, mesh_atol)
+    return [flag_beaten_row(r, rows[j], objective, unit) if j is not None and not math.isfinite(r["beaten_by"]) else r
+            for r, j in zip(rows, by, strict=True)]  # fmt: skip
 
 
 def run_chains(

@@ -18,8 +18,8 @@ from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.solve import min_peak_cycle
-from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains, split
-from foilopt.studies.swept import SWEPT, reference_peak, swept
+from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, objective_name, run_chains, split
+from foilopt.studies.swept import SWEPT, axis_label, reference_peak, swept
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -70,7 +70,7 @@ def pareto(
     show_progress: bool = False,
     panel_every: int | None = None,
 ) -> pd.DataFrame:
-    """The front of optimal CT against one acceleration limit, traced loose to tight.
+    """The front of optimal CT against one acceleration limit, traced loose to tight and back.
 
     Parameters
     ----------
@@ -108,7 +108,12 @@ def pareto(
         One row per limit, loose to tight: ``limit, limit_ratio, ct, cp, efficiency,
         status, iterations, solve_time, baseline_beta, baseline_ct, gain, slope`` (dCT/dlimit
         from the multiplier), ``converged``, ``mesh_change``, ``solver`` (which made the point),
-        ``attempts``, ``reason`` and ``smallest_limit`` (NaN when ``limits`` are given).
+        ``attempts``, ``restarted_from`` (the tighter limit a point was re-solved from going
+        back over the front), ``beaten_by`` (the tighter limit whose point still beats it),
+        ``message`` and ``smallest_limit`` (NaN when ``limits`` are given): every column of
+        :data:`foilopt.studies.chains.FRONT_COLUMNS`. Traced loose to tight, then back, tight to
+        loose: a point that a tighter one beats is re-solved from that point's cycle
+        (:func:`foilopt.studies.chains.run_chain`).
     """
     check_problem(problem, studies=("pareto",))
     if problem.objective.maximize != "thrust":
@@ -141,6 +146,9 @@ def pareto(
         start += len(chunk)
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
                       label=f"pareto {problem.name}")  # fmt: skip
+    if len(chains) > 1:  # each chain went back over its own points only
+        rows = flag_beaten(rows, objective_name(problem), axis_label(channel)[1], problem.solver.mesh_tol,
+                           problem.solver.mesh_atol)  # fmt: skip
     df = pd.DataFrame(rows, columns=list(FRONT_COLUMNS))
     df["smallest_limit"] = smallest
     return df
