@@ -258,6 +258,72 @@ def test_a_pass_by_mesh_atol_is_not_confirmed_across_a_failing_pair(monkeypatch,
     assert passed and change == 6e-3
 
 
+def _refine_with_objectives(monkeypatch, solved, resolved, estimate="half", n0=16):
+    """``Optimizer._refine`` from N = ``n0`` up to ``max_intervals`` = 32, each mesh's solve
+    scripted to reach the objective ``solved[N]``, and a re-solve of N from another mesh's cycle
+    ``resolved[N]``."""
+    from types import SimpleNamespace
+
+    from foilopt.ocp import solve
+    from foilopt.ocp.solution import MeshSolve
+
+    p = foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": n0, "max_intervals": 32,
+                                                        "mesh_estimate": estimate}})  # fmt: skip
+    opt = solve.Optimizer(p)
+
+    def mesh(n, value):  # the "cycle" is its objective
+        return MeshSolve(n, SimpleNamespace(success=True, return_status="Solve_Succeeded", w=value, iterations=10,
+                                            solve_time=0.1), {})  # fmt: skip
+
+    monkeypatch.setattr(opt, "transcribed", lambda n: SimpleNamespace(nlp=SimpleNamespace(N=n)))
+    monkeypatch.setattr(solve, "objective_of", lambda nlp, w, objective: w)
+    monkeypatch.setattr(opt, "_solve_on", lambda n, *args: mesh(n, solved[n]))
+    monkeypatch.setattr(opt, "solve_from_coarse", lambda n, limits, coarse: mesh(n, resolved[n]))
+    f = {"meshes": {}, "notes": []}
+    return opt._refine(f, None, mesh(n0, solved[n0]), None), f["notes"]
+
+
+@pytest.mark.parametrize("estimate", ["half", "double"])
+def test_a_pair_on_two_local_optima_at_max_intervals_is_judged_on_one(monkeypatch, estimate):
+    """At max_intervals the failed pair's worse mesh is re-solved from the better one's cycle: the
+    two meshes had found two local optima (free-st04's 0.064 on N = 200, 0.086 on N = 400)."""
+    n0 = 16 if estimate == "half" else 8  # the pair at the cap: (16, 32)
+    solved = {8: 0.0635, 16: 0.0640, 32: 0.0856}
+    (mesh, change, against, _, passed), notes = _refine_with_objectives(
+        monkeypatch, solved, {16: 0.08556}, estimate, n0
+    )
+    assert passed and mesh.intervals == 32 and against == 16 and change == pytest.approx(0.0856 / 0.08556 - 1)
+    assert any("N = 16 re-solved from the N = 32 cycle: ct 0.064 -> 0.08556" in n for n in notes), notes
+    # the same optimum again (within the tolerance, mesh_atol = 1e-4 here): the pair stands, unconverged
+    (mesh, change, _, _, passed), notes = _refine_with_objectives(monkeypatch, solved, {16: 0.06405}, estimate, n0)
+    assert not passed and change == pytest.approx(0.0856 / 0.064 - 1) and not any("re-solved" in n for n in notes)
+    # another optimum, still too far: unconverged, on the re-solved pair
+    (mesh, change, _, _, passed), _ = _refine_with_objectives(monkeypatch, solved, {16: 0.08}, estimate, n0)
+    assert not passed and change == pytest.approx(0.0856 / 0.08 - 1)
+    # the finer mesh the worse one: it is re-solved from the coarser cycle, and reported, every solve counted
+    solved = {8: 0.0899, 16: 0.0900, 32: 0.060}
+    (mesh, change, _, _, passed), _ = _refine_with_objectives(monkeypatch, solved, {32: 0.09004}, estimate, n0)
+    assert passed and mesh.intervals == 32 and mesh.result.w == 0.09004 and mesh.result.iterations == 20
+
+
+def test_a_coarse_objective_of_exactly_zero_fails_the_pair_instead_of_dividing_by_it(monkeypatch, half_problem):
+    from types import SimpleNamespace
+
+    from foilopt.ocp import solve
+    from foilopt.ocp.solution import MeshSolve
+
+    opt = solve.Optimizer(half_problem)
+    monkeypatch.setattr(opt, "transcribed", lambda n: SimpleNamespace(nlp=SimpleNamespace(N=n)))
+    values = {8: 0.0, 16: 0.02}
+    monkeypatch.setattr(solve, "objective_of", lambda nlp, w, objective: values[nlp.N])
+    coarse, fine = MeshSolve(8, SimpleNamespace(w=None), {}), MeshSolve(16, SimpleNamespace(w=None), {})
+    change, tol = opt._mesh_change(coarse, fine)
+    assert change == math.inf and tol == math.inf and not opt._passes(change, tol, confirming=True)
+    values[16] = 0.0
+    change, tol = opt._mesh_change(coarse, fine)
+    assert change == 0.0 and opt._passes(change, tol, confirming=False)  # the same objective on both meshes
+
+
 def test_without_the_mesh_check_convergence_is_unknown(coarse_problem):
     s = foilopt.optimize(coarse_problem, mesh_check=False)
     assert s.status == "optimal" and s.converged is None and math.isnan(s.mesh_change)

@@ -240,6 +240,11 @@ def mesh_tolerance(reference: float, tol: float, atol: float) -> float:
     return max(tol, atol / abs(reference)) if reference != 0 else math.inf
 
 
+def mesh_tolerance_abs(value: float, tol: float, atol: float) -> float:
+    """:func:`mesh_tolerance` in the objective's own units at ``value``: ``max(tol |value|, atol)``."""
+    return max(tol * abs(value), atol)
+
+
 def mesh_check(change: float, tol: float, intervals: int, against: int, passed: bool) -> Check:
     """The mesh check: the objective's relative change between ``intervals`` and ``against``
     (half as many with ``[solver] mesh_estimate = "half"``; twice as many with ``"double"``, or

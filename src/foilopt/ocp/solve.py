@@ -37,6 +37,7 @@ from foilopt.ocp.quality import (
     limit_values,
     mesh_check,
     mesh_tolerance,
+    mesh_tolerance_abs,
     regularization_check,
 )  # fmt: skip
 from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
@@ -221,8 +222,9 @@ class Optimizer:
         Check every optimum's mesh against N/2 (or 2N: ``[solver] mesh_estimate``), refining
         (up to ``[solver] max_intervals``) until the objective changes by less than ``[solver]
         mesh_tol`` (relative), or by less than ``mesh_atol`` (absolute) on two successive pairs of
-        meshes (:meth:`_passes`), and once without the anti-chattering penalty. Without it
-        ``converged`` is None (unknown).
+        meshes (:meth:`_passes`), and once without the anti-chattering penalty. A pair failing at
+        ``max_intervals`` is judged again with its worse mesh re-solved from the better one's
+        cycle (:meth:`_same_optimum`). Without it ``converged`` is None (unknown).
 
     Raises
     ------
@@ -355,6 +357,11 @@ class Optimizer:
         while True:
             n_fine = 2 * coarse.intervals
             if n_fine > finest:
+                if against < coarse.intervals and math.isfinite(change):  # the pair (N/2, N) failed
+                    half, coarse = self._same_optimum(f, limits, f["meshes"][against], coarse)
+                    change, tol = self._mesh_change(half, coarse)
+                    if self._passes(change, tol, confirming=False):
+                        return MeshVerdict(coarse, change, against, tol, True)
                 f["notes"].append(f"mesh not refined beyond N = {coarse.intervals} ([solver] max_intervals = {finest})")
                 return MeshVerdict(coarse, change, against, tol, False)
             fine = self._solve_on(n_fine, limits, coarse, warm)
@@ -373,9 +380,12 @@ class Optimizer:
     def _mesh_change(self, coarse: MeshSolve, fine: MeshSolve) -> tuple[float, float]:
         """The objective's relative change from the ``coarse`` mesh's solution to the ``fine`` one's,
         and the largest that passes (:func:`mesh_tolerance`: ``mesh_tol``, or ``mesh_atol`` in
-        absolute terms)."""
+        absolute terms). From a coarse objective of exactly zero no relative change exists: an
+        infinite one (zero if the fine one is zero too), which fails, and the next pair decides."""
         fine_value = objective_of(self.transcribed(fine.intervals).nlp, fine.result.w, self.objective)
         coarse_value = objective_of(self.transcribed(coarse.intervals).nlp, coarse.result.w, self.objective)
+        if coarse_value == 0:
+            return (math.copysign(math.inf, fine_value) if fine_value else 0.0), math.inf
         return fine_value / coarse_value - 1, self._tolerance(coarse_value)
 
     def _tolerance(self, reference: float) -> float:
@@ -415,6 +425,11 @@ class Optimizer:
             if self._passes(change, tol, pending):
                 return MeshVerdict(fine, change, coarse.intervals, tol, True)
             if n_next > finest:
+                if math.isfinite(change):
+                    coarse, fine = self._same_optimum(f, limits, coarse, fine)
+                    change, tol = self._mesh_change(coarse, fine)
+                    if self._passes(change, tol, confirming=False):
+                        return MeshVerdict(fine, change, coarse.intervals, tol, True)
                 f["notes"].append(f"mesh not refined beyond N = {fine.intervals} ([solver] max_intervals = {finest})")
                 return MeshVerdict(fine, change, coarse.intervals, tol, False)
             pending = abs(change) < tol
@@ -426,6 +441,32 @@ class Optimizer:
                 f["notes"].append(f"re-solve on {n_next} intervals: {nxt.result.return_status}")
                 return MeshVerdict(fine, math.nan, n_next, self.problem.solver.mesh_tol, False)
             coarse, fine = fine, nxt
+
+    def _same_optimum(self, f: dict, limits: Limits, coarse: MeshSolve, fine: MeshSolve) -> tuple[MeshSolve, MeshSolve]:
+        """The pair ``coarse``, ``fine`` that failed the mesh check at ``max_intervals``, with the
+        worse of the two re-solved from the better one's cycle where that beats it by more than
+        the mesh tolerance (:func:`mesh_tolerance_abs`).
+
+        The two meshes can hold different local optima, each started from its own neighbour's:
+        the change between them then measures the gap between the optima, not the mesh's error.
+        free-st04's point at 0.118 m/s^2 has CT 0.064 on N = 200 and 0.086 on N = 400; N = 200
+        solved from the N = 400 cycle finds 0.0856 too. The re-solve then passes only by
+        ``mesh_tol`` (or ``mesh_atol`` where that allows more) without confirmation by the pair
+        before it, which judged the other optimum."""
+        value = lambda m: objective_of(self.transcribed(m.intervals).nlp, m.result.w, self.objective)  # noqa: E731
+        worse, better = (coarse, fine) if value(fine) > value(coarse) else (fine, coarse)
+        again = self.solve_from_coarse(worse.intervals, limits, better)
+        solver = self.problem.solver
+        if not again.result.success or value(again) - value(worse) <= mesh_tolerance_abs(
+            value(worse), solver.mesh_tol, solver.mesh_atol
+        ):
+            return coarse, fine
+        again.result.iterations += worse.result.iterations  # every solve of the reported mesh counts
+        again.result.solve_time += worse.result.solve_time
+        f["meshes"][again.intervals] = again
+        f["notes"].append(f"N = {worse.intervals} re-solved from the N = {better.intervals} cycle: "
+                          f"{self.objective} {value(worse):.6g} -> {value(again):.6g}")  # fmt: skip
+        return (again, fine) if worse is coarse else (coarse, again)
 
     def _solve_on(self, intervals: int, limits: Limits, coarse: MeshSolve, warm: Solution | None) -> MeshSolve:
         """Solve on ``intervals`` intervals: warm from the neighbouring point's solution on that

@@ -23,6 +23,7 @@ from foilopt.io.schema import Problem
 from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
+from foilopt.ocp.quality import mesh_tolerance_abs
 from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer
 from foilopt.progress import bar
@@ -241,7 +242,7 @@ def _value(row: dict, objective: str) -> float:
 
 def _beats(a: dict, b: dict, objective: str, mesh_tol: float, mesh_atol: float) -> bool:
     """Whether row ``a``'s objective is above row ``b``'s by more than both points' mesh
-    tolerances together (each :func:`foilopt.ocp.quality.mesh_tolerance`, in absolute terms), or
+    tolerances together (each :func:`foilopt.ocp.quality.mesh_tolerance_abs`), or
     ``a`` has one and ``b`` none: more than the two points' mesh errors and the anti-chattering
     penalty's effect, each within its tolerance, can explain."""
     va, vb = _value(a, objective), _value(b, objective)
@@ -249,8 +250,7 @@ def _beats(a: dict, b: dict, objective: str, mesh_tol: float, mesh_atol: float) 
         return False
     if not math.isfinite(vb):
         return True
-    tol = lambda v: max(mesh_tol * abs(v), mesh_atol)  # noqa: E731
-    return va - vb > tol(va) + tol(vb)
+    return va - vb > mesh_tolerance_abs(va, mesh_tol, mesh_atol) + mesh_tolerance_abs(vb, mesh_tol, mesh_atol)
 
 
 def beaten_by(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: float) -> list[int | None]:
