@@ -280,7 +280,7 @@ def _refine_with_objectives(monkeypatch, solved, resolved, estimate="half", n0=1
     monkeypatch.setattr(opt, "_solve_on", lambda n, *args: mesh(n, solved[n]))
     monkeypatch.setattr(opt, "solve_from_coarse", lambda n, limits, coarse: mesh(n, resolved[n]))
     f = {"meshes": {}, "notes": []}
-    return opt._refine(f, None, mesh(n0, solved[n0]), None), f["notes"]
+    return opt._refine(f, None, mesh(n0, solved[n0]), None), f
 
 
 @pytest.mark.parametrize("estimate", ["half", "double"])
@@ -289,21 +289,34 @@ def test_a_pair_on_two_local_optima_at_max_intervals_is_judged_on_one(monkeypatc
     two meshes had found two local optima (free-st04's 0.064 on N = 200, 0.086 on N = 400)."""
     n0 = 16 if estimate == "half" else 8  # the pair at the cap: (16, 32)
     solved = {8: 0.0635, 16: 0.0640, 32: 0.0856}
-    (mesh, change, against, _, passed), notes = _refine_with_objectives(
-        monkeypatch, solved, {16: 0.08556}, estimate, n0
-    )
+    (mesh, change, against, _, passed), f = _refine_with_objectives(monkeypatch, solved, {16: 0.08556}, estimate, n0)
     assert passed and mesh.intervals == 32 and against == 16 and change == pytest.approx(0.0856 / 0.08556 - 1)
-    assert any("N = 16 re-solved from the N = 32 cycle: ct 0.064 -> 0.08556" in n for n in notes), notes
+    assert any("N = 16 re-solved from the N = 32 cycle: ct 0.064 -> 0.08556" in n for n in f["notes"]), f["notes"]
+    assert f["meshes"][16].result.w == 0.08556  # the next point warm-starts from the re-solve
+    assert mesh.result.iterations == 10  # N = 16's re-solve is not the reported mesh's
     # the same optimum again (within the tolerance, mesh_atol = 1e-4 here): the pair stands, unconverged
-    (mesh, change, _, _, passed), notes = _refine_with_objectives(monkeypatch, solved, {16: 0.06405}, estimate, n0)
-    assert not passed and change == pytest.approx(0.0856 / 0.064 - 1) and not any("re-solved" in n for n in notes)
+    (mesh, change, _, _, passed), f = _refine_with_objectives(monkeypatch, solved, {16: 0.06405}, estimate, n0)
+    assert not passed and change == pytest.approx(0.0856 / 0.064 - 1) and not any("re-solved" in n for n in f["notes"])
+    assert f["meshes"][16].result.w == 0.064
     # another optimum, still too far: unconverged, on the re-solved pair
     (mesh, change, _, _, passed), _ = _refine_with_objectives(monkeypatch, solved, {16: 0.08}, estimate, n0)
     assert not passed and change == pytest.approx(0.0856 / 0.08 - 1)
     # the finer mesh the worse one: it is re-solved from the coarser cycle, and reported, every solve counted
     solved = {8: 0.0899, 16: 0.0900, 32: 0.060}
-    (mesh, change, _, _, passed), _ = _refine_with_objectives(monkeypatch, solved, {32: 0.09004}, estimate, n0)
-    assert passed and mesh.intervals == 32 and mesh.result.w == 0.09004 and mesh.result.iterations == 20
+    (mesh, change, _, _, passed), f = _refine_with_objectives(monkeypatch, solved, {32: 0.09004}, estimate, n0)
+    assert passed and mesh.intervals == 32 and mesh.result.w == 0.09004 and f["meshes"][32] is mesh
+    assert mesh.result.iterations == 20 and mesh.result.solve_time == pytest.approx(0.2)
+    # ... and where the re-solve does not beat it, the reported mesh still counts it
+    (mesh, change, _, _, passed), _ = _refine_with_objectives(monkeypatch, solved, {32: 0.060}, estimate, n0)
+    assert not passed and mesh.result.w == 0.060 and mesh.result.iterations == 20
+
+
+def test_a_pair_re_solved_at_max_intervals_passes_by_mesh_tol_only(monkeypatch):
+    """Near CT = 0 a change within mesh_atol but above mesh_tol needs a confirming pair, and the
+    pair before the re-solve judged the other optimum: the re-solved pair stays unconverged."""
+    solved = {8: 0.0059, 16: 0.0060, 32: 0.0150}
+    (mesh, change, _, tol, passed), _ = _refine_with_objectives(monkeypatch, solved, {16: 0.01495})
+    assert not passed and 1e-3 < change < tol  # within mesh_atol = 1e-4 (6.7e-3 relative here), unconfirmed
 
 
 def test_a_coarse_objective_of_exactly_zero_fails_the_pair_instead_of_dividing_by_it(monkeypatch, half_problem):

@@ -227,34 +227,79 @@ def _rows(*values, status="optimal"):
              "beaten_by": math.nan} for i, v in enumerate(values)]  # fmt: skip
 
 
-def test_beaten_by_names_the_best_tighter_point_beyond_both_tolerances():
+def test_a_point_a_tighter_one_beats_is_worth_re_solving_from_the_best_of_them():
     """A tighter limit's cycle meets the looser limit too, so the front can only rise as the limit
     loosens; a dip deeper than both points' mesh tolerances (1e-3 relative, 1e-4 absolute: here
-    2e-3 of CT ~1) is a point the continuation left on a worse local optimum."""
+    2e-3 of CT ~1) is a point the continuation may have left on a worse local optimum."""
+    from foilopt.studies.chains import worth_re_solving
+
+    assert worth_re_solving(_rows(1.0, 0.9, 0.8), "ct", 1e-3, 1e-4) == [None, None, None]
+    assert worth_re_solving(_rows(0.9, 1.0, 0.95), "ct", 1e-3, 1e-4) == [1, None, None]
+    assert worth_re_solving(_rows(0.9, 0.95, 1.0), "ct", 1e-3, 1e-4) == [2, 2, None]  # the best, not the nearest
+    assert worth_re_solving(_rows(1.0, 1.0019, 0.5), "ct", 1e-3, 1e-4) == [None, None, None]  # within 2e-3
+    assert worth_re_solving(_rows(1.0, 1.0021, 0.5), "ct", 1e-3, 1e-4) == [1, None, None]
+    assert worth_re_solving(_rows(0.01, 0.0103, 0.0), "ct", 1e-3, 1e-4) == [1, None, None]  # 3e-4 > 2 x 1e-4
+    assert worth_re_solving(_rows(0.01, 0.0101, 0.0), "ct", 1e-3, 1e-4) == [None, None, None]
+    assert worth_re_solving(_rows(math.nan, 0.5, math.nan), "ct", 1e-3, 1e-4) == [1, None, None]  # a cycle after
+    rows = _rows(0.5, 0.9, 0.8)
+    rows[1]["status"] = "unconverged"  # numbers, unverified: worth a re-solve
+    assert worth_re_solving(rows, "ct", 1e-3, 1e-4) == [1, None, None]
+    rows[1]["status"] = "infeasible"  # no numbers: beats nothing, and the cycle after it is worth a try
+    assert worth_re_solving(rows, "ct", 1e-3, 1e-4) == [2, 2, None]
+
+
+def test_only_a_verified_point_beyond_twice_both_tolerances_shows_a_point_beaten():
+    """Each reported CT may be off its optimum's by its mesh error and by the penalty's effect, each
+    within the tolerance: a verified point must beat a looser one by more than twice both
+    tolerances (4e-3 at CT ~1) to show it is not the best under its limits; any cycle shows that
+    a point without one could have had one."""
     from foilopt.studies.chains import beaten_by
 
-    assert beaten_by(_rows(1.0, 0.9, 0.8), "ct", 1e-3, 1e-4) == [None, None, None]
-    assert beaten_by(_rows(0.9, 1.0, 0.95), "ct", 1e-3, 1e-4) == [1, None, None]  # the best tighter one
-    assert beaten_by(_rows(1.0, 1.0019, 0.5), "ct", 1e-3, 1e-4) == [None, None, None]  # within 2e-3
-    assert beaten_by(_rows(1.0, 1.0021, 0.5), "ct", 1e-3, 1e-4) == [1, None, None]
-    assert beaten_by(_rows(0.01, 0.0103, 0.0), "ct", 1e-3, 1e-4) == [1, None, None]  # 3e-4 > 2 x 1e-4
-    assert beaten_by(_rows(0.01, 0.0101, 0.0), "ct", 1e-3, 1e-4) == [None, None, None]
-    assert beaten_by(_rows(math.nan, 0.5, math.nan), "ct", 1e-3, 1e-4) == [1, None, None]  # a failure, a cycle after
-    rows = _rows(0.5, 0.9)
-    rows[1]["status"] = "infeasible"  # no numbers: beats nothing
-    assert beaten_by(rows, "ct", 1e-3, 1e-4) == [None, None]
+    assert beaten_by(_rows(1.0, 1.0039, 0.5), "ct", 1e-3, 1e-4) == [None, None, None]
+    assert beaten_by(_rows(1.0, 1.0041, 0.5), "ct", 1e-3, 1e-4) == [1, None, None]
+    rows = _rows(1.0, 1.05, 1.03)
+    rows[1]["status"] = "unconverged"  # its mesh error is unknown: the verified 1.03 is the proof
+    assert beaten_by(rows, "ct", 1e-3, 1e-4) == [2, None, None]
+    rows[2]["status"] = "acceptable"
+    assert beaten_by(rows, "ct", 1e-3, 1e-4) == [None, None, None]
+    assert beaten_by(_rows(math.nan, 0.5), "ct", 1e-3, 1e-4) == [1, None]
+    rows = _rows(math.nan, 0.5)
+    rows[1]["status"] = "unconverged"  # a cycle that held every limit, verified or not
+    assert beaten_by(rows, "ct", 1e-3, 1e-4) == [1, None]
 
 
 def test_a_beaten_point_loses_optimal_and_infeasible():
     from foilopt.studies.chains import flag_beaten
 
-    rows = _rows(0.9, math.nan, 1.0, 0.95)
+    rows = _rows(0.9, math.nan, 0.8, 1.0, 0.95)
     rows[1]["status"], rows[1]["message"] = "infeasible", "below the smallest peak"
+    rows[2]["status"], rows[2]["message"] = "unconfirmed", "the panel method does not confirm the gain"
     out = flag_beaten(rows, "ct", "m/s^2", 1e-3, 1e-4)
-    assert [r["status"] for r in out] == ["unconverged", "failed", "optimal", "optimal"]
-    assert [r["beaten_by"] for r in out[:2]] == [2.8, 2.8] and all(math.isnan(r["beaten_by"]) for r in out[2:])
-    assert "tighter limit 2.8 m/s^2" in out[0]["message"] and out[1]["message"].endswith("below the smallest peak")
+    assert [r["status"] for r in out] == ["unconverged", "failed", "unconverged", "optimal", "optimal"]
+    assert [r["beaten_by"] for r in out[:3]] == [pytest.approx(2.7)] * 3 and all(
+        math.isnan(r["beaten_by"]) for r in out[3:]
+    )
+    assert "tighter limit 2.7 m/s^2 reaches ct = 1" in out[0]["message"] and out[1]["message"].endswith(
+        "below the smallest peak"
+    )
+    assert out[2]["message"].endswith("does not confirm the gain")
     assert flag_beaten(out, "ct", "m/s^2", 1e-3, 1e-4) == out  # flagged once
+
+
+def test_a_front_of_several_chains_is_flagged_across_them(problem, monkeypatch):
+    """Each sub-chain (``jobs`` > 1) goes back over its own points only; ``pareto`` flags a point
+    that another sub-chain's beats."""
+    from foilopt.studies import pareto as pareto_module
+    from foilopt.studies.chains import FRONT_COLUMNS
+
+    def run_chains(chains, **kw):  # two sub-chains; the tighter one's first point beats the looser one's last
+        assert [len(c.limits) for c in chains] == [2, 2]
+        return [{**dict.fromkeys(FRONT_COLUMNS, math.nan), **r} for r in _rows(1.0, 0.5, 0.9, 0.8)]
+
+    monkeypatch.setattr(pareto_module, "run_chains", run_chains)
+    df = pareto(problem, limits=[3.0, 2.9, 2.8, 2.7], jobs=2)
+    assert list(df.status) == ["optimal", "unconverged", "optimal", "optimal"]
+    assert df.beaten_by.iloc[1] == pytest.approx(2.8) and df.beaten_by.isna().sum() == 3
 
 
 @pytest.fixture(scope="module")
@@ -265,17 +310,19 @@ def failing_first(problem):
     return Chain(spec=problem.replace(intervals=24).to_dict(), channel="heave", limits=(3.0, 2.6))
 
 
-def _fail_on(monkeypatch, calls):
-    """``Optimizer.solve`` failing on the calls numbered in ``calls`` (from 0), solving otherwise."""
+def _fail_on(monkeypatch, calls, made=None):
+    """``Optimizer.solve`` failing on the calls numbered in ``calls`` (from 0), or returning a
+    solution without a cycle made of ``made[n]`` (status, ct...) on call n; solving otherwise."""
     from foilopt.ocp.solution import Solution
     from foilopt.ocp.solve import Optimizer
 
-    real, count = Optimizer.solve, [0]
+    real, count, made = Optimizer.solve, [0], made or {}
 
     def solve(self, limits=None, warm=None, **kw):
         n, count[0] = count[0], count[0] + 1
-        if n in calls:
-            return Solution(status="failed", message="made to fail", problem=self.problem, limits=limits)
+        if n in calls or n in made:
+            fields = made.get(n, {"status": "failed", "message": "made to fail"})
+            return Solution(problem=self.problem, limits=limits, **{"message": "", **fields})
         return real(self, limits, warm, **kw)
 
     monkeypatch.setattr(Optimizer, "solve", solve)
@@ -296,6 +343,7 @@ def test_the_backward_pass_re_solves_a_beaten_point_from_the_tighter_cycle(faili
     assert rows[0]["restarted_from"] == 2.6 and math.isnan(rows[1]["restarted_from"])
     assert all(math.isnan(r["beaten_by"]) for r in rows)
     assert rows[0]["ct"] >= rows[1]["ct"] - 1e-6
+    assert rows[0]["attempts"] == 2  # the failed forward solve counts
     assert [(i, sol.status) for i, sol in seen] == [(0, "failed"), (1, "optimal"), (0, "optimal")]  # replaced
     assert seen[2][1].ct == rows[0]["ct"]
     count[0] = 100  # solve nothing more
@@ -312,3 +360,16 @@ def test_a_point_the_re_solve_cannot_mend_is_flagged(failing_first, monkeypatch)
     assert [r["status"] for r in rows] == ["failed", "optimal"]
     assert rows[0]["beaten_by"] == 2.6 and math.isnan(rows[0]["restarted_from"])
     assert "re-solved from its cycle: failed" in rows[0]["message"]
+
+
+def test_a_verified_point_is_not_replaced_by_an_unverified_re_solve(failing_first, monkeypatch):
+    """The looser point is made a poor verified optimum (CT 0.1), its re-solve an unverified one
+    (CT 2): the re-solve does not replace it, and the tighter verified point flags it."""
+    from foilopt.studies.chains import run_chain
+
+    made = {0: {"status": "optimal", "ct": 0.1, "iterations": 5}, 2: {"status": "unconverged", "ct": 2.0}}
+    _fail_on(monkeypatch, set(), made)
+    rows = run_chain(failing_first)
+    assert rows[0]["ct"] == 0.1 and rows[0]["status"] == "unconverged" and rows[0]["beaten_by"] == 2.6
+    assert math.isnan(rows[0]["restarted_from"]) and rows[0]["iterations"] == 5
+    assert "re-solved from its cycle: unconverged, ct = 2" in rows[0]["message"]

@@ -450,19 +450,23 @@ class Optimizer:
         The two meshes can hold different local optima, each started from its own neighbour's:
         the change between them then measures the gap between the optima, not the mesh's error.
         free-st04's point at 0.118 m/s^2 has CT 0.064 on N = 200 and 0.086 on N = 400; N = 200
-        solved from the N = 400 cycle finds 0.0856 too. The re-solve then passes only by
-        ``mesh_tol`` (or ``mesh_atol`` where that allows more) without confirmation by the pair
-        before it, which judged the other optimum."""
+        solved from the N = 400 cycle finds 0.0856 too. The pair then passes only by ``mesh_tol``,
+        relative: a pass by ``mesh_atol`` needs a confirming pair before it (:meth:`_passes`), and
+        that pair judged the other optimum. Every solve of the reported mesh (``fine``, the finer
+        of the pair) counts in its iterations and time."""
         value = lambda m: objective_of(self.transcribed(m.intervals).nlp, m.result.w, self.objective)  # noqa: E731
         worse, better = (coarse, fine) if value(fine) > value(coarse) else (fine, coarse)
         again = self.solve_from_coarse(worse.intervals, limits, better)
         solver = self.problem.solver
-        if not again.result.success or value(again) - value(worse) <= mesh_tolerance_abs(
+        kept = again.result.success and value(again) - value(worse) > mesh_tolerance_abs(
             value(worse), solver.mesh_tol, solver.mesh_atol
-        ):
+        )
+        if worse is fine:  # the reported mesh: every solve of it counts
+            counted = again if kept else fine
+            counted.result.iterations += (fine if kept else again).result.iterations
+            counted.result.solve_time += (fine if kept else again).result.solve_time
+        if not kept:
             return coarse, fine
-        again.result.iterations += worse.result.iterations  # every solve of the reported mesh counts
-        again.result.solve_time += worse.result.solve_time
         f["meshes"][again.intervals] = again
         f["notes"].append(f"N = {worse.intervals} re-solved from the N = {better.intervals} cycle: "
                           f"{self.objective} {value(worse):.6g} -> {value(again):.6g}")  # fmt: skip

@@ -196,6 +196,7 @@ def run_chain(
             on_solution(i, opt, sol)  # type: ignore[arg-type]
 
     solved: dict[str, Solution] = {}  # key -> the solution solved here (not cached before)
+    resolved: dict[int, str] = {}  # point -> what its backward re-solve reached
     keys = [chain.point_key(i) for i in range(len(chain.limits))]
     rows: list[dict] = []
     warm_of: list[Solution | None] = []  # each point's cycle, to warm-start a re-solve from
@@ -210,24 +211,26 @@ def run_chain(
             on_point(row)
 
     objective, tol, atol = objective_name(problem), problem.solver.mesh_tol, problem.solver.mesh_atol
+    unit = LIMIT_UNITS[name]
     for i in reversed(range(len(rows) - 1)):  # the points after i are final
-        j = beaten_by(rows, objective, tol, atol)[i]
-        if j is None:
+        j = worth_re_solving(rows, objective, tol, atol)[i]
+        if j is None or warm_of[j] is None:
             continue
-        note = ""
-        if warm_of[j] is not None:
-            key = cache_key({"point": keys[i], "restarted_from": keys[j]})
-            row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
-            if _beats(row, rows[i], objective, tol, atol):
-                rows[i], warm_of[i], keys[i] = row, warm, key
-                seen(i, key)
-            reached = _value(row, objective)
-            note = f"re-solved from its cycle: {row['status']}" + (f", {objective} = {reached:.6g}"
-                                                                   if math.isfinite(reached) else "")  # fmt: skip
-            j = beaten_by(rows, objective, tol, atol)[i]
-        if j is not None:
-            rows[i] = flag_beaten_row(rows[i], rows[j], objective, LIMIT_UNITS[name], note)
-    return rows
+        key = cache_key({"point": keys[i], "restarted_from": keys[j]})
+        row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
+        if _rank(row) <= _rank(rows[i]) and _beats(row, rows[i], objective, tol, atol):
+            old = rows[i]  # what it cost counts too
+            row.update({k: row[k] + old[k] for k in ("attempts", "iterations", "solve_time") if _finite(old[k])})
+            rows[i], warm_of[i], keys[i] = row, warm, key
+            seen(i, key)
+        reached = _value(row, objective)
+        resolved[i] = f"re-solved from its cycle: {row['status']}" + (
+            f", {objective} = {reached:.6g}" if math.isfinite(reached) else "")  # fmt: skip
+    return flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
+
+
+#: Statuses whose objective passed the mesh check (and every other check but the panel's).
+VERIFIED = ("optimal", "unconfirmed")
 
 
 def objective_name(problem: Problem) -> str:
@@ -235,43 +238,78 @@ def objective_name(problem: Problem) -> str:
     return "ct" if problem.objective.maximize == "thrust" else "efficiency"
 
 
+def _finite(x: Any) -> bool:
+    return isinstance(x, int | float) and math.isfinite(x)
+
+
 def _value(row: dict, objective: str) -> float:
     """The row's objective where its status reports numbers, else NaN."""
     return float(row[objective]) if row["status"] in WITH_NUMBERS else math.nan
 
 
-def _beats(a: dict, b: dict, objective: str, mesh_tol: float, mesh_atol: float) -> bool:
-    """Whether row ``a``'s objective is above row ``b``'s by more than both points' mesh
-    tolerances together (each :func:`foilopt.ocp.quality.mesh_tolerance_abs`), or
-    ``a`` has one and ``b`` none: more than the two points' mesh errors and the anti-chattering
-    penalty's effect, each within its tolerance, can explain."""
+def _rank(row: dict) -> int:
+    """0 for a verified point, 1 for one with numbers only, 2 for one without."""
+    return 0 if row["status"] in VERIFIED else 1 if row["status"] in WITH_NUMBERS else 2
+
+
+def _beats(a: dict, b: dict, objective: str, mesh_tol: float, mesh_atol: float, margin: float = 1.0) -> bool:
+    """Whether row ``a``'s objective is above row ``b``'s by more than ``margin`` times the two
+    points' mesh tolerances together (each :func:`foilopt.ocp.quality.mesh_tolerance_abs`), or
+    ``a`` has one and ``b`` none."""
     va, vb = _value(a, objective), _value(b, objective)
     if not math.isfinite(va):
         return False
     if not math.isfinite(vb):
         return True
-    return va - vb > mesh_tolerance_abs(va, mesh_tol, mesh_atol) + mesh_tolerance_abs(vb, mesh_tol, mesh_atol)
+    tol = mesh_tolerance_abs(va, mesh_tol, mesh_atol) + mesh_tolerance_abs(vb, mesh_tol, mesh_atol)
+    return va - vb > margin * tol
+
+
+def _best_tighter(rows: list[dict], objective: str, counts: Callable[[dict, dict], bool]) -> list[int | None]:
+    """For each row (loose to tight), the tighter row with the best objective among those that
+    ``counts(tighter, row)``, if it beats the row by ``counts``; else None."""
+    out: list[int | None] = [None] * len(rows)
+    for i in range(len(rows) - 1):
+        tighter = [j for j in range(i + 1, len(rows)) if math.isfinite(_value(rows[j], objective))]
+        tighter = [j for j in tighter if counts(rows[j], rows[i])]
+        if tighter:
+            out[i] = max(tighter, key=lambda j: _value(rows[j], objective))
+    return out
+
+
+def worth_re_solving(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: float) -> list[int | None]:
+    """For each row of a chain (loose to tight), the tighter point to re-solve it from: the best
+    one with numbers that beats it by more than both points' mesh tolerances (:func:`_beats`),
+    else None.
+
+    Every swept limit is an upper bound, so a tighter point's cycle meets the looser limit too,
+    and the optimum can only grow as the limit loosens. Such a point is a local optimum the
+    continuation did not leave (free-st04's point at 0.118 m/s^2: CT 0.064 on N = 400, below
+    the tighter point's 0.071 on that mesh; re-solved from it, 0.086), or a failure where a
+    cycle exists. The re-solve costs one solve and replaces the point only where it beats it,
+    so any point with numbers may prompt it.
+    """
+    return _best_tighter(rows, objective, lambda a, b: _beats(a, b, objective, mesh_tol, mesh_atol))
 
 
 def beaten_by(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: float) -> list[int | None]:
-    """For each row of a chain or front (loose to tight), the index of the tighter point with the
-    best objective where it beats this one (:func:`_beats`), else None.
+    """For each row of a chain or front (loose to tight), the tighter point that shows it is not
+    the best under its limits, else None: for a row with numbers, the best *verified* tighter
+    point beating it by more than twice both points' mesh tolerances; for a row without, the best
+    tighter point with numbers (its cycle held every limit on the dense grid).
 
-    Every swept limit is an upper bound, so a tighter point's cycle meets the looser limit too,
-    and the optimum can only grow as the limit loosens. A point that a tighter one beats is a
-    local optimum the continuation did not leave (free-st04's point at 0.118 m/s^2, CT 0.064 on
-    N = 400, below the tighter point's 0.071 on that mesh: re-solved from it, 0.086), or a
-    failure where a cycle exists.
+    Twice: each reported objective may differ from its optimum's by its mesh error and by the
+    anti-chattering penalty's effect, each checked to be within the tolerance (and no verified
+    point's error against a 4x finer solve exceeded it: ``benchmarks/mesh_bound.py``). An
+    unverified point's objective may carry a larger mesh error, so it demotes nothing.
     """
-    out: list[int | None] = [None] * len(rows)
-    best: int | None = None
-    for i in reversed(range(len(rows))):
-        if best is not None and _beats(rows[best], rows[i], objective, mesh_tol, mesh_atol):
-            out[i] = best
-        v = _value(rows[i], objective)
-        if math.isfinite(v) and (best is None or v > _value(rows[best], objective)):
-            best = i
-    return out
+
+    def proves(a: dict, b: dict) -> bool:
+        if not math.isfinite(_value(b, objective)):
+            return True
+        return a["status"] in VERIFIED and _beats(a, b, objective, mesh_tol, mesh_atol, margin=2.0)
+
+    return _best_tighter(rows, objective, proves)
 
 
 def flag_beaten_row(row: dict, by: dict, objective: str, unit: str, note: str = "") -> dict:
@@ -279,22 +317,27 @@ def flag_beaten_row(row: dict, by: dict, objective: str, unit: str, note: str = 
     :data:`BEATEN_STATUS`, ``beaten_by`` its limit, the message saying so (and ``note``) before
     the old one."""
     value, theirs = _value(row, objective), _value(by, objective)
-    what = f"{objective} = {value:.6g}" if math.isfinite(value) else "no cycle"
-    text = (f"the point at the tighter limit {by['limit']:.6g} {unit} reaches {objective} = {theirs:.6g} against this "
-            f"point's {what}, more than both points' mesh tolerances: its cycle meets this limit too, so this is "
-            f"not the best cycle under it{'; ' + note if note else ''}")  # fmt: skip
+    there = f"the point at the tighter limit {by['limit']:.6g} {unit}"
+    if math.isfinite(value):
+        text = (f"{there} reaches {objective} = {theirs:.6g}, above this point's {value:.6g} by more than twice both "
+                "points' mesh tolerances: its cycle meets this limit too, so this is not the best cycle under it")  # fmt: skip
+    else:
+        text = f"{there} has a cycle ({objective} = {theirs:.6g}), and it meets this limit too"
+    text += f"; {note}" if note else ""
     message = f"{text}; {row['message']}" if row.get("message") else text
     return {**row, "status": BEATEN_STATUS.get(row["status"], row["status"]), "beaten_by": by["limit"],
             "message": message}  # fmt: skip
 
 
-def flag_beaten(rows: list[dict], objective: str, unit: str, mesh_tol: float, mesh_atol: float) -> list[dict]:
-    """Every row a tighter one beats (:func:`beaten_by`) and not flagged yet, flagged
-    (:func:`flag_beaten_row`): the front of several chains, whose points could be re-solved only
-    within their own chain."""
-    by = beaten_by(rows, objective, mesh_tol, mesh_atol)
-    return [flag_beaten_row(r, rows[j], objective, unit) if j is not None and not math.isfinite(r["beaten_by"]) else r
-            for r, j in zip(rows, by, strict=True)]  # fmt: skip
+def flag_beaten(
+    rows: list[dict], objective: str, unit: str, mesh_tol: float, mesh_atol: float, notes: dict[int, str] | None = None
+) -> list[dict]:
+    """Every row :func:`beaten_by` names a point for, and not flagged yet, flagged
+    (:func:`flag_beaten_row`, with ``notes[i]``): a chain after its backward pass, or the front of
+    several chains, whose points could be re-solved only within their own chain."""
+    by, notes = beaten_by(rows, objective, mesh_tol, mesh_atol), notes or {}
+    return [flag_beaten_row(r, rows[j], objective, unit, notes.get(i, "")) if j is not None and not _finite(r["beaten_by"])
+            else r for i, (r, j) in enumerate(zip(rows, by, strict=True))]  # fmt: skip
 
 
 def run_chains(
@@ -313,21 +356,32 @@ def run_chains(
         Path(cache_dir).mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(Path(cache_dir))
     progress = bar(total=sum(len(c.limits) for c in chains), desc=label, enabled=show_progress)
-    not_optimal = 0
+    finished, running = 0, 0  # points not optimal: in finished chains, and so far in the running one
 
-    def count(rows: list[dict] | dict) -> None:
-        nonlocal not_optimal
-        rows = [rows] if isinstance(rows, dict) else rows
-        not_optimal += sum(r["status"] != "optimal" for r in rows)
-        progress.set_postfix(not_optimal=not_optimal, refresh=False)
-        progress.update(len(rows))
+    def point(row: dict) -> None:  # in-process: a point of the running chain, as its forward pass left it
+        nonlocal running
+        running += row["status"] != "optimal"
+        progress.set_postfix(not_optimal=finished + running, refresh=False)
+        progress.update(1)
+
+    def chain_done(rows: list[dict], counted: bool = True) -> None:  # final rows, the backward pass's included
+        nonlocal finished, running
+        finished, running = finished + sum(r["status"] != "optimal" for r in rows), 0
+        progress.set_postfix(not_optimal=finished, refresh=False)
+        if not counted:  # a worker's chain: its points arrive all at once
+            progress.update(len(rows))
 
     try:
         if jobs <= 1 and scheduler is None:  # in-process: progress per point, not per chain
-            results = [run_chain(c, cache_dir, on_point=count) for c in chains]
+            results = []
+            for c in chains:
+                results.append(run_chain(c, cache_dir, on_point=point))
+                chain_done(results[-1])
         else:
             tasks = [(c, cache_dir) for c in chains]
-            results = run_tasks(run_chain, tasks, jobs, scheduler, on_done=lambda i, rows: count(rows))
+            results = run_tasks(
+                run_chain, tasks, jobs, scheduler, on_done=lambda i, rows: chain_done(rows, counted=False)
+            )
     finally:
         progress.close()
     return [row for chunk in results for row in chunk]
