@@ -109,9 +109,9 @@ class Solution:
     mesh_change : float
         Relative change of the objective from half of ``intervals`` to ``intervals``
         (``[solver] mesh_estimate = "half"``, the default: an estimate of the reported objective's
-        error, which bounded it, against a solve on 4N (2N above N = 400), at 225 of the 238
+        error, which bounded it, against a solve on 4N (2N above N = 400), at 227 of the 239
         verified points of the shipped fronts and was within 1.52x of it at the others in the
-        prescribed modes, 7.8x in free mode; no error exceeded the check's tolerance:
+        prescribed modes, 2.42x in free mode; no error exceeded the check's tolerance:
         ``benchmarks/mesh_bound.py``); with ``"double"``, from ``intervals`` to twice as many (which
         understated it, against N = 800, at 40 of paper-st04's 40 points); where
         ``max_intervals`` stopped the refinement, from half as many to ``intervals`` (the finest
