@@ -359,7 +359,7 @@ def test_a_point_the_re_solve_cannot_mend_is_flagged(failing_first, monkeypatch)
     rows = run_chain(failing_first)
     assert [r["status"] for r in rows] == ["failed", "optimal"]
     assert rows[0]["beaten_by"] == 2.6 and math.isnan(rows[0]["restarted_from"])
-    assert "re-solved from its cycle: failed" in rows[0]["message"]
+    assert "re-solved from the cycle at 2.6 m/s^2: failed" in rows[0]["message"]
 
 
 def test_a_verified_point_is_not_replaced_by_an_unverified_re_solve(failing_first, monkeypatch):
@@ -372,4 +372,4 @@ def test_a_verified_point_is_not_replaced_by_an_unverified_re_solve(failing_firs
     rows = run_chain(failing_first)
     assert rows[0]["ct"] == 0.1 and rows[0]["status"] == "unconverged" and rows[0]["beaten_by"] == 2.6
     assert math.isnan(rows[0]["restarted_from"]) and rows[0]["iterations"] == 5
-    assert "re-solved from its cycle: unconverged, ct = 2" in rows[0]["message"]
+    assert "re-solved from the cycle at 2.6 m/s^2: unconverged, ct = 2" in rows[0]["message"]

@@ -1,6 +1,7 @@
 """Continuation chains: a list of limits solved loose to tight, each point warm-started from its
-neighbour, each finished point cached (:mod:`foilopt.io.cache`); then a backward pass
-(:func:`beaten_by`): a point that a tighter one beats is re-solved from that point's cycle.
+neighbour, each finished point cached (:mod:`foilopt.io.cache`); then a backward pass: a point
+that a tighter one beats is re-solved from that point's cycle (:func:`worth_re_solving`), and one
+a verified tighter point still beats is flagged (:func:`beaten_by`).
 
 A chain is described by numbers only (the problem as a dict, the limit values), so it can be
 shipped to any worker (:mod:`foilopt.studies.parallel`): each worker rebuilds its NLPs from the
@@ -149,12 +150,13 @@ def run_chain(
 ) -> list[dict]:
     """Solve a chain point by point, warm-starting each from the last optimum; then go back
     over it, tight to loose, re-solving each point that a tighter one beats from that point's cycle
-    (:func:`beaten_by`).
+    (:func:`worth_re_solving`).
 
     A point whose warm start fails is retried cold (inside :meth:`Optimizer.solve`); one that
     still fails is recorded with its status and reason and the chain goes on from the last
-    optimum. The backward re-solve replaces a point where it beats it (``restarted_from`` is then
-    the tighter limit); a point still beaten after it is flagged (:func:`flag_beaten`). Finished
+    optimum. The backward re-solve replaces a point where it beats it and is verified at least as
+    well (``restarted_from`` is then the tighter limit); a point that a verified tighter one still
+    beats is flagged (:func:`beaten_by`, :func:`flag_beaten`). Finished
     points, re-solves included, are cached under ``cache_dir`` and skipped on a rerun. This is the
     function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
     each point solved here (not taken from the cache) that goes into the table, with its index
@@ -224,7 +226,7 @@ def run_chain(
             rows[i], warm_of[i], keys[i] = row, warm, key
             seen(i, key)
         reached = _value(row, objective)
-        resolved[i] = f"re-solved from its cycle: {row['status']}" + (
+        resolved[i] = f"re-solved from the cycle at {chain.limits[j]:.6g} {unit}: {row['status']}" + (
             f", {objective} = {reached:.6g}" if math.isfinite(reached) else "")  # fmt: skip
     return flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
 
