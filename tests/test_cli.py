@@ -249,3 +249,12 @@ def test_no_admissible_cycle_is_a_status_for_solve_and_pareto(tmp_path):
         lines = proc.stderr.strip().splitlines()
         assert proc.returncode == 1 and len(lines) == 1 and "no admissible cycle" in lines[0], (command, proc.stderr)
     assert not (tmp_path / "res" / "z" / "pareto.csv").exists()
+
+
+def test_the_summary_line_counts_the_backward_pass():
+    from foilopt.cli import backward_counts
+
+    table = pd.DataFrame({"restarted_from": [np.nan, 2.6, 2.5, np.nan], "beaten_by": [2.4, np.nan, np.nan, np.nan]})
+    assert backward_counts(table) == ("; 2 re-solved from a tighter point's cycle (restarted_from)"
+                                      "; 1 beaten by a tighter point (beaten_by)")  # fmt: skip
+    assert backward_counts(table.iloc[3:]) == ""

@@ -42,6 +42,14 @@ def status_counts(statuses) -> str:
     return f"{len(values)} points: " + ", ".join(f"{n} {s}" for s, n in counts)
 
 
+def backward_counts(table) -> str:
+    """``"; 1 re-solved from a tighter point's cycle"`` and the points flagged beaten, if any."""
+    restarted, beaten = int(table.restarted_from.notna().sum()), int(table.beaten_by.notna().sum())
+    parts = [f"{restarted} re-solved from a tighter point's cycle (restarted_from)"] if restarted else []
+    parts += [f"{beaten} beaten by a tighter point (beaten_by)"] if beaten else []
+    return "".join(f"; {part}" for part in parts)
+
+
 def baseline_name(sol) -> str:
     """``modified(0.637)``, ``modified(0.5) x 0.8`` (free channel at 0.8 of its amplitude), ``harmonic``, ``none``."""
     if not sol.baseline_profile:
@@ -186,7 +194,8 @@ def cmd_pareto(
     n_bad = int((front.status != "optimal").sum())
     if not quiet:
         _say(
-            f"pareto: {status_counts(front.status)} in {time.perf_counter() - t0:.1f} s; smallest feasible "
+            f"pareto: {status_counts(front.status)}{backward_counts(front)} in {time.perf_counter() - t0:.1f} s; "
+            "smallest feasible "
             f"{axis_label(channel)[0]} {front.smallest_limit.iloc[0]:.4g} {axis_label(channel)[1]}; largest gain over beta (optimal points) "
             f"{front.gain[front.status == 'optimal'].max():+.1%}; wrote {folder}/"
         )
@@ -217,7 +226,8 @@ def cmd_sweep(
         write_figure(folder / "sweep.png", plots.sweep_map(table, axes, problem))
     n_bad = int((table.status != "optimal").sum())
     if not quiet:
-        _say(f"sweep: {status_counts(table.status)} in {time.perf_counter() - t0:.1f} s; wrote {folder}/")
+        _say(f"sweep: {status_counts(table.status)}{backward_counts(table)} in {time.perf_counter() - t0:.1f} s; "
+             f"wrote {folder}/")  # fmt: skip
     return EXIT_OK if n_bad == 0 else EXIT_FAILED
 
 
