@@ -43,12 +43,11 @@ import pandas as pd
 from foilopt.io.results import write_csv
 from foilopt.io.schema import Problem
 from foilopt.ocp.quality import mesh_tolerance
-from foilopt.ocp.solution import MeshSolve, Solution
+from foilopt.ocp.solution import VERIFIED, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_of
 from foilopt.studies.chains import Chain, run_chain
 
 ROOT = Path(__file__).resolve().parents[1]
-VERIFIED = ("optimal", "unconfirmed")
 
 
 def shipped_fronts() -> list[str]:

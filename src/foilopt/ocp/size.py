@@ -25,6 +25,7 @@ from foilopt.model.limits import LIMIT_UNITS, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.nlp import LOAD_LIMITS, peak_goal
 from foilopt.ocp.quality import LIMIT_KEYS, refined_peaks
+from foilopt.ocp.solution import VERIFIED
 from foilopt.ocp.solve import Transcribed, _solve_with_backoff, _trajectory_start, optimize
 
 #: Sizing NLPs solved at most, each re-started from the forward optimum at the previous answer.
@@ -157,7 +158,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         if not (forward.has_numbers and forward.ct > ct + tol) or forward.trajectory is None:
             break
         start = forward.trajectory
-    reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in ("optimal", "unconfirmed")
+    reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in VERIFIED
     if reached and forward.ct <= ct + tol:
         status, message = "optimal", ""
     elif reached:

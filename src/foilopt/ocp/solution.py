@@ -26,6 +26,8 @@ Status = Literal["optimal", "unconfirmed", "unconverged", "acceptable", "infeasi
 STATUSES: tuple[str, ...] = ("optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed")
 #: Statuses whose cycle is reported with its numbers (not optimal, but a cycle that holds the limits).
 WITH_NUMBERS: tuple[str, ...] = ("optimal", "unconfirmed", "unconverged", "acceptable")
+#: Statuses whose objective passed the mesh check (and every other check but the panel's).
+VERIFIED: tuple[str, ...] = ("optimal", "unconfirmed")
 
 
 @dataclass(frozen=True)

@@ -149,6 +149,11 @@ def _trajectory_start(nlp: CycleNLP, traj: pd.DataFrame) -> np.ndarray:
     return nlp.pack(traj.t.to_numpy(), {c: traj[c].to_numpy() for c in traj.columns})
 
 
+def objective_name(problem: Problem) -> str:
+    """What a problem maximises, as its figure's name: "ct" or "efficiency"."""
+    return "ct" if problem.objective.maximize == "thrust" else "efficiency"
+
+
 def objective_of(nlp: CycleNLP, w: np.ndarray, objective: str) -> float:
     """The NLP's CT (``objective = "ct"``) or efficiency at ``w``."""
     ct, cp = nlp.ct_cp(w)
@@ -238,7 +243,7 @@ class Optimizer:
         self.ref = reference_of(problem)
         self.limits = resolve_limits(problem, self.ref)
         self.mesh_check = mesh_check
-        self.objective = "ct" if problem.objective.maximize == "thrust" else "efficiency"
+        self.objective = objective_name(problem)
         self.main = Transcribed.build(problem)
         self._meshes: dict[int, Transcribed] = {self.main.nlp.N: self.main}
         self.baselines = Baselines(problem)
@@ -357,13 +362,10 @@ class Optimizer:
         while True:
             n_fine = 2 * coarse.intervals
             if n_fine > finest:
+                failed = MeshVerdict(coarse, change, against, tol, False)
                 if against < coarse.intervals and math.isfinite(change):  # the pair (N/2, N) failed
-                    half, coarse = self._same_optimum(f, limits, f["meshes"][against], coarse)
-                    change, tol = self._mesh_change(half, coarse)
-                    if self._passes(change, tol, confirming=False):
-                        return MeshVerdict(coarse, change, against, tol, True)
-                f["notes"].append(f"mesh not refined beyond N = {coarse.intervals} ([solver] max_intervals = {finest})")
-                return MeshVerdict(coarse, change, against, tol, False)
+                    failed = self._same_optimum(f, limits, f["meshes"][against], failed)
+                return self._at_finest(f, failed)
             fine = self._solve_on(n_fine, limits, coarse, warm)
             f["meshes"][n_fine] = fine
             if not fine.result.success:
@@ -425,13 +427,10 @@ class Optimizer:
             if self._passes(change, tol, pending):
                 return MeshVerdict(fine, change, coarse.intervals, tol, True)
             if n_next > finest:
-                if math.isfinite(change):
-                    coarse, fine = self._same_optimum(f, limits, coarse, fine)
-                    change, tol = self._mesh_change(coarse, fine)
-                    if self._passes(change, tol, confirming=False):
-                        return MeshVerdict(fine, change, coarse.intervals, tol, True)
-                f["notes"].append(f"mesh not refined beyond N = {fine.intervals} ([solver] max_intervals = {finest})")
-                return MeshVerdict(fine, change, coarse.intervals, tol, False)
+                failed = MeshVerdict(fine, change, coarse.intervals, tol, False)
+                return self._at_finest(
+                    f, self._same_optimum(f, limits, coarse, failed) if math.isfinite(change) else failed
+                )
             pending = abs(change) < tol
             f["notes"].append(f"N = {fine.intervals}: change {change:.2e} from N = {coarse.intervals} "
                               f"{'within mesh_atol only' if pending else f'above {tol:g}'}; refined to {n_next}")  # fmt: skip
@@ -442,35 +441,45 @@ class Optimizer:
                 return MeshVerdict(fine, math.nan, n_next, self.problem.solver.mesh_tol, False)
             coarse, fine = fine, nxt
 
-    def _same_optimum(self, f: dict, limits: Limits, coarse: MeshSolve, fine: MeshSolve) -> tuple[MeshSolve, MeshSolve]:
-        """The pair ``coarse``, ``fine`` that failed the mesh check at ``max_intervals``, with the
-        worse of the two re-solved from the better one's cycle where that beats it by more than
-        the mesh tolerance (:func:`mesh_tolerance_abs`).
+    def _at_finest(self, f: dict, verdict: MeshVerdict) -> MeshVerdict:
+        """The verdict where ``max_intervals`` stops the refinement, noted if it failed."""
+        if not verdict.passed:
+            f["notes"].append(f"mesh not refined beyond N = {verdict.mesh.intervals} "
+                              f"([solver] max_intervals = {self.problem.solver.finest})")  # fmt: skip
+        return verdict
+
+    def _same_optimum(self, f: dict, limits: Limits, coarse: MeshSolve, failed: MeshVerdict) -> MeshVerdict:
+        """The pair ``coarse``, ``failed.mesh`` that failed the mesh check at ``max_intervals``,
+        judged again with the worse of the two re-solved from the better one's cycle, where that
+        beats it by more than the mesh tolerance (:func:`mesh_tolerance_abs`); else ``failed``.
 
         The two meshes can hold different local optima, each started from its own neighbour's:
         the change between them then measures the gap between the optima, not the mesh's error.
         free-st04's point at 0.118 m/s^2 has CT 0.064 on N = 200 and 0.086 on N = 400; N = 200
         solved from the N = 400 cycle finds 0.0856 too. The pair then passes only by ``mesh_tol``,
         relative: a pass by ``mesh_atol`` needs a confirming pair before it (:meth:`_passes`), and
-        that pair judged the other optimum. Every solve of the reported mesh (``fine``, the finer
-        of the pair) counts in its iterations and time."""
+        that pair judged the other optimum. Every solve of the reported mesh (``failed.mesh``, the
+        finer of the pair) counts in its iterations and time."""
+        fine = failed.mesh
         value = lambda m: objective_of(self.transcribed(m.intervals).nlp, m.result.w, self.objective)  # noqa: E731
-        worse, better = (coarse, fine) if value(fine) > value(coarse) else (fine, coarse)
+        v_coarse, v_fine = value(coarse), value(fine)
+        worse, better, v_worse = (coarse, fine, v_coarse) if v_fine > v_coarse else (fine, coarse, v_fine)
         again = self.solve_from_coarse(worse.intervals, limits, better)
         solver = self.problem.solver
-        kept = again.result.success and value(again) - value(worse) > mesh_tolerance_abs(
-            value(worse), solver.mesh_tol, solver.mesh_atol
-        )
+        v_again = value(again) if again.result.success else math.nan
+        kept = v_again - v_worse > mesh_tolerance_abs(v_worse, solver.mesh_tol, solver.mesh_atol)
         if worse is fine:  # the reported mesh: every solve of it counts
             counted = again if kept else fine
             counted.result.iterations += (fine if kept else again).result.iterations
             counted.result.solve_time += (fine if kept else again).result.solve_time
         if not kept:
-            return coarse, fine
+            return failed
         f["meshes"][again.intervals] = again
         f["notes"].append(f"N = {worse.intervals} re-solved from the N = {better.intervals} cycle: "
-                          f"{self.objective} {value(worse):.6g} -> {value(again):.6g}")  # fmt: skip
-        return (again, fine) if worse is coarse else (coarse, again)
+                          f"{self.objective} {v_worse:.6g} -> {v_again:.6g}")  # fmt: skip
+        coarse, fine = (again, fine) if worse is coarse else (coarse, again)
+        change, tol = self._mesh_change(coarse, fine)
+        return MeshVerdict(fine, change, coarse.intervals, tol, self._passes(change, tol, confirming=False))
 
     def _solve_on(self, intervals: int, limits: Limits, coarse: MeshSolve, warm: Solution | None) -> MeshSolve:
         """Solve on ``intervals`` intervals: warm from the neighbouring point's solution on that

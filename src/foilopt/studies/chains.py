@@ -25,8 +25,8 @@ from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.quality import mesh_tolerance_abs
-from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
-from foilopt.ocp.solve import Optimizer
+from foilopt.ocp.solution import VERIFIED, WITH_NUMBERS, MeshSolve, Solution
+from foilopt.ocp.solve import Optimizer, objective_name
 from foilopt.progress import bar
 from foilopt.studies.parallel import run_tasks
 from foilopt.studies.swept import limit_name, reference_peak, swept
@@ -214,8 +214,9 @@ def run_chain(
 
     objective, tol, atol = objective_name(problem), problem.solver.mesh_tol, problem.solver.mesh_atol
     unit = LIMIT_UNITS[name]
+    targets = worth_re_solving(rows, objective, tol, atol)
     for i in reversed(range(len(rows) - 1)):  # the points after i are final
-        j = worth_re_solving(rows, objective, tol, atol)[i]
+        j = targets[i]
         if j is None or warm_of[j] is None:
             continue
         key = cache_key({"point": keys[i], "restarted_from": keys[j]})
@@ -225,19 +226,11 @@ def run_chain(
             row.update({k: row[k] + old[k] for k in ("attempts", "iterations", "solve_time") if _finite(old[k])})
             rows[i], warm_of[i], keys[i] = row, warm, key
             seen(i, key)
+            targets = worth_re_solving(rows, objective, tol, atol)  # a better point i: the ones before it
         reached = _value(row, objective)
         resolved[i] = f"re-solved from the cycle at {chain.limits[j]:.6g} {unit}: {row['status']}" + (
             f", {objective} = {reached:.6g}" if math.isfinite(reached) else "")  # fmt: skip
     return flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
-
-
-#: Statuses whose objective passed the mesh check (and every other check but the panel's).
-VERIFIED = ("optimal", "unconfirmed")
-
-
-def objective_name(problem: Problem) -> str:
-    """The row column a problem maximises: "ct" or "efficiency"."""
-    return "ct" if problem.objective.maximize == "thrust" else "efficiency"
 
 
 def _finite(x: Any) -> bool:
@@ -267,21 +260,22 @@ def _beats(a: dict, b: dict, objective: str, mesh_tol: float, mesh_atol: float, 
     return va - vb > margin * tol
 
 
-def _best_tighter(rows: list[dict], objective: str, counts: Callable[[dict, dict], bool]) -> list[int | None]:
-    """For each row (loose to tight), the tighter row with the best objective among those that
-    ``counts(tighter, row)``, if it beats the row by ``counts``; else None."""
+def _best_tighter(rows: list[dict], objective: str, eligible: Callable[[dict], bool]) -> list[int | None]:
+    """For each row (loose to tight), the ``eligible`` tighter row with the best objective (the
+    loosest of equals), else None. The best is the one to test: :func:`_beats` is monotone in
+    the beating row's objective, so if any tighter row beats a row, the best one does."""
     out: list[int | None] = [None] * len(rows)
-    for i in range(len(rows) - 1):
-        tighter = [j for j in range(i + 1, len(rows)) if math.isfinite(_value(rows[j], objective))]
-        tighter = [j for j in tighter if counts(rows[j], rows[i])]
-        if tighter:
-            out[i] = max(tighter, key=lambda j: _value(rows[j], objective))
+    best: int | None = None
+    for i in reversed(range(len(rows))):
+        out[i] = best
+        if eligible(rows[i]) and (best is None or _value(rows[i], objective) >= _value(rows[best], objective)):
+            best = i
     return out
 
 
 def worth_re_solving(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: float) -> list[int | None]:
     """For each row of a chain (loose to tight), the tighter point to re-solve it from: the best
-    one with numbers that beats it by more than both points' mesh tolerances (:func:`_beats`),
+    one with numbers, where it beats it by more than both points' mesh tolerances (:func:`_beats`),
     else None.
 
     Every swept limit is an upper bound, so a tighter point's cycle meets the looser limit too,
@@ -291,27 +285,31 @@ def worth_re_solving(rows: list[dict], objective: str, mesh_tol: float, mesh_ato
     cycle exists. The re-solve costs one solve and replaces the point only where it beats it,
     so any point with numbers may prompt it.
     """
-    return _best_tighter(rows, objective, lambda a, b: _beats(a, b, objective, mesh_tol, mesh_atol))
+    best = _best_tighter(rows, objective, lambda r: math.isfinite(_value(r, objective)))
+    return [j if j is not None and _beats(rows[j], r, objective, mesh_tol, mesh_atol) else None
+            for r, j in zip(rows, best, strict=True)]  # fmt: skip
 
 
 def beaten_by(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: float) -> list[int | None]:
     """For each row of a chain or front (loose to tight), the tighter point that shows it is not
     the best under its limits, else None: for a row with numbers, the best *verified* tighter
-    point beating it by more than twice both points' mesh tolerances; for a row without, the best
-    tighter point with numbers (its cycle held every limit on the dense grid).
+    point, where it beats it by more than twice both points' mesh tolerances; for a row without,
+    the best tighter point with numbers (its cycle held every limit on the dense grid).
 
     Twice: each reported objective may differ from its optimum's by its mesh error and by the
     anti-chattering penalty's effect, each checked to be within the tolerance (and no verified
     point's error against a 4x finer solve exceeded it: ``benchmarks/mesh_bound.py``). An
     unverified point's objective may carry a larger mesh error, so it demotes nothing.
     """
-
-    def proves(a: dict, b: dict) -> bool:
-        if not math.isfinite(_value(b, objective)):
-            return True
-        return a["status"] in VERIFIED and _beats(a, b, objective, mesh_tol, mesh_atol, margin=2.0)
-
-    return _best_tighter(rows, objective, proves)
+    with_numbers = _best_tighter(rows, objective, lambda r: math.isfinite(_value(r, objective)))
+    verified = _best_tighter(rows, objective, lambda r: r["status"] in VERIFIED and math.isfinite(_value(r, objective)))
+    out: list[int | None] = []
+    for r, j_any, j in zip(rows, with_numbers, verified, strict=True):
+        if not math.isfinite(_value(r, objective)):
+            out.append(j_any)
+        else:
+            out.append(j if j is not None and _beats(rows[j], r, objective, mesh_tol, mesh_atol, margin=2.0) else None)
+    return out
 
 
 def flag_beaten_row(row: dict, by: dict, objective: str, unit: str, note: str = "") -> dict:

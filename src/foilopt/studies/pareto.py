@@ -17,8 +17,8 @@ from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import with_limits
 from foilopt.model.preconditions import check_problem
-from foilopt.ocp.solve import min_peak_cycle
-from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, objective_name, run_chains, split
+from foilopt.ocp.solve import min_peak_cycle, objective_name
+from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
 from foilopt.studies.swept import SWEPT, axis_label, reference_peak, swept
 
 LOOSEST_RATIO = 3.0
