@@ -583,6 +583,80 @@ def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
     assert sol.iterations > 3000  # the stalled attempt counts
 
 
+def test_a_warm_start_stops_at_warm_max_iter_and_the_point_is_restarted():
+    """``[solver] warm_max_iter`` caps Ipopt's warm starts, not its cold ones: the warm start to a
+    tighter limit stops at the cap, and the restart without multipliers that follows it finds the
+    optimum an uncapped warm start finds. Unset, the cap is 300 in the prescribed modes and
+    ``max_iter`` in free mode (a long warm start found better optima there)."""
+    from foilopt.ocp.ipopt import PRESCRIBED_WARM_MAX_ITER, warm_iteration_limit
+    from foilopt.ocp.solve import Optimizer
+
+    from .conftest import ROOT
+
+    problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9)
+    free = foilopt.Problem.from_toml(ROOT / "problems" / "free-st04.toml")
+    assert warm_iteration_limit(problem) == PRESCRIBED_WARM_MAX_ITER == 300
+    assert warm_iteration_limit(free) == free.solver.max_iter
+    assert warm_iteration_limit(free.replace(warm_max_iter=40)) == 40
+    assert warm_iteration_limit(problem.replace(warm_max_iter=5000, max_iter=200)) == 200
+
+    uncapped = Optimizer(problem, mesh_check=False)
+    first = uncapped.solve()
+    tighter = first.limits.with_(heave_accel=0.97 * first.limits.heave_accel)
+    ref = uncapped.solve(tighter, warm=first)
+    assert ref.warm_start == "neighbouring solution (primal and dual)" and ref.iterations > 3
+
+    capped = Optimizer(problem.replace(warm_max_iter=3), mesh_check=False)
+    start = capped.solve()
+    mesh = start.meshes[60]
+    r = mesh.result
+    warm = capped.main.ipopt.solve(tighter, r.w, r.lam_x, r.lam_g, backoff=mesh.backoff)
+    assert (warm.return_status, warm.iterations) == ("Maximum_Iterations_Exceeded", 3)
+    sol = capped.solve(tighter, warm=start)
+    assert sol.status == "optimal" and sol.warm_start == "neighbouring solution (primal only)"
+    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded); restart") for n in sol.notes)
+    assert sol.iterations > 3 + 3  # the capped attempt, then an uncapped restart
+    assert sol.ct == pytest.approx(ref.ct, rel=1e-8)
+
+
+@pytest.mark.parametrize("cold_converges", [True, False])
+def test_the_penalty_check_restarts_without_multipliers_and_never_passes_unchecked(monkeypatch, cold_converges):
+    """Where both warm re-solves without the anti-chattering penalty fail (as a capped warm start
+    can), the check re-solves from the penalised optimum without its multipliers. Where that fails
+    too, the penalty's effect is unknown: the point is not ``optimal``, and its message says why."""
+    from foilopt.ocp.ipopt import IpoptSolver, NLPResult
+    from foilopt.ocp.solve import Optimizer
+
+    # a penalty heavy enough for its effect to be measured (1.9e-4; 3.6e-10 at the default 1e-6)
+    problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9, regularization=1e-3)
+    ref = Optimizer(problem).solve()
+    assert ref.status == "optimal" and ref.regularization_change > 1e-5
+
+    solve = IpoptSolver.solve
+    unpenalised = []
+
+    def fails_without_penalty(self, limits, w0, lam_x0=None, lam_g0=None, **kw):
+        if kw.get("regularization") == 0.0:
+            unpenalised.append(lam_x0 is not None)
+            if lam_x0 is not None or not cold_converges:
+                return NLPResult(w0, np.zeros(self.nlp.n_w), np.zeros(self.nlp.lbg.size), math.nan,
+                                 "Maximum_Iterations_Exceeded", False, 300, 0.0)  # fmt: skip
+        return solve(self, limits, w0, lam_x0, lam_g0, **kw)
+
+    monkeypatch.setattr(IpoptSolver, "solve", fails_without_penalty)
+    sol = Optimizer(problem).solve()
+    assert unpenalised == [True, True, False]  # from the optimum, plain warm, then without multipliers
+    assert sol.ct == pytest.approx(ref.ct, rel=1e-12)
+    if cold_converges:
+        assert sol.status == "optimal"
+        # the unpenalised optimum is not unique (the penalty is what removes chattering): the two figures
+        # agree to 1.1e-6 of CT here, against the check's tolerance of 1e-3
+        assert sol.regularization_change == pytest.approx(ref.regularization_change, rel=0.05)
+    else:
+        assert sol.status == "unconverged" and math.isnan(sol.regularization_change)
+        assert sol.message.startswith("the penalty check failed")
+
+
 def test_the_penalty_check_from_the_optimum_finds_what_a_plain_warm_start_finds():
     """The check without the anti-chattering penalty re-solves from the penalised optimum with a
     barrier starting at 1e-9 (``from_optimum``). A plain warm start (1e-5) from the same point

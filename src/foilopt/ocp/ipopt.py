@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from foilopt import interrupt
+from foilopt.io.schema import Problem
 from foilopt.model.limits import Limits
 from foilopt.ocp.nlp import CycleNLP
 
@@ -57,6 +58,22 @@ class NLPResult:
     iterations: int
     solve_time: float
     solver: str = "ipopt"
+
+
+#: The warm-start iteration limit in the prescribed modes where ``[solver] warm_max_iter`` is unset.
+PRESCRIBED_WARM_MAX_ITER = 300
+
+
+def warm_iteration_limit(problem: Problem) -> int:
+    """Ipopt's iteration limit for a warm start of ``problem`` (``[solver] warm_max_iter``; unset:
+    :data:`PRESCRIBED_WARM_MAX_ITER` in the prescribed modes, ``max_iter`` in free mode), at most
+    ``max_iter``."""
+    settings = problem.solver
+    if settings.warm_max_iter is not None:
+        return min(settings.max_iter, settings.warm_max_iter)
+    if problem.motion.kinematics == "free":
+        return settings.max_iter
+    return min(settings.max_iter, PRESCRIBED_WARM_MAX_ITER)
 
 
 def first_derivatives(nlp: dict) -> dict[str, ca.Function]:
@@ -105,13 +122,16 @@ class IpoptSolver:
         key = "robust" if robust else ("from_optimum" if from_optimum and warm else warm)
         if key not in self._solvers:
             shared = {"cache": self._functions or first_derivatives(self.nlp.nlp_dict())}
+            settings = self.nlp.problem.solver
             opts = {
                 "expand": False,  # the NLP is SX already: expanding would only copy its graph
                 "print_time": False,
                 "ipopt.print_level": 0,
                 "ipopt.sb": "yes",
-                "ipopt.tol": self.nlp.problem.solver.tol,
-                "ipopt.max_iter": self.nlp.problem.solver.max_iter,
+                "ipopt.tol": settings.tol,
+                # A warm start that stalls (steps of 1e-6 against a bound for thousands of iterations)
+                # costs more than the restart without multipliers that follows it.
+                "ipopt.max_iter": warm_iteration_limit(self.nlp.problem) if warm else settings.max_iter,
                 "ipopt.linear_solver": "mumps",
                 # Exact bounds: the acceleration limits must hold, not hold to 1e-8.
                 "ipopt.bound_relax_factor": 0.0,

@@ -578,7 +578,10 @@ class Optimizer:
                               "intervals" if abs(change) < tol else f"tolerance {tol:g}")  # fmt: skip
                     f["message"] = (f"the objective changes by {change:+.2e} from N = {pair[0]} to {pair[1]} ({within})"
                                     if math.isfinite(change) else f"mesh check failed: {f['notes'][-1]}")  # fmt: skip
-                elif math.isfinite(reg) and abs(reg) >= reg_tol:
+                elif not math.isfinite(reg):  # an unchecked penalty is a hidden caveat, not a pass
+                    status = "unconverged"
+                    f["message"] = "the penalty check failed: no re-solve without the anti-chattering penalty converged"
+                elif abs(reg) >= reg_tol:
                     status = "unconverged"
                     f["message"] = f"the anti-chattering penalty changes the objective by {reg:+.2e}"
         if rescore and status in WITH_NUMBERS:
@@ -751,15 +754,20 @@ def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, flo
 def _regularization_change(
     tr: Transcribed, mesh: MeshSolve, limits: Limits, floor: float | None, objective: str
 ) -> float:
-    """The objective's relative change without the anti-chattering penalty (warm re-solve)."""
+    """The objective's relative change without the anti-chattering penalty, re-solved from the
+    penalised optimum: with its multipliers and a barrier starting at 1e-9, else a plain warm
+    start, else without multipliers (both warm starts stop at ``[solver] warm_max_iter``). NaN
+    where none converges: the check could not be made."""
     if tr.nlp.regularization == 0:
         return 0.0
     res = mesh.result
     lam = (res.lam_x, res.lam_g)
-    # from the penalised optimum with a barrier starting at 1e-9, else a plain warm start
-    r0, _ = _solve_with_backoff(tr, limits, res.w, floor, lam, mesh.backoff, regularization=0.0, from_optimum=True)
-    if not r0.success:
-        r0, _ = _solve_with_backoff(tr, limits, res.w, floor, lam, mesh.backoff, regularization=0.0)
+    r0 = None
+    for start, from_optimum in ((lam, True), (lam, False), (None, False)):
+        r0, _ = _solve_with_backoff(tr, limits, res.w, floor, start, mesh.backoff, regularization=0.0,
+                                    from_optimum=from_optimum)  # fmt: skip
+        if r0.success:
+            break
     if not r0.success:
         return math.nan
     return objective_of(tr.nlp, r0.w, objective) / objective_of(tr.nlp, res.w, objective) - 1
