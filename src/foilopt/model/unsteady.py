@@ -41,7 +41,6 @@ from __future__ import annotations
 from math import pi
 
 import numpy as np
-from scipy.signal import lfilter
 
 from foilopt.model.forces import FoilConstants, Loads, added_mass_force, drag, relative_flow
 
@@ -80,6 +79,8 @@ def periodic_lag(t: np.ndarray, w: np.ndarray, period: float, rate: float) -> np
     q = (1 - e) / rate - p
     forcing = p * w + q * np.roll(w, -1)
     # from z_0 = 0: y_k = e y_(k-1) + f_k is z_(k+1); then add the periodic start z_0 e^k
+    from scipy.signal import lfilter  # here, not at the top: scipy.signal is a third of foilopt's import time
+
     y = lfilter([1.0], [1.0, -e], forcing)
     z = np.concatenate(([0.0], y[:-1]))
     z0 = y[-1] / (1 - e**n)  # z(T) = z(0)
