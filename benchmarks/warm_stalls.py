@@ -1,15 +1,20 @@
-"""Benchmark (issue 13): warm starts that stall, and ``[solver] warm_max_iter``. Every shipped front
-and sweep in the prescribed modes (with ``--free`` the free-mode ones instead) is traced twice,
-without the point cache or the panel re-score: with every warm start allowed ``max_iter``
-iterations, and with the default cap (in free mode, uncapped by default, the prescribed modes' 300). Every Ipopt warm start (from a solution's primal and dual values) is logged. Prints
-a table and writes ``results/warm_stalls.csv``. Not a test: timings depend on the machine and its load.
+"""Benchmark (issue 13): warm starts that stall, and ``[solver] warm_max_iter``.
 
     python benchmarks/warm_stalls.py [--free] [--stall 300]
 
-For each problem: its warm starts (how many converged, the 99th percentile and the largest
-iteration count of those that did not stall, the stalls: more than ``--stall`` iterations), the
-time inside Ipopt both ways (every solve: the restarts after a capped warm start too), and each point's CT with the cap against without it (within 1e-9,
-higher, lower). The cap is worth having where it saves the stalls' time and changes no CT.
+Every shipped front and sweep in the prescribed modes (with ``--free`` the free-mode ones instead)
+is traced twice, without the point cache or the panel re-score: with every warm start allowed
+``max_iter`` iterations, and with the default cap (in free mode, uncapped by default, the
+prescribed modes' 300). Every Ipopt solve is logged. Prints a table and writes
+``results/warm_stalls.csv`` (``warm_stalls_free.csv``). Not a test: timings depend on the machine
+and its load.
+
+For each problem: its warm starts (from a solution's primal and dual values: how many converged,
+the 99th percentile and the largest iteration count of those that did not stall, the stalls: more
+than ``--stall`` iterations), the time inside Ipopt both ways (every solve: the restarts after a
+capped warm start too), and each point with the cap against without it: the same status, mesh
+and CT (to 1e-9), or what changed. The cap is worth having where it saves the stalls' time and
+changes no point.
 """
 
 from __future__ import annotations
@@ -80,7 +85,14 @@ def measure(free: bool, stall: int) -> Rows:
         smooth = converged[converged.iterations <= stall].iterations
         ct_open, ct_capped = open_table.ct.to_numpy(float), capped_table.ct.to_numpy(float)
         rel = (ct_capped - ct_open) / np.abs(ct_open)
-        same = int(np.sum(np.abs(rel) <= 1e-9) + np.sum(np.isnan(ct_open) & np.isnan(ct_capped)))
+        same_ct = (np.abs(rel) <= 1e-9) | (np.isnan(ct_open) & np.isnan(ct_capped))
+        kept = (open_table.status.to_numpy() == capped_table.status.to_numpy()) & (
+            open_table.intervals.to_numpy() == capped_table.intervals.to_numpy()
+        )
+        same = int(np.sum(same_ct & kept))
+        changed = [f"{i}: {a} N = {n} -> {b} N = {m}" for i, (a, b, n, m, k) in enumerate(zip(
+            open_table.status, capped_table.status, open_table.intervals, capped_table.intervals, kept, strict=True
+        )) if not k]  # fmt: skip
         t_open, t_capped = every.time.sum(), pd.DataFrame(capped_log).time.sum()
         cap = ipopt.warm_iteration_limit(capped)
         rows.add(f"{path.stem}: warm starts, uncapped", len(log), "solves", "",
@@ -89,9 +101,10 @@ def measure(free: bool, stall: int) -> Rows:
                  f"{stalls.time.sum():.2f} s of {t_open:.2f} s in Ipopt")  # fmt: skip
         rows.add(f"  the same, warm_max_iter = {cap}: time in Ipopt", t_capped, "s", "",
                  f"against {t_open:.2f} s; wall {wall_capped:.1f} s against {wall_open:.1f} s")  # fmt: skip
-        rows.add("  CT, capped against uncapped: within 1e-9", same, "points", "",
-                 f"of {len(rel)}; higher at {int(np.sum(rel > 1e-9))}, lower at {int(np.sum(rel < -1e-9))}"
-                 + (f" (min {np.nanmin(rel):+.1e}, max {np.nanmax(rel):+.1e})" if same < len(rel) else ""))  # fmt: skip
+        rows.add("  capped against uncapped: the same status, N and CT (1e-9)", same, "points", "",
+                 f"of {len(rel)}; CT higher at {int(np.sum(rel > 1e-9))}, lower at {int(np.sum(rel < -1e-9))}"
+                 + (f" (min {np.nanmin(rel):+.1e}, max {np.nanmax(rel):+.1e})" if not same_ct.all() else "")
+                 + (f"; status or N changed: {'; '.join(changed)}" if changed else ""))  # fmt: skip
     return rows
 
 

@@ -551,7 +551,7 @@ def test_the_banded_optimum_satisfies_licq_where_the_sampled_one_did_not():
 
 def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
     """A warm start that stalls (here every primal-dual warm start is made to fail, as one did
-    at 3,000 iterations on paper-st02-unsteady) is followed not by a cold start from the
+    at 3,000 iterations on paper-st02-unsteady before ``[solver] warm_max_iter``) is followed not by a cold start from the
     baseline but by a restart from the same point without its multipliers: the neighbour's
     optimum is still the best start, only the warm barrier failed there."""
     from foilopt.ocp.ipopt import IpoptSolver, NLPResult
@@ -577,7 +577,8 @@ def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
     sol = opt.solve(tighter, warm=start)
     assert sol.status == "optimal"
     assert sol.warm_start == "neighbouring solution (primal only)"
-    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded); restart") for n in sol.notes)
+    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded at warm_max_iter = 300); restart")
+               for n in sol.notes)  # fmt: skip
     assert not any("cold start" in n for n in sol.notes)
     assert sol.ct == pytest.approx(ref.ct, rel=1e-8)
     assert sol.iterations > 3000  # the stalled attempt counts
@@ -600,10 +601,10 @@ def test_a_warm_start_stops_at_warm_max_iter_and_the_point_is_restarted():
     assert warm_iteration_limit(free.replace(warm_max_iter=40)) == 40
     assert warm_iteration_limit(problem.replace(warm_max_iter=5000, max_iter=200)) == 200
 
-    uncapped = Optimizer(problem, mesh_check=False)
-    first = uncapped.solve()
+    default = Optimizer(problem, mesh_check=False)  # capped at 300: this warm start needs far fewer
+    first = default.solve()
     tighter = first.limits.with_(heave_accel=0.97 * first.limits.heave_accel)
-    ref = uncapped.solve(tighter, warm=first)
+    ref = default.solve(tighter, warm=first)
     assert ref.warm_start == "neighbouring solution (primal and dual)" and ref.iterations > 3
 
     capped = Optimizer(problem.replace(warm_max_iter=3), mesh_check=False)
@@ -614,9 +615,50 @@ def test_a_warm_start_stops_at_warm_max_iter_and_the_point_is_restarted():
     assert (warm.return_status, warm.iterations) == ("Maximum_Iterations_Exceeded", 3)
     sol = capped.solve(tighter, warm=start)
     assert sol.status == "optimal" and sol.warm_start == "neighbouring solution (primal only)"
-    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded); restart") for n in sol.notes)
+    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded at warm_max_iter = 3); restart")
+               for n in sol.notes)  # fmt: skip
     assert sol.iterations > 3 + 3  # the capped attempt, then an uncapped restart
     assert sol.ct == pytest.approx(ref.ct, rel=1e-8)
+
+
+def test_a_back_off_round_that_fails_warm_is_re_solved_without_multipliers(monkeypatch):
+    """A back-off round re-solves warm from the converged cycle with its bounds tightened. Where that
+    warm start fails (as one stopped at ``warm_max_iter`` does), the round is re-solved from the same
+    cycle without multipliers: every caller gets the cycle, not the failed round (a cold start, a
+    minimum-peak cycle and a sizing have no other fallback)."""
+    from foilopt.ocp.ipopt import IpoptSolver, NLPResult
+    from foilopt.ocp.nlp import CycleNLP
+    from foilopt.ocp.solve import Optimizer, _solve_with_backoff, _trajectory_start
+
+    problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9)
+    opt = Optimizer(problem, mesh_check=False)
+    ref = opt.solve()
+    w0 = _trajectory_start(opt.main.nlp, foilopt.evaluate(problem, "harmonic").trajectory)
+
+    band_excess, first = CycleNLP.band_excess, []
+
+    def one_back_off(self, w, a_max, per_interval, states=None):  # the first check asks for one round
+        state, alpha = band_excess(self, w, a_max, per_interval, states)
+        if not first:
+            first.append(True)
+            return np.full_like(state, 1e-6), np.full_like(alpha, 1e-3)
+        return state, alpha
+
+    solve, calls = IpoptSolver.solve, []
+
+    def warm_fails(self, limits, w0, lam_x0=None, lam_g0=None, **kw):
+        calls.append(lam_x0 is not None)
+        if lam_x0 is not None:
+            return NLPResult(w0, lam_x0, lam_g0, math.nan, "Maximum_Iterations_Exceeded", False, 300, 0.0)
+        return solve(self, limits, w0, **kw)
+
+    monkeypatch.setattr(CycleNLP, "band_excess", one_back_off)
+    monkeypatch.setattr(IpoptSolver, "solve", warm_fails)
+    res, backoff = _solve_with_backoff(opt.main, ref.limits, w0, opt.floor)
+    assert calls == [False, True, False]  # cold, the round warm (fails), the round without multipliers
+    assert res.success and res.iterations > 300  # the failed round counts
+    assert max(backoff["alpha_band"]) > 1e-6  # the round's tighter band was solved
+    assert opt.main.nlp.ct_cp(res.w)[0] == pytest.approx(ref.ct, rel=1e-4)
 
 
 @pytest.mark.parametrize("cold_converges", [True, False])
@@ -654,7 +696,53 @@ def test_the_penalty_check_restarts_without_multipliers_and_never_passes_uncheck
         assert sol.regularization_change == pytest.approx(ref.regularization_change, rel=0.05)
     else:
         assert sol.status == "unconverged" and math.isnan(sol.regularization_change)
-        assert sol.message.startswith("the penalty check failed")
+        assert sol.message == (
+            "the penalty check failed: no re-solve without the anti-chattering penalty converged "
+            "(Maximum_Iterations_Exceeded, Maximum_Iterations_Exceeded, Maximum_Iterations_Exceeded)"
+        )
+        assert [c.passed for c in sol.checks if c.name == "regularization"] == [False]
+
+
+def _scripted_penalty_check(monkeypatch, penalised: float, outcomes: dict, tol: float = 1e-3):
+    """``_regularization_change`` with its re-solves scripted: ``outcomes`` maps ``from_optimum``,
+    ``warm`` and ``cold`` to the objective each reaches (None: it fails)."""
+    from types import SimpleNamespace
+
+    import foilopt.ocp.solve as solve_module
+    from foilopt.ocp.ipopt import NLPResult
+
+    def scripted(tr, limits, w0, floor, lam=None, backoff=None, regularization=None, from_optimum=False, **kw):
+        value = outcomes["cold" if lam is None else ("from_optimum" if from_optimum else "warm")]
+        status = "Solve_Succeeded" if value is not None else "Maximum_Iterations_Exceeded"
+        return NLPResult(np.array([value or 0.0]), None, None, 0.0, status, value is not None, 10, 0.0), {}
+
+    monkeypatch.setattr(solve_module, "_solve_with_backoff", scripted)
+    monkeypatch.setattr(solve_module, "objective_of", lambda nlp, w, objective: float(w[0]))
+    tr = SimpleNamespace(nlp=SimpleNamespace(regularization=1e-6))
+    mesh = SimpleNamespace(result=NLPResult(np.array([penalised]), None, None, 0.0, "Solve_Succeeded", True, 10, 0.0),
+                           backoff={})  # fmt: skip
+    return solve_module._regularization_change(tr, mesh, None, None, "ct", tol)
+
+
+def test_the_penalty_check_measures_only_what_a_re_solve_in_the_same_basin_finds(monkeypatch):
+    """The penalised optimum is open to the problem without the penalty, so a re-solve in its basin
+    ends no lower. A warm re-solve's figure is taken as it is; one without multipliers (Ipopt's cold
+    barrier may leave the basin) that ends lower than the penalised optimum by more than the
+    tolerance measured another local optimum, not the penalty: NaN, and a note that says so. Lower
+    means a lower objective, also where CT is negative (where the relative change has the other sign)."""
+    ok = {"from_optimum": 1.0002, "warm": None, "cold": None}
+    assert _scripted_penalty_check(monkeypatch, 1.0, ok) == (pytest.approx(2e-4), "")
+    warm_failed = {"from_optimum": None, "warm": None}
+    change, note = _scripted_penalty_check(monkeypatch, 1.0, {**warm_failed, "cold": 1.0001})
+    assert change == pytest.approx(1e-4)
+    assert note == ("the penalty check re-solved without multipliers (the warm re-solves: Maximum_Iterations_Exceeded, "
+                    "Maximum_Iterations_Exceeded)")  # fmt: skip
+    change, note = _scripted_penalty_check(monkeypatch, 1.0, {**warm_failed, "cold": 0.998})
+    assert math.isnan(change) and note.endswith("and found another local optimum (ct 1 -> 0.998)")
+    assert math.isfinite(_scripted_penalty_check(monkeypatch, 1.0, {**warm_failed, "cold": 0.9995})[0])  # within tol
+    change, _ = _scripted_penalty_check(monkeypatch, -0.1, {**warm_failed, "cold": -0.0999})  # higher: same basin
+    assert change == pytest.approx(-1e-3)
+    assert math.isnan(_scripted_penalty_check(monkeypatch, -0.1, {**warm_failed, "cold": -0.1002})[0])  # lower
 
 
 def test_the_penalty_check_from_the_optimum_finds_what_a_plain_warm_start_finds():

@@ -442,12 +442,10 @@ class SolverSection(Section):
     max_iter: int = option(3000, unit="-", doc="Ipopt iteration limit", lo=1, hi=100000)
     warm_max_iter: int | None = option(
         None, unit="-", doc="Ipopt iteration limit of a warm start (from a solution's primal and dual values; at most "
-        "max_iter), after which the point is restarted without multipliers, then cold. Unset: 300 in the prescribed "
-        "modes, where 1,451 of the shipped fronts' and sweeps' 1,454 warm starts converged, 99% of each problem's within "
-        "105 iterations and the slowest in 128, and two stalled against a bound (3,000 and 2,628 iterations: 12 of "
-        "paper-st02-unsteady's 17 s in Ipopt, 5.6 s with the cap, every CT the same to 1e-9); max_iter in free mode, "
-        "where warm starts of up to 2,061 iterations found better optima than the restart does (free-st04's CT 0.071 "
-        "against 0.049 at its tightest limit): benchmarks/warm_stalls.py",
+        "max_iter), after which it is solved again from the same start without multipliers. Unset: 300 in the "
+        "prescribed modes, where no warm start of the shipped fronts and sweeps took more than 128 iterations but two "
+        "that stalled against a bound (2,628 and 3,000); max_iter in free mode, where long warm starts found better "
+        "optima than the restart does (benchmarks/warm_stalls.py)",
         lo=1, hi=100000,
     )  # fmt: skip
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)

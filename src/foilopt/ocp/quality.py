@@ -263,9 +263,10 @@ def mesh_check(change: float, tol: float, intervals: int, against: int, passed: 
 def regularization_check(change: float, tol: float) -> Check:
     """The penalty check: the objective's relative change with the anti-chattering penalty off,
     against ``tol`` (:func:`mesh_tolerance`). A penalty that moves the optimum by more than the
-    mesh tolerance is not negligible."""
-    ran = math.isfinite(change)
-    return Check("regularization", abs(change) if ran else math.nan, tol, (abs(change) < tol) if ran else None, "-",
+    mesh tolerance is not negligible; a change that could not be measured (NaN: no re-solve
+    converged, or one found another local optimum) fails too."""
+    measured = math.isfinite(change)
+    return Check("regularization", abs(change) if measured else math.nan, tol, measured and abs(change) < tol, "-",
                  "relative change of the objective with the control-jump penalty switched off")  # fmt: skip
 
 

@@ -57,7 +57,9 @@ class Solution:
         not convex. ``unconfirmed``: all that, but the panel method finds the optimum worse
         than its baseline: the force model's optimum, not better physics (the numbers are
         reported, with both gains). ``unconverged``: the mesh change stayed above the
-        tolerance. ``acceptable``: Ipopt stopped at its acceptable level only. ``infeasible``:
+        tolerance, or the anti-chattering penalty moves the objective by more (or its effect
+        could not be measured: ``regularization_change`` NaN), or a verified tighter point of a
+        front beats it (``beaten_by``). ``acceptable``: Ipopt stopped at its acceptable level only. ``infeasible``:
         no admissible cycle meets the limits. ``failed``: anything else (see ``message``).
     message : str
         Why the status is not "optimal" (empty otherwise).
@@ -125,7 +127,9 @@ class Solution:
         check's ``threshold`` in :attr:`checks` is the relative change that allows);
         None when the mesh check did not run (unknown).
     regularization_change : float
-        Relative change of the objective when the anti-chattering penalty is switched off.
+        Relative change of the objective when the anti-chattering penalty is switched off; NaN
+        where the mesh check did not run, or where no re-solve without the penalty converged or
+        one found another local optimum (the point is then ``unconverged``).
     sensitivity : dict
         d(objective)/d(limit) for each active limit, from the Lagrange multipliers (per SI unit
         of the limit); written to JSON as ``d_ct`` or ``d_efficiency``.

@@ -26,7 +26,7 @@ from foilopt.model.evaluate import efficiency, evaluate, reference_of
 from foilopt.model.limits import Limits, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
-from foilopt.ocp.ipopt import IpoptSolver, NLPResult
+from foilopt.ocp.ipopt import IpoptSolver, NLPResult, warm_iteration_limit
 from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
 from foilopt.ocp.quality import (
     LIMIT_TOL,
@@ -83,7 +83,8 @@ def _solve_with_backoff(
     from_optimum: bool = False,
 ) -> tuple[NLPResult, dict[str, float]]:
     """Solve, then tighten path limits by their continuous between-node excess and re-solve
-    (warm) until each holds; the acceleration limits are exact and need none."""
+    (warm; where that fails, from the same point without multipliers) until each holds; the
+    acceleration limits are exact and need none."""
     nlp = tr.nlp
     backoff = dict(backoff or {})
     kw = {"floor": floor, "regularization": regularization, "robust": robust, "box": box, "correction": correction,
@@ -111,7 +112,11 @@ def _solve_with_backoff(
             add = np.where(band_alpha > band_tol, 1.05 * np.maximum(band, 0.0) + 1e-9, 0.0)
             backoff["alpha_band"] = (local + add).tolist()
         t, it = res.solve_time, res.iterations
-        res = tr.solve(limits, res.w, res.lam_x, res.lam_g, backoff=backoff, **kw)
+        last = res
+        res = tr.solve(limits, last.w, last.lam_x, last.lam_g, backoff=backoff, **kw)
+        if not res.success and not robust:  # e.g. stopped at warm_max_iter: the same start without multipliers
+            t, it = t + res.solve_time, it + res.iterations
+            res = tr.solve(limits, last.w, backoff=backoff, **kw)
         res.solve_time += t
         res.iterations += it
     return res, backoff
@@ -138,6 +143,13 @@ def _ipopt_status(res: NLPResult) -> str:
     if res.return_status in INFEASIBLE_STATUSES:
         return "infeasible"
     return "failed"
+
+
+def _why(res: NLPResult, problem: Problem) -> str:
+    """Ipopt's status of a failed warm start, with the iteration limit it stopped at."""
+    if res.return_status == "Maximum_Iterations_Exceeded":
+        return f"{res.return_status} at warm_max_iter = {warm_iteration_limit(problem)}"
+    return res.return_status
 
 
 def _floor(problem: Problem) -> float | None:
@@ -318,7 +330,7 @@ class Optimizer:
             res, backoff = _solve_with_backoff(main, limits, p.w, self.floor, (p.lam_x, p.lam_g), prev.backoff)
             f["warm_start"] = "neighbouring solution (primal and dual)"
             if not res.success:  # the same point without its multipliers: the solver's cold barrier from there
-                f["notes"].append(f"warm start failed ({res.return_status}); restart from the neighbour's primal")
+                f["notes"].append(f"warm start failed ({_why(res, self.problem)}); restart from the neighbour's primal")
                 stalled = res
                 res, backoff = _solve_with_backoff(main, limits, p.w, self.floor, backoff=prev.backoff)
                 res.solve_time += stalled.solve_time
@@ -568,9 +580,11 @@ class Optimizer:
                 pair = sorted((mesh.intervals, against))
                 f["converged"] = bool(passed)
                 checks.append(mesh_check(change, tol, mesh.intervals, against, passed))
-                reg = _regularization_change(tr, mesh, limits, self.floor, self.objective)
-                f["regularization_change"] = reg
                 reg_tol = self._tolerance(objective_of(tr.nlp, res.w, self.objective))
+                reg, reg_note = _regularization_change(tr, mesh, limits, self.floor, self.objective, reg_tol)
+                if reg_note:
+                    f["notes"].append(reg_note)
+                f["regularization_change"] = reg
                 checks.append(regularization_check(reg, reg_tol))
                 if not f["converged"]:
                     status = "unconverged"
@@ -580,7 +594,7 @@ class Optimizer:
                                     if math.isfinite(change) else f"mesh check failed: {f['notes'][-1]}")  # fmt: skip
                 elif not math.isfinite(reg):  # an unchecked penalty is a hidden caveat, not a pass
                     status = "unconverged"
-                    f["message"] = "the penalty check failed: no re-solve without the anti-chattering penalty converged"
+                    f["message"] = f"the penalty check failed: {reg_note}"
                 elif abs(reg) >= reg_tol:
                     status = "unconverged"
                     f["message"] = f"the anti-chattering penalty changes the objective by {reg:+.2e}"
@@ -752,22 +766,33 @@ def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, flo
 
 
 def _regularization_change(
-    tr: Transcribed, mesh: MeshSolve, limits: Limits, floor: float | None, objective: str
-) -> float:
-    """The objective's relative change without the anti-chattering penalty, re-solved from the
-    penalised optimum: with its multipliers and a barrier starting at 1e-9, else a plain warm
-    start, else without multipliers (both warm starts stop at ``[solver] warm_max_iter``). NaN
-    where none converges: the check could not be made."""
+    tr: Transcribed, mesh: MeshSolve, limits: Limits, floor: float | None, objective: str, tol: float
+) -> tuple[float, str]:
+    """The objective's relative change without the anti-chattering penalty, and a note ('' where
+    a warm re-solve measured it).
+
+    Re-solved from the penalised optimum: with its multipliers and a barrier starting at 1e-9,
+    else a plain warm start (both stop at ``[solver] warm_max_iter``), else without multipliers.
+    The penalised optimum is open to the problem without the penalty, so a re-solve that ends more
+    than ``tol`` (relative) below it found another local optimum and measured nothing: NaN then,
+    and NaN where no re-solve converges (the check could not be made)."""
     if tr.nlp.regularization == 0:
-        return 0.0
+        return 0.0, ""
     res = mesh.result
     lam = (res.lam_x, res.lam_g)
-    r0 = None
+    failed: list[str] = []
     for start, from_optimum in ((lam, True), (lam, False), (None, False)):
         r0, _ = _solve_with_backoff(tr, limits, res.w, floor, start, mesh.backoff, regularization=0.0,
                                     from_optimum=from_optimum)  # fmt: skip
         if r0.success:
             break
-    if not r0.success:
-        return math.nan
-    return objective_of(tr.nlp, r0.w, objective) / objective_of(tr.nlp, res.w, objective) - 1
+        failed.append(r0.return_status)
+    else:
+        return math.nan, f"no re-solve without the anti-chattering penalty converged ({', '.join(failed)})"
+    penalised, free = objective_of(tr.nlp, res.w, objective), objective_of(tr.nlp, r0.w, objective)
+    if start is not None:
+        return free / penalised - 1, ""
+    note = f"the penalty check re-solved without multipliers (the warm re-solves: {', '.join(failed)})"
+    if free < penalised - tol * abs(penalised):
+        return math.nan, f"{note} and found another local optimum ({objective} {penalised:.6g} -> {free:.6g})"
+    return free / penalised - 1, note
