@@ -442,7 +442,7 @@ class SolverSection(Section):
     max_iter: int = option(3000, unit="-", doc="Ipopt iteration limit", lo=1, hi=100000)
     warm_max_iter: int | None = option(
         None, unit="-", doc="Ipopt iteration limit of a warm start (from a solution's primal and dual values; at most "
-        "max_iter), after which it is solved again from the same start without multipliers. Unset: 300 in the "
+        "max_iter), after which the solve is restarted without multipliers. Unset: 300 in the "
         "prescribed modes, where no warm start of the shipped fronts and sweeps took more than 128 iterations but two "
         "that stalled against a bound (2,628 and 3,000); max_iter in free mode, where long warm starts found better "
         "optima than the restart does (benchmarks/warm_stalls.py)",
