@@ -551,9 +551,10 @@ def test_the_banded_optimum_satisfies_licq_where_the_sampled_one_did_not():
 
 def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
     """A warm start that stalls (here every primal-dual warm start is made to fail, as one did
-    at 3,000 iterations on paper-st02-unsteady before ``[solver] warm_max_iter``) is followed not by a cold start from the
-    baseline but by a restart from the same point without its multipliers: the neighbour's
-    optimum is still the best start, only the warm barrier failed there."""
+    at 3,000 iterations on paper-st02-unsteady before ``[solver] warm_max_iter``) is followed not
+    by a cold start from the baseline but by a restart from the same point without its
+    multipliers: the neighbour's optimum is still the best start, only the warm barrier failed
+    there."""
     from foilopt.ocp.ipopt import IpoptSolver, NLPResult
     from foilopt.ocp.solve import Optimizer
 
@@ -577,8 +578,8 @@ def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
     sol = opt.solve(tighter, warm=start)
     assert sol.status == "optimal"
     assert sol.warm_start == "neighbouring solution (primal only)"
-    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded at warm_max_iter = 300); restart")
-               for n in sol.notes)  # fmt: skip
+    stopped = "warm start failed (Maximum_Iterations_Exceeded; warm starts stop at warm_max_iter = 300); restart"
+    assert any(n.startswith(stopped) for n in sol.notes)
     assert not any("cold start" in n for n in sol.notes)
     assert sol.ct == pytest.approx(ref.ct, rel=1e-8)
     assert sol.iterations > 3000  # the stalled attempt counts
@@ -615,8 +616,8 @@ def test_a_warm_start_stops_at_warm_max_iter_and_the_point_is_restarted():
     assert (warm.return_status, warm.iterations) == ("Maximum_Iterations_Exceeded", 3)
     sol = capped.solve(tighter, warm=start)
     assert sol.status == "optimal" and sol.warm_start == "neighbouring solution (primal only)"
-    assert any(n.startswith("warm start failed (Maximum_Iterations_Exceeded at warm_max_iter = 3); restart")
-               for n in sol.notes)  # fmt: skip
+    stopped = "warm start failed (Maximum_Iterations_Exceeded; warm starts stop at warm_max_iter = 3); restart"
+    assert any(n.startswith(stopped) for n in sol.notes)
     assert sol.iterations > 3 + 3  # the capped attempt, then an uncapped restart
     assert sol.ct == pytest.approx(ref.ct, rel=1e-8)
 

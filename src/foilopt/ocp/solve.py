@@ -146,9 +146,10 @@ def _ipopt_status(res: NLPResult) -> str:
 
 
 def _why(res: NLPResult, problem: Problem) -> str:
-    """Ipopt's status of a failed warm start, with the iteration limit it stopped at."""
+    """Ipopt's status of a failed warm start, and where it ran out of iterations, the limit warm
+    starts stop at."""
     if res.return_status == "Maximum_Iterations_Exceeded":
-        return f"{res.return_status} at warm_max_iter = {warm_iteration_limit(problem)}"
+        return f"{res.return_status}; warm starts stop at warm_max_iter = {warm_iteration_limit(problem)}"
     return res.return_status
 
 
