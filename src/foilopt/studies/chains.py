@@ -188,9 +188,10 @@ def run_chain(
         interrupt.check()  # an interrupted solve is neither cached nor reported
         attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
         row = {**solution_row(sol, name, ref_peak, attempts), "restarted_from": restarted_from}
-        cache.save(key, row, _arrays(sol))
+        arrays = _arrays(sol)
+        cache.save(key, row, arrays)
         solved[key] = sol
-        return {**tags, **row}, _warm_start_from(_arrays(sol), problem, point_limits)  # numbers, not the whole solution
+        return {**tags, **row}, _warm_start_from(arrays, problem, point_limits)  # numbers, not the whole solution
 
     def seen(i: int, key: str) -> None:
         sol = solved.pop(key, None)
