@@ -25,6 +25,10 @@ from foilopt.model.classical import (
 from foilopt.model.panel import (
     PanelOptions,
     PanelResult,
+    _chain_angles,
+    _doublet,
+    _geometry,
+    _march,
     impulsive_start,
     naca4,
     simulate,
@@ -250,6 +254,38 @@ def test_free_wake_small_amplitude():
     rf, lf = _harmonic(1.0, free_wake=True, **kw)[:2]
     assert rf.ct == pytest.approx(rp.ct, rel=0.02)
     assert abs(lf) == pytest.approx(abs(lp), rel=0.01)
+
+
+def test_chain_angles_are_the_segment_doublets():
+    """The wake's columns, computed node-wise in blocks, are :func:`_doublet` of each segment, the
+    same numbers bit for bit (segments node k+1 -> node k, blocks narrower than the chain)."""
+    rng = np.random.default_rng(3)
+    px, py = rng.normal(scale=0.05, size=30), rng.normal(scale=0.05, size=30)
+    wx, wy = np.linspace(0.07, 2.0, 41) + rng.normal(scale=1e-3, size=41), rng.normal(scale=0.05, size=41)
+    ang = _chain_angles(px, py, wx, wy, chunk=16)
+    direct = np.column_stack([_doublet(px, py, wx[k + 1], wy[k + 1], wx[k], wy[k]) for k in range(40)])
+    assert ang.shape == (30, 40)
+    assert np.array_equal(ang, direct)
+
+
+@pytest.mark.parametrize("steps, cycles", [(40, 4), (37, 3)])
+def test_period_reuse_changes_no_load(steps, cycles):
+    """The march copies a segment's wake column from the segment shed one period earlier (a
+    prescribed wake): the loads are those of the march that computes every column, bit for bit,
+    for a large-amplitude heave and pitch (the paper's St and theta0) and an odd step count."""
+    geom = _geometry(PanelOptions(panels=40), C, X0)
+    h0, st, theta0 = 0.075, 0.4, np.radians(37.7405)
+    f = st * U / (2 * h0)
+    w = 2 * pi * f
+    t = np.arange(steps) / (f * steps)
+    one = [h0 * np.sin(w * t), h0 * w * np.cos(w * t), theta0 * np.cos(w * t), -theta0 * w * np.sin(w * t)]
+    reps = [np.tile(a, cycles) for a in one]
+    dt = 1 / (f * steps)
+    reused = _march(geom, *reps, dt, U, RHO, chord=C, period_steps=steps)
+    direct = _march(geom, *reps, dt, U, RHO, chord=C)
+    for name in ("thrust", "lateral", "moment"):
+        assert np.array_equal(getattr(reused, name), getattr(direct, name)), name
+    assert np.ptp(reused.thrust) > 0  # a motion that loads the foil
 
 
 # ----------------------------------------------------------------------------- the paper's case

@@ -258,6 +258,28 @@ def _doublet(px, py, ax, ay, bx, by):
     return np.arctan2(dax * dby - day * dbx, dax * dbx + day * dby) / _TWO_PI
 
 
+def _chain_angles(px, py, wx, wy, chunk: int = 256) -> np.ndarray:
+    """Potentials at points P of unit constant doublets on a chain of segments, node ``k+1`` ->
+    node ``k`` (the wake's): column ``k`` is :func:`_doublet` of segment ``k``, the same
+    arithmetic (the same numbers, bit for bit), with the differences ``P - node`` computed once
+    for the two segments that share a node and the angles formed a block of columns at a time
+    (the block's temporaries stay in cache)."""
+    dx = px[:, None] - wx[None, :]
+    dy = py[:, None] - wy[None, :]
+    n = wx.size - 1
+    ang = np.empty((px.size, n))
+    for s in range(0, n, chunk):
+        e = min(s + chunk, n)
+        dax, day, dbx, dby = dx[:, s + 1 : e + 1], dy[:, s + 1 : e + 1], dx[:, s:e], dy[:, s:e]
+        cross = dax * dby
+        cross -= day * dbx
+        dot = dax * dbx
+        dot += day * dby
+        np.arctan2(cross, dot, out=ang[:, s:e])
+    ang /= _TWO_PI
+    return ang
+
+
 def _source(px, py, ax, ay, tx, ty, length):
     """Potential of a unit constant source on the segment from A along t, of given length."""
     dx, dy = px - ax, py - ay
@@ -399,9 +421,26 @@ def _march(
     free_wake: bool = False,
     core: float = 0.05,
     chord: float = 1.0,
+    period_steps: int | None = None,
 ) -> _Loads:
-    """Time-march the panel method from rest through the samples of (h, hdot, theta, thetadot)."""
+    """Time-march the panel method from rest through the samples of (h, hdot, theta, thetadot).
+
+    ``period_steps``: the samples repeat with this period S (``simulate`` tiles one cycle). Then,
+    in a prescribed wake, segment j at step k sits where segment j - S sat at step k - S,
+    relative to a body that is where it was then: the wake moves at U, the body repeats its
+    motion, and each node's position is the same sequence of floating-point operations on the
+    same numbers. So its column of the wake's influence is that one's, copied. At each step only
+    the S + 1 oldest segments are computed: segment 0, whose older node is placed at the start
+    (not by the shedding rule), and the first period's, which reach ages no earlier step saw.
+    Over 4 cycles that is 2.3x fewer columns (the wake was three quarters of a simulation's
+    time); ``tests/test_panel.py`` checks the loads are the march's without the copy, bit for
+    bit. Memory: the previous period's columns, about 100 MB at 120 panels, 200 steps and 4
+    cycles. The free wake moves with its own velocity field: every column is computed.
+    """
     nsteps = h.size
+    # at step k, segment j > S takes its column from segment j - S at step k - S (S = period_steps)
+    S = period_steps if (period_steps and not free_wake and nsteps > period_steps) else None
+    previous: dict[int, np.ndarray] = {}  # k mod S -> the wake's columns at step k, for step k + S
     lag = _NEAR_WAKE
     xc, yc = geom.xc, geom.yc
     txb, tyb, nxb, nyb = geom.tx, geom.ty, geom.nx, geom.ny
@@ -437,7 +476,17 @@ def _march(
         sigma = vc * nxb + vn * nyb
         rhs = -(geom.src @ sigma)
         if m > 1:
-            ang = _doublet(px[:, None], py[:, None], wx[None, 1:m], wy[None, 1:m], wx[None, : m - 1], wy[None, : m - 1])
+            if S is not None and k > S:
+                ang = np.empty((xc.size, k))
+                ang[:, : S + 1] = _chain_angles(px, py, wx[: S + 2], wy[: S + 2])
+                ang[:, S + 1 :] = previous[k % S][:, 1 : k - S]
+            else:
+                ang = _chain_angles(px, py, wx[:m], wy[:m])
+            if S is not None:
+                if k + S < nsteps:
+                    previous[k % S] = ang
+                else:
+                    previous.pop(k % S, None)
             rhs -= ang @ wmu[: m - 1]
         cnw = _doublet(px, py, tex, tey, wx[m - 1], wy[m - 1])
         mu = _solve(geom, rhs, cnw)
@@ -568,7 +617,7 @@ def simulate(
     reps = [np.tile(a, options.cycles) for a in arrays]
     geom = _geometry(options, chord, pivot)
     dt = period / steps
-    loads = _march(geom, *reps, dt, speed, density, options.free_wake, options.core, chord)
+    loads = _march(geom, *reps, dt, speed, density, options.free_wake, options.core, chord, period_steps=steps)
     cyc = loads.thrust.reshape(options.cycles, steps).mean(axis=1)
     change = float(abs(cyc[-1] - cyc[-2]) / abs(cyc[-1])) if options.cycles > 1 and cyc[-1] != 0 else float("nan")
     last = slice((options.cycles - 1) * steps, options.cycles * steps)
