@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
+from foilopt.model import panel
 from foilopt.model.classical import (
     garrick_plunge_power,
     garrick_plunge_thrust,
@@ -268,24 +269,45 @@ def test_chain_angles_are_the_segment_doublets():
     assert np.array_equal(ang, direct)
 
 
-@pytest.mark.parametrize("steps, cycles", [(40, 4), (37, 3)])
-def test_period_reuse_changes_no_load(steps, cycles):
-    """The march copies a segment's wake column from the segment shed one period earlier (a
-    prescribed wake): the loads are those of the march that computes every column, bit for bit,
-    for a large-amplitude heave and pitch (the paper's St and theta0) and an odd step count."""
-    geom = _geometry(PanelOptions(panels=40), C, X0)
+def _march_both(steps, cycles, speed=U, camber=0.0, free_wake=False, tiled=True):
+    """The loads of one motion marched with the period's copy (``period_steps``) and without."""
+    geom = _geometry(PanelOptions(panels=40, camber=camber), C, X0)
     h0, st, theta0 = 0.075, 0.4, np.radians(37.7405)
     f = st * U / (2 * h0)
     w = 2 * pi * f
-    t = np.arange(steps) / (f * steps)
+    t = np.arange(steps * (1 if tiled else cycles)) / (f * steps)
     one = [h0 * np.sin(w * t), h0 * w * np.cos(w * t), theta0 * np.cos(w * t), -theta0 * w * np.sin(w * t)]
-    reps = [np.tile(a, cycles) for a in one]
-    dt = 1 / (f * steps)
-    reused = _march(geom, *reps, dt, U, RHO, chord=C, period_steps=steps)
-    direct = _march(geom, *reps, dt, U, RHO, chord=C)
+    reps = [np.tile(a, cycles) for a in one] if tiled else one
+    kw = dict(chord=C, free_wake=free_wake)
+    return (_march(geom, *reps, 1 / (f * steps), speed, RHO, period_steps=steps, **kw),
+            _march(geom, *reps, 1 / (f * steps), speed, RHO, **kw))  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "steps, cycles, speed, camber",
+    [(40, 4, U, 0.0), (37, 3, U, 0.0), (24, 2, U, 0.04), (30, 3, 0.0, 0.0)],
+)
+def test_period_copy_changes_no_load(steps, cycles, speed, camber):
+    """The march copies a segment's wake column from the segment shed one period earlier (a
+    prescribed wake): the loads are those of the march that computes every column, bit for bit,
+    for a large-amplitude heave and pitch (the paper's St and theta0), odd step counts, two
+    cycles, camber and no free stream."""
+    copied, direct = _march_both(steps, cycles, speed, camber)
     for name in ("thrust", "lateral", "moment"):
-        assert np.array_equal(getattr(reused, name), getattr(direct, name)), name
-    assert np.ptp(reused.thrust) > 0  # a motion that loads the foil
+        assert np.array_equal(getattr(copied, name), getattr(direct, name)), name
+    assert np.ptp(copied.thrust) > 0  # a motion that loads the foil
+
+
+def test_period_copy_only_where_it_is_exact(monkeypatch):
+    """No copy where it would not be exact: a free wake, positions sampled over every cycle (equal
+    to a tiled cycle only to round-off: the copy would change the loads at 1e-13), or the columns
+    over the memory budget (none kept: every column computed)."""
+    for kw in ({"free_wake": True}, {"tiled": False}):
+        copied, direct = _march_both(24, 3, **kw)
+        assert np.array_equal(copied.thrust, direct.thrust), kw
+    monkeypatch.setattr(panel, "_WAKE_COPY_BYTES", 40 * 8 * 30)  # room for one step's columns, or a few
+    copied, direct = _march_both(24, 3)
+    assert np.array_equal(copied.moment, direct.moment)
 
 
 # ----------------------------------------------------------------------------- the paper's case

@@ -118,6 +118,8 @@ __all__ = [
 ]
 
 _TWO_PI = 2.0 * pi
+#: The most memory the wake's columns kept for the next period may take (bytes): :func:`_march`.
+_WAKE_COPY_BYTES = 256 * 2**20
 # the near-wake node sits this fraction of the way from the TE to the last material point
 _NEAR_WAKE = 0.25
 
@@ -425,22 +427,26 @@ def _march(
 ) -> _Loads:
     """Time-march the panel method from rest through the samples of (h, hdot, theta, thetadot).
 
-    ``period_steps``: the samples repeat with this period S (``simulate`` tiles one cycle). Then,
-    in a prescribed wake, segment j at step k sits where segment j - S sat at step k - S,
-    relative to a body that is where it was then: the wake moves at U, the body repeats its
-    motion, and each node's position is the same sequence of floating-point operations on the
-    same numbers. So its column of the wake's influence is that one's, copied. At each step only
-    the S + 1 oldest segments are computed: segment 0, whose older node is placed at the start
-    (not by the shedding rule), and the first period's, which reach ages no earlier step saw.
-    Over 4 cycles that is 2.3x fewer columns (the wake was three quarters of a simulation's
-    time); ``tests/test_panel.py`` checks the loads are the march's without the copy, bit for
-    bit. Memory: the previous period's columns, about 100 MB at 120 panels, 200 steps and 4
-    cycles. The free wake moves with its own velocity field: every column is computed.
+    ``period_steps`` (S): the positions repeat with this period (``simulate`` tiles one cycle).
+    The wake's influence on the body at step k is the matrix ``ang`` (collocation points x wake
+    segments): column j is the potential of segment j (node j+1 -> node j) at unit strength. In
+    a prescribed wake, column j at step k equals column j - S at step k - S, bit for bit: the body
+    is where it was (it does not move along x, and its pose repeats), and nodes j and j+1 were
+    placed by the shedding rule from the same trailing-edge positions and then moved by the same
+    additions of U dt. Node 0 is the exception: its "trailing edge a step ago" is clamped to the
+    start (``kp = max(k - 1, 0)``). So at each step only the S + 1 oldest columns are computed
+    (segments 0 to S: their counterparts one period earlier do not exist or are segment 0), and
+    the rest are copied from the step one period earlier: over 4 cycles 2.3x fewer columns (the
+    wake's columns were three quarters of a simulation's time). ``tests/test_panel.py`` checks the loads
+    equal, bit for bit, those computed without the copy. The copy is used only where ``h`` and
+    ``theta`` (and so the trailing edge) are exactly S-periodic, and not in a free wake (it moves
+    with its own velocity field). The columns kept for the next period take about
+    8 N S^2 (cycles - 1.5) bytes (N panels): 25 MB at 120 panels, 100 steps and 4 cycles; beyond
+    :data:`_WAKE_COPY_BYTES` a step keeps none and its successor computes every column.
     """
     nsteps = h.size
-    # at step k, segment j > S takes its column from segment j - S at step k - S (S = period_steps)
-    S = period_steps if (period_steps and not free_wake and nsteps > period_steps) else None
     previous: dict[int, np.ndarray] = {}  # k mod S -> the wake's columns at step k, for step k + S
+    kept = 0  # bytes in ``previous``
     lag = _NEAR_WAKE
     xc, yc = geom.xc, geom.yc
     txb, tyb, nxb, nyb = geom.tx, geom.ty, geom.nx, geom.ny
@@ -459,6 +465,10 @@ def _march(
     # TE positions at every step (lab frame)
     te_x = geom.xn[0] * np.cos(theta) + geom.yn[0] * np.sin(theta)
     te_y = h - geom.xn[0] * np.sin(theta) + geom.yn[0] * np.cos(theta)
+    # at step k, segment j > S takes its column from segment j - S at step k - S (S = period_steps)
+    S = period_steps if (not free_wake and period_steps and 1 <= period_steps < nsteps) else None
+    if S is not None and not all(np.array_equal(a[S:], a[:-S]) for a in (h, theta, te_x, te_y)):
+        S = None  # positions that are not exactly periodic: every column computed
     # the first wake node (TE at the previous step := TE at the start)
     wx[0] = te_x[0] + lag * speed * dt
     wy[0] = te_y[0]
@@ -476,17 +486,17 @@ def _march(
         sigma = vc * nxb + vn * nyb
         rhs = -(geom.src @ sigma)
         if m > 1:
-            if S is not None and k > S:
+            before = previous.pop(k % S, None) if S is not None else None
+            if before is not None:
+                kept -= before.nbytes
                 ang = np.empty((xc.size, k))
                 ang[:, : S + 1] = _chain_angles(px, py, wx[: S + 2], wy[: S + 2])
-                ang[:, S + 1 :] = previous[k % S][:, 1 : k - S]
+                ang[:, S + 1 :] = before[:, 1 : k - S]
             else:
                 ang = _chain_angles(px, py, wx[:m], wy[:m])
-            if S is not None:
-                if k + S < nsteps:
-                    previous[k % S] = ang
-                else:
-                    previous.pop(k % S, None)
+            if S is not None and k + S < nsteps and kept + ang.nbytes <= _WAKE_COPY_BYTES:
+                previous[k % S] = ang
+                kept += ang.nbytes
             rhs -= ang @ wmu[: m - 1]
         cnw = _doublet(px, py, tex, tey, wx[m - 1], wy[m - 1])
         mu = _solve(geom, rhs, cnw)
