@@ -106,7 +106,8 @@ from dataclasses import dataclass
 from math import pi
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg import lu_factor
+from scipy.linalg.lapack import dgetrs
 
 __all__ = [
     "PanelOptions",
@@ -371,11 +372,16 @@ def _solve(geom: _Geometry, rhs: np.ndarray, column: np.ndarray) -> np.ndarray:
     """Doublet strengths for the near-wake column ``column``: Sherman-Morrison on ``M0``.
 
     ``(M0 + u e^T) mu = rhs`` with ``u = column - c0``, ``e = e_{N-1} - e_0``. One right-hand
-    side per ``lu_solve`` call: a two-column solve takes OpenBLAS's threaded path, which on a
+    side per solve: a two-column solve takes OpenBLAS's threaded path, which on a
     120 x 120 system was 400 times slower here (8 ms against 20 us).
     """
-    y = lu_solve(geom.lu, rhs, check_finite=False)
-    z = lu_solve(geom.lu, column - geom.c0, check_finite=False)
+    lu, piv = geom.lu
+    # LAPACK's getrs, as lu_solve calls it (the same numbers), without its checks: a third of a
+    # step's time went to them.
+    y, info_y = dgetrs(lu, piv, rhs)
+    z, info_z = dgetrs(lu, piv, column - geom.c0)
+    if info_y or info_z:
+        raise ValueError(f"LAPACK getrs: illegal argument {-(info_y or info_z)}")
     return y - z * ((y[-1] - y[0]) / (1.0 + z[-1] - z[0]))
 
 
