@@ -704,6 +704,38 @@ def test_the_penalty_check_restarts_without_multipliers_and_never_passes_uncheck
         assert [c.passed for c in sol.checks if c.name == "regularization"] == [False]
 
 
+def test_a_penalty_change_found_by_a_restart_is_not_blamed_on_the_penalty_alone(monkeypatch):
+    """A change above the tolerance that only the re-solve without multipliers measured may be the
+    penalty's or another local optimum's (a cold barrier can leave the basin): the point is
+    ``unconverged`` either way, and the message says which re-solve measured it and both readings.
+    Measured with the warm re-solves it names the penalty (+1.43e-3 here, the tolerance 1e-3)."""
+    from foilopt.ocp.ipopt import IpoptSolver, NLPResult
+    from foilopt.ocp.solve import Optimizer
+
+    problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9, regularization=3e-2)
+    ref = Optimizer(problem).solve()
+    assert ref.status == "unconverged" and ref.regularization_change > 1.2e-3
+    assert ref.message == f"the anti-chattering penalty changes the objective by {ref.regularization_change:+.2e}"
+
+    solve = IpoptSolver.solve
+
+    def warm_fails_without_penalty(self, limits, w0, lam_x0=None, lam_g0=None, **kw):
+        if kw.get("regularization") == 0.0 and lam_x0 is not None:
+            return NLPResult(w0, np.zeros(self.nlp.n_w), np.zeros(self.nlp.lbg.size), math.nan,
+                             "Maximum_Iterations_Exceeded", False, 300, 0.0)  # fmt: skip
+        return solve(self, limits, w0, lam_x0, lam_g0, **kw)
+
+    monkeypatch.setattr(IpoptSolver, "solve", warm_fails_without_penalty)
+    sol = Optimizer(problem).solve()
+    assert sol.status == "unconverged"
+    assert sol.regularization_change == pytest.approx(ref.regularization_change, rel=0.05)
+    assert sol.message == (
+        "the penalty check re-solved without multipliers (the warm re-solves: Maximum_Iterations_Exceeded, "
+        f"Maximum_Iterations_Exceeded) and ends {sol.regularization_change:+.2e} from the penalised optimum: "
+        "the penalty's effect, or another local optimum"
+    )
+
+
 def _scripted_penalty_check(monkeypatch, penalised: float, outcomes: dict, tol: float = 1e-3):
     """``_regularization_change`` with its re-solves scripted: ``outcomes`` maps ``from_optimum``,
     ``warm`` and ``cold`` to the objective each reaches (None: it fails)."""

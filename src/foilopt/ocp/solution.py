@@ -130,7 +130,9 @@ class Solution:
     regularization_change : float
         Relative change of the objective when the anti-chattering penalty is switched off; NaN
         where the mesh check did not run, or where no re-solve without the penalty converged or
-        one found another local optimum (the point is then ``unconverged``).
+        one found another local optimum (the point is then ``unconverged``). Measured by a re-solve
+        without multipliers (the warm ones failed: see :attr:`notes`), a change above the tolerance
+        may be another local optimum's, and the message says so.
     sensitivity : dict
         d(objective)/d(limit) for each active limit, from the Lagrange multipliers (per SI unit
         of the limit); written to JSON as ``d_ct`` or ``d_efficiency``.

@@ -598,7 +598,10 @@ class Optimizer:
                     f["message"] = f"the penalty check failed: {reg_note}"
                 elif abs(reg) >= reg_tol:
                     status = "unconverged"
-                    f["message"] = f"the anti-chattering penalty changes the objective by {reg:+.2e}"
+                    f["message"] = (f"the anti-chattering penalty changes the objective by {reg:+.2e}" if not reg_note
+                                    # a restart's cold barrier may leave the basin: the change may not be the penalty's
+                                    else f"{reg_note} and ends {reg:+.2e} from the penalised optimum: the penalty's "
+                                    "effect, or another local optimum")  # fmt: skip
         if rescore and status in WITH_NUMBERS:
             step("panel")
             self._rescore(f, baseline)
