@@ -376,8 +376,8 @@ def _solve(geom: _Geometry, rhs: np.ndarray, column: np.ndarray) -> np.ndarray:
     120 x 120 system was 400 times slower here (8 ms against 20 us).
     """
     lu, piv = geom.lu
-    # LAPACK's getrs, as lu_solve calls it (the same numbers), without its checks: a third of a
-    # step's time went to them.
+    # LAPACK's getrs, as lu_solve calls it (the same numbers), without lu_solve's per-call checks
+    # (13% of a simulation at 100 steps).
     y, info_y = dgetrs(lu, piv, rhs)
     z, info_z = dgetrs(lu, piv, column - geom.c0)
     if info_y or info_z:
