@@ -72,7 +72,9 @@ changes with its geometry; it enters as a rank-one term ``c(t) (e_{N-1} - e_0)^T
 TE bisector) is LU-factorised once per geometry (``scipy.linalg.lu_factor``) and every step is
 solved exactly by the Sherman-Morrison formula (two triangular solves). Per step only the
 right-hand side (source strengths from the kinematics, wake potential) and the near-wake column
-change; the wake-on-body influence is vectorised over panels x wake segments.
+change; the wake-on-body influence is vectorised over panels x wake segments and, in a
+prescribed wake, copied from one period earlier for all but the oldest period's segments (the
+same numbers: see ``_march``).
 
 Pressure
 --------
@@ -443,10 +445,10 @@ def _march(
     start (``kp = max(k - 1, 0)``). So at each step only the S + 1 oldest columns are computed
     (segments 0 to S: their counterparts one period earlier do not exist or are segment 0), and
     the rest are copied from the step one period earlier: over 4 cycles 2.3x fewer columns (the
-    wake's columns were three quarters of a simulation's time). ``tests/test_panel.py`` checks the loads
-    equal, bit for bit, those computed without the copy. The copy is used only where ``h`` and
-    ``theta`` (and so the trailing edge) are exactly S-periodic, and not in a free wake (it moves
-    with its own velocity field). The columns kept for the next period take about
+    wake's columns were three quarters of a simulation's time). ``tests/test_panel.py`` checks
+    the loads equal, bit for bit, those computed without the copy. The copy is used only where
+    ``h`` and ``theta`` (and so the trailing edge) are exactly S-periodic, and not in a free wake
+    (it moves with its own velocity field). The columns kept for the next period take about
     8 N S^2 (cycles - 1.5) bytes (N panels): 25 MB at 120 panels, 100 steps and 4 cycles; beyond
     :data:`_WAKE_COPY_BYTES` a step keeps none and its successor computes every column.
     """
