@@ -298,6 +298,32 @@ def test_period_copy_changes_no_load(steps, cycles, speed, camber):
     assert np.ptp(copied.thrust) > 0  # a motion that loads the foil
 
 
+def test_period_copy_computes_only_the_oldest_period(monkeypatch):
+    """With the copy, step k computes min(k, S + 1) of its k wake columns (all k without it): the
+    copy is really taken, through ``simulate`` too (a guard that always refused it would leave the
+    loads unchanged and only cost time)."""
+    computed = []
+    chain = panel._chain_angles
+
+    def counting(px, py, wx, wy, *args, **kwargs):
+        computed.append(wx.size - 1)
+        return chain(px, py, wx, wy, *args, **kwargs)
+
+    monkeypatch.setattr(panel, "_chain_angles", counting)
+    steps, cycles = 24, 3
+    _march_both(steps, cycles)
+    n = steps * cycles
+    with_copy, without = computed[: n - 1], computed[n - 1 :]
+    assert without == list(range(1, n))
+    assert with_copy == [min(k, steps + 1) for k in range(1, n)]
+    computed.clear()
+    t = np.arange(steps) / steps
+    simulate(1.0, 0.01 * np.sin(2 * pi * t), 0.02 * pi * np.cos(2 * pi * t), 0.2 * np.cos(2 * pi * t),
+             -0.4 * pi * np.sin(2 * pi * t), speed=U, chord=C, pivot=X0, density=RHO,
+             options=PanelOptions(panels=40, steps=steps, cycles=cycles))  # fmt: skip
+    assert computed == [min(k, steps + 1) for k in range(1, n)]
+
+
 def test_period_copy_only_where_it_is_exact(monkeypatch):
     """No copy where it would not be exact: a free wake, positions sampled over every cycle (equal
     to a tiled cycle only to round-off: the copy would change the loads at 1e-13), or the columns
