@@ -453,8 +453,6 @@ def _march(
     :data:`_WAKE_COPY_BYTES` a step keeps none and its successor computes every column.
     """
     nsteps = h.size
-    previous: dict[int, np.ndarray] = {}  # k mod S -> the wake's columns at step k, for step k + S
-    kept = 0  # bytes in ``previous``
     lag = _NEAR_WAKE
     xc, yc = geom.xc, geom.yc
     txb, tyb, nxb, nyb = geom.tx, geom.ty, geom.nx, geom.ny
@@ -474,9 +472,11 @@ def _march(
     te_x = geom.xn[0] * np.cos(theta) + geom.yn[0] * np.sin(theta)
     te_y = h - geom.xn[0] * np.sin(theta) + geom.yn[0] * np.cos(theta)
     # at step k, segment j > S takes its column from segment j - S at step k - S (S = period_steps)
-    S = period_steps if (not free_wake and period_steps and 1 <= period_steps < nsteps) else None
+    S = period_steps if (not free_wake and period_steps is not None and 1 <= period_steps < nsteps) else None
     if S is not None and not all(np.array_equal(a[S:], a[:-S]) for a in (h, theta, te_x, te_y)):
         S = None  # positions that are not exactly periodic: every column computed
+    previous: dict[int, np.ndarray] = {}  # k mod S -> the wake's columns at step k, for step k + S
+    kept = 0  # bytes in ``previous``
     # the first wake node (TE at the previous step := TE at the start)
     wx[0] = te_x[0] + lag * speed * dt
     wy[0] = te_y[0]
