@@ -373,3 +373,117 @@ def test_a_verified_point_is_not_replaced_by_an_unverified_re_solve(failing_firs
     assert rows[0]["ct"] == 0.1 and rows[0]["status"] == "unconverged" and rows[0]["beaten_by"] == 2.6
     assert math.isnan(rows[0]["restarted_from"]) and rows[0]["iterations"] == 5
     assert "re-solved from the cycle at 2.6 m/s^2: unconverged, ct = 2" in rows[0]["message"]
+
+
+# -- the panel check in a background worker ------------------------------------------------------
+
+#: A front whose points the panel method re-scores, coarse enough to be quick; at its looser limits
+#: the panel method does not confirm the gain (``unconfirmed``), at its tighter ones it does.
+PANEL_FRONT = {"solver": {"intervals": 24}, "panel": {"panels": 40, "steps": 40, "cycles": 3}}
+
+
+def _panel_chain(**kw):
+    from foilopt.studies.chains import Chain
+
+    spec = foilopt.Problem.from_dict(PANEL_FRONT).to_dict()
+    return Chain(spec=spec, channel="heave", limits=(4.0, 3.0, 2.0, 1.2, 0.9), mesh_check=False, **kw)
+
+
+def test_confirm_reads_the_two_panel_scores():
+    """The panel check's verdict from the two scores alone: a gain below zero makes an optimal
+    point unconfirmed (its message says by how much), one at or above zero keeps it optimal, and a
+    point of another status keeps its status whatever the scores."""
+    from foilopt.model.scoring import Score
+    from foilopt.ocp.panel_check import confirm
+    from foilopt.ocp.solution import Solution
+
+    problem = foilopt.Problem.from_dict(PANEL_FRONT)
+    sol = Solution(status="optimal", message="", problem=problem, limits=None, ct=0.5, gain=0.25)
+    own, base = Score("panel", 0.3, 1.0, 0.3), Score("panel", 0.4, 1.0, 0.4)
+    worse = confirm(sol, own, base)
+    assert worse.status == "unconfirmed" and worse.gain_panel == pytest.approx(-0.25) and worse.confirmed is False
+    assert worse.message == ("the panel method does not confirm the gain: -25.0% over the baseline there, "
+                             "against +25.0% under the quasi-steady model")  # fmt: skip
+    assert (worse.ct_panel, worse.baseline_ct_panel, worse.checks[-1].passed) == (0.3, 0.4, False)
+    better = confirm(sol, base, own)
+    assert better.status == "optimal" and better.gain_panel == pytest.approx(1 / 3) and better.checks[-1].passed
+    unconverged = confirm(Solution(**{**sol.__dict__, "status": "unconverged", "message": "mesh"}), own, base)
+    assert (unconverged.status, unconverged.message) == ("unconverged", "mesh")
+    assert unconverged.notes[-1] == "panel method: gain -25.00% against the model's +25.00%"
+    alone = confirm(sol, own, None)  # no baseline: nothing to confirm
+    assert alone.status == "optimal" and alone.confirmed is None and math.isnan(alone.gain_panel)
+
+
+def test_the_background_panel_gives_the_inline_rows_and_cache(tmp_path):
+    """A chain whose panel check ran in a background worker gives the rows the inline check gives,
+    bit for bit (timings aside), ``unconfirmed`` points included; and it caches each point whole,
+    panel columns included, so a rerun from that cache, solving nothing, gives them again."""
+    from foilopt.ocp.panel_check import BackgroundPanel
+    from foilopt.studies.chains import run_chain
+
+    chain = _panel_chain()
+    inline = pd.DataFrame(run_chain(chain))
+    with BackgroundPanel() as panel:
+        background = pd.DataFrame(run_chain(chain, cache_dir=str(tmp_path), panel=panel))
+    assert {"optimal", "unconfirmed"} <= set(inline.status), "the test front should show both verdicts"
+    drop = ["solve_time"]
+    assert background.drop(columns=drop).to_csv() == inline.drop(columns=drop).to_csv()
+    rerun = pd.DataFrame(run_chain(chain, cache_dir=str(tmp_path)))
+    assert rerun.to_csv() == background.to_csv()
+
+
+def test_the_background_panel_completes_a_re_solved_point(failing_first, monkeypatch):
+    """The backward pass's re-solve of a point gets its panel columns from the background worker
+    too, and keeps the failed forward solve's cost in its own."""
+    from foilopt.ocp.panel_check import BackgroundPanel
+    from foilopt.studies.chains import Chain, run_chain
+
+    chain = Chain(
+        spec={**failing_first.spec, "panel": PANEL_FRONT["panel"]}, channel="heave", limits=failing_first.limits
+    )
+    _fail_on(monkeypatch, {0})
+    inline = run_chain(chain)
+    _fail_on(monkeypatch, {0})
+    with BackgroundPanel() as panel:
+        background = run_chain(chain, panel=panel)
+    assert inline[0]["restarted_from"] == 2.6 and inline[0]["attempts"] == 2 and math.isfinite(inline[0]["ct_panel"])
+    drop = ["solve_time"]
+    assert pd.DataFrame(background).drop(columns=drop).to_csv() == pd.DataFrame(inline).drop(columns=drop).to_csv()
+
+
+def test_an_interrupt_before_the_panel_scores_caches_nothing_unscored(tmp_path, monkeypatch):
+    """Points whose background scores never arrive (an interrupt) are not cached: a rerun solves
+    them again, and the table is the uninterrupted one."""
+    from foilopt.ocp import panel_check
+    from foilopt.ocp.panel_check import BackgroundPanel
+    from foilopt.studies.chains import run_chain
+
+    chain = _panel_chain()
+    real = panel_check.confirm
+
+    def interrupted(*args, **kw):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(panel_check, "confirm", interrupted)
+    with pytest.raises(KeyboardInterrupt), BackgroundPanel() as panel:
+        run_chain(chain, cache_dir=str(tmp_path), panel=panel)
+    assert not list(tmp_path.rglob("*.npz"))  # every point had numbers: each waited for its scores
+    monkeypatch.setattr(panel_check, "confirm", real)
+    drop = ["solve_time"]
+    again = pd.DataFrame(run_chain(chain, cache_dir=str(tmp_path))).drop(columns=drop)
+    assert again.to_csv() == pd.DataFrame(run_chain(chain)).drop(columns=drop).to_csv()
+
+
+def test_fronts_and_sweeps_use_the_background_panel_where_a_second_cpu_is_free(monkeypatch):
+    """``run_chains`` in one process hands its chains a background panel where they re-score points
+    and a second CPU is free, and none otherwise."""
+    from foilopt.ocp import panel_check
+    from foilopt.studies import chains
+
+    seen = []
+    monkeypatch.setattr(chains, "run_chain", lambda c, cache_dir, on_point=None, panel=None: seen.append(panel) or [])
+    for possible in (True, False):
+        monkeypatch.setattr(chains, "background_possible", lambda possible=possible: possible)
+        chains.run_chains([_panel_chain()])
+        chains.run_chains([_panel_chain(rescore=(False,) * 5)])
+    assert isinstance(seen[0], panel_check.BackgroundPanel) and seen[1:] == [None, None, None]

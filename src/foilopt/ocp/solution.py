@@ -17,6 +17,7 @@ import pandas as pd
 from foilopt.io.results import jsonable, provenance
 from foilopt.io.schema import Problem
 from foilopt.model.actuators import SUMMARY_UNITS, TRAJECTORY_UNITS
+from foilopt.model.baseline import Baseline
 from foilopt.model.limits import LIMIT_UNITS, Limits
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.quality import Check
@@ -151,6 +152,8 @@ class Solution:
         Retries, refinements and anything else worth knowing.
     trajectory : DataFrame
         The dense-grid cycle, columns as :func:`foilopt.evaluate`'s.
+    baseline : Baseline or None
+        The baseline itself (its cycle: ``baseline.metrics.trajectory``); None without one.
     """
 
     status: Status
@@ -200,6 +203,7 @@ class Solution:
     warm_start: str = ""
     notes: tuple[str, ...] = ()
     trajectory: pd.DataFrame | None = field(default=None, repr=False)
+    baseline: Baseline | None = field(default=None, repr=False)
     meshes: dict[int, MeshSolve] = field(default_factory=dict, repr=False)
 
     @property
@@ -241,7 +245,7 @@ class Solution:
             actuator_units=SUMMARY_UNITS,
             trajectory_units=TRAJECTORY_UNITS,
         )
-        skip = {"problem", "limits", "trajectory", "meshes", "sensitivity", "checks"}
+        skip = {"problem", "limits", "trajectory", "baseline", "meshes", "sensitivity", "checks"}
         for key, value in self.__dict__.items():
             if key not in skip:
                 out[key] = list(value) if isinstance(value, tuple) else value

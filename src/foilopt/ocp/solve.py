@@ -28,6 +28,7 @@ from foilopt.model.preconditions import check_problem
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
 from foilopt.ocp.ipopt import IpoptSolver, NLPResult, warm_iteration_limit
 from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
+from foilopt.ocp.panel_check import PanelScores, confirm
 from foilopt.ocp.quality import (
     LIMIT_TOL,
     Check,
@@ -261,7 +262,8 @@ class Optimizer:
         self._meshes: dict[int, Transcribed] = {self.main.nlp.N: self.main}
         self.baselines = Baselines(problem)
         self._min_peak: dict[tuple, tuple[float, NLPResult, Transcribed]] = {}
-        self._baseline_scores: dict[tuple, Any] = {}
+        #: The panel check's scores, the baselines' kept: neighbouring points of a front often share one.
+        self.panel_scores = PanelScores()
         self.floor = _floor(problem)
 
     def transcribed(self, intervals: int) -> Transcribed:
@@ -546,7 +548,7 @@ class Optimizer:
         if baseline.exists:
             f.update(baseline_profile=baseline.profile, baseline_beta=baseline.beta or math.nan,
                      baseline_scale=baseline.scale, baseline_ct=baseline.ct,
-                     baseline_efficiency=baseline.efficiency, baseline_mode=baseline.mode or "")  # fmt: skip
+                     baseline_efficiency=baseline.efficiency, baseline_mode=baseline.mode or "", baseline=baseline)  # fmt: skip
 
         step("solve")
         mesh = self._solve_main(f, limits, baseline, warm)
@@ -602,42 +604,13 @@ class Optimizer:
                                     # a restart's cold barrier may leave the basin: the change may not be the penalty's
                                     else f"{reg_note} and ends {reg:+.2e} from the penalised optimum: the penalty's "
                                     "effect, or another local optimum")  # fmt: skip
-        if rescore and status in WITH_NUMBERS:
-            step("panel")
-            self._rescore(f, baseline)
-            checks.append(Check("panel", f.get("gain_panel", math.nan), 0.0, f.get("confirmed"), "-",
-                                "the gain over the baseline, both re-scored by the 2-D panel method (must be >= 0)"))  # fmt: skip
-            if f.get("confirmed") is False:
-                if status == "optimal":
-                    status = "unconfirmed"
-                    f["message"] = (f"the panel method does not confirm the gain: {f['gain_panel']:+.1%} over the "
-                                    f"baseline there, against {f['gain']:+.1%} under the {self.problem.model.forces} "
-                                    "model")  # fmt: skip
-                f["notes"].append(f"panel method: gain {f['gain_panel']:+.2%} against the model's {f['gain']:+.2%}")
         f["status"], f["checks"] = status, tuple(checks)
-        return _finish(f, t_start)
-
-    def _panel_score(self, traj: pd.DataFrame):
-        from foilopt.model.scoring import score_trajectory
-
-        return score_trajectory(self.problem, traj, "panel")
-
-    def _rescore(self, f: dict, baseline: Baseline) -> None:
-        """The optimum and its baseline re-scored by the panel method (the baseline's score is
-        cached: neighbouring points of a front often share it)."""
-        own = self._panel_score(f["trajectory"])
-        f.update(ct_panel=own.ct, efficiency_panel=own.efficiency)
-        if not baseline.exists:
-            return
-        key = (baseline.mode, baseline.profile, baseline.beta, baseline.scale)
-        if key not in self._baseline_scores:
-            self._baseline_scores[key] = self._panel_score(baseline.metrics.trajectory)  # type: ignore[union-attr]
-        base = self._baseline_scores[key]
-        f.update(baseline_ct_panel=base.ct, baseline_efficiency_panel=base.efficiency)
-        mine, theirs = (own.ct, base.ct) if self.objective == "ct" else (own.efficiency, base.efficiency)
-        if math.isfinite(mine) and math.isfinite(theirs) and theirs > 0:
-            f["gain_panel"] = mine / theirs - 1
-            f["confirmed"] = bool(f["gain_panel"] >= 0)
+        sol = _finish(f, t_start)
+        if rescore and sol.status in WITH_NUMBERS:
+            step("panel")
+            t_panel = time.perf_counter()
+            sol = confirm(sol, *self.panel_scores(sol), time.perf_counter() - t_panel)
+        return sol
 
     def _floor_message(self, limits: Limits, baseline: Baseline) -> str:
         """Why a thrust problem with an efficiency floor is infeasible: the best efficiency any

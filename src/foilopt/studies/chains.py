@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,6 +25,7 @@ from foilopt.io.schema import Problem
 from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
+from foilopt.ocp.panel_check import BackgroundPanel, background_possible
 from foilopt.ocp.quality import mesh_tolerance_abs
 from foilopt.ocp.solution import VERIFIED, WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_name
@@ -38,6 +40,8 @@ FRONT_COLUMNS = (
     "gain_panel", "confirmed", "slope", "converged", "mesh_change", "iterations", "solve_time", "solver", "attempts",
     "restarted_from", "beaten_by", "message",
 )  # fmt: skip
+#: The columns a backward re-solve that replaces a point adds the point's own to (what it cost counts too).
+SUMMED = ("attempts", "iterations", "solve_time")
 #: Statuses a point that a tighter one beats (:func:`beaten_by`) takes: it is not the best cycle under its
 #: own limits, and a limit that a tighter point's cycle meets is not infeasible.
 BEATEN_STATUS = {"optimal": "unconverged", "unconfirmed": "unconverged", "infeasible": "failed"}
@@ -147,6 +151,7 @@ def run_chain(
     cache_dir: str | None = None,
     on_point: Callable[[dict], None] | None = None,
     on_solution: Callable[[int, Optimizer, Solution], None] | None = None,
+    panel: BackgroundPanel | None = None,
 ) -> list[dict]:
     """Solve a chain point by point, warm-starting each from the last optimum; then go back
     over it, tight to loose, re-solving each point that a tighter one beats from that point's cycle
@@ -162,6 +167,12 @@ def run_chain(
     each point solved here (not taken from the cache) that goes into the table, with its index
     and optimizer: a point the backward pass replaces is seen twice, the second time replacing the
     first.
+
+    ``panel`` scores the points' cycles in a background process (:class:`BackgroundPanel`) while
+    the chain solves on: the same numbers and statuses as the inline panel check. Nothing the
+    passes decide depends on the panel check (it moves a point between ``optimal`` and
+    ``unconfirmed``, which rank alike), so each point's panel columns are filled in, and the point
+    cached and seen, once the chain is through.
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
     name = limit_name(chain.channel)
@@ -176,7 +187,8 @@ def run_chain(
     def point(
         i: int, key: str, warm: Solution | None, restarted_from: float = math.nan
     ) -> tuple[dict, Solution | None]:
-        """Point ``i``'s row and what a neighbour warm-starts from, cached under ``key``."""
+        """Point ``i``'s row and what a neighbour warm-starts from, cached under ``key`` (with a
+        background panel, once its scores are in: :func:`finish`)."""
         nonlocal opt
         point_limits = limits.with_(**{name: float(chain.limits[i])})
         cached = cache.load(key)
@@ -184,22 +196,42 @@ def run_chain(
             row, arrays = cached
             return {**tags, **row}, _warm_start_from(arrays, problem, point_limits)
         opt = opt or Optimizer(problem, mesh_check=chain.mesh_check)
-        sol = opt.solve(point_limits, warm=warm, rescore=chain.rescore[i] if chain.rescore else None)
+        rescore = chain.rescore[i] if chain.rescore else problem.panel.rescore
+        later = panel is not None and rescore
+        sol = opt.solve(point_limits, warm=warm, rescore=rescore and not later)
         interrupt.check()  # an interrupted solve is neither cached nor reported
         attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
         row = {**solution_row(sol, name, ref_peak, attempts), "restarted_from": restarted_from}
         arrays = _arrays(sol)
-        cache.save(key, row, arrays)
-        solved[key] = sol
-        return {**tags, **row}, _warm_start_from(arrays, problem, point_limits)  # numbers, not the whole solution
+        out = {**tags, **row}
+        if later and sol.has_numbers:
+            pending[key] = (i, row, out, arrays, panel.submit(sol))  # type: ignore[union-attr]
+        else:
+            cache.save(key, row, arrays)
+            solved[key] = sol
+        return out, _warm_start_from(arrays, problem, point_limits)  # numbers, not the whole solution
 
     def seen(i: int, key: str) -> None:
         sol = solved.pop(key, None)
         if sol is not None and on_solution:
             on_solution(i, opt, sol)  # type: ignore[arg-type]
 
+    def finish() -> None:
+        """Each point the background panel scored: its row completed (in place: the tables' rows
+        are the same objects), cached, and seen if it is in the table."""
+        for key, (i, row, out, arrays, confirmed) in pending.items():
+            sol = confirmed()
+            final = {**solution_row(sol, name, ref_peak, row["attempts"]), "restarted_from": row["restarted_from"]}
+            cache.save(key, final, arrays)
+            out.update({k: v for k, v in final.items() if k not in SUMMED})  # a replaced point's cost stays summed
+            if keys[i] == key:
+                solved[key] = sol
+                seen(i, key)
+        pending.clear()
+
     solved: dict[str, Solution] = {}  # key -> the solution solved here (not cached before)
-    resolved: dict[int, str] = {}  # point -> what its backward re-solve reached
+    pending: dict[str, tuple] = {}  # key -> a point whose panel scores are still being computed
+    tried: dict[int, tuple[float, dict]] = {}  # point -> the tighter limit its backward re-solve started from, its row
     keys = [chain.point_key(i) for i in range(len(chain.limits))]
     rows: list[dict] = []
     warm_of: list[Solution | None] = []  # each point's cycle, to warm-start a re-solve from
@@ -224,13 +256,15 @@ def run_chain(
         row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
         if _rank(row) <= _rank(rows[i]) and _beats(row, rows[i], objective, tol, atol):
             old = rows[i]  # what it cost counts too
-            row.update({k: row[k] + old[k] for k in ("attempts", "iterations", "solve_time") if _finite(old[k])})
+            row.update({k: row[k] + old[k] for k in SUMMED if _finite(old[k])})
             rows[i], warm_of[i], keys[i] = row, warm, key
             seen(i, key)
             targets = worth_re_solving(rows, objective, tol, atol)  # a better point i: the ones before it
-        reached = _value(row, objective)
-        resolved[i] = f"re-solved from the cycle at {chain.limits[j]:.6g} {unit}: {row['status']}" + (
-            f", {objective} = {reached:.6g}" if math.isfinite(reached) else "")  # fmt: skip
+        tried[i] = (float(chain.limits[j]), row)
+    finish()
+    resolved = {i: f"re-solved from the cycle at {limit:.6g} {unit}: {row['status']}" + (
+                f", {objective} = {_value(row, objective):.6g}" if math.isfinite(_value(row, objective)) else "")
+                for i, (limit, row) in tried.items()}  # fmt: skip
     return flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
 
 
@@ -348,9 +382,15 @@ def run_chains(
     cache_dir: str | None = None,
     show_progress: bool = False,
     label: str = "sweep",
+    background_panel: bool | None = None,
 ) -> list[dict]:
     """Run chains in-process (``jobs=1``), in ``jobs`` worker processes, or on the Dask cluster at
-    ``scheduler`` (``tcp://host:port``). Rows come back in chain order."""
+    ``scheduler`` (``tcp://host:port``). Rows come back in chain order.
+
+    In-process, the panel check runs in one background process while the chains solve on
+    (``background_panel``; default: where the chains re-score points and
+    :func:`~foilopt.ocp.panel_check.background_possible` says a second CPU is free). The rows are
+    the same either way."""
     if cache_dir:
         from pathlib import Path
 
@@ -375,9 +415,10 @@ def run_chains(
     try:
         if jobs <= 1 and scheduler is None:  # in-process: progress per point, not per chain
             results = []
-            for c in chains:
-                results.append(run_chain(c, cache_dir, on_point=point))
-                chain_done(results[-1])
+            with _background_panel(chains, background_panel) as panel:
+                for c in chains:
+                    results.append(run_chain(c, cache_dir, on_point=point, panel=panel))
+                    chain_done(results[-1])
         else:
             tasks = [(c, cache_dir) for c in chains]
             results = run_tasks(
@@ -386,6 +427,15 @@ def run_chains(
     finally:
         progress.close()
     return [row for chunk in results for row in chunk]
+
+
+def _background_panel(chains: list[Chain], wanted: bool | None) -> AbstractContextManager[BackgroundPanel | None]:
+    """A :class:`BackgroundPanel` for in-process chains, or None (``wanted``; None: where any chain
+    re-scores a point and :func:`background_possible`)."""
+    if wanted is None:
+        rescores = any(any(c.rescore) if c.rescore else Problem.from_dict(c.spec).panel.rescore for c in chains)
+        wanted = rescores and background_possible()
+    return BackgroundPanel() if wanted else nullcontext(None)
 
 
 def split(values: list[float], parts: int) -> list[list[float]]:

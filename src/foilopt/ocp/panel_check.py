@@ -1,0 +1,163 @@
+"""The panel method's check of an optimum (MODEL.md section 7): its cycle and its baseline's
+re-scored by the 2-D panel method, and what that means for the status. An optimum the panel
+method finds worse than its baseline is ``unconfirmed``: the force model's optimum, not better
+physics.
+
+The check runs one of two ways, with the same numbers (the panel method is deterministic, and a
+worker runs the same code on the same numbers):
+
+- inline, right after a solve (:class:`PanelScores`, in :meth:`Optimizer.solve`);
+- in one background process while a chain solves its next points (:class:`BackgroundPanel`, in
+  :func:`foilopt.studies.chains.run_chain`). The panel method is most of a re-scored front's
+  time (0.09 s a cycle against 0.04 s a warm solve on paper-st04), and a chain's next solve
+  needs only this point's cycle, not its score: on two cores the two overlap.
+
+Either way :func:`confirm` turns the two scores into the point's panel columns, check and status.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import multiprocessing
+import os
+import signal
+import sys
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+
+import pandas as pd
+
+from foilopt.io.schema import Problem
+from foilopt.model.baseline import Baseline
+from foilopt.model.scoring import Score, score_trajectory
+from foilopt.ocp.quality import Check
+from foilopt.ocp.solution import Solution
+
+#: Whether the background panel runs in a forked process (else in a thread): see :class:`BackgroundPanel`.
+FORKS = sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+PANEL_NOTE = "the gain over the baseline, both re-scored by the 2-D panel method (must be >= 0)"
+
+
+def score_cycle(problem: Problem, trajectory: pd.DataFrame) -> Score:
+    """``trajectory`` (a cycle on the dense grid) scored by the panel method, with ``problem``'s
+    flow, foil and ``[panel]`` settings."""
+    return score_trajectory(problem, trajectory, "panel")
+
+
+def score_baseline(problem: Problem, baseline: Baseline) -> Score:
+    """The baseline's cycle, evaluated here (:attr:`Baseline.metrics`), scored by the panel method."""
+    return score_cycle(problem, baseline.metrics.trajectory)  # type: ignore[union-attr]
+
+
+def baseline_key(baseline: Baseline) -> tuple:
+    """What identifies a baseline's cycle: neighbouring points of a front often share it."""
+    return (baseline.mode, baseline.profile, baseline.beta, baseline.scale)
+
+
+def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0) -> Solution:
+    """``sol`` with the panel method's scores of its cycle (``own``) and of its baseline's
+    (``base``; None without a baseline): the panel columns, the ``panel`` check, and status
+    ``unconfirmed`` where an ``optimal`` point's gain is not confirmed (a point with another
+    status keeps it; the notes say what the panel method found). ``seconds``, the time the scores
+    took, is added to ``total_time``."""
+    new: dict = {"ct_panel": own.ct, "efficiency_panel": own.efficiency}
+    gain, confirmed = math.nan, None
+    if base is not None:
+        new.update(baseline_ct_panel=base.ct, baseline_efficiency_panel=base.efficiency)
+        mine, theirs = (own.ct, base.ct) if sol.objective == "ct" else (own.efficiency, base.efficiency)
+        if math.isfinite(mine) and math.isfinite(theirs) and theirs > 0:
+            gain = mine / theirs - 1
+            confirmed = bool(gain >= 0)
+            new.update(gain_panel=gain, confirmed=confirmed)
+    status, message, notes = sol.status, sol.message, sol.notes
+    if confirmed is False:
+        if status == "optimal":
+            status = "unconfirmed"
+            message = (f"the panel method does not confirm the gain: {gain:+.1%} over the baseline there, against "
+                       f"{sol.gain:+.1%} under the {sol.forces} model")  # fmt: skip
+        notes = (*notes, f"panel method: gain {gain:+.2%} against the model's {sol.gain:+.2%}")
+    return dataclasses.replace(
+        sol, **new, status=status, message=message, notes=notes, total_time=sol.total_time + seconds,
+        checks=(*sol.checks, Check("panel", gain, 0.0, confirmed, "-", PANEL_NOTE)),
+    )  # fmt: skip
+
+
+class PanelScores:
+    """The panel scores of solutions, computed here, the baselines' cached (by :func:`baseline_key`)."""
+
+    def __init__(self) -> None:
+        self._baselines: dict[tuple, Score] = {}
+
+    def __call__(self, sol: Solution) -> tuple[Score, Score | None]:
+        """The scores of ``sol``'s cycle and of its baseline's (None without a baseline)."""
+        own = score_cycle(sol.problem, sol.trajectory)  # type: ignore[arg-type]
+        if sol.baseline is None:
+            return own, None
+        key = baseline_key(sol.baseline)
+        if key not in self._baselines:
+            self._baselines[key] = score_baseline(sol.problem, sol.baseline)
+        return own, self._baselines[key]
+
+
+class BackgroundPanel:
+    """The panel scores of solutions, computed in one worker (a process on Linux, else a thread)
+    while the caller goes on.
+
+    :meth:`submit` returns at once; the function it returns waits for the scores and gives the
+    solution :func:`confirm` makes of them. Baselines are scored once each (by
+    :func:`baseline_key`), as :class:`PanelScores` does. Use as a context manager: the worker
+    stops on leaving it (at once on an interrupt: nothing unfinished is reported or cached).
+    """
+
+    def __init__(self) -> None:
+        # A forked process where the platform forks safely (Linux): in a thread the panel method's
+        # Python loop holds the GIL against the solves' (on paper-st04, a 20-point front without the
+        # mesh check: 1.2x faster in a process, no faster in a thread). Elsewhere a new process would
+        # re-import the caller's script, which a script without a main guard does not survive: a thread.
+        self._pool: Executor = (
+            ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"), initializer=_worker_signals)
+            if FORKS else ThreadPoolExecutor(max_workers=1)
+        )  # fmt: skip
+        self._baselines: dict[tuple, Future] = {}
+
+    def submit(self, sol: Solution) -> Callable[[], Solution]:
+        """Start scoring ``sol`` (one with numbers); the returned function waits and confirms."""
+        own = self._pool.submit(score_cycle, sol.problem, sol.trajectory)
+        base = None
+        if sol.baseline is not None:
+            key = baseline_key(sol.baseline)
+            if key not in self._baselines:
+                self._baselines[key] = self._pool.submit(score_baseline, sol.problem, sol.baseline)
+            base = self._baselines[key]
+
+        def finish() -> Solution:
+            mine = own.result()
+            theirs = base.result() if base is not None else None
+            return confirm(sol, mine, theirs, mine.run_time)
+
+        return finish
+
+    def __enter__(self) -> BackgroundPanel:
+        return self
+
+    def __exit__(self, kind, value, traceback) -> None:
+        if kind is not None:  # an interrupt or an error: stop a worker process now, not after its queue
+            for proc in (getattr(self._pool, "_processes", None) or {}).values():  # the pool's own, no other
+                proc.terminate()
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _worker_signals() -> None:
+    """In a worker process: an interrupt is the parent's to handle (it stops the worker, by SIGTERM's
+    default action), not the handler the fork copied from it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def background_possible() -> bool:
+    """Whether a background panel process can run beside this one: two CPUs or more for this
+    process, and this process not a worker itself (a front's chains on worker processes or a
+    Dask cluster already keep the CPUs busy)."""
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return cpus >= 2 and multiprocessing.parent_process() is None
