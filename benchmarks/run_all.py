@@ -46,6 +46,7 @@ from foilopt.io.results import write_csv  # noqa: E402
 from foilopt.model.baseline import Baselines, best_beta  # noqa: E402
 from foilopt.ocp.ipopt import IpoptSolver  # noqa: E402
 from foilopt.ocp.nlp import CycleNLP  # noqa: E402
+from foilopt.ocp.panel_check import PanelScores  # noqa: E402
 from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
@@ -84,7 +85,7 @@ def clocks():
     wrap(IpoptSolver, "function", "build")
     wrap(Baselines, "best", "baseline")
     wrap(solve_module, "dense_grid_check", "verify")
-    wrap(Optimizer, "_rescore", "panel")
+    wrap(PanelScores, "__call__", "panel")
     try:
         yield spent
     finally:
@@ -147,12 +148,18 @@ def measure(problem: foilopt.Problem) -> list[dict]:
     add("time ratio N = 800 / N = 100", ratio, "x", "<= 10", "linear growth would be 8x")
 
     front_problem = problem.replace(intervals=100)
-    with clocks() as spent:
+    with clocks() as spent:  # the panel check inline, so that its share is measured here
         t0 = time.perf_counter()
-        front = foilopt.pareto(front_problem, points=20, mesh_check=False)
+        front = foilopt.pareto(front_problem, points=20, mesh_check=False, background_panel=False)
         wall = time.perf_counter() - t0
     add("20-point front, wall time (verification on the dense grid)", wall, "s", "",
         f"{int((front.status == 'optimal').sum())}/20 optimal")  # fmt: skip
+    t0 = time.perf_counter()
+    behind = foilopt.pareto(front_problem, points=20, mesh_check=False, background_panel=True)
+    t_behind = time.perf_counter() - t0
+    same = behind.drop(columns="solve_time").equals(front.drop(columns="solve_time"))
+    add("  the same, the panel check in a background worker", t_behind, "s", "",
+        f"{wall / t_behind:.2f}x faster; the same table: {same}")  # fmt: skip
     add("  inside Ipopt (every NLP solve, minimum-peak NLP included)", spent["ipopt"] / wall, "share")
     add("  building (graphs and Ipopt solvers)", spent["build"] / wall, "share")
     add("  baseline (beta search)", spent["baseline"] / wall, "share")

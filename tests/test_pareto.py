@@ -487,3 +487,26 @@ def test_fronts_and_sweeps_use_the_background_panel_where_a_second_cpu_is_free(m
         chains.run_chains([_panel_chain()])
         chains.run_chains([_panel_chain(rescore=(False,) * 5)])
     assert isinstance(seen[0], panel_check.BackgroundPanel) and seen[1:] == [None, None, None]
+
+
+def test_the_background_panel_scores_each_problem_s_baseline_for_that_problem():
+    """A sweep's chains share one background worker, and two design points can share a baseline's
+    beta and scale (the harmonic motion, at every Strouhal number): each is scored for its own
+    problem, as the panel method scores it directly."""
+    from foilopt.model.baseline import Baseline
+    from foilopt.model.evaluate import evaluate
+    from foilopt.ocp.panel_check import BackgroundPanel, score_baseline
+    from foilopt.ocp.solution import Solution
+
+    made = []
+    for strouhal in (0.3, 0.4):
+        problem = foilopt.Problem.from_dict(PANEL_FRONT).replace(strouhal=strouhal)
+        harmonic = Baseline(None, 1.0, problem.motion.kinematics, 0.1, 0.1, problem, "harmonic")
+        traj = evaluate(problem, "harmonic").trajectory
+        made.append(Solution(status="optimal", message="", problem=problem, limits=None, ct=0.2, gain=1.0,
+                             trajectory=traj, baseline=harmonic))  # fmt: skip
+    with BackgroundPanel() as panel:
+        done = [finish() for finish in [panel.submit(s) for s in made]]
+    for sol, out in zip(made, done, strict=True):
+        assert out.baseline_ct_panel == score_baseline(sol.problem, sol.baseline).ct
+    assert done[0].baseline_ct_panel != done[1].baseline_ct_panel

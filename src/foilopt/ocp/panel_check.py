@@ -50,9 +50,11 @@ def score_baseline(problem: Problem, baseline: Baseline) -> Score:
     return score_cycle(problem, baseline.metrics.trajectory)  # type: ignore[union-attr]
 
 
-def baseline_key(baseline: Baseline) -> tuple:
-    """What identifies a baseline's cycle: neighbouring points of a front often share it."""
-    return (baseline.mode, baseline.profile, baseline.beta, baseline.scale)
+def baseline_key(problem: Problem, baseline: Baseline) -> tuple:
+    """What identifies a baseline's score: neighbouring points of a front often share it, and the
+    chains of a sweep each have their own problem (a harmonic baseline's numbers are the same at
+    every Strouhal number)."""
+    return (problem, baseline.mode, baseline.profile, baseline.beta, baseline.scale)
 
 
 def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0) -> Solution:
@@ -94,7 +96,7 @@ class PanelScores:
         own = score_cycle(sol.problem, sol.trajectory)  # type: ignore[arg-type]
         if sol.baseline is None:
             return own, None
-        key = baseline_key(sol.baseline)
+        key = baseline_key(sol.problem, sol.baseline)
         if key not in self._baselines:
             self._baselines[key] = score_baseline(sol.problem, sol.baseline)
         return own, self._baselines[key]
@@ -126,7 +128,7 @@ class BackgroundPanel:
         own = self._pool.submit(score_cycle, sol.problem, sol.trajectory)
         base = None
         if sol.baseline is not None:
-            key = baseline_key(sol.baseline)
+            key = baseline_key(sol.problem, sol.baseline)
             if key not in self._baselines:
                 self._baselines[key] = self._pool.submit(score_baseline, sol.problem, sol.baseline)
             base = self._baselines[key]

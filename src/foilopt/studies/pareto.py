@@ -69,6 +69,7 @@ def pareto(
     mesh_check: bool = True,
     show_progress: bool = False,
     panel_every: int | None = None,
+    background_panel: bool | None = None,
 ) -> pd.DataFrame:
     """The front of optimal CT against one acceleration limit, traced loose to tight and back.
 
@@ -101,6 +102,10 @@ def pareto(
     panel_every : int, optional
         Re-score every k-th point (the first and the last always) by the panel method; default
         ``[panel] every`` (and none when ``[panel] rescore`` is false).
+    background_panel : bool, optional
+        With ``jobs = 1``: run the panel check in a background worker while the front solves on
+        (:class:`foilopt.ocp.panel_check.BackgroundPanel`). Default: where a second CPU is free. The
+        table is the same either way.
 
     Returns
     -------
@@ -145,7 +150,7 @@ def pareto(
                             rescore=tuple(flags[start : start + len(chunk)])))  # fmt: skip
         start += len(chunk)
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
-                      label=f"pareto {problem.name}")  # fmt: skip
+                      label=f"pareto {problem.name}", background_panel=background_panel)  # fmt: skip
     if len(chains) > 1:  # each chain went back over its own points only
         rows = flag_beaten(rows, objective_name(problem), axis_label(channel)[1], problem.solver.mesh_tol,
                            problem.solver.mesh_atol)  # fmt: skip

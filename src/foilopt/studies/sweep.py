@@ -35,6 +35,7 @@ def sweep(
     cache_dir: str | None = None,
     mesh_check: bool = True,
     show_progress: bool = False,
+    background_panel: bool | None = None,
 ) -> pd.DataFrame:
     """Optimise every point of the problem's ``[sweep]`` grid.
 
@@ -52,6 +53,8 @@ def sweep(
         Mesh (2N) and regularization re-solves at every point.
     show_progress : bool
         Progress line on stderr.
+    background_panel : bool, optional
+        With ``jobs = 1``: the panel check in a background worker (:func:`foilopt.pareto`'s).
 
     Returns
     -------
@@ -68,7 +71,7 @@ def sweep(
     chains = sweep_chains(problem, mesh_check=mesh_check)
     _, ratio_key = sweep_grid(problem)
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
-                      label=f"sweep {problem.name}")  # fmt: skip
+                      label=f"sweep {problem.name}", background_panel=background_panel)  # fmt: skip
     df = pd.DataFrame(rows)
     if ratio_key == "limit_ratio":  # [sweep] limit: the front's own limit_ratio column is the axis
         df.insert(3, "swept_limit", problem.sweep.limit)
