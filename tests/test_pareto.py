@@ -506,7 +506,64 @@ def test_the_background_panel_scores_each_problem_s_baseline_for_that_problem():
         made.append(Solution(status="optimal", message="", problem=problem, limits=None, ct=0.2, gain=1.0,
                              trajectory=traj, baseline=harmonic))  # fmt: skip
     with BackgroundPanel() as panel:
-        done = [finish() for finish in [panel.submit(s) for s in made]]
+        done = [pending.result() for pending in [panel.submit(s) for s in made]]
     for sol, out in zip(made, done, strict=True):
         assert out.baseline_ct_panel == score_baseline(sol.problem, sol.baseline).ct
     assert done[0].baseline_ct_panel != done[1].baseline_ct_panel
+
+
+@pytest.mark.slow
+def test_an_interrupted_front_with_a_background_panel_stops_whole_and_resumes(tmp_path):
+    """Ctrl-C in a front whose panel check runs in a background worker: one line, exit code 130,
+    no table, no process left behind (the worker too), the points scored so far cached; the rerun
+    ends with the uninterrupted table."""
+    import os
+
+    f = tmp_path / "f.toml"
+    f.write_text('name = "f"\n[solver]\nintervals = 24\n[panel]\npanels = 40\nsteps = 40\ncycles = 3\n')
+    full, part = tmp_path / "full", tmp_path / "part"
+    args = ["pareto", str(f), "--points", "30", "--no-mesh-check", "--quiet"]
+    finished = (0, 1)  # 1: not every point is optimal (some are unconfirmed)
+    assert run([*args, "--out", str(full)]).returncode in finished
+    proc = subprocess.Popen([sys.executable, "-m", "foilopt.cli", *args, "--out", str(part)], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(part.rglob("*.npz"))) < 3:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0] and "Traceback" not in err
+    time.sleep(0.5)
+    with pytest.raises(ProcessLookupError):  # nothing of the run's session is left
+        os.killpg(proc.pid, 0)
+    assert 3 <= len(list(part.rglob("*.npz"))) < 30
+    assert not (part / "f" / "pareto.csv").exists()
+    assert run([*args, "--out", str(part)]).returncode in finished
+    a = pd.read_csv(full / "f" / "pareto.csv").drop(columns="solve_time")
+    b = pd.read_csv(part / "f" / "pareto.csv").drop(columns="solve_time")
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_a_point_is_cached_as_soon_as_its_background_scores_are_in(tmp_path):
+    """With scores that are in at once (an executor that computes them when asked), each point is
+    cached, whole, before the chain moves on: an interrupt loses at most the points whose scores
+    are still being computed."""
+    from concurrent.futures import Executor, Future
+
+    from foilopt.ocp.panel_check import BackgroundPanel
+    from foilopt.studies.chains import run_chain
+
+    class AtOnce(Executor):
+        def submit(self, fn, /, *args, **kwargs):
+            done = Future()
+            done.set_result(fn(*args, **kwargs))
+            return done
+
+    cached = []
+    with BackgroundPanel(AtOnce()) as panel:
+        rows = run_chain(_panel_chain(), cache_dir=str(tmp_path), panel=panel,
+                         on_point=lambda row: cached.append(len(list(tmp_path.rglob("*.npz")))))  # fmt: skip
+    assert cached == [1, 2, 3, 4, 5]
+    assert all(math.isfinite(r["ct_panel"]) for r in rows)

@@ -23,8 +23,8 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+from dataclasses import dataclass
 
 import pandas as pd
 
@@ -102,29 +102,53 @@ class PanelScores:
         return own, self._baselines[key]
 
 
+@dataclass(frozen=True)
+class Pending:
+    """A solution whose panel scores a :class:`BackgroundPanel` is computing."""
+
+    sol: Solution
+    own: Future
+    base: Future | None
+
+    def done(self) -> bool:
+        """Whether both scores are in."""
+        return self.own.done() and (self.base is None or self.base.done())
+
+    def result(self) -> Solution:
+        """The solution :func:`confirm` makes of the scores (waiting for them)."""
+        mine = self.own.result()
+        return confirm(self.sol, mine, self.base.result() if self.base is not None else None, mine.run_time)
+
+
 class BackgroundPanel:
     """The panel scores of solutions, computed in one worker (a process on Linux, else a thread)
     while the caller goes on.
 
-    :meth:`submit` returns at once; the function it returns waits for the scores and gives the
-    solution :func:`confirm` makes of them. Baselines are scored once each (by
+    :meth:`submit` returns at once, a :class:`Pending` whose result is the solution
+    :func:`confirm` makes of the scores. Baselines are scored once each (by
     :func:`baseline_key`), as :class:`PanelScores` does. Use as a context manager: the worker
     stops on leaving it (at once on an interrupt: nothing unfinished is reported or cached).
+
+    Parameters
+    ----------
+    executor : concurrent.futures.Executor, optional
+        Where the scores are computed, in the order submitted (default: one worker, as above).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, executor: Executor | None = None) -> None:
         # A forked process where the platform forks safely (Linux): in a thread the panel method's
         # Python loop holds the GIL against the solves' (on paper-st04, a 20-point front without the
         # mesh check: 1.2x faster in a process, no faster in a thread). Elsewhere a new process would
         # re-import the caller's script, which a script without a main guard does not survive: a thread.
-        self._pool: Executor = (
-            ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"), initializer=_worker_signals)
-            if FORKS else ThreadPoolExecutor(max_workers=1)
+        fork = multiprocessing.get_context("fork") if FORKS else None
+        self._pool: Executor = executor or (
+            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=_worker_signals) if fork
+            else ThreadPoolExecutor(max_workers=1)
         )  # fmt: skip
         self._baselines: dict[tuple, Future] = {}
 
-    def submit(self, sol: Solution) -> Callable[[], Solution]:
-        """Start scoring ``sol`` (one with numbers); the returned function waits and confirms."""
+    def submit(self, sol: Solution) -> Pending:
+        """Start scoring ``sol`` (one with numbers)."""
         own = self._pool.submit(score_cycle, sol.problem, sol.trajectory)
         base = None
         if sol.baseline is not None:
@@ -132,13 +156,7 @@ class BackgroundPanel:
             if key not in self._baselines:
                 self._baselines[key] = self._pool.submit(score_baseline, sol.problem, sol.baseline)
             base = self._baselines[key]
-
-        def finish() -> Solution:
-            mine = own.result()
-            theirs = base.result() if base is not None else None
-            return confirm(sol, mine, theirs, mine.run_time)
-
-        return finish
+        return Pending(sol, own, base)
 
     def __enter__(self) -> BackgroundPanel:
         return self

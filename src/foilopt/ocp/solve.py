@@ -546,9 +546,9 @@ class Optimizer:
         min_ct = self.problem.objective.min_ct if self.objective == "efficiency" else None
         baseline = self.baselines.best(limits, self.objective, min_ct)
         if baseline.exists:
-            f.update(baseline_profile=baseline.profile, baseline_beta=baseline.beta or math.nan,
+            f.update(baseline=baseline, baseline_profile=baseline.profile, baseline_beta=baseline.beta or math.nan,
                      baseline_scale=baseline.scale, baseline_ct=baseline.ct,
-                     baseline_efficiency=baseline.efficiency, baseline_mode=baseline.mode or "", baseline=baseline)  # fmt: skip
+                     baseline_efficiency=baseline.efficiency, baseline_mode=baseline.mode or "")  # fmt: skip
 
         step("solve")
         mesh = self._solve_main(f, limits, baseline, warm)

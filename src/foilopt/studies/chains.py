@@ -168,11 +168,12 @@ def run_chain(
     and optimizer: a point the backward pass replaces is seen twice, the second time replacing the
     first.
 
-    ``panel`` scores the points' cycles in a background process (:class:`BackgroundPanel`) while
+    ``panel`` scores the points' cycles in a background worker (:class:`BackgroundPanel`) while
     the chain solves on: the same numbers and statuses as the inline panel check. Nothing the
     passes decide depends on the panel check (it moves a point between ``optimal`` and
     ``unconfirmed``, which rank alike), so each point's panel columns are filled in, and the point
-    cached and seen, once the chain is through.
+    cached and seen, once its scores are in (after a later solve; a point the backward pass has
+    replaced by then is not seen).
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
     name = limit_name(chain.channel)
@@ -209,6 +210,7 @@ def run_chain(
         else:
             cache.save(key, row, arrays)
             solved[key] = sol
+        finish(wait=False)
         return out, _warm_start_from(arrays, problem, point_limits)  # numbers, not the whole solution
 
     def seen(i: int, key: str) -> None:
@@ -216,18 +218,22 @@ def run_chain(
         if sol is not None and on_solution:
             on_solution(i, opt, sol)  # type: ignore[arg-type]
 
-    def finish() -> None:
-        """Each point the background panel scored: its row completed (in place: the tables' rows
-        are the same objects), cached, and seen if it is in the table."""
-        for key, (i, row, out, arrays, confirmed) in pending.items():
-            sol = confirmed()
+    def finish(wait: bool) -> None:
+        """Each point whose background panel scores are in (``wait``: all, waiting for them): its
+        row completed in place (the tables hold the same objects), cached, and seen if it is in
+        the table."""
+        for key in list(pending):
+            i, row, out, arrays, scores = pending[key]
+            if not (wait or scores.done()):
+                break  # the worker scores in order: the later ones are not in either
+            sol = scores.result()
             final = {**solution_row(sol, name, ref_peak, row["attempts"]), "restarted_from": row["restarted_from"]}
             cache.save(key, final, arrays)
             out.update({k: v for k, v in final.items() if k not in SUMMED})  # a replaced point's cost stays summed
+            del pending[key]
             if keys[i] == key:
                 solved[key] = sol
                 seen(i, key)
-        pending.clear()
 
     solved: dict[str, Solution] = {}  # key -> the solution solved here (not cached before)
     pending: dict[str, tuple] = {}  # key -> a point whose panel scores are still being computed
@@ -261,7 +267,7 @@ def run_chain(
             seen(i, key)
             targets = worth_re_solving(rows, objective, tol, atol)  # a better point i: the ones before it
         tried[i] = (float(chain.limits[j]), row)
-    finish()
+    finish(wait=True)
     resolved = {i: f"re-solved from the cycle at {limit:.6g} {unit}: {row['status']}" + (
                 f", {objective} = {_value(row, objective):.6g}" if math.isfinite(_value(row, objective)) else "")
                 for i, (limit, row) in tried.items()}  # fmt: skip
