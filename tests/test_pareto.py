@@ -567,3 +567,134 @@ def test_a_point_is_cached_as_soon_as_its_background_scores_are_in(tmp_path):
                          on_point=lambda row: cached.append(len(list(tmp_path.rglob("*.npz")))))  # fmt: skip
     assert cached == [1, 2, 3, 4, 5]
     assert all(math.isfinite(r["ct_panel"]) for r in rows)
+
+
+def test_the_passes_rank_optimal_and_unconfirmed_alike():
+    """What lets the background panel fill in its verdicts after the passes: every decision of the
+    backward pass and of the flags is the same whether a point is ``optimal`` or ``unconfirmed``
+    (the one change the panel check makes to a status)."""
+    from foilopt.studies.chains import _rank, beaten_by, worth_re_solving
+
+    base = [{"status": s, "ct": ct, "limit": lim, "beaten_by": math.nan}
+            for s, ct, lim in (("optimal", 1.0, 3.0), ("optimal", 1.2, 2.0), ("failed", math.nan, 1.5),
+                               ("optimal", 0.9, 1.0), ("unconverged", 1.1, 0.8))]  # fmt: skip
+    for i in (0, 1, 3):
+        flipped = [dict(r) for r in base]
+        flipped[i]["status"] = "unconfirmed"
+        assert _rank(flipped[i]) == _rank(base[i])
+        assert worth_re_solving(flipped, "ct", 1e-3, 1e-4) == worth_re_solving(base, "ct", 1e-3, 1e-4)
+        assert beaten_by(flipped, "ct", 1e-3, 1e-4) == beaten_by(base, "ct", 1e-3, 1e-4)
+    assert worth_re_solving(base, "ct", 1e-3, 1e-4)[0] == 1  # the test's rows do make decisions
+
+
+def test_a_dead_background_worker_hands_the_scores_to_this_process(monkeypatch):
+    """The worker killed after the first point: the rest are scored here, with a warning, and the
+    rows are the inline ones."""
+    import os
+
+    from foilopt.ocp import panel_check
+    from foilopt.ocp.panel_check import BackgroundPanel
+    from foilopt.studies.chains import run_chain
+
+    if not panel_check.FORKS:
+        pytest.skip("the background worker is a thread here")
+    chain = _panel_chain()
+    inline = pd.DataFrame(run_chain(chain)).drop(columns="solve_time")
+    with BackgroundPanel() as panel:
+
+        def kill(row):
+            if not killed:
+                killed.extend(p.pid for p in panel._pool._processes.values())
+                for pid in killed:
+                    os.kill(pid, signal.SIGKILL)
+
+        killed = []
+
+        with pytest.warns(RuntimeWarning, match="background worker stopped"):
+            rows = run_chain(chain, panel=panel, on_point=kill)
+    assert panel.broken
+    assert pd.DataFrame(rows).drop(columns="solve_time").to_csv() == inline.to_csv()
+
+
+def test_the_background_worker_ends_with_its_parent(tmp_path):
+    """A parent killed outright (no clean-up runs) takes its background worker with it: an orphan
+    would hold the results folder's lock and the terminal's output open."""
+    import os
+
+    from foilopt.ocp import panel_check
+
+    if not panel_check.FORKS:
+        pytest.skip("the background worker is a thread here")
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import time, os\n"
+        "from foilopt.ocp.panel_check import BackgroundPanel\n"
+        "panel = BackgroundPanel()\n"
+        "panel._pool.submit(os.getpid).result()\n"
+        "print(*[p.pid for p in panel._pool._processes.values()], flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    worker = int(proc.stdout.readline())
+    os.kill(worker, 0)  # alive
+    proc.kill()
+    proc.wait()
+    deadline = time.time() + 10
+    while time.time() < deadline:
+        try:
+            os.kill(worker, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        pytest.fail(f"the worker {worker} outlived its parent")
+
+
+def test_an_interrupt_keeps_the_scores_already_in(tmp_path, monkeypatch):
+    """Scores that came in while the next point solved are kept when that solve is interrupted:
+    the points they complete are cached."""
+    from concurrent.futures import Executor, Future
+
+    from foilopt.ocp.panel_check import BackgroundPanel
+    from foilopt.ocp.solve import Optimizer
+    from foilopt.studies.chains import run_chain
+
+    class WhenReleased(Executor):  # scores computed when released, as a worker would meanwhile
+        queue: list = []
+
+        def submit(self, fn, /, *args, **kwargs):
+            self.queue.append((Future(), fn, args))
+            return self.queue[-1][0]
+
+        def release(self):
+            while self.queue:
+                future, fn, args = self.queue.pop(0)
+                future.set_result(fn(*args))
+
+    executor, real, calls = WhenReleased(), Optimizer.solve, [0]
+
+    def solve(self, *args, **kw):
+        calls[0] += 1
+        if calls[0] == 3:  # the third solve: the first two points' scores are in, then Ctrl-C
+            executor.release()
+            raise KeyboardInterrupt
+        return real(self, *args, **kw)
+
+    monkeypatch.setattr(Optimizer, "solve", solve)
+    with pytest.raises(KeyboardInterrupt), BackgroundPanel(executor) as panel:
+        run_chain(_panel_chain(), cache_dir=str(tmp_path), panel=panel)
+    assert len(list(tmp_path.rglob("*.npz"))) == 2
+
+
+def test_the_cli_panel_inline_switch_gives_the_same_front(tmp_path):
+    from .conftest import run_cli
+
+    f = tmp_path / "f.toml"
+    f.write_text('name = "f"\n[solver]\nintervals = 24\n[panel]\npanels = 40\nsteps = 40\ncycles = 3\n')
+    tables = []
+    for extra, out in (([], "a"), (["--panel-inline"], "b")):
+        proc = run_cli("pareto", str(f), "--points", "4", "--no-mesh-check", "--quiet", "--out", str(tmp_path / out),
+                       *extra)  # fmt: skip
+        assert proc.returncode in (0, 1), proc.stderr
+        tables.append(pd.read_csv(tmp_path / out / "f" / "pareto.csv").drop(columns="solve_time"))
+    pd.testing.assert_frame_equal(*tables)

@@ -165,6 +165,7 @@ def cmd_pareto(
     limit: str | None = None,
     mesh_check: bool = True,
     panel_every: int | None = None,
+    panel_inline: bool = False,
 ) -> int:
     """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
@@ -180,7 +181,7 @@ def cmd_pareto(
     try:
         front = pareto(problem, jobs=jobs, points=points, channel=channel, scheduler=scheduler,
                        cache_dir=str(folder / ".cache" / "pareto"), mesh_check=mesh_check, show_progress=not quiet,
-                       panel_every=panel_every)  # fmt: skip
+                       panel_every=panel_every, background_panel=False if panel_inline else None)  # fmt: skip
     except NoAdmissibleCycle as exc:  # a status, not a traceback
         _say(str(exc))
         return EXIT_FAILED
@@ -209,6 +210,7 @@ def cmd_sweep(
     jobs: int = 1,
     scheduler: str | None = None,
     mesh_check: bool = True,
+    panel_inline: bool = False,
 ) -> int:
     """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
     from foilopt import plots
@@ -218,7 +220,8 @@ def cmd_sweep(
     folder = out / problem.name
     t0 = time.perf_counter()
     table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"),
-                  mesh_check=mesh_check, show_progress=not quiet)  # fmt: skip
+                  mesh_check=mesh_check, show_progress=not quiet,
+                  background_panel=False if panel_inline else None)  # fmt: skip
     write_csv(folder / "sweep.csv", table, exact=("limit",))
     write_json(folder / "sweep.json", provenance(problem, mesh_check=mesh_check))
     axes = map_axes(problem, table)
@@ -644,6 +647,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument(
             "--no-mesh-check", action="store_true", help="skip the mesh check (the N/2 or 2N solve) at each point"
         )
+        p.add_argument("--panel-inline", action="store_true",
+                       help="with --jobs 1: run the panel check in this process after each solve (default: in a "
+                       "background process while the next points solve, where a second CPU is free; the same "
+                       "table)")  # fmt: skip
     pa = sub.choices["pareto"]
     pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
     pa.add_argument("--limit", choices=SWEPT_NAMES, default=None,
@@ -713,7 +720,8 @@ def _dispatch(args: argparse.Namespace) -> int:
         if args.command in ("pareto", "sweep"):
             if args.jobs < 1:
                 raise ProblemError(f"--jobs = {args.jobs}: expected an integer >= 1")
-            extra = {"jobs": args.jobs, "scheduler": args.scheduler, "mesh_check": not args.no_mesh_check}
+            extra = {"jobs": args.jobs, "scheduler": args.scheduler, "mesh_check": not args.no_mesh_check,
+                     "panel_inline": args.panel_inline}  # fmt: skip
         if args.command == "pareto":
             if args.points is not None and args.points < 2:
                 raise ProblemError(f"--points = {args.points}: expected an integer >= 2")

@@ -17,13 +17,17 @@ Either way :func:`confirm` turns the two scores into the point's panel columns, 
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import dataclasses
 import math
 import multiprocessing
 import os
 import signal
 import sys
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+import warnings
+from collections.abc import Callable
+from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass
 
 import pandas as pd
@@ -46,7 +50,8 @@ def score_cycle(problem: Problem, trajectory: pd.DataFrame) -> Score:
 
 
 def score_baseline(problem: Problem, baseline: Baseline) -> Score:
-    """The baseline's cycle, evaluated here (:attr:`Baseline.metrics`), scored by the panel method."""
+    """The baseline's cycle (evaluated by the caller: :attr:`Baseline.metrics`) scored by the panel
+    method."""
     return score_cycle(problem, baseline.metrics.trajectory)  # type: ignore[union-attr]
 
 
@@ -107,8 +112,11 @@ class Pending:
     """A solution whose panel scores a :class:`BackgroundPanel` is computing."""
 
     sol: Solution
+    panel: BackgroundPanel
     own: Future
     base: Future | None
+    #: This point's submission started its baseline's score (so that score's time is its own).
+    base_is_new: bool = False
 
     def done(self) -> bool:
         """Whether both scores are in."""
@@ -116,23 +124,30 @@ class Pending:
 
     def result(self) -> Solution:
         """The solution :func:`confirm` makes of the scores (waiting for them)."""
-        mine = self.own.result()
-        return confirm(self.sol, mine, self.base.result() if self.base is not None else None, mine.run_time)
+        sol, panel = self.sol, self.panel
+        mine = panel.score_of(self.own, score_cycle, sol.problem, sol.trajectory)
+        theirs = None if self.base is None else panel.score_of(self.base, score_baseline, sol.problem, sol.baseline)
+        seconds = mine.run_time + (theirs.run_time if theirs is not None and self.base_is_new else 0.0)
+        return confirm(sol, mine, theirs, seconds)
 
 
 class BackgroundPanel:
-    """The panel scores of solutions, computed in one worker (a process on Linux, else a thread)
-    while the caller goes on.
+    """The panel scores of solutions, computed in one worker while the caller goes on: a forked
+    process on Linux (a thread elsewhere, where only asked for).
 
     :meth:`submit` returns at once, a :class:`Pending` whose result is the solution
     :func:`confirm` makes of the scores. Baselines are scored once each (by
-    :func:`baseline_key`), as :class:`PanelScores` does. Use as a context manager: the worker
-    stops on leaving it (at once on an interrupt: nothing unfinished is reported or cached).
+    :func:`baseline_key`), as :class:`PanelScores` does. Where the worker dies (killed, out of
+    memory), the scores are computed in this process from then on, with a warning: the same
+    numbers, later. The worker process ends with its parent, however the parent ends. Use as a
+    context manager: the worker stops on leaving it (at once on an interrupt: nothing unfinished
+    is reported or cached).
 
     Parameters
     ----------
     executor : concurrent.futures.Executor, optional
         Where the scores are computed, in the order submitted (default: one worker, as above).
+        It is shut down on leaving the context.
     """
 
     def __init__(self, executor: Executor | None = None) -> None:
@@ -142,21 +157,48 @@ class BackgroundPanel:
         # re-import the caller's script, which a script without a main guard does not survive: a thread.
         fork = multiprocessing.get_context("fork") if FORKS else None
         self._pool: Executor = executor or (
-            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=_worker_signals) if fork
-            else ThreadPoolExecutor(max_workers=1)
+            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=_worker_start, initargs=(os.getpid(),))
+            if fork else ThreadPoolExecutor(max_workers=1)
         )  # fmt: skip
         self._baselines: dict[tuple, Future] = {}
+        #: The worker died: every score since is computed in this process.
+        self.broken = False
 
     def submit(self, sol: Solution) -> Pending:
         """Start scoring ``sol`` (one with numbers)."""
-        own = self._pool.submit(score_cycle, sol.problem, sol.trajectory)
-        base = None
+        own = self._submit(score_cycle, sol.problem, sol.trajectory)
+        base, new = None, False
         if sol.baseline is not None:
             key = baseline_key(sol.problem, sol.baseline)
-            if key not in self._baselines:
-                self._baselines[key] = self._pool.submit(score_baseline, sol.problem, sol.baseline)
+            new = key not in self._baselines
+            if new:
+                self._baselines[key] = self._submit(score_baseline, sol.problem, sol.baseline)
             base = self._baselines[key]
-        return Pending(sol, own, base)
+        return Pending(sol, self, own, base, new)
+
+    def score_of(self, future: Future, fn: Callable[..., Score], *args) -> Score:
+        """``future``'s score, or, where the worker died before it was in, ``fn(*args)`` computed here."""
+        try:
+            return future.result()
+        except BrokenExecutor:
+            self._lost()
+            return fn(*args)
+
+    def _submit(self, fn: Callable[..., Score], *args) -> Future:
+        if not self.broken:
+            try:
+                return self._pool.submit(fn, *args)
+            except BrokenExecutor:
+                self._lost()
+        here: Future = Future()
+        here.set_result(fn(*args))
+        return here
+
+    def _lost(self) -> None:
+        if not self.broken:
+            self.broken = True
+            warnings.warn("the panel check's background worker stopped: the panel method now runs in this process "
+                          "(the same numbers, later)", RuntimeWarning, stacklevel=4)  # fmt: skip
 
     def __enter__(self) -> BackgroundPanel:
         return self
@@ -168,16 +210,27 @@ class BackgroundPanel:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _worker_signals() -> None:
+#: prctl(2)'s request for a signal when the parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+
+
+def _worker_start(parent: int) -> None:
     """In a worker process: an interrupt is the parent's to handle (it stops the worker, by SIGTERM's
-    default action), not the handler the fork copied from it."""
+    default action), not the handler the fork copied from it; and the worker ends with its parent
+    even where the parent cannot stop it (killed, crashed), or it would hold the folder's lock and
+    the terminal's output open."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    with contextlib.suppress(OSError, AttributeError):  # no prctl: an orphan waits on its queue instead
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(0)
 
 
 def background_possible() -> bool:
-    """Whether a background panel process can run beside this one: two CPUs or more for this
-    process, and this process not a worker itself (a front's chains on worker processes or a
+    """Whether the default is a background panel process beside this one: on Linux (elsewhere it
+    would be a thread, no faster where the panel method is the bottleneck), two CPUs or more for
+    this process, and this process not a worker itself (a front's chains on worker processes or a
     Dask cluster already keep the CPUs busy)."""
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return cpus >= 2 and multiprocessing.parent_process() is None
+    return FORKS and cpus >= 2 and multiprocessing.parent_process() is None

@@ -10,6 +10,7 @@ spec (CasADi objects do not pickle).
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable
 from contextlib import AbstractContextManager, nullcontext
@@ -25,7 +26,7 @@ from foilopt.io.schema import Problem
 from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
-from foilopt.ocp.panel_check import BackgroundPanel, background_possible
+from foilopt.ocp.panel_check import BackgroundPanel, Pending, background_possible
 from foilopt.ocp.quality import mesh_tolerance_abs
 from foilopt.ocp.solution import VERIFIED, WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_name
@@ -186,10 +187,10 @@ def run_chain(
     tags = dict(chain.tags)
 
     def point(
-        i: int, key: str, warm: Solution | None, restarted_from: float = math.nan
+        i: int, key: str, warm: Solution | None, restarted_from: float = math.nan, forward: bool = False
     ) -> tuple[dict, Solution | None]:
-        """Point ``i``'s row and what a neighbour warm-starts from, cached under ``key`` (with a
-        background panel, once its scores are in: :func:`finish`)."""
+        """Point ``i``'s row and what a neighbour warm-starts from, cached under ``key``; with a
+        background panel, a row without its panel columns until its scores are in (:func:`finish`)."""
         nonlocal opt
         point_limits = limits.with_(**{name: float(chain.limits[i])})
         cached = cache.load(key)
@@ -198,15 +199,16 @@ def run_chain(
             return {**tags, **row}, _warm_start_from(arrays, problem, point_limits)
         opt = opt or Optimizer(problem, mesh_check=chain.mesh_check)
         rescore = chain.rescore[i] if chain.rescore else problem.panel.rescore
-        later = panel is not None and rescore
-        sol = opt.solve(point_limits, warm=warm, rescore=rescore and not later)
+        defer = panel is not None and rescore
+        sol = opt.solve(point_limits, warm=warm, rescore=rescore and not defer)
         interrupt.check()  # an interrupted solve is neither cached nor reported
         attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
         row = {**solution_row(sol, name, ref_peak, attempts), "restarted_from": restarted_from}
         arrays = _arrays(sol)
         out = {**tags, **row}
-        if later and sol.has_numbers:
-            pending[key] = (i, row, out, arrays, panel.submit(sol))  # type: ignore[union-attr]
+        if defer and sol.has_numbers:
+            deferred[key] = _Deferred(i, row, out, arrays, panel.submit(sol), forward)  # type: ignore[union-attr]
+            counted_later.add(key)
         else:
             cache.save(key, row, arrays)
             solved[key] = sol
@@ -219,59 +221,83 @@ def run_chain(
             on_solution(i, opt, sol)  # type: ignore[arg-type]
 
     def finish(wait: bool) -> None:
-        """Each point whose background panel scores are in (``wait``: all, waiting for them): its
-        row completed in place (the tables hold the same objects), cached, and seen if it is in
-        the table."""
-        for key in list(pending):
-            i, row, out, arrays, scores = pending[key]
-            if not (wait or scores.done()):
+        """Each deferred point whose panel scores are in (``wait``: every one, waiting for them):
+        its row completed in place (the tables hold the same dicts), cached, seen if it is in the
+        table, and counted by ``on_point`` if the forward pass solved it."""
+        for key in list(deferred):
+            d = deferred[key]
+            if not (wait or d.scores.done()):
                 break  # the worker scores in order: the later ones are not in either
-            sol = scores.result()
-            final = {**solution_row(sol, name, ref_peak, row["attempts"]), "restarted_from": row["restarted_from"]}
-            cache.save(key, final, arrays)
-            out.update({k: v for k, v in final.items() if k not in SUMMED})  # a replaced point's cost stays summed
-            del pending[key]
-            if keys[i] == key:
-                solved[key] = sol
-                seen(i, key)
+            try:
+                sol = d.scores.result()
+            except Exception as exc:
+                exc.add_note(f"while the panel method scored {name} = {chain.limits[d.i]:.6g} ({problem.source})")
+                raise
+            final = {**solution_row(sol, name, ref_peak, d.row["attempts"]), "restarted_from": d.row["restarted_from"]}
+            cache.save(key, final, d.arrays)
+            d.out.update({k: v for k, v in final.items() if k not in SUMMED})  # a replaced point's cost stays summed
+            del deferred[key]
+            solved[key] = sol
+            if keys[d.i] == key:
+                seen(d.i, key)
+            if d.forward and on_point:
+                on_point(d.out)
 
     solved: dict[str, Solution] = {}  # key -> the solution solved here (not cached before)
-    pending: dict[str, tuple] = {}  # key -> a point whose panel scores are still being computed
+    deferred: dict[str, _Deferred] = {}  # key -> a point whose panel scores the background worker computes
+    counted_later: set[str] = set()  # points ``on_point`` sees when their scores are in
     tried: dict[int, tuple[float, dict]] = {}  # point -> the tighter limit its backward re-solve started from, its row
     keys = [chain.point_key(i) for i in range(len(chain.limits))]
     rows: list[dict] = []
     warm_of: list[Solution | None] = []  # each point's cycle, to warm-start a re-solve from
     last: Solution | None = None
-    for i in range(len(chain.limits)):
-        row, warm = point(i, keys[i], last)
-        last = warm or last
-        rows.append(row)
-        warm_of.append(warm)
-        seen(i, keys[i])
-        if on_point:
-            on_point(row)
-
     objective, tol, atol = objective_name(problem), problem.solver.mesh_tol, problem.solver.mesh_atol
     unit = LIMIT_UNITS[name]
-    targets = worth_re_solving(rows, objective, tol, atol)
-    for i in reversed(range(len(rows) - 1)):  # the points after i are final
-        j = targets[i]
-        if j is None or warm_of[j] is None:
-            continue
-        key = cache_key({"point": keys[i], "restarted_from": keys[j]})
-        row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
-        if _rank(row) <= _rank(rows[i]) and _beats(row, rows[i], objective, tol, atol):
-            old = rows[i]  # what it cost counts too
-            row.update({k: row[k] + old[k] for k in SUMMED if _finite(old[k])})
-            rows[i], warm_of[i], keys[i] = row, warm, key
-            seen(i, key)
-            targets = worth_re_solving(rows, objective, tol, atol)  # a better point i: the ones before it
-        tried[i] = (float(chain.limits[j]), row)
-    finish(wait=True)
+    try:
+        for i in range(len(chain.limits)):
+            row, warm = point(i, keys[i], last, forward=True)
+            last = warm or last
+            rows.append(row)
+            warm_of.append(warm)
+            seen(i, keys[i])
+            if on_point and keys[i] not in counted_later:
+                on_point(row)
+
+        targets = worth_re_solving(rows, objective, tol, atol)
+        for i in reversed(range(len(rows) - 1)):  # the points after i are final
+            j = targets[i]
+            if j is None or warm_of[j] is None:
+                continue
+            key = cache_key({"point": keys[i], "restarted_from": keys[j]})
+            row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
+            if _rank(row) <= _rank(rows[i]) and _beats(row, rows[i], objective, tol, atol):
+                old = rows[i]  # what it cost counts too
+                row.update({k: row[k] + old[k] for k in SUMMED if _finite(old[k])})
+                rows[i], warm_of[i], keys[i] = row, warm, key
+                seen(i, key)
+                targets = worth_re_solving(rows, objective, tol, atol)  # a better point i: the ones before it
+            tried[i] = (float(chain.limits[j]), row)
+        finish(wait=True)
+    except BaseException:
+        with contextlib.suppress(Exception):  # an interrupt: keep the points whose scores are in already
+            finish(wait=False)
+        raise
     resolved = {i: f"re-solved from the cycle at {limit:.6g} {unit}: {row['status']}" + (
                 f", {objective} = {_value(row, objective):.6g}" if math.isfinite(_value(row, objective)) else "")
                 for i, (limit, row) in tried.items()}  # fmt: skip
     return flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
+
+
+@dataclass
+class _Deferred:
+    """A point of :func:`run_chain` whose panel scores a :class:`BackgroundPanel` computes."""
+
+    i: int  # its index in the chain
+    row: dict  # its row as cached, without the panel columns yet
+    out: dict  # the same row with the chain's tags: the object the chain's tables hold
+    arrays: dict  # its cycle's numbers, to cache
+    scores: Pending
+    forward: bool  # solved by the forward pass (``on_point`` counts it)
 
 
 def _finite(x: Any) -> bool:
@@ -441,7 +467,12 @@ def _background_panel(chains: list[Chain], wanted: bool | None) -> AbstractConte
     if wanted is None:
         rescores = any(any(c.rescore) if c.rescore else Problem.from_dict(c.spec).panel.rescore for c in chains)
         wanted = rescores and background_possible()
-    return BackgroundPanel() if wanted else nullcontext(None)
+    if not wanted:
+        return nullcontext(None)
+    try:
+        return BackgroundPanel()
+    except (NotImplementedError, OSError):  # no process pool here (no POSIX semaphores): the check runs inline
+        return nullcontext(None)
 
 
 def split(values: list[float], parts: int) -> list[list[float]]:
