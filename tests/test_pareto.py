@@ -698,3 +698,23 @@ def test_the_cli_panel_inline_switch_gives_the_same_front(tmp_path):
         assert proc.returncode in (0, 1), proc.stderr
         tables.append(pd.read_csv(tmp_path / out / "f" / "pareto.csv").drop(columns="solve_time"))
     pd.testing.assert_frame_equal(*tables)
+
+
+def test_a_panel_error_in_the_worker_names_its_point(tmp_path):
+    """An error inside the background panel reaches the caller as itself, naming the point it
+    scored; that point is not cached."""
+    from concurrent.futures import Executor, Future
+
+    from foilopt.ocp.panel_check import BackgroundPanel
+    from foilopt.studies.chains import run_chain
+
+    class Failing(Executor):
+        def submit(self, fn, /, *args, **kwargs):
+            failed = Future()
+            failed.set_exception(ValueError("the panel method could not score this cycle"))
+            return failed
+
+    with pytest.raises(ValueError, match="could not score") as caught, BackgroundPanel(Failing()) as panel:
+        run_chain(_panel_chain(), cache_dir=str(tmp_path), panel=panel)
+    assert caught.value.__notes__ == ["while the panel method scored heave_accel = 4 (paper-st04)"]
+    assert not list(tmp_path.rglob("*.npz"))

@@ -231,6 +231,7 @@ def run_chain(
             try:
                 sol = d.scores.result()
             except Exception as exc:
+                del deferred[key]  # not cached: a rerun solves and scores it again
                 exc.add_note(f"while the panel method scored {name} = {chain.limits[d.i]:.6g} ({problem.source})")
                 raise
             final = {**solution_row(sol, name, ref_peak, d.row["attempts"]), "restarted_from": d.row["restarted_from"]}
