@@ -7,8 +7,8 @@ The check runs one of two ways, with the same numbers (the panel method is deter
 worker runs the same code on the same numbers):
 
 - inline, right after a solve (:class:`PanelScores`, in :meth:`Optimizer.solve`);
-- in one background process while a chain solves its next points (:class:`BackgroundPanel`, in
-  :func:`foilopt.studies.chains.run_chain`). The panel method is most of a re-scored front's
+- in one background worker (a forked process on Linux) while a chain solves its next points
+  (:class:`BackgroundPanel`, in :func:`foilopt.studies.chains.run_chain`). The panel method is most of a re-scored front's
   time (0.09 s a cycle against 0.04 s a warm solve on paper-st04), and a chain's next solve
   needs only this point's cycle, not its score: on two cores the two overlap.
 
