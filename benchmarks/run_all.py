@@ -85,7 +85,7 @@ def clocks():
     wrap(IpoptSolver, "function", "build")
     wrap(Baselines, "best", "baseline")
     wrap(solve_module, "dense_grid_check", "verify")
-    wrap(PanelScores, "__call__", "panel")
+    wrap(PanelScores, "submit", "panel")  # inline: the scores are computed in submit
     try:
         yield spent
     finally:

@@ -90,23 +90,6 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
     )  # fmt: skip
 
 
-class PanelScores:
-    """The panel scores of solutions, computed here, the baselines' cached (by :func:`baseline_key`)."""
-
-    def __init__(self) -> None:
-        self._baselines: dict[tuple, Score] = {}
-
-    def __call__(self, sol: Solution) -> tuple[Score, Score | None]:
-        """The scores of ``sol``'s cycle and of its baseline's (None without a baseline)."""
-        own = score_cycle(sol.problem, sol.trajectory)  # type: ignore[arg-type]
-        if sol.baseline is None:
-            return own, None
-        key = baseline_key(sol.problem, sol.baseline)
-        if key not in self._baselines:
-            self._baselines[key] = score_baseline(sol.problem, sol.baseline)
-        return own, self._baselines[key]
-
-
 @dataclass(frozen=True)
 class Pending:
     """A solution whose panel scores a :class:`BackgroundPanel` is computing."""
@@ -137,7 +120,8 @@ class BackgroundPanel:
 
     :meth:`submit` returns at once, a :class:`Pending` whose result is the solution
     :func:`confirm` makes of the scores. Baselines are scored once each (by
-    :func:`baseline_key`), as :class:`PanelScores` does. Where the worker dies (killed, out of
+    :func:`baseline_key`). The inline check, :class:`PanelScores`, is this class with an executor
+    that computes each score as it is submitted. Where the worker dies (killed, out of
     memory), the scores are computed in this process from then on, with a warning: the same
     numbers, later. The worker process ends with its parent, however the parent ends. Use as a
     context manager: the worker stops on leaving it (at once on an interrupt: nothing unfinished
@@ -190,9 +174,7 @@ class BackgroundPanel:
                 return self._pool.submit(fn, *args)
             except BrokenExecutor:
                 self._lost()
-        here: Future = Future()
-        here.set_result(fn(*args))
-        return here
+        return _Here().submit(fn, *args)
 
     def _lost(self) -> None:
         if not self.broken:
@@ -208,6 +190,23 @@ class BackgroundPanel:
             for proc in (getattr(self._pool, "_processes", None) or {}).values():  # the pool's own, no other
                 proc.terminate()
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _Here(Executor):
+    """Runs each task as it is submitted, in this process (an error is raised there and then)."""
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        done: Future = Future()
+        done.set_result(fn(*args, **kwargs))
+        return done
+
+
+class PanelScores(BackgroundPanel):
+    """The panel scores of solutions computed here, as each is submitted, the baselines' cached:
+    the inline check of :meth:`Optimizer.solve`."""
+
+    def __init__(self) -> None:
+        super().__init__(_Here())
 
 
 #: prctl(2)'s request for a signal when the parent dies (Linux).

@@ -28,7 +28,7 @@ from foilopt.model.preconditions import check_problem
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
 from foilopt.ocp.ipopt import IpoptSolver, NLPResult, warm_iteration_limit
 from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
-from foilopt.ocp.panel_check import PanelScores, confirm
+from foilopt.ocp.panel_check import PanelScores
 from foilopt.ocp.quality import (
     LIMIT_TOL,
     Check,
@@ -608,8 +608,7 @@ class Optimizer:
         sol = _finish(f, t_start)
         if rescore and sol.status in WITH_NUMBERS:
             step("panel")
-            t_panel = time.perf_counter()
-            sol = confirm(sol, *self.panel_scores(sol), time.perf_counter() - t_panel)
+            sol = self.panel_scores.submit(sol).result()
         return sol
 
     def _floor_message(self, limits: Limits, baseline: Baseline) -> str:
