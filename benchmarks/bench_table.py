@@ -4,7 +4,16 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+import foilopt.ocp.solve as solve_module
+from foilopt.model.baseline import Baselines
+from foilopt.ocp.ipopt import IpoptSolver
+from foilopt.ocp.nlp import CycleNLP
+from foilopt.ocp.panel_check import PanelScores
 
 #: The meshes the scaling benchmarks run on (N = 800 / N = 100 is the issue's linearity check).
 MESHES = (50, 100, 200, 400, 800)
@@ -31,3 +40,43 @@ def main_over_meshes(doc: str, measure: Callable[[tuple[int, ...]], list]) -> No
     args = ap.parse_args()
     header()
     measure(tuple(args.meshes))
+
+
+@contextmanager
+def clocks() -> Iterator[dict[str, float]]:
+    """Accumulate the time of foilopt's phases while a front runs (monkeypatched, then restored)."""
+    spent: dict[str, float] = defaultdict(float)
+    patched: list[tuple[object, str, Callable]] = []
+
+    def wrap(owner: object, name: str, clock: str) -> None:
+        original = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                spent[clock] += time.perf_counter() - t0
+
+        patched.append((owner, name, original))
+        setattr(owner, name, timed)
+
+    original_solve = IpoptSolver.solve
+
+    def timed_solve(self, *args, **kwargs):  # Ipopt's own time, from the result
+        result = original_solve(self, *args, **kwargs)
+        spent["ipopt"] += result.solve_time
+        return result
+
+    patched.append((IpoptSolver, "solve", original_solve))
+    IpoptSolver.solve = timed_solve
+    wrap(CycleNLP, "__init__", "build")
+    wrap(IpoptSolver, "function", "build")
+    wrap(Baselines, "best", "baseline")
+    wrap(solve_module, "dense_grid_check", "verify")
+    wrap(PanelScores, "submit", "panel")  # inline: the scores are computed in submit
+    try:
+        yield spent
+    finally:
+        for owner, name, original in reversed(patched):
+            setattr(owner, name, original)

@@ -18,7 +18,8 @@ Rows:
 - degeneracy at the optimum (active constraints against the rank of their Jacobian) for both
   formulations at three limits;
 - the warm re-solve at a limit 1% tighter, and its cost against N up to 800;
-- the same front with ``[model] forces = "unsteady"`` (two lag states per stage).
+- the same front with ``[model] forces = "unsteady"`` (two lag states per stage), and its warm
+  re-solves against N (neither peer has that model, so it has no peer rows).
 The minimum of ``--repeats`` runs is reported for each front (the machine is shared).
 """
 
@@ -93,6 +94,36 @@ def degeneracy(problem: foilopt.Problem, ratio: float) -> dict:
     return {"variables": nlp.n_w, "rows": nlp.lbg.size, "alpha_rows": n_alpha, "alpha_active": a_active,
             "active": active.shape[0], "deficiency": active.shape[0] - rank, "iterations": sol.iterations,
             "ct": sol.ct}  # fmt: skip
+
+
+def warm_resolves(problem: foilopt.Problem, meshes: tuple[int, ...], label: str = "") -> list[dict]:
+    """The warm re-solve at a limit 1% tighter, ten times in a row from the optimum before (median),
+    on each mesh, and its cost at the finest mesh against N = 100. ``label`` heads the rows (a model)."""
+    rows = Rows()
+    opt = Optimizer(problem, mesh_check=False)
+    base = opt.solve()
+    per_n = {}
+    for n in meshes:
+        tr = Transcribed.build(problem, intervals=n)
+        r0 = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, base.trajectory))
+        times, its, ok, prev = [], [], 0, r0
+        for i in range(1, 11):
+            lim = opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 - 0.01 * i))
+            r = tr.ipopt.solve(lim, prev.w, prev.lam_x, prev.lam_g)
+            times.append(r.solve_time)
+            its.append(r.iterations)
+            ok += r.success
+            prev = r
+        per_n[n] = statistics.median(times)
+        rows.add(f"{label}warm re-solve, limit 1% tighter, N = {n} (median of 10)", per_n[n], "s",
+                 "<= 0.01" if n == 100 and not label else "",
+                 f"median {statistics.median(its):.0f} iterations, {1e3 * per_n[n] / statistics.median(its):.2f} ms each"
+                 + f"; {ok}/10 succeeded")  # fmt: skip
+    top = max(per_n)
+    rows.add(
+        f"  {label}warm re-solve time ratio N = {top} / N = 100", per_n[top] / per_n[100], "x", f"{top // 100}x linear"
+    )
+    return rows
 
 
 def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> list[dict]:
@@ -195,24 +226,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
             _degeneracy_note(g),
         )
 
-    opt = Optimizer(problem, mesh_check=False)
-    base = opt.solve()
-    per_n = {}
-    for n in MESHES if not quick else (50, 100, 200):
-        tr = Transcribed.build(problem, intervals=n)
-        r0 = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, base.trajectory))
-        times, its, prev = [], [], r0
-        for i in range(1, 11):
-            lim = opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 - 0.01 * i))
-            r = tr.ipopt.solve(lim, prev.w, prev.lam_x, prev.lam_g)
-            times.append(r.solve_time)
-            its.append(r.iterations)
-            prev = r
-        per_n[n] = statistics.median(times)
-        add(f"warm re-solve, limit 1% tighter, N = {n} (median of 10)", per_n[n], "s", "<= 0.01" if n == 100 else "",
-            f"median {statistics.median(its):.0f} iterations, {1e3 * per_n[n] / statistics.median(its):.2f} ms each")  # fmt: skip
-    top = max(per_n)
-    add(f"  warm re-solve time ratio N = {top} / N = 100", per_n[top] / per_n[100], "x", f"{top // 100}x linear")
+    rows += warm_resolves(problem, MESHES if not quick else (50, 100, 200))
 
     unsteady = problem.replace(forces="unsteady")
     lim_u, _ = front_limits(unsteady, "heave", 40)
@@ -221,12 +235,14 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     add("unsteady front, 40 points, N = 100: unverified", t_u, "s", "",
         f"{int((fu.status == 'optimal').sum())}/40 optimal, median {fu.iterations.median():.0f} iterations")  # fmt: skip
     add("unsteady front, 40 points, N = 100: verified", t_uv, "s", "",
-        f"{int((fuv.status == 'optimal').sum())}/40 optimal")  # fmt: skip
+        f"{int((fuv.status == 'optimal').sum())}/40 optimal; N "
+        f"{', '.join(f'{k}: {v}' for k, v in fuv.intervals.value_counts().items())}")  # fmt: skip
     for check, t_c in ((False, t_u), (True, t_uv)):
         t_l, tab = _front(unsteady.replace(control="linear"), lim_u, check, 1)
         add(f"  the same, control = linear ({'verified' if check else 'unverified'})", t_l, "s", "",
             f"{t_c / t_l:.2f}x faster than constant; {int((tab.status == 'optimal').sum())}/40 optimal; N "
             f"{', '.join(f'{k}: {v}' for k, v in tab.intervals.value_counts().items())}")  # fmt: skip
+    rows += warm_resolves(unsteady, MESHES if not quick else (50, 100, 200), label="unsteady: ")
     return rows
 
 

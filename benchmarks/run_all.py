@@ -11,10 +11,11 @@ naive loop, the band formulation against sampled |alpha|, degeneracy, warm re-so
 
 Then ``fatrop_stagewise.py`` (fatrop against Ipopt on a stage-wise NLP), ``fatrop_foilopt.py``
 (fatrop on foilopt's own NLP in stage form, against foilopt's Ipopt) and ``sweep_map.py``
-(the 10,000-point map, extrapolated from a 1,000-point subset, and Dask with 1 and 2 workers).
+(the 10,000-point map, extrapolated from a 1,000-point subset, where its time goes, Dask with 1 and 2
+workers, and the unsteady map from a 200-point subset).
 
 Where the time goes is measured by wrapping foilopt's own functions for the duration of one
-front (this script only): every Ipopt call, graph and solver creation, the baseline search,
+front (``bench_table.clocks``, used by the benchmarks only): every Ipopt call, graph and solver creation, the baseline search,
 the dense-grid verification and the panel re-score each add to their own clock; the rest of the wall time is
 bookkeeping (warm-start packing, tables, I/O).
 """
@@ -24,9 +25,6 @@ from __future__ import annotations
 import statistics
 import sys
 import time
-from collections import defaultdict
-from collections.abc import Callable
-from contextlib import contextmanager
 from pathlib import Path
 
 import pandas as pd
@@ -37,60 +35,16 @@ import fast_fronts  # noqa: E402
 import fatrop_foilopt  # noqa: E402
 import fatrop_stagewise  # noqa: E402
 import sweep_map  # noqa: E402
-from bench_table import MESHES, Rows, header  # noqa: E402
+from bench_table import MESHES, Rows, clocks, header  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
 
 import foilopt  # noqa: E402
-import foilopt.ocp.solve as solve_module  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
-from foilopt.model.baseline import Baselines, best_beta  # noqa: E402
-from foilopt.ocp.ipopt import IpoptSolver  # noqa: E402
-from foilopt.ocp.nlp import CycleNLP  # noqa: E402
-from foilopt.ocp.panel_check import PanelScores  # noqa: E402
+from foilopt.model.baseline import best_beta  # noqa: E402
 from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 REPEATS = 3  # cold solves per mesh size (median)
-
-
-@contextmanager
-def clocks():
-    """Accumulate the time of foilopt's phases while a front runs (monkeypatched, then restored)."""
-    spent: dict[str, float] = defaultdict(float)
-    patched: list[tuple[object, str, Callable]] = []
-
-    def wrap(owner: object, name: str, clock: str) -> None:
-        original = getattr(owner, name)
-
-        def timed(*args, **kwargs):
-            t0 = time.perf_counter()
-            try:
-                return original(*args, **kwargs)
-            finally:
-                spent[clock] += time.perf_counter() - t0
-
-        patched.append((owner, name, original))
-        setattr(owner, name, timed)
-
-    original_solve = IpoptSolver.solve
-
-    def timed_solve(self, *args, **kwargs):  # Ipopt's own time, from the result
-        result = original_solve(self, *args, **kwargs)
-        spent["ipopt"] += result.solve_time
-        return result
-
-    patched.append((IpoptSolver, "solve", original_solve))
-    IpoptSolver.solve = timed_solve
-    wrap(CycleNLP, "__init__", "build")
-    wrap(IpoptSolver, "function", "build")
-    wrap(Baselines, "best", "baseline")
-    wrap(solve_module, "dense_grid_check", "verify")
-    wrap(PanelScores, "submit", "panel")  # inline: the scores are computed in submit
-    try:
-        yield spent
-    finally:
-        for owner, name, original in reversed(patched):
-            setattr(owner, name, original)
 
 
 def measure(problem: foilopt.Problem) -> list[dict]:
@@ -199,6 +153,7 @@ def main() -> None:
     rows += fatrop_foilopt.measure()
     print("\nthe 10,000-point map, extrapolated from a 1,000-point subset, and Dask (issue 13):")
     rows += sweep_map.measure()
+    rows += sweep_map.measure_unsteady()
     write_csv(ROOT / "results" / "benchmarks.csv", pd.DataFrame(rows))
     print(f"\nwrote {ROOT / 'results' / 'benchmarks.csv'}")
 
