@@ -1,5 +1,6 @@
-"""The benchmark scripts' one table: each row printed as it is measured, and kept for
-``results/benchmarks.csv`` (``run_all.py`` gathers every script's rows)."""
+"""What the benchmark scripts share: their one table (each row printed as it is measured, and
+kept for ``results/benchmarks.csv``: ``run_all.py`` gathers every script's rows), and
+:func:`clocks`, which splits a run's wall time into foilopt's phases."""
 
 from __future__ import annotations
 
@@ -44,7 +45,9 @@ def main_over_meshes(doc: str, measure: Callable[[tuple[int, ...]], list]) -> No
 
 @contextmanager
 def clocks() -> Iterator[dict[str, float]]:
-    """Accumulate the time of foilopt's phases while a front runs (monkeypatched, then restored)."""
+    """Accumulate the time of foilopt's phases while a front or sweep runs in this process (its
+    functions monkeypatched, then restored): Ipopt's own time, building, the baseline search, the
+    dense-grid check and the inline panel check, by name. Work in other processes is not seen."""
     spent: dict[str, float] = defaultdict(float)
     patched: list[tuple[object, str, Callable]] = []
 

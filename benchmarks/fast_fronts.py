@@ -96,9 +96,11 @@ def degeneracy(problem: foilopt.Problem, ratio: float) -> dict:
             "ct": sol.ct}  # fmt: skip
 
 
-def warm_resolves(problem: foilopt.Problem, meshes: tuple[int, ...], label: str = "") -> list[dict]:
+def warm_resolves(problem: foilopt.Problem, meshes: tuple[int, ...], label: str = "", target: str = "") -> list[dict]:
     """The warm re-solve at a limit 1% tighter, ten times in a row from the optimum before (median),
-    on each mesh, and its cost at the finest mesh against N = 100. ``label`` heads the rows (a model)."""
+    on each mesh, and its cost at the finest mesh against N = 100. ``label`` heads the rows (a model),
+    ``target`` is the N = 100 row's. (``fatrop_foilopt.py`` times the same loop, its own way, beside
+    fatrop's.)"""
     rows = Rows()
     opt = Optimizer(problem, mesh_check=False)
     base = opt.solve()
@@ -116,7 +118,7 @@ def warm_resolves(problem: foilopt.Problem, meshes: tuple[int, ...], label: str 
             prev = r
         per_n[n] = statistics.median(times)
         rows.add(f"{label}warm re-solve, limit 1% tighter, N = {n} (median of 10)", per_n[n], "s",
-                 "<= 0.01" if n == 100 and not label else "",
+                 target if n == 100 else "",
                  f"median {statistics.median(its):.0f} iterations, {1e3 * per_n[n] / statistics.median(its):.2f} ms each"
                  + f"; {ok}/10 succeeded")  # fmt: skip
     top = max(per_n)
@@ -226,7 +228,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
             _degeneracy_note(g),
         )
 
-    rows += warm_resolves(problem, MESHES if not quick else (50, 100, 200))
+    rows += warm_resolves(problem, MESHES if not quick else (50, 100, 200), target="<= 0.01")
 
     unsteady = problem.replace(forces="unsteady")
     lim_u, _ = front_limits(unsteady, "heave", 40)

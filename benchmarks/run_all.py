@@ -12,7 +12,7 @@ naive loop, the band formulation against sampled |alpha|, degeneracy, warm re-so
 Then ``fatrop_stagewise.py`` (fatrop against Ipopt on a stage-wise NLP), ``fatrop_foilopt.py``
 (fatrop on foilopt's own NLP in stage form, against foilopt's Ipopt) and ``sweep_map.py``
 (the 10,000-point map, extrapolated from a 1,000-point subset, where its time goes, Dask with 1 and 2
-workers, and the unsteady map from a 200-point subset).
+workers, and the unsteady map from a 200-point slice of that subset).
 
 Where the time goes is measured by wrapping foilopt's own functions for the duration of one
 front (``bench_table.clocks``, used by the benchmarks only): every Ipopt call, graph and solver creation, the baseline search,
@@ -153,7 +153,6 @@ def main() -> None:
     rows += fatrop_foilopt.measure()
     print("\nthe 10,000-point map, extrapolated from a 1,000-point subset, and Dask (issue 13):")
     rows += sweep_map.measure()
-    rows += sweep_map.measure_unsteady()
     write_csv(ROOT / "results" / "benchmarks.csv", pd.DataFrame(rows))
     print(f"\nwrote {ROOT / 'results' / 'benchmarks.csv'}")
 

@@ -2,7 +2,7 @@
 same work on a Dask ``LocalCluster`` with 1 and 2 workers. Prints a table; ``run_all.py`` adds the
 rows to ``results/benchmarks.csv``. Not a test: timings depend on the machine and its load.
 
-    python benchmarks/sweep_map.py [--every 10] [--dask-chains 10] [--jobs 2] [--unsteady-every 50]
+    python benchmarks/sweep_map.py [--every 10] [--dask-chains 10] [--jobs 2] [--unsteady-stride 5]
 
 The full map (the paper's quasi-steady case, N = 100, d = 3) is 10 x 10 x 10 x 10 points: 1,000
 continuation chains (one per St, h0/c, alpha_max) of 10 limit ratios each. Running it all takes
@@ -19,9 +19,10 @@ sweep --scheduler`` does, on a ``LocalCluster`` of 1 and then 2 single-threaded 
 (started, and foilopt imported on each, before the clock), and the same chains in this process
 (jobs 1) and in 2 local worker processes (jobs 2) for comparison.
 
-Two more sets of rows: where a map's time goes (one chain in ``10 * --every``, in this process,
+Two more sets of rows: where a map's time goes (every tenth chain of the subset, in this process,
 verified and not: building, baseline search, Ipopt), and the map with ``[model] forces =
-"unsteady"`` on a smaller subset (``--unsteady-every``), verified and not, extrapolated the same way.
+"unsteady"`` on every ``--unsteady-stride``-th chain of the subset, verified and not, extrapolated
+the same way (the issue's target is for the quasi-steady model: these rows report the same figures).
 """
 
 from __future__ import annotations
@@ -83,54 +84,59 @@ def run_subset(problems: list[Problem], mesh_check: bool, jobs: int = 1, schedul
     return time.perf_counter() - t0, rows
 
 
-def _map_rows(add, problems: list[Problem], mesh_check: bool, jobs: int, what: str) -> list[dict]:
-    """Sweep the chains of ``problems`` (a subset of the map) and add two rows: its wall time, and
-    the full map's extrapolated from it. Returns the table."""
+def _sweep_and_add_rows(
+    add, problems: list[Problem], mesh_check: bool, jobs: int, what: str, target: str = ""
+) -> list[dict]:
+    """Sweep the chains of ``problems`` (a subset of the map), add two rows (its wall time, and the
+    full map's extrapolated from it, against ``target``) and return the sweep's table."""
     full_chains = len(AXES["strouhal"]) * len(AXES["heave_amplitude"]) * len(AXES["alpha_max_deg"])
     n_points = len(problems) * len(AXES["heave_accel_ratio"])
     wall, table = run_subset(problems, mesh_check, jobs=jobs)
     status = {s: sum(r["status"] == s for r in table) for s in sorted({r["status"] for r in table})}
     meshes = {n: sum(r["intervals"] == n for r in table) for n in sorted({r["intervals"] for r in table})}
     scale = full_chains / len(problems)
-    what = f"{'verified' if mesh_check else 'unverified'}, {what}"
-    add(f"sweep map, {n_points}-point subset, {what}, jobs {jobs}", wall, "s", "",
+    label = f"{'verified' if mesh_check else 'unverified'}, {what}"
+    add(f"sweep map, {n_points}-point subset, {label}, jobs {jobs}", wall, "s", "",
         ", ".join(f"{k}: {v}" for k, v in status.items()) + "; N "
         + ", ".join(f"{k}: {v}" for k, v in meshes.items()))  # fmt: skip
-    add(f"  10,000-point map, {what}, extrapolated ({scale:.0f}x the subset)", wall * scale / 60, "min",
-        "<= 10" if mesh_check else "", f"{1e3 * wall * jobs / n_points:.0f} ms per point per core")  # fmt: skip
+    add(f"  10,000-point map, {label}, extrapolated ({scale:.0f}x the subset)", wall * scale / 60, "min", target,
+        f"{1e3 * wall * jobs / n_points:.0f} ms per point per core")  # fmt: skip
     return table
 
 
-def time_split(every: int = 100) -> list[dict]:
-    """Where a map's time goes: one chain in ``every`` of the map, verified and not, swept in this
-    process (so that :func:`bench_table.clocks` sees every call), split into building the NLPs and
-    their solvers (new for every chain: the design values are constants of its NLP), the baseline
-    search, Ipopt and the rest."""
+def time_split(problems: list[Problem]) -> list[dict]:
+    """Where a map's time goes: the chains of ``problems``, verified and not, swept in this process
+    (so that :func:`bench_table.clocks` sees every call), split into building the NLPs and their
+    solvers (new for every chain: the design values are constants of its NLP, and even its
+    structure depends on them, e.g. the band's tangent rows), the baseline search, Ipopt, the
+    dense-grid check and the rest."""
     rows = Rows()
-    problems = subset_problems(every)
     n_points = len(problems) * len(AXES["heave_accel_ratio"])
     for mesh_check in (False, True):
         with clocks() as spent:
             wall, _ = run_subset(problems, mesh_check, jobs=1)
         what = "verified" if mesh_check else "unverified"
-        rows.add(f"  where the time goes, {n_points} points {what}, one process", wall, "s", "",
+        rows.add(f"map's time split, {n_points} points {what}, control = constant, jobs 1", wall, "s", "",
                  f"building NLPs and solvers {spent['build'] / wall:.0%}, baseline search {spent['baseline'] / wall:.0%}, "
                  f"Ipopt {spent['ipopt'] / wall:.0%}, dense-grid check {spent['verify'] / wall:.0%}, other "
                  f"{1 - sum(spent[k] for k in ('build', 'baseline', 'ipopt', 'verify')) / wall:.0%}")  # fmt: skip
     return rows
 
 
-def measure_unsteady(every: int = 50, jobs: int = 2) -> list[dict]:
-    """The map with ``[model] forces = "unsteady"`` (two lag states per stage), verified and not,
-    on a smaller subset (one chain in ``every``), extrapolated the same way."""
+def measure_unsteady(problems: list[Problem], jobs: int = 2) -> list[dict]:
+    """The map with ``[model] forces = "unsteady"`` (two lag states per stage) on the chains of
+    ``problems`` (a slice of the quasi-steady subset), verified and not, extrapolated the same way.
+    The issue's target is for the quasi-steady model; these rows report the same figures."""
     rows = Rows()
-    problems = [p.replace(forces="unsteady") for p in subset_problems(every)]
+    unsteady = [p.replace(forces="unsteady") for p in problems]
     for mesh_check in (False, True):
-        _map_rows(rows.add, problems, mesh_check, jobs, "unsteady")
+        _sweep_and_add_rows(rows.add, unsteady, mesh_check, jobs, "forces = unsteady, control = constant")
     return rows
 
 
-def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains: int = 2) -> list[dict]:
+def measure(
+    every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains: int = 2, unsteady_stride: int = 5
+) -> list[dict]:
     rows = Rows()
     add = rows.add
 
@@ -140,7 +146,8 @@ def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains:
     for control in ("constant", "linear"):
         subset = [p.replace(control=control) for p in problems]
         for mesh_check in (False, True):
-            table = _map_rows(add, subset, mesh_check, jobs, f"control = {control}")
+            table = _sweep_and_add_rows(add, subset, mesh_check, jobs, f"control = {control}",
+                                        "<= 10" if mesh_check else "")  # fmt: skip
             if mesh_check:
                 verified[control] = table
     both = [(a["ct"], b["ct"]) for a, b in zip(verified["constant"], verified["linear"], strict=True)
@@ -149,7 +156,7 @@ def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains:
     add("  CT, verified, linear against constant, relative: median", float(np.median(rel)), "-", "",
         f"min {rel.min():.1e}, max {rel.max():.1e}; lower by more than 1e-3 (mesh_tol) at {int((rel < -1e-3).sum())} "
         f"of {rel.size} points both optimal")  # fmt: skip
-    rows += time_split(every * 10)
+    rows += time_split(problems[::10])
 
     # A panel re-score at every point, on a few chains (its cost per point, not the map's target).
     few = subset_problems(every * max(1, len(problems) // panel_chains), rescore=True)[:panel_chains]
@@ -180,6 +187,7 @@ def measure(every: int = 10, dask_chains: int = 10, jobs: int = 2, panel_chains:
         add(f"  {n_some} points verified, Dask LocalCluster: {workers} worker(s)", dask[workers], "s", "",
             f"{ok}/{n_some} optimal")  # fmt: skip
     add("  speed-up, Dask 2 workers / 1", dask[1] / dask[2], "x", "")
+    rows += measure_unsteady(problems[::unsteady_stride], jobs)
     return rows
 
 
@@ -188,13 +196,10 @@ def main() -> None:
     ap.add_argument("--every", type=int, default=10, help="run one chain in k of the 1,000, at random (default 10)")
     ap.add_argument("--dask-chains", type=int, default=10, help="chains for the Dask rows (default 10)")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument(
-        "--unsteady-every", type=int, default=50, help="the unsteady map's subset: one chain in k (default 50)"
-    )
+    ap.add_argument("--unsteady-stride", type=int, default=5, help="the unsteady map: every k-th chain of the subset")
     args = ap.parse_args()
     header()
-    measure(args.every, args.dask_chains, args.jobs)
-    measure_unsteady(args.unsteady_every, args.jobs)
+    measure(args.every, args.dask_chains, args.jobs, unsteady_stride=args.unsteady_stride)
 
 
 if __name__ == "__main__":

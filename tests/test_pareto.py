@@ -375,6 +375,45 @@ def test_a_verified_point_is_not_replaced_by_an_unverified_re_solve(failing_firs
     assert "re-solved from the cycle at 2.6 m/s^2: unconverged, ct = 2" in rows[0]["message"]
 
 
+@pytest.mark.parametrize(
+    "re_solve, why",
+    [
+        ({"status": "optimal", "ct": "looser"}, "not better by more than both points' mesh tolerances"),
+        ({"status": "unconverged", "ct": "higher"}, "unconverged where this point is verified"),
+        ({"status": "failed", "message": "made to fail"}, "no cycle: made to fail"),
+    ],
+)
+def test_a_re_solve_not_kept_is_said_in_the_message(failing_first, monkeypatch, tmp_path, re_solve, why):
+    """The looser point is made a verified optimum below the tighter point's CT by three times one
+    point's mesh tolerance: above both points' tolerances together (so it is re-solved), within
+    twice them (so it is not flagged). Its re-solve is made no better, or unverified, or failed: the
+    point keeps its cycle, status and CT, its message says what was tried and why it was not kept,
+    once, and a rerun from the cache says the same."""
+    from foilopt.ocp.quality import mesh_tolerance_abs
+    from foilopt.studies.chains import Chain, run_chain
+
+    spec = failing_first.spec
+    tight = run_chain(Chain(spec=spec, channel="heave", limits=(2.6,)))[0]
+    assert tight["status"] == "optimal"
+    solver = foilopt.Problem.from_dict(spec).solver
+    looser = tight["ct"] - 3 * mesh_tolerance_abs(tight["ct"], solver.mesh_tol, solver.mesh_atol)
+    values = {"looser": looser, "higher": tight["ct"] + 1.0}
+    made = {0: {"status": "optimal", "ct": looser, "iterations": 5},
+            2: {k: values.get(v, v) for k, v in re_solve.items()}}  # fmt: skip
+    count = _fail_on(monkeypatch, set(), made)
+    rows = run_chain(failing_first, cache_dir=str(tmp_path))
+    assert count[0] == 3  # the re-solve ran
+    assert [r["status"] for r in rows] == ["optimal", "optimal"]
+    assert rows[0]["ct"] == looser and math.isnan(rows[0]["beaten_by"]) and math.isnan(rows[0]["restarted_from"])
+    assert rows[1]["ct"] == pytest.approx(tight["ct"], rel=1e-12)
+    outcome = re_solve["status"] + (f", ct = {values[re_solve['ct']]:.6g}" if "ct" in re_solve else "")
+    assert rows[0]["message"] == f"re-solved from the cycle at 2.6 m/s^2: {outcome} (not kept, {why})"
+    assert "re-solved" not in rows[1]["message"]
+    count[0] = 100  # solve nothing more
+    rerun = run_chain(failing_first, cache_dir=str(tmp_path))
+    assert count[0] == 100 and pd.DataFrame(rerun).to_csv() == pd.DataFrame(rows).to_csv()
+
+
 # -- the panel check in a background worker ------------------------------------------------------
 
 #: A front whose points the panel method re-scores, coarse enough to be quick; at its looser limits

@@ -161,8 +161,8 @@ def run_chain(
     A point whose warm start fails is retried cold (inside :meth:`Optimizer.solve`); one that
     still fails is recorded with its status and reason and the chain goes on from the last
     optimum. The backward re-solve replaces a point where it beats it and is verified at least as
-    well (``restarted_from`` is then the tighter limit); a point that a verified tighter one still
-    beats is flagged (:func:`beaten_by`, :func:`flag_beaten`). Finished
+    well (``restarted_from`` is then the tighter limit), and else is named in the point's message; a
+    point that a verified tighter one still beats is flagged (:func:`beaten_by`, :func:`flag_beaten`). Finished
     points, re-solves included, are cached under ``cache_dir`` and skipped on a rerun. This is the
     function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
     each point solved here (not taken from the cache) that goes into the table, with its index
@@ -248,6 +248,7 @@ def run_chain(
     deferred: dict[str, _Deferred] = {}  # key -> a point whose panel scores the background worker computes
     counted_later: set[str] = set()  # points ``on_point`` sees when their scores are in
     tried: dict[int, tuple[float, dict]] = {}  # point -> the tighter limit its backward re-solve started from, its row
+    not_kept: dict[int, str] = {}  # point -> why its backward re-solve did not replace it
     keys = [chain.point_key(i) for i in range(len(chain.limits))]
     rows: list[dict] = []
     warm_of: list[Solution | None] = []  # each point's cycle, to warm-start a re-solve from
@@ -277,6 +278,8 @@ def run_chain(
                 rows[i], warm_of[i], keys[i] = row, warm, key
                 seen(i, key)
                 targets = worth_re_solving(rows, objective, tol, atol)  # a better point i: the ones before it
+            else:
+                not_kept[i] = _why_not_kept(row, rows[i])
             tried[i] = (float(chain.limits[j]), row)
         finish(wait=True)
     except BaseException:
@@ -285,8 +288,28 @@ def run_chain(
         raise
     resolved = {i: f"re-solved from the cycle at {limit:.6g} {unit}: {row['status']}" + (
                 f", {objective} = {_value(row, objective):.6g}" if math.isfinite(_value(row, objective)) else "")
+                + (f" (not kept, {not_kept[i]})" if i in not_kept else "")
                 for i, (limit, row) in tried.items()}  # fmt: skip
-    return flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
+    flagged = flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
+    # A flagged point's message names its re-solve; so does an unflagged one's (the tighter point
+    # beat it by more than one but not two tolerances, or was not verified), so that the table
+    # shows every re-solve tried.
+    return [_noted(r, resolved[i]) if i in not_kept and not _finite(r["beaten_by"]) else r
+            for i, r in enumerate(flagged)]  # fmt: skip
+
+
+def _why_not_kept(re_solved: dict, row: dict) -> str:
+    """Why the backward pass's re-solve ``re_solved`` of a point does not replace its ``row``."""
+    if _rank(re_solved) == 2:
+        return f"no cycle: {re_solved['message']}" if re_solved.get("message") else "no cycle"
+    if _rank(re_solved) > _rank(row):
+        return f"{re_solved['status']} where this point is verified"
+    return "not better by more than both points' mesh tolerances"
+
+
+def _noted(row: dict, note: str) -> dict:
+    """``row`` with ``note`` before its message."""
+    return {**row, "message": f"{note}; {row['message']}" if row.get("message") else note}
 
 
 @dataclass
@@ -392,9 +415,7 @@ def flag_beaten_row(row: dict, by: dict, objective: str, unit: str, note: str = 
     else:
         text = f"{there} has a cycle ({objective} = {theirs:.6g}), and it meets this limit too"
     text += f"; {note}" if note else ""
-    message = f"{text}; {row['message']}" if row.get("message") else text
-    return {**row, "status": BEATEN_STATUS.get(row["status"], row["status"]), "beaten_by": by["limit"],
-            "message": message}  # fmt: skip
+    return _noted({**row, "status": BEATEN_STATUS.get(row["status"], row["status"]), "beaten_by": by["limit"]}, text)
 
 
 def flag_beaten(
