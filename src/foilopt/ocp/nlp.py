@@ -318,7 +318,8 @@ class CycleNLP:
         It is conservative where the parabola only touches the edge inside an interval (its middle
         coefficient can then be negative): near a front's tightest limits, where alpha touches its
         limit at single points with the acceleration saturated, linear controls lose CT against
-        constant ones at the same N (3.5e-3 at N = 100 on paper-st04 at CT ~ -0.1).
+        constant ones at the same N (up to 4.8e-4 at N = 100 at paper-st04's six tightest limits,
+        CT 0.11 to -0.098).
         """
         N, row = self.N, self.band[0]
         self.edge_quad = self._edge_quadratics()
