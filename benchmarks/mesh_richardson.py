@@ -1,7 +1,7 @@
 """Would a Richardson estimate let the mesh check pass coarser meshes, and would it still bound
 the error? Measured on the paper-st04 front (quasi-steady, 40 points, no panel re-score).
 
-    python benchmarks/mesh_richardson.py     # about 2 min on 2 cores
+    python benchmarks/mesh_richardson.py [--control linear]     # about 2 min on 2 cores
 
 Issue 13 asks for a mesh-error estimate without a second full solve, e.g. Richardson from a
 subsample. The shipped check (``[solver] mesh_estimate = "half"``) takes the change of CT from
@@ -14,13 +14,16 @@ back to ``|d2|``. An N/4 solve costs little, so where Richardson passes N and th
 not, the solves on 2N and 4N are saved.
 
 Each mesh's front is traced as ``foilopt pareto`` traces it (warm-started along the front, the
-dense-grid check only), on N = 25 ... 1600, and each estimate at N = 100, 200 and 400 is compared
+dense-grid check only), on N = 25 ... 1600 (a point not optimal on a mesh counts as failing
+every check that needs it; Richardson falls back to the half rule where N/4 failed), and each estimate at N = 100, 200 and 400 is compared
 with the "true" error against N = 1600 (itself a reference, not the exact value). Prints one row per N
-and writes ``results/mesh_richardson.csv`` (CT per point and mesh). Not a test.
+and writes ``results/mesh_richardson.csv`` (``mesh_richardson_linear.csv`` with ``--control linear``:
+CT per point and mesh). Not a test.
 """
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -41,21 +44,24 @@ def richardson(ct4: np.ndarray, ct2: np.ndarray, ct1: np.ndarray) -> tuple[np.nd
     """The Richardson estimate of the finest mesh's error (absolute), whether the three meshes
     converged monotonically, and the observed order (capped)."""
     d1, d2 = ct2 - ct4, ct1 - ct2
-    monotone = (np.sign(d1) == np.sign(d2)) & (np.abs(d2) < np.abs(d1))
+    monotone = (np.sign(d1) == np.sign(d2)) & (np.abs(d2) < np.abs(d1))  # False where N/4 failed (NaN)
     with np.errstate(divide="ignore", invalid="ignore"):
         p = np.clip(np.log2(np.abs(d1 / d2)), 0.5, P_MAX)
     return np.where(monotone, SAFETY * np.abs(d2) / (2**p - 1), np.abs(d2)), monotone, p
 
 
 def main() -> None:
-    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--control", choices=("constant", "linear"), default="constant")
+    control = ap.parse_args().control
+    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False, control=control)
     limits, _ = front_limits(problem, "heave", 40)
     ct = {}
     for n in MESHES:
         front = foilopt.pareto(problem.replace(intervals=n, max_intervals=max(n, 800)), limits=limits, mesh_check=False)
-        if not (front.status == "optimal").all():
-            raise SystemExit(f"N = {n}: {int((front.status != 'optimal').sum())} points not optimal")
-        ct[n] = front.ct.to_numpy()
+        ct[n] = np.where(front.status == "optimal", front.ct, np.nan)  # a point not optimal counts nowhere
+        if np.isnan(ct[n]).any():
+            print(f"N = {n}: {int(np.isnan(ct[n]).sum())} points not optimal")
     reference = ct[MESHES[-1]]
     tol = problem.solver.mesh_tol
     print(f"{'N':>5} {'passes: half':>13} {'Richardson':>11} {'true error < tol':>17} {'bounds: half':>13} "
@@ -67,11 +73,12 @@ def main() -> None:
         scale = np.maximum(np.abs(ct[n]), problem.solver.mesh_atol / tol)  # mesh_tolerance_abs's floor
         print(f"{n:>5} {int((half / scale < tol).sum()):>13} {int((rich / scale < tol).sum()):>11} "
               f"{int((true / scale < tol).sum()):>17} {int((half >= true).sum()):>13} {int((rich >= true).sum()):>11} "
-              f"{(true / half).max():>21.2f} {(true / rich).max():>11.2f} "
+              f"{np.nanmax(true / half):>21.2f} {np.nanmax(true / rich):>11.2f} "
               f"{np.median(p[monotone]):>6.2f} [{p[monotone].min():.2f}, {p[monotone].max():.2f}]")  # fmt: skip
     table = pd.DataFrame({"limit": limits, **{f"ct_N{n}": ct[n] for n in MESHES}})
-    write_csv(ROOT / "results" / "mesh_richardson.csv", table, exact="limit")
-    print(f"wrote {ROOT / 'results' / 'mesh_richardson.csv'}")
+    out = ROOT / "results" / ("mesh_richardson.csv" if control == "constant" else f"mesh_richardson_{control}.csv")
+    write_csv(out, table, exact="limit")
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":
