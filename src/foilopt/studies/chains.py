@@ -10,10 +10,9 @@ spec (CasADi objects do not pickle).
 
 from __future__ import annotations
 
-import contextlib
 import math
 from collections.abc import Callable
-from contextlib import AbstractContextManager, nullcontext
+from contextlib import AbstractContextManager, nullcontext, suppress
 from dataclasses import dataclass
 from typing import Any
 
@@ -247,8 +246,8 @@ def run_chain(
     solved: dict[str, Solution] = {}  # key -> the solution solved here (not cached before)
     deferred: dict[str, _Deferred] = {}  # key -> a point whose panel scores the background worker computes
     counted_later: set[str] = set()  # points ``on_point`` sees when their scores are in
-    tried: dict[int, tuple[float, dict]] = {}  # point -> the tighter limit its backward re-solve started from, its row
-    not_kept: dict[int, str] = {}  # point -> why its backward re-solve did not replace it
+    # point -> the tighter limit its backward re-solve started from, its row, and why it was not kept (None: kept)
+    tried: dict[int, tuple[float, dict, str | None]] = {}
     keys = [chain.point_key(i) for i in range(len(chain.limits))]
     rows: list[dict] = []
     warm_of: list[Solution | None] = []  # each point's cycle, to warm-start a re-solve from
@@ -272,29 +271,29 @@ def run_chain(
                 continue
             key = cache_key({"point": keys[i], "restarted_from": keys[j]})
             row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
-            if _rank(row) <= _rank(rows[i]) and _beats(row, rows[i], objective, tol, atol):
+            kept = _rank(row) <= _rank(rows[i]) and _beats(row, rows[i], objective, tol, atol)
+            why = None if kept else _why_not_kept(row, rows[i])
+            if kept:
                 old = rows[i]  # what it cost counts too
                 row.update({k: row[k] + old[k] for k in SUMMED if _finite(old[k])})
                 rows[i], warm_of[i], keys[i] = row, warm, key
                 seen(i, key)
                 targets = worth_re_solving(rows, objective, tol, atol)  # a better point i: the ones before it
-            else:
-                not_kept[i] = _why_not_kept(row, rows[i])
-            tried[i] = (float(chain.limits[j]), row)
+            tried[i] = (float(chain.limits[j]), row, why)
         finish(wait=True)
     except BaseException:
-        with contextlib.suppress(Exception):  # an interrupt: keep the points whose scores are in already
+        with suppress(Exception):  # an interrupt: keep the points whose scores are in already
             finish(wait=False)
         raise
     resolved = {i: f"re-solved from the cycle at {limit:.6g} {unit}: {row['status']}" + (
                 f", {objective} = {_value(row, objective):.6g}" if math.isfinite(_value(row, objective)) else "")
-                + (f" (not kept, {not_kept[i]})" if i in not_kept else "")
-                for i, (limit, row) in tried.items()}  # fmt: skip
+                + (f" (not kept, {why})" if why else "")
+                for i, (limit, row, why) in tried.items()}  # fmt: skip
     flagged = flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
     # A flagged point's message names its re-solve; so does an unflagged one's (the tighter point
     # beat it by more than one but not two tolerances, or was not verified), so that the table
     # shows every re-solve tried.
-    return [_noted(r, resolved[i]) if i in not_kept and not _finite(r["beaten_by"]) else r
+    return [_noted(r, resolved[i]) if i in tried and tried[i][2] and not _finite(r["beaten_by"]) else r
             for i, r in enumerate(flagged)]  # fmt: skip
 
 
