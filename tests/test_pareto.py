@@ -528,6 +528,50 @@ def test_fronts_and_sweeps_use_the_background_panel_where_a_second_cpu_is_free(m
     assert isinstance(seen[0], panel_check.BackgroundPanel) and seen[1:] == [None, None, None]
 
 
+def _cgroups(tmp_path, membership: str, files: dict[str, str]):
+    """A fake cgroup mount under ``tmp_path`` and a fake /proc/self/cgroup."""
+    root = tmp_path / "cgroup"
+    for name, text in files.items():
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_text(text)
+    (tmp_path / "self-cgroup").write_text(membership)
+    return root, tmp_path / "self-cgroup"
+
+
+@pytest.mark.parametrize(
+    "membership, files, quota",
+    [
+        ("0::/\n", {"cpu.max": "max 100000\n"}, None),  # v2, no quota
+        ("0::/\n", {"cpu.max": "150000 100000\n"}, 1.5),  # v2, a container's 1.5 CPUs
+        # v2: the tightest quota along the group's path counts, a deeper one looser than its parent's
+        ("0::/a/b\n", {"cpu.max": "max 100000", "a/cpu.max": "100000 100000", "a/b/cpu.max": "400000 100000"}, 1.0),
+        # v1 (cpu and cpuacct mounted together), the host's path of a container's group not mounted inside it
+        ("4:cpu,cpuacct:/docker/abc\n1:name=systemd:/\n",
+         {"cpu/cpu.cfs_quota_us": "50000\n", "cpu/cpu.cfs_period_us": "100000\n"}, 0.5),
+        ("4:cpu,cpuacct:/\n", {"cpu/cpu.cfs_quota_us": "-1\n", "cpu/cpu.cfs_period_us": "100000\n"}, None),
+        ("0::/\n", {"cpu.max": "garbage"}, None),  # unreadable: no quota
+        ("", {}, None),
+    ],
+)
+def test_the_cgroup_cpu_quota_is_read_from_either_hierarchy(tmp_path, membership, files, quota):
+    """A container's CPU quota (quota / period, the tightest along its group's path), None without one."""
+    from foilopt.ocp.panel_check import cgroup_cpu_quota
+
+    root, self_cgroup = _cgroups(tmp_path, membership, files)
+    assert cgroup_cpu_quota(root, self_cgroup) == quota
+
+
+def test_no_background_panel_on_a_quota_of_less_than_two_cpus(monkeypatch):
+    """Two CPUs of affinity under a 1.5-CPU quota: the background process would share the same CPU time."""
+    from foilopt.ocp import panel_check
+
+    monkeypatch.setattr(panel_check.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.setattr(panel_check, "cgroup_cpu_quota", lambda: 1.5)
+    assert panel_check.usable_cpus() == 1.5 and not panel_check.background_possible()
+    monkeypatch.setattr(panel_check, "cgroup_cpu_quota", lambda: None)
+    assert panel_check.usable_cpus() == 2.0 and panel_check.background_possible() == panel_check.FORKS
+
+
 def test_the_background_panel_scores_each_problem_s_baseline_for_that_problem():
     """A sweep's chains share one background worker, and two design points can share a baseline's
     beta and scale (the harmonic motion, at every Strouhal number): each is scored for its own

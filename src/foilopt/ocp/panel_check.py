@@ -29,6 +29,7 @@ import warnings
 from collections.abc import Callable
 from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import pandas as pd
 
@@ -226,10 +227,53 @@ def _worker_start(parent: int) -> None:
         os._exit(0)
 
 
+def cgroup_cpu_quota(root: Path = Path("/sys/fs/cgroup"), membership: Path = Path("/proc/self/cgroup")) -> float | None:
+    """The CPUs this process's cgroup lets it use (its CPU quota over its period; the smallest one
+    along the group's path up to ``root``), or None where none is set or none can be read.
+
+    A container often sees every CPU of its host (``sched_getaffinity``) but may use only its quota:
+    a second process beside this one would then share the same CPU time, not add to it. cgroup v2
+    (``cpu.max``: "quota period", or "max period") and v1 (``cpu/cpu.cfs_quota_us``, -1 for none,
+    over ``cpu.cfs_period_us``) are read; anything unreadable counts as no quota.
+    """
+    try:
+        lines = membership.read_text().splitlines()
+    except OSError:
+        lines = []
+    quotas = []
+    for line in lines:
+        _, controllers, path = (line.split(":", 2) + ["", ""])[:3]
+        if controllers == "":  # v2: "0::/path"
+            folder, files = root, ("cpu.max",)
+        elif "cpu" in controllers.split(","):  # v1: "4:cpu,cpuacct:/path"
+            folder, files = root / "cpu", ("cpu.cfs_quota_us", "cpu.cfs_period_us")
+        else:
+            continue
+        group = folder / path.strip("/")
+        for level in (group, *group.parents):
+            with contextlib.suppress(OSError, ValueError):
+                if len(files) == 1:
+                    quota, period = (level / files[0]).read_text().split()[:2]
+                else:
+                    quota, period = ((level / name).read_text().strip() for name in files)
+                if quota not in ("max", "-1") and float(period) > 0:
+                    quotas.append(float(quota) / float(period))
+            if level == folder:
+                break
+    return min(quotas, default=None)
+
+
+def usable_cpus() -> float:
+    """The CPUs this process may use: those it may run on (its affinity), at most its cgroup's CPU
+    quota (:func:`cgroup_cpu_quota`)."""
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    quota = cgroup_cpu_quota()
+    return float(cpus) if quota is None else min(float(cpus), quota)
+
+
 def background_possible() -> bool:
     """Whether the default is a background panel process beside this one: on Linux (elsewhere it
     would be a thread, no faster where the panel method is the bottleneck), two CPUs or more for
-    this process, and this process not a worker itself (a front's chains on worker processes or a
-    Dask cluster already keep the CPUs busy)."""
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return FORKS and cpus >= 2 and multiprocessing.parent_process() is None
+    this process (:func:`usable_cpus`: a container's quota counts), and this process not a worker
+    itself (a front's chains on worker processes or a Dask cluster already keep the CPUs busy)."""
+    return FORKS and usable_cpus() >= 2 and multiprocessing.parent_process() is None
