@@ -546,8 +546,11 @@ def _cgroups(tmp_path, membership: str, files: dict[str, str]):
         # v2: the tightest quota along the group's path counts, a deeper one looser than its parent's
         ("0::/a/b\n", {"cpu.max": "max 100000", "a/cpu.max": "100000 100000", "a/b/cpu.max": "400000 100000"}, 1.0),
         # v1 (cpu and cpuacct mounted together), the host's path of a container's group not mounted inside it
-        ("4:cpu,cpuacct:/docker/abc\n1:name=systemd:/\n",
-         {"cpu/cpu.cfs_quota_us": "50000\n", "cpu/cpu.cfs_period_us": "100000\n"}, 0.5),
+        (
+            "4:cpu,cpuacct:/docker/abc\n1:name=systemd:/\n",
+            {"cpu/cpu.cfs_quota_us": "50000\n", "cpu/cpu.cfs_period_us": "100000\n"},
+            0.5,
+        ),
         ("4:cpu,cpuacct:/\n", {"cpu/cpu.cfs_quota_us": "-1\n", "cpu/cpu.cfs_period_us": "100000\n"}, None),
         ("0::/\n", {"cpu.max": "garbage"}, None),  # unreadable: no quota
         ("", {}, None),
