@@ -258,3 +258,84 @@ def test_the_summary_line_counts_the_backward_pass():
     assert backward_counts(table) == ("; 2 re-solved from a tighter point's cycle (restarted_from)"
                                       "; 1 beaten by a tighter point (beaten_by)")  # fmt: skip
     assert backward_counts(table.iloc[3:]) == ""
+
+
+def test_the_summary_line_gives_the_gain_in_ct_and_the_panel_s_verdicts():
+    """The largest gain is the largest in CT (a relative one is huge over a baseline near CT = 0),
+    among optimal points only, and the line counts what the panel method confirmed."""
+    from foilopt.cli import front_gains
+
+    table = pd.DataFrame({"status": ["optimal", "optimal", "optimal", "unconfirmed"], "limit": [3.0, 2.0, 1.0, 0.5],
+                          "ct": [1.2, 0.60, -0.2, 0.9], "baseline_ct": [1.0, 0.001, np.nan, 0.1],
+                          "gain": [0.2, 599.0, np.nan, 8.0], "confirmed": [True, np.nan, np.nan, False]})  # fmt: skip
+    assert front_gains(table, "m/s^2") == (
+        "largest gain over beta (optimal points) CT +0.5990 at 2 m/s^2; the panel method confirmed 1 of 3 optimal "
+        "points (2 not re-scored or without a baseline)"
+    )
+    assert front_gains(table.iloc[2:3], "N") == "no optimal point with a baseline"
+
+
+def test_a_solve_s_files_are_one_set(tmp_path, monkeypatch):
+    """A solve replaces its whole set of files or none: an earlier run's file it does not write
+    goes (a panel correction's), an interrupt before the last file is written leaves the earlier
+    set as it was, and a file that cannot be written is one line, exit 2, nothing replaced."""
+    from foilopt import plots
+
+    f = tmp_path / "tiny.toml"
+    f.write_text(SOLVE)
+    folder = tmp_path / "tiny"
+    folder.mkdir()
+    (folder / "corrected.json").write_text("{}")  # an earlier run's panel correction
+    assert run_cli("solve", str(f), "--out", str(tmp_path), "--quiet").returncode == 0
+    assert not (folder / "corrected.json").exists()
+    names = ("summary.json", "trajectory.csv", "cycle.png", "forces.png")
+    before = {n: (folder / n).read_bytes() for n in names}
+
+    def interrupted(*args, **kwargs):  # Ctrl-C while the last figure renders
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plots, "forces", interrupted)
+    proc = run_cli("solve", str(f), "--out", str(tmp_path), "--quiet", "--set", "motion.strouhal=0.35")
+    assert proc.returncode == 130 and "interrupted" in proc.stderr
+    assert {n: (folder / n).read_bytes() for n in names} == before
+    monkeypatch.undo()
+
+    (folder / "trajectory.csv").unlink()
+    (folder / "trajectory.csv").mkdir()  # a folder in the way of one file
+    proc = run_cli("solve", str(f), "--out", str(tmp_path), "--quiet", "--set", "motion.strouhal=0.35")
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and "trajectory.csv: cannot write it" in lines[0], proc.stderr
+    assert {n: (folder / n).read_bytes() for n in names if n != "trajectory.csv"} == {
+        n: v for n, v in before.items() if n != "trajectory.csv"
+    }
+    assert not list(folder.glob(".*.tmp"))
+
+
+def test_an_interrupt_while_a_result_set_is_renamed_waits_for_the_last_file(tmp_path, monkeypatch):
+    """The renames of a set are not cut short: the interrupt is raised after the last one."""
+    import pandas as pd
+
+    from foilopt import interrupt
+    from foilopt.io import results
+
+    files = results.ResultFiles(tmp_path, ("a.csv", "b.json", "c.json"))
+    files.csv("a.csv", pd.DataFrame({"x": [1.0]}))
+    files.json("b.json", {"y": 2})
+    real = results.os.replace
+    calls = []
+
+    def replace(src, dst):
+        calls.append(dst)
+        if len(calls) == 1:
+            interrupt.request()  # a signal arriving between the renames
+        real(src, dst)
+
+    monkeypatch.setattr(results.os, "replace", replace)
+    monkeypatch.setattr(interrupt, "_requested", False)  # the request below is this test's alone
+    (tmp_path / "c.json").write_text("{}")  # the study's, not written this time: removed
+    with interrupt.handled(), pytest.raises(KeyboardInterrupt):
+        files.commit()
+    assert len(calls) == 2 and (tmp_path / "a.csv").exists() and (tmp_path / "b.json").read_text().startswith("{")
+    assert not (tmp_path / "c.json").exists() and not list(tmp_path.glob(".*.tmp"))
+    with pytest.raises(ValueError, match="not one of this study's files"):
+        files.json("d.json", {})

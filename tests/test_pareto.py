@@ -451,6 +451,15 @@ def test_confirm_reads_the_two_panel_scores():
     assert unconverged.notes[-1] == "panel method: gain -25.00% against the model's +25.00%"
     alone = confirm(sol, own, None)  # no baseline: nothing to confirm
     assert alone.status == "optimal" and alone.confirmed is None and math.isnan(alone.gain_panel)
+    # Both in drag by the panel method (its friction): better or not is still a comparison, with no relative gain.
+    drag, more_drag = Score("panel", -0.29, 1.0, -0.29), Score("panel", -0.30, 1.0, -0.30)
+    less = confirm(sol, drag, more_drag)
+    assert less.status == "optimal" and less.confirmed is True and math.isnan(less.gain_panel)
+    more = confirm(sol, more_drag, drag)
+    assert more.status == "unconfirmed" and more.confirmed is False and math.isnan(more.gain_panel)
+    assert more.message == ("the panel method does not confirm the gain: CT -0.3 against the baseline's -0.29 "
+                            "there, against +25.0% under the quasi-steady model")  # fmt: skip
+    assert more.notes[-1] == "panel method: CT -0.3 against the baseline's -0.29 (the model's gain +25.00%)"
 
 
 def test_the_background_panel_gives_the_inline_rows_and_cache(tmp_path):

@@ -53,6 +53,21 @@ def test_pitch_amplitude_binds_and_its_sensitivity_is_the_derivative():
     assert fd > 0
 
 
+def test_an_infeasible_stroke_is_named_with_the_smallest_stroke_any_cycle_needs():
+    """Infeasible by the stroke alone: the message names the file's key and the smallest stroke
+    under the other limits, and that bound is tight (1% above it solves, 1% below it does not)."""
+    problem = PITCH_H.replace(heave_accel_ratio=0.9)
+    sol = foilopt.optimize(problem, heave_stroke=0.01, mesh_check=False, rescore=False)
+    smallest = sol.smallest_limit["heave_amplitude"]
+    assert sol.status == "infeasible" and 0.01 < smallest < 0.1
+    assert sol.message == (f"heave_amplitude = 0.01 m ([limits] heave_stroke) is below the smallest peak any "
+                           f"admissible cycle needs under the other limits, {smallest:.6g} m")  # fmt: skip
+    above = foilopt.optimize(problem, heave_stroke=1.01 * smallest, mesh_check=False, rescore=False)
+    assert above.status in ("optimal", "unconfirmed") and above.limits_hold
+    below = foilopt.optimize(problem, heave_stroke=0.99 * smallest, mesh_check=False, rescore=False)
+    assert below.status == "infeasible"
+
+
 def test_free_mode_stroke_below_h0():
     p = foilopt.Problem().replace(kinematics="free", heave_accel_ratio=1.0, pitch_accel_ratio=1.5, intervals=60)
     h0 = p.motion.heave_amplitude * p.foil.chord

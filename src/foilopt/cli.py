@@ -25,6 +25,17 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 #: ``--help`` needs no import of the numerical stack).
 SWEPT_NAMES = ("heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power", "heave_jerk",
                "pitch_jerk", "heave_stroke", "pitch_amplitude")  # fmt: skip
+#: The files each study writes in its results folder (one set: :class:`foilopt.io.results.ResultFiles`).
+STUDY_FILES = {
+    "profiles": ("profiles.csv", "beta_map.csv", "table1.csv", "validation.csv", "profiles.json", "fig10.png",
+                 "fig9.png", "fig5.png"),
+    "solve": ("summary.json", "trajectory.csv", "corrected.json", "corrected.csv", "cycle.png", "forces.png"),
+    "pareto": ("pareto.csv", "pareto.png", "pareto.json"),
+    "sweep": ("sweep.csv", "sweep.json", "sweep.png"),
+    "evaluate": ("evaluate.csv", "evaluate.png", "evaluate.json"),
+    "export": ("fourier.csv", "setpoints.json", "setpoints.csv", "setpoints.meta.json"),
+    "crosscheck": ("crosscheck.csv", "crosscheck.json", "crosscheck.png"),
+}  # fmt: skip
 #: Commands whose interrupted runs resume from a cache.
 CACHED = ("pareto", "sweep")
 
@@ -61,20 +72,22 @@ def baseline_name(sol) -> str:
 def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Run the paper's profile study and write its tables and figures."""
     from foilopt import plots
-    from foilopt.io.results import provenance, write_csv, write_figure, write_json
+    from foilopt.io.results import ResultFiles, provenance
     from foilopt.studies.paper import error_summary, run_profile_study
 
     t0 = time.perf_counter()
     study = run_profile_study(problem, show_progress=not quiet)
-    figures = {"fig10.png": plots.fig10(study), "fig9.png": plots.fig9(study), "fig5.png": plots.fig5(study)}
     folder = out / problem.name
-    write_csv(folder / "profiles.csv", study.profiles)
-    write_csv(folder / "beta_map.csv", study.beta_map)
-    write_csv(folder / "table1.csv", study.table1)
-    write_csv(folder / "validation.csv", study.validation)
-    write_json(folder / "profiles.json", provenance(problem, matches_experiment=study.matches_experiment))
-    for fname, fig in figures.items():
-        write_figure(folder / fname, fig)
+    files = ResultFiles(folder, STUDY_FILES["profiles"])
+    files.csv("profiles.csv", study.profiles)
+    files.csv("beta_map.csv", study.beta_map)
+    files.csv("table1.csv", study.table1)
+    files.csv("validation.csv", study.validation)
+    files.json("profiles.json", provenance(problem, matches_experiment=study.matches_experiment))
+    files.figure("fig10.png", plots.fig10(study))
+    files.figure("fig9.png", plots.fig9(study))
+    files.figure("fig5.png", plots.fig5(study))
+    files.commit()
     if not quiet:
         betas = ", ".join(f"St={r.St:.3g}: {r.beta:.3f}" for r in study.table1.itertuples())
         _say(f"profiles: wrote {folder}/ in {time.perf_counter() - t0:.1f} s")
@@ -91,7 +104,7 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
 def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Solve the problem's optimal-control problem and write summary, trajectory and cycle plot."""
     from foilopt import plots
-    from foilopt.io.results import write_csv, write_figure, write_json
+    from foilopt.io.results import ResultFiles
     from foilopt.model.actuators import Drive, actuator_summary
     from foilopt.model.evaluate import evaluate
     from foilopt.ocp.solve import optimize
@@ -105,11 +118,11 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     sol = optimize(problem, on_step=step)
     interrupt.check()  # an interrupted solve is not a result
     folder = out / problem.name
+    files = ResultFiles(folder, STUDY_FILES["solve"])
     if not sol.has_numbers:
-        write_json(folder / "summary.json", sol.to_dict())
-        for stale in ("trajectory.csv", "cycle.png", "forces.png"):
-            (folder / stale).unlink(missing_ok=True)
-        _say(f"{problem.source}: {sol.status}: {sol.message}")
+        files.json("summary.json", sol.to_dict())
+        files.commit()
+        _say(f"{problem.source}: {sol.status}: {sol.message}; wrote {folder}/summary.json")
         return EXIT_FAILED
     mode = sol.baseline_mode or ("pitch-harmonic" if problem.motion.kinematics == "free" else problem.motion.kinematics)
     refs, base, summary = {}, None, sol.to_dict()
@@ -118,24 +131,27 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         base = evaluate(problem.replace(kinematics=mode), sol.baseline_profile, beta, sol.baseline_scale)
         refs[f"baseline {baseline_name(sol)} (CT = {sol.baseline_ct:.4f})"] = base
         summary["baseline_actuators"] = actuator_summary(Drive.of(problem), base.trajectory)
-    write_json(folder / "summary.json", summary)
+    files.json("summary.json", summary)
     for name in ("square", "cosine"):
         m = evaluate(problem.replace(kinematics=mode), name)
         refs[f"{name} (CT = {m.ct:.4f})"] = m
-    write_csv(folder / "trajectory.csv", sol.trajectory)
+    files.csv("trajectory.csv", sol.trajectory)
     corrected = None
     if problem.panel.correct and sol.baseline_profile and sol.has_numbers:
         from foilopt.ocp.correct import panel_corrected
 
         step("panel correction")
         corrected = panel_corrected(problem, iterations=problem.panel.correct, model_optimum=sol)
-        write_json(folder / "corrected.json", corrected.to_dict())
-        write_csv(folder / "corrected.csv", corrected.trajectory)
+        files.json("corrected.json", corrected.to_dict())
+        files.csv("corrected.csv", corrected.trajectory)
         refs[f"panel-corrected (CT panel = {corrected.ct_panel:.4f})"] = corrected.trajectory
-    write_figure(folder / "cycle.png", plots.cycle(sol, refs))
-    write_figure(folder / "forces.png", plots.forces(sol, base, f"baseline {baseline_name(sol)}"))
+    files.figure("cycle.png", plots.cycle(sol, refs))
+    files.figure("forces.png", plots.forces(sol, base, f"baseline {baseline_name(sol)}"))
+    files.commit()
     if not quiet:
-        conv = {True: "converged", False: "NOT converged", None: "not checked"}[sol.converged]
+        conv = {True: "within the mesh tolerance", False: "NOT within the mesh tolerance", None: "not checked"}[
+            sol.converged
+        ]
         _say(
             f"solve: {sol.status}{': ' + sol.message if sol.message else ''}; CT = {sol.ct:.5f}, baseline "
             f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, gain {sol.gain:+.2%}, achieved St "
@@ -147,8 +163,13 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
              f"{a['peak_heave_force']:.4g} N, peak pitch torque {a['peak_pitch_torque']:.4g} N m, mean power "
              f"{a['mean_power']:.4g} W")  # fmt: skip
         if sol.ct_panel == sol.ct_panel:
-            _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: gain "
-                 f"{sol.gain_panel:+.2%} ({'confirmed' if sol.confirmed else 'NOT confirmed'})")  # fmt: skip
+            verdict = {True: "confirmed", False: "NOT confirmed", None: "no baseline to confirm against"}[sol.confirmed]
+            gain = f"gain {sol.gain_panel:+.2%}" if sol.gain_panel == sol.gain_panel else "no relative gain"
+            _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: {gain} "
+                 f"({verdict})")  # fmt: skip
+        else:
+            _say(f"  panel method: not re-scored ([panel] rescore = false): the gain is the {sol.forces} model's, "
+                 "not confirmed by a higher-fidelity model")  # fmt: skip
         if corrected is not None:
             _say(f"  panel-corrected cycle: CT panel {corrected.ct_panel:.5f}, gain {corrected.gain_panel:+.2%} over the "
                  f"baseline ({corrected.iterations} candidates; {corrected.stop})")  # fmt: skip
@@ -169,7 +190,7 @@ def cmd_pareto(
 ) -> int:
     """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
-    from foilopt.io.results import provenance, write_csv, write_figure, write_json
+    from foilopt.io.results import ResultFiles, provenance
     from foilopt.studies.pareto import NoAdmissibleCycle, default_channel, family_curve, pareto, reference_peak
     from foilopt.studies.swept import axis_label
 
@@ -187,20 +208,38 @@ def cmd_pareto(
         return EXIT_FAILED
     curve, named = family_curve(problem, channel)
     fig = plots.pareto_front(front, curve, named, problem, channel, reference_peak(problem, channel))
-    write_csv(folder / "pareto.csv", front, exact=("limit",))
-    write_figure(folder / "pareto.png", fig)
+    files = ResultFiles(folder, STUDY_FILES["pareto"])
+    files.csv("pareto.csv", front, exact=("limit",))
+    files.figure("pareto.png", fig)
     # The limits again, in JSON (exact in any reader): pareto(problem, limits=...) retraces the chain.
-    write_json(folder / "pareto.json", provenance(problem, channel=channel, points=points, mesh_check=mesh_check,
-                                                  limits=[float(v) for v in front.limit]))  # fmt: skip
+    files.json("pareto.json", provenance(problem, channel=channel, limit_unit=axis_label(channel)[1], points=points,
+                                         mesh_check=mesh_check, limits=[float(v) for v in front.limit]))  # fmt: skip
+    files.commit()
     n_bad = int((front.status != "optimal").sum())
     if not quiet:
+        name, unit = axis_label(channel)
         _say(
             f"pareto: {status_counts(front.status)}{backward_counts(front)} in {time.perf_counter() - t0:.1f} s; "
-            "smallest feasible "
-            f"{axis_label(channel)[0]} {front.smallest_limit.iloc[0]:.4g} {axis_label(channel)[1]}; largest gain over beta (optimal points) "
-            f"{front.gain[front.status == 'optimal'].max():+.1%}; wrote {folder}/"
+            f"smallest feasible {name} {front.smallest_limit.iloc[0]:.4g} {unit}; {front_gains(front, unit)}; "
+            f"wrote {folder}/"
         )
     return EXIT_OK if n_bad == 0 else EXIT_FAILED
+
+
+def front_gains(front, unit: str) -> str:
+    """The largest gain in CT over the beta baseline among the optimal points (in CT: a relative gain
+    is huge over a baseline near CT = 0), and how many the panel method confirmed or did not check."""
+    opt = front[(front.status == "optimal") & front.baseline_ct.notna()]
+    if not len(opt):
+        return "no optimal point with a baseline"
+    best = opt.loc[(opt.ct - opt.baseline_ct).idxmax()]
+    text = f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f} at {best.limit:.4g} {unit}"
+    if "confirmed" in front:
+        optimal = front[front.status == "optimal"]
+        confirmed, unchecked = int((optimal.confirmed == True).sum()), int(optimal.confirmed.isna().sum())  # noqa: E712
+        text += (f"; the panel method confirmed {confirmed} of {len(optimal)} optimal points "
+                 f"({unchecked} not re-scored or without a baseline)")  # fmt: skip
+    return text
 
 
 def cmd_sweep(
@@ -214,19 +253,23 @@ def cmd_sweep(
 ) -> int:
     """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
     from foilopt import plots
-    from foilopt.io.results import provenance, write_csv, write_figure, write_json
-    from foilopt.studies.sweep import map_axes, sweep
+    from foilopt.io.results import ResultFiles, provenance
+    from foilopt.studies.sweep import map_axes, sweep, swept_limit
+    from foilopt.studies.swept import axis_label
 
     folder = out / problem.name
     t0 = time.perf_counter()
     table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"),
                   mesh_check=mesh_check, show_progress=not quiet,
                   background_panel=False if panel_inline else None)  # fmt: skip
-    write_csv(folder / "sweep.csv", table, exact=("limit",))
-    write_json(folder / "sweep.json", provenance(problem, mesh_check=mesh_check))
+    files = ResultFiles(folder, STUDY_FILES["sweep"])
+    files.csv("sweep.csv", table, exact=("limit",))
+    limit = swept_limit(problem)
+    files.json("sweep.json", provenance(problem, limit=limit, limit_unit=axis_label(limit)[1], mesh_check=mesh_check))
     axes = map_axes(problem, table)
     if axes:
-        write_figure(folder / "sweep.png", plots.sweep_map(table, axes, problem))
+        files.figure("sweep.png", plots.sweep_map(table, axes, problem))
+    files.commit()
     n_bad = int((table.status != "optimal").sum())
     if not quiet:
         _say(f"sweep: {status_counts(table.status)}{backward_counts(table)} in {time.perf_counter() - t0:.1f} s; "
@@ -272,7 +315,7 @@ def cmd_evaluate(
     import pandas as pd
 
     from foilopt import plots
-    from foilopt.io.results import provenance, write_csv, write_figure, write_json
+    from foilopt.io.results import ResultFiles, provenance
     from foilopt.model.evaluate import evaluate
     from foilopt.model.motion import evaluate_motion, motion_trajectory
     from foilopt.model.scoring import score_trajectory
@@ -313,9 +356,11 @@ def cmd_evaluate(
                          "max_alpha_eff_deg": m.max_alpha_eff_deg, "run_time": s.run_time})  # fmt: skip
     table = pd.DataFrame(rows)
     folder = out / problem.name
-    write_csv(folder / "evaluate.csv", table)
-    write_figure(folder / "evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
-    write_json(folder / "evaluate.json", provenance(problem, motion=label, rows=rows))
+    files = ResultFiles(folder, STUDY_FILES["evaluate"])
+    files.csv("evaluate.csv", table)
+    files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
+    files.json("evaluate.json", provenance(problem, motion=label, rows=rows))
+    files.commit()
     if not quiet:
         print(table[["motion", "model", "ct", "cp", "efficiency"]].to_string(index=False,
                                                                            float_format=lambda v: f"{v:.4f}"))  # fmt: skip
@@ -334,7 +379,7 @@ def cmd_export(
     harmonics: int | None = None,
 ) -> int:
     """Solve, then write the optimum's setpoints for a motion controller (and its Fourier series)."""
-    from foilopt.io.results import provenance, write_csv, write_json
+    from foilopt.io.results import ResultFiles, provenance
     from foilopt.ocp.solve import optimize
 
     sol = optimize(problem)
@@ -348,21 +393,23 @@ def cmd_export(
                       samples_per_cycle=sp.samples_per_cycle, cycles=sp.cycles, units=sp.units,
                       columns=list(sp.table.columns))  # fmt: skip
     folder = out / problem.name
+    files = ResultFiles(folder, STUDY_FILES["export"])
     lines = []
     if harmonics:
         tr = sol.fourier(harmonics)
         meta["fourier"] = tr.summary()
-        write_csv(folder / "fourier.csv", tr.coefficients())
+        files.csv("fourier.csv", tr.coefficients())
         worst = max(tr.excess.items(), key=lambda kv: kv[1])
         lines.append(f"  {harmonics} harmonics: CT {tr.ct:.5f} ({tr.ct_change:+.2%} against the optimum); largest "
                      f"excess over a limit: {worst[0]} {worst[1]:+.2%}" + (" (violated)" if worst[1] > 1e-6 else ""))  # fmt: skip
     if fmt == "json":
-        write_json(folder / "setpoints.json", {**meta, "data": {c: sp.table[c].tolist() for c in sp.table.columns}})
+        files.json("setpoints.json", {**meta, "data": {c: sp.table[c].tolist() for c in sp.table.columns}})
         written = "setpoints.json"
     else:
-        write_csv(folder / "setpoints.csv", sp.table)
-        write_json(folder / "setpoints.meta.json", meta)
+        files.csv("setpoints.csv", sp.table)
+        files.json("setpoints.meta.json", meta)
         written = "setpoints.csv, setpoints.meta.json"
+    files.commit()
     if not quiet:
         _say(f"export: {sol.status}{': ' + sol.message if sol.message else ''}; {len(sp.table)} samples at "
              f"{sp.rate:.6g} Hz ({sp.samples_per_cycle} per cycle of {sp.period:.6g} s, {sp.cycles} cycles; asked "
@@ -398,14 +445,16 @@ def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, 
 def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     """The optimum, its baseline and the paper's profiles scored by the three force models."""
     from foilopt import plots
-    from foilopt.io.results import provenance, write_csv, write_figure, write_json
+    from foilopt.io.results import ResultFiles, provenance
     from foilopt.studies.crosscheck import crosscheck
 
     table = crosscheck(problem, show_progress=not quiet)
     folder = out / problem.name
-    write_csv(folder / "crosscheck.csv", table)
-    write_json(folder / "crosscheck.json", provenance(problem))
-    write_figure(folder / "crosscheck.png", plots.crosscheck(table, problem))
+    files = ResultFiles(folder, STUDY_FILES["crosscheck"])
+    files.csv("crosscheck.csv", table)
+    files.json("crosscheck.json", provenance(problem))
+    files.figure("crosscheck.png", plots.crosscheck(table, problem))
+    files.commit()
     if not quiet:
         wide = table.pivot(index="motion", columns="model", values="ct")[["quasi-steady", "unsteady", "panel"]]
         print(wide.loc[table.motion.unique()].to_string(float_format=lambda v: f"{v:.4f}"))
@@ -467,9 +516,11 @@ def run_study(source: str, study: str, out: Path, quiet: bool, overrides: dict |
 
 
 def _regenerate_task(source: str, study: str, out: Path, quiet: bool) -> int:
+    from foilopt.io.results import ResultsNotWritten
+
     try:
         return run_study(source, study, out, quiet)
-    except ProblemError as exc:
+    except (ProblemError, ResultsNotWritten) as exc:
         _say(f"error: {exc}")
         return EXIT_BAD_INPUT
 
@@ -525,13 +576,13 @@ def cmd_check(problem: Problem) -> int:
     import math
 
     from foilopt.model.evaluate import reference_of
-    from foilopt.model.limits import resolve_limits
+    from foilopt.model.limits import limit_label, resolve_limits
     from foilopt.model.preconditions import check_problem
 
     warnings = check_problem(problem)
     ref = reference_of(problem)
     limits = {k: v for k, v in resolve_limits(problem, ref).as_dict().items() if math.isfinite(v)}
-    shown = ", ".join(f"{k} = {v:.4g}" for k, v in limits.items()) or "none"
+    shown = ", ".join(limit_label(k, v) for k, v in limits.items()) or "none"
     note = f" ({ref.note})" if ref.note else ""
     print(f"{problem.source}: valid: {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
           f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}")  # fmt: skip
@@ -564,6 +615,8 @@ def cmd_report(out: Path) -> int:
     """Print the results table of every optimiser problem under ``out`` (Markdown)."""
     from foilopt.io.report import results_table
 
+    if not out.is_dir():
+        raise ProblemError(f"--out {out}: no such folder: expected a results folder (`foilopt regenerate` writes one)")
     print(results_table(out))
     return EXIT_OK
 
@@ -573,6 +626,7 @@ def cmd_init(name: str, folder: Path) -> int:
     from foilopt.io.results import atomic_write
     from foilopt.io.schema import template
 
+    name = name.removesuffix(".toml")  # `init my-rig.toml` means the file my-rig.toml
     text = template(name)
     path = folder / f"{name}.toml"
     if path.exists():
@@ -694,7 +748,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _dispatch(args: argparse.Namespace) -> int:
-    from foilopt.io.results import FolderInUse
+    from foilopt.io.results import FolderInUse, ResultsNotWritten
 
     try:
         if args.command == "keys":
@@ -743,7 +797,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models,
                      "optimum": args.optimum}  # fmt: skip
         return run_study(str(args.file), args.command, args.out, args.quiet, overrides, **extra)
-    except (ProblemError, FolderInUse) as exc:
+    except (ProblemError, FolderInUse, ResultsNotWritten) as exc:
         _say(f"error: {exc}")
         return EXIT_BAD_INPUT
 

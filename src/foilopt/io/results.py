@@ -1,7 +1,10 @@
 """Writing result files: atomically, readable by others, and one run per folder at a time.
 
 Every file is written to a temporary name in its folder and renamed (POSIX rename is atomic),
-so readers see the old file or the whole new one and a killed run leaves no partial file.
+so readers see the old file or the whole new one and a killed run leaves no partial file. A
+study's files are one set (:class:`ResultFiles`): all are written first, then renamed into place
+together, an interrupt waiting until the last rename, so a folder never holds one run's summary
+beside another's figures.
 Files get the permissions the user's umask gives any new file (``mkstemp`` alone would leave
 them owner-only). A run takes a lock on its output folder, so two runs cannot interleave their
 files there.
@@ -20,6 +23,8 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+
+from foilopt import interrupt
 
 #: Suffix of in-progress files: only a process killed outright (SIGKILL) can leave one behind.
 TMP_SUFFIX = ".tmp"
@@ -50,13 +55,10 @@ def remove_stale_temporaries(folder: Path) -> None:
             p.unlink(missing_ok=True)
 
 
-def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
-    """Write ``path`` by calling ``write(tmp)`` on a temporary file in the same folder, then renaming.
-
-    The temporary name carries the writer's process id, so a stale-file sweep can tell a
-    killed run's leftovers from a running job's file.
-    """
-    path = Path(path)
+def _staged(path: Path, write: Callable[[Path], None]) -> Path:
+    """``write(tmp)`` on a new temporary file beside ``path``, with the umask's permissions; the
+    temporary file (removed again where ``write`` fails). Its name carries the writer's process
+    id, so a stale-file sweep can tell a killed run's leftovers from a running job's file."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=TMP_SUFFIX)
     os.close(fd)
@@ -64,10 +66,97 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     try:
         write(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return tmp
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Write ``path`` by calling ``write(tmp)`` on a temporary file in the same folder, then renaming."""
+    path = Path(path)
+    tmp = _staged(path, write)
+    try:
         os.replace(tmp, path)
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        tmp.unlink(missing_ok=True)
+
+
+class ResultsNotWritten(RuntimeError):
+    """A result file could not be written (a one-line message; no file of its set was replaced)."""
+
+
+class ResultFiles:
+    """One study's files in one folder, replaced together.
+
+    Each file is added with what it holds (:meth:`csv`, :meth:`json`, :meth:`figure`) and
+    rendered by :meth:`commit` to a temporary file; only when all are written are they renamed
+    into place, with an interrupt held back until the last rename. The study's files this run
+    does not write (``owned``, not added) are removed then, so none of an earlier run's remains
+    beside this one's (a panel correction's files from a run that had one, say).
+
+    Parameters
+    ----------
+    folder : Path
+        The results folder.
+    owned : tuple of str
+        Every file name the study may write there.
+    """
+
+    def __init__(self, folder: Path, owned: tuple[str, ...]) -> None:
+        self.folder = Path(folder)
+        self.owned = owned
+        self._writers: dict[str, Callable[[Path], None]] = {}
+
+    def _add(self, name: str, write: Callable[[Path], None]) -> None:
+        if name not in self.owned:
+            raise ValueError(f"{name} is not one of this study's files {self.owned}")
+        self._writers[name] = write
+
+    def csv(self, name: str, frame: pd.DataFrame, exact: str | tuple[str, ...] = ()) -> None:
+        """A table, as :func:`write_csv` writes it."""
+        self._add(name, _csv_writer(frame, exact))
+
+    def json(self, name: str, data: dict[str, Any]) -> None:
+        """A JSON document, as :func:`write_json` writes it."""
+        self._add(name, _json_writer(data))
+
+    def figure(self, name: str, fig: Any) -> None:
+        """A matplotlib figure, as :func:`write_figure` writes it."""
+        self._add(name, _figure_writer(fig))
+
+    def commit(self) -> None:
+        """Write every file added, then rename them all into place and remove the study's others.
+
+        Raises
+        ------
+        ResultsNotWritten
+            Where a file cannot be written (nothing is replaced then, and no temporary file stays).
+        """
+        staged: dict[Path, Path] = {}
+        try:
+            for name, write in self._writers.items():
+                path = self.folder / name
+                if path.is_dir():
+                    raise IsADirectoryError(21, "a folder of that name is in the way", str(path))
+                staged[path] = _staged(path, write)
+        except OSError as exc:
+            for tmp in staged.values():
+                tmp.unlink(missing_ok=True)
+            where = exc.filename if isinstance(exc.filename, str) and not exc.filename.endswith(TMP_SUFFIX) else path
+            raise ResultsNotWritten(
+                f"{where}: cannot write it ({exc.strerror or exc}); no result file was replaced"
+            ) from None
+        except BaseException:
+            for tmp in staged.values():
+                tmp.unlink(missing_ok=True)
+            raise
+        with interrupt.deferred():
+            for path, tmp in staged.items():
+                os.replace(tmp, path)
+            for name in self.owned:
+                if name not in self._writers:
+                    (self.folder / name).unlink(missing_ok=True)
 
 
 def writable_folder(folder: Path) -> str | None:
@@ -138,21 +227,34 @@ def write_csv(path: Path, frame: pd.DataFrame, exact: str | tuple[str, ...] = ()
     another mesh (2e-4), so only the limits themselves retrace it. pandas reads such a column
     back to the bit from 3.1 on; older versions can be 1 ulp off unless given
     ``converters={col: float}``."""
-    exact = (exact,) if isinstance(exact, str) else tuple(exact)
-    frame = frame.copy() if exact else frame
-    for col in exact:
-        frame[col] = ["" if pd.isna(v) else repr(float(v)) for v in frame[col]]  # missing: an empty cell
-    atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.12g"))
+    atomic_write(path, _csv_writer(frame, exact))
 
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Atomically write a JSON document (NaN and infinity as null: JSON has neither)."""
-    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(jsonable(data), indent=2) + "\n", encoding="utf-8"))
+    atomic_write(path, _json_writer(data))
 
 
 def write_figure(path: Path, fig: Any) -> None:
     """Atomically save a matplotlib figure as PNG."""
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    atomic_write(path, _figure_writer(fig))
+
+
+def _csv_writer(frame: pd.DataFrame, exact: str | tuple[str, ...]) -> Callable[[Path], None]:
+    exact = (exact,) if isinstance(exact, str) else tuple(exact)
+    frame = frame.copy() if exact else frame
+    for col in exact:
+        frame[col] = ["" if pd.isna(v) else repr(float(v)) for v in frame[col]]  # missing: an empty cell
+    return lambda tmp: frame.to_csv(tmp, index=False, float_format="%.12g")
+
+
+def _json_writer(data: dict[str, Any]) -> Callable[[Path], None]:
+    text = json.dumps(jsonable(data), indent=2) + "\n"
+    return lambda tmp: tmp.write_text(text, encoding="utf-8")
+
+
+def _figure_writer(fig: Any) -> Callable[[Path], None]:
+    return lambda tmp: fig.savefig(tmp, dpi=120, format="png")
 
 
 def jsonable(obj: Any) -> Any:

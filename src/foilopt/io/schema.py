@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import textwrap
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -722,7 +723,8 @@ def template(name: str) -> str:
         raise ProblemError(f"name = {name!r}: expected 1-80 characters of letters, digits, '.', '_' or '-'")
     start = {"limits": {"heave_accel_ratio": "0.9"}}  # a case that solves as it stands
     lines = [
-        f"# foilopt problem file {name!r}: uncomment a key to change it from its default.",
+        f"# foilopt problem file {name!r}: uncomment a key to change it from its default. One key is set, a limit",
+        "# ([limits] heave_accel_ratio = 0.9), so that the file solves as it stands.",
         "# Units are SI unless stated. `foilopt check FILE` validates it; `foilopt schema > foilopt.schema.json`",
         "# and a first line `#:schema foilopt.schema.json` let an editor complete and check keys as you type.",
         "",
@@ -730,7 +732,8 @@ def template(name: str) -> str:
         '# studies = ["solve", "pareto"]   # what `foilopt regenerate` runs for this file',
     ]
     for sec, cls in SECTIONS.items():
-        lines += ["", f"[{sec}]", f"# {(cls.__doc__ or '').strip().splitlines()[0].split(': ', 1)[-1]}"]
+        summary = " ".join((cls.__doc__ or "").strip().split("\n\n")[0].split()).split(": ", 1)[-1]
+        lines += ["", f"[{sec}]", *textwrap.wrap(summary, 100, initial_indent="# ", subsequent_indent="# ")]
         for f in dataclasses.fields(cls):
             unit = "" if f.metadata["unit"] in ("-", "") else f" [{f.metadata['unit']}]"
             lines.append(f"# {f.name}{unit}: {f.metadata['doc']}; {expectation(f)}")

@@ -26,6 +26,20 @@ LIMIT_UNITS = {
     "pitch_power": "W",
 }
 
+#: The ``[limits]`` key of each limit whose file key differs from its name here (given in degrees there).
+FILE_KEYS = {
+    "heave_amplitude": "heave_stroke",
+    "pitch_amplitude": "pitch_amplitude_deg",
+    "alpha_eff": "alpha_eff_max_deg",
+}
+
+
+def limit_label(name: str, value: float) -> str:
+    """``heave_accel = 3.032 m/s^2``, or ``heave_amplitude = 0.01 m ([limits] heave_stroke)`` where
+    the file names it otherwise: a limit in SI as messages show it."""
+    key = f" ([limits] {FILE_KEYS[name]})" if name in FILE_KEYS else ""
+    return f"{name} = {value:.6g} {LIMIT_UNITS[name]}{key}"
+
 
 @dataclass(frozen=True)
 class Limits:

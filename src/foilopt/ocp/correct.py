@@ -53,7 +53,8 @@ class Corrected:
     baseline_ct_panel : float
         The baseline's CT by the panel method (-).
     gain_panel : float
-        ``ct_panel / baseline_ct_panel - 1`` (-): the gain the panel method confirms.
+        ``ct_panel / baseline_ct_panel - 1`` (-): the gain the panel method confirms (NaN where the baseline's
+        panel CT is not positive).
     model_ct_panel : float
         The model optimum's CT by the panel method (-), for comparison.
     iterations : int
@@ -184,7 +185,7 @@ def panel_corrected(
         ct_panel=final.ct,
         efficiency_panel=final.efficiency,
         baseline_ct_panel=sol.baseline_ct_panel,
-        gain_panel=final.ct / sol.baseline_ct_panel - 1,
+        gain_panel=final.ct / sol.baseline_ct_panel - 1 if sol.baseline_ct_panel > 0 else math.nan,
         model_ct_panel=sol.ct_panel,
         iterations=len(rows),
         history=pd.DataFrame(

@@ -74,17 +74,23 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
     if base is not None:
         new.update(baseline_ct_panel=base.ct, baseline_efficiency_panel=base.efficiency)
         mine, theirs = (own.ct, base.ct) if sol.objective == "ct" else (own.efficiency, base.efficiency)
-        if math.isfinite(mine) and math.isfinite(theirs) and theirs > 0:
-            gain = mine / theirs - 1
-            confirmed = bool(gain >= 0)
+        if math.isfinite(mine) and math.isfinite(theirs):
+            # Better or not is a comparison at any sign; a relative gain only over a positive baseline
+            # (the panel's friction can make both cycles' CT negative where the model's are not).
+            confirmed = bool(mine >= theirs)
+            gain = mine / theirs - 1 if theirs > 0 else math.nan
             new.update(gain_panel=gain, confirmed=confirmed)
     status, message, notes = sol.status, sol.message, sol.notes
     if confirmed is False:
+        scores = f"{'CT' if sol.objective == 'ct' else 'efficiency'} {mine:.5g} against the baseline's {theirs:.5g}"
         if status == "optimal":
             status = "unconfirmed"
-            message = (f"the panel method does not confirm the gain: {gain:+.1%} over the baseline there, against "
+            found = f"{gain:+.1%} over the baseline" if math.isfinite(gain) else scores
+            message = (f"the panel method does not confirm the gain: {found} there, against "
                        f"{sol.gain:+.1%} under the {sol.forces} model")  # fmt: skip
-        notes = (*notes, f"panel method: gain {gain:+.2%} against the model's {sol.gain:+.2%}")
+        found = (f"gain {gain:+.2%} against the model's {sol.gain:+.2%}" if math.isfinite(gain)
+                 else f"{scores} (the model's gain {sol.gain:+.2%})")  # fmt: skip
+        notes = (*notes, f"panel method: {found}")
     return dataclasses.replace(
         sol, **new, status=status, message=message, notes=notes, total_time=sol.total_time + seconds,
         checks=(*sol.checks, Check("panel", gain, 0.0, confirmed, "-", PANEL_NOTE)),

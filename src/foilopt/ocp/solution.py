@@ -102,10 +102,12 @@ class Solution:
     baseline_ct_panel, baseline_efficiency_panel : float
         The baseline re-scored the same way.
     gain_panel : float
-        The objective's gain over the baseline by the panel method.
+        The objective's gain over the baseline by the panel method (relative; NaN where the
+        baseline's panel objective is not positive, as with drag).
     confirmed : bool or None
-        Whether the panel method confirms the gain (``gain_panel >= 0``); None when it was not
-        re-scored or there is no baseline.
+        Whether the panel method confirms the gain: the cycle's objective by the panel method is
+        at least its baseline's (at any sign); None when it was not re-scored or there is no
+        baseline.
     checks : tuple of Check
         Every quality check with its value, threshold and verdict.
     max_violation : dict

@@ -23,7 +23,7 @@ from foilopt.model.actuators import Drive, actuator_summary
 from foilopt.model.baseline import Baseline, Baselines
 from foilopt.model.channels import Channel, channel
 from foilopt.model.evaluate import efficiency, evaluate, reference_of
-from foilopt.model.limits import Limits, resolve_limits, with_limits
+from foilopt.model.limits import LIMIT_UNITS, Limits, limit_label, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
 from foilopt.ocp.ipopt import IpoptSolver, NLPResult, warm_iteration_limit
@@ -303,6 +303,8 @@ class Optimizer:
             if math.isnan(smallest):
                 f["status"], f["ipopt_status"] = _ipopt_status(res_min), res_min.return_status
                 f["message"] = f"no admissible cycle under the other limits (minimum-peak NLP: {res_min.return_status})"
+                if f["status"] == "infeasible":
+                    f["message"] = self._infeasible_message(f, limits) or f["message"]
                 return None
             if limit < smallest * (1 - 1e-9):
                 unit = ch.accel_unit
@@ -560,6 +562,8 @@ class Optimizer:
             f["message"] = f"Ipopt: {mesh.result.return_status}"
             if status == "infeasible" and self.objective == "ct" and self.floor is not None:
                 f["message"] = self._floor_message(limits, baseline)
+            elif status == "infeasible":
+                f["message"] = self._infeasible_message(f, limits) or f["message"]
 
         step("verify")
         change, against, tol, passed = math.nan, 2 * mesh.intervals, self.problem.solver.mesh_tol, False
@@ -610,6 +614,34 @@ class Optimizer:
             step("panel")
             sol = self.panel_scores.submit(sol).result()
         return sol
+
+    def _infeasible_message(self, f: dict, limits: Limits) -> str | None:
+        """Which finite limit is below the smallest peak any admissible cycle needs under the
+        others (:func:`min_peak_cycle`: the free channels' accelerations, jerks and amplitudes, and
+        the actuators' loads), each smallest peak noted in ``f["smallest_limit"]``; None where
+        every one alone admits a cycle (the limits exclude every cycle only together) or no
+        minimum-peak NLP converged."""
+        free = {ch.name for ch in self.main.nlp.channels}
+        names = [(ch.accel_limit, ch) for ch in self.main.nlp.channels]
+        names += [(goal.removeprefix("min-"), goal.removeprefix("min-")) for goal, (ch, _) in MIN_STATE_GOALS.items()
+                  if ch.name in free]  # fmt: skip
+        names += [(name, name) for name in LOAD_LIMITS]
+        below = []
+        for name, what in names:
+            limit = getattr(limits, name)
+            if not math.isfinite(limit):
+                continue
+            if isinstance(what, Channel):
+                smallest, _, _ = self.min_peak_cycle(what, limits)
+            else:
+                smallest, _, _ = min_peak_cycle(self.problem, what, limits, self.main.nlp.path_limits)
+            if math.isnan(smallest):
+                continue
+            f["smallest_limit"][name] = smallest
+            if limit < smallest * (1 - 1e-9):
+                below.append(f"{limit_label(name, limit)} is below the smallest peak any admissible cycle needs "
+                             f"under the other limits, {smallest:.6g} {LIMIT_UNITS[name]}")  # fmt: skip
+        return "; ".join(below) or None
 
     def _floor_message(self, limits: Limits, baseline: Baseline) -> str:
         """Why a thrust problem with an efficiency floor is infeasible: the best efficiency any

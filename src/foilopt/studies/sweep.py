@@ -13,11 +13,17 @@ from foilopt.studies.pareto import rescore_flags
 from foilopt.studies.swept import reference_peak
 
 
+def swept_limit(problem: Problem) -> str:
+    """The limit a sweep's chains run over (``[sweep] limit``, else the channel of its ratio axis)."""
+    _, ratio_key = sweep_grid(problem)
+    return problem.sweep.limit or next(c.name for c in CHANNELS.values() if c.ratio_key == ratio_key)
+
+
 def sweep_chains(problem: Problem, mesh_check: bool = True) -> list[Chain]:
     """One chain per (St, h0/c, alpha_max) of the ``[sweep]`` grid, over the limit ratios loose
     to tight (the grid as :func:`foilopt.model.preconditions.sweep_grid` validates it)."""
     axes, ratio_key = sweep_grid(problem)
-    name = problem.sweep.limit or next(c.name for c in CHANNELS.values() if c.ratio_key == ratio_key)
+    name = swept_limit(problem)
     chains = []
     for point in sweep_points(problem):
         peak = reference_peak(point, name)
