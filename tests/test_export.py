@@ -120,3 +120,17 @@ def test_evaluate_a_motion_against_the_optimum(tmp_path):
     assert len(table) == 2 and table.motion.iloc[1].startswith("optimum")
     assert table.ct.iloc[0] == pytest.approx(table.ct.iloc[1], rel=1e-4)
     assert (tmp_path / "m" / "evaluate.png").stat().st_size > 10_000
+
+
+def test_a_motion_with_theta_in_degrees_is_bad_input(tmp_path, capsys):
+    """theta is in radians: a pitch of 90 deg or more (degrees typed as radians) is one line, exit 2."""
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n')
+    t = np.linspace(0.0, 0.9, 10)  # s, within the period 0.9375 s
+    pd.DataFrame({"t": t, "h": 0.01 * np.sin(t), "theta": 30.0 * np.sin(2 * np.pi * t)}).to_csv(
+        tmp_path / "deg.csv", index=False
+    )
+    assert main(["evaluate", str(f), "--motion", str(tmp_path / "deg.csv"), "--out", str(tmp_path), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "max |theta| = " in err[0] and "degrees typed as radians?" in err[0], err
+    assert not (tmp_path / "m" / "evaluate.csv").exists()

@@ -28,6 +28,17 @@ def test_size_inverts_a_forward_solve():
     assert sz.ratio == pytest.approx(sz.value / reference_of(P).heave_accel)
 
 
+def test_a_target_that_does_not_bind_gives_the_smallest_admissible_peak():
+    """CT >= -1 holds for every admissible cycle here: the answer is the smallest peak any cycle
+    needs (the minimum-peak NLP's, a second route), not a limit a smaller one "may" beat."""
+    from foilopt.ocp.solve import smallest_limit
+
+    sz = smallest_limit_for(P, -1.0, "heave_accel")
+    assert sz.status == "optimal" and sz.message.startswith("CT >= -1 does not bind"), sz.message
+    assert sz.value == pytest.approx(smallest_limit(P.replace(intervals=sz.intervals), "heave"), rel=1e-6)  # its mesh
+    assert sz.forward_ct > -1.0
+
+
 def test_size_out_of_reach_reports_the_largest_ct():
     best = foilopt.optimize(P)
     sz = smallest_limit_for(P, best.ct + 0.1, "heave_accel")

@@ -139,7 +139,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     limits = resolve_limits(sizing_problem, reference_of(sizing_problem))
     start = best.trajectory if best.trajectory is not None else evaluate(problem, "harmonic").trajectory
     tol = problem.solver.mesh_tol * max(abs(ct), 1e-12)
-    value, forward = math.nan, None
+    value, forward, sizing_ct = math.nan, None, math.nan
     # Both NLPs are nonconvex: where the forward optimum at the answer beats the target by more
     # than the tolerance, the sizing NLP stopped in a local optimum; it is re-solved from that
     # forward optimum (feasible for it, in another basin) until the two agree.
@@ -153,7 +153,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         candidate = max(tr.nlp.slack_value(res.w), continuous_peak(tr.nlp, res.w, limit))
         if forward is not None and not candidate < value:
             break
-        value = candidate
+        value, sizing_ct = candidate, tr.nlp.ct_cp(res.w)[0]
         forward = optimize(with_limits(sizing_problem, **{limit: value}), rescore=False)
         if not (forward.has_numbers and forward.ct > ct + tol) or forward.trajectory is None:
             break
@@ -161,6 +161,9 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in VERIFIED
     if reached and forward.ct <= ct + tol:
         status, message = "optimal", ""
+    elif reached and sizing_ct > ct + tol:  # the CT floor does not bind: the smallest peak of any admissible cycle
+        status, message = "optimal", (f"CT >= {ct:g} does not bind: {value:.6g} {unit} is the smallest peak any "
+                                      f"admissible cycle needs under the other limits (its CT {sizing_ct:.6g})")  # fmt: skip
     elif reached:
         status, message = "unverified", (f"the forward optimum at {value:.6g} {unit} gives CT = {forward.ct:.6g}, "
                                          f"above the target: a smaller limit may reach it (local optima)")  # fmt: skip
