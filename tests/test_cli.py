@@ -339,3 +339,18 @@ def test_an_interrupt_while_a_result_set_is_renamed_waits_for_the_last_file(tmp_
     assert not (tmp_path / "c.json").exists() and not list(tmp_path.glob(".*.tmp"))
     with pytest.raises(ValueError, match="not one of this study's files"):
         files.json("d.json", {})
+
+
+def test_crosscheck_exits_1_when_its_optimum_is_not_verified(tmp_path):
+    """paper-st04's quasi-steady optimum is worse than its baseline by the panel method (MODEL.md
+    section 7): the crosscheck's own panel rows say so, its status is unconfirmed, and the exit
+    status is 1 with that line, as for every command whose result is not optimal."""
+    f = tmp_path / "cc.toml"
+    f.write_text(SOLVE.replace('"tiny"', '"cc"').replace("rescore = false", "rescore = true"))
+    proc = run_cli("crosscheck", str(f), "--out", str(tmp_path), "--quiet")
+    table = pd.read_csv(tmp_path / "cc" / "crosscheck.csv")
+    panel = table[table.model == "panel"].set_index("kind").ct
+    assert panel["optimum"] < panel["baseline"]
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("crosscheck: the optimum is unconfirmed: the panel method"), lines

@@ -186,6 +186,14 @@ def test_a_front_without_the_mesh_check_leaves_convergence_unknown(tmp_path):
     exact = pd.read_csv(tmp_path / "n" / "pareto.csv", converters={"limit": float})
     assert exact.limit.tolist() == list(traced)
     assert json.loads((tmp_path / "n" / "pareto.json").read_text())["limits"] == list(traced)
+    assert json.loads((tmp_path / "n" / "pareto.json").read_text())["limit_unit"] == "m/s^2"
+    assert proc.stderr == ""  # quiet, and every point optimal
+    # Re-scored by the panel method, the quasi-steady optimum is not confirmed everywhere: exit 1,
+    # and --quiet still says why on one line.
+    proc = run_cli("pareto", str(f), "--out", str(tmp_path), "--points", "3", "--no-mesh-check", "--quiet",
+                   "--set", "panel.rescore=true")  # fmt: skip
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 1 and len(lines) == 1 and "unconfirmed" in lines[0], proc.stderr
 
 
 def test_exact_columns_read_back_to_the_bit_and_the_others_keep_twelve_digits(tmp_path):

@@ -216,7 +216,7 @@ def cmd_pareto(
                                          mesh_check=mesh_check, limits=[float(v) for v in front.limit]))  # fmt: skip
     files.commit()
     n_bad = int((front.status != "optimal").sum())
-    if not quiet:
+    if not quiet or n_bad:  # exit 1 always says why, on one line
         name, unit = axis_label(channel)
         _say(
             f"pareto: {status_counts(front.status)}{backward_counts(front)} in {time.perf_counter() - t0:.1f} s; "
@@ -271,7 +271,7 @@ def cmd_sweep(
         files.figure("sweep.png", plots.sweep_map(table, axes, problem))
     files.commit()
     n_bad = int((table.status != "optimal").sum())
-    if not quiet:
+    if not quiet or n_bad:  # exit 1 always says why, on one line
         _say(f"sweep: {status_counts(table.status)}{backward_counts(table)} in {time.perf_counter() - t0:.1f} s; "
              f"wrote {folder}/")  # fmt: skip
     return EXIT_OK if n_bad == 0 else EXIT_FAILED
@@ -446,9 +446,12 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     """The optimum, its baseline and the paper's profiles scored by the three force models."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.studies.crosscheck import crosscheck
+    from foilopt.ocp.solve import optimize
+    from foilopt.studies.crosscheck import crosscheck, has_limits
 
-    table = crosscheck(problem, show_progress=not quiet)
+    solution = optimize(problem) if has_limits(problem) else None
+    interrupt.check()
+    table = crosscheck(problem, solution, show_progress=not quiet)
     folder = out / problem.name
     files = ResultFiles(folder, STUDY_FILES["crosscheck"])
     files.csv("crosscheck.csv", table)
@@ -462,6 +465,9 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
         if len(opt):
             gains = ", ".join(f"{r.model} {r.gain:+.1%}" for r in opt.itertuples())
             _say(f"crosscheck: gain of the optimum over its baseline by each model: {gains}; wrote {folder}/")
+    if solution is not None and solution.status != "optimal":  # the comparison stands; the optimum is not verified
+        _say(f"crosscheck: the optimum is {solution.status}: {solution.message}")
+        return EXIT_FAILED
     return EXIT_OK
 
 

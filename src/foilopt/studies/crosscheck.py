@@ -18,7 +18,8 @@ NAMED = ("harmonic", "square", "cosine", "sawtooth")
 COLUMNS = ("motion", "kind", "model", "ct", "cp", "efficiency", "gain", "periodic_change")
 
 
-def _has_limits(problem: Problem) -> bool:
+def has_limits(problem: Problem) -> bool:
+    """Whether the problem sets a limit (an optimiser problem: a crosscheck adds its optimum)."""
     return bool(resolve_limits(problem, reference_of(problem)).active())
 
 
@@ -47,7 +48,7 @@ def crosscheck(problem: Problem, solution: Solution | None = None, show_progress
     mode = problem.motion.kinematics
     family = problem.replace(kinematics="pitch-harmonic") if mode == "free" else problem
     motions: list[tuple[str, str, pd.DataFrame]] = []
-    if solution is None and _has_limits(problem):
+    if solution is None and has_limits(problem):
         solution = optimize(problem)
     if solution is not None and solution.has_numbers:
         motions.append((f"optimum [{solution.status}, {solution.forces}]", "optimum", solution.trajectory))
