@@ -190,7 +190,7 @@ def test_solve_infeasible_exits_1_with_reason(tmp_path):
     [
         (
             '[motion]\nkinematics = "free"\n[limits]\nheave_accel = 3.0\n',
-            "[limits] pitch_accel = None: expected a pitch",
+            "[limits] pitch_accel = unset: expected a pitch",
         ),
         (
             "[limits]\nheave_accel = 3.0\nheave_accel_ratio = 0.9\n",
@@ -198,7 +198,7 @@ def test_solve_infeasible_exits_1_with_reason(tmp_path):
         ),
         ('[solver]\nscheme = "gauss"\n', "[solver] scheme = 'gauss'"),
         ("[solver]\nintervals = 2\n", "[solver] intervals = 2"),
-        ('[objective]\nmaximize = "efficiency"\n', "[objective] min_ct = None: expected a CT floor"),
+        ('[objective]\nmaximize = "efficiency"\n', "[objective] min_ct = unset: expected a CT floor"),
         ("[limits]\nheave_accel = -1.0\n", "[limits] heave_accel = -1.0"),
     ],
 )

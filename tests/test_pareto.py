@@ -460,6 +460,8 @@ def test_confirm_reads_the_two_panel_scores():
     assert more.message == ("the panel method does not confirm the gain: CT -0.3 against the baseline's -0.29 "
                             "there, against +25.0% under the quasi-steady model")  # fmt: skip
     assert more.notes[-1] == "panel method: CT -0.3 against the baseline's -0.29 (the model's gain +25.00%)"
+    hair = confirm(sol, Score("panel", 0.39998, 1.0, 0.39998), base)  # 5e-5 below: not "-0.0%"
+    assert hair.message.startswith("the panel method does not confirm the gain: -0.005% over the baseline there")
 
 
 def test_the_background_panel_gives_the_inline_rows_and_cache(tmp_path):

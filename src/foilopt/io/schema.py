@@ -24,6 +24,12 @@ class ProblemError(ValueError):
     """A problem file or dict that does not follow the schema (one-line message)."""
 
 
+def bad_value(where: str, value: Any, expected: str) -> str:
+    """``[limits] heave_accel = -1.0: expected ...``: a key, its value (``unset`` for None: no
+    file holds None) and what it should be, as every bad-input line says it."""
+    return f"{where} = {'unset' if value is None else repr(value)}: expected {expected}"
+
+
 def option(
     default: Any,
     *,
@@ -154,7 +160,7 @@ class Section:
         """Rules between keys of this section (none by default)."""
 
     def _fail(self, key: str, value: Any, expected: str) -> None:
-        raise ProblemError(f"[{self.section}] {key} = {value!r}: expected {expected}")
+        raise ProblemError(bad_value(f"[{self.section}] {key}", value, expected))
 
 
 @dataclass(frozen=True)
@@ -578,7 +584,7 @@ class Problem:
 
     def __post_init__(self) -> None:
         def fail(where: str, value: Any, expected: str) -> None:
-            raise ProblemError(f"{self.source}: {where} = {value!r}: expected {expected}")
+            raise ProblemError(f"{self.source}: {bad_value(where, value, expected)}")
 
         if not isinstance(self.name, str) or not _NAME_RE.match(self.name):
             fail("name", self.name, "1-80 characters of letters, digits, '.', '_' or '-'")

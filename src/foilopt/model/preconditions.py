@@ -16,7 +16,7 @@ from collections.abc import Iterable
 import casadi as ca
 import numpy as np
 
-from foilopt.io.schema import Problem, ProblemError
+from foilopt.io.schema import Problem, ProblemError, bad_value
 from foilopt.model.channels import CHANNELS, free_channels, prescribed_channel
 from foilopt.model.evaluate import motion_of, reference_of
 from foilopt.model.kinematics import ModelError
@@ -26,7 +26,7 @@ DESIGN_AXES = ("strouhal", "heave_amplitude", "alpha_max_deg")
 
 
 def _fail(problem: Problem, where: str, value, expected: str) -> None:
-    raise ProblemError(f"{problem.source}: {where} = {value!r}: expected {expected}")
+    raise ProblemError(f"{problem.source}: {bad_value(where, value, expected)}")
 
 
 def _servable(problem: Problem, what: str) -> None:

@@ -157,7 +157,9 @@ def shape(name: str, beta: float | None = None) -> Shape:
     if name == "cosine":
         return Shape("cosine", (Piece(0.0, 1.0, _cosine(1.0, 2 * pi, 0.0)),))
     if beta is None or not np.isfinite(beta) or not (0.0 < beta <= 1.0):
-        raise ValueError(f"modified profile needs beta in (0, 1], got {beta!r}")
+        raise ValueError(
+            f"the modified profile needs its slope factor beta in (0, 1], got {'none' if beta is None else beta!r}"
+        )
     b = float(beta)
     zone1 = _cosine(1.0, 2 * pi / b, pi * (1 - b) / (2 * b))
     zone2 = _cosine(-1.0, 2 * pi / b, pi * (3 - b) / (2 * b))

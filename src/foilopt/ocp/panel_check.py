@@ -63,6 +63,11 @@ def baseline_key(problem: Problem, baseline: Baseline) -> tuple:
     return (problem, baseline.mode, baseline.profile, baseline.beta, baseline.scale)
 
 
+def _percent(x: float) -> str:
+    """``-25.0%``; a change below 0.1% with two significant digits (``-0.0035%``, not ``-0.0%``)."""
+    return f"{x:+.1%}" if x == 0 or abs(x) >= 1e-3 else f"{100 * x:+.2g}%"
+
+
 def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0) -> Solution:
     """``sol`` with the panel method's scores of its cycle (``own``) and of its baseline's
     (``base``; None without a baseline): the panel columns, the ``panel`` check, and status
@@ -85,7 +90,7 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
         scores = f"{'CT' if sol.objective == 'ct' else 'efficiency'} {mine:.5g} against the baseline's {theirs:.5g}"
         if status == "optimal":
             status = "unconfirmed"
-            found = f"{gain:+.1%} over the baseline" if math.isfinite(gain) else scores
+            found = f"{_percent(gain)} over the baseline" if math.isfinite(gain) else scores
             message = (f"the panel method does not confirm the gain: {found} there, against "
                        f"{sol.gain:+.1%} under the {sol.forces} model")  # fmt: skip
         found = (f"gain {gain:+.2%} against the model's {sol.gain:+.2%}" if math.isfinite(gain)
