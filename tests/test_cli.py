@@ -347,6 +347,9 @@ def test_crosscheck_exits_1_when_its_optimum_is_not_verified(tmp_path):
     status is 1 with that line, as for every command whose result is not optimal."""
     f = tmp_path / "cc.toml"
     f.write_text(SOLVE.replace('"tiny"', '"cc"').replace("rescore = false", "rescore = true"))
+    proc = run_cli("solve", str(f), "--out", str(tmp_path), "--quiet")  # quiet, yet exit 1 says why
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 1 and len(lines) == 1 and lines[0].startswith(f"{f}: unconfirmed: the panel method")
     proc = run_cli("crosscheck", str(f), "--out", str(tmp_path), "--quiet")
     table = pd.read_csv(tmp_path / "cc" / "crosscheck.csv")
     panel = table[table.model == "panel"].set_index("kind").ct
@@ -354,3 +357,14 @@ def test_crosscheck_exits_1_when_its_optimum_is_not_verified(tmp_path):
     assert proc.returncode == 1, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("crosscheck: the optimum is unconfirmed: the panel method"), lines
+
+
+def test_a_result_set_never_removes_a_folder(tmp_path):
+    """A folder named like one of the study's files this run does not write is not the study's: it stays."""
+    from foilopt.io import results
+
+    (tmp_path / "b.json").mkdir()
+    files = results.ResultFiles(tmp_path, ("a.json", "b.json"))
+    files.json("a.json", {"x": 1})
+    files.commit()
+    assert (tmp_path / "a.json").is_file() and (tmp_path / "b.json").is_dir()

@@ -60,7 +60,7 @@ def test_an_infeasible_stroke_is_named_with_the_smallest_stroke_any_cycle_needs(
     sol = foilopt.optimize(problem, heave_stroke=0.01, mesh_check=False, rescore=False)
     smallest = sol.smallest_limit["heave_amplitude"]
     assert sol.status == "infeasible" and 0.01 < smallest < 0.1
-    assert sol.message == (f"heave_amplitude = 0.01 m ([limits] heave_stroke) is below the smallest peak any "
+    assert sol.message == (f"heave_amplitude (max |h|) = 0.01 m is below the smallest peak any "
                            f"admissible cycle needs under the other limits, {smallest:.6g} m")  # fmt: skip
     above = foilopt.optimize(problem, heave_stroke=1.01 * smallest, mesh_check=False, rescore=False)
     assert above.status in ("optimal", "unconfirmed") and above.limits_hold

@@ -35,6 +35,7 @@ STUDY_FILES = {
     "evaluate": ("evaluate.csv", "evaluate.png", "evaluate.json"),
     "export": ("fourier.csv", "setpoints.json", "setpoints.csv", "setpoints.meta.json"),
     "crosscheck": ("crosscheck.csv", "crosscheck.json", "crosscheck.png"),
+    "size": ("size.json",),
 }  # fmt: skip
 #: Commands whose interrupted runs resume from a cache.
 CACHED = ("pareto", "sweep")
@@ -162,8 +163,10 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         _say(f"  actuators (span {problem.foil.span:g} m): mean thrust {a['mean_thrust']:.4g} N, peak heave force "
              f"{a['peak_heave_force']:.4g} N, peak pitch torque {a['peak_pitch_torque']:.4g} N m, mean power "
              f"{a['mean_power']:.4g} W")  # fmt: skip
-        if sol.ct_panel == sol.ct_panel:
-            verdict = {True: "confirmed", False: "NOT confirmed", None: "no baseline to confirm against"}[sol.confirmed]
+        if sol.ct_panel == sol.ct_panel and sol.confirmed is None:
+            _say(f"  panel method: CT {sol.ct_panel:.5f}; no baseline score to confirm the gain against")
+        elif sol.ct_panel == sol.ct_panel:
+            verdict = "confirmed" if sol.confirmed else "NOT confirmed"
             gain = f"gain {sol.gain_panel:+.2%}" if sol.gain_panel == sol.gain_panel else "no relative gain"
             _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: {gain} "
                  f"({verdict})")  # fmt: skip
@@ -171,8 +174,15 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             _say(f"  panel method: not re-scored ([panel] rescore = false): the gain is the {sol.forces} model's, "
                  "not confirmed by a higher-fidelity model")  # fmt: skip
         if corrected is not None:
-            _say(f"  panel-corrected cycle: CT panel {corrected.ct_panel:.5f}, gain {corrected.gain_panel:+.2%} over the "
-                 f"baseline ({corrected.iterations} candidates; {corrected.stop})")  # fmt: skip
+            gain = (
+                f"gain {corrected.gain_panel:+.2%}"
+                if corrected.gain_panel == corrected.gain_panel
+                else "no relative gain"
+            )
+            _say(f"  panel-corrected cycle: CT panel {corrected.ct_panel:.5f}, {gain} over the baseline "
+                 f"({corrected.iterations} candidates; {corrected.stop})")  # fmt: skip
+    elif not sol.success:  # exit 1 always says why, on one line
+        _say(f"{problem.source}: {sol.status}: {sol.message}; wrote {folder}/")
     return EXIT_OK if sol.success else EXIT_FAILED
 
 
@@ -416,6 +426,8 @@ def cmd_export(
              f"{sp.requested_rate:g} Hz); wrote {folder}/{{{written}{', fourier.csv' if harmonics else ''}}}")  # fmt: skip
         for line in lines:
             _say(line)
+    elif not sol.success:  # exit 1 always says why, on one line
+        _say(f"{problem.source}: {sol.status}: {sol.message}; exported to {folder}/")
     return EXIT_OK if sol.success else EXIT_FAILED
 
 
@@ -423,13 +435,15 @@ def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, 
     """The smallest value of one limit that still admits CT >= ct; write size.json."""
     from dataclasses import asdict
 
-    from foilopt.io.results import provenance, write_json
+    from foilopt.io.results import ResultFiles, provenance
     from foilopt.ocp.size import smallest_limit_for
 
     sz = smallest_limit_for(problem, ct, limit)
     interrupt.check()
     folder = out / problem.name
-    write_json(folder / "size.json", provenance(problem, **asdict(sz)))
+    files = ResultFiles(folder, STUDY_FILES["size"])
+    files.json("size.json", provenance(problem, **asdict(sz)))
+    files.commit()
     if sz.status == "unreachable":
         _say(f"size: CT >= {ct:g} is out of reach: the largest CT under the other limits is {sz.best_ct:.5f}; "
              f"wrote {folder}/size.json")  # fmt: skip
@@ -639,7 +653,10 @@ def cmd_init(name: str, folder: Path) -> int:
         raise ProblemError(f"{path}: the file exists: expected a new name (init never overwrites)")
     if not folder.is_dir():
         raise ProblemError(f"--dir {folder}: expected an existing folder")
-    atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    try:
+        atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    except OSError as exc:
+        raise ProblemError(f"{path}: cannot write it ({exc.strerror or exc})") from None
     print(f"{path}: written; edit it, then `foilopt check {path}` and `foilopt solve {path}`")
     return EXIT_OK
 

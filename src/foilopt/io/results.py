@@ -152,11 +152,20 @@ class ResultFiles:
                 tmp.unlink(missing_ok=True)
             raise
         with interrupt.deferred():
-            for path, tmp in staged.items():
-                os.replace(tmp, path)
+            done = []
+            try:
+                for path, tmp in staged.items():
+                    os.replace(tmp, path)
+                    done.append(path.name)
+            except OSError as exc:  # rare after the checks above (another process's file in a sticky folder)
+                for tmp in staged.values():
+                    tmp.unlink(missing_ok=True)
+                raise ResultsNotWritten(f"{path}: cannot replace it ({exc.strerror or exc}); replaced before it: "
+                                        f"{', '.join(done) or 'none'}") from None  # fmt: skip
             for name in self.owned:
-                if name not in self._writers:
-                    (self.folder / name).unlink(missing_ok=True)
+                old = self.folder / name
+                if name not in self._writers and (old.is_file() or old.is_symlink()):  # never a folder: not ours
+                    old.unlink()
 
 
 def writable_folder(folder: Path) -> str | None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
-from math import pi, radians
+from math import isfinite, pi, radians
 
 import numpy as np
 import pandas as pd
@@ -240,6 +240,12 @@ def efficiency(ct: float, cp: float) -> float:
     from power put in (CP > 0); NaN elsewhere (a drag-making or power-extracting cycle has no
     propulsive efficiency, and a ratio of two negatives is not one)."""
     return ct / cp if ct > 0 and cp > 0 else float("nan")
+
+
+def gain_over(value: float, baseline: float) -> float:
+    """The relative gain ``value / baseline - 1`` (-), only over a positive baseline: NaN over a
+    baseline in drag (or without efficiency), where a ratio says nothing of which is better."""
+    return value / baseline - 1 if isfinite(baseline) and baseline > 0 else float("nan")
 
 
 def cycle_means(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray]) -> tuple[float, float, float, pd.DataFrame]:

@@ -26,19 +26,18 @@ LIMIT_UNITS = {
     "pitch_power": "W",
 }
 
-#: The ``[limits]`` key of each limit whose file key differs from its name here (given in degrees there).
-FILE_KEYS = {
-    "heave_amplitude": "heave_stroke",
-    "pitch_amplitude": "pitch_amplitude_deg",
-    "alpha_eff": "alpha_eff_max_deg",
-}
+#: What the limits named here otherwise than in a file bound (``[limits] heave_stroke``, or h0/c in
+#: free mode; ``pitch_amplitude_deg``; ``alpha_eff_max_deg``).
+BOUNDS = {"heave_amplitude": "max |h|", "pitch_amplitude": "max |theta|", "alpha_eff": "max |alpha_eff|"}
 
 
 def limit_label(name: str, value: float) -> str:
-    """``heave_accel = 3.032 m/s^2``, or ``heave_amplitude = 0.01 m ([limits] heave_stroke)`` where
-    the file names it otherwise: a limit in SI as messages show it."""
-    key = f" ([limits] {FILE_KEYS[name]})" if name in FILE_KEYS else ""
-    return f"{name} = {value:.6g} {LIMIT_UNITS[name]}{key}"
+    """``heave_accel = 3.032 m/s^2``, ``heave_amplitude (max |h|) = 0.01 m``, ``pitch_amplitude
+    (max |theta|) = 0.611 rad (35 deg)``: a limit in SI as messages show it."""
+    bound = f" ({BOUNDS[name]})" if name in BOUNDS else ""
+    unit = LIMIT_UNITS[name]
+    deg = f" ({math.degrees(value):.4g} deg)" if unit == "rad" else ""
+    return f"{name}{bound} = {value:.6g} {unit}{deg}"
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.schema import Problem
+from foilopt.model.evaluate import gain_over
 from foilopt.model.limits import Limits
 from foilopt.model.scoring import score_trajectory
 from foilopt.ocp.quality import dense_grid_check
@@ -185,7 +186,7 @@ def panel_corrected(
         ct_panel=final.ct,
         efficiency_panel=final.efficiency,
         baseline_ct_panel=sol.baseline_ct_panel,
-        gain_panel=final.ct / sol.baseline_ct_panel - 1 if sol.baseline_ct_panel > 0 else math.nan,
+        gain_panel=gain_over(final.ct, sol.baseline_ct_panel),
         model_ct_panel=sol.ct_panel,
         iterations=len(rows),
         history=pd.DataFrame(

@@ -35,13 +35,17 @@ import pandas as pd
 
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import Baseline
+from foilopt.model.evaluate import gain_over
 from foilopt.model.scoring import Score, score_trajectory
 from foilopt.ocp.quality import Check
 from foilopt.ocp.solution import Solution
 
 #: Whether the background panel runs in a forked process (else in a thread): see :class:`BackgroundPanel`.
 FORKS = sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-PANEL_NOTE = "the gain over the baseline, both re-scored by the 2-D panel method (must be >= 0)"
+PANEL_NOTE = (
+    "the gain over the baseline, both re-scored by the 2-D panel method (must be >= 0; over a baseline in "
+    "drag no relative gain: the cycle's CT must be at least the baseline's)"
+)
 
 
 def score_cycle(problem: Problem, trajectory: pd.DataFrame) -> Score:
@@ -83,7 +87,7 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
             # Better or not is a comparison at any sign; a relative gain only over a positive baseline
             # (the panel's friction can make both cycles' CT negative where the model's are not).
             confirmed = bool(mine >= theirs)
-            gain = mine / theirs - 1 if theirs > 0 else math.nan
+            gain = gain_over(mine, theirs)
             new.update(gain_panel=gain, confirmed=confirmed)
     status, message, notes = sol.status, sol.message, sol.notes
     if confirmed is False:

@@ -46,7 +46,7 @@ class Sizing:
         ``unreachable``: the target is above the best CT under the other limits.
         ``failed``: the sizing NLP did not converge (see ``message``).
     message : str
-        What went wrong (empty when optimal).
+        What went wrong, or a note on an optimal answer (a CT target that does not bind).
     limit : str
         The sized limit (``heave_accel``, ``heave_force``, ...).
     unit : str
@@ -161,7 +161,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in VERIFIED
     if reached and forward.ct <= ct + tol:
         status, message = "optimal", ""
-    elif reached and sizing_ct > ct + tol:  # the CT floor does not bind: the smallest peak of any admissible cycle
+    elif reached and sizing_ct > ct + max(tol, problem.solver.mesh_atol):  # the floor does not bind (by far)
         status, message = "optimal", (f"CT >= {ct:g} does not bind: {value:.6g} {unit} is the smallest peak any "
                                       f"admissible cycle needs under the other limits (its CT {sizing_ct:.6g})")  # fmt: skip
     elif reached:

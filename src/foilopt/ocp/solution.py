@@ -140,7 +140,9 @@ class Solution:
         d(objective)/d(limit) for each active limit, from the Lagrange multipliers (per SI unit
         of the limit); written to JSON as ``d_ct`` or ``d_efficiency``.
     smallest_limit : dict
-        The smallest acceleration limit any admissible cycle can meet, where it was needed.
+        The smallest value of a limit (SI, by its name here) any admissible cycle can meet under
+        the others, where it was needed: the acceleration limits where no nominal baseline
+        exists, and every finite limit an infeasible solve was checked against.
     iterations, solve_time : int, float
         Solver iterations and wall time inside the solvers (s), every solve of the reported mesh
         included.

@@ -22,7 +22,7 @@ from foilopt.io.schema import Problem
 from foilopt.model.actuators import Drive, actuator_summary
 from foilopt.model.baseline import Baseline, Baselines
 from foilopt.model.channels import Channel, channel
-from foilopt.model.evaluate import efficiency, evaluate, reference_of
+from foilopt.model.evaluate import efficiency, evaluate, gain_over, reference_of
 from foilopt.model.limits import LIMIT_UNITS, Limits, limit_label, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
@@ -739,8 +739,8 @@ def _fill_metrics(f: dict, nlp: CycleNLP, res: NLPResult, dense: DenseGridCheck,
     f.update(ct=ct, cp=cp, efficiency=efficiency(ct, cp))
     baseline = f.get("baseline_ct" if objective == "ct" else "baseline_efficiency", math.nan)
     value = ct if objective == "ct" else f["efficiency"]
-    if math.isfinite(baseline) and baseline > 0:
-        f["gain"] = value / baseline - 1
+    if math.isfinite(gain := gain_over(value, baseline)):
+        f["gain"] = gain
     peaks = nlp.peak_accels(res.w)
     f.update(peak_heave_accel=peaks["heave"], peak_pitch_accel=peaks["pitch"])
     f.update(max_violation=dense.max_violation, limits_hold=dense.limits_hold, trajectory=dense.trajectory,

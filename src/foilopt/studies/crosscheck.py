@@ -8,7 +8,7 @@ import math
 import pandas as pd
 
 from foilopt.io.schema import Problem
-from foilopt.model.evaluate import evaluate, reference_of
+from foilopt.model.evaluate import evaluate, gain_over, reference_of
 from foilopt.model.limits import resolve_limits
 from foilopt.model.scoring import MODELS, score_trajectory
 from foilopt.ocp.solution import Solution
@@ -69,7 +69,5 @@ def crosscheck(problem: Problem, solution: Solution | None = None, show_progress
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     base = table[table.kind == "baseline"].set_index("model").ct
     for i in table.index[table.kind == "optimum"]:
-        b = base.get(table.model[i], math.nan)
-        if b > 0:
-            table.loc[i, "gain"] = table.ct[i] / b - 1
+        table.loc[i, "gain"] = gain_over(table.ct[i], base.get(table.model[i], math.nan))
     return table
