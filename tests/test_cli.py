@@ -249,6 +249,7 @@ def test_no_admissible_cycle_is_a_status_for_solve_and_pareto(tmp_path):
         lines = proc.stderr.strip().splitlines()
         assert proc.returncode == 1 and len(lines) == 1 and "no admissible cycle" in lines[0], (command, proc.stderr)
     assert not (tmp_path / "res" / "z" / "pareto.csv").exists()
+    assert json.loads((tmp_path / "res" / "z" / "pareto.json").read_text())["status"] == "infeasible"
 
 
 def test_the_summary_line_counts_the_backward_pass():

@@ -120,7 +120,7 @@ def test_below_every_beta_profile_the_baseline_is_a_reduced_amplitude(coarse_pro
 def test_infeasible_limit_reports_reason(coarse_problem):
     s = foilopt.optimize(coarse_problem, heave_accel_ratio=0.2)
     assert s.status == "infeasible"
-    assert "below the smallest peak heave acceleration any admissible cycle needs" in s.message
+    assert "heave_accel = " in s.message and "below the smallest peak any admissible cycle needs" in s.message
     smallest = s.smallest_limit["heave_accel"]
     assert s.limits.heave_accel < smallest
     # just above that smallest limit the problem is feasible again

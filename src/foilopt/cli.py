@@ -213,8 +213,11 @@ def cmd_pareto(
         front = pareto(problem, jobs=jobs, points=points, channel=channel, scheduler=scheduler,
                        cache_dir=str(folder / ".cache" / "pareto"), mesh_check=mesh_check, show_progress=not quiet,
                        panel_every=panel_every, background_panel=False if panel_inline else None)  # fmt: skip
-    except NoAdmissibleCycle as exc:  # a status, not a traceback
-        _say(str(exc))
+    except NoAdmissibleCycle as exc:  # a status, not a traceback: in the files too, no earlier front beside it
+        files = ResultFiles(folder, STUDY_FILES["pareto"])
+        files.json("pareto.json", provenance(problem, channel=channel, status="infeasible", message=str(exc)))
+        files.commit()
+        _say(f"{exc}; wrote {folder}/pareto.json")
         return EXIT_FAILED
     curve, named = family_curve(problem, channel)
     fig = plots.pareto_front(front, curve, named, problem, channel, reference_peak(problem, channel))

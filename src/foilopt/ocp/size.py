@@ -160,7 +160,9 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         start = forward.trajectory
     reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in VERIFIED
     if reached and forward.ct <= ct + tol:
-        status, message = "optimal", ""
+        below = (f"the forward CT {forward.ct:.6g} is below the target by less than its tolerance "
+                 f"({problem.solver.mesh_tol:g} relative)")  # fmt: skip
+        status, message = "optimal", below if forward.ct < ct else ""
     elif reached and sizing_ct > ct + max(tol, problem.solver.mesh_atol):  # the floor does not bind (by far)
         status, message = "optimal", (f"CT >= {ct:g} does not bind: {value:.6g} {unit} is the smallest peak any "
                                       f"admissible cycle needs under the other limits (its CT {sizing_ct:.6g})")  # fmt: skip

@@ -307,12 +307,8 @@ class Optimizer:
                     f["message"] = self._infeasible_message(f, limits) or f["message"]
                 return None
             if limit < smallest * (1 - 1e-9):
-                unit = ch.accel_unit
                 f["status"], f["ipopt_status"] = "infeasible", "not run"
-                f["message"] = (
-                    f"{ch.accel_limit} = {limit:.6g} {unit} is below the smallest peak {ch.name} acceleration "
-                    f"any admissible cycle needs, {smallest:.6g} {unit}"
-                )
+                f["message"] = _below_smallest(ch.accel_limit, limit, smallest)
                 return None
             if w0 is None:
                 t, st = tr_min.nlp.dense(res_min.w, self.problem.solver.verify_factor)
@@ -639,8 +635,7 @@ class Optimizer:
                 continue
             f["smallest_limit"][name] = smallest
             if limit < smallest * (1 - 1e-9):
-                below.append(f"{limit_label(name, limit)} is below the smallest peak any admissible cycle needs "
-                             f"under the other limits, {smallest:.6g} {LIMIT_UNITS[name]}")  # fmt: skip
+                below.append(_below_smallest(name, limit, smallest))
         return "; ".join(below) or None
 
     def _floor_message(self, limits: Limits, baseline: Baseline) -> str:
@@ -656,6 +651,12 @@ class Optimizer:
         best = objective_of(tr.nlp, res.w, "efficiency")
         return (f"min_efficiency = {floor:g} is above the best efficiency any admissible cycle reaches under the "
                 f"other limits, {best:.4g} (at CT >= 0.001)")  # fmt: skip
+
+
+def _below_smallest(name: str, limit: float, smallest: float) -> str:
+    """Why a limit admits no cycle: it is below the smallest peak any cycle needs under the others."""
+    return (f"{limit_label(name, limit)} is below the smallest peak any admissible cycle needs under the other "
+            f"limits, {smallest:.6g} {LIMIT_UNITS[name]}")  # fmt: skip
 
 
 def _rescaled_backoff(backoff: dict, ratio: float) -> dict:
