@@ -200,6 +200,10 @@ def test_solve_infeasible_exits_1_with_reason(tmp_path):
         ("[solver]\nintervals = 2\n", "[solver] intervals = 2"),
         ('[objective]\nmaximize = "efficiency"\n', "[objective] min_ct = unset: expected a CT floor"),
         ("[limits]\nheave_accel = -1.0\n", "[limits] heave_accel = -1.0"),
+        (  # the panel correction starts from the panel's scores
+            "[limits]\nheave_accel_ratio = 0.9\n[panel]\nrescore = false\ncorrect = 3\n",
+            "[panel] correct = 3: expected 0 where [panel] rescore = false",
+        ),
     ],
 )
 def test_solve_bad_file(tmp_path, text, needle):
@@ -369,3 +373,28 @@ def test_a_result_set_never_removes_a_folder(tmp_path):
     files.json("a.json", {"x": 1})
     files.commit()
     assert (tmp_path / "a.json").is_file() and (tmp_path / "b.json").is_dir()
+
+
+def test_a_rename_that_fails_midway_puts_the_earlier_set_back(tmp_path, monkeypatch):
+    """An immutable file (say) stops the renames at the last one: the two before it are undone (an
+    earlier version back, a file new in this set removed), one line says so, and no temporary
+    file or second name is left."""
+    from foilopt.io import results
+
+    for name, text in (("a.json", "old a"), ("c.json", "old c")):
+        (tmp_path / name).write_text(text)
+    real = results.os.replace
+
+    def replace(src, dst):
+        if str(dst).endswith("c.json") and ".old." not in str(src):
+            raise PermissionError(1, "Operation not permitted")
+        real(src, dst)
+
+    monkeypatch.setattr(results.os, "replace", replace)
+    files = results.ResultFiles(tmp_path, ("a.json", "b.json", "c.json"))
+    for name in ("a.json", "b.json", "c.json"):
+        files.json(name, {"new": name})
+    with pytest.raises(results.ResultsNotWritten, match=r"c.json: cannot replace it .*no result file was replaced"):
+        files.commit()
+    assert (tmp_path / "a.json").read_text() == "old a" and (tmp_path / "c.json").read_text() == "old c"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "c.json"]

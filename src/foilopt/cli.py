@@ -137,7 +137,9 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         m = evaluate(problem.replace(kinematics=mode), name)
         refs[f"{name} (CT = {m.ct:.4f})"] = m
     files.csv("trajectory.csv", sol.trajectory)
-    corrected = None
+    corrected, skipped = None, ""
+    if problem.panel.correct and not sol.baseline_profile:
+        skipped = "  panel correction: not run (no admissible baseline to start from)"
     if problem.panel.correct and sol.baseline_profile and sol.has_numbers:
         from foilopt.ocp.correct import panel_corrected
 
@@ -153,9 +155,11 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         conv = {True: "within the mesh tolerance", False: "NOT within the mesh tolerance", None: "not checked"}[
             sol.converged
         ]
+        gain = (f"gain {sol.gain:+.2%}" if sol.gain == sol.gain else
+                "no relative gain" if sol.baseline_profile else "no baseline")  # fmt: skip
         _say(
             f"solve: {sol.status}{': ' + sol.message if sol.message else ''}; CT = {sol.ct:.5f}, baseline "
-            f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, gain {sol.gain:+.2%}, achieved St "
+            f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, {gain}, achieved St "
             f"{sol.achieved_strouhal:.3g}, N = {sol.intervals}, mesh change {sol.mesh_change:.2e} ({conv}); "
             f"solve {sol.solve_time:.2f} s ({sol.solver or 'not run'}); wrote {folder}/"
         )
@@ -181,6 +185,8 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             )
             _say(f"  panel-corrected cycle: CT panel {corrected.ct_panel:.5f}, {gain} over the baseline "
                  f"({corrected.iterations} candidates; {corrected.stop})")  # fmt: skip
+        if skipped:
+            _say(skipped)
     elif not sol.success:  # exit 1 always says why, on one line
         _say(f"{problem.source}: {sol.status}: {sol.message}; wrote {folder}/")
     return EXIT_OK if sol.success else EXIT_FAILED
@@ -639,7 +645,8 @@ def cmd_report(out: Path) -> int:
     from foilopt.io.report import results_table
 
     if not out.is_dir():
-        raise ProblemError(f"--out {out}: no such folder: expected a results folder (`foilopt regenerate` writes one)")
+        why = "not a folder" if out.exists() else "no such folder"
+        raise ProblemError(f"--out {out}: {why}: expected a results folder (`foilopt regenerate` writes one)")
     print(results_table(out))
     return EXIT_OK
 
@@ -649,7 +656,7 @@ def cmd_init(name: str, folder: Path) -> int:
     from foilopt.io.results import atomic_write
     from foilopt.io.schema import template
 
-    name = name.removesuffix(".toml")  # `init my-rig.toml` means the file my-rig.toml
+    name = name[:-5] if name.lower().endswith(".toml") else name  # `init my-rig.toml` means the file my-rig.toml
     text = template(name)
     path = folder / f"{name}.toml"
     if path.exists():

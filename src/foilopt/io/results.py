@@ -82,6 +82,37 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
         tmp.unlink(missing_ok=True)
 
 
+def _linked_copy(path: Path) -> Path | None:
+    """A second name for ``path``'s file (a hard link beside it, a temporary name), so that a set
+    whose renames fail midway can be put back; None where the folder takes no hard links."""
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.old.{os.getpid()}.", suffix=TMP_SUFFIX)
+    os.close(fd)
+    os.unlink(name)
+    try:
+        os.link(path, name)
+    except OSError:
+        return None
+    return Path(name)
+
+
+def _put_back(done: list[Path], earlier: dict[Path, Path | None]) -> bool:
+    """Undo the renames ``done`` (each file's earlier version back, or a new file removed); whether
+    every one was undone."""
+    whole = True
+    for path in done:
+        backup = earlier.get(path)
+        try:
+            if path in earlier and backup is None:
+                whole = False  # it had an earlier version, but no second name to bring it back from
+            elif backup is None:
+                path.unlink(missing_ok=True)
+            else:
+                os.replace(backup, path)
+        except OSError:
+            whole = False
+    return whole
+
+
 class ResultsNotWritten(RuntimeError):
     """A result file could not be written (a one-line message; no file of its set was replaced)."""
 
@@ -152,16 +183,22 @@ class ResultFiles:
                 tmp.unlink(missing_ok=True)
             raise
         with interrupt.deferred():
-            done = []
+            earlier = {path: _linked_copy(path) for path in staged if path.is_file()}
+            done: list[Path] = []
             try:
                 for path, tmp in staged.items():
                     os.replace(tmp, path)
-                    done.append(path.name)
-            except OSError as exc:  # rare after the checks above (another process's file in a sticky folder)
-                for tmp in staged.values():
-                    tmp.unlink(missing_ok=True)
-                raise ResultsNotWritten(f"{path}: cannot replace it ({exc.strerror or exc}); replaced before it: "
-                                        f"{', '.join(done) or 'none'}") from None  # fmt: skip
+                    done.append(path)
+            except OSError as exc:  # rare after the checks above (an immutable file, another user's)
+                restored = _put_back(done, earlier)
+                for tmp in (*staged.values(), *earlier.values()):
+                    if tmp is not None:
+                        tmp.unlink(missing_ok=True)
+                kept = "no result file was replaced" if restored else "the earlier set could not be put back whole"
+                raise ResultsNotWritten(f"{path}: cannot replace it ({exc.strerror or exc}); {kept}") from None
+            for backup in earlier.values():
+                if backup is not None:
+                    backup.unlink(missing_ok=True)
             for name in self.owned:
                 old = self.folder / name
                 if name not in self._writers and (old.is_file() or old.is_symlink()):  # never a folder: not ours

@@ -134,6 +134,10 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
                       f"no {pres.name} limit: the {pres.name} is prescribed in {mode} mode (its harmonic motion's "
                       f"{own})")  # fmt: skip
 
+    if problem.panel.correct and not problem.panel.rescore:
+        _fail(problem, "[panel] correct", problem.panel.correct, "0 where [panel] rescore = false: the correction "
+              "starts from the panel method's scores of the optimum and its baseline")  # fmt: skip
+
     # fatrop takes the NLP in stage form, which has no row for a floor (a sum over the cycle).
     obj = problem.objective
     if problem.solver.nlp_solver == "fatrop" and not ca.has_nlpsol("fatrop"):
