@@ -70,6 +70,11 @@ def baseline_name(sol) -> str:
     return base if sol.baseline_scale == 1.0 else f"{base} x {sol.baseline_scale:.3g}"
 
 
+def _gain(gain: float) -> str:
+    """``gain +17.59%``, or ``no relative gain`` where it is NaN (over a baseline in drag)."""
+    return f"gain {gain:+.2%}" if gain == gain else "no relative gain"
+
+
 def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Run the paper's profile study and write its tables and figures."""
     from foilopt import plots
@@ -140,7 +145,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     corrected, skipped = None, ""
     if problem.panel.correct and not sol.baseline_profile:
         skipped = "  panel correction: not run (no admissible baseline to start from)"
-    if problem.panel.correct and sol.baseline_profile and sol.has_numbers:
+    elif problem.panel.correct:
         from foilopt.ocp.correct import panel_corrected
 
         step("panel correction")
@@ -155,8 +160,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         conv = {True: "within the mesh tolerance", False: "NOT within the mesh tolerance", None: "not checked"}[
             sol.converged
         ]
-        gain = (f"gain {sol.gain:+.2%}" if sol.gain == sol.gain else
-                "no relative gain" if sol.baseline_profile else "no baseline")  # fmt: skip
+        gain = _gain(sol.gain) if sol.baseline_profile else "no baseline"
         _say(
             f"solve: {sol.status}{': ' + sol.message if sol.message else ''}; CT = {sol.ct:.5f}, baseline "
             f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, {gain}, achieved St "
@@ -171,19 +175,13 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             _say(f"  panel method: CT {sol.ct_panel:.5f}; no baseline score to confirm the gain against")
         elif sol.ct_panel == sol.ct_panel:
             verdict = "confirmed" if sol.confirmed else "NOT confirmed"
-            gain = f"gain {sol.gain_panel:+.2%}" if sol.gain_panel == sol.gain_panel else "no relative gain"
-            _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: {gain} "
-                 f"({verdict})")  # fmt: skip
+            _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: "
+                 f"{_gain(sol.gain_panel)} ({verdict})")  # fmt: skip
         else:
             _say(f"  panel method: not re-scored ([panel] rescore = false): the gain is the {sol.forces} model's, "
                  "not confirmed by a higher-fidelity model")  # fmt: skip
         if corrected is not None:
-            gain = (
-                f"gain {corrected.gain_panel:+.2%}"
-                if corrected.gain_panel == corrected.gain_panel
-                else "no relative gain"
-            )
-            _say(f"  panel-corrected cycle: CT panel {corrected.ct_panel:.5f}, {gain} over the baseline "
+            _say(f"  panel-corrected cycle: CT panel {corrected.ct_panel:.5f}, {_gain(corrected.gain_panel)} over the baseline "
                  f"({corrected.iterations} candidates; {corrected.stop})")  # fmt: skip
         if skipped:
             _say(skipped)
@@ -252,13 +250,11 @@ def front_gains(front, unit: str) -> str:
     if not len(opt):
         return "no optimal point with a baseline"
     best = opt.loc[(opt.ct - opt.baseline_ct).idxmax()]
-    text = f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f} at {best.limit:.4g} {unit}"
-    if "confirmed" in front:
-        optimal = front[front.status == "optimal"]
-        confirmed, unchecked = int((optimal.confirmed == True).sum()), int(optimal.confirmed.isna().sum())  # noqa: E712
-        text += (f"; the panel method confirmed {confirmed} of {len(optimal)} optimal points "
-                 f"({unchecked} not re-scored or without a baseline)")  # fmt: skip
-    return text
+    optimal = front[front.status == "optimal"]
+    confirmed, unchecked = int((optimal.confirmed == True).sum()), int(optimal.confirmed.isna().sum())  # noqa: E712
+    return (f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f} at {best.limit:.4g} "
+            f"{unit}; the panel method confirmed {confirmed} of {len(optimal)} optimal points ({unchecked} not "
+            "re-scored or without a baseline)")  # fmt: skip
 
 
 def cmd_sweep(

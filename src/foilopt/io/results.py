@@ -114,7 +114,7 @@ def _put_back(done: list[Path], earlier: dict[Path, Path | None]) -> bool:
 
 
 class ResultsNotWritten(RuntimeError):
-    """A result file could not be written (a one-line message; no file of its set was replaced)."""
+    """A result file could not be written (a one-line message, saying whether the earlier set stands)."""
 
 
 class ResultFiles:
@@ -171,17 +171,15 @@ class ResultFiles:
                 if path.is_dir():
                     raise IsADirectoryError(21, "a folder of that name is in the way", str(path))
                 staged[path] = _staged(path, write)
-        except OSError as exc:
+        except BaseException as exc:  # an interrupt too: no temporary file stays
             for tmp in staged.values():
                 tmp.unlink(missing_ok=True)
+            if not isinstance(exc, OSError):
+                raise
             where = exc.filename if isinstance(exc.filename, str) and not exc.filename.endswith(TMP_SUFFIX) else path
             raise ResultsNotWritten(
                 f"{where}: cannot write it ({exc.strerror or exc}); no result file was replaced"
             ) from None
-        except BaseException:
-            for tmp in staged.values():
-                tmp.unlink(missing_ok=True)
-            raise
         with interrupt.deferred():
             earlier = {path: _linked_copy(path) for path in staged if path.is_file()}
             done: list[Path] = []

@@ -54,11 +54,9 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
         raise ValueError("t, h and theta must be finite")
     if np.any(np.diff(t) <= 0):
         raise ValueError("t must be strictly increasing")
-    if np.max(np.abs(theta)) >= math.pi / 2:  # the foil would face the flow edge-on or backwards
-        raise ValueError(
-            f"max |theta| = {np.max(np.abs(theta)):.6g} rad ({math.degrees(np.max(np.abs(theta))):.4g} deg): "
-            "expected radians below pi/2 (degrees typed as radians?)"
-        )
+    if (peak := float(np.max(np.abs(theta)))) >= math.pi / 2:  # the foil would face the flow edge-on or backwards
+        raise ValueError(f"max |theta| = {peak:.6g} rad ({math.degrees(peak):.4g} deg): expected radians below pi/2 "
+                         "(degrees typed as radians?)")  # fmt: skip
     if t[-1] - t[0] >= period * (1 - 1e-12):
         raise ValueError(
             f"t spans {t[-1] - t[0]:.6g} s: expected one period of the problem, less than T = {period:.6g} s "
