@@ -398,3 +398,18 @@ def test_a_rename_that_fails_midway_puts_the_earlier_set_back(tmp_path, monkeypa
         files.commit()
     assert (tmp_path / "a.json").read_text() == "old a" and (tmp_path / "c.json").read_text() == "old c"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "c.json"]
+
+
+def test_an_interrupt_that_a_c_callback_turned_into_a_system_error_is_still_an_interrupt():
+    """A signal landing while NumPy converts a CasADi matrix (CI saw it once, after a solve) comes
+    back as a SystemError caused by the handler's KeyboardInterrupt: it is an interrupt (exit 130,
+    one line), and a SystemError of another cause stays one."""
+    from foilopt import interrupt
+
+    with pytest.raises(KeyboardInterrupt), interrupt.handled():
+        try:
+            interrupt.request()  # outside a solve: raises at once
+        except KeyboardInterrupt as exc:
+            raise SystemError("<function DM.__array__> returned a result with an exception set") from exc
+    with pytest.raises(SystemError), interrupt.handled():
+        raise SystemError("not ours")

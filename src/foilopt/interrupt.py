@@ -51,6 +51,12 @@ def handled() -> Iterator[None]:
     previous = {s: signal.signal(s, request) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
+    except SystemError as exc:
+        # The handler's KeyboardInterrupt, raised while a C function ran Python code (NumPy reading
+        # a CasADi matrix through its __array__), comes back as a SystemError caused by it.
+        if _requested and isinstance(exc.__cause__, KeyboardInterrupt):
+            raise KeyboardInterrupt from exc
+        raise
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
