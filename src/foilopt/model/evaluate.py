@@ -359,9 +359,10 @@ def piecewise_means(problem: Problem, motion: ProfileMotion, n: int) -> tuple[fl
         breaks = motion.shape.breakpoints
         edges = np.union1d(edges, breaks[(breaks > 0) & (breaks < 1)])
     mids = 0.5 * (edges[:-1] + edges[1:])
-    lag = _lag(problem, motion.states(0.5 * (uniform[:-1] + uniform[1:])))
+    # Only the unsteady model's lag states need the unsplit grid (the quasi-steady model has none).
+    centres = 0.5 * (uniform[:-1] + uniform[1:])
+    lag = _lag(problem, motion.states(centres)) if problem.model.forces == "unsteady" else None
     if lag is not None and mids.size != n:  # the lag states are continuous: interpolate them to the split cells
-        centres = 0.5 * (uniform[:-1] + uniform[1:])
         lag = tuple(np.interp(mids, centres, z, period=1.0) for z in lag)
     _, ct, cp, lateral = _loads_and_means(problem, motion.states(mids), np.diff(edges), lag)
     return ct, cp, lateral
