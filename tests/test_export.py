@@ -106,6 +106,23 @@ def test_export_cli(tmp_path):
     assert code == 0 and len(data["data"]["t"]) == data["samples_per_cycle"]
 
 
+def test_an_export_in_the_other_format_replaces_the_earlier_one_and_says_so(tmp_path, capsys):
+    """One export, one set: a JSON export where a CSV one was removes its files (and the series
+    that export had), and names them."""
+    f = tmp_path / "ex.toml"
+    f.write_text('name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n')
+    assert main(["export", str(f), "--out", str(tmp_path), "--quiet", "--harmonics", "3"]) == 0
+    folder = tmp_path / "ex"
+    assert {p.name for p in folder.iterdir() if p.is_file()} == {"setpoints.csv", "setpoints.meta.json", "fourier.csv"}
+    capsys.readouterr()
+    assert main(["export", str(f), "--out", str(tmp_path), "--format", "json"]) == 0
+    assert {p.name for p in folder.iterdir() if p.is_file()} == {"setpoints.json"}
+    err = capsys.readouterr().err
+    assert "removed an earlier export's fourier.csv, setpoints.csv, setpoints.meta.json" in err, err
+    assert main(["export", str(f), "--out", str(tmp_path), "--format", "json"]) == 0
+    assert "removed" not in capsys.readouterr().err  # nothing of another set to remove
+
+
 def test_evaluate_a_motion_against_the_optimum(tmp_path):
     """The exported setpoints, evaluated as a measured motion, score as the optimum does."""
     f = tmp_path / "m.toml"

@@ -424,7 +424,9 @@ def cmd_export(
         files.csv("setpoints.csv", sp.table)
         files.json("setpoints.meta.json", meta)
         written = "setpoints.csv, setpoints.meta.json"
-    files.commit()
+    removed = files.commit()
+    if removed:  # one export, one set: an earlier export in the other format is not left beside this one
+        lines.append(f"  removed an earlier export's {', '.join(removed)}")
     if not quiet:
         _say(f"export: {sol.status}{': ' + sol.message if sol.message else ''}; {len(sp.table)} samples at "
              f"{sp.rate:.6g} Hz ({sp.samples_per_cycle} per cycle of {sp.period:.6g} s, {sp.cycles} cycles; asked "

@@ -156,8 +156,13 @@ class ResultFiles:
         """A matplotlib figure, as :func:`write_figure` writes it."""
         self._add(name, _figure_writer(fig))
 
-    def commit(self) -> None:
+    def commit(self) -> list[str]:
         """Write every file added, then rename them all into place and remove the study's others.
+
+        Returns
+        -------
+        list of str
+            The names of an earlier run's files this one removed (the study's files it did not write).
 
         Raises
         ------
@@ -197,10 +202,13 @@ class ResultFiles:
             for backup in earlier.values():
                 if backup is not None:
                     backup.unlink(missing_ok=True)
+            removed = []
             for name in self.owned:
                 old = self.folder / name
                 if name not in self._writers and (old.is_file() or old.is_symlink()):  # never a folder: not ours
                     old.unlink()
+                    removed.append(name)
+        return removed
 
 
 def writable_folder(folder: Path) -> str | None:
