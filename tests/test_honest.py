@@ -301,6 +301,37 @@ def test_the_rig_case_has_a_baseline_at_a_reduced_amplitude():
     assert s.achieved_strouhal == pytest.approx(2 * np.max(np.abs(s.trajectory.h)) * f / p.flow.speed, rel=1e-3)
 
 
+#: A zero reference pitch (alpha_max above the heave's own angle): no modified(beta) meets the heave
+#: limit at the nominal amplitude, and the minimum-peak cycle the solve starts from is no motion at
+#: all, a stationary point of CT (even in the heave) that Ipopt stops at. A user found it reported
+#: optimal at CT = -0.02, 103% below its admissible baseline.
+STILL_START = {"motion": {"strouhal": 0.2, "alpha_max_deg": 40.0}, "limits": {"heave_accel_ratio": 0.9},
+               "solver": {"intervals": 40}, "panel": {"rescore": False}}  # fmt: skip
+
+
+def test_a_solve_that_ends_below_its_baseline_is_re_solved_from_it():
+    p = foilopt.Problem.from_dict(STILL_START)
+    s = foilopt.optimize(p, mesh_check=False)
+    assert 0 < s.baseline_scale < 1  # the baseline is a reduced modified(beta): admissible, thrust-making
+    assert s.status == "optimal" and s.ct > s.baseline_ct > 0 and s.gain > 0
+    assert any("below its baseline" in n and "re-solved from the baseline" in n for n in s.notes), s.notes
+    check = next(c for c in s.checks if c.name == "baseline")
+    assert check.passed and check.value < 0  # above the baseline
+
+
+def test_an_optimum_below_its_own_baseline_is_not_optimal(monkeypatch):
+    """Without the re-solve, the check alone: the stationary point is reported, not as optimal."""
+    from foilopt.ocp.solve import Optimizer
+
+    monkeypatch.setattr(Optimizer, "_not_below_baseline", lambda self, f, limits, baseline, mesh: mesh)
+    s = foilopt.optimize(foilopt.Problem.from_dict(STILL_START), mesh_check=False)
+    assert s.ct < 0 < s.baseline_ct  # no heave: the friction drag alone
+    assert s.status == "unconverged" and not s.success
+    assert "below its own admissible baseline" in s.message, s.message
+    check = next(c for c in s.checks if c.name == "baseline")
+    assert check.passed is False and check.value > 1  # more than 100% below
+
+
 @pytest.mark.parametrize(("mode", "channel"), [("pitch-harmonic", "heave"), ("heave-harmonic", "pitch")])
 def test_the_smallest_limit_is_global_in_the_prescribed_modes(mode, channel):
     """With one channel prescribed, |alpha| <= alpha_max is a convex band on the other (the heave

@@ -403,6 +403,44 @@ class Optimizer:
             return (math.copysign(math.inf, fine_value) if fine_value else 0.0), math.inf
         return fine_value / coarse_value - 1, self._tolerance(coarse_value)
 
+    def _baseline_check(self, value: float, baseline: Baseline) -> Check:
+        """The objective against the baseline's: the baseline is an admissible cycle, so an optimum
+        ends no lower than it, less the mesh tolerance (the NLP's piecewise controls cannot follow the
+        profile exactly). The figure is the relative shortfall (negative: above the baseline)."""
+        target = baseline.value(self.objective)
+        if not math.isfinite(target):
+            return Check("baseline", math.nan, math.nan, None, "-", "no baseline value to compare with")
+        tol = self._tolerance(target)
+        shortfall = (target - value) / abs(target) if target != 0 else target - value
+        return Check("baseline", shortfall, tol, bool(shortfall <= tol), "-",
+                     f"relative shortfall of the objective below the baseline's ({baseline.name})")  # fmt: skip
+
+    def _not_below_baseline(self, f: dict, limits: Limits, baseline: Baseline, mesh: MeshSolve) -> MeshSolve:
+        """The main solve, or where it ends below its own admissible baseline by more than the mesh
+        tolerance, the solve started from the baseline's motion instead, where that ends higher.
+
+        A start can sit at a stationary point that is not an optimum: where the reference pitch is
+        zero, the minimum-peak cycle is no motion at all, and CT is even in the heave there."""
+        tr = self.main
+        value = objective_of(tr.nlp, mesh.result.w, self.objective)
+        if self._baseline_check(value, baseline).passed is not False:
+            return mesh
+        w0 = _trajectory_start(tr.nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
+        res, backoff = _solve_with_backoff(tr, limits, w0, self.floor)
+        again = objective_of(tr.nlp, res.w, self.objective) if res.success else math.nan
+        target = baseline.value(self.objective)
+        f["notes"].append(f"the solve ended at {self.objective} {value:.6g}, below its baseline's {target:.6g}; "
+                          f"re-solved from the baseline: {again:.6g}" if res.success else
+                          f"re-solved from the baseline: {res.return_status}")  # fmt: skip
+        if not again > value:
+            mesh.result.solve_time += res.solve_time
+            mesh.result.iterations += res.iterations
+            return mesh
+        res.solve_time += mesh.result.solve_time
+        res.iterations += mesh.result.iterations
+        f["warm_start"] = f"{baseline.name} baseline, {baseline.mode} (the first solve ended below it)"
+        return MeshSolve(tr.nlp.N, res, backoff)
+
     def _tolerance(self, reference: float) -> float:
         """The largest relative change of the objective from ``reference`` that passes."""
         return mesh_tolerance(reference, self.problem.solver.mesh_tol, self.problem.solver.mesh_atol)
@@ -552,6 +590,8 @@ class Optimizer:
         mesh = self._solve_main(f, limits, baseline, warm)
         if mesh is None:
             return _finish(f, t_start)
+        if mesh.result.success and baseline.exists:
+            mesh = self._not_below_baseline(f, limits, baseline, mesh)
         f["meshes"][mesh.intervals] = mesh
         status = _ipopt_status(mesh.result)
         if status != "optimal":
@@ -604,6 +644,14 @@ class Optimizer:
                                     # a restart's cold barrier may leave the basin: the change may not be the penalty's
                                     else f"{reg_note} and ends {reg:+.2e} from the penalised optimum: the penalty's "
                                     "effect, or another local optimum")  # fmt: skip
+        if status in WITH_NUMBERS and baseline.exists:
+            check = self._baseline_check(objective_of(tr.nlp, res.w, self.objective), baseline)
+            checks.append(check)
+            if not check.passed and status in ("optimal", "unconverged"):
+                status = "unconverged"
+                f["message"] = (f"{self.objective} {objective_of(tr.nlp, res.w, self.objective):.6g} is below its own "
+                                f"admissible baseline's, {baseline.value(self.objective):.6g} ({baseline.name}): a "
+                                "stationary point or local optimum of the NLP, not its optimum")  # fmt: skip
         f["status"], f["checks"] = status, tuple(checks)
         sol = _finish(f, t_start)
         if rescore and sol.status in WITH_NUMBERS:
