@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import re
 import textwrap
 import tomllib
@@ -114,19 +115,25 @@ def _check_value(f: dataclasses.Field, value: Any) -> Any:
     return _check_scalar(kind, m, value, f)
 
 
+def is_bool(value: Any) -> bool:
+    """True and False, NumPy's too (``numpy.bool_`` is no ``bool``)."""
+    return isinstance(value, bool) or type(value).__name__ == "bool" and type(value).__module__ == "numpy"
+
+
 def _check_scalar(kind: str, m, value: Any, f: dataclasses.Field) -> Any:
     if kind == "bool":
-        if not isinstance(value, bool):
+        if not is_bool(value):
             raise ValueError(expectation(f))
-        return value
+        return bool(value)
     if kind == "str":
         if not isinstance(value, str) or (m["choices"] and value not in m["choices"]):
             raise ValueError(expectation(f))
         return value
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    # NumPy's scalars too (a notebook's loop over np.arange gives numpy.int64, not int)
+    if is_bool(value) or not isinstance(value, numbers.Real):
         raise ValueError(expectation(f))
     if kind == "int":
-        if isinstance(value, float):
+        if not isinstance(value, numbers.Integral):
             raise ValueError(expectation(f))
     elif not math.isfinite(value):
         raise ValueError(expectation(f))

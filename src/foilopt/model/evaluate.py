@@ -9,6 +9,7 @@ from math import isfinite, pi, radians
 import numpy as np
 import pandas as pd
 
+from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem
 from foilopt.model.actuators import ACTUATOR_UNITS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
@@ -390,6 +391,7 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: f
         CT, CP, efficiency, exact peak accelerations (inf where unbounded), heave
         amplitude (h/c), max |alpha| (deg), theta0 (deg) and the trajectory.
     """
+    check_problem_argument(problem, "evaluate")
     motion = motion_of(problem, profile, beta, scale)
     ref = motion.ref
     n = problem.model.samples

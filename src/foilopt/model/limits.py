@@ -109,6 +109,10 @@ class Limits:
         return replace(self, **changes)
 
 
+#: Limits the API takes in SI (rad) that a problem file gives in degrees: the file's key of each.
+SI_ALIASES = {"alpha_eff": "alpha_eff_max_deg", "pitch_amplitude": "pitch_amplitude_deg"}
+
+
 def with_limits(problem: Problem, **overrides: Any) -> Problem:
     """A copy of the problem with some ``[limits]`` keys changed (validated).
 
@@ -116,7 +120,7 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
     """
     raw = {f.name: getattr(problem.limits, f.name) for f in fields(problem.limits)}
     overrides = dict(overrides)
-    for si_name, key in (("alpha_eff", "alpha_eff_max_deg"), ("pitch_amplitude", "pitch_amplitude_deg")):
+    for si_name, key in SI_ALIASES.items():
         if si_name in overrides:  # the SI name of a limit given in degrees in the file
             value = overrides.pop(si_name)
             overrides[key] = None if value is None else math.degrees(value)

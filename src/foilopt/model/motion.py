@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicSpline
 
+from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_actuators
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
@@ -108,6 +109,7 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
         (m/s^2, rad/s^2), heave amplitude (h/c), max |alpha| and |alpha_eff| (deg), and the
         trajectory with the chosen model's loads.
     """
+    check_problem_argument(problem, "evaluate_motion")
     notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples"]
     return evaluate_trajectory(problem, motion_trajectory(problem, t, h, theta), model, notes)
 

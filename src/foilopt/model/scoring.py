@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicHermiteSpline
 
+from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import constants_of, cycle_means, efficiency, reference_of
 from foilopt.model.forces import drag, relative_flow
@@ -104,6 +105,7 @@ def score_trajectory(problem: Problem, traj: pd.DataFrame, model: ForceModel) ->
     Score
         CT, CP, efficiency and the loads over the cycle.
     """
+    check_problem_argument(problem, "score_trajectory")
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
     t0 = time.perf_counter()

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import gain_over
 from foilopt.model.limits import Limits
@@ -118,6 +119,7 @@ def panel_corrected(
     Corrected
         The best cycle the panel method confirmed, with the path that led to it.
     """
+    check_problem_argument(problem, "panel_corrected")
     t0 = time.perf_counter()
     opt = Optimizer(problem, mesh_check=False)
     limits = limits or opt.limits

@@ -17,6 +17,7 @@ from typing import Literal
 
 import numpy as np
 
+from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import reference_peak
 from foilopt.model.channels import CHANNELS, free_channels
@@ -111,13 +112,14 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     ProblemError
         A limit name it cannot size, a channel the mode prescribes, a target that is not a number.
     """
+    check_problem_argument(problem, "smallest_limit_for")
     if limit not in SIZABLE:
-        raise ProblemError(f"{problem.source}: --limit {limit}: expected one of {', '.join(SIZABLE)}")
+        raise ProblemError(f"{problem.source}: limit {limit!r} (--limit): expected one of {', '.join(SIZABLE)}")
     if not (isinstance(ct, int | float) and math.isfinite(ct)):
-        raise ProblemError(f"{problem.source}: --ct {ct!r}: expected a finite thrust coefficient")
+        raise ProblemError(f"{problem.source}: ct = {ct!r} (--ct): expected a finite thrust coefficient")
     ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
     if ch is not None and ch not in free_channels(problem.motion.kinematics):
-        raise ProblemError(f"{problem.source}: --limit {limit}: expected a limit the optimiser decides: the "
+        raise ProblemError(f"{problem.source}: limit {limit!r} (--limit): expected a limit the optimiser decides: the "
                            f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     if problem.objective.maximize != "thrust":
         raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')

@@ -86,7 +86,8 @@ class Solution:
     gain : float
         The objective over the baseline's, minus 1 (NaN without a baseline).
     peak_heave_accel, peak_pitch_accel : float
-        Peak accelerations (exact: the controls are piecewise constant).
+        Peak accelerations (SI): exact for the free channels (piecewise constant or linear
+        accelerations peak at the nodes), the reference motion's for the prescribed one.
     max_alpha_deg, max_alpha_eff_deg : float
         Largest |alpha| and |alpha_eff| (the effective angle at the three-quarter chord) (deg).
     heave_amplitude : float
@@ -117,9 +118,9 @@ class Solution:
     mesh_change : float
         Relative change of the objective from half of ``intervals`` to ``intervals``
         (``[solver] mesh_estimate = "half"``, the default: an estimate of the reported objective's
-        error, which bounded it, against a solve on 4N (2N above N = 400), at 227 of the 239
-        verified points of the shipped fronts and was within 1.52x of it at the others in the
-        prescribed modes, 2.42x in free mode; no error exceeded the check's tolerance:
+        error, which bounded it, against a solve on 4N (2N above N = 400), at 211 of the 220
+        verified points of the shipped fronts in the prescribed modes and was within 1.52x of it at
+        the others, at 16 of 19 in free mode and within 2.42x at the others; no error exceeded the check's tolerance:
         ``benchmarks/mesh_bound.py``); with ``"double"``, from ``intervals`` to twice as many (which
         understated it, against N = 800, at 40 of paper-st04's 40 points); where
         ``max_intervals`` stopped the refinement, from half as many to ``intervals`` (the finest
@@ -217,7 +218,7 @@ class Solution:
 
     @property
     def has_numbers(self) -> bool:
-        """True when the cycle's figures are reported (optimal, unconverged, acceptable)."""
+        """True when the cycle's figures are reported (optimal, unconfirmed, unconverged, acceptable)."""
         return self.status in WITH_NUMBERS
 
     @property

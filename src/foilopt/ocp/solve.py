@@ -9,6 +9,7 @@ re-solves that the quality checks judge (2N mesh, penalty off). The NLP itself i
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import time
 from collections.abc import Callable
@@ -18,12 +19,13 @@ from typing import Any, NamedTuple
 import numpy as np
 import pandas as pd
 
+from foilopt.io.arguments import check_flags, check_problem_argument
 from foilopt.io.schema import Problem
 from foilopt.model.actuators import Drive, actuator_summary
 from foilopt.model.baseline import Baseline, Baselines
 from foilopt.model.channels import Channel, channel
 from foilopt.model.evaluate import efficiency, evaluate, gain_over, reference_of
-from foilopt.model.limits import LIMIT_UNITS, Limits, limit_label, resolve_limits, with_limits
+from foilopt.model.limits import LIMIT_UNITS, SI_ALIASES, Limits, limit_label, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
 from foilopt.ocp.ipopt import IpoptSolver, NLPResult, warm_iteration_limit
@@ -220,6 +222,7 @@ def smallest_limit(problem: Problem, channel_name: str) -> float:
         The smallest peak acceleration (m/s^2 for heave, rad/s^2 for pitch); NaN when no
         admissible cycle exists.
     """
+    check_problem_argument(problem, "smallest_limit")
     value, _, _ = min_peak_cycle(problem, channel(channel_name))
     return value
 
@@ -652,6 +655,13 @@ class Optimizer:
                 f["message"] = (f"{self.objective} {objective_of(tr.nlp, res.w, self.objective):.6g} is below its own "
                                 f"admissible baseline's, {baseline.value(self.objective):.6g} ({baseline.name}): a "
                                 "stationary point or local optimum of the NLP, not its optimum")  # fmt: skip
+        if status in WITH_NUMBERS:  # what was not checked is said, not left to an empty field
+            if not self.mesh_check:
+                f["notes"].append(f"no mesh check (mesh_check = False): the objective carries the N = {mesh.intervals} "
+                                  "mesh's error, not estimated")  # fmt: skip
+            if not rescore:
+                f["notes"].append(f"not re-scored by the panel method (rescore = False): the gain is the "
+                                  f"{self.problem.model.forces} model's alone, not confirmed")  # fmt: skip
         f["status"], f["checks"] = status, tuple(checks)
         sol = _finish(f, t_start)
         if rescore and sol.status in WITH_NUMBERS:
@@ -756,7 +766,8 @@ def optimize(
         Called with the name of each step as it starts (build, baseline, solve, verify).
     **limit_overrides : float or None
         Any ``[limits]`` key, e.g. ``heave_accel=3.0`` (m/s^2) or ``heave_accel_ratio=0.9``;
-        None removes a limit.
+        None removes a limit. An SI value replaces the problem's ratio of the same axis and vice
+        versa (``Problem.replace``, stricter, refuses a ratio beside its SI value).
 
     Returns
     -------
@@ -767,14 +778,29 @@ def optimize(
     Raises
     ------
     ProblemError
-        Bad input (one line): a limit on a prescribed channel, both an SI limit and its ratio, ...
+        Bad input (one line): a limit on a prescribed channel, both an SI limit and its ratio in
+        this call, ...
+    TypeError
+        ``problem`` is not a :class:`Problem`, a flag is not True or False, or a keyword is neither
+        an option nor a ``[limits]`` key.
 
     Examples
     --------
     >>> sol = foilopt.optimize(foilopt.Problem(), heave_accel_ratio=0.9)  # doctest: +SKIP
     >>> sol.status, round(sol.ct, 3), round(sol.gain, 3)  # doctest: +SKIP
-    ('optimal', 1.102, 0.175)
+    ('unconfirmed', 1.103, 0.176)
+
+    The paper case's optimum gains 17.6% over its baseline in the quasi-steady model, but the
+    panel method does not confirm it (``sol.message``; MODEL.md section 7).
     """
+    check_problem_argument(problem, "optimize")
+    check_flags("optimize", ("rescore",), mesh_check=mesh_check, rescore=rescore)
+    limit_keys = [f.name for f in dataclasses.fields(problem.limits)]
+    for key in limit_overrides:
+        if key not in limit_keys and key not in SI_ALIASES:
+            near = difflib.get_close_matches(key, ["mesh_check", "rescore", "on_step", *limit_keys], n=1)
+            raise TypeError(f"optimize: unexpected keyword {key!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
+                            + f": expected mesh_check, rescore, on_step or a [limits] key ({', '.join(limit_keys)})")  # fmt: skip
     t_start = time.perf_counter()
     if on_step:
         on_step("build")

@@ -7,6 +7,7 @@ import math
 
 import pandas as pd
 
+from foilopt.io.arguments import check_flags, check_problem_argument, check_same_case
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, gain_over, reference_of
 from foilopt.model.limits import resolve_limits
@@ -43,6 +44,12 @@ def crosscheck(problem: Problem, solution: Solution | None = None, show_progress
         ``model, ct, cp, efficiency``, ``gain`` (the optimum's CT over the baseline's by the same
         model, minus 1; on the optimum's rows) and ``periodic_change`` (panel rows).
     """
+    check_problem_argument(problem, "crosscheck")
+    check_flags("crosscheck", show_progress=show_progress)
+    if solution is not None:
+        if not isinstance(solution, Solution):
+            raise TypeError(f"crosscheck: solution = {solution!r:.60}: expected a foilopt.Solution or None")
+        check_same_case(problem, solution.problem, "crosscheck")
     from foilopt.progress import bar
 
     mode = problem.motion.kinematics

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
+from foilopt.io.arguments import check_problem_argument
 from foilopt.io.experiments import EXPERIMENT_CONDITIONS, load_experiments
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, motion_of
@@ -101,6 +102,7 @@ def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileS
         The tables behind the paper's Figs. 5, 9, 10 and Table 1 (CT, CP, efficiency per
         profile and St; peaks in m/s^2 and rad/s^2).
     """
+    check_problem_argument(problem, "profile_study")
     cfg = problem.profiles
     st_grid = np.linspace(cfg.strouhal_min, cfg.strouhal_max, cfg.strouhal_points)
     betas = np.linspace(1.0 / cfg.beta_points, 1.0, cfg.beta_points)

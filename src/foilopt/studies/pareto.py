@@ -9,6 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
+from foilopt.io.arguments import check_flags, check_problem_argument, checked_count, checked_limits
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
 from foilopt.model.channels import CHANNELS, free_channels
@@ -71,14 +72,15 @@ def pareto(
     panel_every: int | None = None,
     background_panel: bool | None = None,
 ) -> pd.DataFrame:
-    """The front of optimal CT against one acceleration limit, traced loose to tight and back.
+    """The front of optimal CT against one limit, traced loose to tight and back.
 
     Parameters
     ----------
     problem : Problem
         The case; its other limits stay as they are.
     limits : sequence of float, optional
-        Limit values (m/s^2 for heave, rad/s^2 for pitch). Default: ``points`` values,
+        Limit values in the swept limit's SI unit (m/s^2, rad/s^2, N, N m, W, m/s^3, rad/s^3, m
+        or rad: :func:`foilopt.studies.swept.axis_label`), finite and positive. Default: ``points`` values,
         geometrically spaced from 3x the harmonic motion's peak down to the smallest
         limit any admissible cycle can meet (found by an NLP minimising the peak), or to
         2% of the harmonic peak where that smallest limit is below it.
@@ -86,17 +88,20 @@ def pareto(
         Split the front into this many contiguous sub-chains, solved in parallel worker
         processes (each sub-chain starts cold from its baseline).
     points : int
-        Number of default limit values.
+        Number of default limit values, 2 to 10000.
     channel : str, optional
-        The swept limit (:data:`foilopt.studies.swept.SWEPT`): an acceleration limit, "heave" or
-        "pitch" (default: pitch in heave-harmonic mode, else heave), or an actuator load limit,
-        "heave_force" (N), "pitch_torque" (N m), "heave_power" or "pitch_power" (W).
+        The swept limit, one of :data:`foilopt.studies.swept.SWEPT`: an acceleration limit,
+        "heave" or "pitch" (default: pitch in heave-harmonic mode, else heave); an actuator load
+        limit, "heave_force" (N), "pitch_torque" (N m), "heave_power" or "pitch_power" (W); a jerk,
+        "heave_jerk" (m/s^3) or "pitch_jerk" (rad/s^3); or an amplitude, "heave_stroke" (max |h|,
+        m) or "pitch_amplitude" (rad).
     scheduler : str, optional
         Address of a Dask scheduler (``tcp://host:port``) to run the sub-chains on.
     cache_dir : str, optional
         Cache finished points here; a rerun skips them.
     mesh_check : bool
-        Mesh (2N) and regularization re-solves at every point (``converged`` column).
+        The mesh check (against N/2, or 2N: ``[solver] mesh_estimate``) and the re-solve without
+        the anti-chattering penalty at every point (``converged`` column; NaN without).
     show_progress : bool
         A progress line on stderr.
     panel_every : int, optional
@@ -120,6 +125,12 @@ def pareto(
         loose: a point that a tighter one beats is re-solved from that point's cycle
         (:func:`foilopt.studies.chains.run_chain`).
     """
+    check_problem_argument(problem, "pareto")
+    check_flags("pareto", ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
+                background_panel=background_panel)  # fmt: skip
+    jobs = checked_count(problem, "pareto", "jobs", jobs)
+    if panel_every is not None:
+        panel_every = checked_count(problem, "pareto", "panel_every", panel_every)
     check_problem(problem, studies=("pareto",))
     if problem.objective.maximize != "thrust":
         raise ProblemError(
@@ -128,20 +139,20 @@ def pareto(
         )
     channel = channel or default_channel(problem)
     if channel not in SWEPT:
-        raise ProblemError(f"{problem.source}: --limit {channel}: expected one of {', '.join(SWEPT)}")
+        raise ProblemError(f"{problem.source}: limit {channel!r} (--limit): expected one of {', '.join(SWEPT)}")
     axis = channel.split("_")[0]  # heave or pitch
     if (
         axis in CHANNELS
         and channel not in ("heave_force", "heave_power", "pitch_torque", "pitch_power")
         and (channel_named(axis) not in free_channels(problem.motion.kinematics))
     ):
-        raise ProblemError(f"{problem.source}: --limit {channel}: expected a limit the optimiser decides: the "
+        raise ProblemError(f"{problem.source}: limit {channel!r} (--limit): expected a limit the optimiser decides: the "
                            f"{axis} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     smallest = math.nan
     if limits is None:
-        values, smallest = front_limits(problem, channel, points)
+        values, smallest = front_limits(problem, channel, checked_count(problem, "pareto", "points", points, 2, 10_000))
     else:
-        values = sorted((float(v) for v in limits), reverse=True)
+        values = sorted(checked_limits(problem, "pareto", limits, axis_label(channel)[1]), reverse=True)
     spec = problem.to_dict()
     flags = rescore_flags(problem, len(values), panel_every)
     chains, start = [], 0

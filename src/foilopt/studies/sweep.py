@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from foilopt.io.arguments import check_flags, check_problem_argument, checked_count
 from foilopt.io.schema import SWEEP_AXES, Problem, ProblemError
 from foilopt.model.channels import CHANNELS
 from foilopt.model.preconditions import DESIGN_AXES, check_problem, sweep_grid, sweep_points
@@ -56,7 +57,8 @@ def sweep(
     cache_dir : str, optional
         Finished points are cached here; a rerun skips them.
     mesh_check : bool
-        Mesh (2N) and regularization re-solves at every point.
+        The mesh check (against N/2, or 2N: ``[solver] mesh_estimate``) and the re-solve without
+        the anti-chattering penalty at every point.
     show_progress : bool
         Progress line on stderr.
     background_panel : bool, optional
@@ -68,6 +70,10 @@ def sweep(
         Tidy: ``strouhal, heave_amplitude, alpha_max_deg`` and the ratio key, then the
         front columns (``limit, limit_ratio, ct, ..., gain, slope, converged``).
     """
+    check_problem_argument(problem, "sweep")
+    check_flags("sweep", ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
+                background_panel=background_panel)  # fmt: skip
+    jobs = checked_count(problem, "sweep", "jobs", jobs)
     check_problem(problem, studies=("sweep",))
     if problem.objective.maximize != "thrust":
         raise ProblemError(

@@ -1,0 +1,78 @@
+"""The Python API's own arguments, checked before any work (the problem's keys are
+:mod:`foilopt.io.schema`'s): a wrong type is a ``TypeError``, a wrong value a one-line
+:class:`~foilopt.io.schema.ProblemError` naming the call, the argument, the value and what was
+expected. The CLI never passes either (argparse checks its flags): these are for notebooks.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import os
+from collections.abc import Iterable
+from typing import Any
+
+from foilopt.io.schema import Problem, ProblemError, is_bool
+
+#: Sections a cycle's scores depend on: a solution of a problem that differs in them is another case's.
+CASE_SECTIONS = ("flow", "foil", "motion", "model")
+
+
+def check_problem_argument(problem: Any, call: str) -> None:
+    """``problem`` is a :class:`~foilopt.io.schema.Problem` (a path or a dict is not: say how to make one)."""
+    if isinstance(problem, Problem):
+        return
+    if isinstance(problem, str | os.PathLike):
+        hint = ": foilopt.Problem.from_toml(path) reads a problem file"
+    elif isinstance(problem, dict):
+        hint = ": foilopt.Problem.from_dict(d) takes a dict"
+    else:
+        hint = ""
+    raise TypeError(f"{call}: problem = {problem!r:.60}: expected a foilopt.Problem{hint}")
+
+
+def check_flags(call: str, optional: tuple[str, ...] = (), **flags: Any) -> None:
+    """Each flag is True or False (NumPy's too), or None where ``optional`` names it: ``"no"`` is
+    not False (it is truthy: taken as a flag it would switch the step on)."""
+    for name, value in flags.items():
+        if value is None and name in optional:
+            continue
+        if not is_bool(value):
+            either = "True, False or None" if name in optional else "True or False"
+            raise TypeError(f"{call}: {name} = {value!r}: expected {either}")
+
+
+def checked_count(problem: Problem, call: str, name: str, value: Any, lo: int = 1, hi: int | None = None) -> int:
+    """An integer in [lo, hi] (NumPy's too), as int."""
+    if is_bool(value) or not isinstance(value, numbers.Integral) or value < lo or (hi is not None and value > hi):
+        span = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
+        raise ProblemError(f"{problem.source}: {call}: {name} = {value!r}: expected an integer {span}")
+    return int(value)
+
+
+def checked_limits(problem: Problem, call: str, values: Any, unit: str) -> list[float]:
+    """A non-empty sequence of finite positive numbers (the limits of a front, in ``unit``), as floats."""
+    expected = f"expected a list of finite numbers > 0 ({unit}), at most 10000"
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise ProblemError(f"{problem.source}: {call}: limits = {values!r:.60}: {expected}")
+    out = list(values)
+    if not 0 < len(out) <= 10_000:
+        raise ProblemError(f"{problem.source}: {call}: limits has {len(out)} values: {expected}")
+    for v in out:
+        if is_bool(v) or not isinstance(v, numbers.Real) or not math.isfinite(v) or v <= 0:
+            raise ProblemError(f"{problem.source}: {call}: limits hold {v!r}: {expected}")
+    return [float(v) for v in out]
+
+
+def check_same_case(problem: Problem, solved: Problem, call: str) -> None:
+    """``solved`` (a solution's problem) is the case ``problem`` describes: the same flow, foil,
+    motion and force model (its limits may differ: a solution solved at other limits is scored
+    as it is)."""
+    here, there = problem.to_dict(), solved.to_dict()
+    for section in CASE_SECTIONS:
+        for key, value in here[section].items():
+            if there[section].get(key) != value:
+                raise ProblemError(
+                    f"{problem.source}: {call}: the solution is of another case ([{section}] {key} = "
+                    f"{there[section].get(key)!r} there, {value!r} here): expected an optimum of this problem"
+                )

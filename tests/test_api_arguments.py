@@ -1,0 +1,95 @@
+"""The Python API's own arguments (a notebook's mistakes): checked before any work, a wrong type a
+TypeError, a wrong value one ProblemError line; NumPy's scalars taken as Python's. Found by a user
+trying the API cold."""
+
+import numpy as np
+import pytest
+
+import foilopt
+from foilopt.io.schema import ProblemError
+
+FAST = {"solver": {"intervals": 30}, "panel": {"rescore": False}, "limits": {"heave_accel_ratio": 0.9}}
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return foilopt.Problem.from_dict(FAST)
+
+
+@pytest.mark.parametrize(
+    ("call", "needle"),
+    [
+        (lambda p: foilopt.optimize("problems/paper-st04.toml"), "foilopt.Problem.from_toml(path)"),
+        (lambda p: foilopt.optimize({"motion": {}}), "foilopt.Problem.from_dict(d)"),
+        (lambda p: foilopt.pareto(42), "expected a foilopt.Problem"),
+        (lambda p: foilopt.evaluate("x.toml", "harmonic"), "expected a foilopt.Problem"),
+        (lambda p: foilopt.optimize(p, mesh_check="no"), "mesh_check = 'no': expected True or False"),
+        (lambda p: foilopt.optimize(p, rescore=1), "rescore = 1: expected True, False or None"),
+        (lambda p: foilopt.optimize(p, mesh_chek=False), "did you mean 'mesh_check'?"),
+        (lambda p: foilopt.optimize(p, intervals=60), "unexpected keyword 'intervals'"),
+        (lambda p: foilopt.pareto(p, show_progress="yes"), "show_progress = 'yes'"),
+        (lambda p: foilopt.sweep(p, mesh_check=None), "mesh_check = None: expected True or False"),
+    ],
+)
+def test_a_wrong_type_is_a_type_error_naming_the_call(problem, call, needle):
+    with pytest.raises(TypeError) as err:
+        call(problem)
+    assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "needle"),
+    [
+        ({"limits": [3.0, 0.0]}, "limits hold 0.0: expected a list of finite numbers > 0 (m/s^2)"),
+        ({"limits": [3.0, -1.0]}, "limits hold -1.0"),
+        ({"limits": [3.0, float("nan")]}, "limits hold nan"),
+        ({"limits": 3.0}, "limits = 3.0: expected a list"),
+        ({"limits": ["3.0"]}, "limits hold '3.0'"),
+        ({"limits": []}, "limits has 0 values"),
+        ({"points": 1}, "points = 1: expected an integer in [2, 10000]"),
+        ({"points": 0}, "points = 0"),
+        ({"jobs": 0}, "jobs = 0: expected an integer >= 1"),
+        ({"jobs": -1}, "jobs = -1"),
+        ({"jobs": 1.5}, "jobs = 1.5"),
+        ({"limits": [3.0], "panel_every": 0}, "panel_every = 0"),
+        ({"limits": [3.0], "panel_every": -5}, "panel_every = -5"),
+        ({"channel": "heeve"}, "limit 'heeve' (--limit): expected one of heave, pitch"),
+    ],
+)
+def test_a_front_refuses_bad_arguments_before_any_work(problem, kwargs, needle):
+    with pytest.raises(ProblemError) as err:
+        foilopt.pareto(problem, mesh_check=False, **kwargs)
+    assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)
+
+
+def test_a_sweep_refuses_jobs_0(problem):
+    with pytest.raises(ProblemError, match="jobs = 0"):
+        foilopt.sweep(problem, jobs=0)
+
+
+def test_numpy_scalars_are_taken_as_python_ones(problem):
+    """A notebook's loop over np.arange gives numpy.int64: an integer all the same (and
+    numpy.float64 is no integer)."""
+    p = problem.replace(intervals=np.int64(32), rescore=np.bool_(False))
+    assert p.solver.intervals == 32 and type(p.solver.intervals) is int and p.panel.rescore is False
+    with pytest.raises(ProblemError, match="expected an integer"):
+        problem.replace(intervals=np.float64(32.0))
+    front = foilopt.pareto(p, limits=np.array([3.0, 2.5]), jobs=np.int64(1), mesh_check=np.bool_(False))
+    assert list(front.limit) == [3.0, 2.5] and (front.status == "optimal").all()
+
+
+def test_a_crosscheck_refuses_another_cases_solution(problem):
+    sol = foilopt.optimize(problem, mesh_check=False)
+    with pytest.raises(ProblemError) as err:
+        foilopt.crosscheck(problem.replace(strouhal=0.3), sol)
+    assert "the solution is of another case ([motion] strouhal = 0.4 there, 0.3 here)" in str(err.value)
+    with pytest.raises(TypeError, match="expected a foilopt.Solution"):
+        foilopt.crosscheck(problem, "solution")
+
+
+def test_what_was_not_checked_is_said_in_the_notes(problem):
+    """An optimal status without the mesh check or the panel re-score says which was skipped."""
+    sol = foilopt.optimize(problem, mesh_check=False, rescore=False)
+    assert sol.status == "optimal"
+    assert any("no mesh check (mesh_check = False)" in n and "N = 30" in n for n in sol.notes), sol.notes
+    assert any("not re-scored by the panel method (rescore = False)" in n for n in sol.notes), sol.notes
