@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -151,3 +152,43 @@ def test_a_motion_with_theta_in_degrees_is_bad_input(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "max |theta| = " in err[0] and "degrees typed as radians?" in err[0], err
     assert not (tmp_path / "m" / "evaluate.csv").exists()
+
+
+ROOT = Path(__file__).parents[1]
+
+
+def _cycle(n: int = 50):
+    """paper-st04's period T = 0.9375 s sampled n times, a harmonic heave (m) and pitch (rad)."""
+    period = 0.9375
+    t = np.linspace(0.0, period, n, endpoint=False)
+    return t, 0.075 * np.sin(2 * np.pi * t / period), 0.3 * np.cos(2 * np.pi * t / period)
+
+
+def test_a_measured_motion_that_may_not_be_meant_is_noted_not_refused():
+    """A drifting log, half a cycle, a heave in chords: each scores (it can be a real motion) with a
+    note saying what looks wrong; a clean cycle has none."""
+    from foilopt.model.motion import suspicious_motion
+
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    t, h, theta = _cycle()
+    assert suspicious_motion(p, t, h, theta) == []
+    drift = suspicious_motion(p, t, h + 0.1 * t, theta)
+    assert len(drift) == 1 and drift[0].startswith("h at the last sample differs from the first by 0.08")
+    half = suspicious_motion(p, t[:25], h[:25], theta[:25])
+    assert len(half) == 1 and "52% of the period" in half[0], half
+    chords = suspicious_motion(p, t, h / 0.1, theta)
+    assert chords == ["max |h| = 7.49 chords (c = 0.1 m): h in metres?"]  # 0.75 m sampled
+    m = foilopt.evaluate_motion(p, t, h + 0.1 * t, theta, "quasi-steady")
+    assert drift[0] in m.notes and np.isfinite(m.ct)
+
+
+def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys):
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n')
+    t, h, theta = _cycle()
+    pd.DataFrame({"t": t, "h": h + 0.1 * t, "theta": theta}).to_csv(tmp_path / "drift.csv", index=False)
+    args = ["evaluate", str(f), "--motion", str(tmp_path / "drift.csv"), "--out", str(tmp_path), "--quiet"]
+    assert main([*args, "--model", "quasi-steady"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "drift.csv: warning: h at the last sample differs" in err[0], err
+    assert json.loads((tmp_path / "m" / "evaluate.json").read_text())["warnings"] == [err[0].split("warning: ")[1]]

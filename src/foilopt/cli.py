@@ -332,7 +332,7 @@ def cmd_evaluate(
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.model.evaluate import evaluate
-    from foilopt.model.motion import evaluate_motion, motion_trajectory
+    from foilopt.model.motion import evaluate_motion, motion_trajectory, suspicious_motion
     from foilopt.model.scoring import score_trajectory
 
     if motion is not None:
@@ -343,7 +343,11 @@ def cmd_evaluate(
             raise ProblemError(f"{motion}: {exc}") from None
         label = str(motion)
         metrics = evaluate_motion(problem, t, h, theta, "quasi-steady")
+        warnings = suspicious_motion(problem, t, h, theta)
+        for line in warnings:  # scored all the same: each can be a real motion
+            _say(f"{motion}: warning: {line}")
     else:
+        warnings = []
         try:
             metrics = evaluate(problem, profile or "harmonic", beta)
         except ValueError as exc:
@@ -374,7 +378,7 @@ def cmd_evaluate(
     files = ResultFiles(folder, STUDY_FILES["evaluate"])
     files.csv("evaluate.csv", table)
     files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
-    files.json("evaluate.json", provenance(problem, motion=label, rows=rows))
+    files.json("evaluate.json", provenance(problem, motion=label, warnings=warnings, rows=rows))
     files.commit()
     if not quiet:
         print(table[["motion", "model", "ct", "cp", "efficiency"]].to_string(index=False,

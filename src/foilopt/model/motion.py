@@ -110,8 +110,39 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
         trajectory with the chosen model's loads.
     """
     check_problem_argument(problem, "evaluate_motion")
+    traj = motion_trajectory(problem, t, h, theta)
     notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples"]
-    return evaluate_trajectory(problem, motion_trajectory(problem, t, h, theta), model, notes)
+    return evaluate_trajectory(problem, traj, model, notes + suspicious_motion(problem, t, h, theta))
+
+
+#: A gap between samples (the wrap from the last to the first included) this many times their median
+#: spacing, or a step between the last and the first sample this many times the largest other step, is noted.
+GAP_FACTOR, WRAP_FACTOR = 5.0, 3.0
+#: A heave amplitude above this many chords is noted (h given in chords, not metres?).
+LARGE_HEAVE_CHORDS = 5.0
+
+
+def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
+    """Notes on a measured motion that scores, but perhaps not as meant: samples that leave a part
+    of the period out, a log that does not close on itself (a drift, a part of a cycle), and a heave
+    too large for metres. Notes, not errors: each can be a real motion."""
+    t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
+    period = reference_of(problem).period
+    steps = np.append(np.diff(t), t[0] + period - t[-1])  # the last one wraps round to the next cycle
+    notes = []
+    if steps.max() > GAP_FACTOR * np.median(steps):
+        notes.append(f"the samples leave a gap of {steps.max():.4g} s ({steps.max() / period:.0%} of the period "
+                     f"T = {period:.4g} s, {steps.max() / np.median(steps):.0f} times their median spacing): the "
+                     "spline bridges it")  # fmt: skip
+    for name, values, unit in (("h", h, "m"), ("theta", theta, "rad")):
+        wrap, inner = abs(values[0] - values[-1]), float(np.max(np.abs(np.diff(values))))
+        if inner > 0 and wrap > WRAP_FACTOR * inner * max(1.0, steps[-1] / np.median(steps[:-1])):
+            notes.append(f"{name} at the last sample differs from the first by {wrap:.4g} {unit}, {wrap / inner:.0f} "
+                         f"times the largest step between samples: not one periodic cycle (a drift, or part of a "
+                         "cycle)? The periodic spline joins the ends")  # fmt: skip
+    if (amp := float(np.max(np.abs(h))) / problem.foil.chord) > LARGE_HEAVE_CHORDS:
+        notes.append(f"max |h| = {amp:.3g} chords (c = {problem.foil.chord:g} m): h in metres?")
+    return notes
 
 
 def evaluate_trajectory(
