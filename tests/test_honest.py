@@ -371,3 +371,15 @@ def test_the_cycle_plot_draws_the_limited_accelerations_and_marks_unbounded_ones
     pitch_ax = next(ax for ax in fig.axes if "pitch accel" in ax.get_ylabel())
     marked = [t.get_text() for t in pitch_ax.texts]
     assert marked.count("inf") == len(square.unbounded["thetaddot"]) == 2
+
+
+def test_an_unconfirmed_message_over_a_baseline_in_drag_gives_no_nan_percent():
+    """At St = 0.001 both cycles drag by either model: no relative gain exists on either side, and
+    the message compares the values (it said 'against +nan% under the quasi-steady model')."""
+    p = foilopt.Problem.from_dict({"motion": {"strouhal": 0.001}, "limits": {"heave_accel_ratio": 0.9},
+                                   "solver": {"intervals": 40}})  # fmt: skip
+    s = foilopt.optimize(p, mesh_check=False)
+    assert s.baseline_ct < 0 and math.isnan(s.gain)
+    assert s.status == "unconfirmed" and "nan" not in s.message and "nan" not in s.notes[-1], (s.message, s.notes)
+    assert s.message.endswith(f"where the quasi-steady model gives CT {s.ct:.5g} against the baseline's "
+                              f"{s.baseline_ct:.5g}")  # fmt: skip

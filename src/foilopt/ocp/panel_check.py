@@ -91,14 +91,20 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
             new.update(gain_panel=gain, confirmed=confirmed)
     status, message, notes = sol.status, sol.message, sol.notes
     if confirmed is False:
-        scores = f"{'CT' if sol.objective == 'ct' else 'efficiency'} {mine:.5g} against the baseline's {theirs:.5g}"
+        what = "CT" if sol.objective == "ct" else "efficiency"
+        scores = f"{what} {mine:.5g} against the baseline's {theirs:.5g}"
+        # the model's side as a relative gain only over a positive baseline too (no '+nan%')
+        own_value, base_value = ((sol.ct, sol.baseline_ct) if sol.objective == "ct"
+                                 else (sol.efficiency, sol.baseline_efficiency))  # fmt: skip
+        model = f"{what} {own_value:.5g} against the baseline's {base_value:.5g}"
         if status == "optimal":
             status = "unconfirmed"
             found = f"{_percent(gain)} over the baseline" if math.isfinite(gain) else scores
-            message = (f"the panel method does not confirm the gain: {found} there, against "
-                       f"{sol.gain:+.1%} under the {sol.forces} model")  # fmt: skip
-        found = (f"gain {gain:+.2%} against the model's {sol.gain:+.2%}" if math.isfinite(gain)
-                 else f"{scores} (the model's gain {sol.gain:+.2%})")  # fmt: skip
+            model_side = (f"against {sol.gain:+.1%} under the {sol.forces} model" if math.isfinite(sol.gain)
+                          else f"where the {sol.forces} model gives {model}")  # fmt: skip
+            message = f"the panel method does not confirm the gain: {found} there, {model_side}"
+        model_gain = f"the model's gain {sol.gain:+.2%}" if math.isfinite(sol.gain) else f"the model's {model}"
+        found = f"gain {gain:+.2%} against {model_gain}" if math.isfinite(gain) else f"{scores} ({model_gain})"
         notes = (*notes, f"panel method: {found}")
     return dataclasses.replace(
         sol, **new, status=status, message=message, notes=notes, total_time=sol.total_time + seconds,
