@@ -192,3 +192,20 @@ def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "drift.csv: warning: h at the last sample differs" in err[0], err
     assert json.loads((tmp_path / "m" / "evaluate.json").read_text())["warnings"] == [err[0].split("warning: ")[1]]
+
+
+def test_a_setpoint_table_too_long_to_write_is_refused_before_any_work(tmp_path, capsys):
+    """1 GHz (Hz typed for something else) ran 80 s, then a MemoryError; now one line, at once."""
+    from foilopt.ocp.setpoints import MAX_ROWS, samples_per_cycle
+
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")  # T = 0.9375 s
+    assert samples_per_cycle(p, 1000.0, 1) == 938 and samples_per_cycle(p, 1.0, 1) == 8  # at least 8
+    assert samples_per_cycle(p, MAX_ROWS / 0.9375 / 2, 2) * 2 <= MAX_ROWS
+    with pytest.raises(ValueError, match=r"rate = 1e\+09 Hz over 1 cycle\(s\) of 0.9375 s is 937500000 samples"):
+        samples_per_cycle(p, 1e9, 1)
+    f = tmp_path / "ex.toml"
+    f.write_text('name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n')
+    code = main(["export", str(f), "--out", str(tmp_path), "--rate", "9e6", "--cycles", "10000"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "expected at most 10000000" in err[0], err
+    assert not (tmp_path / "ex").exists() or not any((tmp_path / "ex").glob("setpoints*"))

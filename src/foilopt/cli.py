@@ -399,8 +399,13 @@ def cmd_export(
 ) -> int:
     """Solve, then write the optimum's setpoints for a motion controller (and its Fourier series)."""
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.ocp.setpoints import samples_per_cycle
     from foilopt.ocp.solve import optimize
 
+    try:  # before the solve: a table too long to write is bad input, not a late traceback
+        samples_per_cycle(problem, rate, cycles)
+    except ValueError as exc:
+        raise ProblemError(f"{problem.source}: export: {exc}") from None
     sol = optimize(problem)
     interrupt.check()
     if not sol.has_numbers:

@@ -14,11 +14,13 @@ limits, so that a user who drives a rig by a few harmonics knows what truncation
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
+from foilopt.io.schema import Problem
 from foilopt.model.actuators import TRAJECTORY_UNITS, load_peaks_of
 from foilopt.model.evaluate import cycle_means, reference_of
 from foilopt.model.fourier import FourierSeries, truncated_motion
@@ -28,6 +30,9 @@ from foilopt.ocp.nlp import CycleNLP
 #: The columns of a setpoint table.
 SETPOINT_COLUMNS = ("t", "h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "heave_force", "pitch_torque")
 SETPOINT_UNITS = {k: TRAJECTORY_UNITS[k] for k in SETPOINT_COLUMNS}
+#: The most samples a setpoint table holds (cycles times samples per cycle): 10 million, ten
+#: cycles at 1 MHz for a one-second period.
+MAX_ROWS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -81,6 +86,22 @@ def one_cycle(sol, samples: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     return tau * nlp.ref.period, st
 
 
+def samples_per_cycle(problem: Problem, rate: float, cycles: int) -> int:
+    """Samples per cycle of a setpoint table at ``rate`` (Hz) over ``cycles`` cycles: the rate times
+    the period, rounded, at least 8; a ``ValueError`` (the expectation) for a rate or cycles that
+    are not positive, or more than :data:`MAX_ROWS` samples in all (checked before any work)."""
+    if not (isinstance(rate, numbers.Real) and math.isfinite(rate) and rate > 0):
+        raise ValueError(f"rate = {rate!r}: expected a positive number (Hz)")
+    if not (isinstance(cycles, numbers.Integral) and cycles >= 1):
+        raise ValueError(f"cycles = {cycles!r}: expected an integer >= 1")
+    period = reference_of(problem).period
+    n = max(int(round(rate * period)), 8)
+    if n * cycles > MAX_ROWS:  # a rate in Hz typed as kHz, say: refused now, not after minutes of sampling
+        raise ValueError(f"rate = {rate:g} Hz over {cycles} cycle(s) of {period:.6g} s is {n * cycles} samples: "
+                         f"expected at most {MAX_ROWS}")  # fmt: skip
+    return n
+
+
 def setpoints(sol, rate: float = 1000.0, cycles: int = 1) -> Setpoints:
     """Setpoints of the solution's motion from t = 0 at ``rate`` (Hz) over ``cycles`` cycles.
 
@@ -89,9 +110,11 @@ def setpoints(sol, rate: float = 1000.0, cycles: int = 1) -> Setpoints:
     sol : Solution
         A solution with numbers (any status but infeasible and failed).
     rate : float
-        Sampling rate (Hz), rounded so that one cycle holds a whole number of samples (at least 8).
+        Sampling rate (Hz), rounded so that one cycle holds a whole number of samples (at least 8:
+        a lower rate is raised to 8 samples per cycle, and ``Setpoints.rate`` says so).
     cycles : int
-        Cycles (>= 1); the table repeats the first cycle exactly.
+        Cycles (>= 1); the table repeats the first cycle exactly. At most :data:`MAX_ROWS`
+        samples in all.
 
     Returns
     -------
@@ -99,12 +122,8 @@ def setpoints(sol, rate: float = 1000.0, cycles: int = 1) -> Setpoints:
         Positions, rates and accelerations of both channels, and the actuator force and torque
         (whole span, by the problem's force model, ``[foil] mass`` and ``inertia`` included).
     """
-    if not (math.isfinite(rate) and rate > 0):
-        raise ValueError(f"rate = {rate!r}: expected a positive number (Hz)")
-    if not (isinstance(cycles, int) and cycles >= 1):
-        raise ValueError(f"cycles = {cycles!r}: expected an integer >= 1")
+    n = samples_per_cycle(sol.problem, rate, cycles)
     period = reference_of(sol.problem).period
-    n = max(int(round(rate * period)), 8)
     t, st = one_cycle(sol, n)
     _, _, _, loads = cycle_means(sol.problem, t, st)  # any uniform grid over one cycle
     table = loads[list(SETPOINT_COLUMNS)]
