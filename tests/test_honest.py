@@ -75,6 +75,26 @@ def test_an_efficiency_floor_above_the_best_says_so():
     assert 0.5 < best < 0.999
 
 
+def test_a_ct_floor_above_the_best_says_so():
+    """The efficiency objective's CT floor above the thrust optimum: the message gives that optimum
+    (a second method: the thrust problem itself, solved here)."""
+    p = foilopt.Problem.from_dict({"limits": {"heave_accel_ratio": 0.9}, **FAST})
+    thrust = foilopt.optimize(p, mesh_check=False)
+    s = foilopt.optimize(p.replace(maximize="efficiency", min_ct=100.0), mesh_check=False)
+    assert s.status == "infeasible" and s.message.startswith("min_ct = 100 is above the largest CT"), s.message
+    assert float(s.message.rsplit(", ", 1)[1]) == pytest.approx(thrust.ct, rel=1e-3)
+
+
+def test_a_band_narrower_than_the_mesh_resolves_says_so():
+    """alpha_max = 0.01 deg: no cycle meets the band at N = 30, whatever the peaks (the
+    minimum-peak NLPs fail too); at N = 400 one does."""
+    p = foilopt.Problem.from_dict({"motion": {"alpha_max_deg": 0.01}, "limits": {"heave_accel_ratio": 0.9}, **FAST})
+    s = foilopt.optimize(p, mesh_check=False)
+    assert s.status == "infeasible" and s.message.startswith("no admissible cycle on N = 30 intervals, whatever")
+    assert "every minimum-peak NLP is infeasible too" in s.message and "narrower than this mesh" in s.message
+    assert foilopt.optimize(p.replace(intervals=400), mesh_check=False).has_numbers
+
+
 @pytest.mark.parametrize("command", ["pareto", "sweep"])
 def test_fronts_and_sweeps_refuse_the_efficiency_objective(tmp_path, command):
     f = write(tmp_path, '[objective]\nmaximize = "efficiency"\nmin_ct = 0.5\n[sweep]\nheave_accel_ratio = [1.0]\n')
@@ -323,7 +343,7 @@ def test_an_optimum_below_its_own_baseline_is_not_optimal(monkeypatch):
     """Without the re-solve, the check alone: the stationary point is reported, not as optimal."""
     from foilopt.ocp.solve import Optimizer
 
-    monkeypatch.setattr(Optimizer, "_not_below_baseline", lambda self, f, limits, baseline, mesh: mesh)
+    monkeypatch.setattr(Optimizer, "_not_below_baseline", lambda self, f, limits, baseline, mesh: (mesh, False))
     s = foilopt.optimize(foilopt.Problem.from_dict(STILL_START), mesh_check=False)
     assert s.ct < 0 < s.baseline_ct  # no heave: the friction drag alone
     assert s.status == "unconverged" and not s.success

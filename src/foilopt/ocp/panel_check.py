@@ -103,8 +103,12 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
             model_side = (f"against {sol.gain:+.1%} under the {sol.forces} model" if math.isfinite(sol.gain)
                           else f"where the {sol.forces} model gives {model}")  # fmt: skip
             message = f"the panel method does not confirm the gain: {found} there, {model_side}"
-        model_gain = f"the model's gain {sol.gain:+.2%}" if math.isfinite(sol.gain) else f"the model's {model}"
-        found = f"gain {gain:+.2%} against {model_gain}" if math.isfinite(gain) else f"{scores} ({model_gain})"
+        if math.isfinite(gain):
+            found = f"gain {gain:+.2%} against the model's " + (
+                f"{sol.gain:+.2%}" if math.isfinite(sol.gain) else model
+            )
+        else:
+            found = f"{scores} (the model's " + (f"gain {sol.gain:+.2%})" if math.isfinite(sol.gain) else f"{model})")
         notes = (*notes, f"panel method: {found}")
     return dataclasses.replace(
         sol, **new, status=status, message=message, notes=notes, total_time=sol.total_time + seconds,

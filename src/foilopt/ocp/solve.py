@@ -418,16 +418,19 @@ class Optimizer:
         return Check("baseline", shortfall, tol, bool(shortfall <= tol), "-",
                      f"relative shortfall of the objective below the baseline's ({baseline.name})")  # fmt: skip
 
-    def _not_below_baseline(self, f: dict, limits: Limits, baseline: Baseline, mesh: MeshSolve) -> MeshSolve:
+    def _not_below_baseline(
+        self, f: dict, limits: Limits, baseline: Baseline, mesh: MeshSolve
+    ) -> tuple[MeshSolve, bool]:
         """The main solve, or where it ends below its own admissible baseline by more than the mesh
-        tolerance, the solve started from the baseline's motion instead, where that ends higher.
+        tolerance, the solve started from the baseline's motion instead, where that ends higher;
+        and whether that re-solve ran.
 
         A start can sit at a stationary point that is not an optimum: where the reference pitch is
         zero, the minimum-peak cycle is no motion at all, and CT is even in the heave there."""
         tr = self.main
         value = objective_of(tr.nlp, mesh.result.w, self.objective)
         if self._baseline_check(value, baseline).passed is not False:
-            return mesh
+            return mesh, False
         w0 = _trajectory_start(tr.nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
         res, backoff = _solve_with_backoff(tr, limits, w0, self.floor)
         again = objective_of(tr.nlp, res.w, self.objective) if res.success else math.nan
@@ -438,11 +441,11 @@ class Optimizer:
         if not again > value:
             mesh.result.solve_time += res.solve_time
             mesh.result.iterations += res.iterations
-            return mesh
+            return mesh, True
         res.solve_time += mesh.result.solve_time
         res.iterations += mesh.result.iterations
         f["warm_start"] = f"{baseline.name} baseline, {baseline.mode} (the first solve ended below it)"
-        return MeshSolve(tr.nlp.N, res, backoff)
+        return MeshSolve(tr.nlp.N, res, backoff), True
 
     def _tolerance(self, reference: float) -> float:
         """The largest relative change of the objective from ``reference`` that passes."""
@@ -593,8 +596,9 @@ class Optimizer:
         mesh = self._solve_main(f, limits, baseline, warm)
         if mesh is None:
             return _finish(f, t_start)
+        re_solved = False  # from the baseline, where the solve ended below it
         if mesh.result.success and baseline.exists:
-            mesh = self._not_below_baseline(f, limits, baseline, mesh)
+            mesh, re_solved = self._not_below_baseline(f, limits, baseline, mesh)
         f["meshes"][mesh.intervals] = mesh
         status = _ipopt_status(mesh.result)
         if status != "optimal":
@@ -602,7 +606,9 @@ class Optimizer:
             if status == "infeasible" and self.objective == "ct" and self.floor is not None:
                 f["message"] = self._floor_message(limits, baseline)
             elif status == "infeasible":
-                f["message"] = self._infeasible_message(f, limits) or f["message"]
+                f["message"] = (self._infeasible_message(f, limits)
+                                or (self._ct_floor_message(limits) if self.floor is not None else None)
+                                or f["message"])  # fmt: skip
 
         step("verify")
         change, against, tol, passed = math.nan, 2 * mesh.intervals, self.problem.solver.mesh_tol, False
@@ -653,8 +659,10 @@ class Optimizer:
             if not check.passed and status in ("optimal", "unconverged"):
                 status = "unconverged"
                 f["message"] = (f"{self.objective} {objective_of(tr.nlp, res.w, self.objective):.6g} is below its own "
-                                f"admissible baseline's, {baseline.value(self.objective):.6g} ({baseline.name}): a "
-                                "stationary point or local optimum of the NLP, not its optimum")  # fmt: skip
+                                f"admissible baseline's, {baseline.value(self.objective):.6g} ({baseline.name})"
+                                + (", also re-solved from it" if re_solved else "")
+                                + ": a stationary point or local optimum of the NLP, or a mesh too coarse to follow "
+                                "the baseline")  # fmt: skip
         if status in WITH_NUMBERS:  # what was not checked is said, not left to an empty field
             if not self.mesh_check:
                 f["notes"].append(f"no mesh check (mesh_check = False): the objective carries the N = {mesh.intervals} "
@@ -680,7 +688,7 @@ class Optimizer:
         names += [(goal.removeprefix("min-"), goal.removeprefix("min-")) for goal, (ch, _) in MIN_STATE_GOALS.items()
                   if ch.name in free]  # fmt: skip
         names += [(name, name) for name in LOAD_LIMITS]
-        below = []
+        below, tried, failed = [], 0, 0
         for name, what in names:
             limit = getattr(limits, name)
             if not math.isfinite(limit):
@@ -689,12 +697,32 @@ class Optimizer:
                 smallest, _, _ = self.min_peak_cycle(what, limits)
             else:
                 smallest, _, _ = min_peak_cycle(self.problem, what, limits, self.main.nlp.path_limits)
+            tried += 1
             if math.isnan(smallest):
+                failed += 1
                 continue
             f["smallest_limit"][name] = smallest
             if limit < smallest * (1 - 1e-9):
                 below.append(_below_smallest(name, limit, smallest))
+        if tried and failed == tried:  # not one limit alone: the band (or a rate) excludes every cycle
+            alpha = math.degrees(self.main.nlp.ref.alpha_max)
+            return (f"no admissible cycle on N = {self.main.nlp.N} intervals, whatever the peaks (every "
+                    f"minimum-peak NLP is infeasible too): a rate limit, or |alpha| <= {alpha:.4g} deg, a band "
+                    "narrower than this mesh may resolve (more intervals), excludes every cycle")  # fmt: skip
         return "; ".join(below) or None
+
+    def _ct_floor_message(self, limits: Limits) -> str | None:
+        """Why an efficiency problem is infeasible where each limit alone admits a cycle: its CT floor
+        ``min_ct`` is above the largest CT any admissible cycle reaches (the thrust NLP's optimum);
+        None where that CT meets the floor, or the thrust NLP does not converge."""
+        tr = Transcribed.build(self.problem, goal="thrust", path_limits=self.main.nlp.path_limits)
+        start = _trajectory_start(tr.nlp, evaluate(self.problem, "harmonic").trajectory)
+        res, _ = _solve_with_backoff(tr, limits, start, None)
+        floor = self.problem.objective.min_ct
+        if not res.success or floor is None or (best := objective_of(tr.nlp, res.w, "ct")) >= floor:
+            return None
+        return (f"min_ct = {floor:g} is above the largest CT any admissible cycle reaches under the limits, "
+                f"{best:.4g}")  # fmt: skip
 
     def _floor_message(self, limits: Limits, baseline: Baseline) -> str:
         """Why a thrust problem with an efficiency floor is infeasible: the best efficiency any
