@@ -93,3 +93,18 @@ def test_what_was_not_checked_is_said_in_the_notes(problem):
     assert sol.status == "optimal"
     assert any("no mesh check (mesh_check = False)" in n and "N = 30" in n for n in sol.notes), sol.notes
     assert any("not re-scored by the panel method (rescore = False)" in n for n in sol.notes), sol.notes
+
+
+def test_a_front_says_what_its_limit_is_and_its_plot_reads_it(problem):
+    """A front's table names its limit, unit and reference peak (the limit ratio's denominator), and
+    the plot takes them from it; a plot labelled with another quantity is refused."""
+    from foilopt import plots
+    from foilopt.studies.pareto import family_curve
+
+    front = foilopt.pareto(problem, limits=[3.0, 2.5], mesh_check=False)
+    assert front.attrs["limit"] == "heave" and front.attrs["limit_unit"] == "m/s^2"
+    assert front.limit / front.attrs["reference_peak"] == pytest.approx(front.limit_ratio, rel=1e-12)
+    curve, named = family_curve(problem, "heave", betas=8)
+    assert plots.pareto_front(front, curve, named, problem).axes  # channel and peak from the front
+    with pytest.raises(ValueError, match="channel = 'heave_force': the front was traced against 'heave'"):
+        plots.pareto_front(front, curve, named, problem, "heave_force", 1.0)

@@ -280,10 +280,10 @@ def _by_status(ax, x, y, status, color, label_prefix: str) -> None:
                 mfc=color if filled else "none", mec=color, label=f"{label_prefix}: {st} ({int(sel.sum())})")  # fmt: skip
 
 
-def pareto_front(front, curve, named, problem, channel: str, reference_peak: float):
-    """The front of CT against the acceleration limit, over the beta family and the named
-    profiles (square as its asymptote); below it, the gain over the beta baseline. Optimal
-    points are filled; every other status is hollow and counted in the legend.
+def pareto_front(front, curve, named, problem, channel: str | None = None, reference_peak: float | None = None):
+    """The front of CT against its limit, over the beta family and the named profiles (square as
+    its asymptote); below it, the gain over the beta baseline. Optimal points are filled; every
+    other status is hollow and counted in the legend.
 
     Parameters
     ----------
@@ -293,12 +293,24 @@ def pareto_front(front, curve, named, problem, channel: str, reference_peak: flo
         :func:`foilopt.studies.pareto.family_curve`'s tables.
     problem : Problem
         The case (for the title).
-    channel : {"heave", "pitch"}
-        The swept limit.
-    reference_peak : float
-        The harmonic motion's peak acceleration (for the relative axis).
+    channel : str, optional
+        The swept limit (:data:`foilopt.studies.swept.SWEPT`); default the front's own
+        (``front.attrs["limit"]``, which :func:`foilopt.pareto` sets). A different one is refused:
+        the axes would be labelled with another quantity.
+    reference_peak : float, optional
+        The harmonic motion's peak of that quantity (for the relative axis; SI); default the
+        front's ``attrs["reference_peak"]``.
     """
     from foilopt.studies.swept import axis_label
+
+    traced = front.attrs.get("limit")
+    if channel is None or reference_peak is None:
+        if traced is None:
+            raise ValueError("the front carries no attrs['limit']: give channel and reference_peak")
+        channel = channel or traced
+        reference_peak = front.attrs["reference_peak"] if reference_peak is None else reference_peak
+    if traced is not None and channel != traced:
+        raise ValueError(f"channel = {channel!r}: the front was traced against {traced!r}")
 
     what, si_unit = axis_label(channel)
     unit = si_unit.replace("^2", "$^2$")
@@ -415,7 +427,14 @@ def _gain_map(fig, ax, sub, x, y, column: str, label: str) -> None:
 def sweep_map(table, axes, problem):
     """Gain over the baseline over two sweep axes (other axes at their first value), by the NLP's
     model and, where re-scored, by the panel method: every grid point drawn, coloured by its gain,
-    its marker by its status (hollow when not optimal, a cross where no cycle exists)."""
+    its marker by its status (hollow when not optimal, a cross where no cycle exists). ``axes``
+    None: ``[sweep] map_axes``, else the first two that vary (:func:`foilopt.studies.sweep.map_axes`)."""
+    if axes is None:
+        from foilopt.studies.sweep import map_axes
+
+        axes = map_axes(problem, table)
+        if axes is None:
+            raise ValueError("the sweep varies fewer than two of its axes: no map to draw")
     x, y = axes
     sub = table.copy()
     fixed = []

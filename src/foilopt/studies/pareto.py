@@ -115,7 +115,9 @@ def pareto(
     Returns
     -------
     pandas.DataFrame
-        One row per limit, loose to tight: ``limit, limit_ratio, ct, cp, efficiency,
+        One row per limit, loose to tight (``attrs``: ``limit``, the swept limit's name,
+        ``limit_unit``, and ``reference_peak``, the harmonic motion's peak of it, SI):
+        ``limit, limit_ratio, ct, cp, efficiency,
         status, iterations, solve_time, baseline_beta, baseline_ct, gain, slope`` (dCT/dlimit
         from the multiplier), ``converged``, ``mesh_change``, ``solver`` (which made the point),
         ``attempts``, ``restarted_from`` (the tighter limit a point was re-solved from going
@@ -167,6 +169,8 @@ def pareto(
                            problem.solver.mesh_atol)  # fmt: skip
     df = pd.DataFrame(rows, columns=list(FRONT_COLUMNS))
     df["smallest_limit"] = smallest
+    # what the limit column is (pandas keeps attrs through copies; files carry them in pareto.json)
+    df.attrs.update(limit=channel, limit_unit=axis_label(channel)[1], reference_peak=reference_peak(problem, channel))
     return df
 
 
