@@ -103,7 +103,9 @@ def test_a_front_says_what_its_limit_is_and_its_plot_reads_it(problem):
 
     front = foilopt.pareto(problem, limits=[3.0, 2.5], mesh_check=False)
     assert front.attrs["limit"] == "heave" and front.attrs["limit_unit"] == "m/s^2"
-    assert front.limit / front.attrs["reference_peak"] == pytest.approx(front.limit_ratio, rel=1e-12)
+    assert (front.limit / front.attrs["reference_peak"]).to_numpy() == pytest.approx(
+        front.limit_ratio.to_numpy(), rel=1e-12
+    )
     curve, named = family_curve(problem, "heave", betas=8)
     assert plots.pareto_front(front, curve, named, problem).axes  # channel and peak from the front
     with pytest.raises(ValueError, match="channel = 'heave_force': the front was traced against 'heave'"):
