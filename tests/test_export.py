@@ -176,8 +176,9 @@ def test_a_measured_motion_that_may_not_be_meant_is_noted_not_refused():
     assert len(drift) == 1 and drift[0].startswith("h at the last sample differs from the first by 0.08")
     half = suspicious_motion(p, t[:25], h[:25], theta[:25])
     assert len(half) == 1 and "52% of the period" in half[0], half
-    chords = suspicious_motion(p, t, h / 0.1, theta)
-    assert chords == ["max |h| = 7.49 chords (c = 0.1 m): h in metres?"]  # 0.75 m sampled
+    chords = suspicious_motion(p, t, h / 0.1, theta)  # h/c where h was meant: 10 times h0 = 0.075 m
+    assert chords == ["max |h| = 0.7485 m, 9.98 times the problem's heave amplitude h0 = 0.075 m: h given in "
+                      "chords, not metres?"]  # fmt: skip
     m = foilopt.evaluate_motion(p, t, h + 0.1 * t, theta, "quasi-steady")
     assert drift[0] in m.notes and np.isfinite(m.ct)
 
@@ -194,9 +195,13 @@ def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys)
     assert json.loads((tmp_path / "m" / "evaluate.json").read_text())["warnings"] == [err[0].split("warning: ")[1]]
 
 
-def test_a_setpoint_table_too_long_to_write_is_refused_before_any_work(tmp_path, capsys):
+def test_a_setpoint_table_too_long_to_write_is_refused_before_any_work(tmp_path, capsys, monkeypatch):
     """1 GHz (Hz typed for something else) ran 80 s, then a MemoryError; now one line, at once."""
+    import foilopt.ocp.solve
     from foilopt.ocp.setpoints import MAX_ROWS, samples_per_cycle
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("export solved before refusing the rate")
 
     p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")  # T = 0.9375 s
     assert samples_per_cycle(p, 1000.0, 1) == 938 and samples_per_cycle(p, 1.0, 1) == 8  # at least 8
@@ -205,6 +210,7 @@ def test_a_setpoint_table_too_long_to_write_is_refused_before_any_work(tmp_path,
         samples_per_cycle(p, 1e9, 1)
     f = tmp_path / "ex.toml"
     f.write_text('name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n')
+    monkeypatch.setattr(foilopt.ocp.solve, "optimize", no_solve)
     code = main(["export", str(f), "--out", str(tmp_path), "--rate", "9e6", "--cycles", "10000"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "expected at most 10000000" in err[0], err

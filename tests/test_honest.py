@@ -77,7 +77,7 @@ def test_an_efficiency_floor_above_the_best_says_so():
 
 def test_a_ct_floor_above_the_best_says_so():
     """The efficiency objective's CT floor above the thrust optimum: the message gives that optimum
-    (a second method: the thrust problem itself, solved here)."""
+    (the same thrust NLP, solved here by optimize with its own starts and retries)."""
     p = foilopt.Problem.from_dict({"limits": {"heave_accel_ratio": 0.9}, **FAST})
     thrust = foilopt.optimize(p, mesh_check=False)
     s = foilopt.optimize(p.replace(maximize="efficiency", min_ct=100.0), mesh_check=False)
@@ -86,12 +86,12 @@ def test_a_ct_floor_above_the_best_says_so():
 
 
 def test_a_band_narrower_than_the_mesh_resolves_says_so():
-    """alpha_max = 0.01 deg: no cycle meets the band at N = 30, whatever the peaks (the
-    minimum-peak NLPs fail too); at N = 400 one does."""
+    """alpha_max = 0.01 deg: no cycle meets the band at N = 30 (the minimum-peak NLPs fail too, and
+    the message names the band they all keep); at N = 400 one does."""
     p = foilopt.Problem.from_dict({"motion": {"alpha_max_deg": 0.01}, "limits": {"heave_accel_ratio": 0.9}, **FAST})
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "infeasible" and s.message.startswith("no admissible cycle on N = 30 intervals, whatever")
-    assert "every minimum-peak NLP is infeasible too" in s.message and "narrower than this mesh" in s.message
+    assert s.status == "infeasible" and s.message.startswith("no admissible cycle, and no minimum-peak NLP finds one")
+    assert "one they all keep (|alpha| <= 0.01 deg), exclude every cycle on N = 30 intervals" in s.message
     assert foilopt.optimize(p.replace(intervals=400), mesh_check=False).has_numbers
 
 

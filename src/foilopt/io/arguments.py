@@ -14,8 +14,9 @@ from typing import Any
 
 from foilopt.io.schema import Problem, ProblemError, is_bool
 
-#: Sections a cycle's scores depend on: a solution of a problem that differs in them is another case's.
-CASE_SECTIONS = ("flow", "foil", "motion", "model")
+#: Sections that make the case: a solution of a problem that differs in them is another case's (the
+#: force model may differ: a cycle is scored by every model whatever it was solved with).
+CASE_SECTIONS = ("flow", "foil", "motion")
 
 
 def check_problem_argument(problem: Any, call: str) -> None:
@@ -65,9 +66,8 @@ def checked_limits(problem: Problem, call: str, values: Any, unit: str) -> list[
 
 
 def check_same_case(problem: Problem, solved: Problem, call: str) -> None:
-    """``solved`` (a solution's problem) is the case ``problem`` describes: the same flow, foil,
-    motion and force model (its limits may differ: a solution solved at other limits is scored
-    as it is)."""
+    """``solved`` (a solution's problem) is the case ``problem`` describes: the same flow, foil and
+    motion (its limits and force model may differ: a solution is scored as it is)."""
     here, there = problem.to_dict(), solved.to_dict()
     for section in CASE_SECTIONS:
         for key, value in here[section].items():

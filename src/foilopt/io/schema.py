@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
+import numpy as np
+
 
 class ProblemError(ValueError):
     """A problem file or dict that does not follow the schema (one-line message)."""
@@ -117,7 +119,7 @@ def _check_value(f: dataclasses.Field, value: Any) -> Any:
 
 def is_bool(value: Any) -> bool:
     """True and False, NumPy's too (``numpy.bool_`` is no ``bool``)."""
-    return isinstance(value, bool) or type(value).__name__ == "bool" and type(value).__module__ == "numpy"
+    return isinstance(value, bool | np.bool_)
 
 
 def _check_scalar(kind: str, m, value: Any, f: dataclasses.Field) -> Any:

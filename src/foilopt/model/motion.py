@@ -118,14 +118,16 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
 #: A gap between samples (the wrap from the last to the first included) this many times their median
 #: spacing, or a step between the last and the first sample this many times the largest other step, is noted.
 GAP_FACTOR, WRAP_FACTOR = 5.0, 3.0
-#: A heave amplitude above this many chords is noted (h given in chords, not metres?).
-LARGE_HEAVE_CHORDS = 5.0
+#: A heave amplitude above this many times the problem's own (h0 = heave_amplitude x chord) is noted:
+#: h given in chords where metres are expected?
+LARGE_HEAVE = 3.0
 
 
 def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
     """Notes on a measured motion that scores, but perhaps not as meant: samples that leave a part
     of the period out, a log that does not close on itself (a drift, a part of a cycle), and a heave
-    too large for metres. Notes, not errors: each can be a real motion."""
+    of more than :data:`LARGE_HEAVE` times the problem's own (given in chords?). Notes, not errors:
+    each can be a real motion."""
     t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
     period = reference_of(problem).period
     steps = np.append(np.diff(t), t[0] + period - t[-1])  # the last one wraps round to the next cycle
@@ -140,8 +142,10 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
             notes.append(f"{name} at the last sample differs from the first by {wrap:.4g} {unit}, {wrap / inner:.0f} "
                          f"times the largest step between samples: not one periodic cycle (a drift, or part of a "
                          "cycle)? The periodic spline joins the ends")  # fmt: skip
-    if (amp := float(np.max(np.abs(h))) / problem.foil.chord) > LARGE_HEAVE_CHORDS:
-        notes.append(f"max |h| = {amp:.3g} chords (c = {problem.foil.chord:g} m): h in metres?")
+    h0 = problem.motion.heave_amplitude * problem.foil.chord
+    if (peak := float(np.max(np.abs(h)))) > LARGE_HEAVE * h0:
+        notes.append(f"max |h| = {peak:.4g} m, {peak / h0:.3g} times the problem's heave amplitude h0 = {h0:.4g} m: "
+                     "h given in chords, not metres?")  # fmt: skip
     return notes
 
 

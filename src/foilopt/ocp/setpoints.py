@@ -122,7 +122,7 @@ def setpoints(sol, rate: float = 1000.0, cycles: int = 1) -> Setpoints:
         Positions, rates and accelerations of both channels, and the actuator force and torque
         (whole span, by the problem's force model, ``[foil] mass`` and ``inertia`` included).
     """
-    n = samples_per_cycle(sol.problem, rate, cycles)
+    n, cycles = samples_per_cycle(sol.problem, rate, cycles), int(cycles)
     period = reference_of(sol.problem).period
     t, st = one_cycle(sol, n)
     _, _, _, loads = cycle_means(sol.problem, t, st)  # any uniform grid over one cycle

@@ -12,13 +12,14 @@ is "unreachable", with the largest CT that is reachable.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from foilopt.io.arguments import check_problem_argument
-from foilopt.io.schema import Problem, ProblemError
+from foilopt.io.schema import Problem, ProblemError, is_bool
 from foilopt.model.baseline import reference_peak
 from foilopt.model.channels import CHANNELS, free_channels
 from foilopt.model.evaluate import evaluate, reference_of
@@ -115,7 +116,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     check_problem_argument(problem, "smallest_limit_for")
     if limit not in SIZABLE:
         raise ProblemError(f"{problem.source}: limit {limit!r} (--limit): expected one of {', '.join(SIZABLE)}")
-    if not (isinstance(ct, int | float) and math.isfinite(ct)):
+    if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):
         raise ProblemError(f"{problem.source}: ct = {ct!r} (--ct): expected a finite thrust coefficient")
     ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
     if ch is not None and ch not in free_channels(problem.motion.kinematics):

@@ -59,8 +59,10 @@ class Solution:
         than its baseline: the force model's optimum, not better physics (the numbers are
         reported, with both gains). ``unconverged``: the mesh change stayed above the
         tolerance, or the anti-chattering penalty moves the objective by more (or its effect
-        could not be measured: ``regularization_change`` NaN), or, in a front or sweep, a
-        verified tighter point beats it (the table's ``beaten_by``). ``acceptable``: Ipopt
+        could not be measured: ``regularization_change`` NaN), or the objective ends below its
+        own admissible baseline's by more than the mesh tolerance, also after a re-solve from the
+        baseline (the ``baseline`` check), or, in a front or sweep, a verified tighter point beats
+        it (the table's ``beaten_by``). ``acceptable``: Ipopt
         stopped at its acceptable level only. ``infeasible``: no admissible cycle meets the
         limits. ``failed``: anything else (see ``message``).
     message : str

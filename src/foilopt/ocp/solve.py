@@ -435,9 +435,9 @@ class Optimizer:
         res, backoff = _solve_with_backoff(tr, limits, w0, self.floor)
         again = objective_of(tr.nlp, res.w, self.objective) if res.success else math.nan
         target = baseline.value(self.objective)
-        f["notes"].append(f"the solve ended at {self.objective} {value:.6g}, below its baseline's {target:.6g}; "
-                          f"re-solved from the baseline: {again:.6g}" if res.success else
-                          f"re-solved from the baseline: {res.return_status}")  # fmt: skip
+        ended = f"the solve ended at {self.objective} {value:.6g}, below its baseline's {target:.6g}"
+        f["notes"].append(f"{ended}; re-solved from the baseline: "
+                          + (f"{again:.6g}" if res.success else res.return_status))  # fmt: skip
         if not again > value:
             mesh.result.solve_time += res.solve_time
             mesh.result.iterations += res.iterations
@@ -572,7 +572,9 @@ class Optimizer:
         """Solve for ``limits`` (default: the problem's), warm-starting from ``warm`` if given.
 
         A failed warm start falls back to a cold start from the baseline (or the minimum-peak
-        cycle), and the notes say so. ``on_step`` is called with the name of each step as it
+        cycle), and the notes say so. A solve that ends below its own admissible baseline (by more
+        than the mesh tolerance) is solved again from the baseline's motion, and the ``baseline``
+        check makes a reported optimum still below it ``unconverged``. ``on_step`` is called with the name of each step as it
         starts (baseline, solve, verify, panel). ``rescore`` (default ``[panel] rescore``)
         re-scores the optimum and its baseline by the panel method.
         """
@@ -654,22 +656,18 @@ class Optimizer:
                                     else f"{reg_note} and ends {reg:+.2e} from the penalised optimum: the penalty's "
                                     "effect, or another local optimum")  # fmt: skip
         if status in WITH_NUMBERS and baseline.exists:
-            check = self._baseline_check(objective_of(tr.nlp, res.w, self.objective), baseline)
+            value = objective_of(tr.nlp, res.w, self.objective)
+            check = self._baseline_check(value, baseline)
             checks.append(check)
-            if not check.passed and status in ("optimal", "unconverged"):
+            if check.passed is False and status in ("optimal", "unconverged"):
+                reason = (f"{self.objective} {value:.6g} is below its own admissible baseline's, "
+                          f"{baseline.value(self.objective):.6g} ({baseline.name})"
+                          + (", also re-solved from it" if re_solved else "")
+                          + ": a stationary point or local optimum of the NLP, or a mesh too coarse to follow the "
+                          "baseline")  # fmt: skip
+                # an earlier reason (the mesh, the penalty) stays first
+                f["message"] = reason if status == "optimal" else f"{f['message']}; and {reason}"
                 status = "unconverged"
-                f["message"] = (f"{self.objective} {objective_of(tr.nlp, res.w, self.objective):.6g} is below its own "
-                                f"admissible baseline's, {baseline.value(self.objective):.6g} ({baseline.name})"
-                                + (", also re-solved from it" if re_solved else "")
-                                + ": a stationary point or local optimum of the NLP, or a mesh too coarse to follow "
-                                "the baseline")  # fmt: skip
-        if status in WITH_NUMBERS:  # what was not checked is said, not left to an empty field
-            if not self.mesh_check:
-                f["notes"].append(f"no mesh check (mesh_check = False): the objective carries the N = {mesh.intervals} "
-                                  "mesh's error, not estimated")  # fmt: skip
-            if not rescore:
-                f["notes"].append(f"not re-scored by the panel method (rescore = False): the gain is the "
-                                  f"{self.problem.model.forces} model's alone, not confirmed")  # fmt: skip
         f["status"], f["checks"] = status, tuple(checks)
         sol = _finish(f, t_start)
         if rescore and sol.status in WITH_NUMBERS:
@@ -680,35 +678,38 @@ class Optimizer:
     def _infeasible_message(self, f: dict, limits: Limits) -> str | None:
         """Which finite limit is below the smallest peak any admissible cycle needs under the
         others (:func:`min_peak_cycle`: the free channels' accelerations, jerks and amplitudes, and
-        the actuators' loads), each smallest peak noted in ``f["smallest_limit"]``; None where
-        every one alone admits a cycle (the limits exclude every cycle only together) or no
-        minimum-peak NLP converged."""
+        the actuators' loads), each smallest peak noted in ``f["smallest_limit"]``; where every
+        minimum-peak NLP fails too, that (at least two limits, or one they all keep, exclude every
+        cycle); None where every one alone admits a cycle (the limits exclude every cycle only
+        together)."""
         free = {ch.name for ch in self.main.nlp.channels}
         names = [(ch.accel_limit, ch) for ch in self.main.nlp.channels]
         names += [(goal.removeprefix("min-"), goal.removeprefix("min-")) for goal, (ch, _) in MIN_STATE_GOALS.items()
                   if ch.name in free]  # fmt: skip
         names += [(name, name) for name in LOAD_LIMITS]
-        below, tried, failed = [], 0, 0
+        below, failed, tried = [], [], 0
         for name, what in names:
             limit = getattr(limits, name)
             if not math.isfinite(limit):
                 continue
             if isinstance(what, Channel):
-                smallest, _, _ = self.min_peak_cycle(what, limits)
+                smallest, res, _ = self.min_peak_cycle(what, limits)
             else:
-                smallest, _, _ = min_peak_cycle(self.problem, what, limits, self.main.nlp.path_limits)
+                smallest, res, _ = min_peak_cycle(self.problem, what, limits, self.main.nlp.path_limits)
             tried += 1
             if math.isnan(smallest):
-                failed += 1
+                failed.append(res.return_status)
                 continue
             f["smallest_limit"][name] = smallest
             if limit < smallest * (1 - 1e-9):
                 below.append(_below_smallest(name, limit, smallest))
-        if tried and failed == tried:  # not one limit alone: the band (or a rate) excludes every cycle
-            alpha = math.degrees(self.main.nlp.ref.alpha_max)
-            return (f"no admissible cycle on N = {self.main.nlp.N} intervals, whatever the peaks (every "
-                    f"minimum-peak NLP is infeasible too): a rate limit, or |alpha| <= {alpha:.4g} deg, a band "
-                    "narrower than this mesh may resolve (more intervals), excludes every cycle")  # fmt: skip
+        if tried and len(failed) == tried:  # each keeps every limit but its own peak
+            kept = [f"|alpha| <= {math.degrees(self.main.nlp.ref.alpha_max):.4g} deg"]
+            kept += [limit_label(k, getattr(limits, k)) for k in ("alpha_eff", "heave_rate", "pitch_rate")
+                     if math.isfinite(getattr(limits, k))]  # fmt: skip
+            return (f"no admissible cycle, and no minimum-peak NLP finds one ({', '.join(sorted(set(failed)))}): "
+                    f"at least two of the limits, or one they all keep ({', '.join(kept)}), exclude every cycle on "
+                    f"N = {self.main.nlp.N} intervals (a very narrow |alpha| band needs more intervals)")  # fmt: skip
         return "; ".join(below) or None
 
     def _ct_floor_message(self, limits: Limits) -> str | None:
@@ -828,13 +829,22 @@ def optimize(
         if key not in limit_keys and key not in SI_ALIASES:
             near = difflib.get_close_matches(key, ["mesh_check", "rescore", "on_step", *limit_keys], n=1)
             raise TypeError(f"optimize: unexpected keyword {key!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
-                            + f": expected mesh_check, rescore, on_step or a [limits] key ({', '.join(limit_keys)})")  # fmt: skip
+                            + f": expected mesh_check, rescore, on_step or a [limits] key "
+                            f"({', '.join([*limit_keys, *SI_ALIASES])})")  # fmt: skip
     t_start = time.perf_counter()
     if on_step:
         on_step("build")
-    opt = Optimizer(with_limits(problem, **limit_overrides), mesh_check=mesh_check)
+    opt = Optimizer(with_limits(problem, **limit_overrides), mesh_check=bool(mesh_check))
+    rescore = opt.problem.panel.rescore if rescore is None else bool(rescore)
     sol = opt.solve(on_step=on_step, rescore=rescore)
-    return dataclasses.replace(sol, total_time=time.perf_counter() - t_start)
+    skipped = []  # what was not checked is said, not left to an empty field (fronts have their columns)
+    if sol.has_numbers and not mesh_check:
+        skipped.append(f"no mesh check (mesh_check = False): the objective carries the N = {sol.intervals} mesh's "
+                       "error, not estimated")  # fmt: skip
+    if sol.has_numbers and not rescore:
+        skipped.append(f"not re-scored by the panel method (rescore = False): the gain is the "
+                       f"{opt.problem.model.forces} model's alone, not confirmed")  # fmt: skip
+    return dataclasses.replace(sol, notes=(*sol.notes, *skipped), total_time=time.perf_counter() - t_start)
 
 
 def _fill_metrics(f: dict, nlp: CycleNLP, res: NLPResult, dense: DenseGridCheck, objective: str) -> None:

@@ -130,6 +130,8 @@ def pareto(
     check_problem_argument(problem, "pareto")
     check_flags("pareto", ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
                 background_panel=background_panel)  # fmt: skip
+    mesh_check, show_progress = bool(mesh_check), bool(show_progress)  # NumPy's too: the cache key reads them
+    background_panel = None if background_panel is None else bool(background_panel)
     jobs = checked_count(problem, "pareto", "jobs", jobs)
     if panel_every is not None:
         panel_every = checked_count(problem, "pareto", "panel_every", panel_every)
@@ -169,7 +171,7 @@ def pareto(
                            problem.solver.mesh_atol)  # fmt: skip
     df = pd.DataFrame(rows, columns=list(FRONT_COLUMNS))
     df["smallest_limit"] = smallest
-    # what the limit column is (pandas keeps attrs through copies; files carry them in pareto.json)
+    # what the limit column is (pandas keeps attrs through copies; pareto.json names the limit and unit)
     df.attrs.update(limit=channel, limit_unit=axis_label(channel)[1], reference_peak=reference_peak(problem, channel))
     return df
 

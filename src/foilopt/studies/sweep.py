@@ -73,6 +73,8 @@ def sweep(
     check_problem_argument(problem, "sweep")
     check_flags("sweep", ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
                 background_panel=background_panel)  # fmt: skip
+    mesh_check, show_progress = bool(mesh_check), bool(show_progress)  # NumPy's too: the cache key reads them
+    background_panel = None if background_panel is None else bool(background_panel)
     jobs = checked_count(problem, "sweep", "jobs", jobs)
     check_problem(problem, studies=("sweep",))
     if problem.objective.maximize != "thrust":
