@@ -43,6 +43,18 @@ def check_flags(call: str, optional: tuple[str, ...] = (), **flags: Any) -> None
             raise TypeError(f"{call}: {name} = {value!r}: expected {either}")
 
 
+def checked_study(
+    problem: Any, call: str, jobs: Any, mesh_check: Any, show_progress: Any, background_panel: Any
+) -> tuple[int, bool, bool, bool | None]:
+    """The arguments a front and a sweep share, checked and as Python's types (NumPy's flags too:
+    a cache key reads them): ``jobs, mesh_check, show_progress, background_panel``."""
+    check_problem_argument(problem, call)
+    check_flags(call, ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
+                background_panel=background_panel)  # fmt: skip
+    return (checked_count(problem, call, "jobs", jobs), bool(mesh_check), bool(show_progress),
+            None if background_panel is None else bool(background_panel))  # fmt: skip
+
+
 def checked_count(problem: Problem, call: str, name: str, value: Any, lo: int = 1, hi: int | None = None) -> int:
     """An integer in [lo, hi] (NumPy's too), as int."""
     if is_bool(value) or not isinstance(value, numbers.Integral) or value < lo or (hi is not None and value > hi):

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from foilopt.io.arguments import check_flags, check_problem_argument, checked_count, checked_limits
+from foilopt.io.arguments import checked_count, checked_limits, checked_study
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
 from foilopt.model.channels import CHANNELS, free_channels
@@ -127,12 +127,9 @@ def pareto(
         loose: a point that a tighter one beats is re-solved from that point's cycle
         (:func:`foilopt.studies.chains.run_chain`).
     """
-    check_problem_argument(problem, "pareto")
-    check_flags("pareto", ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
-                background_panel=background_panel)  # fmt: skip
-    mesh_check, show_progress = bool(mesh_check), bool(show_progress)  # NumPy's too: the cache key reads them
-    background_panel = None if background_panel is None else bool(background_panel)
-    jobs = checked_count(problem, "pareto", "jobs", jobs)
+    jobs, mesh_check, show_progress, background_panel = checked_study(
+        problem, "pareto", jobs, mesh_check, show_progress, background_panel
+    )
     if panel_every is not None:
         panel_every = checked_count(problem, "pareto", "panel_every", panel_every)
     check_problem(problem, studies=("pareto",))

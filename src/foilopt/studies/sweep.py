@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from foilopt.io.arguments import check_flags, check_problem_argument, checked_count
+from foilopt.io.arguments import checked_study
 from foilopt.io.schema import SWEEP_AXES, Problem, ProblemError
 from foilopt.model.channels import CHANNELS
 from foilopt.model.preconditions import DESIGN_AXES, check_problem, sweep_grid, sweep_points
@@ -70,12 +70,9 @@ def sweep(
         Tidy: ``strouhal, heave_amplitude, alpha_max_deg`` and the ratio key, then the
         front columns (``limit, limit_ratio, ct, ..., gain, slope, converged``).
     """
-    check_problem_argument(problem, "sweep")
-    check_flags("sweep", ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
-                background_panel=background_panel)  # fmt: skip
-    mesh_check, show_progress = bool(mesh_check), bool(show_progress)  # NumPy's too: the cache key reads them
-    background_panel = None if background_panel is None else bool(background_panel)
-    jobs = checked_count(problem, "sweep", "jobs", jobs)
+    jobs, mesh_check, show_progress, background_panel = checked_study(
+        problem, "sweep", jobs, mesh_check, show_progress, background_panel
+    )
     check_problem(problem, studies=("sweep",))
     if problem.objective.maximize != "thrust":
         raise ProblemError(
