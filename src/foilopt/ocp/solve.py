@@ -574,9 +574,9 @@ class Optimizer:
         A failed warm start falls back to a cold start from the baseline (or the minimum-peak
         cycle), and the notes say so. A solve that ends below its own admissible baseline (by more
         than the mesh tolerance) is solved again from the baseline's motion, and the ``baseline``
-        check makes a reported optimum still below it ``unconverged``. ``on_step`` is called with the name of each step as it
-        starts (baseline, solve, verify, panel). ``rescore`` (default ``[panel] rescore``)
-        re-scores the optimum and its baseline by the panel method.
+        check makes a reported optimum still below it ``unconverged``. ``on_step`` is called with
+        the name of each step as it starts (baseline, solve, verify, panel). ``rescore`` (default
+        ``[panel] rescore``) re-scores the optimum and its baseline by the panel method.
         """
         rescore = self.problem.panel.rescore if rescore is None else rescore
         t_start = time.perf_counter()
