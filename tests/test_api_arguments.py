@@ -110,3 +110,27 @@ def test_a_front_says_what_its_limit_is_and_its_plot_reads_it(problem):
     assert plots.pareto_front(front, curve, named, problem).axes  # channel and peak from the front
     with pytest.raises(ValueError, match="channel = 'heave_force': the front was traced against 'heave'"):
         plots.pareto_front(front, curve, named, problem, "heave_force", 1.0)
+
+
+def test_a_sweep_map_picks_its_axes_as_the_cli_does():
+    """axes=None: [sweep] map_axes, else the first two that vary (here from the committed sweep);
+    a table that varies one axis has no map."""
+    from pathlib import Path
+
+    import pandas as pd
+
+    from foilopt import plots
+    from foilopt.studies.sweep import map_axes
+
+    root = Path(__file__).parents[1]
+    spec = foilopt.Problem.from_toml(root / "problems" / "sweep-st-limit.toml").to_dict()
+    table = pd.read_csv(root / "results" / "sweep-st-limit" / "sweep.csv")
+    for axes in (["heave_accel_ratio", "strouhal"], None):  # the file's, then the first two that vary
+        problem = foilopt.Problem.from_dict({**spec, "sweep": {**spec["sweep"], "map_axes": axes}})
+        x, y = map_axes(problem, table)
+        assert [x, y] == (axes or ["strouhal", "heave_accel_ratio"])
+        fig = plots.sweep_map(table, None, problem)
+        assert (fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()) == (x, y)
+    one = table[table[y] == table[y].iloc[0]]
+    with pytest.raises(ValueError, match="fewer than two"):
+        plots.sweep_map(one, None, problem)
