@@ -274,9 +274,11 @@ def test_the_summary_line_gives_the_gain_in_ct_and_the_panel_s_verdicts():
                           "ct": [1.2, 0.60, -0.2, 0.9], "baseline_ct": [1.0, 0.001, np.nan, 0.1],
                           "gain": [0.2, 599.0, np.nan, 8.0], "confirmed": [True, np.nan, np.nan, False]})  # fmt: skip
     assert front_gains(table, "m/s^2") == (
-        "largest gain over beta (optimal points) CT +0.5990 at 2 m/s^2; the panel method confirmed 1 of 3 optimal "
-        "points (2 not re-scored or without a baseline)"
+        "largest gain over beta (optimal points) CT +0.5990 at 2 m/s^2 (the model's alone: not re-scored); the panel "
+        "method confirmed 1 of 3 optimal points (2 not re-scored or without a baseline)"
     )
+    table.loc[1, "confirmed"] = True  # the same point, re-scored and confirmed: the headline says so
+    assert "CT +0.5990 at 2 m/s^2 (confirmed by the panel method)" in front_gains(table, "m/s^2")
     assert front_gains(table.iloc[2:3], "N") == "no optimal point with a baseline"
 
 

@@ -443,18 +443,28 @@ def test_confirm_reads_the_two_panel_scores():
     assert worse.status == "unconfirmed" and worse.gain_panel == pytest.approx(-0.25) and worse.confirmed is False
     assert worse.message == ("the panel method does not confirm the gain: -25.0% over the baseline there, "
                              "against +25.0% under the quasi-steady model")  # fmt: skip
-    assert (worse.ct_panel, worse.baseline_ct_panel, worse.checks[-1].passed) == (0.3, 0.4, False)
+    check = lambda s, name: next(c for c in s.checks if c.name == name)  # noqa: E731
+    assert (worse.ct_panel, worse.baseline_ct_panel, check(worse, "panel").passed) == (0.3, 0.4, False)
     better = confirm(sol, base, own)
-    assert better.status == "optimal" and better.gain_panel == pytest.approx(1 / 3) and better.checks[-1].passed
+    assert better.status == "optimal" and better.gain_panel == pytest.approx(1 / 3) and check(better, "panel").passed
     unconverged = confirm(Solution(**{**sol.__dict__, "status": "unconverged", "message": "mesh"}), own, base)
     assert (unconverged.status, unconverged.message) == ("unconverged", "mesh")
     assert unconverged.notes[-1] == "panel method: gain -25.00% against the model's +25.00%"
     alone = confirm(sol, own, None)  # no baseline: nothing to confirm
     assert alone.status == "optimal" and alone.confirmed is None and math.isnan(alone.gain_panel)
-    # Both in drag by the panel method (its friction): better or not is still a comparison, with no relative gain.
+    # Both in drag by the panel method (its friction): better or not is still a comparison, with no relative
+    # gain; where the model itself finds drag, less drag than the baseline's is confirmed...
     drag, more_drag = Score("panel", -0.29, 1.0, -0.29), Score("panel", -0.30, 1.0, -0.30)
-    less = confirm(sol, drag, more_drag)
+    in_drag = Solution(**{**sol.__dict__, "ct": -0.1, "gain": math.nan, "baseline_ct": -0.2})
+    less = confirm(in_drag, drag, more_drag)
     assert less.status == "optimal" and less.confirmed is True and math.isnan(less.gain_panel)
+    # ... but a thrust the panel method finds to be drag is not, however much more drag the baseline makes
+    thrust = confirm(Solution(**{**sol.__dict__, "baseline_ct": 0.4}), drag, more_drag)
+    assert (
+        thrust.status == "unconfirmed" and thrust.confirmed is False and check(thrust, "panel thrust").passed is False
+    )
+    assert thrust.message == ("the panel method does not confirm the gain: drag, CT -0.29 (the baseline's -0.3), where "
+                              "the model finds thrust (the quasi-steady model's gain +25.0%)")  # fmt: skip
     more = confirm(sol, more_drag, drag)
     assert more.status == "unconfirmed" and more.confirmed is False and math.isnan(more.gain_panel)
     assert more.message == ("the panel method does not confirm the gain: CT -0.3 against the baseline's -0.29 "
@@ -462,6 +472,32 @@ def test_confirm_reads_the_two_panel_scores():
     assert more.notes[-1] == "panel method: CT -0.3 against the baseline's -0.29 (the model's gain +25.00%)"
     hair = confirm(sol, Score("panel", 0.39998, 1.0, 0.39998), base)  # 5e-5 below: not "-0.0%"
     assert hair.message.startswith("the panel method does not confirm the gain: -0.005% over the baseline there")
+
+
+def test_a_close_panel_verdict_must_hold_with_finer_panels():
+    """A verdict closer than CLOSE_VERDICT is judged again with finer panels: where it turns, the
+    point is unconfirmed and the message gives both; where it holds, the point stays optimal."""
+    from foilopt.model.scoring import Score
+    from foilopt.ocp.panel_check import CLOSE_VERDICT, confirm, fine_problem, is_close
+    from foilopt.ocp.solution import Solution
+
+    problem = foilopt.Problem.from_dict(PANEL_FRONT)
+    assert fine_problem(problem).panel.panels == 2 * problem.panel.panels
+    assert fine_problem(problem).panel.steps == problem.panel.steps  # the panels move the verdict, not the steps
+    assert is_close(0.697, 0.691) and not is_close(0.70, 0.70 * (1 - 1.01 * CLOSE_VERDICT)) and is_close(-0.29, -0.30)
+    sol = Solution(status="optimal", message="", problem=problem, limits=None, ct=0.9, gain=0.24)
+    own, base = Score("panel", 0.6972, 1.0, 0.6972), Score("panel", 0.6914, 1.0, 0.6914)  # free-st04-unsteady's
+    fine_own, fine_base = Score("panel", 0.6726, 1.0, 0.6726), Score("panel", 0.6766, 1.0, 0.6766)
+    turned = confirm(sol, own, base, fine=(fine_own, fine_base))
+    assert turned.status == "unconfirmed" and turned.confirmed is False and turned.gain_panel > 0
+    assert turned.message == ("the panel method does not confirm the gain: +0.8% over the baseline at 40 panels, "
+                              "-0.6% at 80: the verdict changes with the panelling (the quasi-steady model's gain "
+                              "+24.0%)")  # fmt: skip
+    resolution = next(c for c in turned.checks if c.name == "panel resolution")
+    assert resolution.passed is False and resolution.value == pytest.approx(0.6726 / 0.6766 - 1)
+    held = confirm(sol, own, base, fine=(fine_base, fine_own))
+    assert held.status == "optimal" and held.confirmed is True
+    assert next(c for c in held.checks if c.name == "panel resolution").passed
 
 
 def test_the_background_panel_gives_the_inline_rows_and_cache(tmp_path):

@@ -252,9 +252,11 @@ def front_gains(front, unit: str) -> str:
     best = opt.loc[(opt.ct - opt.baseline_ct).idxmax()]
     optimal = front[front.status == "optimal"]
     confirmed, unchecked = int((optimal.confirmed == True).sum()), int(optimal.confirmed.isna().sum())  # noqa: E712
+    # the headline says whether a better model backs it: a point between re-scored ones is the model's alone
+    backed = "confirmed by the panel method" if best.confirmed == True else "the model's alone: not re-scored"  # noqa: E712
     return (f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f} at {best.limit:.4g} "
-            f"{unit}; the panel method confirmed {confirmed} of {len(optimal)} optimal points ({unchecked} not "
-            "re-scored or without a baseline)")  # fmt: skip
+            f"{unit} ({backed}); the panel method confirmed {confirmed} of {len(optimal)} optimal points "
+            f"({unchecked} not re-scored or without a baseline)")  # fmt: skip
 
 
 def cmd_sweep(

@@ -48,6 +48,30 @@ PANEL_NOTE = (
 )
 
 
+#: A panel verdict this close (the two cycles' panel CTs differ by less than this share of the
+#: larger) is judged again with :data:`FINE_PANELS` times the panels, and must hold there too. The
+#: body's panels, not the time steps, move the verdict: free-st04-unsteady's optimum gained +0.83% on
+#: its baseline at 120 panels (100 or 200 steps) and -0.59% at 240 (100 steps), -1.49% at 480;
+#: paper-st04-unsteady's +3.19%, +2.89% at 240, +2.78% at 480. 5% is twice the largest move.
+CLOSE_VERDICT = 0.05
+#: The finer panelling of a close verdict: this many times ``[panel] panels``.
+FINE_PANELS = 2
+
+
+def fine_problem(problem: Problem) -> Problem:
+    """``problem`` with :data:`FINE_PANELS` times its panels (the finer check of a close verdict)."""
+    return problem.replace(panels=min(FINE_PANELS * problem.panel.panels, 2000))
+
+
+def is_close(mine: float, theirs: float) -> bool:
+    """Whether two panel scores are close enough for the finer check (:data:`CLOSE_VERDICT`)."""
+    return (
+        math.isfinite(mine)
+        and math.isfinite(theirs)
+        and abs(mine - theirs) < CLOSE_VERDICT * max(abs(mine), abs(theirs))
+    )
+
+
 def score_cycle(problem: Problem, trajectory: pd.DataFrame) -> Score:
     """``trajectory`` (a cycle on the dense grid) scored by the panel method, with ``problem``'s
     flow, foil and ``[panel]`` settings."""
@@ -72,12 +96,16 @@ def _percent(x: float) -> str:
     return f"{x:+.1%}" if x == 0 or abs(x) >= 1e-3 else f"{100 * x:+.2g}%"
 
 
-def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0) -> Solution:
+def confirm(
+    sol: Solution, own: Score, base: Score | None, seconds: float = 0.0, fine: tuple[Score, Score] | None = None
+) -> Solution:
     """``sol`` with the panel method's scores of its cycle (``own``) and of its baseline's
     (``base``; None without a baseline): the panel columns, the ``panel`` check, and status
     ``unconfirmed`` where an ``optimal`` point's gain is not confirmed (a point with another
-    status keeps it; the notes say what the panel method found). ``seconds``, the time the scores
-    took, is added to ``total_time``."""
+    status keeps it; the notes say what the panel method found). ``fine``, the two scores with
+    finer panels where the verdict is close (:func:`is_close`), must agree: a verdict that changes
+    with the panelling is not a confirmation (the ``panel resolution`` check). ``seconds``, the
+    time the scores took, is added to ``total_time``."""
     new: dict = {"ct_panel": own.ct, "efficiency_panel": own.efficiency}
     gain, confirmed = math.nan, None
     if base is not None:
@@ -89,6 +117,32 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
             confirmed = bool(mine >= theirs)
             gain = gain_over(mine, theirs)
             new.update(gain_panel=gain, confirmed=confirmed)
+    checks = [Check("panel", gain, 0.0, confirmed, "-", PANEL_NOTE)]
+    turned = ""  # where a close verdict for the cycle does not hold with finer panels: what it became
+    if fine is not None and confirmed is not None:
+        f_mine, f_theirs = (
+            (fine[0].ct, fine[1].ct) if sol.objective == "ct" else (fine[0].efficiency, fine[1].efficiency)
+        )
+        f_ok = bool(f_mine >= f_theirs) if math.isfinite(f_mine) and math.isfinite(f_theirs) else None
+        f_gain = gain_over(f_mine, f_theirs)
+        coarse, finer = sol.problem.panel.panels, fine_problem(sol.problem).panel.panels
+        checks.append(Check("panel resolution", f_gain, 0.0, f_ok is confirmed, "-",
+                            f"the gain over the baseline with {finer} panels, not {coarse}: a verdict closer than "
+                            f"{CLOSE_VERDICT:.0%} must not change with the panelling"))  # fmt: skip
+        if confirmed and not f_ok:
+            confirmed = False
+            new["confirmed"] = False
+            at_fine = _percent(f_gain) if math.isfinite(f_gain) else f"CT {f_mine:.5g} against {f_theirs:.5g}"
+            turned = (f"{_percent(gain) if math.isfinite(gain) else 'better'} over the baseline at {coarse} panels, "
+                      f"{at_fine} at {finer}: the verdict changes with the panelling")  # fmt: skip
+    if sol.objective == "ct" and math.isfinite(sol.ct) and sol.ct > 0 and math.isfinite(own.ct):
+        # better than the baseline is not enough: a thrust optimum must make thrust by the panel method too
+        checks.append(Check("panel thrust", own.ct, 0.0, bool(own.ct > 0), "-",
+                            "the cycle's CT by the panel method, where the model's is positive: must be > 0"))  # fmt: skip
+        if confirmed and own.ct <= 0:
+            confirmed = False
+            new["confirmed"] = False
+            turned = f"drag, CT {own.ct:.4g} (the baseline's {theirs:.4g}), where the model finds thrust"
     status, message, notes = sol.status, sol.message, sol.notes
     if confirmed is False:
         what = "CT" if sol.objective == "ct" else "efficiency"
@@ -99,11 +153,19 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
         model = f"{what} {own_value:.5g} against the baseline's {base_value:.5g}"
         if status == "optimal":
             status = "unconfirmed"
-            found = f"{_percent(gain)} over the baseline" if math.isfinite(gain) else scores
-            model_side = (f"against {sol.gain:+.1%} under the {sol.forces} model" if math.isfinite(sol.gain)
-                          else f"where the {sol.forces} model gives {model}")  # fmt: skip
-            message = f"the panel method does not confirm the gain: {found} there, {model_side}"
-        if math.isfinite(gain):
+            if turned:  # better than the baseline at the default panelling, yet not confirmed
+                model_gain = f"gain {sol.gain:+.1%}" if math.isfinite(sol.gain) else model
+                message = (
+                    f"the panel method does not confirm the gain: {turned} (the {sol.forces} model's {model_gain})"
+                )
+            else:
+                found = f"{_percent(gain)} over the baseline" if math.isfinite(gain) else scores
+                model_side = (f"against {sol.gain:+.1%} under the {sol.forces} model" if math.isfinite(sol.gain)
+                              else f"where the {sol.forces} model gives {model}")  # fmt: skip
+                message = f"the panel method does not confirm the gain: {found} there, {model_side}"
+        if turned:
+            found = turned
+        elif math.isfinite(gain):
             found = f"gain {gain:+.2%} against the model's " + (
                 f"{sol.gain:+.2%}" if math.isfinite(sol.gain) else model
             )
@@ -112,7 +174,7 @@ def confirm(sol: Solution, own: Score, base: Score | None, seconds: float = 0.0)
         notes = (*notes, f"panel method: {found}")
     return dataclasses.replace(
         sol, **new, status=status, message=message, notes=notes, total_time=sol.total_time + seconds,
-        checks=(*sol.checks, Check("panel", gain, 0.0, confirmed, "-", PANEL_NOTE)),
+        checks=(*sol.checks, *checks),
     )  # fmt: skip
 
 
@@ -137,7 +199,13 @@ class Pending:
         mine = panel.score_of(self.own, score_cycle, sol.problem, sol.trajectory)
         theirs = None if self.base is None else panel.score_of(self.base, score_baseline, sol.problem, sol.baseline)
         seconds = mine.run_time + (theirs.run_time if theirs is not None and self.base_is_new else 0.0)
-        return confirm(sol, mine, theirs, seconds)
+        fine = None
+        if theirs is not None:
+            pick = (lambda s: s.ct) if sol.objective == "ct" else (lambda s: s.efficiency)
+            if is_close(pick(mine), pick(theirs)):  # here, not in the worker: few points are this close
+                fine = panel.fine_scores(sol)
+                seconds += fine[0].run_time
+        return confirm(sol, mine, theirs, seconds, fine)
 
 
 class BackgroundPanel:
@@ -171,6 +239,7 @@ class BackgroundPanel:
             if fork else ThreadPoolExecutor(max_workers=1)
         )  # fmt: skip
         self._baselines: dict[tuple, Future] = {}
+        self._fine: dict[tuple, Score] = {}  # the baselines' finer scores (close verdicts only)
         #: The worker died: every score since is computed in this process.
         self.broken = False
 
@@ -185,6 +254,15 @@ class BackgroundPanel:
                 self._baselines[key] = self._submit(score_baseline, sol.problem, sol.baseline)
             base = self._baselines[key]
         return Pending(sol, self, own, base, new)
+
+    def fine_scores(self, sol: Solution) -> tuple[Score, Score]:
+        """The cycle's and its baseline's scores with finer panels (:func:`fine_problem`), computed
+        in this process; the baseline's kept, as the coarse ones are."""
+        fine = fine_problem(sol.problem)
+        key = ("fine", *baseline_key(sol.problem, sol.baseline))  # type: ignore[arg-type]
+        if key not in self._fine:
+            self._fine[key] = score_baseline(fine, sol.baseline)  # type: ignore[arg-type]
+        return score_cycle(fine, sol.trajectory), self._fine[key]
 
     def score_of(self, future: Future, fn: Callable[..., Score], *args) -> Score:
         """``future``'s score, or, where the worker died before it was in, ``fn(*args)`` computed here."""
