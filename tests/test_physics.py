@@ -203,3 +203,13 @@ def test_the_correction_loop_only_accepts_what_the_panel_method_confirms():
     assert (np.diff([c.baseline_ct_panel, *accepted.ct_panel]) > 0).all()  # every accepted step improves
     assert c.ct_panel >= max(c.baseline_ct_panel, c.model_ct_panel) - 1e-12
     assert c.gain_panel == pytest.approx(c.ct_panel / c.baseline_ct_panel - 1)
+
+
+def test_the_experiments_are_compared_only_at_their_own_case():
+    """The measurements are at h0/c 0.75, alpha_max 15 deg, phase 90 deg and a pivot at c/3: a
+    problem pivoting at mid-chord is another case, not compared (a user found it compared)."""
+    import foilopt
+
+    p = foilopt.Problem.from_dict({"profiles": {"strouhal_points": 3, "beta_points": 5}})
+    assert foilopt.profile_study(p).matches_experiment
+    assert not foilopt.profile_study(p.replace(pivot=0.5)).matches_experiment

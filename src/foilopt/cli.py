@@ -103,7 +103,7 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
             _say(f"  model vs experiments (mean relative error): CT {err['CT']:+.1%}, efficiency {err['eta']:+.1%}")
         else:
             _say("  model vs experiments: not compared (the experiments are at h0/c = 0.75, alpha_max = 15 deg, "
-                 "phase 90 deg; this problem is not)")  # fmt: skip
+                 "phase 90 deg, pivot c/3; this problem is not)")  # fmt: skip
     return EXIT_OK
 
 

@@ -104,7 +104,7 @@ def fig5(study: ProfileStudy):
         ha="center",
         fontsize=8,
     )
-    warn = "" if study.matches_experiment else "  [problem differs from the experiments' h0/c, alpha_max, phase]"
+    warn = "" if study.matches_experiment else "  [problem differs from the experiments' h0/c, alpha_max, phase, pivot]"
     fig.suptitle(_subtitle(study) + warn, fontsize=9)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig

@@ -8,6 +8,9 @@ import pandas as pd
 
 #: Conditions of the experiments (from the file's header): compare only like with like.
 EXPERIMENT_CONDITIONS = {"heave_amplitude": 0.75, "alpha_max_deg": 15.0, "phase_deg": 90.0}
+#: The foil's conditions of the measurements: the pivot (from the leading edge, chords) moves the
+#: pitch-heave coupling, so a problem pivoting elsewhere is not the experiments' case either.
+EXPERIMENT_FOIL = {"pivot": 1.0 / 3.0}
 
 
 def load_experiments() -> pd.DataFrame:

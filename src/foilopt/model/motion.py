@@ -111,7 +111,9 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
     """
     check_problem_argument(problem, "evaluate_motion")
     traj = motion_trajectory(problem, t, h, theta)
-    notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples"]
+    notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples (where the "
+             "acceleration steps, as an optimum's does, its spline peak overshoots the step: an exported "
+             "table's hddot and thetaddot columns hold the exact ones)"]  # fmt: skip
     return evaluate_trajectory(problem, traj, model, notes + suspicious_motion(problem, t, h, theta))
 
 

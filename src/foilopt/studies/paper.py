@@ -14,7 +14,7 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from foilopt.io.arguments import check_problem_argument
-from foilopt.io.experiments import EXPERIMENT_CONDITIONS, load_experiments
+from foilopt.io.experiments import EXPERIMENT_CONDITIONS, EXPERIMENT_FOIL, load_experiments
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.progress import bar
@@ -43,7 +43,7 @@ class ProfileStudy:
         ``quantity, St, measured, model, rel_error, source``: harmonic motion of the
         problem against the experiments (Fig. 5).
     matches_experiment : bool
-        Whether the problem's h0/c, alpha_max and phase are the experiments'.
+        Whether the problem's h0/c, alpha_max, phase and pivot are the experiments'.
     """
 
     problem: Problem
@@ -123,6 +123,7 @@ def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileS
             {"St": st, "beta": beta_star, "ct_ratio": mod.ct / ct_sq, "ct_modified": mod.ct, "ct_square": ct_sq}
         )
     matches = all(abs(getattr(problem.motion, key) - value) < 1e-9 for key, value in EXPERIMENT_CONDITIONS.items())
+    matches = matches and all(abs(getattr(problem.foil, key) - value) < 1e-9 for key, value in EXPERIMENT_FOIL.items())
     return ProfileStudy(
         problem=problem,
         profiles=pd.DataFrame(rows),
