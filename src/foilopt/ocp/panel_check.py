@@ -107,7 +107,7 @@ def confirm(
     with the panelling is not a confirmation (the ``panel resolution`` check). ``seconds``, the
     time the scores took, is added to ``total_time``."""
     new: dict = {"ct_panel": own.ct, "efficiency_panel": own.efficiency}
-    gain, confirmed = math.nan, None
+    gain, confirmed, mine, theirs = math.nan, None, math.nan, math.nan
     if base is not None:
         new.update(baseline_ct_panel=base.ct, baseline_efficiency_panel=base.efficiency)
         mine, theirs = (own.ct, base.ct) if sol.objective == "ct" else (own.efficiency, base.efficiency)
@@ -139,10 +139,11 @@ def confirm(
         # better than the baseline is not enough: a thrust optimum must make thrust by the panel method too
         checks.append(Check("panel thrust", own.ct, 0.0, bool(own.ct > 0), "-",
                             "the cycle's CT by the panel method, where the model's is positive: must be > 0"))  # fmt: skip
-        if confirmed and own.ct <= 0:
+        if confirmed is not False and own.ct <= 0:  # with no baseline too: the thrust itself does not survive
             confirmed = False
             new["confirmed"] = False
-            turned = f"drag, CT {own.ct:.4g} (the baseline's {theirs:.4g}), where the model finds thrust"
+            against = f"the baseline's {theirs:.4g}" if math.isfinite(theirs) else "no baseline"
+            turned = f"drag, CT {own.ct:.4g} ({against}), where the model finds thrust"
     status, message, notes = sol.status, sol.message, sol.notes
     if confirmed is False:
         what = "CT" if sol.objective == "ct" else "efficiency"
