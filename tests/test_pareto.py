@@ -468,7 +468,8 @@ def test_confirm_reads_the_two_panel_scores():
     # ... nor is one without a baseline (none admissible): the thrust itself does not survive
     alone_drag = confirm(Solution(**{**sol.__dict__, "gain": math.nan}), drag, None)
     assert alone_drag.status == "unconfirmed" and alone_drag.confirmed is False
-    assert alone_drag.message.startswith("the panel method does not confirm the gain: drag, CT -0.29 (no baseline)")
+    assert alone_drag.message == ("the panel method does not confirm the gain: drag, CT -0.29 (no baseline), where the "
+                                  "model finds thrust (the quasi-steady model's CT 0.5)")  # fmt: skip
     more = confirm(sol, more_drag, drag)
     assert more.status == "unconfirmed" and more.confirmed is False and math.isnan(more.gain_panel)
     assert more.message == ("the panel method does not confirm the gain: CT -0.3 against the baseline's -0.29 "

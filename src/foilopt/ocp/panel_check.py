@@ -151,7 +151,9 @@ def confirm(
         # the model's side as a relative gain only over a positive baseline too (no '+nan%')
         own_value, base_value = ((sol.ct, sol.baseline_ct) if sol.objective == "ct"
                                  else (sol.efficiency, sol.baseline_efficiency))  # fmt: skip
-        model = f"{what} {own_value:.5g} against the baseline's {base_value:.5g}"
+        model = f"{what} {own_value:.5g}" + (
+            f" against the baseline's {base_value:.5g}" if math.isfinite(base_value) else ""
+        )
         if status == "optimal":
             status = "unconfirmed"
             if turned:  # better than the baseline at the default panelling, yet not confirmed
