@@ -72,6 +72,11 @@ def is_close(mine: float, theirs: float) -> bool:
     )
 
 
+def judged(score: Score, objective: str) -> float:
+    """What the panel verdict compares of a score: its CT (``objective = "ct"``) or efficiency."""
+    return score.ct if objective == "ct" else score.efficiency
+
+
 def score_cycle(problem: Problem, trajectory: pd.DataFrame) -> Score:
     """``trajectory`` (a cycle on the dense grid) scored by the panel method, with ``problem``'s
     flow, foil and ``[panel]`` settings."""
@@ -110,7 +115,7 @@ def confirm(
     gain, confirmed, mine, theirs = math.nan, None, math.nan, math.nan
     if base is not None:
         new.update(baseline_ct_panel=base.ct, baseline_efficiency_panel=base.efficiency)
-        mine, theirs = (own.ct, base.ct) if sol.objective == "ct" else (own.efficiency, base.efficiency)
+        mine, theirs = judged(own, sol.objective), judged(base, sol.objective)
         if math.isfinite(mine) and math.isfinite(theirs):
             # Better or not is a comparison at any sign; a relative gain only over a positive baseline
             # (the panel's friction can make both cycles' CT negative where the model's are not).
@@ -120,9 +125,7 @@ def confirm(
     checks = [Check("panel", gain, 0.0, confirmed, "-", PANEL_NOTE)]
     turned = ""  # where a close verdict for the cycle does not hold with finer panels: what it became
     if fine is not None and confirmed is not None:
-        f_mine, f_theirs = (
-            (fine[0].ct, fine[1].ct) if sol.objective == "ct" else (fine[0].efficiency, fine[1].efficiency)
-        )
+        f_mine, f_theirs = judged(fine[0], sol.objective), judged(fine[1], sol.objective)
         f_ok = bool(f_mine >= f_theirs) if math.isfinite(f_mine) and math.isfinite(f_theirs) else None
         f_gain = gain_over(f_mine, f_theirs)
         coarse, finer = sol.problem.panel.panels, fine_problem(sol.problem).panel.panels
@@ -204,8 +207,9 @@ class Pending:
         seconds = mine.run_time + (theirs.run_time if theirs is not None and self.base_is_new else 0.0)
         fine = None
         if theirs is not None:
-            pick = (lambda s: s.ct) if sol.objective == "ct" else (lambda s: s.efficiency)
-            if is_close(pick(mine), pick(theirs)):  # here, not in the worker: few points are this close
+            if is_close(
+                judged(mine, sol.objective), judged(theirs, sol.objective)
+            ):  # here, not in the worker: few points are this close
                 fine = panel.fine_scores(sol)
                 seconds += fine[0].run_time
         return confirm(sol, mine, theirs, seconds, fine)
