@@ -1,0 +1,265 @@
+"""Would a mesh whose nodes move (interval lengths as NLP variables) reach the mesh tolerance at
+N = 100 where foilopt's fixed uniform mesh needs N = 200 to 400? A prototype, for the paper-st04
+front only (quasi-steady, pitch-harmonic, the heave-acceleration limit and the alpha band); not
+foilopt's transcription and not a test.
+
+    python benchmarks/moving_mesh.py [--control linear] [--intervals 50 100 200]
+
+Why: ``results/mesh_richardson.csv`` shows both of foilopt's controls converge as 1/N^2 (constant:
+median error 1.1e-3 at N = 100; linear: 4.2e-4), the mark of a control switch inside an interval.
+With the interval lengths free, the nodes can sit on the switches. The prototype, in scaled units
+(phase phi = 2 pi tau, heave h/h0, rate hdot/(h0 omega), acceleration hddot/(h0 omega^2)):
+
+- node states h_k, r_k (periodic), one acceleration per interval (or two, the ends of a linear one),
+  interval lengths sigma_k (cycle fractions, sum 1, each in [sigma_min, sigma_max] times 1/N);
+- exact double-integrator continuity; the zero-mean heave exactly;
+- CT by Gauss-Legendre quadrature on each interval (``--quad`` points);
+- the alpha band in its linear form, U tan(theta - alpha_max) <= hdot <= U tan(theta + alpha_max),
+  at ``--checks`` equally spaced points of each interval (its start included), then measured on a
+  grid ``--fine`` times finer; where it is exceeded there, that interval's band is backed off by 1.1
+  times the excess and the point re-solved (warm), at most ``--passes`` solves a point; what excess
+  is left is reported (foilopt's own exact rows between nodes are not carried over);
+- penalties: ``--reg`` on control jumps (foilopt's default 1e-6) and ``--mesh-reg`` (1e-2) on the
+  lengths' jumps, sum (N sigma_{k+1} - N sigma_k)^2: without it the lengths are not unique where
+  the control is constant and the band inactive (1e-6 and 1e-4 took 35-70 Ipopt iterations a
+  point against 20).
+
+The front is traced loose to tight, each point warm-started from the last (primal and dual), at the
+40 limits of ``foilopt pareto``. Each point's CT is re-evaluated on the fine grid with the penalty
+removed (so the penalties cannot flatter it) and compared with foilopt's N = 1600 solve with
+constant controls at the same limit (``results/mesh_richardson.csv``: a reference, not the exact
+value). Prints one row per N
+and writes ``results/moving_mesh.csv`` (``moving_mesh_linear.csv`` with ``--control linear``; one row
+a point and N: the limit in m/s^2, Ipopt iterations and wall time (s) summed over the passes, the
+NLP's and the fine grid's CT, the reference's, the relative error, the excess left (deg), the
+shortest and longest interval times N).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+
+import foilopt
+from foilopt.io.results import write_csv
+from foilopt.model.evaluate import constants_of, reference_of
+from foilopt.model.forces import loads
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class MovingMesh:
+    """The prototype NLP of one problem and N, built once; :meth:`solve` one limit, warm."""
+
+    def __init__(self, problem: foilopt.Problem, N: int, args: argparse.Namespace) -> None:
+        ref, fc = reference_of(problem), constants_of(problem)
+        self.ref, self.fc, self.N, self.args = ref, fc, N, args
+        self.linear = args.control == "linear"
+        w, U = ref.omega, fc.speed
+        self.Hd, self.Hdd = ref.h0 * w, ref.h0 * w**2
+        nu = 2 if self.linear else 1
+        h, r = ca.SX.sym("h", N), ca.SX.sym("r", N)
+        u = ca.SX.sym("u", nu, N)
+        sig = ca.SX.sym("sig", N)  # interval lengths times N (1 on a uniform mesh)
+        tn = ca.SX.sym("t", N - 1)  # node phases tau_1 .. tau_{N-1} (tau_0 = 0): rows stay sparse
+        x = ca.veccat(h, r, u, sig, tn)
+        g, lbg, ubg = [], [], []
+        t_start = ca.vertcat(0, tn)
+        for k in range(N - 1):
+            g += [t_start[k] + sig[k] / N - tn[k]]
+            lbg += [0]
+            ubg += [0]
+        xg, wg = np.polynomial.legendre.leggauss(args.quad)
+        sq, wq = 0.5 * (xg + 1), 0.5 * wg
+        thrust, mean_h = 0, 0
+        self.backoff = ca.SX.sym("backoff", N)  # per interval (rad)
+        for k in range(N):
+            k1 = (k + 1) % N
+            D = 2 * math.pi * sig[k] / N  # phase length of the interval (rad)
+            u0, u1 = (u[0, k], u[1, k]) if self.linear else (u[0, k], u[0, k])
+
+            def state(s, k=k, D=D, u0=u0, u1=u1):
+                rr = r[k] + D * (u0 * s + (u1 - u0) * s**2 / 2)
+                hh = h[k] + D * r[k] * s + D**2 * (u0 * s**2 / 2 + (u1 - u0) * s**3 / 6)
+                return hh, rr, u0 + (u1 - u0) * s
+
+            hE, rE, _ = state(1.0)
+            g += [hE - h[k1], rE - r[k1]]
+            lbg += [0, 0]
+            ubg += [0, 0]
+            # zero-mean heave: the exact integral of the interval's polynomial
+            mean_h += sig[k] / N * (h[k] + D * r[k] / 2 + D**2 * (u0 / 6 + (u1 - u0) / 24))
+            for s, wt in zip(sq, wq, strict=True):
+                hh, rr, aa = state(s)
+                tau = t_start[k] + s * sig[k] / N
+                arg = 2 * math.pi * tau + ref.phase
+                th = ref.theta0 * ca.sin(arg)
+                thd = ref.theta0 * w * ca.cos(arg)
+                thdd = -ref.theta0 * w**2 * ca.sin(arg)
+                ld = loads(fc, th, thd, thdd, self.Hd * rr, self.Hdd * aa)
+                thrust += wt * sig[k] / N * ld.thrust
+            for s in np.arange(args.checks) / args.checks:
+                _, rr, _ = state(s)
+                tau = t_start[k] + s * sig[k] / N
+                th = ref.theta0 * ca.sin(2 * math.pi * tau + ref.phase)
+                # the band as two rows: hdot - U tan(theta - a) >= 0 and U tan(theta + a) - hdot >= 0
+                a = ref.alpha_max - self.backoff[k]
+                g += [self.Hd * rr / U - ca.tan(th - a), ca.tan(th + a) - self.Hd * rr / U]
+                lbg += [0, 0]
+                ubg += [ca.inf, ca.inf]
+        g += [mean_h]
+        lbg += [0]
+        ubg += [0]
+        g += [ca.sum1(sig) - N]
+        lbg += [0]
+        ubg += [0]
+        ct = thrust / (0.5 * fc.density * U**2 * fc.chord)
+        jumps = sum((u[0, k] - u[-1, (k - 1) % N]) ** 2 for k in range(N))
+        sig_jumps = sum((sig[(k + 1) % N] - sig[k]) ** 2 for k in range(N))
+        weights = ca.SX.sym("weights", 2)
+        f = -ct + weights[0] * jumps + weights[1] * sig_jumps
+        p = ca.vertcat(self.backoff, weights)
+        nlp = {"x": x, "p": p, "f": f, "g": ca.vertcat(*g)}
+        ipopt = {"print_level": 0, "sb": "yes", "tol": problem.solver.tol, "max_iter": 3000,
+                 "warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-8,
+                 "warm_start_mult_bound_push": 1e-8}  # fmt: skip
+        t0 = time.perf_counter()
+        self.solver = ca.nlpsol("mm", "ipopt", nlp, {"ipopt": ipopt, "print_time": False})
+        self.cold = ca.nlpsol("mm_cold", "ipopt", nlp, {"ipopt": {**ipopt, "warm_start_init_point": "no",
+                              "mu_init": 0.1}, "print_time": False})  # fmt: skip
+        self.build_time = time.perf_counter() - t0
+        self.lbg, self.ubg = np.array(lbg, float), np.array(ubg, float)
+        self.ct_fun = ca.Function("ct", [x], [ct])
+        self.nu = nu
+        tau0 = (np.arange(N) + 0.5) / N
+        self.x = np.concatenate([np.sin(2 * math.pi * tau0 - math.pi / N), np.cos(2 * math.pi * tau0 - math.pi / N),
+                                 np.repeat(-np.sin(2 * math.pi * tau0), nu), np.ones(N),
+                                 np.arange(1, N) / N])  # fmt: skip
+        self.lam_g = None
+        self.lam_x = None
+
+    def bounds(self, heave_accel: float) -> tuple[np.ndarray, np.ndarray]:
+        N, a = self.N, heave_accel / self.Hdd
+        lo = np.concatenate([-np.inf * np.ones(2 * N), -a * np.ones(self.nu * N), self.args.sigma_min * np.ones(N),
+                             np.zeros(N - 1)])  # fmt: skip
+        hi = np.concatenate([np.inf * np.ones(2 * N), a * np.ones(self.nu * N), self.args.sigma_max * np.ones(N),
+                             np.ones(N - 1)])  # fmt: skip
+        return lo, hi
+
+    def solve(self, heave_accel: float, backoff: np.ndarray, weights: tuple[float, float]) -> dict:
+        lbx, ubx = self.bounds(heave_accel)
+        kw = {"x0": self.x, "lbx": lbx, "ubx": ubx, "lbg": self.lbg, "ubg": self.ubg,
+              "p": np.concatenate([backoff, weights])}  # fmt: skip
+        solver = self.cold if self.lam_g is None else self.solver
+        if self.lam_g is not None:
+            kw.update(lam_g0=self.lam_g, lam_x0=self.lam_x)
+        t0 = time.perf_counter()
+        sol = solver(**kw)
+        wall = time.perf_counter() - t0
+        stats = solver.stats()
+        ok = stats["success"]
+        if ok:
+            self.x, self.lam_g, self.lam_x = np.array(sol["x"]).ravel(), np.array(sol["lam_g"]), np.array(sol["lam_x"])
+        return {"ok": bool(ok), "wall": wall, "iters": int(stats["iter_count"]), "status": stats["return_status"]}
+
+    def fine(self, per_interval: int = 50) -> tuple[float, np.ndarray]:
+        """CT on a grid ``per_interval`` times finer (4-point Gauss on each of its cells), and each
+        interval's largest band excess on it (rad; negative inside)."""
+        N, x, ref, fc = self.N, self.x, self.ref, self.fc
+        r = x[N : 2 * N]
+        u = x[2 * N : 2 * N + self.nu * N].reshape(N, self.nu).T  # CasADi's column-major
+        sig = x[2 * N + self.nu * N : 3 * N + self.nu * N]
+        t_start = np.concatenate([[0], np.cumsum(sig)[:-1]]) / N
+        xg, wg = np.polynomial.legendre.leggauss(4)
+        cells = (np.arange(per_interval)[:, None] + 0.5 * (xg[None, :] + 1)) / per_interval
+        s = cells.ravel()
+        wts = np.tile(0.5 * wg / per_interval, per_interval)
+        sc = np.linspace(0, 1, per_interval + 1)
+        thrust, excess = 0.0, np.zeros(N)
+        for k in range(N):
+            D = 2 * math.pi * sig[k] / N
+            u0, u1 = (u[0, k], u[1, k]) if self.linear else (u[0, k], u[0, k])
+            rr = r[k] + D * (u0 * s + (u1 - u0) * s**2 / 2)
+            aa = u0 + (u1 - u0) * s
+            tau = t_start[k] + s * sig[k] / N
+            th, thd, thdd = ref.pitch(tau)
+            ld = loads(fc, th, thd, thdd, self.Hd * rr, self.Hdd * aa)
+            thrust += float(np.sum(wts * sig[k] / N * ld.thrust))
+            rc = r[k] + D * (u0 * sc + (u1 - u0) * sc**2 / 2)
+            thc = ref.pitch(t_start[k] + sc * sig[k] / N)[0]
+            alpha = thc - np.arctan(self.Hd * rc / fc.speed)
+            excess[k] = float(np.max(np.abs(alpha)) - ref.alpha_max)
+        return thrust / (0.5 * fc.density * fc.speed**2 * fc.chord), excess
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--control", choices=("constant", "linear"), default="constant")
+    ap.add_argument("--intervals", type=int, nargs="+", default=[50, 100, 200])
+    ap.add_argument("--quad", type=int, default=3)
+    ap.add_argument("--checks", type=int, default=4)
+    ap.add_argument("--backoff", type=float, default=0.0)
+    ap.add_argument("--reg", type=float, default=1e-6)
+    ap.add_argument("--mesh-reg", type=float, default=1e-2)
+    ap.add_argument("--sigma-min", type=float, default=0.1)
+    ap.add_argument("--sigma-max", type=float, default=4.0)
+    ap.add_argument("--points", type=int, default=40)
+    ap.add_argument("--passes", type=int, default=5, help="solves per point at most")
+    ap.add_argument("--no-write", action="store_true", help="print only (for other settings)")
+    ap.add_argument("--fine", type=int, default=50, help="fine-grid cells per interval")
+    args = ap.parse_args()
+    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    constant = pd.read_csv(ROOT / "results" / "mesh_richardson.csv", comment="#")
+    limits = constant["limit"].to_numpy()[: args.points]
+    # the constant controls' front: mesh_richardson_linear.csv's limits differ (by up to 5e-4,
+    # relative: its smallest feasible limit is lower), and near the tightest that moves CT by 3e-4
+    reference = constant["ct_N1600"].to_numpy()[: args.points]
+    rows = []
+    for N in args.intervals:
+        mm = MovingMesh(problem, N, args)
+        walls, iters = [], []
+        for i, lim in enumerate(limits):
+            # the band held between the checks: back off where the fine grid finds an excess, re-solve
+            backoff, passes, wall, its = np.full(N, args.backoff), 0, 0.0, 0
+            while True:
+                res = mm.solve(float(lim), backoff, (args.reg, args.mesh_reg))
+                passes, wall, its = passes + 1, wall + res["wall"], its + res["iters"]
+                if not res["ok"]:
+                    ct_fine, excess = math.nan, math.nan
+                    break
+                ct_fine, ex = mm.fine(args.fine)
+                excess = float(ex.max())
+                if excess <= 1e-8 or passes == args.passes:
+                    break
+                backoff = backoff + np.where(ex > 0, 1.1 * ex, 0.0)
+            res["wall"], res["iters"] = wall, its
+            err = (reference[i] - ct_fine) / abs(reference[i])
+            walls.append(res["wall"])
+            iters.append(res["iters"])
+            sig = mm.x[2 * N + mm.nu * N : 3 * N + mm.nu * N]
+            rows.append({"N": N, "heave_accel_m_s2": lim, "ok": res["ok"], "status": res["status"], "iters": res["iters"],
+                         "wall_s": res["wall"], "ct_nlp": float(mm.ct_fun(mm.x)), "ct_fine": ct_fine,
+                         "ct_ref_N1600": reference[i], "rel_error": err, "band_excess_deg": math.degrees(excess), "passes": passes,
+                         "shortest_interval_xN": sig.min(), "longest_interval_xN": sig.max()})  # fmt: skip
+        d = pd.DataFrame([r for r in rows if r["N"] == N])
+        e = d["rel_error"].abs()
+        print(f"N={N:4d} ({args.control}) build {mm.build_time:5.2f} s, solves {np.sum(walls):6.2f} s, "
+              f"its median {np.median(iters):5.1f}, passes {d['passes'].mean():.1f}, ok {int(d['ok'].sum())}/{len(d)}; error vs N=1600: median "
+              f"{np.nanmedian(d['rel_error']):+.2e}, max |e| {np.nanmax(e):.2e}, |e| < 1e-3 at {int((e < 1e-3).sum())},"
+              f" < 3e-4 at {int((e < 3e-4).sum())}; band excess max {np.nanmax(d['band_excess_deg']):.2e} deg; "
+              f"intervals x N in [{d['shortest_interval_xN'].min():.2f}, {d['longest_interval_xN'].max():.2f}]", flush=True)  # fmt: skip
+    out = ROOT / "results" / ("moving_mesh.csv" if args.control == "constant" else "moving_mesh_linear.csv")
+    if args.no_write:
+        return
+    write_csv(out, pd.DataFrame(rows), exact="heave_accel_m_s2")
+    print(f"wrote {out.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
