@@ -3,7 +3,9 @@ N = 100 where foilopt's fixed uniform mesh needs N = 200 to 400? A prototype, fo
 front only (quasi-steady, pitch-harmonic, the heave-acceleration limit and the alpha band); not
 foilopt's transcription and not a test.
 
-    python benchmarks/moving_mesh.py [--control linear] [--intervals 50 100 200]
+    python benchmarks/moving_mesh.py                    # constant controls, N = 25, 50, 100
+    python benchmarks/moving_mesh.py --control linear   # under 1 min each on one core
+    python benchmarks/moving_mesh.py --control linear --band backoff --no-write   # the back-off variant
 
 Why: ``results/mesh_richardson.csv`` shows both of foilopt's controls converge as 1/N^2 (constant:
 median error 1.1e-3 at N = 100; linear: 4.2e-4), the mark of a control switch inside an interval.
@@ -11,18 +13,28 @@ With the interval lengths free, the nodes can sit on the switches. The prototype
 (phase phi = 2 pi tau, heave h/h0, rate hdot/(h0 omega), acceleration hddot/(h0 omega^2)):
 
 - node states h_k, r_k (periodic), one acceleration per interval (or two, the ends of a linear one),
-  interval lengths sigma_k (cycle fractions, sum 1, each in [sigma_min, sigma_max] times 1/N);
+  interval lengths T sigma_k / N (``sig`` in the code: sigma_k, summing to N, each in
+  [``--sigma-min``, ``--sigma-max``]; 1 on a uniform mesh), node phases tau_k as variables too
+  (so each row involves one interval's variables only);
 - exact double-integrator continuity; the zero-mean heave exactly;
 - CT by Gauss-Legendre quadrature on each interval (``--quad`` points);
 - the alpha band in its linear form, U tan(theta - alpha_max) <= hdot <= U tan(theta + alpha_max),
-  at ``--checks`` equally spaced points of each interval (its start included), then measured on a
-  grid ``--fine`` times finer; where it is exceeded there, that interval's band is backed off by 1.1
-  times the excess and the point re-solved (warm), at most ``--passes`` solves a point; what excess
-  is left is reported (foilopt's own exact rows between nodes are not carried over);
+  at ``--checks`` points of each interval. With ``--band exact`` (the default) the checks are
+  equally spaced with both ends included, and each also holds the gap to each edge above a margin
+  that bounds how far the gap can dip between checks: (delta^2 / 8) times an upper bound of its
+  second derivative, from the rate's parabola and the edge's curvature at the interval's middle
+  plus a bound on its change (see the code). So the band holds everywhere, at some cost in CT.
+  With ``--band backoff`` the checks are at 0, 1/c, ... (c - 1)/c and carry no margin; where a
+  grid ``--fine`` times finer finds an excess, that interval's band is backed off by 1.1 times
+  the excess and the point re-solved (warm), up to ``--passes`` solves a point. What excess is left
+  is reported, and it can flatter CT;
 - penalties: ``--reg`` on control jumps (foilopt's default 1e-6) and ``--mesh-reg`` (1e-2) on the
   lengths' jumps, sum (N sigma_{k+1} - N sigma_k)^2: without it the lengths are not unique where
-  the control is constant and the band inactive (1e-6 and 1e-4 took 35-70 Ipopt iterations a
-  point against 20).
+  the control is constant and the band inactive (on the first 10 points, with one solve a point,
+  1e-6 and 1e-4 took 35-70 Ipopt iterations a point against 20). It biases the optimum: at N = 24,
+  3 m/s^2 (constant controls, ``--band backoff``, one cold solve) it ended below the uniform
+  lengths' CT (1.063 against 1.077; 1.084 with 1e-4, 1.091 with 1e-6), and on the front the moving
+  mesh's CT is below the fixed mesh's at the same N at a few points.
 
 The front is traced loose to tight, each point warm-started from the last (primal and dual), at the
 40 limits of ``foilopt pareto``. Each point's CT is re-evaluated on the fine grid with the penalty
@@ -32,7 +44,9 @@ value). Prints one row per N
 and writes ``results/moving_mesh.csv`` (``moving_mesh_linear.csv`` with ``--control linear``; one row
 a point and N: the limit in m/s^2, Ipopt iterations and wall time (s) summed over the passes, the
 NLP's and the fine grid's CT, the reference's, the relative error, the excess left (deg), the
-shortest and longest interval times N).
+first solve's iterations and excess (deg), the shortest and longest interval times N; NaN where a
+solve failed). The summary line also counts the points within 1e-3 with no excess left
+(<= 1e-4 deg): an excess left can flatter a point's CT.
 """
 
 from __future__ import annotations
@@ -79,6 +93,12 @@ class MovingMesh:
         sq, wq = 0.5 * (xg + 1), 0.5 * wg
         thrust, mean_h = 0, 0
         self.backoff = ca.SX.sym("backoff", N)  # per interval (rad)
+        # C3: the largest |d^3/dphi^3 tan(theta(phi) +- alpha_max)| over the cycle (differences of the
+        # exact second derivative on 2^20 samples, 2% above): it bounds how far the edges' curvature
+        # moves from its value at an interval's middle
+        phi = np.linspace(0.0, 2 * math.pi, 2**20, endpoint=False)
+        third = [np.gradient(self._edge_bend(phi, e), phi) for e in (ref.alpha_max, -ref.alpha_max)]
+        self.edge_c3 = 1.02 * float(max(np.abs(c).max() for c in third))
         for k in range(N):
             k1 = (k + 1) % N
             D = 2 * math.pi * sig[k] / N  # phase length of the interval (rad)
@@ -104,15 +124,35 @@ class MovingMesh:
                 thdd = -ref.theta0 * w**2 * ca.sin(arg)
                 ld = loads(fc, th, thd, thdd, self.Hd * rr, self.Hdd * aa)
                 thrust += wt * sig[k] / N * ld.thrust
-            for s in np.arange(args.checks) / args.checks:
+            if args.band == "exact":
+                # A gap g(s) >= 0 at checks spaced delta apart (ends included) dips below their chord
+                # by at most max(g'', 0) delta^2 / 8 between them. With E'' an edge's curvature at the
+                # interval's middle (per phase^2) and C3 bounding its change, over the interval:
+                # lower edge (hdot/U - tan(theta - a)): g'' <= (Hd/U) D (u1 - u0) - D^2 (E''_lo - C3 D / 2);
+                # upper edge (tan(theta + a) - hdot/U): g'' <= D^2 (E''_hi + C3 D / 2) - (Hd/U) D (u1 - u0).
+                # Each check holds g >= 0 and g >= that bound times delta^2 / 8: the band holds between
+                # the checks, and the rows stay smooth (no max, no abs).
+                checks = np.linspace(0.0, 1.0, args.checks)
+                delta = 1.0 / (args.checks - 1)
+                bend = self.Hd / U * D * (u1 - u0)
+                phi_mid = 2 * math.pi * (t_start[k] + 0.5 * sig[k] / N)
+                slack = self.edge_c3 * D / 2
+                margins = [(bend - D**2 * (self._edge_bend(phi_mid, -ref.alpha_max, ca) - slack)) * delta**2 / 8,
+                           (D**2 * (self._edge_bend(phi_mid, ref.alpha_max, ca) + slack) - bend) * delta**2 / 8]  # fmt: skip
+            else:
+                checks, margins = np.arange(args.checks) / args.checks, None
+            for s in checks:
                 _, rr, _ = state(s)
                 tau = t_start[k] + s * sig[k] / N
                 th = ref.theta0 * ca.sin(2 * math.pi * tau + ref.phase)
                 # the band as two rows: hdot - U tan(theta - a) >= 0 and U tan(theta + a) - hdot >= 0
                 a = ref.alpha_max - self.backoff[k]
-                g += [self.Hd * rr / U - ca.tan(th - a), ca.tan(th + a) - self.Hd * rr / U]
-                lbg += [0, 0]
-                ubg += [ca.inf, ca.inf]
+                gaps = [self.Hd * rr / U - ca.tan(th - a), ca.tan(th + a) - self.Hd * rr / U]
+                if margins is not None:
+                    gaps += [gaps[0] - margins[0], gaps[1] - margins[1]]
+                g += gaps
+                lbg += [0] * len(gaps)
+                ubg += [ca.inf] * len(gaps)
         g += [mean_h]
         lbg += [0]
         ubg += [0]
@@ -143,6 +183,14 @@ class MovingMesh:
                                  np.arange(1, N) / N])  # fmt: skip
         self.lam_g = None
         self.lam_x = None
+
+    def _edge_bend(self, phi, shift: float, lib=np):
+        """d^2/dphi^2 tan(theta(phi) + shift), per phase^2: the band edge's curvature."""
+        ref = self.ref
+        arg = phi + ref.phase
+        th, th1, th2 = ref.theta0 * lib.sin(arg), ref.theta0 * lib.cos(arg), -ref.theta0 * lib.sin(arg)
+        t = lib.tan(th + shift)
+        return (1 + t**2) * (th2 + 2 * t * th1**2)
 
     def bounds(self, heave_accel: float) -> tuple[np.ndarray, np.ndarray]:
         N, a = self.N, heave_accel / self.Hdd
@@ -201,16 +249,19 @@ class MovingMesh:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--control", choices=("constant", "linear"), default="constant")
-    ap.add_argument("--intervals", type=int, nargs="+", default=[50, 100, 200])
-    ap.add_argument("--quad", type=int, default=3)
-    ap.add_argument("--checks", type=int, default=4)
-    ap.add_argument("--backoff", type=float, default=0.0)
-    ap.add_argument("--reg", type=float, default=1e-6)
-    ap.add_argument("--mesh-reg", type=float, default=1e-2)
-    ap.add_argument("--sigma-min", type=float, default=0.1)
-    ap.add_argument("--sigma-max", type=float, default=4.0)
-    ap.add_argument("--points", type=int, default=40)
-    ap.add_argument("--passes", type=int, default=5, help="solves per point at most")
+    ap.add_argument("--intervals", type=int, nargs="+", default=[25, 50, 100], help="meshes N")
+    ap.add_argument("--quad", type=int, default=3, help="Gauss points an interval for CT")
+    ap.add_argument("--checks", type=int, default=4, help="band rows an interval (and edge)")
+    ap.add_argument("--backoff", type=float, default=0.0, help="initial band back-off (rad)")
+    ap.add_argument("--reg", type=float, default=1e-6, help="penalty weight on control jumps")
+    ap.add_argument("--mesh-reg", type=float, default=1e-2, help="penalty weight on length jumps")
+    ap.add_argument("--sigma-min", type=float, default=0.1, help="shortest interval, times T/N")
+    ap.add_argument("--sigma-max", type=float, default=4.0, help="longest interval, times T/N")
+    ap.add_argument("--points", type=int, default=40, help="the front's first this many points")
+    ap.add_argument("--passes", type=int, default=5, help="solves a point at most (the back-off's)")
+    ap.add_argument("--band", choices=("exact", "backoff"), default="exact",
+                    help="exact: check rows with a margin that holds the band between them; backoff: rows at "
+                         "points, backed off where the fine grid finds an excess")  # fmt: skip
     ap.add_argument("--no-write", action="store_true", help="print only (for other settings)")
     ap.add_argument("--fine", type=int, default=50, help="fine-grid cells per interval")
     args = ap.parse_args()
@@ -227,6 +278,7 @@ def main() -> None:
         for i, lim in enumerate(limits):
             # the band held between the checks: back off where the fine grid finds an excess, re-solve
             backoff, passes, wall, its = np.full(N, args.backoff), 0, 0.0, 0
+            first_its, first_excess = math.nan, math.nan
             while True:
                 res = mm.solve(float(lim), backoff, (args.reg, args.mesh_reg))
                 passes, wall, its = passes + 1, wall + res["wall"], its + res["iters"]
@@ -235,6 +287,8 @@ def main() -> None:
                     break
                 ct_fine, ex = mm.fine(args.fine)
                 excess = float(ex.max())
+                if passes == 1:
+                    first_its, first_excess = res["iters"], math.degrees(excess)
                 if excess <= 1e-8 or passes == args.passes:
                     break
                 backoff = backoff + np.where(ex > 0, 1.1 * ex, 0.0)
@@ -242,17 +296,22 @@ def main() -> None:
             err = (reference[i] - ct_fine) / abs(reference[i])
             walls.append(res["wall"])
             iters.append(res["iters"])
-            sig = mm.x[2 * N + mm.nu * N : 3 * N + mm.nu * N]
+            sig = mm.x[2 * N + mm.nu * N : 3 * N + mm.nu * N] if res["ok"] else np.full(N, math.nan)
             rows.append({"N": N, "heave_accel_m_s2": lim, "ok": res["ok"], "status": res["status"], "iters": res["iters"],
-                         "wall_s": res["wall"], "ct_nlp": float(mm.ct_fun(mm.x)), "ct_fine": ct_fine,
-                         "ct_ref_N1600": reference[i], "rel_error": err, "band_excess_deg": math.degrees(excess), "passes": passes,
-                         "shortest_interval_xN": sig.min(), "longest_interval_xN": sig.max()})  # fmt: skip
+                         "wall_s": res["wall"], "ct_nlp": float(mm.ct_fun(mm.x)) if res["ok"] else math.nan,
+                         "ct_fine": ct_fine, "ct_ref_N1600": reference[i], "rel_error": err,
+                         "band_excess_deg": math.degrees(excess), "passes": passes, "first_solve_iters": first_its,
+                         "first_solve_excess_deg": first_excess, "shortest_interval_xN": sig.min(),
+                         "longest_interval_xN": sig.max()})  # fmt: skip
         d = pd.DataFrame([r for r in rows if r["N"] == N])
         e = d["rel_error"].abs()
+        clean = int(((e < 1e-3) & (d["band_excess_deg"] <= 1e-4)).sum())
         print(f"N={N:4d} ({args.control}) build {mm.build_time:5.2f} s, solves {np.sum(walls):6.2f} s, "
               f"its median {np.median(iters):5.1f}, passes {d['passes'].mean():.1f}, ok {int(d['ok'].sum())}/{len(d)}; error vs N=1600: median "
               f"{np.nanmedian(d['rel_error']):+.2e}, max |e| {np.nanmax(e):.2e}, |e| < 1e-3 at {int((e < 1e-3).sum())},"
-              f" < 3e-4 at {int((e < 3e-4).sum())}; band excess max {np.nanmax(d['band_excess_deg']):.2e} deg; "
+              f" < 3e-4 at {int((e < 3e-4).sum())}, < 1e-3 with no excess left at {clean}; "
+              f"{1e3 * np.sum(walls) / np.sum(iters):.1f} ms an iteration; first solves: its median "
+              f"{d['first_solve_iters'].median():.0f}, excess max {d['first_solve_excess_deg'].max():.2e} deg; band excess max {np.nanmax(d['band_excess_deg']):.2e} deg; "
               f"intervals x N in [{d['shortest_interval_xN'].min():.2f}, {d['longest_interval_xN'].max():.2f}]", flush=True)  # fmt: skip
     out = ROOT / "results" / ("moving_mesh.csv" if args.control == "constant" else "moving_mesh_linear.csv")
     if args.no_write:
