@@ -29,12 +29,17 @@ With the interval lengths free, the nodes can sit on the switches. The prototype
   the excess and the point re-solved (warm), up to ``--passes`` solves a point. What excess is left
   is reported, and it can flatter CT;
 - penalties: ``--reg`` on control jumps (foilopt's default 1e-6) and ``--mesh-reg`` (1e-2) on the
-  lengths' jumps, sum (N sigma_{k+1} - N sigma_k)^2: without it the lengths are not unique where
-  the control is constant and the band inactive (on the first 10 points, with one solve a point,
-  1e-6 and 1e-4 took 35-70 Ipopt iterations a point against 20). It biases the optimum: at N = 24,
-  3 m/s^2 (constant controls, ``--band backoff``, one cold solve) it ended below the uniform
-  lengths' CT (1.063 against 1.077; 1.084 with 1e-4, 1.091 with 1e-6), and on the front the moving
-  mesh's CT is below the fixed mesh's at the same N at a few points.
+  lengths' jumps, sum (sigma_{k+1} - sigma_k)^2: without it the lengths are not unique where the
+  control is constant and the band inactive (on the first 10 points, with one solve a point, 1e-6
+  and 1e-4 took 35-70 Ipopt iterations a point against 20). With it the solves can stop at worse
+  local optima: at N = 24, 3 m/s^2 (constant controls, ``--band backoff``, one cold solve) it
+  ended below the uniform lengths' CT (1.063 against 1.077, though the uniform lengths cost no
+  penalty; 1.084 with 1e-4, 1.091 with 1e-6), and on the front the moving mesh's CT is below the
+  fixed mesh's at the same N at a few points. The exact band's margins cost CT too (at N = 24,
+  6 m/s^2, dropping the margins' curvature-change term alone raised CT by 2.7e-3, unsafely).
+
+With ``--band exact`` the back-off loop stays as a safety net: on the shipped front no point
+needed a second solve (the ``passes`` column). Its margins are those of the un-backed-off band.
 
 The front is traced loose to tight, each point warm-started from the last (primal and dual), at the
 40 limits of ``foilopt pareto``. Each point's CT is re-evaluated on the fine grid with the penalty
