@@ -41,17 +41,20 @@ With the interval lengths free, the nodes can sit on the switches. The prototype
 With ``--band exact`` the back-off loop stays as a safety net: on the shipped front no point
 needed a second solve (the ``passes`` column). Its margins are those of the un-backed-off band.
 
+Each point is also solved on 2N intervals, started from its own cycle split in two (``split``),
+with the 2N chain's multipliers: the mesh check "double" (report N, judge it by the change to 2N).
+
 The front is traced loose to tight, each point warm-started from the last (primal and dual), at the
 40 limits of ``foilopt pareto``. Each point's CT is re-evaluated on the fine grid with the penalty
 removed (so the penalties cannot flatter it) and compared with foilopt's N = 1600 solve with
 constant controls at the same limit (``results/mesh_richardson.csv``: a reference, not the exact
-value). Prints one row per N
-and writes ``results/moving_mesh.csv`` (``moving_mesh_linear.csv`` with ``--control linear``; one row
-a point and N: the limit in m/s^2, Ipopt iterations and wall time (s) summed over the passes, the
-NLP's and the fine grid's CT, the reference's, the relative error, the excess left (deg), the
-first solve's iterations and excess (deg), the shortest and longest interval times N; NaN where a
-solve failed). The summary line also counts the points within 1e-3 with no excess left
-(<= 1e-4 deg): an excess left can flatter a point's CT.
+value). Prints one row per N and writes ``results/moving_mesh.csv`` (``moving_mesh_linear.csv``
+with ``--control linear``). One row a point and N: the limit in m/s^2; Ipopt iterations and wall
+time (s) summed over the passes; the NLP's and the fine grid's CT, the reference's and the relative
+error; the excess left (deg); the first solve's iterations and excess (deg); the shortest and
+longest interval times N; the 2N solve's CT, iterations and relative change. NaN where a solve
+failed. The summary line also counts the points within 1e-3 with no excess left (<= 1e-4 deg):
+an excess left can flatter a point's CT.
 """
 
 from __future__ import annotations
@@ -221,6 +224,24 @@ class MovingMesh:
             self.x, self.lam_g, self.lam_x = np.array(sol["x"]).ravel(), np.array(sol["lam_g"]), np.array(sol["lam_x"])
         return {"ok": bool(ok), "wall": wall, "iters": int(stats["iter_count"]), "status": stats["return_status"]}
 
+    def split(self) -> np.ndarray:
+        """The variables of the 2N prototype that hold this solution's cycle exactly: each interval
+        halved, the state at its middle from the polynomials, a linear control split at its middle
+        value (a constant one repeated), both halves' ``sig`` equal to the interval's (a half of an
+        N-interval is as long as a 2N-interval of the same ``sig``)."""
+        N, x = self.N, self.x
+        h, r = x[:N], x[N : 2 * N]
+        u = x[2 * N : 2 * N + self.nu * N].reshape(N, self.nu)
+        sig = x[2 * N + self.nu * N : 3 * N + self.nu * N]
+        u0, u1 = (u[:, 0], u[:, 1]) if self.linear else (u[:, 0], u[:, 0])
+        D, um = 2 * math.pi * sig / N, 0.5 * (u0 + u1)
+        r_mid = r + D * (u0 / 2 + (u1 - u0) / 8)
+        h_mid = h + D * r / 2 + D**2 * (u0 / 8 + (u1 - u0) / 48)
+        halves = np.column_stack([u0, um, um, u1]) if self.linear else np.column_stack([u0, u0])
+        sig2 = np.repeat(sig, 2)
+        return np.concatenate([np.column_stack([h, h_mid]).ravel(), np.column_stack([r, r_mid]).ravel(),
+                               halves.ravel(), sig2, np.cumsum(sig2)[:-1] / (2 * N)])  # fmt: skip
+
     def fine(self, per_interval: int = 50) -> tuple[float, np.ndarray]:
         """CT on a grid ``per_interval`` times finer (4-point Gauss on each of its cells), and each
         interval's largest band excess on it (rad; negative inside)."""
@@ -279,6 +300,9 @@ def main() -> None:
     rows = []
     for N in args.intervals:
         mm = MovingMesh(problem, N, args)
+        # the mesh check "double": the same cycle on 2N intervals, re-solved from there (its
+        # neighbour's multipliers, none at the first point); its CT can only rise, up to the margins
+        fine_mm = MovingMesh(problem, 2 * N, args)
         walls, iters = [], []
         for i, lim in enumerate(limits):
             # the band held between the checks: back off where the fine grid finds an excess, re-solve
@@ -302,22 +326,35 @@ def main() -> None:
             walls.append(res["wall"])
             iters.append(res["iters"])
             sig = mm.x[2 * N + mm.nu * N : 3 * N + mm.nu * N] if res["ok"] else np.full(N, math.nan)
+            ct2, its2 = math.nan, math.nan
+            if res["ok"]:
+                fine_mm.x = mm.split()
+                if fine_mm.lam_g is None:
+                    fine_mm.lam_g, fine_mm.lam_x = np.zeros(fine_mm.lbg.size), np.zeros(fine_mm.x.size)
+                res2 = fine_mm.solve(float(lim), np.zeros(2 * N), (args.reg, args.mesh_reg))
+                ct2 = fine_mm.fine(args.fine)[0] if res2["ok"] else math.nan
+                its2 = res2["iters"]
             rows.append({"N": N, "heave_accel_m_s2": lim, "ok": res["ok"], "status": res["status"], "iters": res["iters"],
                          "wall_s": res["wall"], "ct_nlp": float(mm.ct_fun(mm.x)) if res["ok"] else math.nan,
                          "ct_fine": ct_fine, "ct_ref_N1600": reference[i], "rel_error": err,
                          "band_excess_deg": math.degrees(excess), "passes": passes, "first_solve_iters": first_its,
                          "first_solve_excess_deg": first_excess, "shortest_interval_xN": sig.min(),
-                         "longest_interval_xN": sig.max()})  # fmt: skip
+                         "longest_interval_xN": sig.max(), "ct_2N_from_split": ct2, "iters_2N": its2,
+                         "change_to_2N": (ct2 - ct_fine) / abs(ct_fine)})  # fmt: skip
         d = pd.DataFrame([r for r in rows if r["N"] == N])
         e = d["rel_error"].abs()
         clean = int(((e < 1e-3) & (d["band_excess_deg"] <= 1e-4)).sum())
+        passed = d["change_to_2N"].abs() < 1e-3
+        worst = float(e[passed].max()) if passed.any() else math.nan
         print(f"N={N:4d} ({args.control}) build {mm.build_time:5.2f} s, solves {np.sum(walls):6.2f} s, "
               f"its median {np.median(iters):5.1f}, passes {d['passes'].mean():.1f}, ok {int(d['ok'].sum())}/{len(d)}; error vs N=1600: median "
               f"{np.nanmedian(d['rel_error']):+.2e}, max |e| {np.nanmax(e):.2e}, |e| < 1e-3 at {int((e < 1e-3).sum())},"
               f" < 3e-4 at {int((e < 3e-4).sum())}, < 1e-3 with no excess left at {clean}; "
               f"{1e3 * np.sum(walls) / np.sum(iters):.1f} ms an iteration; first solves: its median "
               f"{d['first_solve_iters'].median():.0f}, excess max {d['first_solve_excess_deg'].max():.2e} deg; band excess max {np.nanmax(d['band_excess_deg']):.2e} deg; "
-              f"intervals x N in [{d['shortest_interval_xN'].min():.2f}, {d['longest_interval_xN'].max():.2f}]", flush=True)  # fmt: skip
+              f"intervals x N in [{d['shortest_interval_xN'].min():.2f}, {d['longest_interval_xN'].max():.2f}]; "
+              f"against 2N from the split cycle ({d['iters_2N'].median():.0f} its median): change < 1e-3 at "
+              f"{int(passed.sum())}, their largest error {worst:.2e}", flush=True)  # fmt: skip
     out = ROOT / "results" / ("moving_mesh.csv" if args.control == "constant" else "moving_mesh_linear.csv")
     if args.no_write:
         return

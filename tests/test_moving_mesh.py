@@ -73,6 +73,11 @@ def test_moving_mesh_ct_on_unequal_intervals():
     ct_grid = float(np.mean(thrust)) / (0.5 * fc.density * fc.speed**2 * fc.chord)
     assert abs(mm.fine(50)[0] - ct_grid) < 1e-7 * abs(ct_grid)
     assert abs(float(mm.ct_fun(mm.x)) - ct_grid) < 1e-5 * abs(ct_grid)  # 3 Gauss points an interval
+    # the same cycle on twice the intervals (the mesh check's start): the same fine-grid points
+    doubled = MovingMesh(problem, 2 * N, args)
+    doubled.x = mm.split()
+    assert abs(doubled.fine(25)[0] - mm.fine(50)[0]) < 1e-12
+    assert np.allclose(doubled.fine(25)[1].reshape(N, 2).max(axis=1), mm.fine(50)[1], rtol=0, atol=1e-12)
 
 
 def test_exact_band_rows_hold_between_checks():
