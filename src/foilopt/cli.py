@@ -358,7 +358,7 @@ def cmd_evaluate(
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.model.evaluate import evaluate
-    from foilopt.model.motion import evaluate_motion, motion_trajectory, suspicious_motion
+    from foilopt.model.motion import evaluate_motion, evaluate_trajectory, motion_trajectory, suspicious_motion
     from foilopt.model.scoring import score_trajectory
 
     if motion is not None:
@@ -368,8 +368,8 @@ def cmd_evaluate(
         except ValueError as exc:
             raise ProblemError(f"{motion}: {exc}") from None
         label = str(motion)
-        metrics = evaluate_motion(problem, t, h, theta, "quasi-steady")
         warnings = suspicious_motion(problem, t, h, theta)
+        metrics = evaluate_trajectory(problem, traj, "quasi-steady", warnings)  # the spline fitted once
         for line in warnings:  # scored all the same: each can be a real motion
             _say(f"{motion}: warning: {line}")
     else:
