@@ -3,7 +3,9 @@ transcription: with its interval lengths held uniform it is the same NLP written
 (node states and one acceleration per interval, the band checked at points and backed off until a
 fine grid finds no excess), so its optimum must match foilopt's to the two band treatments'
 difference. An error in its continuity, quadrature or force evaluation would show far above it.
-With the lengths unequal, its CT is checked against a plain mean over a uniform grid in time."""
+With the lengths unequal, its CT is checked against a plain mean over a uniform grid in time (and
+its cycle split onto 2N intervals against itself), and its exact band rows (``--band exact``)
+against a grid 400x finer."""
 
 from __future__ import annotations
 
