@@ -70,10 +70,26 @@ import pandas as pd
 
 import foilopt
 from foilopt.io.results import write_csv
+from foilopt.model import backend as bk
 from foilopt.model.evaluate import constants_of, reference_of
 from foilopt.model.forces import loads
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def interval_state(h0, r0, D, u0, u1, s):
+    """Heave, rate and acceleration (scaled) at local position ``s`` of an interval of phase length
+    ``D`` that starts at ``h0, r0``, its acceleration linear from ``u0`` to ``u1`` (NumPy or CasADi)."""
+    r = r0 + D * (u0 * s + (u1 - u0) * s**2 / 2)
+    h = h0 + D * r0 * s + D**2 * (u0 * s**2 / 2 + (u1 - u0) * s**3 / 6)
+    return h, r, u0 + (u1 - u0) * s
+
+
+def pitch_at(ref, tau):
+    """The reference pitch ``Reference.pitch`` (theta, rate, acceleration) at phases ``tau`` that may
+    be CasADi symbols (the node phases are variables here)."""
+    arg, w = 2 * math.pi * tau + ref.phase, ref.omega
+    return ref.theta0 * bk.sin(arg), ref.theta0 * w * bk.cos(arg), -ref.theta0 * w**2 * bk.sin(arg)
 
 
 class MovingMesh:
@@ -113,9 +129,7 @@ class MovingMesh:
             u0, u1 = (u[0, k], u[1, k]) if self.linear else (u[0, k], u[0, k])
 
             def state(s, k=k, D=D, u0=u0, u1=u1):
-                rr = r[k] + D * (u0 * s + (u1 - u0) * s**2 / 2)
-                hh = h[k] + D * r[k] * s + D**2 * (u0 * s**2 / 2 + (u1 - u0) * s**3 / 6)
-                return hh, rr, u0 + (u1 - u0) * s
+                return interval_state(h[k], r[k], D, u0, u1, s)
 
             hE, rE, _ = state(1.0)
             g += [hE - h[k1], rE - r[k1]]
@@ -125,11 +139,7 @@ class MovingMesh:
             mean_h += sig[k] / N * (h[k] + D * r[k] / 2 + D**2 * (u0 / 6 + (u1 - u0) / 24))
             for s, wt in zip(sq, wq, strict=True):
                 hh, rr, aa = state(s)
-                tau = t_start[k] + s * sig[k] / N
-                arg = 2 * math.pi * tau + ref.phase
-                th = ref.theta0 * ca.sin(arg)
-                thd = ref.theta0 * w * ca.cos(arg)
-                thdd = -ref.theta0 * w**2 * ca.sin(arg)
+                th, thd, thdd = pitch_at(ref, t_start[k] + s * sig[k] / N)
                 ld = loads(fc, th, thd, thdd, self.Hd * rr, self.Hdd * aa)
                 thrust += wt * sig[k] / N * ld.thrust
             if args.band == "exact":
@@ -145,14 +155,13 @@ class MovingMesh:
                 bend = self.Hd / U * D * (u1 - u0)
                 phi_mid = 2 * math.pi * (t_start[k] + 0.5 * sig[k] / N)
                 slack = self.edge_c3 * D / 2
-                margins = [(bend - D**2 * (self._edge_bend(phi_mid, -ref.alpha_max, ca) - slack)) * delta**2 / 8,
-                           (D**2 * (self._edge_bend(phi_mid, ref.alpha_max, ca) + slack) - bend) * delta**2 / 8]  # fmt: skip
+                margins = [(bend - D**2 * (self._edge_bend(phi_mid, -ref.alpha_max) - slack)) * delta**2 / 8,
+                           (D**2 * (self._edge_bend(phi_mid, ref.alpha_max) + slack) - bend) * delta**2 / 8]  # fmt: skip
             else:
                 checks, margins = np.arange(args.checks) / args.checks, None
             for s in checks:
                 _, rr, _ = state(s)
-                tau = t_start[k] + s * sig[k] / N
-                th = ref.theta0 * ca.sin(2 * math.pi * tau + ref.phase)
+                th = pitch_at(ref, t_start[k] + s * sig[k] / N)[0]
                 # the band as two rows: hdot - U tan(theta - a) >= 0 and U tan(theta + a) - hdot >= 0
                 a = ref.alpha_max - self.backoff[k]
                 gaps = [self.Hd * rr / U - ca.tan(th - a), ca.tan(th + a) - self.Hd * rr / U]
@@ -192,13 +201,20 @@ class MovingMesh:
         self.lam_g = None
         self.lam_x = None
 
-    def _edge_bend(self, phi, shift: float, lib=np):
-        """d^2/dphi^2 tan(theta(phi) + shift), per phase^2: the band edge's curvature."""
+    def _edge_bend(self, phi, shift: float):
+        """d^2/dphi^2 tan(theta(phi) + shift), per phase^2: the band edge's curvature (NumPy or CasADi)."""
         ref = self.ref
         arg = phi + ref.phase
-        th, th1, th2 = ref.theta0 * lib.sin(arg), ref.theta0 * lib.cos(arg), -ref.theta0 * lib.sin(arg)
-        t = lib.tan(th + shift)
+        th, th1, th2 = ref.theta0 * bk.sin(arg), ref.theta0 * bk.cos(arg), -ref.theta0 * bk.sin(arg)
+        t = bk.tan(th + shift)
         return (1 + t**2) * (th2 + 2 * t * th1**2)
+
+    def unpack(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Node heave and rate, the controls' start and end values, ``sig`` (lengths times N), node phases."""
+        N, nu = self.N, self.nu
+        u = x[2 * N : 2 * N + nu * N].reshape(N, nu)  # CasADi's column-major: interval by interval
+        u0, u1 = u[:, 0], u[:, -1]
+        return x[:N], x[N : 2 * N], u0, u1, x[2 * N + nu * N : 3 * N + nu * N], x[3 * N + nu * N :]
 
     def bounds(self, heave_accel: float) -> tuple[np.ndarray, np.ndarray]:
         N, a = self.N, heave_accel / self.Hdd
@@ -229,14 +245,10 @@ class MovingMesh:
         halved, the state at its middle from the polynomials, a linear control split at its middle
         value (a constant one repeated), both halves' ``sig`` equal to the interval's (a half of an
         N-interval is as long as a 2N-interval of the same ``sig``)."""
-        N, x = self.N, self.x
-        h, r = x[:N], x[N : 2 * N]
-        u = x[2 * N : 2 * N + self.nu * N].reshape(N, self.nu)
-        sig = x[2 * N + self.nu * N : 3 * N + self.nu * N]
-        u0, u1 = (u[:, 0], u[:, 1]) if self.linear else (u[:, 0], u[:, 0])
+        N = self.N
+        h, r, u0, u1, sig, _ = self.unpack(self.x)
         D, um = 2 * math.pi * sig / N, 0.5 * (u0 + u1)
-        r_mid = r + D * (u0 / 2 + (u1 - u0) / 8)
-        h_mid = h + D * r / 2 + D**2 * (u0 / 8 + (u1 - u0) / 48)
+        h_mid, r_mid, _ = interval_state(h, r, D, u0, u1, 0.5)
         halves = np.column_stack([u0, um, um, u1]) if self.linear else np.column_stack([u0, u0])
         sig2 = np.repeat(sig, 2)
         return np.concatenate([np.column_stack([h, h_mid]).ravel(), np.column_stack([r, r_mid]).ravel(),
@@ -245,10 +257,8 @@ class MovingMesh:
     def fine(self, per_interval: int = 50) -> tuple[float, np.ndarray]:
         """CT on a grid ``per_interval`` times finer (4-point Gauss on each of its cells), and each
         interval's largest band excess on it (rad; negative inside)."""
-        N, x, ref, fc = self.N, self.x, self.ref, self.fc
-        r = x[N : 2 * N]
-        u = x[2 * N : 2 * N + self.nu * N].reshape(N, self.nu).T  # CasADi's column-major
-        sig = x[2 * N + self.nu * N : 3 * N + self.nu * N]
+        N, ref, fc = self.N, self.ref, self.fc
+        h, r, u0, u1, sig, _ = self.unpack(self.x)
         t_start = np.concatenate([[0], np.cumsum(sig)[:-1]]) / N
         xg, wg = np.polynomial.legendre.leggauss(4)
         cells = (np.arange(per_interval)[:, None] + 0.5 * (xg[None, :] + 1)) / per_interval
@@ -258,14 +268,12 @@ class MovingMesh:
         thrust, excess = 0.0, np.zeros(N)
         for k in range(N):
             D = 2 * math.pi * sig[k] / N
-            u0, u1 = (u[0, k], u[1, k]) if self.linear else (u[0, k], u[0, k])
-            rr = r[k] + D * (u0 * s + (u1 - u0) * s**2 / 2)
-            aa = u0 + (u1 - u0) * s
+            _, rr, aa = interval_state(h[k], r[k], D, u0[k], u1[k], s)
             tau = t_start[k] + s * sig[k] / N
             th, thd, thdd = ref.pitch(tau)
             ld = loads(fc, th, thd, thdd, self.Hd * rr, self.Hdd * aa)
             thrust += float(np.sum(wts * sig[k] / N * ld.thrust))
-            rc = r[k] + D * (u0 * sc + (u1 - u0) * sc**2 / 2)
+            rc = interval_state(h[k], r[k], D, u0[k], u1[k], sc)[1]
             thc = ref.pitch(t_start[k] + sc * sig[k] / N)[0]
             alpha = thc - np.arctan(self.Hd * rc / fc.speed)
             excess[k] = float(np.max(np.abs(alpha)) - ref.alpha_max)
@@ -325,7 +333,7 @@ def main() -> None:
             err = (reference[i] - ct_fine) / abs(reference[i])
             walls.append(res["wall"])
             iters.append(res["iters"])
-            sig = mm.x[2 * N + mm.nu * N : 3 * N + mm.nu * N] if res["ok"] else np.full(N, math.nan)
+            sig = mm.unpack(mm.x)[4] if res["ok"] else np.full(N, math.nan)
             ct2, its2 = math.nan, math.nan
             if res["ok"]:
                 fine_mm.x = mm.split()
