@@ -13,6 +13,8 @@ Rows:
 - their CT agreement, point by point;
 - the same front with ``[solver] control = "linear"`` (two controls per interval), and the mesh
   error of either control at one point against a reference at N = 800;
+- the same front with ``[solver] warm_start_push = 1e-3`` (a warm start pushed further inside its
+  bounds: fewer blocked first steps), its CT against the default's, and its warm re-solves;
 - the same front with |alpha| sampled at 8 points per interval (the formulation before the band,
   ``LINEAR_ALPHA = False``): time, iterations and CT difference;
 - degeneracy at the optimum (active constraints against the rank of their Jacobian) for both
@@ -152,6 +154,18 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
             f"{t_c / t_l:.2f}x faster than constant; {int((tab.status == 'optimal').sum())}/40 optimal; N {meshes}; "
             f"median {tab.iterations.median():.0f} iterations; CT against constant's: {_counts(rel_l)} "
             f"(min {rel_l.min():.1e}, max {rel_l.max():.1e})")  # fmt: skip
+    pushed = problem.replace(warm_start_push=1e-3)  # the same fronts, [solver] warm_start_push = 1e-3
+    t_pushed = {}
+    for check, t_c, ref in ((False, t_unv, unv), (True, t_ver, ver)):
+        t_p, tab = _front(pushed, limits, check, 1 if (quick and check) else repeats)
+        t_pushed[check] = t_p
+        rel_p = _relative(tab.ct, ref.ct)
+        meshes = ", ".join(f"{k}: {v}" for k, v in tab.intervals.value_counts().items())
+        add(f"  the same, warm_start_push = 1e-3 ({'verified' if check else 'unverified'})", t_p, "s",
+            "<= 2.0" if check else "<= 1.0",
+            f"{t_c / t_p:.2f}x faster than the default push; {int((tab.status == 'optimal').sum())}/40 optimal; "
+            f"N {meshes}; median {tab.iterations.median():.0f} iterations; CT against the default's: {_counts(rel_p)} "
+            f"(min {rel_p.min():.1e}, max {rel_p.max():.1e})")  # fmt: skip
     reference = foilopt.optimize(problem.replace(intervals=800), mesh_check=False, heave_accel_ratio=0.9).ct
     for n in (50, 100, 200):
         err = {c: foilopt.optimize(problem.replace(control=c, intervals=n), mesh_check=False,
@@ -184,6 +198,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         f"build {build_c:.2f} s; {statuses_c.count('Solve_Succeeded')}/40 Solve_Succeeded")  # fmt: skip
     add("  speed-up, careful / foilopt unverified", t_careful / t_unv, "x", ">= 5")
     add("  speed-up, careful / foilopt verified", t_careful / t_ver, "x", "")
+    add("  speed-up, careful / foilopt unverified, warm_start_push = 1e-3", t_careful / t_pushed[False], "x", ">= 5")
     rel = (unv.ct.to_numpy() - np.array(cts_c)) / np.abs(np.array(cts_c))
     add("  CT, foilopt - careful, relative: median", float(np.median(rel)), "-", "",
         f"min {rel.min():.2e}, max {rel.max():.2e}; |diff| <= 1e-6 at {int((np.abs(rel) <= 1e-6).sum())}/40, "
@@ -229,6 +244,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         )
 
     rows += warm_resolves(problem, MESHES if not quick else (50, 100, 200), target="<= 0.01")
+    rows += warm_resolves(pushed, (100, 800), label="warm_start_push = 1e-3: ", target="<= 0.01")
 
     unsteady = problem.replace(forces="unsteady")
     lim_u, _ = front_limits(unsteady, "heave", 40)

@@ -19,6 +19,10 @@ sweep --scheduler`` does, on a ``LocalCluster`` of 1 and then 2 single-threaded 
 (started, and foilopt imported on each, before the clock), and the same chains in this process
 (jobs 1) and in 2 local worker processes (jobs 2) for comparison.
 
+The verified subset is swept again with ``[solver] warm_start_push = 1e-3`` for each control (a warm
+start pushed further inside its bounds: fewer blocked first steps), and its CTs compared with the
+default's point by point.
+
 Two more sets of rows: where a map's time goes (every tenth chain of the subset, in this process,
 verified and not: building, baseline search, Ipopt), and the map with ``[model] forces =
 "unsteady"`` on every ``--unsteady-stride``-th chain of the subset, verified and not, extrapolated
@@ -156,6 +160,16 @@ def measure(
     add("  CT, verified, linear against constant, relative: median", float(np.median(rel)), "-", "",
         f"min {rel.min():.1e}, max {rel.max():.1e}; lower by more than 1e-3 (mesh_tol) at {int((rel < -1e-3).sum())} "
         f"of {rel.size} points both optimal")  # fmt: skip
+    for control in ("constant", "linear"):  # [solver] warm_start_push = 1e-3: fewer blocked first steps
+        subset = [p.replace(control=control, warm_start_push=1e-3) for p in problems]
+        table = _sweep_and_add_rows(add, subset, True, jobs, f"control = {control}, warm_start_push = 1e-3", "<= 10")
+        pairs = [(a["ct"], b["ct"]) for a, b in zip(verified[control], table, strict=True)
+                 if a["status"] == b["status"] == "optimal"]  # fmt: skip
+        rel = np.array([(b - a) / abs(a) for a, b in pairs])
+        add(f"  CT, verified, warm_start_push = 1e-3 against the default, control = {control}: median",
+            float(np.median(rel)), "-", "",
+            f"min {rel.min():.1e}, max {rel.max():.1e}; higher by more than 1e-6 at {int((rel > 1e-6).sum())}, "
+            f"lower at {int((rel < -1e-6).sum())} of {rel.size} points both optimal")  # fmt: skip
     rows += time_split(problems[::10])
 
     # A panel re-score at every point, on a few chains (its cost per point, not the map's target).

@@ -465,6 +465,15 @@ class SolverSection(Section):
         "optima than the restart does (benchmarks/warm_stalls.py)",
         lo=1, hi=100000,
     )  # fmt: skip
+    warm_start_push: float = option(
+        1e-8, unit="-", doc="how far a warm start from a neighbouring point's optimum is pushed inside its bounds "
+        "(Ipopt's warm_start_bound_push, and its slack and multiplier pushes). That start violates the new limit by "
+        "the limit's step, and pushed only 1e-8 inside, its first steps are cut short. 1e-3 takes 42% fewer "
+        "iterations over the shipped fronts and sweeps (none fewer in heave-harmonic mode), but 44 of their 340 "
+        "points then end on another local optimum: 22 higher, 22 lower, by up to 4.2e-4 of CT in the prescribed "
+        "modes and 31% at two points in free mode (benchmarks/warm_push.py)",
+        lo=1e-12, hi=0.1,
+    )  # fmt: skip
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
 
     def _cross_check(self) -> None:

@@ -137,13 +137,17 @@ class IpoptSolver:
                 "ipopt.bound_relax_factor": 0.0,
             }
             if warm:
+                # A start from the optimum of a nearly identical NLP meets its constraints: a push
+                # would only move it away. A neighbouring point's optimum violates them by the
+                # limit's step (``[solver] warm_start_push``).
+                push = 1e-8 if key == "from_optimum" else settings.warm_start_push
                 opts.update(
                     {
                         "ipopt.warm_start_init_point": "yes",
                         "ipopt.mu_init": 1e-9 if key == "from_optimum" else 1e-5,
-                        "ipopt.warm_start_bound_push": 1e-8,
-                        "ipopt.warm_start_mult_bound_push": 1e-8,
-                        "ipopt.warm_start_slack_bound_push": 1e-8,
+                        "ipopt.warm_start_bound_push": push,
+                        "ipopt.warm_start_mult_bound_push": push,
+                        "ipopt.warm_start_slack_bound_push": push,
                     }
                 )
             if robust:

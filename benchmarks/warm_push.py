@@ -1,0 +1,93 @@
+"""Benchmark (issue 13): ``[solver] warm_start_push`` on every shipped front and sweep, against the
+default, in one run on this machine.
+
+    python benchmarks/warm_push.py [--push 1e-3] [--jobs 2] [--no-write]
+
+Every shipped problem file whose ``studies`` hold ``pareto`` or ``sweep`` runs that study twice, as
+``foilopt regenerate`` runs it (the same function, each into its own temporary folder): once as
+shipped, once with ``--set solver.warm_start_push=<push>``. Each point's CT, status, reported mesh
+and Ipopt iterations are compared.
+
+A warm start from a neighbouring point's optimum violates the new limit's constraints by the limit's
+step. Pushed only 1e-8 inside its bounds (the default), its first Newton steps are cut to about 1e-2
+of their length by the fraction-to-boundary rule; pushed further, they are not. The NLP is not
+convex, so a different path can end at a different local optimum: the table counts the points
+where CT is higher, within 1e-6 (relative) and lower, and prints the largest changes.
+
+Prints one summary row per study and a total, and writes ``results/warm_push.csv`` (one row per
+point). Not a test: timings depend on the machine and its load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from foilopt.cli import run_study
+from foilopt.io.results import write_csv
+from foilopt.io.schema import Problem
+from foilopt.studies.parallel import run_tasks
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLE = {"pareto": "pareto.csv", "sweep": "sweep.csv"}
+
+
+def _run(source: str, study: str, out: str, push: float | None) -> tuple[float, pd.DataFrame]:
+    """One study into ``out``: its wall time (s) and its table."""
+    overrides = None if push is None else {"solver.warm_start_push": push}
+    t0 = time.perf_counter()
+    run_study(source, study, Path(out), quiet=True, overrides=overrides)
+    elapsed = time.perf_counter() - t0
+    name = Problem.from_toml(source, overrides).name
+    return elapsed, pd.read_csv(Path(out) / name / TABLE[study], comment="#")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--push", type=float, default=1e-3, help="the warm_start_push compared with the default (-)")
+    ap.add_argument("--jobs", type=int, default=2, help="studies run at once (worker processes)")
+    ap.add_argument("--no-write", action="store_true", help="print only; do not write results/warm_push.csv")
+    args = ap.parse_args()
+    studies = [(str(f), s) for f in sorted((ROOT / "problems").glob("*.toml"))
+               for s in Problem.from_toml(f).studies if s in TABLE]  # fmt: skip
+    with tempfile.TemporaryDirectory() as base, tempfile.TemporaryDirectory() as pushed:
+        tasks = [(src, s, out, push) for src, s in studies for out, push in ((base, None), (pushed, args.push))]
+        done = run_tasks(_run, tasks, jobs=args.jobs)
+    rows = []
+    print(f"warm_start_push = {args.push:g} against the default, CT relative to the default's")
+    print(f"{'study':<42} {'points':>6} {'higher':>6} {'same':>6} {'lower':>6} {'lowest':>9} {'highest':>9} "
+          f"{'iterations':>16} {'wall (s)':>13}")  # fmt: skip
+    for k, (src, study) in enumerate(studies):
+        (t_a, a), (t_b, b) = done[2 * k], done[2 * k + 1]
+        rel = ((b.ct - a.ct) / a.ct.abs()).to_numpy()
+        label = f"{Path(src).stem} {study}"
+        for i in range(len(a)):
+            rows.append({"study": label, "limit": a.limit[i], "status": a.status[i], "status_push": b.status[i],
+                         "intervals": a.intervals[i], "intervals_push": b.intervals[i], "ct": a.ct[i],
+                         "ct_push": b.ct[i], "relative_change": rel[i], "iterations": a.iterations[i],
+                         "iterations_push": b.iterations[i]})  # fmt: skip
+        finite = rel[np.isfinite(rel)]
+        print(f"{label:<42} {len(a):>6} {int((finite > 1e-6).sum()):>6} {int((np.abs(finite) <= 1e-6).sum()):>6} "
+              f"{int((finite < -1e-6).sum()):>6} {finite.min():>9.1e} {finite.max():>9.1e} "
+              f"{int(a.iterations.sum()):>7} -> {int(b.iterations.sum()):>6} {t_a:>6.1f} -> {t_b:>5.1f}")  # fmt: skip
+    table = pd.DataFrame(rows)
+    rel = table.relative_change.to_numpy()
+    finite = rel[np.isfinite(rel)]
+    print(f"{'all':<42} {len(table):>6} {int((finite > 1e-6).sum()):>6} {int((np.abs(finite) <= 1e-6).sum()):>6} "
+          f"{int((finite < -1e-6).sum()):>6} {finite.min():>9.1e} {finite.max():>9.1e} "
+          f"{int(table.iterations.sum()):>7} -> {int(table.iterations_push.sum()):>6}")  # fmt: skip
+    changed = table[table.status != table.status_push]
+    for _, r in changed.iterrows():
+        print(f"  status changed: {r.study} at {r.limit:.6g}: {r.status} -> {r.status_push}")
+    if not args.no_write:
+        write_csv(ROOT / "results" / "warm_push.csv", table)
+        print("wrote results/warm_push.csv")
+
+
+if __name__ == "__main__":
+    main()
