@@ -4,15 +4,19 @@ default, in one run on this machine.
     python benchmarks/warm_push.py [--push 1e-3] [--jobs 2] [--no-write]
 
 Every shipped problem file whose ``studies`` hold ``pareto`` or ``sweep`` runs that study twice, as
-``foilopt regenerate`` runs it (the same function, each into its own temporary folder): once as
-shipped, once with ``--set solver.warm_start_push=<push>``. Each point's CT, status, reported mesh
-and Ipopt iterations are compared.
+``foilopt regenerate`` runs it (the same function; one temporary folder for each variant): once as
+shipped, once with ``--set solver.warm_start_push=<push>``. The push also moves the minimum-peak
+solve that places a front's limits (by a few units in the last place), so the pushed fronts are
+solved at the shipped fronts' own limits (``results/<name>/pareto.json``, to the bit; a sweep's
+limits are ratios of a reference peak and do not move). Each point's CT, status, reported mesh,
+and Ipopt iterations and time on the reported mesh (the mesh check's other solves are not in the
+tables) are compared; the two runs must have the same limits.
 
 A warm start from a neighbouring point's optimum violates the new limit's constraints by the limit's
-step. Pushed only 1e-8 inside its bounds (the default), its first Newton steps are cut to about 1e-2
-of their length by the fraction-to-boundary rule; pushed further, they are not. The NLP is not
-convex, so a different path can end at a different local optimum: the table counts the points
-where CT is higher, within 1e-6 (relative) and lower, and prints the largest changes.
+step. Pushed only 1e-8 inside its bounds (the default), its first steps are cut short by the
+fraction-to-boundary rule; pushed further, they are not. The NLP is not convex, so a different path
+can end at a different local optimum: the table counts the points where CT is higher, within 1e-6
+(relative) and lower, with the lowest and highest change of each study.
 
 Prints one summary row per study and a total, and writes ``results/warm_push.csv`` (one row per
 point). Not a test: timings depend on the machine and its load.
@@ -21,6 +25,7 @@ point). Not a test: timings depend on the machine and its load.
 from __future__ import annotations
 
 import argparse
+import json
 import tempfile
 import time
 from pathlib import Path
@@ -32,19 +37,36 @@ from foilopt.cli import run_study
 from foilopt.io.results import write_csv
 from foilopt.io.schema import Problem
 from foilopt.studies.parallel import run_tasks
+from foilopt.studies.pareto import pareto
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = {"pareto": "pareto.csv", "sweep": "sweep.csv"}
 
 
 def _run(source: str, study: str, out: str, push: float | None) -> tuple[float, pd.DataFrame]:
-    """One study into ``out``: its wall time (s) and its table."""
+    """One study: its wall time (s) and its table (limits to the bit). As shipped: ``foilopt
+    regenerate``'s own run, into ``out``. Pushed: a sweep the same way, a front at the shipped
+    front's limits."""
     overrides = None if push is None else {"solver.warm_start_push": push}
+    problem = Problem.from_toml(source, overrides)
     t0 = time.perf_counter()
-    run_study(source, study, Path(out), quiet=True, overrides=overrides)
+    if push is not None and study == "pareto":
+        shipped = json.loads((ROOT / "results" / problem.name / "pareto.json").read_text())
+        table = pareto(problem, limits=shipped["limits"], channel=shipped["channel"], mesh_check=shipped["mesh_check"])
+        return time.perf_counter() - t0, table.reset_index(drop=True)
+    code = run_study(source, study, Path(out), quiet=True, overrides=overrides)
     elapsed = time.perf_counter() - t0
-    name = Problem.from_toml(source, overrides).name
-    return elapsed, pd.read_csv(Path(out) / name / TABLE[study], comment="#")
+    if code not in (0, 1):  # 1: a point not optimal, which the table shows
+        raise SystemExit(f"{source}: {study} exited with {code}")
+    return elapsed, pd.read_csv(Path(out) / problem.name / TABLE[study], comment="#", converters={"limit": float})
+
+
+def _summary(label: str, rel: np.ndarray, extra: str = "") -> str:
+    """One printed row: points, higher / within 1e-6 / lower, the lowest and highest change."""
+    finite = rel[np.isfinite(rel)]
+    low, high = (f"{finite.min():>9.1e}", f"{finite.max():>9.1e}") if finite.size else (f"{'-':>9}", f"{'-':>9}")
+    return (f"{label:<42} {rel.size:>6} {int((finite > 1e-6).sum()):>6} {int((np.abs(finite) <= 1e-6).sum()):>6} "
+            f"{int((finite < -1e-6).sum()):>6} {low} {high} {extra}")  # fmt: skip
 
 
 def main() -> None:
@@ -59,33 +81,33 @@ def main() -> None:
         tasks = [(src, s, out, push) for src, s in studies for out, push in ((base, None), (pushed, args.push))]
         done = run_tasks(_run, tasks, jobs=args.jobs)
     rows = []
-    print(f"warm_start_push = {args.push:g} against the default, CT relative to the default's")
+    print(f"warm_start_push = {args.push:g} against the default, CT relative to the default's; Ipopt on the "
+          "reported meshes")  # fmt: skip
     print(f"{'study':<42} {'points':>6} {'higher':>6} {'same':>6} {'lower':>6} {'lowest':>9} {'highest':>9} "
-          f"{'iterations':>16} {'wall (s)':>13}")  # fmt: skip
+          f"{'iterations':>16} {'Ipopt (s)':>13} {'wall (s)':>13}")  # fmt: skip
     for k, (src, study) in enumerate(studies):
         (t_a, a), (t_b, b) = done[2 * k], done[2 * k + 1]
-        rel = ((b.ct - a.ct) / a.ct.abs()).to_numpy()
         label = f"{Path(src).stem} {study}"
+        if len(a) != len(b) or not (a.limit.to_numpy() == b.limit.to_numpy()).all():
+            raise SystemExit(f"{label}: the two runs solved different limits; their points cannot be paired")
+        rel = ((b.ct - a.ct) / a.ct.abs()).to_numpy()
         for i in range(len(a)):
             rows.append({"study": label, "limit": a.limit[i], "status": a.status[i], "status_push": b.status[i],
                          "intervals": a.intervals[i], "intervals_push": b.intervals[i], "ct": a.ct[i],
                          "ct_push": b.ct[i], "relative_change": rel[i], "iterations": a.iterations[i],
-                         "iterations_push": b.iterations[i]})  # fmt: skip
-        finite = rel[np.isfinite(rel)]
-        print(f"{label:<42} {len(a):>6} {int((finite > 1e-6).sum()):>6} {int((np.abs(finite) <= 1e-6).sum()):>6} "
-              f"{int((finite < -1e-6).sum()):>6} {finite.min():>9.1e} {finite.max():>9.1e} "
-              f"{int(a.iterations.sum()):>7} -> {int(b.iterations.sum()):>6} {t_a:>6.1f} -> {t_b:>5.1f}")  # fmt: skip
+                         "iterations_push": b.iterations[i], "solve_time": a.solve_time[i],
+                         "solve_time_push": b.solve_time[i]})  # fmt: skip
+        print(_summary(label, rel, f"{int(a.iterations.sum()):>7} -> {int(b.iterations.sum()):>6} "
+                       f"{a.solve_time.sum():>5.1f} -> {b.solve_time.sum():>5.1f} {t_a:>5.1f} -> {t_b:>5.1f}"))  # fmt: skip
     table = pd.DataFrame(rows)
-    rel = table.relative_change.to_numpy()
-    finite = rel[np.isfinite(rel)]
-    print(f"{'all':<42} {len(table):>6} {int((finite > 1e-6).sum()):>6} {int((np.abs(finite) <= 1e-6).sum()):>6} "
-          f"{int((finite < -1e-6).sum()):>6} {finite.min():>9.1e} {finite.max():>9.1e} "
-          f"{int(table.iterations.sum()):>7} -> {int(table.iterations_push.sum()):>6}")  # fmt: skip
+    print(_summary("all", table.relative_change.to_numpy(),
+                   f"{int(table.iterations.sum()):>7} -> {int(table.iterations_push.sum()):>6} "
+                   f"{table.solve_time.sum():>5.1f} -> {table.solve_time_push.sum():>5.1f}"))  # fmt: skip
     changed = table[table.status != table.status_push]
     for _, r in changed.iterrows():
         print(f"  status changed: {r.study} at {r.limit:.6g}: {r.status} -> {r.status_push}")
     if not args.no_write:
-        write_csv(ROOT / "results" / "warm_push.csv", table)
+        write_csv(ROOT / "results" / "warm_push.csv", table, exact="limit")
         print("wrote results/warm_push.csv")
 
 

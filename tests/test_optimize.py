@@ -625,20 +625,23 @@ def test_a_warm_start_stops_at_warm_max_iter_and_the_point_is_restarted():
 def test_warm_start_push_shortens_the_path_of_a_warm_start():
     """``[solver] warm_start_push`` reaches Ipopt's warm starts. From the optimum at one limit, the
     warm start to a limit 1% tighter violates its constraints by that step. Pushed 1e-3 inside its
-    bounds instead of 1e-8 (the default), it takes fewer iterations, its first steps no longer cut
-    short by the fraction-to-boundary rule, and here it ends at the same optimum. The NLP is not
+    bounds instead of 1e-8 (the default), it takes fewer iterations (its first steps are not cut
+    short by the fraction-to-boundary rule), and here it ends at the same optimum. The NLP is not
     convex: elsewhere the other path can end at another local optimum (``benchmarks/warm_push.py``
     counts them on the shipped fronts)."""
     from foilopt.ocp.solve import Optimizer
 
     problem = foilopt.Problem().replace(rescore=False, intervals=100, heave_accel_ratio=1.5)
+    assert problem.solver.warm_start_push == 1e-8  # the default: the shipped results' path
     first = Optimizer(problem, mesh_check=False).solve()
+    # The limit binds (an interior point ends ~1e-8 inside its bounds; an inactive limit is far away).
+    assert first.peak_heave_accel == pytest.approx(first.limits.heave_accel, rel=1e-6)
     mesh = first.meshes[100]
+    r = mesh.result
     tighter = first.limits.with_(heave_accel=0.99 * first.limits.heave_accel)
     ends = {}
     for push in (1e-8, 1e-3):
         opt = Optimizer(problem.replace(warm_start_push=push), mesh_check=False)
-        r = mesh.result
         res = opt.main.ipopt.solve(tighter, r.w, r.lam_x, r.lam_g, backoff=mesh.backoff)
         assert res.success
         ends[push] = (opt.main.nlp.ct_cp(res.w)[0], res.iterations)

@@ -466,12 +466,15 @@ class SolverSection(Section):
         lo=1, hi=100000,
     )  # fmt: skip
     warm_start_push: float = option(
-        1e-8, unit="-", doc="how far a warm start from a neighbouring point's optimum is pushed inside its bounds "
-        "(Ipopt's warm_start_bound_push, and its slack and multiplier pushes). That start violates the new limit by "
-        "the limit's step, and pushed only 1e-8 inside, its first steps are cut short. 1e-3 takes 42% fewer "
-        "iterations over the shipped fronts and sweeps (none fewer in heave-harmonic mode), but 44 of their 340 "
-        "points then end on another local optimum: 22 higher, 22 lower, by up to 4.2e-4 of CT in the prescribed "
-        "modes and 31% at two points in free mode (benchmarks/warm_push.py)",
+        1e-8, unit="-", doc="how far Ipopt pushes a warm start inside its bounds (warm_start_bound_push, and the slack "
+        "and multiplier pushes, in the NLP's scaled units): every start from a solution's primal and dual values "
+        "(a neighbouring point's on each mesh, a back-off round's, the fatrop polish's) but the first try from the "
+        "optimum of the same NLP without its penalty, which keeps 1e-8. A neighbour's optimum violates the new limit "
+        "by the limit's step, and pushed only 1e-8 inside, its first steps are cut short. With 1e-3 (Ipopt's own "
+        "default) the shipped fronts and sweeps take 42% fewer Ipopt iterations on their reported meshes in "
+        "pitch-harmonic mode, 21% more in heave-harmonic mode and 64% fewer in free mode, but 44 of their 340 points "
+        "change CT by more than 1e-6 (relative): 22 up, 22 down, by up to 4.2e-4 in the prescribed modes, and two "
+        "free-mode points fall to worse optima, 31% and 25% lower (benchmarks/warm_push.py)",
         lo=1e-12, hi=0.1,
     )  # fmt: skip
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
