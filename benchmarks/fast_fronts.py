@@ -65,6 +65,34 @@ def _relative(ct, ref) -> np.ndarray:
     return (ct - ref) / np.abs(ref)
 
 
+def _variant_rows(
+    variant: foilopt.Problem,
+    what: str,
+    faster_than: str,
+    against: str,
+    rows: Rows,
+    limits: list[float],
+    fronts: tuple,
+    repeats: int,
+    quick: bool,
+) -> dict[bool, float]:
+    """The unverified and verified fronts of ``variant`` (the problem with one setting changed), a
+    row each against the default's ``fronts`` ((mesh check, time, table) pairs): time, speed-up,
+    meshes, iterations and CT point by point. Returns the times by mesh check."""
+    times = {}
+    for check, t_c, ref in fronts:
+        t_v, tab = _front(variant, limits, check, 1 if (quick and check) else repeats)
+        times[check] = t_v
+        rel = _relative(tab.ct, ref.ct)
+        meshes = ", ".join(f"{k}: {v}" for k, v in tab.intervals.value_counts().items())
+        rows.add(f"  the same, {what} ({'verified' if check else 'unverified'})", t_v, "s",
+                 "<= 2.0" if check else "<= 1.0",
+                 f"{t_c / t_v:.2f}x faster than {faster_than}; {int((tab.status == 'optimal').sum())}/40 optimal; "
+                 f"N {meshes}; median {tab.iterations.median():.0f} iterations; CT against {against}: {_counts(rel)} "
+                 f"(min {rel.min():.1e}, max {rel.max():.1e})")  # fmt: skip
+    return times
+
+
 def _counts(rel: np.ndarray) -> str:
     """How many points are higher, within 1e-6, and lower."""
     return (f"higher at {int((rel > 1e-6).sum())}, within 1e-6 at {int((np.abs(rel) <= 1e-6).sum())}, "
@@ -144,28 +172,12 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     add("front, 40 points, N = 100: foilopt verified (mesh check)", t_ver, "s", "<= 2.0",
         f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
 
-    linear = problem.replace(control="linear")  # the same fronts, [solver] control = "linear"
-    for check, t_c, ref in ((False, t_unv, unv), (True, t_ver, ver)):
-        t_l, tab = _front(linear, limits, check, 1 if (quick and check) else repeats)
-        rel_l = _relative(tab.ct, ref.ct)
-        meshes = ", ".join(f"{k}: {v}" for k, v in tab.intervals.value_counts().items())
-        add(f"  the same, control = linear ({'verified' if check else 'unverified'})", t_l, "s",
-            "<= 2.0" if check else "<= 1.0",
-            f"{t_c / t_l:.2f}x faster than constant; {int((tab.status == 'optimal').sum())}/40 optimal; N {meshes}; "
-            f"median {tab.iterations.median():.0f} iterations; CT against constant's: {_counts(rel_l)} "
-            f"(min {rel_l.min():.1e}, max {rel_l.max():.1e})")  # fmt: skip
-    pushed = problem.replace(warm_start_push=1e-3)  # the same fronts, [solver] warm_start_push = 1e-3
-    t_pushed = {}
-    for check, t_c, ref in ((False, t_unv, unv), (True, t_ver, ver)):
-        t_p, tab = _front(pushed, limits, check, 1 if (quick and check) else repeats)
-        t_pushed[check] = t_p
-        rel_p = _relative(tab.ct, ref.ct)
-        meshes = ", ".join(f"{k}: {v}" for k, v in tab.intervals.value_counts().items())
-        add(f"  the same, warm_start_push = 1e-3 ({'verified' if check else 'unverified'})", t_p, "s",
-            "<= 2.0" if check else "<= 1.0",
-            f"{t_c / t_p:.2f}x faster than the default push; {int((tab.status == 'optimal').sum())}/40 optimal; "
-            f"N {meshes}; median {tab.iterations.median():.0f} iterations; CT against the default's: {_counts(rel_p)} "
-            f"(min {rel_p.min():.1e}, max {rel_p.max():.1e})")  # fmt: skip
+    fronts = ((False, t_unv, unv), (True, t_ver, ver))
+    # The same fronts with [solver] control = "linear", and with [solver] warm_start_push = 1e-3.
+    variant = {"rows": rows, "limits": limits, "fronts": fronts, "repeats": repeats, "quick": quick}
+    _variant_rows(problem.replace(control="linear"), "control = linear", "constant", "constant's", **variant)
+    pushed = problem.replace(warm_start_push=1e-3)
+    t_pushed = _variant_rows(pushed, "warm_start_push = 1e-3", "the default push", "the default's", **variant)
     reference = foilopt.optimize(problem.replace(intervals=800), mesh_check=False, heave_accel_ratio=0.9).ct
     for n in (50, 100, 200):
         err = {c: foilopt.optimize(problem.replace(control=c, intervals=n), mesh_check=False,
