@@ -6,9 +6,9 @@ default, in one run on this machine.
 Every shipped problem file whose ``studies`` hold ``pareto`` or ``sweep`` runs that study twice, as
 ``foilopt regenerate`` runs it (the same function; one temporary folder for each variant): once as
 shipped, once with ``--set solver.warm_start_push=<push>``. The push also moves the minimum-peak
-solve that places a front's limits (by a few units in the last place), so the pushed fronts are
-solved at the shipped fronts' own limits (``results/<name>/pareto.json``, to the bit; a sweep's
-limits are ratios of a reference peak and do not move). Each point's CT, status, reported mesh,
+solve that places a front's limits (heave-st04-unsteady's by up to 8e-13, relative), so the pushed
+fronts are solved at the shipped fronts' own limits (``results/<name>/pareto.json``, to the bit; a
+sweep's limits are ratios of a reference peak and do not move). Each point's CT, status, reported mesh,
 and Ipopt iterations and time on the reported mesh (the mesh check's other solves are not in the
 tables) are compared; the two runs must have the same limits.
 
