@@ -108,6 +108,13 @@ def _sweep_and_add_rows(
     return table
 
 
+def _relative_ct(base: list[dict], other: list[dict]) -> np.ndarray:
+    """The relative change of CT from ``base``'s rows to ``other``'s (the same chains, point by
+    point), at the points optimal in both."""
+    pairs = [(a["ct"], b["ct"]) for a, b in zip(base, other, strict=True) if a["status"] == b["status"] == "optimal"]
+    return np.array([(b - a) / abs(a) for a, b in pairs])
+
+
 def time_split(problems: list[Problem]) -> list[dict]:
     """Where a map's time goes: the chains of ``problems``, verified and not, swept in this process
     (so that :func:`bench_table.clocks` sees every call), split into building the NLPs and their
@@ -154,18 +161,14 @@ def measure(
                                         "<= 10" if mesh_check else "")  # fmt: skip
             if mesh_check:
                 verified[control] = table
-    both = [(a["ct"], b["ct"]) for a, b in zip(verified["constant"], verified["linear"], strict=True)
-            if a["status"] == b["status"] == "optimal"]  # fmt: skip
-    rel = np.array([(b - a) / abs(a) for a, b in both])
+    rel = _relative_ct(verified["constant"], verified["linear"])
     add("  CT, verified, linear against constant, relative: median", float(np.median(rel)), "-", "",
         f"min {rel.min():.1e}, max {rel.max():.1e}; lower by more than 1e-3 (mesh_tol) at {int((rel < -1e-3).sum())} "
         f"of {rel.size} points both optimal")  # fmt: skip
     for control in ("constant", "linear"):  # [solver] warm_start_push = 1e-3: fewer blocked first steps
         subset = [p.replace(control=control, warm_start_push=1e-3) for p in problems]
         table = _sweep_and_add_rows(add, subset, True, jobs, f"control = {control}, warm_start_push = 1e-3", "<= 10")
-        pairs = [(a["ct"], b["ct"]) for a, b in zip(verified[control], table, strict=True)
-                 if a["status"] == b["status"] == "optimal"]  # fmt: skip
-        rel = np.array([(b - a) / abs(a) for a, b in pairs])
+        rel = _relative_ct(verified[control], table)
         add(f"  CT, verified, warm_start_push = 1e-3 against the default, control = {control}: median",
             float(np.median(rel)), "-", "",
             f"min {rel.min():.1e}, max {rel.max():.1e}; higher by more than 1e-6 at {int((rel > 1e-6).sum())}, "
