@@ -126,11 +126,14 @@ def degeneracy(problem: foilopt.Problem, ratio: float) -> dict:
             "ct": sol.ct}  # fmt: skip
 
 
-def warm_resolves(problem: foilopt.Problem, meshes: tuple[int, ...], label: str = "", target: str = "") -> list[dict]:
-    """The warm re-solve at a limit 1% tighter, ten times in a row from the optimum before (median),
-    on each mesh, and its cost at the finest mesh against N = 100. ``label`` heads the rows (a model),
-    ``target`` is the N = 100 row's. (``fatrop_foilopt.py`` times the same loop, its own way, beside
-    fatrop's.)"""
+def warm_resolves(
+    problem: foilopt.Problem, meshes: tuple[int, ...], label: str = "", target: str = "", step: float = -0.01
+) -> list[dict]:
+    """The warm re-solve at a limit 1% tighter (``step`` -0.01; +0.01: 1% looser, from a tighter
+    optimum, as ``front_order = "tight_first"`` steps), ten times in a row from the optimum before
+    (median), on each mesh, and its cost at the finest mesh against N = 100. ``label`` heads the
+    rows (a model, a variant), ``target`` is the N = 100 row's. (``fatrop_foilopt.py`` times the
+    same loop, its own way, beside fatrop's.)"""
     rows = Rows()
     opt = Optimizer(problem, mesh_check=False)
     base = opt.solve()
@@ -140,14 +143,15 @@ def warm_resolves(problem: foilopt.Problem, meshes: tuple[int, ...], label: str 
         r0 = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, base.trajectory))
         times, its, ok, prev = [], [], 0, r0
         for i in range(1, 11):
-            lim = opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 - 0.01 * i))
+            lim = opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 + step * i))
             r = tr.ipopt.solve(lim, prev.w, prev.lam_x, prev.lam_g)
             times.append(r.solve_time)
             its.append(r.iterations)
             ok += r.success
             prev = r
         per_n[n] = statistics.median(times)
-        rows.add(f"{label}warm re-solve, limit 1% tighter, N = {n} (median of 10)", per_n[n], "s",
+        rows.add(f"{label}warm re-solve, limit 1% {'tighter' if step < 0 else 'looser'}, N = {n} (median of 10)",
+                 per_n[n], "s",
                  target if n == 100 else "",
                  f"median {statistics.median(its):.0f} iterations, {1e3 * per_n[n] / statistics.median(its):.2f} ms each"
                  + f"; {ok}/10 succeeded")  # fmt: skip
@@ -178,6 +182,10 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     _variant_rows(problem.replace(control="linear"), "control = linear", "constant", "constant's", **variant)
     pushed = problem.replace(warm_start_push=1e-3)
     t_pushed = _variant_rows(pushed, "warm_start_push = 1e-3", "the default push", "the default's", **variant)
+    tight = problem.replace(front_order="tight_first")  # each warm start a cycle that meets its limit
+    t_tight = _variant_rows(tight, 'front_order = "tight_first"', "loose first", "loose first's", **variant)
+    _variant_rows(tight.replace(control="linear"), 'front_order = "tight_first", control = linear', "the default",
+                  "the default's", **variant)  # fmt: skip
     reference = foilopt.optimize(problem.replace(intervals=800), mesh_check=False, heave_accel_ratio=0.9).ct
     for n in (50, 100, 200):
         err = {c: foilopt.optimize(problem.replace(control=c, intervals=n), mesh_check=False,
@@ -211,6 +219,8 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     add("  speed-up, careful / foilopt unverified", t_careful / t_unv, "x", ">= 5")
     add("  speed-up, careful / foilopt verified", t_careful / t_ver, "x", "")
     add("  speed-up, careful / foilopt unverified, warm_start_push = 1e-3", t_careful / t_pushed[False], "x", ">= 5")
+    add('  speed-up, careful / foilopt unverified, front_order = "tight_first"', t_careful / t_tight[False], "x",
+        ">= 5")  # fmt: skip
     rel = (unv.ct.to_numpy() - np.array(cts_c)) / np.abs(np.array(cts_c))
     add("  CT, foilopt - careful, relative: median", float(np.median(rel)), "-", "",
         f"min {rel.min():.2e}, max {rel.max():.2e}; |diff| <= 1e-6 at {int((np.abs(rel) <= 1e-6).sum())}/40, "
@@ -257,6 +267,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
 
     rows += warm_resolves(problem, MESHES if not quick else (50, 100, 200), target="<= 0.01")
     rows += warm_resolves(pushed, (100, 800), label="warm_start_push = 1e-3: ", target="<= 0.01")
+    rows += warm_resolves(tight, (100, 800), label="tight first: ", target="<= 0.01", step=0.01)
 
     unsteady = problem.replace(forces="unsteady")
     lim_u, _ = front_limits(unsteady, "heave", 40)

@@ -20,8 +20,9 @@ sweep --scheduler`` does, on a ``LocalCluster`` of 1 and then 2 single-threaded 
 (jobs 1) and in 2 local worker processes (jobs 2) for comparison.
 
 The verified subset is swept again with ``[solver] warm_start_push = 1e-3`` for each control (a warm
-start pushed further inside its bounds: fewer blocked first steps), and its CTs compared with the
-default's point by point.
+start pushed further inside its bounds: fewer blocked first steps), and again with ``[solver]
+front_order = "tight_first"`` (each chain from its tightest limit: every warm start meets its
+limit), and its CTs compared with the default's point by point.
 
 Two more sets of rows: where a map's time goes (every tenth chain of the subset, in this process,
 verified and not: building, baseline search, Ipopt), and the map with ``[model] forces =
@@ -170,6 +171,15 @@ def measure(
         table = _sweep_and_add_rows(add, subset, True, jobs, f"control = {control}, warm_start_push = 1e-3", "<= 10")
         rel = _relative_ct(verified[control], table)
         add(f"  CT, verified, warm_start_push = 1e-3 against the default, control = {control}: median",
+            float(np.median(rel)), "-", "",
+            f"min {rel.min():.1e}, max {rel.max():.1e}; higher by more than 1e-6 at {int((rel > 1e-6).sum())}, "
+            f"lower at {int((rel < -1e-6).sum())} of {rel.size} points both optimal")  # fmt: skip
+    for control in ("constant", "linear"):  # [solver] front_order = "tight_first": every warm start feasible
+        subset = [p.replace(control=control, front_order="tight_first") for p in problems]
+        table = _sweep_and_add_rows(add, subset, True, jobs, f'control = {control}, front_order = "tight_first"',
+                                    "<= 10")  # fmt: skip
+        rel = _relative_ct(verified[control], table)
+        add(f'  CT, verified, front_order = "tight_first" against loose first, control = {control}: median',
             float(np.median(rel)), "-", "",
             f"min {rel.min():.1e}, max {rel.max():.1e}; higher by more than 1e-6 at {int((rel > 1e-6).sum())}, "
             f"lower at {int((rel < -1e-6).sum())} of {rel.size} points both optimal")  # fmt: skip

@@ -43,14 +43,13 @@ ROOT = Path(__file__).resolve().parents[1]
 TABLE = {"pareto": "pareto.csv", "sweep": "sweep.csv"}
 
 
-def _run(source: str, study: str, out: str, push: float | None) -> tuple[float, pd.DataFrame]:
-    """One study: its wall time (s) and its table (limits to the bit). As shipped: ``foilopt
-    regenerate``'s own run, into ``out``. Pushed: a sweep the same way, a front at the shipped
-    front's limits."""
-    overrides = None if push is None else {"solver.warm_start_push": push}
+def _run(source: str, study: str, out: str, overrides: dict | None) -> tuple[float, pd.DataFrame]:
+    """One study: its wall time (s) and its table (limits to the bit). As shipped (no
+    ``overrides``): ``foilopt regenerate``'s own run, into ``out``. With ``overrides`` (``--set``
+    keys): a sweep the same way, a front at the shipped front's limits."""
     problem = Problem.from_toml(source, overrides)
     t0 = time.perf_counter()
-    if push is not None and study == "pareto":
+    if overrides and study == "pareto":
         shipped = json.loads((ROOT / "results" / problem.name / "pareto.json").read_text())
         table = pareto(problem, limits=shipped["limits"], channel=shipped["channel"], mesh_check=shipped["mesh_check"])
         return time.perf_counter() - t0, table.reset_index(drop=True)
@@ -69,22 +68,20 @@ def _summary(label: str, rel: np.ndarray, extra: str = "") -> str:
             f"{int((finite < -1e-6).sum()):>6} {low} {high} {extra}")  # fmt: skip
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--push", type=float, default=1e-3, help="the warm_start_push compared with the default (-)")
-    ap.add_argument("--jobs", type=int, default=2, help="studies run at once (worker processes)")
-    ap.add_argument("--no-write", action="store_true", help="print only; do not write results/warm_push.csv")
-    args = ap.parse_args()
+def compare(overrides: dict, title: str, suffix: str, csv: str | None, jobs: int = 2) -> pd.DataFrame:
+    """Every shipped front and sweep as shipped and with ``overrides``: one printed row per study and a
+    total (headed ``title``), and the table (one row per point; the variant's columns end in
+    ``_<suffix>``), written to ``results/<csv>`` unless ``csv`` is None."""
     studies = [(str(f), s) for f in sorted((ROOT / "problems").glob("*.toml"))
                for s in Problem.from_toml(f).studies if s in TABLE]  # fmt: skip
-    with tempfile.TemporaryDirectory() as base, tempfile.TemporaryDirectory() as pushed:
-        tasks = [(src, s, out, push) for src, s in studies for out, push in ((base, None), (pushed, args.push))]
-        done = run_tasks(_run, tasks, jobs=args.jobs)
+    with tempfile.TemporaryDirectory() as base, tempfile.TemporaryDirectory() as varied:
+        tasks = [(src, s, out, o) for src, s in studies for out, o in ((base, None), (varied, overrides))]
+        done = run_tasks(_run, tasks, jobs=jobs)
     rows = []
-    print(f"warm_start_push = {args.push:g} against the default, CT relative to the default's; Ipopt on the "
-          "reported meshes")  # fmt: skip
+    print(title)
     print(f"{'study':<42} {'points':>6} {'higher':>6} {'same':>6} {'lower':>6} {'lowest':>9} {'highest':>9} "
-          f"{'iterations':>16} {'Ipopt (s)':>13} {'wall (s)':>13}")  # fmt: skip
+          f"{'same-mesh lowest':>16} {'iterations':>16} {'Ipopt (s)':>13} {'wall (s)':>13}")  # fmt: skip
+    v = f"_{suffix}"
     for k, (src, study) in enumerate(studies):
         (t_a, a), (t_b, b) = done[2 * k], done[2 * k + 1]
         label = f"{Path(src).stem} {study}"
@@ -92,23 +89,44 @@ def main() -> None:
             raise SystemExit(f"{label}: the two runs solved different limits; their points cannot be paired")
         rel = ((b.ct - a.ct) / a.ct.abs()).to_numpy()
         for i in range(len(a)):
-            rows.append({"study": label, "limit": a.limit[i], "status": a.status[i], "status_push": b.status[i],
-                         "intervals": a.intervals[i], "intervals_push": b.intervals[i], "ct": a.ct[i],
-                         "ct_push": b.ct[i], "relative_change": rel[i], "iterations": a.iterations[i],
-                         "iterations_push": b.iterations[i], "solve_time": a.solve_time[i],
-                         "solve_time_push": b.solve_time[i]})  # fmt: skip
-        print(_summary(label, rel, f"{int(a.iterations.sum()):>7} -> {int(b.iterations.sum()):>6} "
+            rows.append({"study": label, "limit": a.limit[i], "status": a.status[i], "status" + v: b.status[i],
+                         "intervals": a.intervals[i], "intervals" + v: b.intervals[i], "ct": a.ct[i],
+                         "ct" + v: b.ct[i], "relative_change": rel[i], "iterations": a.iterations[i],
+                         "iterations" + v: b.iterations[i], "solve_time": a.solve_time[i],
+                         "solve_time" + v: b.solve_time[i]})  # fmt: skip
+        print(_summary(label, rel, f"{_same_mesh_lowest(rel, a.intervals == b.intervals)} "
+                       f"{int(a.iterations.sum()):>7} -> {int(b.iterations.sum()):>6} "
                        f"{a.solve_time.sum():>5.1f} -> {b.solve_time.sum():>5.1f} {t_a:>5.1f} -> {t_b:>5.1f}"))  # fmt: skip
     table = pd.DataFrame(rows)
     print(_summary("all", table.relative_change.to_numpy(),
-                   f"{int(table.iterations.sum()):>7} -> {int(table.iterations_push.sum()):>6} "
-                   f"{table.solve_time.sum():>5.1f} -> {table.solve_time_push.sum():>5.1f}"))  # fmt: skip
-    changed = table[table.status != table.status_push]
+                   f"{_same_mesh_lowest(table.relative_change, table.intervals == table['intervals' + v])} "
+                   f"{int(table.iterations.sum()):>7} -> {int(table['iterations' + v].sum()):>6} "
+                   f"{table.solve_time.sum():>5.1f} -> {table['solve_time' + v].sum():>5.1f}"))  # fmt: skip
+    changed = table[table.status != table["status" + v]]
     for _, r in changed.iterrows():
-        print(f"  status changed: {r.study} at {r.limit:.6g}: {r.status} -> {r.status_push}")
-    if not args.no_write:
-        write_csv(ROOT / "results" / "warm_push.csv", table, exact="limit")
-        print("wrote results/warm_push.csv")
+        print(f"  status changed: {r.study} at {r.limit:.6g}: {r.status} -> {r['status' + v]}")
+    if csv is not None:
+        write_csv(ROOT / "results" / csv, table, exact="limit")
+        print(f"wrote results/{csv}")
+    return table
+
+
+def _same_mesh_lowest(rel, same) -> str:
+    """The lowest relative change among the points reported on the same mesh both times (width 16)."""
+    rel = np.asarray(rel, dtype=float)[np.asarray(same, dtype=bool)]
+    rel = rel[np.isfinite(rel)]
+    return f"{rel.min():>16.1e}" if rel.size else f"{'-':>16}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--push", type=float, default=1e-3, help="the warm_start_push compared with the default (-)")
+    ap.add_argument("--jobs", type=int, default=2, help="studies run at once (worker processes)")
+    ap.add_argument("--no-write", action="store_true", help="print only; do not write results/warm_push.csv")
+    args = ap.parse_args()
+    compare({"solver.warm_start_push": args.push},
+            f"warm_start_push = {args.push:g} against the default, CT relative to the default's; Ipopt on the "
+            "reported meshes", "push", None if args.no_write else "warm_push.csv", args.jobs)  # fmt: skip
 
 
 if __name__ == "__main__":

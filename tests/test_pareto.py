@@ -83,6 +83,41 @@ def test_explicit_limits_and_parallel_sub_chains(problem, front):
     np.testing.assert_allclose(two.ct, front.ct.iloc[[2, 5, 8]], rtol=1e-3)
 
 
+def test_a_tight_first_front_is_traced_tight_to_loose_and_monotone(problem, front):
+    """``[solver] front_order = "tight_first"``: the same front's table (loose to tight), every
+    point optimal, monotone and at least its baseline, as loose first. (Not the same CTs: on this
+    coarse mesh two of the 14 points settle in other local optima, 1.7e-3 higher and 1.0e-3 lower.)"""
+    tight = pareto(problem.replace(front_order="tight_first"), limits=front.limit.tolist(), mesh_check=False)
+    assert tight.limit.tolist() == front.limit.tolist()
+    assert (tight.status == "optimal").all()
+    assert (np.diff(tight.ct) <= 1e-7 * tight.ct.abs().max()).all()
+    has = tight.baseline_ct.notna()
+    assert has.sum() >= 5 and (tight.ct[has] >= tight.baseline_ct[has] - 1e-9).all()
+
+
+def test_a_tight_first_chain_starts_each_point_from_the_tighter_cycle(problem):
+    """Tight first, the forward pass solves the tightest limit cold, then each looser
+    one warm-started from the optimum just solved: a cycle that meets the looser limit. The cache
+    keys follow the path solved."""
+    from foilopt.studies.chains import Chain, run_chain
+
+    limits = (3.0, 2.6, 2.3)
+    spec = problem.replace(intervals=24, front_order="tight_first").to_dict()
+    chain = Chain(spec=spec, channel="heave", limits=limits, mesh_check=False)
+    seen = []
+    rows = run_chain(chain, on_solution=lambda i, opt, sol: seen.append((i, sol)))
+    assert [i for i, _ in seen] == [2, 1, 0]
+    assert [row["limit"] for row in rows] == list(limits)
+    assert "neighbouring" not in seen[0][1].warm_start  # the tightest: a cold start
+    for (_, sol), (_, before) in zip(seen[1:], seen[:-1], strict=True):
+        assert sol.warm_start == "neighbouring solution (primal and dual)"
+        assert before.peak_heave_accel <= sol.limits.heave_accel  # the start meets the new limit
+    loose_first = Chain(spec={**spec, "solver": {**spec["solver"], "front_order": "loose_first"}}, channel="heave",
+                        limits=limits, mesh_check=False)  # fmt: skip
+    assert chain.point_key(2) != loose_first.point_key(2)
+    assert chain.point_key(1) != chain.point_key(2)
+
+
 def test_family_curve(problem):
     curve, named = family_curve(problem, "heave", betas=10)
     assert (np.diff(curve.peak) < 0).all()  # smoother profiles need less acceleration

@@ -477,6 +477,16 @@ class SolverSection(Section):
         "free-mode points fall to worse optima, 31% and 25% lower (benchmarks/warm_push.py)",
         lo=1e-12, hi=0.1,
     )  # fmt: skip
+    front_order: str = option(
+        "loose_first", unit="-", doc="the order a front's or a sweep chain's limits are solved in, each point "
+        "warm-started from the one before: loose_first (the tighter point starts from a cycle that violates its limit "
+        "by the step), or tight_first (the looser point starts from a cycle that meets it). On the shipped fronts and "
+        "sweeps in the prescribed modes tight_first takes 26% fewer Ipopt iterations on the reported meshes, and of "
+        "their 320 points 77 come out higher (by up to 1.4e-3, relative), 40 lower (by up to 3.9e-5 on the same mesh, "
+        "4.8e-4 on another) and 203 within 1e-6; in free mode CT moves by up to +30% and -24% and three points turn "
+        "unconverged (benchmarks/front_order.py, optimum_spread.py)",
+        choices=("loose_first", "tight_first"),
+    )  # fmt: skip
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
 
     def _cross_check(self) -> None:

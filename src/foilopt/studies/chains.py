@@ -1,7 +1,8 @@
-"""Continuation chains: a list of limits solved loose to tight, each point warm-started from its
-neighbour, each finished point cached (:mod:`foilopt.io.cache`); then a backward pass: a point
-that a tighter one beats is re-solved from that point's cycle (:func:`worth_re_solving`), and one
-a verified tighter point still beats is flagged (:func:`beaten_by`).
+"""Continuation chains: a list of limits solved loose to tight (or tight to loose, ``[solver]
+front_order``), each point warm-started from its neighbour, each finished point cached
+(:mod:`foilopt.io.cache`); then a backward pass: a point that a tighter one beats is re-solved from
+that point's cycle (:func:`worth_re_solving`), and one a verified tighter point still beats is
+flagged (:func:`beaten_by`).
 
 A chain is described by numbers only (the problem as a dict, the limit values), so it can be
 shipped to any worker (:mod:`foilopt.studies.parallel`): each worker rebuilds its NLPs from the
@@ -61,7 +62,8 @@ class Chain:
         Which limit is swept: "heave" or "pitch" (an acceleration limit) or an actuator load
         limit (:data:`foilopt.studies.swept.SWEPT`).
     limits : tuple of float
-        The limit values (m/s^2 or rad/s^2), in the order solved.
+        The limit values (m/s^2 or rad/s^2), loose to tight: solved in this order, or in the
+        reverse with ``[solver] front_order = "tight_first"`` (:attr:`tight_first`).
     tags : tuple of (str, value)
         Extra columns for every row (the design point of a sweep).
     mesh_check : bool
@@ -77,10 +79,21 @@ class Chain:
     mesh_check: bool = True
     rescore: tuple[bool, ...] = ()
 
+    @property
+    def tight_first(self) -> bool:
+        """Whether the forward pass solves the tightest limit first (``[solver] front_order``)."""
+        return self.spec.get("solver", {}).get("front_order") == "tight_first"
+
+    def order(self) -> range:
+        """The points' indices (``limits`` runs loose to tight) in the order the forward pass solves them."""
+        n = len(self.limits)
+        return range(n - 1, -1, -1) if self.tight_first else range(n)
+
     def point_key(self, i: int) -> str:
-        """Cache key of point ``i``: the spec, the channel and the path of limits up to it
-        (a warm-started point depends on the points before it)."""
-        return cache_key({"spec": self.spec, "channel": self.channel, "path": self.limits[: i + 1],
+        """Cache key of point ``i``: the spec, the channel and the path of limits up to it, in
+        the order solved (a warm-started point depends on the points before it)."""
+        path = self.limits[i:][::-1] if self.tight_first else self.limits[: i + 1]
+        return cache_key({"spec": self.spec, "channel": self.channel, "path": path,
                           "mesh_check": self.mesh_check, "rescore": self.rescore[i] if self.rescore else None})  # fmt: skip
 
 
@@ -156,9 +169,12 @@ def run_chain(
     on_solution: Callable[[int, Optimizer, Solution], None] | None = None,
     panel: BackgroundPanel | None = None,
 ) -> list[dict]:
-    """Solve a chain point by point, warm-starting each from the last optimum; then go back
-    over it, tight to loose, re-solving each point that a tighter one beats from that point's cycle
-    (:func:`worth_re_solving`).
+    """Solve a chain point by point, warm-starting each from the last optimum (loose to tight, or
+    tight to loose: :meth:`Chain.order`); then go back over it, tight to loose, re-solving each
+    point that a tighter one beats from that point's cycle (:func:`worth_re_solving`).
+
+    Tight to loose, each warm start is a cycle that meets the new, looser limit; loose to tight,
+    it violates it by the limit's step (``benchmarks/optimum_spread.py`` compares the two).
 
     A point whose warm start fails is retried cold (inside :meth:`Optimizer.solve`); one that
     still fails is recorded with its status and reason and the chain goes on from the last
@@ -252,17 +268,16 @@ def run_chain(
     # point -> the tighter limit its backward re-solve started from, its row, and why it was not kept (None: kept)
     tried: dict[int, tuple[float, dict, str | None]] = {}
     keys = [chain.point_key(i) for i in range(len(chain.limits))]
-    rows: list[dict] = []
-    warm_of: list[Solution | None] = []  # each point's cycle, to warm-start a re-solve from
+    rows: list[dict] = [{}] * len(chain.limits)
+    warm_of: list[Solution | None] = [None] * len(chain.limits)  # each point's cycle, to warm-start a re-solve from
     last: Solution | None = None
     objective, tol, atol = objective_name(problem), problem.solver.mesh_tol, problem.solver.mesh_atol
     unit = LIMIT_UNITS[name]
     try:
-        for i in range(len(chain.limits)):
+        for i in chain.order():
             row, warm = point(i, keys[i], last, forward=True)
             last = warm or last
-            rows.append(row)
-            warm_of.append(warm)
+            rows[i], warm_of[i] = row, warm
             seen(i, keys[i])
             if on_point and keys[i] not in counted_later:
                 on_point(row)
