@@ -72,7 +72,8 @@ def pareto(
     panel_every: int | None = None,
     background_panel: bool | None = None,
 ) -> pd.DataFrame:
-    """The front of optimal CT against one limit, traced loose to tight and back.
+    """The front of optimal CT against one limit, traced loose to tight and back (or tight to
+    loose first: ``[solver] front_order``).
 
     Parameters
     ----------
@@ -123,8 +124,9 @@ def pareto(
         ``attempts``, ``restarted_from`` (the tighter limit a point was re-solved from going
         back over the front), ``beaten_by`` (the tighter limit whose point still beats it),
         ``message`` and ``smallest_limit`` (NaN when ``limits`` are given): every column of
-        :data:`foilopt.studies.chains.FRONT_COLUMNS`. Traced loose to tight, then back, tight to
-        loose: a point that a tighter one beats is re-solved from that point's cycle
+        :data:`foilopt.studies.chains.FRONT_COLUMNS`. Traced loose to tight (``[solver]
+        front_order = "tight_first"``: tight to loose), then back, tight to loose: a point that a
+        tighter one beats is re-solved from that point's cycle
         (:func:`foilopt.studies.chains.run_chain`).
     """
     jobs, mesh_check, show_progress, background_panel = checked_study(
