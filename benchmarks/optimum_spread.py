@@ -21,7 +21,8 @@ out, and without the panel re-score, in these ways:
   tightest limit to the loosest, each point starting from a cycle that meets its limit;
 - ``cold``: every point solved alone, from its baseline.
 
-For each point the best CT among the ways that end ``optimal`` is the reference; each way's
+For each point the best CT among the ways that end with numbers (``optimal``, or e.g. a point a
+tighter one beats, flagged ``unconverged``) is the reference; each way's
 shortfall below it is counted (more than 1e-6, relative) and its largest and median given. A way
 that is never short is as good as the union of all of them on that front.
 
@@ -48,6 +49,7 @@ import foilopt  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
 from foilopt.model.evaluate import reference_of  # noqa: E402
 from foilopt.model.limits import resolve_limits, with_limits  # noqa: E402
+from foilopt.ocp.solution import WITH_NUMBERS  # noqa: E402
 from foilopt.ocp.solve import Optimizer  # noqa: E402
 from foilopt.studies.pareto import pareto  # noqa: E402
 from foilopt.studies.swept import limit_name, swept  # noqa: E402
@@ -116,7 +118,7 @@ def measure(fronts: tuple[str, ...]) -> tuple[list[dict], pd.DataFrame]:
             if not np.array_equal(df.limit.to_numpy(), np.asarray(limits)):
                 raise SystemExit(f"{name} ({way}): solved other limits than the shipped front's")
             tables[way] = df
-        ct = pd.DataFrame({way: df.ct.where(df.status == "optimal") for way, df in tables.items()})
+        ct = pd.DataFrame({way: df.ct.where(df.status.isin(WITH_NUMBERS)) for way, df in tables.items()})
         best = ct.max(axis=1, skipna=True)
         for way, df in tables.items():
             short = ((best - ct[way]) / best.abs()).to_numpy()  # >= 0 where both are numbers
@@ -130,9 +132,9 @@ def measure(fronts: tuple[str, ...]) -> tuple[list[dict], pd.DataFrame]:
             rel = rel[np.isfinite(rel)]
             rows.add(
                 f"{name}: {way}", float(np.max(short[ok])) if ok.any() else np.nan, "-", "",
-                f"{int(counted.sum())} of {int(ok.sum())} optimal points below the best by more than {COUNTS:g} "
+                f"{int(counted.sum())} of {int(ok.sum())} points below the best by more than {COUNTS:g} "
                 f"(median of those {np.median(short[ok][counted]) if counted.any() else 0:.1e}); "
-                f"not optimal: {int((~ok).sum())}; against shipped: higher at {int((rel > COUNTS).sum())}, lower at "
+                f"without numbers: {int((~ok).sum())}; against shipped: higher at {int((rel > COUNTS).sum())}, lower at "
                 f"{int((rel < -COUNTS).sum())} (lowest {rel.min() if rel.size else 0:+.1e}); "
                 f"{int(df.iterations.sum())} iterations; {seconds[way]:.1f} s",
             )  # fmt: skip

@@ -83,10 +83,11 @@ def test_explicit_limits_and_parallel_sub_chains(problem, front):
     np.testing.assert_allclose(two.ct, front.ct.iloc[[2, 5, 8]], rtol=1e-3)
 
 
-def test_a_tight_first_front_is_traced_tight_to_loose_and_monotone(problem, front):
-    """``[solver] front_order = "tight_first"``: the same front's table (loose to tight), every
-    point optimal, monotone and at least its baseline, as loose first. (Not the same CTs: on this
-    coarse mesh two of the 14 points settle in other local optima, 1.7e-3 higher and 1.0e-3 lower.)"""
+def test_a_tight_first_front_is_a_front(problem, front):
+    """``[solver] front_order = "tight_first"`` through :func:`pareto`: the same table (loose to
+    tight), every point optimal, monotone and at least its baseline, as loose first. (The order
+    itself: the next test. Not the same CTs: on this coarse mesh two of the 14 points settle in
+    other local optima, 1.7e-3 higher and 1.0e-3 lower.)"""
     tight = pareto(problem.replace(front_order="tight_first"), limits=front.limit.tolist(), mesh_check=False)
     assert tight.limit.tolist() == front.limit.tolist()
     assert (tight.status == "optimal").all()
@@ -95,27 +96,57 @@ def test_a_tight_first_front_is_traced_tight_to_loose_and_monotone(problem, fron
     assert has.sum() >= 5 and (tight.ct[has] >= tight.baseline_ct[has] - 1e-9).all()
 
 
-def test_a_tight_first_chain_starts_each_point_from_the_tighter_cycle(problem):
-    """Tight first, the forward pass solves the tightest limit cold, then each looser
-    one warm-started from the optimum just solved: a cycle that meets the looser limit. The cache
-    keys follow the path solved."""
+def test_a_tight_first_chain_starts_each_point_from_the_tighter_cycle(problem, monkeypatch, tmp_path):
+    """Tight first, the forward pass solves the tightest limit cold, then each looser one
+    warm-started from the optimum just solved: a cycle that meets the looser limit. A point's
+    cache key is the path solved up to it (the tighter limits, not the looser ones), and a rerun
+    takes every point from the cache."""
+    from foilopt.ocp.solve import Optimizer
     from foilopt.studies.chains import Chain, run_chain
 
+    starts = []
+    solve = Optimizer.solve
+
+    def recording(self, limits=None, warm=None, **kw):
+        starts.append((limits.heave_accel, None if warm is None else warm.limits.heave_accel))
+        return solve(self, limits, warm, **kw)
+
+    monkeypatch.setattr(Optimizer, "solve", recording)
     limits = (3.0, 2.6, 2.3)
     spec = problem.replace(intervals=24, front_order="tight_first").to_dict()
     chain = Chain(spec=spec, channel="heave", limits=limits, mesh_check=False)
     seen = []
-    rows = run_chain(chain, on_solution=lambda i, opt, sol: seen.append((i, sol)))
+    rows = run_chain(chain, cache_dir=str(tmp_path), on_solution=lambda i, opt, sol: seen.append((i, sol)))
+    assert starts == [(2.3, None), (2.6, 2.3), (3.0, 2.6)]  # no backward re-solve: a monotone chain
     assert [i for i, _ in seen] == [2, 1, 0]
     assert [row["limit"] for row in rows] == list(limits)
-    assert "neighbouring" not in seen[0][1].warm_start  # the tightest: a cold start
-    for (_, sol), (_, before) in zip(seen[1:], seen[:-1], strict=True):
-        assert sol.warm_start == "neighbouring solution (primal and dual)"
-        assert before.peak_heave_accel <= sol.limits.heave_accel  # the start meets the new limit
-    loose_first = Chain(spec={**spec, "solver": {**spec["solver"], "front_order": "loose_first"}}, channel="heave",
-                        limits=limits, mesh_check=False)  # fmt: skip
-    assert chain.point_key(2) != loose_first.point_key(2)
-    assert chain.point_key(1) != chain.point_key(2)
+    assert [sol.warm_start == "neighbouring solution (primal and dual)" for _, sol in seen] == [False, True, True]
+    looser = Chain(spec=spec, channel="heave", limits=(9.0, *limits[1:]), mesh_check=False)
+    assert looser.point_key(2) == chain.point_key(2)
+    other = Chain(spec=spec, channel="heave", limits=(3.0, 2.5, 2.3), mesh_check=False)
+    assert other.point_key(0) != chain.point_key(0) and other.point_key(2) == chain.point_key(2)
+    again = []
+    rerun = run_chain(chain, cache_dir=str(tmp_path), on_solution=lambda i, opt, sol: again.append(i))
+    assert pd.DataFrame(rerun).to_csv(index=False) == pd.DataFrame(rows).to_csv(index=False)  # as written
+    assert again == [] and len(starts) == 3
+
+
+@pytest.mark.parametrize(("order", "solves"), [("tight_first", 3), ("loose_first", 5)])
+def test_the_backward_pass_does_not_repeat_the_forward_solve(problem, monkeypatch, order, solves):
+    """A backward re-solve of a point from the cycle its forward solve started from would repeat
+    that solve. With every point beaten by the next tighter one (forced): tight first, each
+    forward solve started from that very cycle, so none is re-solved; loose first, from the
+    looser one, so both are."""
+    from foilopt.ocp.solve import Optimizer
+    from foilopt.studies import chains
+
+    calls = []
+    solve = Optimizer.solve
+    monkeypatch.setattr(Optimizer, "solve", lambda self, *a, **kw: calls.append(1) or solve(self, *a, **kw))
+    monkeypatch.setattr(chains, "worth_re_solving", lambda rows, *a: [1, 2, None])
+    spec = problem.replace(intervals=24, front_order=order).to_dict()
+    chains.run_chain(chains.Chain(spec=spec, channel="heave", limits=(3.0, 2.6, 2.3), mesh_check=False))
+    assert len(calls) == solves
 
 
 def test_family_curve(problem):

@@ -179,8 +179,10 @@ def run_chain(
     A point whose warm start fails is retried cold (inside :meth:`Optimizer.solve`); one that
     still fails is recorded with its status and reason and the chain goes on from the last
     optimum. The backward re-solve replaces a point where it beats it and is verified at least as
-    well (``restarted_from`` is then the tighter limit), and else is named in the point's message; a
-    point that a verified tighter one still beats is flagged (:func:`beaten_by`, :func:`flag_beaten`). Finished
+    well (``restarted_from`` is then the tighter limit), and else is named in the point's message;
+    it is not tried from the cycle the forward solve started from (tight first, a tighter
+    neighbour's), where it would only repeat that solve. A point that a verified tighter one still
+    beats is flagged (:func:`beaten_by`, :func:`flag_beaten`). Finished
     points, re-solves included, are cached under ``cache_dir`` and skipped on a rerun. This is the
     function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
     each point solved here (not taken from the cache) that goes into the table, with its index
@@ -270,11 +272,13 @@ def run_chain(
     keys = [chain.point_key(i) for i in range(len(chain.limits))]
     rows: list[dict] = [{}] * len(chain.limits)
     warm_of: list[Solution | None] = [None] * len(chain.limits)  # each point's cycle, to warm-start a re-solve from
+    started: list[Solution | None] = [None] * len(chain.limits)  # the cycle each forward solve started from
     last: Solution | None = None
     objective, tol, atol = objective_name(problem), problem.solver.mesh_tol, problem.solver.mesh_atol
     unit = LIMIT_UNITS[name]
     try:
         for i in chain.order():
+            started[i] = last
             row, warm = point(i, keys[i], last, forward=True)
             last = warm or last
             rows[i], warm_of[i] = row, warm
@@ -285,7 +289,7 @@ def run_chain(
         targets = worth_re_solving(rows, objective, tol, atol)
         for i in reversed(range(len(rows) - 1)):  # the points after i are final
             j = targets[i]
-            if j is None or warm_of[j] is None:
+            if j is None or warm_of[j] is None or warm_of[j] is started[i]:  # the same solve again: the same point
                 continue
             key = cache_key({"point": keys[i], "restarted_from": keys[j]})
             row, warm = point(i, key, warm_of[j], restarted_from=float(chain.limits[j]))
