@@ -484,7 +484,8 @@ class SolverSection(Section):
         "sweeps in the prescribed modes tight_first takes 26% fewer Ipopt iterations on the reported meshes, and of "
         "their 320 points 77 come out higher (by up to 1.4e-3, relative), 40 lower (by up to 3.9e-5 on the same mesh, "
         "4.8e-4 on another) and 203 within 1e-6; in free mode CT moves by up to +30% (on another mesh) and -24% (a "
-        "point turned unconverged, as two more did) (benchmarks/front_order.py, optimum_spread.py)",
+        "point turned unconverged, as two more did); on the 1,000-point map of benchmarks/sweep_map.py no faster, and CT "
+        "as often lower as higher (benchmarks/front_order.py, optimum_spread.py)",
         choices=("loose_first", "tight_first"),
     )  # fmt: skip
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
