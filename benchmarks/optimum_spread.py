@@ -47,12 +47,9 @@ from bench_table import Rows, header  # noqa: E402
 
 import foilopt  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
-from foilopt.model.evaluate import reference_of  # noqa: E402
-from foilopt.model.limits import resolve_limits, with_limits  # noqa: E402
 from foilopt.ocp.solution import WITH_NUMBERS  # noqa: E402
-from foilopt.ocp.solve import Optimizer  # noqa: E402
+from foilopt.studies.chains import Chain, run_chains  # noqa: E402
 from foilopt.studies.pareto import pareto  # noqa: E402
-from foilopt.studies.swept import limit_name, swept  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The shipped fronts in the prescribed modes, quasi-steady and unsteady (free mode: ``--fronts``).
@@ -78,17 +75,10 @@ def _front(problem: foilopt.Problem, channel: str, limits: list[float]) -> pd.Da
 
 
 def _alone(problem: foilopt.Problem, channel: str, limits: list[float]) -> pd.DataFrame:
-    """Every point solved alone from its baseline, with :class:`Optimizer` as a chain uses it."""
-    name = limit_name(channel)
-    if swept(channel).structural:  # its rows exist only in an NLP built with it set (as run_chain)
-        problem = with_limits(problem, **{swept(channel).key: float(max(limits))})
-    base = resolve_limits(problem, reference_of(problem))
-    opt = Optimizer(problem, mesh_check=False)
-    rows = []
-    for value in limits:
-        sol = opt.solve(base.with_(**{name: float(value)}), rescore=False)
-        rows.append({"limit": float(value), "status": sol.status, "ct": sol.ct, "iterations": sol.iterations})
-    return pd.DataFrame(rows)
+    """Every point solved alone from its baseline: a chain of one point each."""
+    chains = [Chain(problem.to_dict(), channel, (float(v),), mesh_check=False) for v in limits]
+    df = pd.DataFrame(run_chains(chains))
+    return df[["limit", "status", "ct", "iterations"]]
 
 
 def measure(fronts: tuple[str, ...]) -> tuple[list[dict], pd.DataFrame]:

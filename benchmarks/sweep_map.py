@@ -166,23 +166,19 @@ def measure(
     add("  CT, verified, linear against constant, relative: median", float(np.median(rel)), "-", "",
         f"min {rel.min():.1e}, max {rel.max():.1e}; lower by more than 1e-3 (mesh_tol) at {int((rel < -1e-3).sum())} "
         f"of {rel.size} points both optimal")  # fmt: skip
-    for control in ("constant", "linear"):  # [solver] warm_start_push = 1e-3: fewer blocked first steps
-        subset = [p.replace(control=control, warm_start_push=1e-3) for p in problems]
-        table = _sweep_and_add_rows(add, subset, True, jobs, f"control = {control}, warm_start_push = 1e-3", "<= 10")
-        rel = _relative_ct(verified[control], table)
-        add(f"  CT, verified, warm_start_push = 1e-3 against the default, control = {control}: median",
-            float(np.median(rel)), "-", "",
-            f"min {rel.min():.1e}, max {rel.max():.1e}; higher by more than 1e-6 at {int((rel > 1e-6).sum())}, "
-            f"lower at {int((rel < -1e-6).sum())} of {rel.size} points both optimal")  # fmt: skip
-    for control in ("constant", "linear"):  # [solver] front_order = "tight_first": every warm start feasible
-        subset = [p.replace(control=control, front_order="tight_first") for p in problems]
-        table = _sweep_and_add_rows(add, subset, True, jobs, f'control = {control}, front_order = "tight_first"',
-                                    "<= 10")  # fmt: skip
-        rel = _relative_ct(verified[control], table)
-        add(f'  CT, verified, front_order = "tight_first" against loose first, control = {control}: median',
-            float(np.median(rel)), "-", "",
-            f"min {rel.min():.1e}, max {rel.max():.1e}; higher by more than 1e-6 at {int((rel > 1e-6).sum())}, "
-            f"lower at {int((rel < -1e-6).sum())} of {rel.size} points both optimal")  # fmt: skip
+    variants = (  # each against the default, point by point, verified
+        ({"warm_start_push": 1e-3}, "warm_start_push = 1e-3", "the default"),  # fewer blocked first steps
+        ({"front_order": "tight_first"}, 'front_order = "tight_first"', "loose first"),  # every warm start feasible
+    )
+    for change, what, against in variants:
+        for control in ("constant", "linear"):
+            subset = [p.replace(control=control, **change) for p in problems]
+            table = _sweep_and_add_rows(add, subset, True, jobs, f"control = {control}, {what}", "<= 10")
+            rel = _relative_ct(verified[control], table)
+            add(f"  CT, verified, {what} against {against}, control = {control}: median",
+                float(np.median(rel)), "-", "",
+                f"min {rel.min():.1e}, max {rel.max():.1e}; higher by more than 1e-6 at {int((rel > 1e-6).sum())}, "
+                f"lower at {int((rel < -1e-6).sum())} of {rel.size} points both optimal")  # fmt: skip
     rows += time_split(problems[::10])
 
     # A panel re-score at every point, on a few chains (its cost per point, not the map's target).
