@@ -8,7 +8,7 @@ subsample. The shipped check (``[solver] mesh_estimate = "half"``) takes the cha
 N/2 to N as N's error. Richardson's estimate with three meshes N/4, N/2, N takes the observed
 order ``p = log2(d1 / d2)`` (``d1 = CT(N/2) - CT(N/4)``, ``d2 = CT(N) - CT(N/2)``) and the error
 ``Fs |d2| / (2^p - 1)``, Roache's grid convergence index with the safety factor ``Fs = 1.25`` of
-three grids, ``p`` capped at 2 (the constant controls' error falls as 1/N^2, README "Speed"); where
+three grids, ``p`` capped at 2 (the constant controls' error falls as 1/N^2, docs/speed.md, "Linear controls"); where
 the convergence is not monotone (``d1``, ``d2`` of different signs, or ``|d2| >= |d1|``) it falls
 back to ``|d2|``. An N/4 solve costs little, so where Richardson passes N and the half rule does
 not, the solves on 2N and 4N are saved.

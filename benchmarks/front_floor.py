@@ -1,0 +1,181 @@
+"""How fast could the 40-point ``paper-st04`` front be with this NLP, on this machine? A floor for
+issue 13's front targets, measured, against the targets and the front as foilopt solves it.
+
+    python benchmarks/front_floor.py        # about 2 min on 2 cores
+
+First the front itself, unverified and verified (the mesh check at every point), its wall time
+split by ``bench_table.clocks`` into Ipopt, builds, the baseline search and the dense-grid check,
+and its Ipopt iterations by mesh. Then floors. A floor counts only Ipopt: every point solved once
+per mesh it needs, warm, in as many iterations as the median warm re-solve at a limit 1% tighter
+(from the optimum just before; the front's steps are about 11%), at the time per iteration Ipopt
+took on that mesh in the verified front (the machine's speed drifts: its own run is the
+yardstick). Nothing else is counted: no baselines, no checks, no builds, no retries. It is an
+estimate, not a bound (a point whose limit is not active needs fewer iterations). Three floors:
+
+- unverified: every point once at N = 100;
+- verified, the shipped check's meshes: each point on the mesh ``[solver] mesh_estimate = "half"``
+  reports (the committed ``results/paper-st04/pareto.csv``) and on half of it, the pair it passed;
+- verified, an oracle: each point once on the coarsest of N = 100, 200, 400, 800 whose CT is within
+  ``mesh_tol`` (or 1e-4 in CT) of N = 1600 (``results/mesh_richardson.csv``), as if a check knew
+  the error for free.
+
+If the oracle floor is above the verified target, no mesh check, solver option or overhead cut
+meets the target with this transcription (constant controls at d = 3): the mesh error itself
+asks for the finer meshes. Prints a table and writes it to ``results/front_floor.csv``, and each
+point's meshes and floors to ``results/front_floor_points.csv``. Not a test.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from bench_table import Rows, clocks, header  # noqa: E402
+
+import foilopt  # noqa: E402
+from foilopt.io.results import write_csv  # noqa: E402
+from foilopt.ocp.ipopt import IpoptSolver  # noqa: E402
+from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa: E402
+from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+MESHES = (50, 100, 200, 400, 800)
+ORACLE_MESHES = (100, 200, 400, 800)
+#: Within this of the N = 1600 reference a mesh counts as accurate (docs/speed.md's moving-mesh table).
+ABS_CT = 1e-4
+
+
+def per_iteration(problem: foilopt.Problem, meshes: tuple[int, ...]) -> dict[int, tuple[float, float]]:
+    """On each mesh: the median iterations and the median time per iteration (s) of ten warm
+    re-solves in a row, each at a limit 1% tighter than the last, from its optimum."""
+    opt = Optimizer(problem, mesh_check=False)
+    base = opt.solve()
+    out = {}
+    for n in meshes:
+        tr = Transcribed.build(problem, intervals=n)
+        prev = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, base.trajectory))
+        its, per = [], []
+        for i in range(1, 11):
+            r = tr.ipopt.solve(opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 - 0.01 * i)), prev.w,
+                               prev.lam_x, prev.lam_g)  # fmt: skip
+            its.append(r.iterations)
+            per.append(r.solve_time / max(r.iterations, 1))
+            prev = r
+        out[n] = (statistics.median(its), statistics.median(per))
+    return out
+
+
+def oracle_mesh(row: pd.Series, tol: float) -> int | None:
+    """The coarsest mesh whose CT is within ``tol`` (relative) or ``ABS_CT`` of N = 1600's."""
+    ref = row["ct_N1600"]
+    for n in ORACLE_MESHES:
+        err = abs(row[f"ct_N{n}"] - ref)
+        if err <= max(tol * abs(ref), ABS_CT):
+            return n
+    return None
+
+
+def measure() -> tuple[Rows, pd.DataFrame]:
+    rows = Rows()
+    problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
+    tol = problem.solver.mesh_tol
+    limits, _ = front_limits(problem, "heave", 40)
+    shipped = pd.read_csv(ROOT / "results" / "paper-st04" / "pareto.csv")
+    richardson = pd.read_csv(ROOT / "results" / "mesh_richardson.csv")
+    for table, what in ((shipped, "pareto.csv"), (richardson, "mesh_richardson.csv")):
+        if len(table) != len(limits) or not np.allclose(table["limit"], limits, rtol=1e-12):
+            raise SystemExit(f"results/{what}: not the 40 limits of paper-st04's front (regenerate it)")
+
+    fronts = {}
+    for check in (False, True):
+        best = min((_front(problem, limits, check) for _ in range(3)), key=lambda m: m["wall"])
+        fronts[check] = best
+        what = "verified" if check else "unverified"
+        split = ", ".join(f"{k} {best[k]:.2f} s" for k in ("ipopt", "build", "baseline", "verify"))
+        rest = best["wall"] - sum(best[k] for k in ("ipopt", "build", "baseline", "verify"))
+        its = ", ".join(f"N = {n}: {v}" for n, v in sorted(best["iterations"].items()))
+        rows.add(f"front, 40 points, {what} (minimum of 3)", best["wall"], "s", "<= 2.0" if check else "<= 1.0",
+                 f"{split}, the rest {rest:.2f} s; Ipopt iterations {its}")  # fmt: skip
+    unverified, verified = fronts[False]["wall"], fronts[True]["wall"]
+
+    resolve = per_iteration(problem, MESHES)
+    front_per = fronts[True]["per_iteration"]
+    cost = {}  # mesh -> (iterations, s per iteration) of a floor's solve
+    for n, (its, per) in resolve.items():
+        cost[n] = (its, front_per.get(n, per))
+        rows.add(f"warm re-solve, limit 1% tighter, N = {n}", its, "its", "",
+                 f"{per * 1e3:.2f} ms an iteration; in the verified front "
+                 + (f"{front_per[n] * 1e3:.2f} ms" if n in front_per else "not solved"))  # fmt: skip
+
+    def floor(meshes: list[int]) -> float:
+        return sum(cost[n][0] * cost[n][1] for n in meshes)
+
+    reported = [int(n) for n in shipped["intervals"]]
+    oracle = [oracle_mesh(r, tol) for _, r in richardson.iterrows()]
+    if any(n is None for n in oracle):
+        raise SystemExit("a point is not within mesh_tol of N = 1600 on any mesh up to 800")
+    f_unv = floor([100] * len(limits))
+    f_half = floor(reported + [n // 2 for n in reported])
+    f_oracle = floor(oracle)  # type: ignore[arg-type]
+    counts = lambda ns: ", ".join(f"N = {n}: {ns.count(n)}" for n in sorted(set(ns)))  # noqa: E731
+    rows.add("front floor, unverified (every point once at N = 100)", f_unv, "s", "<= 1.0",
+             f"measured {unverified:.2f} s")  # fmt: skip
+    rows.add("front floor, verified, the shipped check's pairs", f_half, "s", "<= 2.0",
+             f"reported {counts(reported)}; measured {verified:.2f} s")  # fmt: skip
+    rows.add("front floor, verified, an oracle mesh check", f_oracle, "s", "<= 2.0",
+             f"coarsest accurate mesh {counts(oracle)}")  # type: ignore[arg-type]  # fmt: skip
+    table = pd.DataFrame({
+        "limit": limits,
+        "reported_intervals": reported,
+        "oracle_intervals": oracle,
+        "floor_unverified_s": [cost[100][0] * cost[100][1]] * len(limits),
+        "floor_half_s": [cost[n][0] * cost[n][1] + cost[n // 2][0] * cost[n // 2][1] for n in reported],
+        "floor_oracle_s": [cost[n][0] * cost[n][1] for n in oracle],  # type: ignore[index]
+    })  # fmt: skip
+    return rows, table
+
+
+def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool) -> dict:
+    """One front's wall time (s), its phases (``bench_table.clocks``) and its Ipopt iterations by mesh."""
+    iterations: dict[int, int] = {}
+    seconds: dict[int, float] = {}
+    original = IpoptSolver.solve
+
+    def counted(self, *args, **kwargs):
+        result = original(self, *args, **kwargs)
+        iterations[self.nlp.N] = iterations.get(self.nlp.N, 0) + result.iterations
+        seconds[self.nlp.N] = seconds.get(self.nlp.N, 0.0) + result.solve_time
+        return result
+
+    IpoptSolver.solve = counted
+    try:
+        with clocks() as spent:
+            t0 = time.perf_counter()
+            pareto(problem, limits=limits, mesh_check=mesh_check)
+            wall = time.perf_counter() - t0
+    finally:
+        IpoptSolver.solve = original
+    return {
+        "wall": wall,
+        "iterations": iterations,
+        "per_iteration": {n: seconds[n] / iterations[n] for n in iterations if iterations[n]},
+        **{k: spent.get(k, 0.0) for k in ("ipopt", "build", "baseline", "verify")},
+    }
+
+
+def main() -> None:
+    header()
+    rows, points = measure()
+    write_csv(ROOT / "results" / "front_floor.csv", pd.DataFrame(rows))
+    write_csv(ROOT / "results" / "front_floor_points.csv", points, exact="limit")
+
+
+if __name__ == "__main__":
+    main()
