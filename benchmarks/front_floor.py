@@ -1,28 +1,31 @@
-"""How fast could the 40-point ``paper-st04`` front be with this NLP, on this machine? A floor for
-issue 13's front targets, measured, against the targets and the front as foilopt solves it.
+"""How fast could the 40-point ``paper-st04`` front be with this NLP, on this machine? Estimated
+floors for issue 13's front targets, against the targets and the front as foilopt solves it.
 
     python benchmarks/front_floor.py        # about 2 min on 2 cores
 
-First the front itself, unverified and verified (the mesh check at every point), its wall time
-split by ``bench_table.clocks`` into Ipopt, builds, the baseline search and the dense-grid check,
-and its Ipopt iterations by mesh. Then floors. A floor counts only Ipopt: every point solved once
-per mesh it needs, warm, in as many iterations as the median warm re-solve at a limit 1% tighter
-(from the optimum just before; the front's steps are about 11%), at the time per iteration Ipopt
+First the front itself, with the dense-grid check only and with the mesh check at every point
+(the minimum of 3 runs each), its wall time split by ``bench_table.clocks`` into Ipopt, builds,
+the baseline search and the dense-grid check, and its Ipopt iterations by mesh. Then floors. A
+floor counts only Ipopt: every point solved once per mesh it needs, warm, in as many iterations
+as the median of ten warm re-solves, each at a limit 1% of the problem's tighter than the one
+before, from its optimum (the front's own steps are about 6%), at the time per iteration Ipopt
 took on that mesh in the verified front (the machine's speed drifts: its own run is the
-yardstick). Nothing else is counted: no baselines, no checks, no builds, no retries. It is an
-estimate, not a bound (a point whose limit is not active needs fewer iterations). Three floors:
+yardstick). Nothing else is counted: no baselines, no checks, no builds, no re-solve without the
+penalty, no retries. It is an estimate, not a bound, and can be off either way: a point whose
+limit is not active needs fewer iterations, a 6% step more (the front takes 23.6 iterations a
+point at N = 100 against the re-solve's 16). Four floors:
 
 - unverified: every point once at N = 100;
-- verified, the shipped check's meshes: each point on the mesh ``[solver] mesh_estimate = "half"``
-  reports (the committed ``results/paper-st04/pareto.csv``) and on half of it, the pair it passed;
-- verified, an oracle: each point once on the coarsest of N = 100, 200, 400, 800 whose CT is within
-  ``mesh_tol`` (or 1e-4 in CT) of N = 1600 (``results/mesh_richardson.csv``), as if a check knew
-  the error for free.
+- verified, the shipped check's ladder: each point on every mesh ``[solver] mesh_estimate = "half"``
+  solves for it, N = 50 (the half of N = 100) and N = 100 up to the mesh it reports (the
+  committed ``results/paper-st04/pareto.csv``);
+- verified, the shipped check's pair: the reported mesh and its half only (the pair that passed);
+- verified, an oracle: each point once on the coarsest of N = 50 ... 800 whose CT is within
+  ``mesh_tol`` (or ``mesh_atol`` in CT) of N = 1600 (``results/mesh_richardson.csv``), as if a
+  check knew the error for free.
 
-If the oracle floor is above the verified target, no mesh check, solver option or overhead cut
-meets the target with this transcription (constant controls at d = 3): the mesh error itself
-asks for the finer meshes. Prints a table and writes it to ``results/front_floor.csv``, and each
-point's meshes and floors to ``results/front_floor_points.csv``. Not a test.
+Prints a table and writes it to ``results/front_floor.csv``, and each point's meshes and floors to
+``results/front_floor_points.csv``. Not a test.
 """
 
 from __future__ import annotations
@@ -47,14 +50,12 @@ from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 MESHES = (50, 100, 200, 400, 800)
-ORACLE_MESHES = (100, 200, 400, 800)
-#: Within this of the N = 1600 reference a mesh counts as accurate (docs/speed.md's moving-mesh table).
-ABS_CT = 1e-4
+ORACLE_MESHES = (50, 100, 200, 400, 800)
 
 
 def per_iteration(problem: foilopt.Problem, meshes: tuple[int, ...]) -> dict[int, tuple[float, float]]:
     """On each mesh: the median iterations and the median time per iteration (s) of ten warm
-    re-solves in a row, each at a limit 1% tighter than the last, from its optimum."""
+    re-solves in a row, each at a limit 1% of the problem's tighter than the last, from its optimum."""
     opt = Optimizer(problem, mesh_check=False)
     base = opt.solve()
     out = {}
@@ -72,12 +73,12 @@ def per_iteration(problem: foilopt.Problem, meshes: tuple[int, ...]) -> dict[int
     return out
 
 
-def oracle_mesh(row: pd.Series, tol: float) -> int | None:
-    """The coarsest mesh whose CT is within ``tol`` (relative) or ``ABS_CT`` of N = 1600's."""
+def oracle_mesh(row: pd.Series, tol: float, atol: float) -> int | None:
+    """The coarsest mesh whose CT is within ``tol`` (relative) or ``atol`` (in CT) of N = 1600's."""
     ref = row["ct_N1600"]
     for n in ORACLE_MESHES:
         err = abs(row[f"ct_N{n}"] - ref)
-        if err <= max(tol * abs(ref), ABS_CT):
+        if err <= max(tol * abs(ref), atol):
             return n
     return None
 
@@ -85,7 +86,7 @@ def oracle_mesh(row: pd.Series, tol: float) -> int | None:
 def measure() -> tuple[Rows, pd.DataFrame]:
     rows = Rows()
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
-    tol = problem.solver.mesh_tol
+    tol, atol = problem.solver.mesh_tol, problem.solver.mesh_atol
     limits, _ = front_limits(problem, "heave", 40)
     shipped = pd.read_csv(ROOT / "results" / "paper-st04" / "pareto.csv")
     richardson = pd.read_csv(ROOT / "results" / "mesh_richardson.csv")
@@ -110,7 +111,7 @@ def measure() -> tuple[Rows, pd.DataFrame]:
     cost = {}  # mesh -> (iterations, s per iteration) of a floor's solve
     for n, (its, per) in resolve.items():
         cost[n] = (its, front_per.get(n, per))
-        rows.add(f"warm re-solve, limit 1% tighter, N = {n}", its, "its", "",
+        rows.add(f"warm re-solve, limit 1% tighter, N = {n} (median of 10)", its, "its", "",
                  f"{per * 1e3:.2f} ms an iteration; in the verified front "
                  + (f"{front_per[n] * 1e3:.2f} ms" if n in front_per else "not solved"))  # fmt: skip
 
@@ -118,17 +119,21 @@ def measure() -> tuple[Rows, pd.DataFrame]:
         return sum(cost[n][0] * cost[n][1] for n in meshes)
 
     reported = [int(n) for n in shipped["intervals"]]
-    oracle = [oracle_mesh(r, tol) for _, r in richardson.iterrows()]
+    oracle = [oracle_mesh(r, tol, atol) for _, r in richardson.iterrows()]
     if any(n is None for n in oracle):
-        raise SystemExit("a point is not within mesh_tol of N = 1600 on any mesh up to 800")
+        raise SystemExit("a point is not within mesh_tol (or mesh_atol) of N = 1600 on any mesh up to 800")
+    ladder = lambda n: [50, *(m for m in (100, 200, 400, 800) if m <= n)]  # noqa: E731
     f_unv = floor([100] * len(limits))
+    f_ladder = floor([m for n in reported for m in ladder(n)])
     f_half = floor(reported + [n // 2 for n in reported])
     f_oracle = floor(oracle)  # type: ignore[arg-type]
     counts = lambda ns: ", ".join(f"N = {n}: {ns.count(n)}" for n in sorted(set(ns)))  # noqa: E731
     rows.add("front floor, unverified (every point once at N = 100)", f_unv, "s", "<= 1.0",
              f"measured {unverified:.2f} s")  # fmt: skip
-    rows.add("front floor, verified, the shipped check's pairs", f_half, "s", "<= 2.0",
-             f"reported {counts(reported)}; measured {verified:.2f} s")  # fmt: skip
+    rows.add("front floor, verified, the shipped check's ladder", f_ladder, "s", "<= 2.0",
+             f"N = 50 and 100 up to the reported mesh ({counts(reported)}); measured {verified:.2f} s")  # fmt: skip
+    rows.add("front floor, verified, the shipped check's passing pair", f_half, "s", "<= 2.0",
+             "the reported mesh and its half only")  # fmt: skip
     rows.add("front floor, verified, an oracle mesh check", f_oracle, "s", "<= 2.0",
              f"coarsest accurate mesh {counts(oracle)}")  # type: ignore[arg-type]  # fmt: skip
     table = pd.DataFrame({
@@ -136,7 +141,8 @@ def measure() -> tuple[Rows, pd.DataFrame]:
         "reported_intervals": reported,
         "oracle_intervals": oracle,
         "floor_unverified_s": [cost[100][0] * cost[100][1]] * len(limits),
-        "floor_half_s": [cost[n][0] * cost[n][1] + cost[n // 2][0] * cost[n // 2][1] for n in reported],
+        "floor_ladder_s": [floor(ladder(n)) for n in reported],
+        "floor_half_s": [floor([n, n // 2]) for n in reported],
         "floor_oracle_s": [cost[n][0] * cost[n][1] for n in oracle],  # type: ignore[index]
     })  # fmt: skip
     return rows, table
