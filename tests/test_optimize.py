@@ -523,6 +523,32 @@ def test_the_alpha_band_holds_between_nodes_without_a_back_off(intervals):
     assert np.max(np.abs(st["alpha"])) >= alpha_max * (1 - 1e-6)  # and it binds
 
 
+def test_dense_grids_are_reused_without_sharing_their_arrays():
+    """dense() keeps each grid's samples and the prescribed channel's reference motion: the
+    pitch it returns is the reference pitch at those phases, a second call (from the kept grid)
+    gives what states_at computes afresh, and changing a returned array changes neither."""
+    from foilopt.model.evaluate import evaluate, reference_of
+    from foilopt.ocp.solve import Transcribed, _trajectory_start
+
+    p = foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": 16}})
+    nlp = Transcribed.build(p).nlp
+    w = _trajectory_start(nlp, evaluate(p, "harmonic").trajectory)
+    ref = reference_of(p)
+    t, first = nlp.dense(w, 5, closed=True)
+    theta, thetadot, thetaddot = ref.pitch(t / ref.period)
+    np.testing.assert_allclose(first["theta"], theta, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(first["thetaddot"], thetaddot, rtol=0, atol=1e-12)
+    kept = {key: v.copy() for key, v in first.items()}
+    for v in first.values():
+        v += 1.0  # a caller's in-place change must not reach the kept grid
+    _, again = nlp.dense(w, 5, closed=True)
+    s = np.arange(6) / 5
+    _, fresh = nlp.states_at(w, np.repeat(np.arange(16), 6), np.tile(s, 16))
+    for key in kept:
+        assert np.array_equal(again[key], kept[key]), key
+        assert np.array_equal(fresh[key], kept[key]), key
+
+
 def test_the_banded_optimum_satisfies_licq_where_the_sampled_one_did_not():
     """Degeneracy at the optimum: active constraints (multiplier above 1e-8 of the largest, and
     every equality) against the rank of their Jacobian. With |alpha| checked at 8 points per

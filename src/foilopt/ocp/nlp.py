@@ -85,6 +85,19 @@ TWO_PI = 2 * math.pi
 LINEAR_ALPHA = True
 
 
+@dataclass(frozen=True)
+class _Grid:
+    """Sample positions on the mesh (interval ``k``, local ``s``, phase ``tau``), the collocation
+    basis there, and the prescribed channel's reference motion there: what does not depend on a
+    solution (:meth:`CycleNLP.dense` keeps one per grid)."""
+
+    k: np.ndarray
+    s: np.ndarray
+    tau: np.ndarray
+    basis: np.ndarray
+    prescribed: dict[str, np.ndarray]
+
+
 @dataclass
 class _Rows:
     """The constraint rows g(w, p) <= ... as they are added, with their default bounds."""
@@ -201,6 +214,7 @@ class CycleNLP:
         self.n_nodes = self.N * (self.col.degree + 1)
         self.rows = _Rows()
         self._quad_error: dict[tuple, np.ndarray] = {}  # the band edges' fit errors, by edge, alpha_max, samples
+        self._grids: dict[tuple[int, bool], _Grid] = {}  # dense()'s grids, by cells per interval and closed
 
         self._add_states()
         self._add_continuity()
@@ -672,11 +686,12 @@ class CycleNLP:
         """Scaled states at every node (k, j) of a solution: shape (states, N (d+1))."""
         return np.array(self._nodes_fn(w))
 
-    def _channel_values(self, tau: np.ndarray, X, U_at) -> dict:
+    def _channel_values(self, tau: np.ndarray, X, U_at, prescribed: dict[str, np.ndarray] | None = None) -> dict:
         """h, hdot, hddot, theta, thetadot, thetaddot (SI) at phases ``tau``.
 
         Free channels come from the scaled states ``X`` and controls ``U_at`` (one column per
-        tau); prescribed ones are the reference harmonic motion.
+        tau); prescribed ones are the reference harmonic motion (``prescribed``: its values at
+        ``tau``, computed before; copies are returned).
         """
         out = {}
         for ch in (HEAVE, PITCH):
@@ -689,6 +704,8 @@ class CycleNLP:
                     out[ch.jerk] = s2 * self.ref.omega * U_at[i, :]
                 else:
                     vals = (s0 * X[b0, :], s1 * X[b0 + 1, :], s2 * U_at[i, :])
+            elif prescribed is not None:
+                vals = tuple(prescribed[key].reshape(1, -1).copy() for key in ch.keys)
             else:
                 vals = tuple(np.reshape(v, (1, -1)) for v in ch.reference_motion(self.ref, tau))
             out.update(zip(ch.keys, vals, strict=True))
@@ -977,13 +994,14 @@ class CycleNLP:
         Returns times (s) and ``h, hdot, hddot, theta, thetadot, thetaddot, alpha`` (SI, rad),
         from the collocation polynomials and the controls.
         """
-        N = self.N
-        if closed:
-            s = np.arange(per_interval + 1) / per_interval
-        else:
-            s = (np.arange(per_interval) + 0.5) / per_interval
-        k = np.repeat(np.arange(N), s.size)
-        tau, st = self.states_at(w, k, np.tile(s, N))
+        key = (per_interval, closed)
+        if key not in self._grids:  # every check of every solve samples the same few grids
+            if closed:
+                s = np.arange(per_interval + 1) / per_interval
+            else:
+                s = (np.arange(per_interval) + 0.5) / per_interval
+            self._grids[key] = self._grid(np.repeat(np.arange(self.N), s.size), np.tile(s, self.N))
+        tau, st = self._states_on(w, self._grids[key])
         return tau * self.ref.period, st
 
     def states_at(self, w: np.ndarray, k: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -993,15 +1011,25 @@ class CycleNLP:
         thetaddot, alpha, alpha_eff`` (SI, rad) there, from the collocation polynomials and the
         controls, piecewise constant or linear (at ``s = 1`` the interval's own: the left limit).
         """
+        return self._states_on(w, self._grid(k, s))
+
+    def _grid(self, k: np.ndarray, s: np.ndarray) -> _Grid:
         k, s = np.asarray(k, dtype=int).ravel(), np.asarray(s, dtype=float).ravel()
+        tau = (k + s) / self.N
+        prescribed = {key: np.asarray(v).ravel() for ch in (HEAVE, PITCH) if ch not in self.channels
+                      for key, v in zip(ch.keys, ch.reference_motion(self.ref, tau), strict=True)}  # fmt: skip
+        return _Grid(k, s, tau, self.col.basis(s), prescribed)
+
+    def _states_on(self, w: np.ndarray, grid: _Grid) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """:meth:`states_at` on a grid."""
+        k, s, tau = grid.k, grid.s, grid.tau
         d = self.col.degree
         X = self.nodes(w).reshape(self.nx, self.N, d + 1)
-        Xd = np.einsum("mr,xmr->xm", self.col.basis(s), X[:, k, :])
+        Xd = np.einsum("mr,xmr->xm", grid.basis, X[:, k, :])
         Ud = w[self.u_index][:, k]
         if self.linear:
             Ud = Ud * (1 - s) + w[self.u1_index][:, k] * s
-        tau = (k + s) / self.N
-        st = {key: np.asarray(v).ravel() for key, v in self._channel_values(tau, Xd, Ud).items()}
+        st = {key: np.asarray(v).ravel() for key, v in self._channel_values(tau, Xd, Ud, grid.prescribed).items()}
         st["alpha"] = angle_of_attack(st["theta"], st["hdot"], self.fc.speed)
         arm = (0.75 - self.fc.pivot) * self.fc.chord
         st["alpha_eff"] = effective_angle_of_attack(st["theta"], st["thetadot"], st["hdot"], self.fc.speed, arm)
@@ -1009,7 +1037,7 @@ class CycleNLP:
             args = [st[k] for k in ("theta", "thetadot", "thetaddot", "hdot", "hddot")]
             if self.unsteady:
                 Z = np.array(self._lag_fn(w)).reshape(self.n_lag, self.N, d + 1)
-                args += list(np.einsum("mr,xmr->xm", self.col.basis(s), Z[:, k, :]))
+                args += list(np.einsum("mr,xmr->xm", grid.basis, Z[:, k, :]))
             vals = np.array(self._load_fn.map(s.size)(np.vstack(args)))
             for i, name in enumerate(LOAD_LIMITS):
                 st[name] = vals[i]
