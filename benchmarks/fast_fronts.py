@@ -126,6 +126,23 @@ def degeneracy(problem: foilopt.Problem, ratio: float) -> dict:
             "ct": sol.ct}  # fmt: skip
 
 
+def warm_resolve_runs(problem: foilopt.Problem, meshes: tuple[int, ...], step: float = -0.01) -> dict[int, list]:
+    """On each mesh, ten warm re-solves in a row, each at a limit ``step`` (of the problem's)
+    away from the one before, from its optimum (primal and dual): their results."""
+    opt = Optimizer(problem, mesh_check=False)
+    base = opt.solve()
+    out = {}
+    for n in meshes:
+        tr = Transcribed.build(problem, intervals=n)
+        prev = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, base.trajectory))
+        out[n] = []
+        for i in range(1, 11):
+            lim = opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 + step * i))
+            prev = tr.ipopt.solve(lim, prev.w, prev.lam_x, prev.lam_g)
+            out[n].append(prev)
+    return out
+
+
 def warm_resolves(
     problem: foilopt.Problem, meshes: tuple[int, ...], label: str = "", target: str = "", step: float = -0.01
 ) -> list[dict]:
@@ -135,20 +152,9 @@ def warm_resolves(
     rows (a model, a variant), ``target`` is the N = 100 row's. (``fatrop_foilopt.py`` times the
     same loop, its own way, beside fatrop's.)"""
     rows = Rows()
-    opt = Optimizer(problem, mesh_check=False)
-    base = opt.solve()
     per_n = {}
-    for n in meshes:
-        tr = Transcribed.build(problem, intervals=n)
-        r0 = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, base.trajectory))
-        times, its, ok, prev = [], [], 0, r0
-        for i in range(1, 11):
-            lim = opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 + step * i))
-            r = tr.ipopt.solve(lim, prev.w, prev.lam_x, prev.lam_g)
-            times.append(r.solve_time)
-            its.append(r.iterations)
-            ok += r.success
-            prev = r
+    for n, runs in warm_resolve_runs(problem, meshes, step).items():
+        times, its, ok = [r.solve_time for r in runs], [r.iterations for r in runs], sum(r.success for r in runs)
         per_n[n] = statistics.median(times)
         rows.add(f"{label}warm re-solve, limit 1% {'tighter' if step < 0 else 'looser'}, N = {n} (median of 10)",
                  per_n[n], "s",

@@ -41,11 +41,11 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).parent))
 
 from bench_table import Rows, clocks, header  # noqa: E402
+from fast_fronts import warm_resolve_runs  # noqa: E402
 
 import foilopt  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
 from foilopt.ocp.ipopt import IpoptSolver  # noqa: E402
-from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa: E402
 from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,22 +54,12 @@ ORACLE_MESHES = (50, 100, 200, 400, 800)
 
 
 def per_iteration(problem: foilopt.Problem, meshes: tuple[int, ...]) -> dict[int, tuple[float, float]]:
-    """On each mesh: the median iterations and the median time per iteration (s) of ten warm
-    re-solves in a row, each at a limit 1% of the problem's tighter than the last, from its optimum."""
-    opt = Optimizer(problem, mesh_check=False)
-    base = opt.solve()
+    """On each mesh: the median iterations and the median time per iteration (s) of
+    ``fast_fronts.warm_resolve_runs``' ten warm re-solves, each 1% (of the limit) tighter."""
     out = {}
-    for n in meshes:
-        tr = Transcribed.build(problem, intervals=n)
-        prev = tr.ipopt.solve(opt.limits, _trajectory_start(tr.nlp, base.trajectory))
-        its, per = [], []
-        for i in range(1, 11):
-            r = tr.ipopt.solve(opt.limits.with_(heave_accel=opt.limits.heave_accel * (1 - 0.01 * i)), prev.w,
-                               prev.lam_x, prev.lam_g)  # fmt: skip
-            its.append(r.iterations)
-            per.append(r.solve_time / max(r.iterations, 1))
-            prev = r
-        out[n] = (statistics.median(its), statistics.median(per))
+    for n, runs in warm_resolve_runs(problem, meshes).items():
+        its = statistics.median(r.iterations for r in runs)
+        out[n] = (its, statistics.median(r.solve_time / max(r.iterations, 1) for r in runs))
     return out
 
 
