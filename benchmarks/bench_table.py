@@ -47,7 +47,8 @@ def main_over_meshes(doc: str, measure: Callable[[tuple[int, ...]], list]) -> No
 def clocks() -> Iterator[dict[str, float]]:
     """Accumulate the time of foilopt's phases while a front or sweep runs in this process (its
     functions monkeypatched, then restored): Ipopt's own time, building, the baseline search, the
-    dense-grid check and the inline panel check, by name. Work in other processes is not seen."""
+    dense-grid check and the inline panel check, by name; and Ipopt's time and iterations on each
+    mesh (``"ipopt N=100"``, ``"iterations N=100"``). Work in other processes is not seen."""
     spent: dict[str, float] = defaultdict(float)
     patched: list[tuple[object, str, Callable]] = []
 
@@ -66,9 +67,11 @@ def clocks() -> Iterator[dict[str, float]]:
 
     original_solve = IpoptSolver.solve
 
-    def timed_solve(self, *args, **kwargs):  # Ipopt's own time, from the result
+    def timed_solve(self, *args, **kwargs):  # Ipopt's own time, from the result; and by mesh
         result = original_solve(self, *args, **kwargs)
         spent["ipopt"] += result.solve_time
+        spent[f"ipopt N={self.nlp.N}"] += result.solve_time
+        spent[f"iterations N={self.nlp.N}"] += result.iterations
         return result
 
     patched.append((IpoptSolver, "solve", original_solve))

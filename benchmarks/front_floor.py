@@ -45,7 +45,7 @@ from fast_fronts import warm_resolve_runs  # noqa: E402
 
 import foilopt  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
-from foilopt.ocp.ipopt import IpoptSolver  # noqa: E402
+from foilopt.ocp.quality import mesh_tolerance_abs  # noqa: E402
 from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,8 +67,7 @@ def oracle_mesh(row: pd.Series, tol: float, atol: float) -> int | None:
     """The coarsest mesh whose CT is within ``tol`` (relative) or ``atol`` (in CT) of N = 1600's."""
     ref = row["ct_N1600"]
     for n in ORACLE_MESHES:
-        err = abs(row[f"ct_N{n}"] - ref)
-        if err <= max(tol * abs(ref), atol):
+        if abs(row[f"ct_N{n}"] - ref) <= mesh_tolerance_abs(ref, tol, atol):
             return n
     return None
 
@@ -113,55 +112,40 @@ def measure() -> tuple[Rows, pd.DataFrame]:
     if any(n is None for n in oracle):
         raise SystemExit("a point is not within mesh_tol (or mesh_atol) of N = 1600 on any mesh up to 800")
     ladder = lambda n: [50, *(m for m in (100, 200, 400, 800) if m <= n)]  # noqa: E731
-    f_unv = floor([100] * len(limits))
-    f_ladder = floor([m for n in reported for m in ladder(n)])
-    f_half = floor(reported + [n // 2 for n in reported])
-    f_oracle = floor(oracle)  # type: ignore[arg-type]
-    counts = lambda ns: ", ".join(f"N = {n}: {ns.count(n)}" for n in sorted(set(ns)))  # noqa: E731
-    rows.add("front floor, unverified (every point once at N = 100)", f_unv, "s", "<= 1.0",
-             f"measured {unverified:.2f} s")  # fmt: skip
-    rows.add("front floor, verified, the shipped check's ladder", f_ladder, "s", "<= 2.0",
-             f"N = 50 and 100 up to the reported mesh ({counts(reported)}); measured {verified:.2f} s")  # fmt: skip
-    rows.add("front floor, verified, the shipped check's passing pair", f_half, "s", "<= 2.0",
-             "the reported mesh and its half only")  # fmt: skip
-    rows.add("front floor, verified, an oracle mesh check", f_oracle, "s", "<= 2.0",
-             f"coarsest accurate mesh {counts(oracle)}")  # type: ignore[arg-type]  # fmt: skip
     table = pd.DataFrame({
         "limit": limits,
         "reported_intervals": reported,
         "oracle_intervals": oracle,
-        "floor_unverified_s": [cost[100][0] * cost[100][1]] * len(limits),
+        "floor_unverified_s": [floor([100])] * len(limits),
         "floor_ladder_s": [floor(ladder(n)) for n in reported],
         "floor_half_s": [floor([n, n // 2]) for n in reported],
-        "floor_oracle_s": [cost[n][0] * cost[n][1] for n in oracle],  # type: ignore[index]
+        "floor_oracle_s": [floor([n]) for n in oracle],  # type: ignore[list-item]
     })  # fmt: skip
+    total = {c: float(table[f"floor_{c}_s"].sum()) for c in ("unverified", "ladder", "half", "oracle")}
+    counts = lambda ns: ", ".join(f"N = {n}: {ns.count(n)}" for n in sorted(set(ns)))  # noqa: E731
+    rows.add("front floor, unverified (every point once at N = 100)", total["unverified"], "s", "<= 1.0",
+             f"measured {unverified:.2f} s")  # fmt: skip
+    rows.add("front floor, verified, the shipped check's ladder", total["ladder"], "s", "<= 2.0",
+             f"N = 50 and 100 up to the reported mesh ({counts(reported)}); measured {verified:.2f} s")  # fmt: skip
+    rows.add("front floor, verified, the shipped check's passing pair", total["half"], "s", "<= 2.0",
+             "the reported mesh and its half only")  # fmt: skip
+    rows.add("front floor, verified, an oracle mesh check", total["oracle"], "s", "<= 2.0",
+             f"coarsest accurate mesh {counts(oracle)}")  # type: ignore[arg-type]  # fmt: skip
     return rows, table
 
 
 def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool) -> dict:
-    """One front's wall time (s), its phases (``bench_table.clocks``) and its Ipopt iterations by mesh."""
-    iterations: dict[int, int] = {}
-    seconds: dict[int, float] = {}
-    original = IpoptSolver.solve
-
-    def counted(self, *args, **kwargs):
-        result = original(self, *args, **kwargs)
-        iterations[self.nlp.N] = iterations.get(self.nlp.N, 0) + result.iterations
-        seconds[self.nlp.N] = seconds.get(self.nlp.N, 0.0) + result.solve_time
-        return result
-
-    IpoptSolver.solve = counted
-    try:
-        with clocks() as spent:
-            t0 = time.perf_counter()
-            pareto(problem, limits=limits, mesh_check=mesh_check)
-            wall = time.perf_counter() - t0
-    finally:
-        IpoptSolver.solve = original
+    """One front's wall time (s), its phases (``bench_table.clocks``) and its Ipopt iterations and
+    time per iteration by mesh."""
+    with clocks() as spent:
+        t0 = time.perf_counter()
+        pareto(problem, limits=limits, mesh_check=mesh_check)
+        wall = time.perf_counter() - t0
+    iterations = {int(k.split("=")[1]): int(v) for k, v in spent.items() if k.startswith("iterations N=") and v}
     return {
         "wall": wall,
         "iterations": iterations,
-        "per_iteration": {n: seconds[n] / iterations[n] for n in iterations if iterations[n]},
+        "per_iteration": {n: spent[f"ipopt N={n}"] / its for n, its in iterations.items()},
         **{k: spent.get(k, 0.0) for k in ("ipopt", "build", "baseline", "verify")},
     }
 
