@@ -16,8 +16,8 @@ from pathlib import Path
 import pandas as pd
 
 import foilopt
+from foilopt.background import FORKS
 from foilopt.io.results import write_csv
-from foilopt.ocp.panel_check import FORKS
 
 ROOT = Path(__file__).parents[1]
 

@@ -15,6 +15,7 @@ from foilopt.model.baseline import Baselines
 from foilopt.ocp.ipopt import IpoptSolver
 from foilopt.ocp.nlp import CycleNLP
 from foilopt.ocp.panel_check import PanelScores
+from foilopt.studies.ahead import BaselinesAhead
 
 #: The meshes the scaling benchmarks run on (N = 800 / N = 100 is the issue's linearity check).
 MESHES = (50, 100, 200, 400, 800)
@@ -46,21 +47,27 @@ def main_over_meshes(doc: str, measure: Callable[[tuple[int, ...]], list]) -> No
 @contextmanager
 def clocks() -> Iterator[dict[str, float]]:
     """Accumulate the time of foilopt's phases while a front or sweep runs in this process (its
-    functions monkeypatched, then restored): Ipopt's own time, building, the baseline search, the
-    dense-grid check and the inline panel check, by name; and Ipopt's time and iterations on each
-    mesh (``"ipopt N=100"``, ``"iterations N=100"``). Work in other processes is not seen."""
+    functions monkeypatched, then restored): Ipopt's own time, building, the baseline search (or the
+    wait for a background worker's), the dense-grid check and the inline panel check, by name; and
+    Ipopt's time and iterations on each mesh (``"ipopt N=100"``, ``"iterations N=100"``). Work in
+    other processes is not seen. A clock counts only the outermost of its calls (a search a
+    background worker missed runs inside the wait for it)."""
     spent: dict[str, float] = defaultdict(float)
     patched: list[tuple[object, str, Callable]] = []
+    running: dict[str, int] = defaultdict(int)
 
     def wrap(owner: object, name: str, clock: str) -> None:
         original = getattr(owner, name)
 
         def timed(*args, **kwargs):
+            running[clock] += 1
             t0 = time.perf_counter()
             try:
                 return original(*args, **kwargs)
             finally:
-                spent[clock] += time.perf_counter() - t0
+                running[clock] -= 1
+                if not running[clock]:
+                    spent[clock] += time.perf_counter() - t0
 
         patched.append((owner, name, original))
         setattr(owner, name, timed)
@@ -79,6 +86,7 @@ def clocks() -> Iterator[dict[str, float]]:
     wrap(CycleNLP, "__init__", "build")
     wrap(IpoptSolver, "function", "build")
     wrap(Baselines, "best", "baseline")
+    wrap(BaselinesAhead, "best", "baseline")
     wrap(solve_module, "dense_grid_check", "verify")
     wrap(PanelScores, "submit", "panel")  # inline: the scores are computed in submit
     try:

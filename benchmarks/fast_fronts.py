@@ -50,11 +50,12 @@ from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 ROOT = Path(__file__).parents[1]
 
 
-def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool, repeats: int, jobs: int = 1):
+def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool, repeats: int, jobs: int = 1, **kw):
+    """The front's fastest time of ``repeats`` runs, and its table (``kw``: more of ``pareto``'s arguments)."""
     best, table = np.inf, None
     for _ in range(repeats):
         t0 = time.perf_counter()
-        table = pareto(problem, limits=limits, mesh_check=mesh_check, jobs=jobs)
+        table = pareto(problem, limits=limits, mesh_check=mesh_check, jobs=jobs, **kw)
         best = min(best, time.perf_counter() - t0)
     return best, table
 
@@ -183,6 +184,12 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
 
     fronts = ((False, t_unv, unv), (True, t_ver, ver))
+    for check, t_default, ref in fronts:  # the baselines searched in this process, as each point is reached
+        t_here, tab = _front(problem, limits, check, 1 if (quick and check) else repeats, background_baselines=False)
+        same = tab.drop(columns="solve_time").equals(ref.drop(columns="solve_time"))
+        add(f"  the same, the baselines searched in this process ({'verified' if check else 'unverified'})", t_here,
+            "s", "", f"the default (searched ahead in a background process) {t_here / t_default:.2f}x faster; "
+            f"the same table: {same}")  # fmt: skip
     # The same fronts with [solver] control = "linear", and with [solver] warm_start_push = 1e-3.
     variant = {"rows": rows, "limits": limits, "fronts": fronts, "repeats": repeats, "quick": quick}
     _variant_rows(problem.replace(control="linear"), "control = linear", "constant", "constant's", **variant)

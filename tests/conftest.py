@@ -1,4 +1,5 @@
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -28,6 +29,19 @@ def pytest_collection_modifyitems(config, items):
 def paper() -> foilopt.Problem:
     """MODEL.md section 6 case: the defaults."""
     return foilopt.Problem()
+
+
+def kill_once(worker, killed: list[int]):
+    """An ``on_point`` callback that kills a background worker's process at its first call (its pid
+    into ``killed``)."""
+
+    def kill(row):
+        if not killed:
+            killed.extend(p.pid for p in worker._pool._processes.values())
+            for pid in killed:
+                os.kill(pid, signal.SIGKILL)
+
+    return kill
 
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:

@@ -1,6 +1,6 @@
 """The layers of the package, as the tree shows them: nothing imports a higher layer.
 
-base (version, interrupt, progress) < io < model < ocp < studies < plots, cli, the package
+base (version, interrupt, progress, background) < io < model < ocp < studies < plots, cli, the package
 """
 
 import ast
@@ -12,7 +12,7 @@ import pytest
 from .conftest import ROOT, run_cli
 
 PACKAGE = ROOT / "src" / "foilopt"
-LAYERS = {"version": 0, "interrupt": 0, "progress": 0, "io": 1, "model": 2, "ocp": 3, "studies": 4, "plots": 5,
+LAYERS = {"version": 0, "interrupt": 0, "progress": 0, "background": 0, "io": 1, "model": 2, "ocp": 3, "studies": 4, "plots": 5,
           "cli": 5, "__init__": 5}  # fmt: skip
 
 

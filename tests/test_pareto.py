@@ -14,7 +14,7 @@ import foilopt
 from foilopt.studies.pareto import family_curve, pareto
 from foilopt.studies.sweep import sweep, sweep_chains
 
-from .conftest import ROOT
+from .conftest import ROOT, kill_once
 
 NO_PANEL = {"panel": {"rescore": False}}  # these tests check the fronts' machinery, not the flow
 FRONT = {"limits": {"heave_accel_ratio": 0.9}, "solver": {"intervals": 40}, **NO_PANEL}
@@ -638,7 +638,11 @@ def test_fronts_and_sweeps_use_the_background_panel_where_a_second_cpu_is_free(m
     from foilopt.studies import chains
 
     seen = []
-    monkeypatch.setattr(chains, "run_chain", lambda c, cache_dir, on_point=None, panel=None: seen.append(panel) or [])
+    monkeypatch.setattr(
+        chains,
+        "run_chain",
+        lambda c, cache_dir, on_point=None, panel=None, baseline_worker=None: seen.append(panel) or [],
+    )
     for possible in (True, False):
         monkeypatch.setattr(chains, "background_possible", lambda possible=possible: possible)
         chains.run_chains([_panel_chain()])
@@ -676,7 +680,7 @@ def _cgroups(tmp_path, membership: str, files: dict[str, str]):
 )
 def test_the_cgroup_cpu_quota_is_read_from_either_hierarchy(tmp_path, membership, files, quota):
     """A container's CPU quota (quota / period, the tightest along its group's path), None without one."""
-    from foilopt.ocp.panel_check import cgroup_cpu_quota
+    from foilopt.background import cgroup_cpu_quota
 
     root, self_cgroup = _cgroups(tmp_path, membership, files)
     assert cgroup_cpu_quota(root, self_cgroup) == quota
@@ -684,13 +688,13 @@ def test_the_cgroup_cpu_quota_is_read_from_either_hierarchy(tmp_path, membership
 
 def test_no_background_panel_on_a_quota_of_less_than_two_cpus(monkeypatch):
     """Two CPUs of affinity under a 1.5-CPU quota: the background process would share the same CPU time."""
-    from foilopt.ocp import panel_check
+    from foilopt import background
 
-    monkeypatch.setattr(panel_check.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
-    monkeypatch.setattr(panel_check, "cgroup_cpu_quota", lambda: 1.5)
-    assert panel_check.usable_cpus() == 1.5 and not panel_check.background_possible()
-    monkeypatch.setattr(panel_check, "cgroup_cpu_quota", lambda: None)
-    assert panel_check.usable_cpus() == 2.0 and panel_check.background_possible() == panel_check.FORKS
+    monkeypatch.setattr(background.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.setattr(background, "cgroup_cpu_quota", lambda: 1.5)
+    assert background.usable_cpus() == 1.5 and not background.background_possible()
+    monkeypatch.setattr(background, "cgroup_cpu_quota", lambda: None)
+    assert background.usable_cpus() == 2.0 and background.background_possible() == background.FORKS
 
 
 def test_the_background_panel_scores_each_problem_s_baseline_for_that_problem():
@@ -717,16 +721,18 @@ def test_the_background_panel_scores_each_problem_s_baseline_for_that_problem():
 
 
 @pytest.mark.slow
-def test_an_interrupted_front_with_a_background_panel_stops_whole_and_resumes(tmp_path):
-    """Ctrl-C in a front whose panel check runs in a background worker: one line, exit code 130,
-    no table, no process left behind (the worker too), the points scored so far cached; the rerun
-    ends with the uninterrupted table."""
+@pytest.mark.parametrize("extra", [[], ["--panel-inline"]], ids=["panel worker", "baseline worker"])
+def test_an_interrupted_front_with_a_background_panel_stops_whole_and_resumes(tmp_path, extra):
+    """Ctrl-C in a front whose panel check runs in a background worker (or, ``--panel-inline``,
+    whose baselines are searched ahead in one): one line, exit code 130, no table, no process
+    left behind (the worker too), the points scored so far cached; the rerun ends with the
+    uninterrupted table."""
     import os
 
     f = tmp_path / "f.toml"
     f.write_text('name = "f"\n[solver]\nintervals = 24\n[panel]\npanels = 40\nsteps = 40\ncycles = 3\n')
     full, part = tmp_path / "full", tmp_path / "part"
-    args = ["pareto", str(f), "--points", "30", "--no-mesh-check", "--quiet"]
+    args = ["pareto", str(f), "--points", "30", "--no-mesh-check", "--quiet", *extra]
     finished = (0, 1)  # 1: not every point is optimal (some are unconfirmed)
     assert run([*args, "--out", str(full)]).returncode in finished
     proc = subprocess.Popen([sys.executable, "-m", "foilopt.cli", *args, "--out", str(part)], cwd=ROOT,
@@ -794,28 +800,17 @@ def test_the_passes_rank_optimal_and_unconfirmed_alike():
 def test_a_dead_background_worker_hands_the_scores_to_this_process(monkeypatch):
     """The worker killed after the first point: the rest are scored here, with a warning, and the
     rows are the inline ones."""
-    import os
-
-    from foilopt.ocp import panel_check
+    from foilopt import background
     from foilopt.ocp.panel_check import BackgroundPanel
     from foilopt.studies.chains import run_chain
 
-    if not panel_check.FORKS:
+    if not background.FORKS:
         pytest.skip("the background worker is a thread here")
     chain = _panel_chain()
     inline = pd.DataFrame(run_chain(chain)).drop(columns="solve_time")
-    with BackgroundPanel() as panel:
-
-        def kill(row):
-            if not killed:
-                killed.extend(p.pid for p in panel._pool._processes.values())
-                for pid in killed:
-                    os.kill(pid, signal.SIGKILL)
-
-        killed = []
-
-        with pytest.warns(RuntimeWarning, match="background worker stopped"):
-            rows = run_chain(chain, panel=panel, on_point=kill)
+    killed: list[int] = []
+    with BackgroundPanel() as panel, pytest.warns(RuntimeWarning, match="background worker stopped"):
+        rows = run_chain(chain, panel=panel, on_point=kill_once(panel, killed))
     assert panel.broken
     assert pd.DataFrame(rows).drop(columns="solve_time").to_csv() == inline.to_csv()
 
@@ -825,9 +820,9 @@ def test_the_background_worker_ends_with_its_parent(tmp_path):
     would hold the results folder's lock and the terminal's output open."""
     import os
 
-    from foilopt.ocp import panel_check
+    from foilopt import background
 
-    if not panel_check.FORKS:
+    if not background.FORKS:
         pytest.skip("the background worker is a thread here")
     script = tmp_path / "parent.py"
     script.write_text(
@@ -891,17 +886,22 @@ def test_an_interrupt_keeps_the_scores_already_in(tmp_path, monkeypatch):
 
 
 def test_the_cli_panel_inline_switch_gives_the_same_front(tmp_path):
+    """The panel check in a background process (the default, where a second CPU is free), in this
+    process with the baselines searched ahead in a background one (``--panel-inline``), and
+    everything in this process (``--baselines-inline`` too): the same table. (On one CPU all
+    three run in this process, and the test checks only that the switches are taken.)"""
     from .conftest import run_cli
 
     f = tmp_path / "f.toml"
     f.write_text('name = "f"\n[solver]\nintervals = 24\n[panel]\npanels = 40\nsteps = 40\ncycles = 3\n')
     tables = []
-    for extra, out in (([], "a"), (["--panel-inline"], "b")):
+    for extra, out in (([], "a"), (["--panel-inline"], "b"), (["--panel-inline", "--baselines-inline"], "c")):
         proc = run_cli("pareto", str(f), "--points", "4", "--no-mesh-check", "--quiet", "--out", str(tmp_path / out),
                        *extra)  # fmt: skip
         assert proc.returncode in (0, 1), proc.stderr
         tables.append(pd.read_csv(tmp_path / out / "f" / "pareto.csv").drop(columns="solve_time"))
-    pd.testing.assert_frame_equal(*tables)
+    pd.testing.assert_frame_equal(tables[0], tables[1])
+    pd.testing.assert_frame_equal(tables[0], tables[2])
 
 
 def test_a_panel_error_in_the_worker_names_its_point(tmp_path):

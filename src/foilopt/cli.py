@@ -209,6 +209,7 @@ def cmd_pareto(
     mesh_check: bool = True,
     panel_every: int | None = None,
     panel_inline: bool = False,
+    baselines_inline: bool = False,
 ) -> int:
     """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
@@ -224,7 +225,8 @@ def cmd_pareto(
     try:
         front = pareto(problem, jobs=jobs, points=points, channel=channel, scheduler=scheduler,
                        cache_dir=str(folder / ".cache" / "pareto"), mesh_check=mesh_check, show_progress=not quiet,
-                       panel_every=panel_every, background_panel=False if panel_inline else None)  # fmt: skip
+                       panel_every=panel_every, background_panel=False if panel_inline else None,
+                       background_baselines=False if baselines_inline else None)  # fmt: skip
     except NoAdmissibleCycle as exc:  # a status, not a traceback: in the files too, no earlier front beside it
         files = ResultFiles(folder, STUDY_FILES["pareto"])
         files.json("pareto.json", provenance(problem, channel=channel, status="infeasible", message=str(exc)))
@@ -291,6 +293,7 @@ def cmd_sweep(
     scheduler: str | None = None,
     mesh_check: bool = True,
     panel_inline: bool = False,
+    baselines_inline: bool = False,
 ) -> int:
     """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
     from foilopt import plots
@@ -302,7 +305,8 @@ def cmd_sweep(
     t0 = time.perf_counter()
     table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"),
                   mesh_check=mesh_check, show_progress=not quiet,
-                  background_panel=False if panel_inline else None)  # fmt: skip
+                  background_panel=False if panel_inline else None,
+                  background_baselines=False if baselines_inline else None)  # fmt: skip
     files = ResultFiles(folder, STUDY_FILES["sweep"])
     files.csv("sweep.csv", table, exact=("limit",))
     limit = swept_limit(problem)
@@ -806,6 +810,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="with --jobs 1: run the panel check in this process after each solve (default: in a "
                        "background process while the next points solve, where a second CPU is free; the same "
                        "table)")  # fmt: skip
+        p.add_argument("--baselines-inline", action="store_true",
+                       help="with --jobs 1: search each point's baseline in this process when it is reached "
+                       "(default: all of them ahead, in a background process, where a second CPU is free and the "
+                       "panel check is not in one; the same table)")  # fmt: skip
     pa = sub.choices["pareto"]
     pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
     pa.add_argument("--limit", choices=SWEPT_NAMES, default=None,
@@ -880,7 +888,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             if args.jobs < 1:
                 raise ProblemError(f"--jobs = {args.jobs}: expected an integer >= 1")
             extra = {"jobs": args.jobs, "scheduler": args.scheduler, "mesh_check": not args.no_mesh_check,
-                     "panel_inline": args.panel_inline}  # fmt: skip
+                     "panel_inline": args.panel_inline, "baselines_inline": args.baselines_inline}  # fmt: skip
         if args.command == "pareto":
             if args.points is not None and args.points < 2:
                 raise ProblemError(f"--points = {args.points}: expected an integer >= 2")

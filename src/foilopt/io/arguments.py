@@ -44,15 +44,23 @@ def check_flags(call: str, optional: tuple[str, ...] = (), **flags: Any) -> None
 
 
 def checked_study(
-    problem: Any, call: str, jobs: Any, mesh_check: Any, show_progress: Any, background_panel: Any
-) -> tuple[int, bool, bool, bool | None]:
+    problem: Any,
+    call: str,
+    jobs: Any,
+    mesh_check: Any,
+    show_progress: Any,
+    background_panel: Any,
+    background_baselines: Any = None,
+) -> tuple[int, bool, bool, bool | None, bool | None]:
     """The arguments a front and a sweep share, checked and as Python's types (NumPy's flags too:
-    a cache key reads them): ``jobs, mesh_check, show_progress, background_panel``."""
+    a cache key reads them): ``jobs, mesh_check, show_progress, background_panel, background_baselines``."""
     check_problem_argument(problem, call)
-    check_flags(call, ("background_panel",), mesh_check=mesh_check, show_progress=show_progress,
-                background_panel=background_panel)  # fmt: skip
+    check_flags(call, ("background_panel", "background_baselines"), mesh_check=mesh_check,
+                show_progress=show_progress, background_panel=background_panel,
+                background_baselines=background_baselines)  # fmt: skip
+    optional = lambda v: None if v is None else bool(v)  # noqa: E731
     return (checked_count(problem, call, "jobs", jobs), bool(mesh_check), bool(show_progress),
-            None if background_panel is None else bool(background_panel))  # fmt: skip
+            optional(background_panel), optional(background_baselines))  # fmt: skip
 
 
 def checked_count(problem: Problem, call: str, name: str, value: Any, lo: int = 1, hi: int | None = None) -> int:

@@ -58,6 +58,11 @@ class PointCache:
     def _path(self, key: str) -> Path | None:
         return self.folder / f"{key}.npz" if self.folder else None
 
+    def has(self, key: str) -> bool:
+        """Whether a point is cached (without reading it)."""
+        path = self._path(key)
+        return path is not None and path.exists()
+
     def load(self, key: str) -> tuple[dict[str, Any], dict[str, Any]] | None:
         """The row and the arrays of a cached point, or None."""
         path = self._path(key)

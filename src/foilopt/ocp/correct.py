@@ -147,7 +147,7 @@ def panel_corrected(
     nlp = tr.nlp
     # From the baseline: the model's first proposal is its own way towards its optimum, and each
     # candidate the panel method scores teaches the correction g something.
-    baseline = opt.baselines.best(limits, opt.objective, problem.objective.min_ct if opt.objective != "ct" else None)
+    baseline = opt.baselines.best(limits, opt.objective, opt.min_ct)
     w = _trajectory_start(nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
     start, p_best, traj_best = f"the baseline {baseline.name}", sol.baseline_ct_panel, baseline.metrics.trajectory  # type: ignore[union-attr]
     rows, stop = [], f"its {iterations} trust-region steps taken"

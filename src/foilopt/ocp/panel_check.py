@@ -17,22 +17,14 @@ Either way :func:`confirm` turns the two scores into the point's panel columns, 
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
 import dataclasses
 import math
-import multiprocessing
-import os
-import signal
-import sys
-import warnings
-from collections.abc import Callable
-from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass
-from pathlib import Path
 
 import pandas as pd
 
+from foilopt.background import BackgroundWorker, Here
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import Baseline
 from foilopt.model.evaluate import gain_over
@@ -41,8 +33,6 @@ from foilopt.model.scoring import Score, score_trajectory
 from foilopt.ocp.quality import Check
 from foilopt.ocp.solution import Solution
 
-#: Whether the background panel runs in a forked process (else in a thread): see :class:`BackgroundPanel`.
-FORKS = sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 PANEL_NOTE = (
     "the gain over the baseline, both re-scored by the 2-D panel method (must be >= 0; over a baseline in "
     "drag no relative gain: the cycle's CT must be at least the baseline's)"
@@ -210,8 +200,8 @@ class Pending:
     def result(self) -> Solution:
         """The solution :func:`confirm` makes of the scores (waiting for them)."""
         sol, panel = self.sol, self.panel
-        mine = panel.score_of(self.own, score_cycle, sol.problem, sol.trajectory)
-        theirs = None if self.base is None else panel.score_of(self.base, score_baseline, sol.problem, sol.baseline)
+        mine = panel.result_of(self.own, score_cycle, sol.problem, sol.trajectory)
+        theirs = None if self.base is None else panel.result_of(self.base, score_baseline, sol.problem, sol.baseline)
         seconds = mine.run_time + (theirs.run_time if theirs is not None and self.base_is_new else 0.0)
         fine = None
         if theirs is not None:
@@ -223,18 +213,17 @@ class Pending:
         return confirm(sol, mine, theirs, seconds, fine)
 
 
-class BackgroundPanel:
+class BackgroundPanel(BackgroundWorker):
     """The panel scores of solutions, computed in one worker while the caller goes on: a forked
-    process on Linux (a thread elsewhere, where only asked for).
+    process on Linux (a thread elsewhere, where only asked for: :class:`foilopt.background.BackgroundWorker`).
 
     :meth:`submit` returns at once, a :class:`Pending` whose result is the solution
     :func:`confirm` makes of the scores. Baselines are scored once each (by
     :func:`baseline_key`). The inline check, :class:`PanelScores`, is this class with an executor
     that computes each score as it is submitted. Where the worker dies (killed, out of
     memory), the scores are computed in this process from then on, with a warning: the same
-    numbers, later. The worker process ends with its parent, however the parent ends. Use as a
-    context manager: the worker stops on leaving it (at once on an interrupt: nothing unfinished
-    is reported or cached).
+    numbers, later. Use as a context manager: the worker stops on leaving it (at once on an
+    interrupt: nothing unfinished is reported or cached).
 
     Parameters
     ----------
@@ -243,20 +232,14 @@ class BackgroundPanel:
         It is shut down on leaving the context.
     """
 
+    lost_message = "the panel check's background worker stopped: the panel method now runs in this process (the same numbers, later)"
+
     def __init__(self, executor: Executor | None = None) -> None:
-        # A forked process where the platform forks safely (Linux): in a thread the panel method's
-        # Python loop holds the GIL against the solves' (on paper-st04, a 20-point front without the
-        # mesh check: 1.2x faster in a process, no faster in a thread). Elsewhere a new process would
-        # re-import the caller's script, which a script without a main guard does not survive: a thread.
-        fork = multiprocessing.get_context("fork") if FORKS else None
-        self._pool: Executor = executor or (
-            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=_worker_start, initargs=(os.getpid(),))
-            if fork else ThreadPoolExecutor(max_workers=1)
-        )  # fmt: skip
+        # In a thread the panel method's Python loop holds the GIL against the solves' (on paper-st04,
+        # a 20-point front without the mesh check: 1.2x faster in a process, no faster in a thread).
+        super().__init__(executor)
         self._baselines: dict[tuple, Future] = {}
         self._fine: dict[tuple, Score] = {}  # the baselines' finer scores (close verdicts only)
-        #: The worker died: every score since is computed in this process.
-        self.broken = False
 
     def submit(self, sol: Solution) -> Pending:
         """Start scoring ``sol`` (one with numbers)."""
@@ -279,45 +262,8 @@ class BackgroundPanel:
             self._fine[key] = score_baseline(fine, sol.baseline)  # type: ignore[arg-type]
         return score_cycle(fine, sol.trajectory), self._fine[key]
 
-    def score_of(self, future: Future, fn: Callable[..., Score], *args) -> Score:
-        """``future``'s score, or, where the worker died before it was in, ``fn(*args)`` computed here."""
-        try:
-            return future.result()
-        except BrokenExecutor:
-            self._lost()
-            return fn(*args)
-
-    def _submit(self, fn: Callable[..., Score], *args) -> Future:
-        if not self.broken:
-            try:
-                return self._pool.submit(fn, *args)
-            except BrokenExecutor:
-                self._lost()
-        return _Here().submit(fn, *args)
-
-    def _lost(self) -> None:
-        if not self.broken:
-            self.broken = True
-            warnings.warn("the panel check's background worker stopped: the panel method now runs in this process "
-                          "(the same numbers, later)", RuntimeWarning, stacklevel=4)  # fmt: skip
-
     def __enter__(self) -> BackgroundPanel:
         return self
-
-    def __exit__(self, kind, value, traceback) -> None:
-        if kind is not None:  # an interrupt or an error: stop a worker process now, not after its queue
-            for proc in (getattr(self._pool, "_processes", None) or {}).values():  # the pool's own, no other
-                proc.terminate()
-        self._pool.shutdown(wait=True, cancel_futures=True)
-
-
-class _Here(Executor):
-    """Runs each task as it is submitted, in this process (an error is raised there and then)."""
-
-    def submit(self, fn, /, *args, **kwargs) -> Future:
-        done: Future = Future()
-        done.set_result(fn(*args, **kwargs))
-        return done
 
 
 class PanelScores(BackgroundPanel):
@@ -325,73 +271,4 @@ class PanelScores(BackgroundPanel):
     the inline check of :meth:`Optimizer.solve`."""
 
     def __init__(self) -> None:
-        super().__init__(_Here())
-
-
-#: prctl(2)'s request for a signal when the parent dies (Linux).
-_PR_SET_PDEATHSIG = 1
-
-
-def _worker_start(parent: int) -> None:
-    """In a worker process: an interrupt is the parent's to handle (it stops the worker, by SIGTERM's
-    default action), not the handler the fork copied from it; and the worker ends with its parent
-    even where the parent cannot stop it (killed, crashed), or it would hold the folder's lock and
-    the terminal's output open."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    with contextlib.suppress(OSError, AttributeError):  # no prctl: an orphan waits on its queue instead
-        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
-    if os.getppid() != parent:  # the parent died before the request took effect
-        os._exit(0)
-
-
-def cgroup_cpu_quota(root: Path = Path("/sys/fs/cgroup"), membership: Path = Path("/proc/self/cgroup")) -> float | None:
-    """The CPUs this process's cgroup lets it use (its CPU quota over its period; the smallest one
-    along the group's path up to ``root``), or None where none is set or none can be read.
-
-    A container often sees every CPU of its host (``sched_getaffinity``) but may use only its quota:
-    a second process beside this one would then share the same CPU time, not add to it. cgroup v2
-    (``cpu.max``: "quota period", or "max period") and v1 (``cpu/cpu.cfs_quota_us``, -1 for none,
-    over ``cpu.cfs_period_us``) are read; anything unreadable counts as no quota.
-    """
-    try:
-        lines = membership.read_text().splitlines()
-    except OSError:
-        lines = []
-    quotas = []
-    for line in lines:
-        _, controllers, path = (line.split(":", 2) + ["", ""])[:3]
-        if controllers == "":  # v2: "0::/path"
-            folder, files = root, ("cpu.max",)
-        elif "cpu" in controllers.split(","):  # v1: "4:cpu,cpuacct:/path"
-            folder, files = root / "cpu", ("cpu.cfs_quota_us", "cpu.cfs_period_us")
-        else:
-            continue
-        group = folder / path.strip("/")
-        for level in (group, *group.parents):
-            with contextlib.suppress(OSError, ValueError):
-                if len(files) == 1:
-                    quota, period = (level / files[0]).read_text().split()[:2]
-                else:
-                    quota, period = ((level / name).read_text().strip() for name in files)
-                if quota not in ("max", "-1") and float(period) > 0:
-                    quotas.append(float(quota) / float(period))
-            if level == folder:
-                break
-    return min(quotas, default=None)
-
-
-def usable_cpus() -> float:
-    """The CPUs this process may use: those it may run on (its affinity), at most its cgroup's CPU
-    quota (:func:`cgroup_cpu_quota`)."""
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    quota = cgroup_cpu_quota()
-    return float(cpus) if quota is None else min(float(cpus), quota)
-
-
-def background_possible() -> bool:
-    """Whether the default is a background panel process beside this one: on Linux (elsewhere it
-    would be a thread, no faster where the panel method is the bottleneck), two CPUs or more for
-    this process (:func:`usable_cpus`: a container's quota counts), and this process not a worker
-    itself (a front's chains on worker processes or a Dask cluster already keep the CPUs busy)."""
-    return FORKS and usable_cpus() >= 2 and multiprocessing.parent_process() is None
+        super().__init__(Here())

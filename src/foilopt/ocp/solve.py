@@ -170,6 +170,12 @@ def objective_name(problem: Problem) -> str:
     return "ct" if problem.objective.maximize == "thrust" else "efficiency"
 
 
+def baseline_floor(problem: Problem) -> float | None:
+    """The CT floor a baseline must meet: an efficiency optimum's ``[objective] min_ct``, None for a
+    thrust optimum."""
+    return problem.objective.min_ct if objective_name(problem) == "efficiency" else None
+
+
 def objective_of(nlp: CycleNLP, w: np.ndarray, objective: str) -> float:
     """The NLP's CT (``objective = "ct"``) or efficiency at ``w``."""
     ct, cp = nlp.ct_cp(w)
@@ -261,8 +267,12 @@ class Optimizer:
         self.limits = resolve_limits(problem, self.ref)
         self.mesh_check = mesh_check
         self.objective = objective_name(problem)
+        #: The CT floor of an efficiency optimum (None for a thrust optimum): the baselines' too.
+        self.min_ct = baseline_floor(problem)
         self.main = Transcribed.build(problem)
         self._meshes: dict[int, Transcribed] = {self.main.nlp.N: self.main}
+        #: Where each point's baseline comes from: its beta families (a chain may hand it
+        #: :class:`foilopt.studies.ahead.BaselinesAhead` instead, the same searches done ahead).
         self.baselines = Baselines(problem)
         self._min_peak: dict[tuple, tuple[float, NLPResult, Transcribed]] = {}
         #: The panel check's scores, the baselines' kept: neighbouring points of a front often share one.
@@ -587,8 +597,7 @@ class Optimizer:
                              "smallest_limit": {}, "meshes": {}}  # fmt: skip
 
         step("baseline")
-        min_ct = self.problem.objective.min_ct if self.objective == "efficiency" else None
-        baseline = self.baselines.best(limits, self.objective, min_ct)
+        baseline = self.baselines.best(limits, self.objective, self.min_ct)
         if baseline.exists:
             f.update(baseline=baseline, baseline_profile=baseline.profile, baseline_beta=baseline.beta or math.nan,
                      baseline_scale=baseline.scale, baseline_ct=baseline.ct,

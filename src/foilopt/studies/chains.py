@@ -20,17 +20,19 @@ from typing import Any
 import numpy as np
 
 from foilopt import interrupt
+from foilopt.background import background_possible
 from foilopt.io.cache import PointCache, cache_key
 from foilopt.io.results import remove_stale_temporaries
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
-from foilopt.ocp.panel_check import BackgroundPanel, Pending, background_possible
+from foilopt.ocp.panel_check import BackgroundPanel, Pending
 from foilopt.ocp.quality import mesh_tolerance_abs
 from foilopt.ocp.solution import VERIFIED, WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_name
 from foilopt.progress import bar
+from foilopt.studies.ahead import BaselineWorker
 from foilopt.studies.parallel import run_tasks
 from foilopt.studies.swept import limit_name, reference_peak, swept
 
@@ -168,6 +170,7 @@ def run_chain(
     on_point: Callable[[dict], None] | None = None,
     on_solution: Callable[[int, Optimizer, Solution], None] | None = None,
     panel: BackgroundPanel | None = None,
+    baseline_worker: BaselineWorker | None = None,
 ) -> list[dict]:
     """Solve a chain point by point, warm-starting each from the last optimum (loose to tight, or
     tight to loose: :meth:`Chain.order`); then go back over it, tight to loose, re-solving each
@@ -195,6 +198,10 @@ def run_chain(
     ``unconfirmed``, which rank alike), so each point's panel columns are filled in, and the point
     cached and seen, once its scores are in (after a later solve; a point the backward pass has
     replaced by then is not seen).
+
+    ``baseline_worker`` searches the baselines of the points still to solve in a background worker,
+    started when the chain reaches the first of them (:class:`foilopt.studies.ahead.BaselinesAhead`):
+    the same baselines as the search in this process, to the bit.
     """
     problem = Problem.from_dict(chain.spec, source=chain.spec.get("name", "<chain>"))
     name = limit_name(chain.channel)
@@ -205,6 +212,7 @@ def run_chain(
     cache = PointCache(cache_dir)
     opt: Optimizer | None = None  # built on the first point not in the cache
     tags = dict(chain.tags)
+    limits_at = lambda i: limits.with_(**{name: float(chain.limits[i])})  # noqa: E731
 
     def point(
         i: int, key: str, warm: Solution | None, restarted_from: float = math.nan, forward: bool = False
@@ -212,12 +220,24 @@ def run_chain(
         """Point ``i``'s row and what a neighbour warm-starts from, cached under ``key``; with a
         background panel, a row without its panel columns until its scores are in (:func:`finish`)."""
         nonlocal opt
-        point_limits = limits.with_(**{name: float(chain.limits[i])})
+        point_limits = limits_at(i)
         cached = cache.load(key)
         if cached is not None:
             row, arrays = cached
             return {**tags, **row}, _warm_start_from(arrays, problem, point_limits)
-        opt = opt or Optimizer(problem, mesh_check=chain.mesh_check)
+        if opt is None:
+            # The baseline searches of every point still to solve, in the order solved, start before
+            # the build, which the first of them then overlaps.
+            todo = [limits_at(j) for j in chain.order() if not cache.has(keys[j])]
+            ahead = None if baseline_worker is None else baseline_worker.ahead(problem, todo)
+            try:
+                opt = Optimizer(problem, mesh_check=chain.mesh_check)
+            except BaseException:
+                if ahead is not None:
+                    ahead.cancel()
+                raise
+            if ahead is not None:
+                opt.baselines = ahead
         rescore = chain.rescore[i] if chain.rescore else problem.panel.rescore
         defer = panel is not None and rescore
         sol = opt.solve(point_limits, warm=warm, rescore=rescore and not defer)
@@ -458,14 +478,16 @@ def run_chains(
     show_progress: bool = False,
     label: str = "sweep",
     background_panel: bool | None = None,
+    background_baselines: bool | None = None,
 ) -> list[dict]:
     """Run chains in-process (``jobs=1``), in ``jobs`` worker processes, or on the Dask cluster at
     ``scheduler`` (``tcp://host:port``). Rows come back in chain order.
 
     In-process, the panel check runs in one background process while the chains solve on
     (``background_panel``; default: where the chains re-score points and
-    :func:`~foilopt.ocp.panel_check.background_possible` says a second CPU is free). The rows are
-    the same either way."""
+    :func:`~foilopt.background.background_possible` says a second CPU is free); where it does
+    not, the baselines are searched ahead in one (``background_baselines``; default: where
+    ``background_possible``). The rows are the same either way."""
     if cache_dir:
         from pathlib import Path
 
@@ -490,9 +512,14 @@ def run_chains(
     try:
         if jobs <= 1 and scheduler is None:  # in-process: progress per point, not per chain
             results = []
-            with _background_panel(chains, background_panel) as panel:
+            with (
+                _background_panel(chains, background_panel) as panel,
+                _baseline_worker(panel is not None, background_baselines) as baseline_worker,
+            ):
                 for c in chains:
-                    results.append(run_chain(c, cache_dir, on_point=point, panel=panel))
+                    results.append(
+                        run_chain(c, cache_dir, on_point=point, panel=panel, baseline_worker=baseline_worker)
+                    )
                     chain_done(results[-1])
         else:
             tasks = [(c, cache_dir) for c in chains]
@@ -510,11 +537,24 @@ def _background_panel(chains: list[Chain], wanted: bool | None) -> AbstractConte
     if wanted is None:
         rescores = any(any(c.rescore) if c.rescore else Problem.from_dict(c.spec).panel.rescore for c in chains)
         wanted = rescores and background_possible()
-    if not wanted:
-        return nullcontext(None)
+    return _started(BackgroundPanel) if wanted else nullcontext(None)
+
+
+def _baseline_worker(panel_running: bool, wanted: bool | None) -> AbstractContextManager[BaselineWorker | None]:
+    """A :class:`BaselineWorker` for in-process chains, or None (``wanted``; None: where
+    :func:`background_possible`, but not where a background panel runs, ``panel_running``: the
+    panel method is then most of the work, and that worker the bottleneck)."""
+    if wanted is None:
+        wanted = not panel_running and background_possible()
+    return _started(BaselineWorker) if wanted else nullcontext(None)
+
+
+def _started(worker: Callable[[], AbstractContextManager]) -> AbstractContextManager:
+    """A new background worker, or ``nullcontext(None)`` where no process pool can be made here
+    (no POSIX semaphores): its work is then done in this process."""
     try:
-        return BackgroundPanel()
-    except (NotImplementedError, OSError):  # no process pool here (no POSIX semaphores): the check runs inline
+        return worker()
+    except (NotImplementedError, OSError):
         return nullcontext(None)
 
 

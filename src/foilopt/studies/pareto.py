@@ -71,6 +71,7 @@ def pareto(
     show_progress: bool = False,
     panel_every: int | None = None,
     background_panel: bool | None = None,
+    background_baselines: bool | None = None,
 ) -> pd.DataFrame:
     """The front of optimal CT against one limit, traced loose to tight and back (or tight to
     loose first: ``[solver] front_order``).
@@ -112,6 +113,10 @@ def pareto(
         With ``jobs = 1``: run the panel check in a background worker while the front solves on
         (:class:`foilopt.ocp.panel_check.BackgroundPanel`). Default: where a second CPU is free. The
         table is the same either way.
+    background_baselines : bool, optional
+        With ``jobs = 1``: search the points' baselines ahead in a background worker
+        (:class:`foilopt.studies.ahead.BaselinesAhead`). Default: where a second CPU is free and
+        the panel check is not in the background. The table is the same either way.
 
     Returns
     -------
@@ -129,8 +134,8 @@ def pareto(
         tighter one beats is re-solved from that point's cycle
         (:func:`foilopt.studies.chains.run_chain`).
     """
-    jobs, mesh_check, show_progress, background_panel = checked_study(
-        problem, "pareto", jobs, mesh_check, show_progress, background_panel
+    jobs, mesh_check, show_progress, background_panel, background_baselines = checked_study(
+        problem, "pareto", jobs, mesh_check, show_progress, background_panel, background_baselines
     )
     if panel_every is not None:
         panel_every = checked_count(problem, "pareto", "panel_every", panel_every)
@@ -164,7 +169,8 @@ def pareto(
                             rescore=tuple(flags[start : start + len(chunk)])))  # fmt: skip
         start += len(chunk)
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
-                      label=f"pareto {problem.name}", background_panel=background_panel)  # fmt: skip
+                      label=f"pareto {problem.name}", background_panel=background_panel,
+                      background_baselines=background_baselines)  # fmt: skip
     if len(chains) > 1:  # each chain went back over its own points only
         rows = flag_beaten(rows, objective_name(problem), axis_label(channel)[1], problem.solver.mesh_tol,
                            problem.solver.mesh_atol)  # fmt: skip

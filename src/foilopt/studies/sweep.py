@@ -43,6 +43,7 @@ def sweep(
     mesh_check: bool = True,
     show_progress: bool = False,
     background_panel: bool | None = None,
+    background_baselines: bool | None = None,
 ) -> pd.DataFrame:
     """Optimise every point of the problem's ``[sweep]`` grid.
 
@@ -63,6 +64,8 @@ def sweep(
         Progress line on stderr.
     background_panel : bool, optional
         With ``jobs = 1``: the panel check in a background worker (:func:`foilopt.pareto`'s).
+    background_baselines : bool, optional
+        With ``jobs = 1``: the baselines searched ahead in a background worker (:func:`foilopt.pareto`'s).
 
     Returns
     -------
@@ -70,8 +73,8 @@ def sweep(
         Tidy: ``strouhal, heave_amplitude, alpha_max_deg`` and the ratio key, then the
         front columns (``limit, limit_ratio, ct, ..., gain, slope, converged``).
     """
-    jobs, mesh_check, show_progress, background_panel = checked_study(
-        problem, "sweep", jobs, mesh_check, show_progress, background_panel
+    jobs, mesh_check, show_progress, background_panel, background_baselines = checked_study(
+        problem, "sweep", jobs, mesh_check, show_progress, background_panel, background_baselines
     )
     check_problem(problem, studies=("sweep",))
     if problem.objective.maximize != "thrust":
@@ -82,7 +85,8 @@ def sweep(
     chains = sweep_chains(problem, mesh_check=mesh_check)
     _, ratio_key = sweep_grid(problem)
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
-                      label=f"sweep {problem.name}", background_panel=background_panel)  # fmt: skip
+                      label=f"sweep {problem.name}", background_panel=background_panel,
+                      background_baselines=background_baselines)  # fmt: skip
     df = pd.DataFrame(rows)
     if ratio_key == "limit_ratio":  # [sweep] limit: the front's own limit_ratio column is the axis
         df.insert(3, "swept_limit", problem.sweep.limit)

@@ -1,0 +1,167 @@
+"""Background workers: one process beside this one that computes while a chain solves on.
+
+Two kinds use it, each with the same numbers as the work done in this process (the worker runs
+the same code on the same numbers):
+
+- the panel check (:class:`foilopt.ocp.panel_check.BackgroundPanel`), scoring each optimum
+  while the chain solves its next point;
+- the baseline search (:class:`foilopt.studies.ahead.BaselinesAhead`), searching every point's
+  baseline before the chain reaches it.
+
+A worker is a forked process where the platform forks safely (Linux), else a thread. It ends
+with its parent however the parent ends; an interrupt is the parent's to handle. Where it dies
+(killed, out of memory), its work is done in this process from then on, with a warning.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import warnings
+from collections.abc import Callable
+from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+#: Whether a background worker runs in a forked process (else in a thread).
+FORKS = sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+class BackgroundWorker:
+    """One worker that runs tasks in the order submitted while the caller goes on: a forked
+    process on Linux (a thread elsewhere). Use as a context manager: the worker stops on leaving
+    it (a process at once on an interrupt or an error; a thread finishes the task it is running).
+
+    Parameters
+    ----------
+    executor : concurrent.futures.Executor, optional
+        Where the tasks run (default: one worker, as above). It is shut down on leaving the context.
+    """
+
+    #: What the warning names when the worker dies, and what happens then.
+    lost_message = "the background worker stopped: its work now runs in this process (the same numbers, later)"
+
+    def __init__(self, executor: Executor | None = None) -> None:
+        # A forked process where the platform forks safely (Linux): in a thread the worker's Python
+        # loops hold the GIL against the solves'. Elsewhere a new process would re-import the
+        # caller's script, which a script without a main guard does not survive: a thread.
+        fork = multiprocessing.get_context("fork") if FORKS else None
+        self._pool: Executor = executor or (
+            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=_worker_start, initargs=(os.getpid(),))
+            if fork else ThreadPoolExecutor(max_workers=1)
+        )  # fmt: skip
+        #: The worker died: every task since runs in this process.
+        self.broken = False
+
+    def _submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        """Start ``fn(*args)`` in the worker (here, at once, where it has died)."""
+        if not self.broken:
+            try:
+                return self._pool.submit(fn, *args)
+            except BrokenExecutor:
+                self._lost()
+        return Here().submit(fn, *args)
+
+    def result_of(self, future: Future, fn: Callable[..., Any], *args: Any) -> Any:
+        """``future``'s result, or, where the worker died before it was in, ``fn(*args)`` computed here."""
+        try:
+            return future.result()
+        except BrokenExecutor:
+            self._lost()
+            return fn(*args)
+
+    def _lost(self) -> None:
+        if not self.broken:
+            self.broken = True
+            warnings.warn(self.lost_message, RuntimeWarning, stacklevel=4)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, traceback) -> None:
+        if kind is not None:  # an interrupt or an error: stop a worker process now, not after its queue
+            for proc in (getattr(self._pool, "_processes", None) or {}).values():  # the pool's own, no other
+                proc.terminate()
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class Here(Executor):
+    """Runs each task as it is submitted, in this process (an error is raised there and then)."""
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        done: Future = Future()
+        done.set_result(fn(*args, **kwargs))
+        return done
+
+
+#: prctl(2)'s request for a signal when the parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+
+
+def _worker_start(parent: int) -> None:
+    """In a worker process: an interrupt is the parent's to handle (it stops the worker, by SIGTERM's
+    default action), not the handler the fork copied from it; and the worker ends with its parent
+    even where the parent cannot stop it (killed, crashed), or it would hold the folder's lock and
+    the terminal's output open."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    with contextlib.suppress(OSError, AttributeError):  # no prctl: an orphan waits on its queue instead
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(0)
+
+
+def cgroup_cpu_quota(root: Path = Path("/sys/fs/cgroup"), membership: Path = Path("/proc/self/cgroup")) -> float | None:
+    """The CPUs this process's cgroup lets it use (its CPU quota over its period; the smallest one
+    along the group's path up to ``root``), or None where none is set or none can be read.
+
+    A container often sees every CPU of its host (``sched_getaffinity``) but may use only its quota:
+    a second process beside this one would then share the same CPU time, not add to it. cgroup v2
+    (``cpu.max``: "quota period", or "max period") and v1 (``cpu/cpu.cfs_quota_us``, -1 for none,
+    over ``cpu.cfs_period_us``) are read; anything unreadable counts as no quota.
+    """
+    try:
+        lines = membership.read_text().splitlines()
+    except OSError:
+        lines = []
+    quotas = []
+    for line in lines:
+        _, controllers, path = (line.split(":", 2) + ["", ""])[:3]
+        if controllers == "":  # v2: "0::/path"
+            folder, files = root, ("cpu.max",)
+        elif "cpu" in controllers.split(","):  # v1: "4:cpu,cpuacct:/path"
+            folder, files = root / "cpu", ("cpu.cfs_quota_us", "cpu.cfs_period_us")
+        else:
+            continue
+        group = folder / path.strip("/")
+        for level in (group, *group.parents):
+            with contextlib.suppress(OSError, ValueError):
+                if len(files) == 1:
+                    quota, period = (level / files[0]).read_text().split()[:2]
+                else:
+                    quota, period = ((level / name).read_text().strip() for name in files)
+                if quota not in ("max", "-1") and float(period) > 0:
+                    quotas.append(float(quota) / float(period))
+            if level == folder:
+                break
+    return min(quotas, default=None)
+
+
+def usable_cpus() -> float:
+    """The CPUs this process may use: those it may run on (its affinity), at most its cgroup's CPU
+    quota (:func:`cgroup_cpu_quota`)."""
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    quota = cgroup_cpu_quota()
+    return float(cpus) if quota is None else min(float(cpus), quota)
+
+
+def background_possible() -> bool:
+    """Whether the default is a background process beside this one: on Linux (elsewhere it would be
+    a thread, no faster where the worker's Python loops hold the GIL), two CPUs or more for this
+    process (:func:`usable_cpus`: a container's quota counts), and this process not a worker itself
+    (a front's chains on worker processes or a Dask cluster already keep the CPUs busy)."""
+    return FORKS and usable_cpus() >= 2 and multiprocessing.parent_process() is None
