@@ -136,6 +136,24 @@ def test_a_dead_baseline_worker_hands_the_searches_to_this_process(monkeypatch, 
     assert _table(rows) == _table(inline)
 
 
+def test_after_the_worker_died_each_search_waits_for_its_point(searches_here):
+    """Once the worker is broken, a later chain's searches are not all run here at once (one that
+    raised would stop the chain before its first point): each runs when the chain asks for it."""
+    from foilopt.model.evaluate import reference_of
+    from foilopt.model.limits import resolve_limits
+
+    problem = foilopt.Problem.from_dict(SPEC)
+    limits = [resolve_limits(problem, reference_of(problem)).with_(heave_accel=a) for a in LIMITS[:2]]
+    recorded = Recording()
+    with BaselineWorker(recorded) as worker:
+        worker.broken = True
+        ahead = worker.ahead(problem, limits)
+        assert recorded.limits == [] and searches_here == []
+        found = ahead.best(limits[1], "ct", None)
+    assert [lim.heave_accel for lim in searches_here] == [LIMITS[1]]
+    assert found == Baselines(problem).best(limits[1], "ct", None)
+
+
 def test_fronts_and_sweeps_search_baselines_ahead_where_no_panel_worker_runs(monkeypatch):
     """``run_chains`` in one process hands its chains a baseline worker where a second CPU is
     free and the panel check is not in the background (its worker is then the bottleneck); none
