@@ -48,7 +48,7 @@ class Recording(Executor):
 
 @pytest.fixture
 def searches_here(monkeypatch):
-    """How many baseline searches this process ran (a forked worker's are not seen)."""
+    """The limits of every baseline search this process runs (a forked worker's are not seen)."""
     calls = []
     real = Baselines.best
 
