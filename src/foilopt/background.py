@@ -27,6 +27,8 @@ from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExec
 from pathlib import Path
 from typing import Any
 
+from foilopt import interrupt
+
 #: Whether a background worker runs in a forked process (else in a thread).
 FORKS = sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 
@@ -61,7 +63,8 @@ class BackgroundWorker:
         """Start ``fn(*args)`` in the worker (here, at once, where it has died)."""
         if not self.broken:
             try:
-                return self._pool.submit(fn, *args)
+                with interrupt.deferred():  # see :func:`unbroken`
+                    return self._pool.submit(fn, *args)
             except BrokenExecutor:
                 self._lost()
         return Here().submit(fn, *args)
@@ -69,7 +72,12 @@ class BackgroundWorker:
     def result_of(self, future: Future, fn: Callable[..., Any], *args: Any) -> Any:
         """``future``'s result, or, where the worker died before it was in, ``fn(*args)`` computed here."""
         try:
-            return future.result()
+            while True:  # short waits, an interrupt taken between them (see :func:`unbroken`)
+                with interrupt.deferred():
+                    try:
+                        return future.result(timeout=_WAIT)
+                    except TimeoutError:
+                        pass
         except BrokenExecutor:
             self._lost()
             return fn(*args)
@@ -87,6 +95,23 @@ class BackgroundWorker:
             for proc in (getattr(self._pool, "_processes", None) or {}).values():  # the pool's own, no other
                 proc.terminate()
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+#: How long :meth:`BackgroundWorker.result_of` waits at a time (s): an interrupt waits at most this.
+_WAIT = 0.05
+
+
+def unbroken(call: Callable[[], Any]) -> Any:
+    """``call()`` with an interrupt deferred to its end (:func:`foilopt.interrupt.deferred`).
+
+    A Ctrl-C outside a solve raises KeyboardInterrupt at once, wherever the main thread is. Raised
+    inside a pool's or a future's lock (a submit, a wait, ``done()``), it can leave the lock held,
+    and the pool's manager thread then waits for it forever: the shutdown that follows hangs (seen
+    once in CI, a background panel worker interrupted during a submit). Every call this process
+    makes on a pool or a future goes through here, or defers the interrupt itself.
+    """
+    with interrupt.deferred():
+        return call()
 
 
 class Here(Executor):

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from foilopt.background import BackgroundWorker, Here
+from foilopt.background import BackgroundWorker, Here, unbroken
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import Baseline
 from foilopt.model.evaluate import gain_over
@@ -195,7 +195,7 @@ class Pending:
 
     def done(self) -> bool:
         """Whether both scores are in."""
-        return self.own.done() and (self.base is None or self.base.done())
+        return unbroken(lambda: self.own.done() and (self.base is None or self.base.done()))
 
     def result(self) -> Solution:
         """The solution :func:`confirm` makes of the scores (waiting for them)."""

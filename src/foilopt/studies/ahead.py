@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from concurrent.futures import Future
 
-from foilopt.background import BackgroundWorker
+from foilopt.background import BackgroundWorker, unbroken
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import Baseline, Baselines
 from foilopt.model.limits import Limits
@@ -96,5 +96,4 @@ class BaselinesAhead:
 
     def cancel(self) -> None:
         """Drop the searches not started yet (the chain stopped: the next chain's go first)."""
-        for future in self._futures.values():
-            future.cancel()
+        unbroken(lambda: [future.cancel() for future in self._futures.values()])
