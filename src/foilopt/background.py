@@ -25,7 +25,7 @@ import warnings
 from collections.abc import Callable
 from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
 from foilopt import interrupt
 
@@ -87,7 +87,7 @@ class BackgroundWorker:
             self.broken = True
             warnings.warn(self.lost_message, RuntimeWarning, stacklevel=4)
 
-    def __enter__(self):
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, kind, value, traceback) -> None:

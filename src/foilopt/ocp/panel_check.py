@@ -262,9 +262,6 @@ class BackgroundPanel(BackgroundWorker):
             self._fine[key] = score_baseline(fine, sol.baseline)  # type: ignore[arg-type]
         return score_cycle(fine, sol.trajectory), self._fine[key]
 
-    def __enter__(self) -> BackgroundPanel:
-        return self
-
 
 class PanelScores(BackgroundPanel):
     """The panel scores of solutions computed here, as each is submitted, the baselines' cached:

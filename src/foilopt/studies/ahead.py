@@ -56,9 +56,6 @@ class BaselineWorker(BackgroundWorker):
         futures = {} if self.broken else {lim: self._submit(search, problem, lim, objective, min_ct) for lim in limits}
         return BaselinesAhead(self, problem, objective, min_ct, futures)
 
-    def __enter__(self) -> BaselineWorker:
-        return self
-
     def __exit__(self, kind, value, traceback) -> None:
         super().__exit__(kind, value, traceback)
         _FAMILIES.clear()  # where the worker was a thread, the families are this process's

@@ -228,8 +228,9 @@ def run_chain(
         if opt is None:
             # The baseline searches of every point still to solve, in the order solved, start before
             # the build, which the first of them then overlaps.
-            todo = [limits_at(j) for j in chain.order() if not cache.has(keys[j])]
-            ahead = None if baseline_worker is None else baseline_worker.ahead(problem, todo)
+            ahead = None
+            if baseline_worker is not None:
+                ahead = baseline_worker.ahead(problem, [limits_at(j) for j in chain.order() if not cache.has(keys[j])])
             try:
                 opt = Optimizer(problem, mesh_check=chain.mesh_check)
             except BaseException:
