@@ -721,12 +721,13 @@ def test_the_background_panel_scores_each_problem_s_baseline_for_that_problem():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("extra", [[], ["--panel-inline"]], ids=["panel worker", "baseline worker"])
-def test_an_interrupted_front_with_a_background_panel_stops_whole_and_resumes(tmp_path, extra):
+@pytest.mark.parametrize("extra", [[], ["--panel-inline"], ["--jobs", "2"]],
+                         ids=["panel worker", "baseline worker", "two processes"])  # fmt: skip
+def test_an_interrupted_front_stops_whole_and_resumes(tmp_path, extra):
     """Ctrl-C in a front whose panel check runs in a background worker (or, ``--panel-inline``,
-    whose baselines are searched ahead in one): one line, exit code 130, no table, no process
-    left behind (the worker too), the points scored so far cached; the rerun ends with the
-    uninterrupted table."""
+    whose baselines are searched ahead in one; or, ``--jobs 2``, solved on two worker processes):
+    one line, exit code 130, no table, no process left behind (the workers too), the points scored
+    so far cached; the rerun ends with the uninterrupted table."""
     import os
 
     f = tmp_path / "f.toml"

@@ -75,7 +75,7 @@ class BackgroundWorker:
             while True:  # short waits, an interrupt taken between them (see :func:`unbroken`)
                 with interrupt.deferred():
                     try:
-                        return future.result(timeout=_WAIT)
+                        return future.result(timeout=WAIT)
                     except TimeoutError:
                         pass
         except BrokenExecutor:
@@ -98,11 +98,11 @@ class BackgroundWorker:
 
 
 #: How long :meth:`BackgroundWorker.result_of` waits at a time (s): an interrupt waits at most this.
-_WAIT = 0.05
+WAIT = 0.05
 
 
-def unbroken(call: Callable[[], Any]) -> Any:
-    """``call()`` with an interrupt deferred to its end (:func:`foilopt.interrupt.deferred`).
+def unbroken(call: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+    """``call(*args, **kwargs)`` with an interrupt deferred to its end (:func:`foilopt.interrupt.deferred`).
 
     A Ctrl-C outside a solve raises KeyboardInterrupt at once, wherever the main thread is. Raised
     inside a pool's or a future's lock (a submit, a wait, ``done()``), it can leave the lock held,
@@ -111,7 +111,7 @@ def unbroken(call: Callable[[], Any]) -> Any:
     makes on a pool or a future goes through here, or defers the interrupt itself.
     """
     with interrupt.deferred():
-        return call()
+        return call(*args, **kwargs)
 
 
 class Here(Executor):

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from foilopt import interrupt
 from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import gain_over
@@ -105,6 +106,7 @@ class Corrected:
         return out
 
 
+@interrupt.clean
 def panel_corrected(
     problem: Problem,
     limits: Limits | None = None,

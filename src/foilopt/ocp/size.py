@@ -18,6 +18,7 @@ from typing import Literal
 
 import numpy as np
 
+from foilopt import interrupt
 from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem, ProblemError, is_bool
 from foilopt.model.baseline import reference_peak
@@ -91,6 +92,7 @@ def continuous_peak(nlp, w: np.ndarray, limit: str, per_interval: int = 80) -> f
     return refined_peaks(st[LIMIT_KEYS[limit]].reshape(nlp.N, -1))
 
 
+@interrupt.clean
 def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") -> Sizing:
     """The smallest value of one limit that still admits CT >= ``ct`` under the problem's other limits.
 

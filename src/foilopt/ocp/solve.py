@@ -19,6 +19,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import pandas as pd
 
+from foilopt import interrupt
 from foilopt.io.arguments import check_flags, check_problem_argument
 from foilopt.io.schema import Problem
 from foilopt.model.actuators import Drive, actuator_summary
@@ -212,6 +213,7 @@ def min_peak_cycle(
     return (tr.nlp.slack_value(res.w) if res.success else math.nan), res, tr
 
 
+@interrupt.clean
 def smallest_limit(problem: Problem, channel_name: str) -> float:
     """The smallest acceleration limit any admissible cycle can meet under the problem's other limits.
 
@@ -778,6 +780,7 @@ def _finish(f: dict, t_start: float) -> Solution:
     return Solution(**f)
 
 
+@interrupt.clean
 def optimize(
     problem: Problem,
     *,

@@ -7,6 +7,7 @@ import math
 
 import pandas as pd
 
+from foilopt import interrupt
 from foilopt.io.arguments import check_flags, check_problem_argument, check_same_case
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, gain_over, reference_of
@@ -24,6 +25,7 @@ def has_limits(problem: Problem) -> bool:
     return bool(resolve_limits(problem, reference_of(problem)).active())
 
 
+@interrupt.clean
 def crosscheck(problem: Problem, solution: Solution | None = None, show_progress: bool = False) -> pd.DataFrame:
     """Score the optimum (solved here unless given), its baseline and the named profiles by every
     force model.

@@ -8,11 +8,12 @@ solvers from the problem spec. ``pareto``, ``sweep`` and ``regenerate`` all run 
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from typing import Any
+
+from foilopt.background import WAIT, unbroken
 
 
 @contextmanager
@@ -36,7 +37,7 @@ def executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Executor |
     try:
         yield pool
     except KeyboardInterrupt:
-        for proc in multiprocessing.active_children():  # the pool's workers
+        for proc in (getattr(pool, "_processes", None) or {}).values():  # the pool's own, no other
             proc.terminate()
         raise
     finally:
@@ -52,7 +53,8 @@ def run_tasks(
 ) -> list[Any]:
     """``[fn(*t) for t in tasks]``, run in parallel as :func:`executor` says; results in task order.
 
-    ``on_done(i, result)`` is called as each task finishes (in completion order).
+    ``on_done(i, result)`` is called as each task finishes (in completion order; tasks found done
+    together, in task order).
     """
     results: list[Any] = [None] * len(tasks)
     with executor(jobs if len(tasks) > 1 else 1, scheduler) as pool:
@@ -62,10 +64,15 @@ def run_tasks(
                 if on_done:
                     on_done(i, results[i])
             return results
-        futures = {pool.submit(fn, *args): i for i, args in enumerate(tasks)}
-        for fut in as_completed(futures):
-            i = futures[fut]
-            results[i] = fut.result()
-            if on_done:
-                on_done(i, results[i])
+        # Every call on the pool or a future is unbroken (foilopt.background.unbroken): an interrupt
+        # raised inside one's lock could leave it held, and the pool's shutdown would then hang.
+        futures = {unbroken(pool.submit, fn, *args): i for i, args in enumerate(tasks)}
+        pending = set(futures)
+        while pending:  # short waits, an interrupt taken between them
+            done, pending = unbroken(wait, pending, timeout=WAIT, return_when=FIRST_COMPLETED)
+            for fut in sorted(done, key=futures.__getitem__):
+                i = futures[fut]
+                results[i] = unbroken(fut.result)
+                if on_done:
+                    on_done(i, results[i])
     return results

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
+from foilopt import interrupt
 from foilopt.io.arguments import checked_count, checked_limits, checked_study
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
@@ -58,6 +59,7 @@ def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[floa
     return [float(v) for v in np.geomspace(max(top, 1.5 * low), low, points)], smallest
 
 
+@interrupt.clean
 def pareto(
     problem: Problem,
     limits: Sequence[float] | None = None,

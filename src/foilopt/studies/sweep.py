@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from foilopt import interrupt
 from foilopt.io.arguments import checked_study
 from foilopt.io.schema import SWEEP_AXES, Problem, ProblemError
 from foilopt.model.channels import CHANNELS
@@ -35,6 +36,7 @@ def sweep_chains(problem: Problem, mesh_check: bool = True) -> list[Chain]:
     return chains
 
 
+@interrupt.clean
 def sweep(
     problem: Problem,
     jobs: int = 1,
