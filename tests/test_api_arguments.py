@@ -53,7 +53,7 @@ def test_a_wrong_type_is_a_type_error_naming_the_call(problem, call, needle):
         ({"jobs": 1.5}, "jobs = 1.5"),
         ({"limits": [3.0], "panel_every": 0}, "panel_every = 0"),
         ({"limits": [3.0], "panel_every": -5}, "panel_every = -5"),
-        ({"channel": "heeve"}, "limit 'heeve' (--limit): expected one of heave, pitch"),
+        ({"channel": "heeve"}, "channel = 'heeve' (--limit on the command line): expected one of heave, pitch"),
     ],
 )
 def test_a_front_refuses_bad_arguments_before_any_work(problem, kwargs, needle):
@@ -134,3 +134,31 @@ def test_a_sweep_map_picks_its_axes_as_the_cli_does():
     one = table[table[y] == table[y].iloc[0]]
     with pytest.raises(ValueError, match="fewer than two"):
         plots.sweep_map(one, None, problem)
+
+
+def test_a_cache_dir_that_cannot_be_a_folder_is_one_line_before_any_work(problem, tmp_path):
+    in_the_way = tmp_path / "cache"
+    in_the_way.write_text("not a folder")
+    with pytest.raises(ProblemError) as err:
+        foilopt.pareto(problem, limits=[3.0], mesh_check=False, cache_dir=str(in_the_way))
+    assert str(err.value) == (
+        f"cache_dir = {str(in_the_way)!r}: expected a folder that can be made and written "
+        "(a file of that name is in the way)"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cache"]
+
+
+@pytest.mark.parametrize(
+    ("args", "kwargs", "needle"),
+    [
+        (("sqare",), {}, "evaluate: profile = 'sqare': expected one of harmonic, square"),
+        (("modified",), {}, "evaluate: beta = unset: expected the modified profile's slope factor, in (0, 1]"),
+        (("modified",), {"beta": 2}, "evaluate: beta = 2: expected the modified profile's slope factor"),
+        (("modified",), {"beta": float("nan")}, "evaluate: beta = nan: expected"),
+        (("square",), {"beta": 0.5}, "evaluate: beta = 0.5: expected unset for the square profile"),
+    ],
+)
+def test_evaluate_refuses_a_bad_profile_or_beta_in_one_line(problem, args, kwargs, needle):
+    with pytest.raises(ProblemError) as err:
+        foilopt.evaluate(problem, *args, **kwargs)
+    assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)

@@ -286,11 +286,14 @@ def test_the_summary_line_gives_the_gain_in_ct_and_the_panel_s_verdicts():
                           "gain": [0.2, 599.0, np.nan, 8.0], "confirmed": [True, np.nan, np.nan, False],
                           "max_alpha_eff_deg": [25.0, 40.0, 40.0, 40.0]})  # fmt: skip
     assert front_gains(table, "m/s^2") == (
-        "largest gain over beta (optimal points) CT +0.5990 at 2 m/s^2 (the model's alone: not re-scored); the panel "
-        "method confirmed 1 of 3 optimal points (2 not re-scored or without a baseline)"
+        "largest gain over beta (optimal points) CT +0.5990, absolute (0.0010 to 0.6000), at 2 m/s^2 (the model's "
+        "alone: not re-scored); the panel method confirmed 1 of 3 optimal points (2 not re-scored or without a "
+        "baseline)"
     )
     table.loc[1, "confirmed"] = True  # the same point, re-scored and confirmed: the headline says so
-    assert "CT +0.5990 at 2 m/s^2 (confirmed by the panel method)" in front_gains(table, "m/s^2")
+    assert "CT +0.5990, absolute (0.0010 to 0.6000), at 2 m/s^2 (confirmed by the panel method)" in front_gains(
+        table, "m/s^2"
+    )
     # ... and how many confirmations lie beyond the measured effective angles (the panel method's alone)
     assert (
         "confirmed 2 of 3 optimal points, 1 of them at effective angles beyond the measured motions' 30.7 deg (1 "
@@ -433,3 +436,27 @@ def test_an_interrupt_that_a_c_callback_turned_into_a_system_error_is_still_an_i
             raise SystemError("<function DM.__array__> returned a result with an exception set") from exc
     with pytest.raises(SystemError), interrupt.handled():
         raise SystemError("not ours")
+
+
+def test_a_front_without_the_mesh_check_says_so_on_its_summary_line(tmp_path):
+    """Its optimal points passed every check but the mesh's: the line says the mesh error is not
+    estimated (the table's ``converged`` is empty); with the check, the line does not say it."""
+    f = tmp_path / "f.toml"
+    f.write_text('name = "f"\n[solver]\nintervals = 24\n[panel]\nrescore = false\n')
+    lines = {}
+    for extra in ([], ["--no-mesh-check"]):
+        proc = run_cli("pareto", str(f), "--points", "3", "--out", str(tmp_path / "out"), *extra)
+        assert proc.returncode in (0, 1), proc.stderr
+        lines[bool(extra)] = [line for line in proc.stderr.splitlines() if line.startswith("pareto: ")][-1]
+    assert "no mesh check (--no-mesh-check): the optimal points' mesh error is not estimated" in lines[True]
+    assert "mesh check" not in lines[False]
+    table = pd.read_csv(tmp_path / "out" / "f" / "pareto.csv")
+    assert table.converged.isna().all()
+
+
+def test_a_report_of_a_folder_without_solve_results_says_its_table_is_empty(tmp_path):
+    (tmp_path / "a-front").mkdir()  # a pareto run's folder: no summary.json
+    proc = run_cli("report", "--out", str(tmp_path))
+    assert proc.returncode == 0
+    assert f"report: no solve results under {tmp_path}" in proc.stderr
+    assert proc.stdout.count("\n| ") == 1  # the header row only

@@ -58,7 +58,11 @@ def test_set_overrides_the_file_and_is_validated(tmp_path, capsys):
     capsys.readouterr()
     assert main(["check", str(path), "--set", "motion.strouhal=abc"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "strouhal = 'abc'" in err
+    assert (
+        err.count("\n") == 1 and "strouhal = 'abc'" in err and err.strip().endswith("(given by --set motion.strouhal)")
+    )
+    assert main(["check", str(path), "--set", "name="]) == 2  # no value: says so, and how to drop a key
+    assert "--set name=: no value after '='" in capsys.readouterr().err
     assert main(["check", str(path), "--set", "limits.heave_accel_ratio=0.8"]) == 0
     assert "heave_accel = " in capsys.readouterr().out
     assert main(["solve", str(path), "--set", "nosuch", "--out", str(tmp_path)]) == 2

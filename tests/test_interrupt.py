@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import os
 import signal
+import threading
+import time
 from concurrent.futures import Executor, Future
 from contextlib import contextmanager
 
+import casadi as ca
 import pytest
 
 import foilopt
 from foilopt import interrupt
-from foilopt.ocp.ipopt import IpoptSolver
 from foilopt.studies import parallel
 
 SPEC = {"solver": {"intervals": 24}, "panel": {"rescore": False}}
@@ -30,46 +32,81 @@ def no_request_left(monkeypatch):
 
 
 @pytest.fixture
-def ctrl_c_in_first_solve(monkeypatch):
-    """Every Ipopt solve made from now on receives a real SIGINT just before Ipopt starts, the first
-    one only; ``finished`` counts the solves that then ran to their end."""
-    state = {"sent": False, "finished": 0}
-    original = IpoptSolver.function
+def python_sigint():
+    """Ctrl-C takes Python's default action during the test, as in a script or a notebook (pytest's
+    workers may ignore it, and an ignored signal is left ignored)."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
 
-    class Interrupted:
-        def __init__(self, solver):
-            self.solver = solver
 
-        def __call__(self, **args):
-            if not state["sent"]:
-                state["sent"] = True
-                os.kill(os.getpid(), signal.SIGINT)  # Python runs the handler at its next instruction
-            out = self.solver(**args)
-            state["finished"] += 1
-            return out
+class CtrlCAtFirstIteration(ca.Callback):
+    """An Ipopt iteration callback that sends this process a real SIGINT at the first iteration of
+    the first solve: the signal arrives while Ipopt runs, as a Ctrl-C mostly does."""
 
-        def stats(self):
-            return self.solver.stats()
+    def __init__(self, nx: int, ng: int, n_p: int, state: dict) -> None:
+        ca.Callback.__init__(self)
+        self.sizes = {"f": 1, "x": nx, "lam_x": nx, "g": ng, "lam_g": ng, "lam_p": n_p}
+        self.state = state
+        self.construct("ctrl_c", {})
 
-    monkeypatch.setattr(IpoptSolver, "function", lambda self, *a, **k: Interrupted(original(self, *a, **k)))
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        n = self.sizes.get(ca.nlpsol_out(i), 0)
+        return ca.Sparsity.dense(n) if n else ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        self.state["iterations"] += 1
+        if not self.state["sent"]:
+            self.state["sent"] = True
+            os.kill(os.getpid(), signal.SIGINT)
+        return [0]
+
+
+@pytest.fixture
+def ctrl_c_inside_ipopt(monkeypatch, python_sigint):
+    """Every Ipopt solver built from now on gets :class:`CtrlCAtFirstIteration`."""
+    state = {"sent": False, "iterations": 0}
+    made = []  # the callbacks must outlive their solvers
+    real = ca.nlpsol
+
+    def nlpsol(name, plugin, nlp, opts):
+        made.append(CtrlCAtFirstIteration(nlp["x"].numel(), nlp["g"].numel(), nlp["p"].numel(), state))
+        return real(name, plugin, nlp, {**opts, "iteration_callback": made[-1]})
+
+    monkeypatch.setattr(ca, "nlpsol", nlpsol)
     return state
 
 
 @pytest.mark.parametrize("call", ["pareto", "optimize"])
-def test_a_ctrl_c_in_a_solve_of_the_python_api_ends_the_call_after_that_solve(call, tmp_path, ctrl_c_in_first_solve):
-    """The solve it lands in runs to its end, then KeyboardInterrupt: nothing cached, the caller's
-    handler back in place, and no request left over to stop the next call."""
+def test_a_ctrl_c_inside_ipopt_through_the_python_api_ends_the_call_after_that_solve(
+    call, tmp_path, ctrl_c_inside_ipopt
+):
+    """KeyboardInterrupt, once the solve it landed in has run to its end: nothing cached, Python's
+    handler back in place, and no request left over to stop the next call. Without foilopt's
+    handler CasADi stopped that solve instead: ``pareto`` then reported that no admissible cycle
+    exists (its first solve is the minimum-peak NLP), or, later in a front, retried and ran on."""
     problem = foilopt.Problem.from_dict(SPEC)
-    before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt):
         if call == "pareto":
             foilopt.pareto(problem, points=3, cache_dir=str(tmp_path), mesh_check=False, background_baselines=False)
         else:
             foilopt.optimize(problem)
-    assert ctrl_c_in_first_solve["finished"] == 1  # not cut short, and no solve after it
+    assert ctrl_c_inside_ipopt["sent"] and ctrl_c_inside_ipopt["iterations"] > 1  # Ipopt went on after it
     assert not list(tmp_path.rglob("*.npz"))
-    assert signal.getsignal(signal.SIGINT) is before
-    assert not interrupt._requested
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    interrupt.check()  # nothing left to raise
     assert foilopt.optimize(problem).has_numbers  # the next call is not stopped
 
 
@@ -85,7 +122,7 @@ def test_deferrals_nest_and_the_outermost_raises():
     assert done == ["inner ended", "outer ran on"]
 
 
-def test_a_handler_inside_a_handler_keeps_the_outer_request():
+def test_a_handler_inside_a_handler_keeps_the_outer_request(python_sigint):
     """The command line routes SIGINT and SIGTERM; the API function it calls routes SIGINT again: the
     inner block must neither reset a request nor put the caller's handler back."""
     before = signal.getsignal(signal.SIGINT)
@@ -155,3 +192,50 @@ def test_an_interrupt_in_a_worker_pools_wait_is_taken_after_it(monkeypatch):
 
 def test_a_real_pool_still_runs_its_tasks_in_order():
     assert parallel.run_tasks(pow, [(2, k) for k in range(6)], jobs=2) == [2**k for k in range(6)]
+
+
+def _solve_for_half_a_minute() -> None:
+    with interrupt.deferred():  # as a worker's solve would
+        time.sleep(30)
+
+
+def test_an_interrupt_stops_the_worker_pool_at_once_not_after_its_solves(python_sigint):
+    """``terminate()`` stops a pool worker in the middle of a solve: the worker neither inherits the
+    parent's handler nor its deferral (the pool forks its workers inside a deferred submit)."""
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    try:
+        with pytest.raises(KeyboardInterrupt), interrupt.handled():
+            timer.start()
+            parallel.run_tasks(_solve_for_half_a_minute, [(), (), ()], jobs=2)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - start < 15  # not the 30 s of the solves
+
+
+def test_a_held_block_records_an_interrupt_and_leaves_it_to_the_caller():
+    with interrupt.held():
+        with interrupt.held():
+            interrupt.request()
+        interrupt.request()  # the outer block still holds it
+    assert interrupt._requested
+    with pytest.raises(KeyboardInterrupt):
+        interrupt.check()
+
+
+def test_an_ignored_signal_stays_ignored():
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with interrupt.handled((signal.SIGINT,)):
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+def test_an_interrupt_caught_inside_the_block_is_not_raised_again_when_it_ends():
+    """The block's own code took it (a test's pytest.raises, a caller's except): leaving the block
+    must not raise it a second time."""
+    with interrupt.handled((signal.SIGTERM,)):
+        with pytest.raises(KeyboardInterrupt), interrupt.deferred():
+            interrupt.request()
+    interrupt.check()  # and none is left over

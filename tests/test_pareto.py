@@ -741,7 +741,7 @@ def test_an_interrupted_front_stops_whole_and_resumes(tmp_path, extra):
     deadline = time.time() + 120
     while time.time() < deadline and len(list(part.rglob("*.npz"))) < 3:
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: to the run's whole process group
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     lines = err.strip().splitlines()

@@ -53,7 +53,7 @@ class BackgroundWorker:
         # caller's script, which a script without a main guard does not survive: a thread.
         fork = multiprocessing.get_context("fork") if FORKS else None
         self._pool: Executor = executor or (
-            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=_worker_start, initargs=(os.getpid(),))
+            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=worker_start, initargs=(os.getpid(),))
             if fork else ThreadPoolExecutor(max_workers=1)
         )  # fmt: skip
         #: The worker died: every task since runs in this process.
@@ -91,10 +91,10 @@ class BackgroundWorker:
         return self
 
     def __exit__(self, kind, value, traceback) -> None:
-        if kind is not None:  # an interrupt or an error: stop a worker process now, not after its queue
-            for proc in (getattr(self._pool, "_processes", None) or {}).values():  # the pool's own, no other
-                proc.terminate()
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        with interrupt.held():  # a second Ctrl-C must not cut the shutdown short (see :func:`unbroken`)
+            if kind is not None:  # an interrupt or an error: stop a worker process now, not after its queue
+                stop_processes(self._pool)
+            self._pool.shutdown(wait=True, cancel_futures=True)
 
 
 #: How long :meth:`BackgroundWorker.result_of` waits at a time (s): an interrupt waits at most this.
@@ -123,17 +123,24 @@ class Here(Executor):
         return done
 
 
+def stop_processes(pool: Executor) -> None:
+    """Terminate ``pool``'s worker processes now (none where it is not a process pool)."""
+    for proc in (getattr(pool, "_processes", None) or {}).values():  # the pool's own, no other
+        proc.terminate()
+
+
 #: prctl(2)'s request for a signal when the parent dies (Linux).
 _PR_SET_PDEATHSIG = 1
 
 
-def _worker_start(parent: int) -> None:
+def worker_start(parent: int) -> None:
     """In a worker process: an interrupt is the parent's to handle (it stops the worker, by SIGTERM's
     default action), not the handler the fork copied from it; and the worker ends with its parent
     even where the parent cannot stop it (killed, crashed), or it would hold the folder's lock and
     the terminal's output open."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    interrupt.reset()  # the fork copies the parent's state, forked inside a submit's deferral
     with contextlib.suppress(OSError, AttributeError):  # no prctl: an orphan waits on its queue instead
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
     if os.getppid() != parent:  # the parent died before the request took effect

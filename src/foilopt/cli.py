@@ -247,8 +247,8 @@ def cmd_pareto(
         name, unit = axis_label(channel)
         _say(
             f"pareto: {status_counts(front.status)}{backward_counts(front)} in {time.perf_counter() - t0:.1f} s; "
-            f"smallest feasible {name} {front.smallest_limit.iloc[0]:.4g} {unit}; {front_gains(front, unit)}; "
-            f"wrote {folder}/"
+            f"smallest feasible {name} {front.smallest_limit.iloc[0]:.4g} {unit}; {front_gains(front, unit)}"
+            f"{mesh_unchecked(mesh_check)}; wrote {folder}/"
         )
     return EXIT_OK if n_bad == 0 else EXIT_FAILED
 
@@ -262,8 +262,15 @@ def front_gains(front, unit: str) -> str:
     best = opt.loc[(opt.ct - opt.baseline_ct).idxmax()]
     # the headline says whether a better model backs it: a point between re-scored ones is the model's alone
     backed = "confirmed by the panel method" if best.confirmed == True else "the model's alone: not re-scored"  # noqa: E712
-    return (f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f} at {best.limit:.4g} "
-            f"{unit} ({backed}); {confirmed_counts(front)}")  # fmt: skip
+    return (f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f}, absolute "
+            f"({best.baseline_ct:.4f} to {best.ct:.4f}), at {best.limit:.4g} {unit} ({backed}); "
+            f"{confirmed_counts(front)}")  # fmt: skip
+
+
+def mesh_unchecked(mesh_check: bool) -> str:
+    """What a front's or sweep's summary adds where the mesh check was off: its optimal points are
+    verified without it."""
+    return "" if mesh_check else "; no mesh check (--no-mesh-check): the optimal points' mesh error is not estimated"
 
 
 def confirmed_counts(table) -> str:
@@ -318,7 +325,7 @@ def cmd_sweep(
     n_bad = int((table.status != "optimal").sum())
     if not quiet or n_bad:  # exit 1 always says why, on one line
         _say(f"sweep: {status_counts(table.status)}{backward_counts(table)} in {time.perf_counter() - t0:.1f} s; "
-             f"{confirmed_counts(table)}; wrote {folder}/")  # fmt: skip
+             f"{confirmed_counts(table)}{mesh_unchecked(mesh_check)}; wrote {folder}/")  # fmt: skip
     return EXIT_OK if n_bad == 0 else EXIT_FAILED
 
 
@@ -380,6 +387,8 @@ def cmd_evaluate(
         warnings = []
         try:
             metrics = evaluate(problem, profile or "harmonic", beta)
+        except ProblemError:  # names the problem file already
+            raise
         except ValueError as exc:
             raise ProblemError(f"{problem.source}: {exc}") from None
         traj, label = metrics.trajectory, metrics.profile
@@ -489,7 +498,7 @@ def cmd_export(
         lines.append(f"  removed an earlier export's {', '.join(removed)}")
     if not quiet:
         _say(f"export: {sol.status}{': ' + sol.message if sol.message else ''}; {len(sp.table)} samples at "
-             f"{sp.rate:.6g} Hz ({sp.samples_per_cycle} per cycle of {sp.period:.6g} s, {sp.cycles} cycles; asked "
+             f"{sp.rate:.6g} Hz ({sp.samples_per_cycle} per cycle of {sp.period:.6g} s, {sp.cycles} cycle{'s' if sp.cycles != 1 else ''}; asked "
              f"{sp.requested_rate:g} Hz); wrote {folder}/{{{written}{', fourier.csv' if harmonics else ''}}}")  # fmt: skip
         if problem.panel.correct:  # the problem asks for a correction loop: say which cycle this is
             lines.append("  exported the NLP optimum; the panel-corrected cycle of `foilopt solve` (corrected.csv) "
@@ -546,6 +555,7 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     files.commit()
     if not quiet:
         wide = table.pivot(index="motion", columns="model", values="ct")[["quasi-steady", "unsteady", "panel"]]
+        wide.columns.name = "CT by model"  # the header's corner: what the numbers are
         print(wide.loc[table.motion.unique()].to_string(float_format=lambda v: f"{v:.4f}"))
         opt = table[table.kind == "optimum"]
         if len(opt):
@@ -712,6 +722,9 @@ def cmd_report(out: Path) -> int:
         why = "not a folder" if out.exists() else "no such folder"
         raise ProblemError(f"--out {out}: {why}: expected the results folder to read (`results/` of the repository: "
                            "run from its root, or give --out; `foilopt regenerate` writes one)")  # fmt: skip
+    if not any(out.glob("*/summary.json")):
+        _say(f"report: no solve results under {out} (a problem's `foilopt solve` writes summary.json): "
+             "the table is empty")  # fmt: skip
     print(results_table(out))
     validation = validation_table(out)
     if validation:

@@ -669,7 +669,14 @@ class Problem:
             raise ProblemError(f"{path}: not valid TOML ({exc})") from None
         for dotted, value in (overrides or {}).items():
             _set_key(data, dotted, value, f"{path}: {'--unset' if value is UNSET else '--set'} {dotted}")
-        return cls.from_dict(data, source=str(path))
+        try:
+            return cls.from_dict(data, source=str(path))
+        except ProblemError as exc:  # say where a bad value came from: not the file, the command line
+            for dotted, value in (overrides or {}).items():
+                sec, _, key = dotted.rpartition(".")
+                if value is not UNSET and (f"[{sec}] {key} = " if sec else f"{key} = ") in str(exc):
+                    raise ProblemError(f"{exc} (given by --set {dotted})") from None
+            raise
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Problem:
@@ -768,6 +775,9 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     (``motion.kinematics=free``)."""
     key, sep, raw = text.partition("=")
     key, raw = key.strip(), raw.strip()
+    if sep and key and not raw:
+        raise ProblemError(f"--set {text}: no value after '=': expected section.key=value (--unset {key} drops "
+                           "the file's key, so its default applies)")  # fmt: skip
     if not sep or not key or not raw:
         raise ProblemError(f"--set {text}: expected section.key=value, e.g. --set motion.strouhal=0.3")
     try:

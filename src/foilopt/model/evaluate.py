@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 from functools import lru_cache
 from math import isfinite, pi, radians
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from foilopt.io.arguments import check_problem_argument
-from foilopt.io.schema import Problem
+from foilopt.io.schema import Problem, ProblemError, bad_value, is_bool
 from foilopt.model.actuators import ACTUATOR_UNITS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
 from foilopt.model.kinematics import SCALED_STATES, ProfileMotion, Reference, reference
@@ -369,6 +371,20 @@ def piecewise_means(problem: Problem, motion: ProfileMotion, n: int) -> tuple[fl
     return ct, cp, lateral
 
 
+def check_profile(problem: Problem, call: str, profile: Any, beta: Any) -> None:
+    """A profile name and its slope factor, or one ProblemError line naming the bad one."""
+    where = f"{problem.source}: {call}: "
+    if not isinstance(profile, str) or profile not in PROFILES:
+        raise ProblemError(where + bad_value("profile", profile, f"one of {', '.join(PROFILES)}"))
+    if profile != "modified" and beta is not None:
+        raise ProblemError(
+            where + bad_value("beta", beta, f"unset for the {profile} profile (beta is the modified one's)")
+        )
+    if profile == "modified" and (is_bool(beta) or not isinstance(beta, numbers.Real) or not 0 < beta <= 1):
+        raise ProblemError(where + bad_value("beta", beta, "the modified profile's slope factor, in (0, 1] "
+                                                           "(--beta on the command line)"))  # fmt: skip
+
+
 def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> Metrics:
     """Evaluate one alpha profile in the problem's kinematic mode.
 
@@ -392,6 +408,7 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: f
         amplitude (h/c), max |alpha| (deg), theta0 (deg) and the trajectory.
     """
     check_problem_argument(problem, "evaluate")
+    check_profile(problem, "evaluate", profile, beta)
     motion = motion_of(problem, profile, beta, scale)
     ref = motion.ref
     n = problem.model.samples

@@ -117,12 +117,14 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     """
     check_problem_argument(problem, "smallest_limit_for")
     if limit not in SIZABLE:
-        raise ProblemError(f"{problem.source}: limit {limit!r} (--limit): expected one of {', '.join(SIZABLE)}")
+        raise ProblemError(
+            f"{problem.source}: limit = {limit!r} (--limit on the command line): expected one of {', '.join(SIZABLE)}"
+        )
     if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):
         raise ProblemError(f"{problem.source}: ct = {ct!r} (--ct): expected a finite thrust coefficient")
     ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
     if ch is not None and ch not in free_channels(problem.motion.kinematics):
-        raise ProblemError(f"{problem.source}: limit {limit!r} (--limit): expected a limit the optimiser decides: the "
+        raise ProblemError(f"{problem.source}: limit = {limit!r} (--limit on the command line): expected a limit the optimiser decides: the "
                            f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     if problem.objective.maximize != "thrust":
         raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')

@@ -23,7 +23,7 @@ from foilopt import interrupt
 from foilopt.background import background_possible
 from foilopt.io.cache import PointCache, cache_key
 from foilopt.io.results import remove_stale_temporaries
-from foilopt.io.schema import Problem
+from foilopt.io.schema import Problem, ProblemError, bad_value
 from foilopt.model.evaluate import reference_of
 from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limits
 from foilopt.ocp.ipopt import NLPResult
@@ -492,7 +492,13 @@ def run_chains(
     if cache_dir:
         from pathlib import Path
 
-        Path(cache_dir).mkdir(parents=True, exist_ok=True)
+        try:
+            Path(cache_dir).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:  # before any work: one line naming the argument, as for any bad value
+            why = "a file of that name is in the way" if Path(cache_dir).exists() else exc.strerror
+            raise ProblemError(
+                bad_value("cache_dir", cache_dir, f"a folder that can be made and written ({why})")
+            ) from exc
         remove_stale_temporaries(Path(cache_dir))
     progress = bar(total=sum(len(c.limits) for c in chains), desc=label, enabled=show_progress)
     finished, running = 0, 0  # points not optimal: in finished chains, and so far in the running one

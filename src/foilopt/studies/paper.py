@@ -13,7 +13,6 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from foilopt import interrupt
 from foilopt.io.arguments import check_problem_argument
 from foilopt.io.experiments import EXPERIMENT_CONDITIONS, EXPERIMENT_FOIL, load_experiments
 from foilopt.io.schema import Problem
@@ -89,7 +88,6 @@ def _row(st: float, profile: str, beta: float | None, m) -> dict:
     }
 
 
-@interrupt.clean
 def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileStudy:
     """Run the paper's profile comparison over the problem's Strouhal range.
 

@@ -8,12 +8,14 @@ solvers from the problem spec. ``pareto``, ``sweep`` and ``regenerate`` all run 
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from typing import Any
 
-from foilopt.background import WAIT, unbroken
+from foilopt import interrupt
+from foilopt.background import WAIT, stop_processes, unbroken, worker_start
 
 
 @contextmanager
@@ -33,15 +35,18 @@ def executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Executor |
     if jobs <= 1:
         yield None
         return
-    pool = ProcessPoolExecutor(max_workers=jobs)
+    # The workers ignore Ctrl-C (the terminal sends it to all of them) and die on the SIGTERM of
+    # terminate(): this process decides, as for the background workers.
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_start, initargs=(os.getpid(),))
     try:
         yield pool
     except KeyboardInterrupt:
-        for proc in (getattr(pool, "_processes", None) or {}).values():  # the pool's own, no other
-            proc.terminate()
+        with interrupt.held():  # a second Ctrl-C must not cut the cleanup short
+            stop_processes(pool)
         raise
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        with interrupt.held():
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def run_tasks(

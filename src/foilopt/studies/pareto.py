@@ -149,14 +149,16 @@ def pareto(
         )
     channel = channel or default_channel(problem)
     if channel not in SWEPT:
-        raise ProblemError(f"{problem.source}: limit {channel!r} (--limit): expected one of {', '.join(SWEPT)}")
+        raise ProblemError(
+            f"{problem.source}: channel = {channel!r} (--limit on the command line): expected one of {', '.join(SWEPT)}"
+        )
     axis = channel.split("_")[0]  # heave or pitch
     if (
         axis in CHANNELS
         and channel not in ("heave_force", "heave_power", "pitch_torque", "pitch_power")
         and (channel_named(axis) not in free_channels(problem.motion.kinematics))
     ):
-        raise ProblemError(f"{problem.source}: limit {channel!r} (--limit): expected a limit the optimiser decides: the "
+        raise ProblemError(f"{problem.source}: channel = {channel!r} (--limit on the command line): expected a limit the optimiser decides: the "
                            f"{axis} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     smallest = math.nan
     if limits is None:
