@@ -14,6 +14,7 @@ import threading
 import time
 from concurrent.futures import Executor, Future
 from contextlib import contextmanager
+from pathlib import Path
 
 import casadi as ca
 import pytest
@@ -122,17 +123,103 @@ def test_deferrals_nest_and_the_outermost_raises():
     assert done == ["inner ended", "outer ran on"]
 
 
-def test_a_handler_inside_a_handler_keeps_the_outer_request(python_sigint):
-    """The command line routes SIGINT and SIGTERM; the API function it calls routes SIGINT again: the
-    inner block must neither reset a request nor put the caller's handler back."""
+@pytest.mark.parametrize("inner", [(signal.SIGINT,), (signal.SIGINT, signal.SIGTERM)], ids=["same", "more"])
+def test_a_handler_inside_a_handler_keeps_the_outer_request(python_sigint, inner):
+    """The command line routes SIGINT and SIGTERM and the API function it calls routes SIGINT again;
+    an API function routing SIGINT may call code that routes both: the inner block must neither
+    forget a request nor put the caller's handler back."""
     before = signal.getsignal(signal.SIGINT)
-    with pytest.raises(KeyboardInterrupt), interrupt.handled():
+    with pytest.raises(KeyboardInterrupt), interrupt.handled((signal.SIGINT,)):
         with interrupt.deferred():
             interrupt.request()  # recorded by the outer block
-            with interrupt.handled((signal.SIGINT,)):
+            with interrupt.handled(inner):
                 assert signal.getsignal(signal.SIGINT) is interrupt.request
-            assert interrupt._requested
+            assert signal.getsignal(signal.SIGINT) is interrupt.request
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_an_interrupt_recorded_but_never_taken_is_taken_when_the_block_ends():
+    """One that arrives while a cleanup is held (a pool's shutdown) and nothing checks after it."""
+    with pytest.raises(KeyboardInterrupt), interrupt.handled((signal.SIGTERM,)):
+        with interrupt.held():
+            interrupt.request()
+    interrupt.check()  # taken: none left over
+
+
+def test_a_handler_left_behind_by_a_block_cut_short_is_replaced_by_python_s(python_sigint):
+    """Were a block ever cut short between its install and its restore (a signal in a window of a few
+    instructions), the next call must neither stop at once nor keep foilopt's handler after it."""
+    signal.signal(signal.SIGINT, interrupt.request)
+    interrupt._requested = True  # the request that cut it short
+    with interrupt.handled((signal.SIGINT,)):
+        interrupt.check()  # forgotten: a new call
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_deferral_in_another_thread_leaves_the_main_thread_s_alone():
+    """Only the main thread runs signal handlers: a thread's solve ending while the main thread's
+    still runs must not leave the main thread deferring for good."""
+    inside, leave = threading.Event(), threading.Event()
+
+    def solve_in_a_thread():
+        with interrupt.deferred():
+            inside.set()
+            leave.wait(5)
+
+    thread = threading.Thread(target=solve_in_a_thread)
+    with interrupt.deferred():
+        thread.start()
+        inside.wait(5)
+    leave.set()
+    thread.join(5)
+    with pytest.raises(KeyboardInterrupt):  # not deferred any more
+        interrupt.request()
+
+
+def _in_a_worker(marker: str, block: bool) -> None:
+    from foilopt.background import worker_start
+
+    worker_start(os.getppid())
+    if block:
+        with interrupt.deferred():  # a solve, or a set of renames
+            time.sleep(1.0)
+            Path(marker).write_text("the block ran to its end")
+    time.sleep(30)
+
+
+@pytest.mark.parametrize("block", [True, False], ids=["in a block", "outside"])
+def test_a_worker_stops_on_its_parent_s_sigterm_at_the_end_of_the_block_it_is_in(tmp_path, block):
+    import multiprocessing
+
+    marker = tmp_path / "marker"
+    proc = multiprocessing.get_context("fork").Process(target=_in_a_worker, args=(str(marker), block))
+    proc.start()
+    time.sleep(0.3)
+    start = time.perf_counter()
+    proc.terminate()
+    proc.join(15)
+    assert proc.exitcode == interrupt.WORKER_STOPPED
+    assert time.perf_counter() - start < 10  # not the 30 s after the block
+    assert marker.exists() == block
+
+
+def _deaf_to_sigterm() -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    time.sleep(30)
+
+
+def test_a_worker_that_does_not_stop_is_killed_after_the_grace():
+    from concurrent.futures import ProcessPoolExecutor
+
+    from foilopt.background import stop_processes
+
+    pool = ProcessPoolExecutor(max_workers=1)
+    pool.submit(_deaf_to_sigterm)
+    time.sleep(0.5)
+    start = time.perf_counter()
+    stop_processes(pool, grace=0.5)
+    pool.shutdown(wait=True, cancel_futures=True)
+    assert time.perf_counter() - start < 10
 
 
 class CtrlCInSubmit(Executor):
@@ -213,6 +300,20 @@ def test_an_interrupt_stops_the_worker_pool_at_once_not_after_its_solves(python_
     assert time.perf_counter() - start < 15  # not the 30 s of the solves
 
 
+def _fail_or_solve(fail: bool) -> None:
+    if fail:
+        raise ArithmeticError("a task's error")
+    _solve_for_half_a_minute()
+
+
+def test_a_task_s_error_stops_the_other_workers_at_once():
+    """The error ends the run: the other worker's half-minute task is not waited for."""
+    start = time.perf_counter()
+    with pytest.raises(ArithmeticError, match="a task's error"):
+        parallel.run_tasks(_fail_or_solve, [(False,), (True,)], jobs=2)
+    assert time.perf_counter() - start < 15
+
+
 def test_a_held_block_records_an_interrupt_and_leaves_it_to_the_caller():
     with interrupt.held():
         with interrupt.held():
@@ -239,3 +340,15 @@ def test_an_interrupt_caught_inside_the_block_is_not_raised_again_when_it_ends()
         with pytest.raises(KeyboardInterrupt), interrupt.deferred():
             interrupt.request()
     interrupt.check()  # and none is left over
+
+
+def test_the_command_line_takes_sigint_even_where_its_shell_ignores_it():
+    """A job started in the background (``foilopt sweep ... &`` in a script) starts with SIGINT
+    ignored; ``kill -INT`` must still stop it cleanly. An API call leaves it ignored."""
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with interrupt.handled(owner=True):
+            assert signal.getsignal(signal.SIGINT) is interrupt.request
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)

@@ -21,6 +21,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import time
 import warnings
 from collections.abc import Callable
 from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
@@ -123,10 +124,18 @@ class Here(Executor):
         return done
 
 
-def stop_processes(pool: Executor) -> None:
-    """Terminate ``pool``'s worker processes now (none where it is not a process pool)."""
-    for proc in (getattr(pool, "_processes", None) or {}).values():  # the pool's own, no other
+def stop_processes(pool: Executor, grace: float = 5.0) -> None:
+    """Stop ``pool``'s worker processes (none where it is not a process pool): SIGTERM, which a
+    worker takes at once or at the end of its solve or rename (:func:`worker_start`), then SIGKILL
+    for any still alive ``grace`` seconds later."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # the pool's own, no other
+    for proc in procs:
         proc.terminate()
+    deadline = time.monotonic() + grace
+    for proc in procs:
+        proc.join(max(0.0, deadline - time.monotonic()))
+        if proc.is_alive():
+            proc.kill()
 
 
 #: prctl(2)'s request for a signal when the parent dies (Linux).
@@ -134,15 +143,18 @@ _PR_SET_PDEATHSIG = 1
 
 
 def worker_start(parent: int) -> None:
-    """In a worker process: an interrupt is the parent's to handle (it stops the worker, by SIGTERM's
-    default action), not the handler the fork copied from it; and the worker ends with its parent
-    even where the parent cannot stop it (killed, crashed), or it would hold the folder's lock and
-    the terminal's output open."""
+    """In a forked worker process: Ctrl-C is the parent's to handle (the terminal sends it to every
+    process of the run); the parent's SIGTERM (``terminate()``) stops the worker at once, or at the
+    end of the solve or rename it is in (:func:`foilopt.interrupt.worker_mode`), never half-way
+    through a set of result files; and the worker ends with its parent even where the parent
+    cannot stop it (killed, crashed), or it would hold the folder's lock and the terminal's output
+    open."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    interrupt.reset()  # the fork copies the parent's state, forked inside a submit's deferral
-    with contextlib.suppress(OSError, AttributeError):  # no prctl: an orphan waits on its queue instead
-        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    signal.signal(signal.SIGTERM, interrupt.request)
+    interrupt.worker_mode()  # the fork copied the parent's state, forked inside a submit's deferral
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError, TypeError):  # no prctl: an orphan waits on its queue
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
     if os.getppid() != parent:  # the parent died before the request took effect
         os._exit(0)
 

@@ -9,6 +9,7 @@ work starts and before anything is written. Exit 0 means every result is a verif
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import time
@@ -861,11 +862,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        with interrupt.handled():  # SIGTERM takes the same clean path as Ctrl-C
+        with interrupt.handled(owner=True):  # SIGTERM takes the same clean path as Ctrl-C
             return _dispatch(args)
     except KeyboardInterrupt:
         resume = "; a rerun resumes from the cache" if args.command in (*CACHED, "regenerate") else ""
-        _say(f"foilopt {args.command}: interrupted; no partial files were written{resume}")
+        with contextlib.suppress(KeyboardInterrupt):  # a second Ctrl-C, the handlers back: no traceback
+            _say(f"foilopt {args.command}: interrupted; no partial files were written{resume}")
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # the reader went away (``foilopt report | head``): not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush

@@ -8,6 +8,7 @@ solvers from the problem spec. ``pareto``, ``sweep`` and ``regenerate`` all run 
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
@@ -15,7 +16,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from foilopt import interrupt
-from foilopt.background import WAIT, stop_processes, unbroken, worker_start
+from foilopt.background import FORKS, WAIT, stop_processes, unbroken, worker_start
 
 
 @contextmanager
@@ -23,8 +24,8 @@ def executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Executor |
     """A ``concurrent.futures`` executor: the Dask cluster at ``scheduler`` (``tcp://host:port``),
     else ``jobs`` local worker processes, else None (run in this process).
 
-    On an interrupt the local workers are stopped at once (finished work is already cached by
-    the callers), not left to finish their current task.
+    On an interrupt or an error the local workers are stopped at once (finished work is already
+    cached by the callers), not left to finish their current task.
     """
     if scheduler:
         from distributed import Client
@@ -35,17 +36,20 @@ def executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Executor |
     if jobs <= 1:
         yield None
         return
-    # The workers ignore Ctrl-C (the terminal sends it to all of them) and die on the SIGTERM of
-    # terminate(): this process decides, as for the background workers.
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_start, initargs=(os.getpid(),))
+    # Forked where that is safe (Linux), the workers ignore Ctrl-C (the terminal sends it to all of
+    # them) and stop on terminate(): this process decides, as for the background workers. Elsewhere
+    # (a fresh interpreter each) they keep Python's defaults.
+    pool = (ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"),
+                                initializer=worker_start, initargs=(os.getpid(),))
+            if FORKS else ProcessPoolExecutor(max_workers=jobs))  # fmt: skip
     try:
         yield pool
-    except KeyboardInterrupt:
+    except BaseException:  # an interrupt, or a task's error that ends the run: no point finishing the others
         with interrupt.held():  # a second Ctrl-C must not cut the cleanup short
             stop_processes(pool)
         raise
     finally:
-        with interrupt.held():
+        with interrupt.held():  # quick: the workers are stopped or idle
             pool.shutdown(wait=True, cancel_futures=True)
 
 
