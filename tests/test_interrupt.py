@@ -28,8 +28,9 @@ SPEC = {"solver": {"intervals": 24}, "panel": {"rescore": False}}
 
 @pytest.fixture(autouse=True)
 def no_request_left(monkeypatch):
-    monkeypatch.setattr(interrupt, "_requested", False)
-    monkeypatch.setattr(interrupt, "_in_solver", False)
+    for name, value in (("_requested", False), ("_taken", False), ("_in_solver", False), ("_depth", 0),
+                        ("_exit_on_request", False)):  # fmt: skip
+        monkeypatch.setattr(interrupt, name, value)
 
 
 @pytest.fixture
@@ -129,12 +130,16 @@ def test_a_handler_inside_a_handler_keeps_the_outer_request(python_sigint, inner
     an API function routing SIGINT may call code that routes both: the inner block must neither
     forget a request nor put the caller's handler back."""
     before = signal.getsignal(signal.SIGINT)
+    reached = []
     with pytest.raises(KeyboardInterrupt), interrupt.handled((signal.SIGINT,)):
         with interrupt.deferred():
             interrupt.request()  # recorded by the outer block
             with interrupt.handled(inner):
                 assert signal.getsignal(signal.SIGINT) is interrupt.request
+            reached.append("the inner block ended without raising")
             assert signal.getsignal(signal.SIGINT) is interrupt.request
+        reached.append("not here: the outer deferral takes it")
+    assert reached == ["the inner block ended without raising"]
     assert signal.getsignal(signal.SIGINT) is before
 
 
@@ -176,18 +181,21 @@ def test_a_deferral_in_another_thread_leaves_the_main_thread_s_alone():
         interrupt.request()
 
 
-def _in_a_worker(marker: str, block: bool) -> None:
+def _in_a_worker(marker: str, block: str) -> None:
     from foilopt.background import worker_start
 
     worker_start(os.getppid())
-    if block:
+    if block != "outside":
         with interrupt.deferred():  # a solve, or a set of renames
             time.sleep(1.0)
+            if block == "with a public call":  # a decorated function inside the block's task
+                with interrupt.handled((signal.SIGINT,)):
+                    pass
             Path(marker).write_text("the block ran to its end")
     time.sleep(30)
 
 
-@pytest.mark.parametrize("block", [True, False], ids=["in a block", "outside"])
+@pytest.mark.parametrize("block", ["in a block", "with a public call", "outside"])
 def test_a_worker_stops_on_its_parent_s_sigterm_at_the_end_of_the_block_it_is_in(tmp_path, block):
     import multiprocessing
 
@@ -200,26 +208,52 @@ def test_a_worker_stops_on_its_parent_s_sigterm_at_the_end_of_the_block_it_is_in
     proc.join(15)
     assert proc.exitcode == interrupt.WORKER_STOPPED
     assert time.perf_counter() - start < 10  # not the 30 s after the block
-    assert marker.exists() == block
+    assert marker.exists() == (block != "outside")
 
 
-def _deaf_to_sigterm() -> None:
+def _started_after_a_request(marker: str) -> None:
+    from foilopt.background import worker_start
+
+    worker_start(os.getppid())
+    Path(marker).write_text("ran on")
+
+
+def test_a_worker_forked_after_a_request_ends_at_its_start(tmp_path):
+    """A request recorded before the fork (a Ctrl-C during the submit that forks it) is the worker's
+    too: it stops at once instead of running its task."""
+    import multiprocessing
+
+    marker = tmp_path / "marker"
+    interrupt._requested = True
+    proc = multiprocessing.get_context("fork").Process(target=_started_after_a_request, args=(str(marker),))
+    proc.start()
+    interrupt._requested = False
+    proc.join(15)
+    assert proc.exitcode == interrupt.WORKER_STOPPED and not marker.exists()
+
+
+def _deaf_to_sigterm(ready: str) -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    Path(ready).write_text("deaf")
     time.sleep(30)
 
 
-def test_a_worker_that_does_not_stop_is_killed_after_the_grace():
+def test_a_worker_that_does_not_stop_is_killed_after_the_grace(tmp_path):
     from concurrent.futures import ProcessPoolExecutor
 
     from foilopt.background import stop_processes
 
+    ready = tmp_path / "ready"
     pool = ProcessPoolExecutor(max_workers=1)
-    pool.submit(_deaf_to_sigterm)
-    time.sleep(0.5)
-    start = time.perf_counter()
+    pool.submit(_deaf_to_sigterm, str(ready))
+    deadline = time.monotonic() + 30
+    while not ready.exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert ready.exists()
+    (proc,) = pool._processes.values()
     stop_processes(pool, grace=0.5)
+    assert proc.exitcode == -signal.SIGKILL  # not the SIGTERM, which it ignores
     pool.shutdown(wait=True, cancel_futures=True)
-    assert time.perf_counter() - start < 10
 
 
 class CtrlCInSubmit(Executor):
@@ -281,29 +315,29 @@ def test_a_real_pool_still_runs_its_tasks_in_order():
     assert parallel.run_tasks(pow, [(2, k) for k in range(6)], jobs=2) == [2**k for k in range(6)]
 
 
-def _solve_for_half_a_minute() -> None:
-    with interrupt.deferred():  # as a worker's solve would
-        time.sleep(30)
+def _work_for_half_a_minute() -> None:
+    time.sleep(30)  # between solves: a worker takes a stop here at once
 
 
-def test_an_interrupt_stops_the_worker_pool_at_once_not_after_its_solves(python_sigint):
-    """``terminate()`` stops a pool worker in the middle of a solve: the worker neither inherits the
-    parent's handler nor its deferral (the pool forks its workers inside a deferred submit)."""
+def test_an_interrupt_stops_the_worker_pool_at_once_not_after_its_tasks(python_sigint):
+    """``terminate()`` stops a pool worker between its solves at once: the worker neither inherits
+    the parent's handler nor its deferral (the pool forks its workers inside a deferred submit). Not
+    the SIGKILL after the 5 s grace either: that would take longer than the bound."""
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     start = time.perf_counter()
     try:
         with pytest.raises(KeyboardInterrupt), interrupt.handled():
             timer.start()
-            parallel.run_tasks(_solve_for_half_a_minute, [(), (), ()], jobs=2)
+            parallel.run_tasks(_work_for_half_a_minute, [(), (), ()], jobs=2)
     finally:
         timer.cancel()
-    assert time.perf_counter() - start < 15  # not the 30 s of the solves
+    assert time.perf_counter() - start < 4
 
 
 def _fail_or_solve(fail: bool) -> None:
     if fail:
         raise ArithmeticError("a task's error")
-    _solve_for_half_a_minute()
+    _work_for_half_a_minute()
 
 
 def test_a_task_s_error_stops_the_other_workers_at_once():
@@ -311,7 +345,7 @@ def test_a_task_s_error_stops_the_other_workers_at_once():
     start = time.perf_counter()
     with pytest.raises(ArithmeticError, match="a task's error"):
         parallel.run_tasks(_fail_or_solve, [(False,), (True,)], jobs=2)
-    assert time.perf_counter() - start < 15
+    assert time.perf_counter() - start < 4  # neither the 30 s task nor the grace's SIGKILL
 
 
 def test_a_held_block_records_an_interrupt_and_leaves_it_to_the_caller():
@@ -327,8 +361,9 @@ def test_a_held_block_records_an_interrupt_and_leaves_it_to_the_caller():
 def test_an_ignored_signal_stays_ignored():
     before = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        with interrupt.handled((signal.SIGINT,)):
+        with interrupt.handled():
             assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+            assert signal.getsignal(signal.SIGTERM) is interrupt.request  # the other one routed
     finally:
         signal.signal(signal.SIGINT, before)
 

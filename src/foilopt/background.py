@@ -37,7 +37,8 @@ FORKS = sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_s
 class BackgroundWorker:
     """One worker that runs tasks in the order submitted while the caller goes on: a forked
     process on Linux (a thread elsewhere). Use as a context manager: the worker stops on leaving
-    it (a process at once on an interrupt or an error; a thread finishes the task it is running).
+    it (on an interrupt or an error a process stops at once, or at the end of the solve it is in,
+    :func:`stop_processes`; a thread finishes the task it is running).
 
     Parameters
     ----------
@@ -62,6 +63,8 @@ class BackgroundWorker:
 
     def _submit(self, fn: Callable[..., Any], *args: Any) -> Future:
         """Start ``fn(*args)`` in the worker (here, at once, where it has died)."""
+        if isinstance(self._pool, Here):  # computed here and now: no pool's lock to guard, an interrupt at once
+            return self._pool.submit(fn, *args)
         if not self.broken:
             try:
                 with interrupt.deferred():  # see :func:`unbroken`
@@ -136,6 +139,7 @@ def stop_processes(pool: Executor, grace: float = 5.0) -> None:
         proc.join(max(0.0, deadline - time.monotonic()))
         if proc.is_alive():
             proc.kill()
+            proc.join(grace)
 
 
 #: prctl(2)'s request for a signal when the parent dies (Linux).

@@ -65,14 +65,15 @@ def held() -> Iterator[None]:
     """Record an interrupt during the block without raising it, even at its end (cleanup that must
     not be cut short, where the caller raises or checks afterwards). Blocks nest."""
     global _in_solver
+    if not _main_thread():  # no handler runs elsewhere, and the flag is the main thread's
+        yield
+        return
     outer = _in_solver
-    if _main_thread():  # no handler runs elsewhere, and the flag is the main thread's
-        _in_solver = True
+    _in_solver = True
     try:
         yield
     finally:
-        if _main_thread():
-            _in_solver = outer
+        _in_solver = outer
 
 
 @contextmanager
@@ -95,11 +96,13 @@ def check() -> None:
 
 def worker_mode() -> None:
     """In a new worker process: a request from now on ends the process (:data:`WORKER_STOPPED`),
-    at once or at the end of the block it arrives in; and one that arrived since the fork, whose
-    deferral the worker inherited, ends it now."""
+    at once or at the end of the block it arrives in; and one recorded before the worker started
+    (by the parent before the fork, or by the worker since, in the deferral it inherited) ends it
+    now. The worker is one handled block that never closes: a public function its task calls
+    neither forgets a request nor puts another SIGTERM handler in place."""
     global _exit_on_request, _in_solver, _depth
     _exit_on_request = True
-    _in_solver, _depth = False, 0
+    _in_solver, _depth = False, 1
     if _requested:
         os._exit(WORKER_STOPPED)
 
@@ -113,8 +116,9 @@ def handled(
     signals: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM), owner: bool = False
 ) -> Iterator[None]:
     """Route ``signals`` to :func:`request` for the duration of the block, then put the caller's
-    handlers back; an interrupt recorded but never taken in it (one that arrived while a cleanup
-    was held, or while the handlers went back) is taken at its end.
+    handlers back. An interrupt recorded but never taken in it (one that arrived while a cleanup
+    was held, or while the handlers went back) is taken at the end of the outermost block, where
+    its body ended normally.
 
     A signal that an enclosing block routes already is left to it (and so is a request it has
     recorded); so is one the caller ignores (a worker process), unless the block is the process's
@@ -133,8 +137,8 @@ def handled(
         _requested = _taken = False
     left = (request, None) if owner else (request, signal.SIG_IGN, None)
     mine = [s for s, handler in previous.items() if handler not in left]
-    _depth += 1
     try:
+        _depth += 1
         before = _requested
         with held():  # a signal between two installs is taken right after them
             for s in mine:
@@ -150,14 +154,14 @@ def handled(
         raise
     finally:
         with held():  # not cut short between two restores
+            _depth -= 1  # first: a signal after SIGINT's restore meets Python's handler, not a hold
             for s in mine:
                 signal.signal(s, previous[s])
-        _depth -= 1
         untaken = _requested and not _taken
         if outermost:
             _requested = _taken = False  # a later solve outside any block must not take it again
     if untaken and outermost:  # the block ended normally, the interrupt not yet taken
-        raise KeyboardInterrupt
+        _take()
 
 
 def clean(fn: Callable[_P, _R]) -> Callable[_P, _R]:

@@ -222,8 +222,8 @@ class BackgroundPanel(BackgroundWorker):
     :func:`baseline_key`). The inline check, :class:`PanelScores`, is this class with an executor
     that computes each score as it is submitted. Where the worker dies (killed, out of
     memory), the scores are computed in this process from then on, with a warning: the same
-    numbers, later. Use as a context manager: the worker stops on leaving it (at once on an
-    interrupt: nothing unfinished is reported or cached).
+    numbers, later. Use as a context manager: the worker stops on leaving it (on an interrupt at
+    once, :func:`foilopt.background.stop_processes`: nothing unfinished is reported or cached).
 
     Parameters
     ----------

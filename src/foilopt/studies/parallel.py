@@ -24,8 +24,9 @@ def executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Executor |
     """A ``concurrent.futures`` executor: the Dask cluster at ``scheduler`` (``tcp://host:port``),
     else ``jobs`` local worker processes, else None (run in this process).
 
-    On an interrupt or an error the local workers are stopped at once (finished work is already
-    cached by the callers), not left to finish their current task.
+    On an interrupt or an error the local workers are stopped (finished work is already cached by
+    the callers): at once, or at the end of the solve they are in, not of their whole task
+    (:func:`foilopt.background.stop_processes`).
     """
     if scheduler:
         from distributed import Client
