@@ -53,11 +53,7 @@ class BackgroundWorker:
         # A forked process where the platform forks safely (Linux): in a thread the worker's Python
         # loops hold the GIL against the solves'. Elsewhere a new process would re-import the
         # caller's script, which a script without a main guard does not survive: a thread.
-        fork = multiprocessing.get_context("fork") if FORKS else None
-        self._pool: Executor = executor or (
-            ProcessPoolExecutor(max_workers=1, mp_context=fork, initializer=worker_start, initargs=(os.getpid(),))
-            if fork else ThreadPoolExecutor(max_workers=1)
-        )  # fmt: skip
+        self._pool: Executor = executor or (forked_pool(1) if FORKS else ThreadPoolExecutor(max_workers=1))
         #: The worker died: every task since runs in this process.
         self.broken = False
 
@@ -67,8 +63,7 @@ class BackgroundWorker:
             return self._pool.submit(fn, *args)
         if not self.broken:
             try:
-                with interrupt.deferred():  # see :func:`unbroken`
-                    return self._pool.submit(fn, *args)
+                return unbroken(self._pool.submit, fn, *args)
             except BrokenExecutor:
                 self._lost()
         return Here().submit(fn, *args)
@@ -95,10 +90,7 @@ class BackgroundWorker:
         return self
 
     def __exit__(self, kind, value, traceback) -> None:
-        with interrupt.held():  # a second Ctrl-C must not cut the shutdown short (see :func:`unbroken`)
-            if kind is not None:  # an interrupt or an error: stop a worker process now, not after its queue
-                stop_processes(self._pool)
-            self._pool.shutdown(wait=True, cancel_futures=True)
+        close(self._pool, stop=kind is not None)  # an interrupt or an error: now, not after its queue
 
 
 #: How long :meth:`BackgroundWorker.result_of` waits at a time (s): an interrupt waits at most this.
@@ -125,6 +117,22 @@ class Here(Executor):
         done: Future = Future()
         done.set_result(fn(*args, **kwargs))
         return done
+
+
+def forked_pool(workers: int) -> ProcessPoolExecutor:
+    """``workers`` forked worker processes (Linux: :data:`FORKS`), each started by :func:`worker_start`."""
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"),
+                               initializer=worker_start, initargs=(os.getpid(),))  # fmt: skip
+
+
+def close(pool: Executor, stop: bool) -> None:
+    """Shut ``pool`` down, its worker processes first stopped where ``stop`` (:func:`stop_processes`),
+    with an interrupt held meanwhile: a second Ctrl-C must not cut the cleanup short (see
+    :func:`unbroken`). Quick either way: the workers are stopped, or idle."""
+    with interrupt.held():
+        if stop:
+            stop_processes(pool)
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def stop_processes(pool: Executor, grace: float = 5.0) -> None:

@@ -8,15 +8,12 @@ solvers from the problem spec. ``pareto``, ``sweep`` and ``regenerate`` all run 
 
 from __future__ import annotations
 
-import multiprocessing
-import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from typing import Any
 
-from foilopt import interrupt
-from foilopt.background import FORKS, WAIT, stop_processes, unbroken, worker_start
+from foilopt.background import FORKS, WAIT, close, forked_pool, unbroken
 
 
 @contextmanager
@@ -40,18 +37,13 @@ def executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Executor |
     # Forked where that is safe (Linux), the workers ignore Ctrl-C (the terminal sends it to all of
     # them) and stop on terminate(): this process decides, as for the background workers. Elsewhere
     # (a fresh interpreter each) they keep Python's defaults.
-    pool = (ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"),
-                                initializer=worker_start, initargs=(os.getpid(),))
-            if FORKS else ProcessPoolExecutor(max_workers=jobs))  # fmt: skip
+    pool = forked_pool(jobs) if FORKS else ProcessPoolExecutor(max_workers=jobs)
+    stop = True  # an interrupt, or a task's error that ends the run: no point finishing the others
     try:
         yield pool
-    except BaseException:  # an interrupt, or a task's error that ends the run: no point finishing the others
-        with interrupt.held():  # a second Ctrl-C must not cut the cleanup short
-            stop_processes(pool)
-        raise
+        stop = False
     finally:
-        with interrupt.held():  # quick: the workers are stopped or idle
-            pool.shutdown(wait=True, cancel_futures=True)
+        close(pool, stop)
 
 
 def run_tasks(
