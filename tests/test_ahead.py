@@ -4,6 +4,7 @@ solve searched, and a dead worker's searches done here."""
 
 from __future__ import annotations
 
+import threading
 import time
 from concurrent.futures import Executor, Future
 
@@ -178,3 +179,31 @@ def test_fronts_and_sweeps_search_baselines_ahead_where_no_panel_worker_runs(mon
 def test_pareto_checks_the_background_baselines_flag():
     with pytest.raises(TypeError, match="background_baselines = 'no': expected True, False or None"):
         foilopt.pareto(foilopt.Problem.from_dict(SPEC), limits=[3.0], background_baselines="no")
+
+
+def held(problem, limits, objective, min_ct):
+    """The worker's search, held (until the worker is stopped)."""
+    time.sleep(120)
+    return SEARCH(problem, limits, objective, min_ct)
+
+
+def test_an_interrupted_build_stops_the_worker_without_a_traceback(monkeypatch):
+    """A SIGTERM landing in a chain's build, its 5 baseline searches queued in the worker: the
+    worker is stopped at once, and its pool's manager thread raises nothing (in CI it printed an
+    InvalidStateError traceback, the chain's searches having been cancelled before the stop)."""
+    if not background.FORKS:
+        pytest.skip("the background worker is a thread here")
+    errors: list[str] = []
+    monkeypatch.setattr(threading, "excepthook", lambda args: errors.append(args.exc_type.__name__))
+    monkeypatch.setattr(ahead_module, "search", held)
+
+    def interrupted(*args, **kwargs):
+        time.sleep(0.3)  # the worker has taken its first search
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(chains, "Optimizer", interrupted)
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt), BaselineWorker() as worker:
+        run_chain(_chain(), baseline_worker=worker)
+    assert time.monotonic() - start < 4.0  # stopped, not waited for (120 s a search; killed after 5 s)
+    assert errors == []

@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from concurrent.futures import Future
 
-from foilopt.background import BackgroundWorker, unbroken
+from foilopt.background import BackgroundWorker
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import Baseline, Baselines
 from foilopt.model.limits import Limits
@@ -90,7 +90,3 @@ class BaselinesAhead:
         if future is None or (objective, min_ct) != (self._objective, self._min_ct):
             return self.here(limits, objective, min_ct)
         return self.worker.result_of(future, self.here, limits, objective, min_ct)
-
-    def cancel(self) -> None:
-        """Drop the searches not started yet (the chain stopped: the next chain's go first)."""
-        unbroken(lambda: [future.cancel() for future in self._futures.values()])

@@ -231,12 +231,8 @@ def run_chain(
             ahead = None
             if baseline_worker is not None:
                 ahead = baseline_worker.ahead(problem, [limits_at(j) for j in chain.order() if not cache.has(keys[j])])
-            try:
-                opt = Optimizer(problem, mesh_check=chain.mesh_check)
-            except BaseException:
-                if ahead is not None:
-                    ahead.cancel()
-                raise
+            # A build that raises ends the run, and the worker's context stops its searches then.
+            opt = Optimizer(problem, mesh_check=chain.mesh_check)
             if ahead is not None:
                 opt.baselines = ahead
         rescore = chain.rescore[i] if chain.rescore else problem.panel.rescore
