@@ -179,6 +179,18 @@ def test_the_effective_angle_limit_holds_and_binds():
     assert free.max_alpha_eff_deg > 27.0 and free.ct > s.ct
 
 
+@pytest.mark.parametrize("profile", ["harmonic", "cosine"])
+def test_a_pivot_at_the_three_quarter_chord_has_alpha_eff_equal_to_alpha(profile):
+    """With no arm the pitch rate adds no downwash there: the effective angle is the geometric
+    one, so its peak is the profile's alpha_max (15 deg); a pivot 1e-6 chord away agrees to the
+    arm's order. Found by the property test: the zero arm raised KeyError."""
+    p = foilopt.Problem.from_dict({"foil": {"pivot": 0.75}, "motion": {"alpha_max_deg": 15.0}})
+    m = foilopt.evaluate(p, profile)
+    assert m.max_alpha_eff_deg == pytest.approx(15.0, rel=1e-9)
+    near = foilopt.evaluate(p.replace(pivot=0.75 - 1e-6), profile)
+    assert near.max_alpha_eff_deg == pytest.approx(15.0, abs=1e-4)
+
+
 def test_any_motion_scored_by_any_model_matches_evaluate():
     """Non-uniform samples of the harmonic motion, through evaluate_motion's splines, give the
     exact motion's figures by every model."""

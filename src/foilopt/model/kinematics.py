@@ -380,6 +380,8 @@ class ProfileMotion:
         exact to round-off, as the peak is a smooth maximum there). Every piece is evaluated in
         the same call, round by round.
         """
+        if key == "alpha_eff" and not self.arm:  # the pivot at the three-quarter chord: alpha_eff is alpha
+            key = "alpha"
         if key in self.infinite_peaks():
             return float("inf")
         work = [(i, np.linspace(a, b, 513)) for i in range(self.n_pieces) for a, b in [self.piece_bounds(i)] if b > a]
