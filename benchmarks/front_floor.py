@@ -150,11 +150,15 @@ def _front(problem: foilopt.Problem, limits: list[float], mesh_check: bool) -> d
     }
 
 
-def main() -> None:
-    header()
-    rows, points = measure()
+def write(rows: Rows, points: pd.DataFrame) -> None:
+    """``results/front_floor.csv`` (the table) and ``results/front_floor_points.csv`` (each point)."""
     write_csv(ROOT / "results" / "front_floor.csv", pd.DataFrame(rows))
     write_csv(ROOT / "results" / "front_floor_points.csv", points, exact="limit")
+
+
+def main() -> None:
+    header()
+    write(*measure())
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ naive loop, the band formulation against sampled |alpha|, degeneracy, warm re-so
 Then ``fatrop_stagewise.py`` (fatrop against Ipopt on a stage-wise NLP), ``fatrop_foilopt.py``
 (fatrop on foilopt's own NLP in stage form, against foilopt's Ipopt) and ``sweep_map.py``
 (the 10,000-point map, extrapolated from a 1,000-point subset, where its time goes, Dask with 1 and 2
-workers, and the unsteady map from a 200-point slice of that subset).
+workers, and the unsteady map from a 200-point slice of that subset). Last ``front_floor.py``:
+the floors of the 40-point front's time (its own tables, ``results/front_floor.csv``).
 
 Where the time goes is measured by wrapping foilopt's own functions for the duration of one
 front (``bench_table.clocks``, used by the benchmarks only): every Ipopt call, graph and solver creation, the baseline search,
@@ -34,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import fast_fronts  # noqa: E402
 import fatrop_foilopt  # noqa: E402
 import fatrop_stagewise  # noqa: E402
+import front_floor  # noqa: E402
 import sweep_map  # noqa: E402
 from bench_table import MESHES, Rows, clocks, header  # noqa: E402
 from naive_opti import solve_naive_timed  # noqa: E402
@@ -155,6 +157,9 @@ def main() -> None:
     rows += sweep_map.measure()
     write_csv(ROOT / "results" / "benchmarks.csv", pd.DataFrame(rows))
     print(f"\nwrote {ROOT / 'results' / 'benchmarks.csv'}")
+    print("\nfloors of the 40-point front's time, against its targets (issue 13):")
+    front_floor.write(*front_floor.measure())
+    print(f"wrote {ROOT / 'results' / 'front_floor.csv'} and front_floor_points.csv")
 
 
 if __name__ == "__main__":
