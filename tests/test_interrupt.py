@@ -256,6 +256,41 @@ def test_a_worker_that_does_not_stop_is_killed_after_the_grace(tmp_path):
     pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _held_for_30_s(value: int) -> int:
+    time.sleep(30)
+    return value
+
+
+def test_a_worker_stopped_by_the_run_s_own_interrupt_is_not_lost():
+    """A SIGTERM to the whole process group (``timeout``, ``kill -TERM -PGID``) ends the background
+    worker at once and records an interrupt here. The worker's death is then the run's stop: its
+    task is not computed here and no 'worker stopped' warning joins the interrupted line (a
+    reviewer's ``timeout -s TERM 5 foilopt pareto ...`` printed one, from an interrupted chain
+    collecting its panel scores)."""
+    import warnings
+
+    from foilopt.background import FORKS, BackgroundWorker, unbroken
+
+    if not FORKS:
+        pytest.skip("the background worker is a thread here")
+    computed: list[str] = []
+    with warnings.catch_warnings(record=True) as warned, pytest.raises(KeyboardInterrupt):
+        warnings.simplefilter("always")
+        with BackgroundWorker() as worker:
+            future = worker._submit(_held_for_30_s, 1)
+            (proc,) = worker._pool._processes.values()
+            proc.terminate()  # the worker's share of the group's SIGTERM: it ends at once
+            deadline = time.monotonic() + 10
+            while not unbroken(future.done) and time.monotonic() < deadline:
+                time.sleep(0.02)
+            assert unbroken(future.done)  # failed: the pool is broken
+            with interrupt.held():
+                interrupt.request()  # this process's share, recorded while it waits (a deferral)
+            worker.result_of(future, computed.append, "here")
+    assert computed == []
+    assert not [w for w in warned if issubclass(w.category, RuntimeWarning)]
+
+
 class CtrlCInSubmit(Executor):
     """A pool whose submit is interrupted half-way, inside its lock (the handler runs as a signal
     would); its futures are done at once."""

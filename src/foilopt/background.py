@@ -82,6 +82,10 @@ class BackgroundWorker:
             return fn(*args)
 
     def _lost(self) -> None:
+        # A worker that died with an interrupt requested was stopped by it: a SIGTERM to the whole
+        # process group (``timeout``, ``kill -TERM -PGID``) ends the worker at once. The run stops
+        # then; nothing is lost, nothing is computed here, and no warning joins its one line.
+        interrupt.check()
         if not self.broken:
             self.broken = True
             warnings.warn(self.lost_message, RuntimeWarning, stacklevel=4)

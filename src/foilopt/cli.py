@@ -515,6 +515,7 @@ def cmd_export(
 
 def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, limit: str = "heave_accel") -> int:
     """The smallest value of one limit that still admits CT >= ct; write size.json."""
+    import math
     from dataclasses import asdict
 
     from foilopt.io.results import ResultFiles, provenance
@@ -533,7 +534,8 @@ def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, 
         _say(f"size: failed: {sz.message}")
     elif not quiet or not sz.success:
         _say(f"size: {sz.status}{': ' + sz.message if sz.message else ''}; smallest {limit} for CT >= {ct:g}: "
-             f"{sz.value:.6g} {sz.unit} ({sz.ratio:.4g} x the harmonic motion's peak); forward solve there: "
+             f"{sz.value:.6g} {sz.unit}" + (f" ({sz.ratio:.4g} x the harmonic motion's peak)" if math.isfinite(sz.ratio)
+             else " (no ratio: the harmonic motion's peak is 0)") + "; forward solve there: "
              f"{sz.forward_status}, CT = {sz.forward_ct:.6f}; wrote {folder}/size.json")  # fmt: skip
     return EXIT_OK if sz.success else EXIT_FAILED
 

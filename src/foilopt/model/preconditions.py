@@ -39,6 +39,26 @@ def _servable(problem: Problem, what: str) -> None:
         raise ProblemError(f"{problem.source}: {what}{exc}") from None
 
 
+def ratio_unit(problem: Problem, limit: str, where: str, value, instead: str | None = None) -> float:
+    """The reference harmonic motion's peak of ``limit`` (SI), the unit of its ratios
+    (:func:`foilopt.model.baseline.reference_peak`); where it is zero, so that no ratio of it is
+    a limit, one :class:`ProblemError` line naming ``where`` and ``value`` and what to give
+    ``instead`` (default: ``limit`` in SI).
+
+    In heave-harmonic (and free) mode the reference has no pitch where the heave alone keeps
+    max |alpha| below alpha_max: theta0 = 0, and so is every pitch peak."""
+    from foilopt.model.baseline import reference_peak
+    from foilopt.model.limits import LIMIT_UNITS
+
+    peak = reference_peak(problem, limit)
+    if not (math.isfinite(peak) and peak > 0):
+        note = reference_of(problem).note
+        _fail(problem, where, value, f"{instead or f'{limit} in {LIMIT_UNITS[limit]}'} instead: the reference "
+              f"harmonic motion's peak {limit}, the unit of its ratios, is {peak:g} here"
+              + (f" ({note})" if note else ""))  # fmt: skip
+    return peak
+
+
 def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
     """The ``[sweep]`` grid: values per design axis (the problem's own where unset) and the swept
     limit's ratio key, ratios loose to tight.
@@ -134,6 +154,12 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
                       f"no {pres.name} limit: the {pres.name} is prescribed in {mode} mode (its harmonic motion's "
                       f"{own})")  # fmt: skip
 
+    # A ratio needs a unit: a limit given as a ratio of a zero reference peak would be zero.
+    for ch in CHANNELS.values():
+        value = getattr(problem.limits, ch.ratio_key)
+        if value is not None:
+            ratio_unit(problem, ch.accel_limit, f"[limits] {ch.ratio_key}", value)
+
     if problem.panel.correct and not problem.panel.rescore:
         _fail(problem, "[panel] correct", problem.panel.correct, "0 where [panel] rescore = false: the correction "
               "starts from the panel method's scores of the optimum and its baseline")  # fmt: skip
@@ -151,8 +177,15 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
         for st in np.linspace(p.strouhal_min, p.strouhal_max, p.strouhal_points):
             _servable(problem.replace(strouhal=float(st)), "[profiles] ")
     if "sweep" in studies or _has_sweep(problem):
+        _, ratio_key = sweep_grid(problem)
+        limit = problem.sweep.limit if ratio_key == "limit_ratio" else ratio_key.removesuffix("_ratio")
         for point in sweep_points(problem):
             _servable(point, "[sweep] ")
+            m = point.motion
+            ratio_unit(point, limit, f"[sweep] {ratio_key}",
+                       list(getattr(problem.sweep, ratio_key) or (getattr(problem.limits, ratio_key),)),
+                       f"a grid without the design point St = {m.strouhal:g}, h0/c = {m.heave_amplitude:g}, "
+                       f"alpha_max = {m.alpha_max_deg:g} deg")  # fmt: skip
 
     warnings = []
     if problem.motion.alpha_max_deg < 1.0:

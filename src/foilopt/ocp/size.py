@@ -59,7 +59,8 @@ class Sizing:
     value : float
         The smallest limit (SI); NaN unless optimal or unverified.
     ratio : float
-        ``value`` over the reference harmonic motion's peak of the same quantity (-).
+        ``value`` over the reference harmonic motion's peak of the same quantity (-); NaN where
+        that peak is zero (heave-harmonic with theta0 = 0: the reference has no pitch).
     forward_ct, forward_status : float, str
         CT and status of the forward optimize at ``value``.
     best_ct : float
@@ -179,5 +180,6 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     else:
         status, message = "unverified", (f"the forward solve at {value:.6g} {unit} gives {forward.status}, "
                                          f"CT = {forward.ct:.6g} against the target {ct:g}")  # fmt: skip
-    return Sizing(status, message, limit, unit, ct, value, value / reference_peak(problem, limit), forward.ct,
+    peak = reference_peak(problem, limit)  # zero where the reference has no pitch (theta0 = 0): no ratio then
+    return Sizing(status, message, limit, unit, ct, value, value / peak if peak > 0 else math.nan, forward.ct,
                   forward.status, best.ct, best.intervals)  # fmt: skip

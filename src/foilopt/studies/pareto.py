@@ -18,10 +18,10 @@ from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import with_limits
-from foilopt.model.preconditions import check_problem
+from foilopt.model.preconditions import check_problem, ratio_unit
 from foilopt.ocp.solve import min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
-from foilopt.studies.swept import SWEPT, axis_label, reference_peak, swept
+from foilopt.studies.swept import SWEPT, axis_label, limit_name, reference_peak, swept
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -43,17 +43,19 @@ def default_channel(problem: Problem) -> str:
 def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
     """Geometrically spaced limits from 3x the harmonic peak down to just above the smallest
     feasible one (or 2% of the harmonic peak, if that is larger); and that smallest limit."""
+    # The front spans ratios of the reference peak (3x down to 2%): a zero peak spans nothing.
+    peak = ratio_unit(problem, limit_name(channel), "channel", channel,
+                      "another channel (--limit on the command line)")  # fmt: skip
     if channel in CHANNELS:
         smallest, _, _ = min_peak_cycle(problem, channel_named(channel))
     else:  # the NLP needs the limit's rows (or its jerk control): built with the limit set, loose
         s = swept(channel)
-        loose = with_limits(problem, **{s.key: LOOSEST_RATIO * reference_peak(problem, channel)})
+        loose = with_limits(problem, **{s.key: LOOSEST_RATIO * peak})
         smallest, _, _ = min_peak_cycle(loose, s.field)
     if not math.isfinite(smallest):
         raise NoAdmissibleCycle(
             f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits"
         )
-    peak = reference_peak(problem, channel)
     top = LOOSEST_RATIO * peak
     low = max(smallest * (1 + TIGHT_MARGIN), FLOOR_RATIO * peak)
     return [float(v) for v in np.geomspace(max(top, 1.5 * low), low, points)], smallest
