@@ -320,7 +320,7 @@ class LimitsSection(Section):
     pitch_accel_ratio: float | None = option(
         None,
         unit="-",
-        doc="max |thetaddot| over theta0 omega^2 (the harmonic pitch's peak)",
+        doc="max |thetaddot| over theta0 omega^2 (the harmonic pitch's peak; refused where theta0 = 0: give pitch_accel)",
         lo=0,
         hi=1e4,
         lo_open=True,
@@ -542,7 +542,12 @@ class SweepSection(Section):
         None, unit="-", doc="heave acceleration limits over h0 omega^2", lo=0, hi=1e4, lo_open=True
     )
     pitch_accel_ratio: tuple[float, ...] | None = option(
-        None, unit="-", doc="pitch acceleration limits over theta0 omega^2", lo=0, hi=1e4, lo_open=True
+        None,
+        unit="-",
+        doc="pitch acceleration limits over theta0 omega^2 (every design point needs theta0 > 0)",
+        lo=0,
+        hi=1e4,
+        lo_open=True,
     )
     limit: str | None = option(
         None, unit="-", doc="chain over another limit than an acceleration: its values are limit_ratio times the "
