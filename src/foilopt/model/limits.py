@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from foilopt.io.schema import Problem, ProblemError
+from foilopt.io.schema import LimitsSection, Problem, ProblemError
 from foilopt.model.channels import CHANNELS, Channel
 from foilopt.model.kinematics import Reference
 
@@ -111,6 +111,21 @@ class Limits:
 
 #: Limits the API takes in SI (rad) that a problem file gives in degrees: the file's key of each.
 SI_ALIASES = {"alpha_eff": "alpha_eff_max_deg", "pitch_amplitude": "pitch_amplitude_deg"}
+
+#: The :class:`Limits` field a limit's file key sets, where the two names differ (the others are
+#: the same, or a file key of :data:`SI_ALIASES` in degrees).
+FIELD_OF_KEY = {"heave_stroke": "heave_amplitude"}
+
+
+def largest_limit(name: str) -> float:
+    """The largest value a problem file takes for the limit :func:`with_limits` calls ``name``, in
+    SI (the schema's range; just below an open end): where a front's loosest point or a sweep's
+    ratio times the reference peak goes beyond it, the limit is capped or refused, not passed on
+    to fail as a key the user never set."""
+    key = SI_ALIASES.get(name, name)
+    meta = {f.name: f.metadata for f in fields(LimitsSection)}[key]
+    hi = math.radians(meta["hi"]) if key.endswith("_deg") else float(meta["hi"])
+    return hi * (1 - 1e-9) if meta["hi_open"] else hi
 
 
 def with_limits(problem: Problem, **overrides: Any) -> Problem:

@@ -20,6 +20,7 @@ from foilopt.io.schema import Problem, ProblemError, bad_value
 from foilopt.model.channels import CHANNELS, free_channels, prescribed_channel
 from foilopt.model.evaluate import motion_of, reference_of
 from foilopt.model.kinematics import ModelError
+from foilopt.model.limits import FIELD_OF_KEY, LIMIT_UNITS, SI_ALIASES, largest_limit
 
 #: The design axes of a sweep (one continuation chain per combination).
 DESIGN_AXES = ("strouhal", "heave_amplitude", "alpha_max_deg")
@@ -48,15 +49,32 @@ def ratio_unit(problem: Problem, limit: str, where: str, value, instead: str | N
     In heave-harmonic (and free) mode the reference has no pitch where the heave alone keeps
     max |alpha| below alpha_max: theta0 = 0, and so is every pitch peak."""
     from foilopt.model.baseline import reference_peak
-    from foilopt.model.limits import LIMIT_UNITS
 
     peak = reference_peak(problem, limit)
-    if not (math.isfinite(peak) and peak > 0):
+    unit = LIMIT_UNITS[limit]
+    # A load's peak is zero to round-off where the reference never drives that way: the harmonic
+    # pitch drive of pitch-harmonic mode only absorbs power (paper-st04: 1.7e-7 W against 4.9 W).
+    flow, formula = _load_scale(problem, unit)
+    if not (math.isfinite(peak) and peak > LOAD_NOISE * flow):
         note = reference_of(problem).note
-        _fail(problem, where, value, f"{instead or f'{limit} in {LIMIT_UNITS[limit]}'} instead: the reference "
-              f"harmonic motion's peak {limit}, the unit of its ratios, is {peak:g} here"
+        why = f", under {LOAD_NOISE:g} of the flow's {formula} = {flow:.4g} {unit}: none" if flow else ""
+        _fail(problem, where, value, f"{instead or f'{limit} in {unit}'} instead: the reference harmonic motion's "
+              f"peak {limit}, the unit of its ratios, is {peak:g} {unit} here{why}"
               + (f" ({note})" if note else ""))  # fmt: skip
     return peak
+
+
+#: A reference load peak below this fraction of the flow's scale for it (:func:`_load_scale`) is none.
+LOAD_NOISE = 1e-6
+
+
+def _load_scale(problem: Problem, unit: str) -> tuple[float, str]:
+    """The flow's scale of a load in ``unit`` and its formula: 1/2 rho U^2 c s (N), times c (N m)
+    or U (W); 0 for another unit (a motion's peak: only exactly zero is none)."""
+    U, c = problem.flow.speed, problem.foil.chord
+    q = 0.5 * problem.flow.density * U**2 * c * problem.foil.span
+    return {"N": (q, "1/2 rho U^2 c s"), "N m": (q * c, "1/2 rho U^2 c^2 s"),
+            "W": (q * U, "1/2 rho U^3 c s")}.get(unit, (0.0, ""))  # fmt: skip
 
 
 def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
@@ -177,15 +195,19 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
         for st in np.linspace(p.strouhal_min, p.strouhal_max, p.strouhal_points):
             _servable(problem.replace(strouhal=float(st)), "[profiles] ")
     if "sweep" in studies or _has_sweep(problem):
-        _, ratio_key = sweep_grid(problem)
-        limit = problem.sweep.limit if ratio_key == "limit_ratio" else ratio_key.removesuffix("_ratio")
+        axes, ratio_key = sweep_grid(problem)
+        key = problem.sweep.limit if ratio_key == "limit_ratio" else ratio_key.removesuffix("_ratio")
+        field, largest = FIELD_OF_KEY.get(key, key), largest_limit(key)
+        ratios = list(axes[ratio_key])
         for point in sweep_points(problem):
             _servable(point, "[sweep] ")
             m = point.motion
-            ratio_unit(point, limit, f"[sweep] {ratio_key}",
-                       list(getattr(problem.sweep, ratio_key) or (getattr(problem.limits, ratio_key),)),
-                       f"a grid without the design point St = {m.strouhal:g}, h0/c = {m.heave_amplitude:g}, "
-                       f"alpha_max = {m.alpha_max_deg:g} deg")  # fmt: skip
+            at = f"the design point St = {m.strouhal:g}, h0/c = {m.heave_amplitude:g}, alpha_max = {m.alpha_max_deg:g} deg"
+            peak = ratio_unit(point, field, f"[sweep] {ratio_key}", ratios, f"a grid without {at}")
+            if max(ratios) * peak > largest:  # the limit the chain would set: beyond its key's range
+                _fail(problem, f"[sweep] {ratio_key}", ratios, f"ratios up to {largest / peak:.6g} at {at} (its "
+                      f"reference peak {field} {peak:.6g} {LIMIT_UNITS[field]}; [limits] {SI_ALIASES.get(key, key)} "
+                      "takes no more)")  # fmt: skip
 
     warnings = []
     if problem.motion.alpha_max_deg < 1.0:

@@ -17,7 +17,7 @@ from foilopt.model.channels import CHANNELS, free_channels
 from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
-from foilopt.model.limits import with_limits
+from foilopt.model.limits import largest_limit, with_limits
 from foilopt.model.preconditions import check_problem, ratio_unit
 from foilopt.ocp.solve import min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
@@ -46,17 +46,19 @@ def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[floa
     # The front spans ratios of the reference peak (3x down to 2%): a zero peak spans nothing.
     peak = ratio_unit(problem, limit_name(channel), "channel", channel,
                       "another channel (--limit on the command line)")  # fmt: skip
+    s = swept(channel)
+    # 3x the peak, or the largest value the file's key takes (a pitch amplitude of 3 theta0 can pass
+    # 90 deg): where the latter, the loosest point is just inside it, and still loose.
+    top = min(LOOSEST_RATIO * peak, largest_limit(s.key))
     if channel in CHANNELS:
         smallest, _, _ = min_peak_cycle(problem, channel_named(channel))
     else:  # the NLP needs the limit's rows (or its jerk control): built with the limit set, loose
-        s = swept(channel)
-        loose = with_limits(problem, **{s.key: LOOSEST_RATIO * peak})
+        loose = with_limits(problem, **{s.key: top})
         smallest, _, _ = min_peak_cycle(loose, s.field)
     if not math.isfinite(smallest):
         raise NoAdmissibleCycle(
             f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits"
         )
-    top = LOOSEST_RATIO * peak
     low = max(smallest * (1 + TIGHT_MARGIN), FLOOR_RATIO * peak)
     return [float(v) for v in np.geomspace(max(top, 1.5 * low), low, points)], smallest
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import reference_peak as limit_reference_peak
-from foilopt.model.limits import LIMIT_UNITS
+from foilopt.model.limits import FIELD_OF_KEY, LIMIT_UNITS
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ SWEPT: dict[str, Swept] = {
     "pitch_power": Swept("pitch_power", "pitch_power", "pitch drive power"),
     "heave_jerk": Swept("heave_jerk", "heave_jerk", "heave jerk"),
     "pitch_jerk": Swept("pitch_jerk", "pitch_jerk", "pitch jerk"),
-    "heave_stroke": Swept("heave_amplitude", "heave_stroke", "heave stroke max |h|"),
+    "heave_stroke": Swept(FIELD_OF_KEY["heave_stroke"], "heave_stroke", "heave stroke max |h|"),
     "pitch_amplitude": Swept("pitch_amplitude", "pitch_amplitude", "pitch amplitude max |theta|"),
 }
 
