@@ -53,7 +53,7 @@ def ratio_unit(problem: Problem, limit: str, where: str, value, instead: str | N
     peak = reference_peak(problem, limit)
     unit = LIMIT_UNITS[limit]
     # A load's peak is zero to round-off where the reference never drives that way: the harmonic
-    # pitch drive of pitch-harmonic mode only absorbs power (paper-st04: 1.7e-7 W against 4.9 W).
+    # pitch drive of pitch-harmonic mode only absorbs power (paper-st04: 1.7e-7 W, the heave's 4.9 W).
     flow, formula = _load_scale(problem, unit)
     if not (math.isfinite(peak) and peak > LOAD_NOISE * flow):
         note = reference_of(problem).note

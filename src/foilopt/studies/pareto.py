@@ -41,26 +41,28 @@ def default_channel(problem: Problem) -> str:
 
 
 def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
-    """Geometrically spaced limits from 3x the harmonic peak down to just above the smallest
-    feasible one (or 2% of the harmonic peak, if that is larger); and that smallest limit."""
+    """Geometrically spaced limits from 3x the harmonic peak (at most the largest value the
+    problem file's key takes) down to just above the smallest feasible one (or 2% of the harmonic
+    peak, if that is larger); and that smallest limit."""
     # The front spans ratios of the reference peak (3x down to 2%): a zero peak spans nothing.
     peak = ratio_unit(problem, limit_name(channel), "channel", channel,
                       "another channel (--limit on the command line)")  # fmt: skip
     s = swept(channel)
-    # 3x the peak, or the largest value the file's key takes (a pitch amplitude of 3 theta0 can pass
-    # 90 deg): where the latter, the loosest point is just inside it, and still loose.
-    top = min(LOOSEST_RATIO * peak, largest_limit(s.key))
+    # Never beyond the largest value the file's key takes (a pitch amplitude of 3 theta0 can pass
+    # 90 deg): there the loosest point is just inside it, and still loose.
+    largest = largest_limit(s.key)
     if channel in CHANNELS:
         smallest, _, _ = min_peak_cycle(problem, channel_named(channel))
     else:  # the NLP needs the limit's rows (or its jerk control): built with the limit set, loose
-        loose = with_limits(problem, **{s.key: top})
+        loose = with_limits(problem, **{s.key: min(LOOSEST_RATIO * peak, largest)})
         smallest, _, _ = min_peak_cycle(loose, s.field)
     if not math.isfinite(smallest):
         raise NoAdmissibleCycle(
             f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits"
         )
     low = max(smallest * (1 + TIGHT_MARGIN), FLOOR_RATIO * peak)
-    return [float(v) for v in np.geomspace(max(top, 1.5 * low), low, points)], smallest
+    top = min(max(LOOSEST_RATIO * peak, 1.5 * low), largest)
+    return [float(v) for v in np.geomspace(top, low, points)], smallest
 
 
 @interrupt.clean
