@@ -4,7 +4,8 @@
   below alpha_max, so theta0 = 0 and every pitch peak of the reference is zero. A limit given as a
   ratio of it would be zero: one line says so and what to give instead, where before the solve,
   the front and the sizing divided by zero (a reviewer's finding).
-- A peak at round-off: the harmonic pitch drive of paper-st04 only absorbs power.
+- A peak too small to scale by: paper-st04's harmonic pitch drive delivers a peak of 1.7e-7 W,
+  where it passes through zero near St = 0.4.
 - Ratios beyond a key's range: 3 theta0 can pass 90 deg (a front's loosest point is capped; a
   sweep's ratio is refused), and a sweep over the heave stroke (another name than its field).
 (Findings of two reviewers' runs; each test fails on the code before.)
@@ -51,7 +52,7 @@ def test_a_pitch_ratio_is_refused_with_one_line_naming_the_key(tmp_path):
 
 def test_the_absolute_limit_the_message_asks_for_solves():
     p = foilopt.Problem.from_dict({**NO_PITCH, "limits": {"pitch_accel": 5.0}})
-    assert check_problem(p) is not None  # valid
+    check_problem(p)  # valid: no ProblemError
     sol = foilopt.optimize(p, mesh_check=False)
     assert sol.status == "optimal" and sol.peak_pitch_accel <= 5.0 * (1 + 1e-6)
 
@@ -83,14 +84,16 @@ PAPER = ROOT / "problems" / "paper-st04.toml"
 HEAVE = ROOT / "problems" / "heave-st04.toml"
 
 
-def test_the_harmonic_pitch_drive_only_absorbs_power_so_no_front_spans_its_ratios():
+def test_a_pitch_power_too_small_to_scale_by_is_refused_as_a_front_s_scale():
+    """At St = 0.4 the harmonic pitch drive's peak power passes through zero (a reviewer measured
+    4.6e-3 W at St = 0.35, 0.11 W at 0.5): ratios of 1.7e-7 W would span micro-watts."""
     from foilopt.model.baseline import reference_peak
     from foilopt.studies.pareto import front_limits
 
     p = foilopt.Problem.from_toml(PAPER).replace(intervals=24, rescore=False)
     flow = 0.5 * p.flow.density * p.flow.speed**3 * p.foil.chord * p.foil.span  # 1.92 W
     assert reference_peak(p, "pitch_power") < 1e-6 * flow < reference_peak(p, "heave_power")
-    with pytest.raises(foilopt.ProblemError, match=r"channel = 'pitch_power': expected another channel .* none"):
+    with pytest.raises(foilopt.ProblemError, match=r"channel = 'pitch_power': expected another channel .* too small"):
         front_limits(p, "pitch_power", 3)
 
 
@@ -142,3 +145,30 @@ def test_sizing_an_acceleration_in_free_mode_is_refused_naming_it(limit):
     with pytest.raises(foilopt.ProblemError, match=rf"limit = '{limit}' \(--limit on the command line\): expected "
                        "an actuator load"):  # fmt: skip
         smallest_limit_for(p, 0.8, limit)
+
+
+def test_a_front_with_given_limits_needs_the_scale_too():
+    """Its table's limit_ratio column divides by the reference peak: given limits divided by zero."""
+    with pytest.raises(foilopt.ProblemError, match=r"channel = 'pitch': expected another channel"):
+        foilopt.pareto(foilopt.Problem.from_dict(NO_PITCH), channel="pitch", limits=[5.0, 3.0], mesh_check=False)
+
+
+def test_a_fixed_limit_ratio_needs_its_scale_at_every_design_point():
+    """pitch_accel_ratio in [limits], St swept down to 0.05 (theta0 = 0 there): refused before the
+    sweep starts, naming that design point (before, its chain stopped mid-run)."""
+    p = foilopt.Problem.from_dict({**NO_PITCH, "motion": {"kinematics": "heave-harmonic"},
+                                   "limits": {"pitch_accel_ratio": 1.5},
+                                   "sweep": {"strouhal": [0.4, 0.05], "limit": "heave_force",
+                                             "limit_ratio": [1.0, 0.8]}})  # fmt: skip
+    with pytest.raises(foilopt.ProblemError, match=r"\[limits\] pitch_accel_ratio = 1.5: expected pitch_accel in "
+                       r"rad/s\^2 \(at the design point St = 0.05"):  # fmt: skip
+        check_problem(p)
+
+
+def test_an_acceleration_sweep_has_no_range_cap():
+    """A chain sets an acceleration in its Limits directly, never through the file's key: a ratio
+    whose limit passes [limits] heave_accel's range still sweeps (a reviewer's fast rig)."""
+    p = foilopt.Problem.from_dict({"flow": {"speed": 10.0}, "foil": {"chord": 1.0},
+                                   "sweep": {"heave_accel_ratio": [5000.0, 1.0]}})  # fmt: skip
+    assert 5000 * reference_of(p).heave_accel > 1e6  # past [limits] heave_accel's largest value
+    check_problem(p)

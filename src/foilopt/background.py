@@ -134,10 +134,11 @@ def close(pool: Executor, stop: bool) -> None:
     with an interrupt held meanwhile: a second Ctrl-C must not cut the cleanup short (see
     :func:`unbroken`). Quick either way: the workers are stopped, or idle.
 
-    Nothing in foilopt cancels a pool's future: stopped with a cancelled future still queued,
-    Python 3.11's process pool raises InvalidStateError in its manager thread, a traceback on
-    stderr (CPython gh-107219; seen in CI after a sweep's SIGTERM landed in a build that had
-    cancelled its chain's baseline searches). The cancelled futures go with the pool here."""
+    Nothing in foilopt calls a pool future's ``cancel()``: stopped with a future so cancelled
+    still queued, Python 3.11's process pool raises InvalidStateError in its manager thread, a
+    traceback on stderr (CPython gh-107219; seen in CI after a sweep's SIGTERM landed in a build
+    that had cancelled its chain's baseline searches). The shutdown's ``cancel_futures`` is safe:
+    the manager thread cancels those itself, and drops them from its queue."""
     with interrupt.held():
         if stop:
             stop_processes(pool)

@@ -535,7 +535,7 @@ def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, 
     elif not quiet or not sz.success:
         _say(f"size: {sz.status}{': ' + sz.message if sz.message else ''}; smallest {limit} for CT >= {ct:g}: "
              f"{sz.value:.6g} {sz.unit}" + (f" ({sz.ratio:.4g} x the harmonic motion's peak)" if math.isfinite(sz.ratio)
-             else " (no ratio: the harmonic motion's peak is 0)") + "; forward solve there: "
+             else " (no ratio: the harmonic motion has no peak of it to scale by)") + "; forward solve there: "
              f"{sz.forward_status}, CT = {sz.forward_ct:.6f}; wrote {folder}/size.json")  # fmt: skip
     return EXIT_OK if sz.success else EXIT_FAILED
 

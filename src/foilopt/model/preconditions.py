@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterable
+from typing import NoReturn
 
 import casadi as ca
 import numpy as np
@@ -26,7 +27,7 @@ from foilopt.model.limits import FIELD_OF_KEY, LIMIT_UNITS, SI_ALIASES, largest_
 DESIGN_AXES = ("strouhal", "heave_amplitude", "alpha_max_deg")
 
 
-def _fail(problem: Problem, where: str, value, expected: str) -> None:
+def _fail(problem: Problem, where: str, value, expected: str) -> NoReturn:
     raise ProblemError(f"{problem.source}: {bad_value(where, value, expected)}")
 
 
@@ -40,41 +41,59 @@ def _servable(problem: Problem, what: str) -> None:
         raise ProblemError(f"{problem.source}: {what}{exc}") from None
 
 
-def ratio_unit(problem: Problem, limit: str, where: str, value, instead: str | None = None) -> float:
-    """The reference harmonic motion's peak of ``limit`` (SI), the unit of its ratios
-    (:func:`foilopt.model.baseline.reference_peak`); where it is zero, so that no ratio of it is
-    a limit, one :class:`ProblemError` line naming ``where`` and ``value`` and what to give
-    ``instead`` (default: ``limit`` in SI).
-
-    In heave-harmonic (and free) mode the reference has no pitch where the heave alone keeps
-    max |alpha| below alpha_max: theta0 = 0, and so is every pitch peak."""
+def ratio_scale(problem: Problem, limit: str) -> float | None:
+    """The reference harmonic motion's peak of ``limit`` (SI), the scale of its ratios
+    (:func:`foilopt.model.baseline.reference_peak`); None where it is no usable scale: zero (in
+    heave-harmonic or free mode the reference has no pitch where the heave alone keeps max |alpha|
+    below alpha_max: theta0 = 0, and so is every pitch peak), or, for a load, under
+    :data:`LOAD_TINY` of the flow's scale for it."""
     from foilopt.model.baseline import reference_peak
 
     peak = reference_peak(problem, limit)
+    flow, _ = _load_scale(problem, LIMIT_UNITS[limit])
+    return peak if math.isfinite(peak) and peak > LOAD_TINY * flow else None
+
+
+def checked_ratio_scale(problem: Problem, limit: str, where: str, value, instead: str | None = None) -> float:
+    """:func:`ratio_scale`, or where it is None one :class:`ProblemError` line naming ``where`` and
+    ``value`` and what to give ``instead`` (default: ``limit`` in SI)."""
+    from foilopt.model.baseline import reference_peak
+
+    peak = ratio_scale(problem, limit)
+    if peak is not None:
+        return peak
     unit = LIMIT_UNITS[limit]
-    # A load's peak is zero to round-off where the reference never drives that way: the harmonic
-    # pitch drive of pitch-harmonic mode only absorbs power (paper-st04: 1.7e-7 W, the heave's 4.9 W).
     flow, formula = _load_scale(problem, unit)
-    if not (math.isfinite(peak) and peak > LOAD_NOISE * flow):
-        note = reference_of(problem).note
-        why = f", under {LOAD_NOISE:g} of the flow's {formula} = {flow:.4g} {unit}: none" if flow else ""
-        _fail(problem, where, value, f"{instead or f'{limit} in {unit}'} instead: the reference harmonic motion's "
-              f"peak {limit}, the unit of its ratios, is {peak:g} {unit} here{why}"
-              + (f" ({note})" if note else ""))  # fmt: skip
-    return peak
+    note = reference_of(problem).note
+    small = f", under {LOAD_TINY:g} of the flow's {formula} = {flow:.4g} {unit}: too small a scale" if flow else ""
+    _fail(problem, where, value, f"{instead or f'{limit} in {unit}'} instead: the reference harmonic motion's peak "
+          f"{limit}, the scale of its ratios, is {reference_peak(problem, limit):g} {unit} here{small}"
+          + (f" ({note})" if note else ""))  # fmt: skip
 
 
-#: A reference load peak below this fraction of the flow's scale for it (:func:`_load_scale`) is none.
-LOAD_NOISE = 1e-6
+#: A load's reference peak under this fraction of the flow's scale for it (:func:`_load_scale`) is
+#: too small to take ratios of: the harmonic pitch drive of paper-st04 delivers a peak of 1.7e-7 W
+#: at St = 0.4, where it passes through zero (4.6e-3 W at St = 0.35), against 1.92 W for
+#: 1/2 rho U^3 c s; a front of ratios of it would span micro-watts.
+LOAD_TINY = 1e-6
 
 
 def _load_scale(problem: Problem, unit: str) -> tuple[float, str]:
     """The flow's scale of a load in ``unit`` and its formula: 1/2 rho U^2 c s (N), times c (N m)
-    or U (W); 0 for another unit (a motion's peak: only exactly zero is none)."""
+    or U (W); 0 for another unit (a motion's peak: only exactly zero is no scale)."""
     U, c = problem.flow.speed, problem.foil.chord
     q = 0.5 * problem.flow.density * U**2 * c * problem.foil.span
     return {"N": (q, "1/2 rho U^2 c s"), "N m": (q * c, "1/2 rho U^2 c^2 s"),
             "W": (q * U, "1/2 rho U^3 c s")}.get(unit, (0.0, ""))  # fmt: skip
+
+
+def _check_limit_ratios(problem: Problem, at: str = "") -> None:
+    """Every ``[limits] *_ratio`` the problem sets needs a scale (:func:`checked_ratio_scale`)."""
+    for ch in CHANNELS.values():
+        value = getattr(problem.limits, ch.ratio_key)
+        if value is not None:
+            checked_ratio_scale(problem, ch.accel_limit, f"[limits] {ch.ratio_key}", value,
+                                f"{ch.accel_limit} in {LIMIT_UNITS[ch.accel_limit]}{at}")  # fmt: skip
 
 
 def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
@@ -172,11 +191,8 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
                       f"no {pres.name} limit: the {pres.name} is prescribed in {mode} mode (its harmonic motion's "
                       f"{own})")  # fmt: skip
 
-    # A ratio needs a unit: a limit given as a ratio of a zero reference peak would be zero.
-    for ch in CHANNELS.values():
-        value = getattr(problem.limits, ch.ratio_key)
-        if value is not None:
-            ratio_unit(problem, ch.accel_limit, f"[limits] {ch.ratio_key}", value)
+    # A ratio needs a scale: a limit given as a ratio of a zero reference peak would be zero.
+    _check_limit_ratios(problem)
 
     if problem.panel.correct and not problem.panel.rescore:
         _fail(problem, "[panel] correct", problem.panel.correct, "0 where [panel] rescore = false: the correction "
@@ -195,16 +211,20 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
         for st in np.linspace(p.strouhal_min, p.strouhal_max, p.strouhal_points):
             _servable(problem.replace(strouhal=float(st)), "[profiles] ")
     if "sweep" in studies or _has_sweep(problem):
-        axes, ratio_key = sweep_grid(problem)
+        _, ratio_key = sweep_grid(problem)
         key = problem.sweep.limit if ratio_key == "limit_ratio" else ratio_key.removesuffix("_ratio")
-        field, largest = FIELD_OF_KEY.get(key, key), largest_limit(key)
-        ratios = list(axes[ratio_key])
+        field = FIELD_OF_KEY.get(key, key)
+        # A chain sets an acceleration in its Limits directly, another limit through the file's key
+        # (its NLP needs the rows): that one must stay in the key's range.
+        largest = largest_limit(key) if ratio_key == "limit_ratio" else math.inf
+        ratios = list(getattr(problem.sweep, ratio_key) or (getattr(problem.limits, ratio_key),))  # as given
         for point in sweep_points(problem):
             _servable(point, "[sweep] ")
             m = point.motion
             at = f"the design point St = {m.strouhal:g}, h0/c = {m.heave_amplitude:g}, alpha_max = {m.alpha_max_deg:g} deg"
-            peak = ratio_unit(point, field, f"[sweep] {ratio_key}", ratios, f"a grid without {at}")
-            if max(ratios) * peak > largest:  # the limit the chain would set: beyond its key's range
+            _check_limit_ratios(point, f" (at {at})")
+            peak = checked_ratio_scale(point, field, f"[sweep] {ratio_key}", ratios, f"a grid without {at}")
+            if max(ratios) * peak > largest:
                 _fail(problem, f"[sweep] {ratio_key}", ratios, f"ratios up to {largest / peak:.6g} at {at} (its "
                       f"reference peak {field} {peak:.6g} {LIMIT_UNITS[field]}; [limits] {SI_ALIASES.get(key, key)} "
                       "takes no more)")  # fmt: skip

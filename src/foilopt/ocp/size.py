@@ -21,11 +21,10 @@ import numpy as np
 from foilopt import interrupt
 from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem, ProblemError, is_bool
-from foilopt.model.baseline import reference_peak
 from foilopt.model.channels import CHANNELS, free_channels
 from foilopt.model.evaluate import evaluate, reference_of
 from foilopt.model.limits import LIMIT_UNITS, resolve_limits, with_limits
-from foilopt.model.preconditions import check_problem
+from foilopt.model.preconditions import check_problem, ratio_scale
 from foilopt.ocp.nlp import LOAD_LIMITS, peak_goal
 from foilopt.ocp.quality import LIMIT_KEYS, refined_peaks
 from foilopt.ocp.solution import VERIFIED
@@ -60,7 +59,8 @@ class Sizing:
         The smallest limit (SI); NaN unless optimal or unverified.
     ratio : float
         ``value`` over the reference harmonic motion's peak of the same quantity (-); NaN where
-        that peak is zero (heave-harmonic with theta0 = 0: the reference has no pitch).
+        that peak is no scale (:func:`foilopt.model.preconditions.ratio_scale`: zero, as every
+        pitch peak in heave-harmonic mode with theta0 = 0, or a load's, tiny against the flow's).
     forward_ct, forward_status : float, str
         CT and status of the forward optimize at ``value``.
     best_ct : float
@@ -185,6 +185,6 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     else:
         status, message = "unverified", (f"the forward solve at {value:.6g} {unit} gives {forward.status}, "
                                          f"CT = {forward.ct:.6g} against the target {ct:g}")  # fmt: skip
-    peak = reference_peak(problem, limit)  # zero where the reference has no pitch (theta0 = 0): no ratio then
-    return Sizing(status, message, limit, unit, ct, value, value / peak if peak > 0 else math.nan, forward.ct,
+    peak = ratio_scale(problem, limit)  # None where the reference has no usable peak of it: no ratio then
+    return Sizing(status, message, limit, unit, ct, value, value / peak if peak else math.nan, forward.ct,
                   forward.status, best.ct, best.intervals)  # fmt: skip

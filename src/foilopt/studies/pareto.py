@@ -18,7 +18,7 @@ from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import largest_limit, with_limits
-from foilopt.model.preconditions import check_problem, ratio_unit
+from foilopt.model.preconditions import check_problem, checked_ratio_scale
 from foilopt.ocp.solve import min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
 from foilopt.studies.swept import SWEPT, axis_label, limit_name, reference_peak, swept
@@ -40,17 +40,23 @@ def default_channel(problem: Problem) -> str:
     return default_channel_of(problem.motion.kinematics).name
 
 
+def _front_scale(problem: Problem, channel: str) -> float:
+    """The reference peak of ``channel``, the scale of a front's ``limit_ratio`` column and of its
+    default limits (3x down to 2%); one line where there is none (:func:`checked_ratio_scale`)."""
+    return checked_ratio_scale(problem, limit_name(channel), "channel", channel,
+                               "another channel (--limit on the command line)")  # fmt: skip
+
+
 def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
     """Geometrically spaced limits from 3x the harmonic peak (at most the largest value the
     problem file's key takes) down to just above the smallest feasible one (or 2% of the harmonic
     peak, if that is larger); and that smallest limit."""
-    # The front spans ratios of the reference peak (3x down to 2%): a zero peak spans nothing.
-    peak = ratio_unit(problem, limit_name(channel), "channel", channel,
-                      "another channel (--limit on the command line)")  # fmt: skip
+    peak = _front_scale(problem, channel)
     s = swept(channel)
     # Never beyond the largest value the file's key takes (a pitch amplitude of 3 theta0 can pass
-    # 90 deg): there the loosest point is just inside it, and still loose.
-    largest = largest_limit(s.key)
+    # 90 deg): there the loosest point is just inside it, and still loose. (A chain sets an
+    # acceleration in its Limits directly, never through the key.)
+    largest = largest_limit(s.key) if s.structural else math.inf
     if channel in CHANNELS:
         smallest, _, _ = min_peak_cycle(problem, channel_named(channel))
     else:  # the NLP needs the limit's rows (or its jerk control): built with the limit set, loose
@@ -167,6 +173,7 @@ def pareto(
         raise ProblemError(f"{problem.source}: channel = {channel!r} (--limit on the command line): expected a limit the optimiser decides: the "
                            f"{axis} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     smallest = math.nan
+    _front_scale(problem, channel)  # the table's limit_ratio column, given limits or not
     if limits is None:
         values, smallest = front_limits(problem, channel, checked_count(problem, "pareto", "points", points, 2, 10_000))
     else:
