@@ -85,3 +85,14 @@ def test_free_mode_stroke_below_h0():
 def test_position_limit_on_a_prescribed_channel_is_bad_input(problem, key, value, expected):
     with pytest.raises(ProblemError, match=expected.replace("(", r"\(")):
         foilopt.optimize(problem, **{key: value})
+
+
+def test_a_limit_at_the_minimum_says_by_how_much_it_is_below():
+    """A pitch amplitude limit at the smallest amplitude any cycle needs, to about 1e-8: both print
+    0.493995 rad, and the message says the gap (a reviewer's sweep at ratio 1.0 read "0.493995 rad
+    is below ... 0.493995 rad")."""
+    from foilopt.ocp.solve import _below_smallest
+
+    msg = _below_smallest("pitch_amplitude", 0.4939950, 0.4939950 * (1 + 3e-8))
+    assert msg.count("0.493995 rad") == 2 and msg.endswith("0.493995 rad (3e-08 above the limit, relative)")
+    assert "above the limit" not in _below_smallest("heave_accel", 1.0, 2.0)  # apart: no gap printed

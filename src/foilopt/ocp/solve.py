@@ -752,9 +752,15 @@ class Optimizer:
 
 
 def _below_smallest(name: str, limit: float, smallest: float) -> str:
-    """Why a limit admits no cycle: it is below the smallest peak any cycle needs under the others."""
+    """Why a limit admits no cycle: it is below the smallest peak any cycle needs under the others
+    (by how much, relative, where the two print alike: a limit at the minimum to round-off)."""
+    gap = (
+        f" ({(smallest - limit) / smallest:.2g} above the limit, relative)"
+        if f"{limit:.6g}" == f"{smallest:.6g}"
+        else ""
+    )
     return (f"{limit_label(name, limit)} is below the smallest peak any admissible cycle needs under the other "
-            f"limits, {smallest:.6g} {LIMIT_UNITS[name]}")  # fmt: skip
+            f"limits, {smallest:.6g} {LIMIT_UNITS[name]}{gap}")  # fmt: skip
 
 
 def _rescaled_backoff(backoff: dict, ratio: float) -> dict:
