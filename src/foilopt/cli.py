@@ -215,8 +215,8 @@ def cmd_pareto(
     """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.studies.pareto import NoAdmissibleCycle, default_channel, family_curve, pareto, reference_peak
-    from foilopt.studies.swept import axis_label
+    from foilopt.studies.pareto import NoAdmissibleCycle, default_channel, family_curve, pareto
+    from foilopt.studies.swept import axis_label, reference_peak
 
     points = points or problem.pareto.points
     limit = limit or (None if problem.pareto.limit == "auto" else problem.pareto.limit)

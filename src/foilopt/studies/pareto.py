@@ -21,7 +21,7 @@ from foilopt.model.limits import largest_limit, with_limits
 from foilopt.model.preconditions import check_problem, checked_ratio_scale
 from foilopt.ocp.solve import min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
-from foilopt.studies.swept import SWEPT, axis_label, limit_name, reference_peak, swept
+from foilopt.studies.swept import SWEPT, axis_label, limit_name, swept
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -173,7 +173,7 @@ def pareto(
         raise ProblemError(f"{problem.source}: channel = {channel!r} (--limit on the command line): expected a limit the optimiser decides: the "
                            f"{axis} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     smallest = math.nan
-    _front_scale(problem, channel)  # the table's limit_ratio column, given limits or not
+    scale = _front_scale(problem, channel)  # the table's limit_ratio column, given limits or not
     if limits is None:
         values, smallest = front_limits(problem, channel, checked_count(problem, "pareto", "points", points, 2, 10_000))
     else:
@@ -194,7 +194,7 @@ def pareto(
     df = pd.DataFrame(rows, columns=list(FRONT_COLUMNS))
     df["smallest_limit"] = smallest
     # what the limit column is (pandas keeps attrs through copies; pareto.json names the limit and unit)
-    df.attrs.update(limit=channel, limit_unit=axis_label(channel)[1], reference_peak=reference_peak(problem, channel))
+    df.attrs.update(limit=channel, limit_unit=axis_label(channel)[1], reference_peak=scale)
     return df
 
 
