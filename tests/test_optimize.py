@@ -457,6 +457,42 @@ def test_condensed_nodes_solve_the_collocation_equations(scheme, degree):
         assert np.allclose(p, p0 + h * col.tau * r0 + 0.5 * (h * col.tau) ** 2 * u, atol=1e-12)
 
 
+@pytest.mark.parametrize("scheme", ["legendre", "radau"])
+@pytest.mark.parametrize("degree", range(1, 10))
+def test_quadrature_weights_integrate_polynomials_exactly(scheme, degree):
+    """The NLP's cycle means use the weights on the collocation points alone: they integrate
+    tau^k over [0, 1] to 1/(k+1) up to the rule's degree of exactness, 2d-1 (Gauss-Legendre)
+    or 2d-2 (Radau IIA). (CasADi's own weights for one Radau point are the trapezoid's 1/2, the
+    start's half dropped.)"""
+    from foilopt.ocp.transcription import Collocation
+
+    col = Collocation.make(scheme, degree)
+    exact = 2 * degree - 1 if scheme == "legendre" else 2 * degree - 2
+    tau = col.tau[1:]
+    for k in range(exact + 1):  # CasADi's high-degree points are good to about 1e-13
+        assert col.B @ tau**k == pytest.approx(1.0 / (k + 1), rel=1e-10), k
+    if degree <= 4:  # and no further (beyond, the rule's error at 2d is below round-off)
+        assert col.B @ tau ** (exact + 1) != pytest.approx(1.0 / (exact + 2), rel=1e-9)
+
+
+def test_one_radau_point_is_refused_in_one_line():
+    """The right-endpoint rule is first order: no mesh would pass the dense-grid check."""
+    with pytest.raises(foilopt.ProblemError, match=r'\[solver\] degree = 1: expected at least 2 with scheme = "radau"'):
+        foilopt.Problem.from_dict({**PAPER, "solver": {"scheme": "radau", "degree": 1}})
+    midpoint = {"scheme": "legendre", "degree": 1}  # the midpoint rule: second order, accepted
+    foilopt.Problem.from_dict({**PAPER, "solver": midpoint})
+
+
+def test_a_quadrature_too_coarse_says_what_to_change():
+    """One Legendre point (the midpoint rule) on 24 intervals integrates CT to about 1e-2 of
+    the dense grid's, above the check's 1e-4: a failure whose message names the remedy."""
+    p = foilopt.Problem.from_dict({**PAPER, "solver": {"degree": 1, "intervals": 24}})
+    s = foilopt.optimize(p, mesh_check=False, rescore=False, heave_accel_ratio=2.0)
+    assert s.status == "failed" and not s.success
+    assert "ct agreement" in s.message and "(relative)" in s.message
+    assert "more [solver] intervals or a higher degree" in s.message
+
+
 def test_shared_derivatives_equal_casadis_own():
     """The solvers' shared derivative functions (the Lagrangian gradient assembled from grad_f
     and jac_g) agree with what CasADi generates for the same NLP, parameters included."""

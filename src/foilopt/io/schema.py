@@ -408,7 +408,7 @@ class SolverSection(Section):
     section: ClassVar[str] = "solver"
 
     scheme: str = option("legendre", unit="-", doc="collocation points", choices=("legendre", "radau"))
-    degree: int = option(3, unit="-", doc="collocation polynomial degree d", lo=1, hi=9)
+    degree: int = option(3, unit="-", doc="collocation polynomial degree d (at least 2 with radau)", lo=1, hi=9)
     intervals: int = option(100, unit="-", doc="mesh intervals N over one cycle", lo=8, hi=4000)
     control: str = option(
         "constant", unit="-", doc="the free accelerations on each mesh interval: constant (one control per interval), "
@@ -491,6 +491,13 @@ class SolverSection(Section):
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)
 
     def _cross_check(self) -> None:
+        if self.scheme == "radau" and self.degree < 2:
+            # Its one point is the interval's end: the right-endpoint rule, first order. On the paper
+            # case its CT is 6.3%, 1.9% and 0.94% off the dense grid's at N = 36, 100 and 200 (2/N),
+            # so the dense-grid check (1e-4) fails where the mesh check (1e-3) would stop refining.
+            self._fail("degree", self.degree, 'at least 2 with scheme = "radau" (one Radau point is the right-endpoint '
+                       "rule, first order: the paper case's CT is 1.9% off the dense grid's at N = 100 and 0.9% at "
+                       "N = 200, where the dense-grid check asks for 1e-4)")  # fmt: skip
         if self.control == "linear" and self.degree < 2:
             self._fail("control", self.control, "degree >= 2 (a linear acceleration makes the rate a parabola)")
         if self.max_intervals is not None and self.max_intervals < self.intervals:

@@ -155,10 +155,19 @@ class DenseGridCheck:
         return all(c.passed for c in self.checks)
 
     def reason(self) -> str:
-        """Why the check failed (empty when it passed)."""
-        return "; ".join(
-            f"{c.name}: {c.value:.3g} {c.unit} above {c.threshold:.3g}" for c in self.checks if not c.passed
+        """Why the check failed (empty when it passed), with what to change where the NLP's
+        quadrature disagrees with the dense grid."""
+        failed = [c for c in self.checks if not c.passed]
+        text = "; ".join(
+            f"{c.name}: {c.value:.3g} above {c.threshold:.3g} (relative)"
+            if c.unit == "-"
+            else f"{c.name}: {c.value:.3g} {c.unit} above {c.threshold:.3g}"
+            for c in failed
         )
+        if any(c.name.endswith(" agreement") for c in failed):
+            text += (" (the NLP's quadrature on this mesh is too coarse for the cycle: more [solver] intervals "
+                     "or a higher degree)")  # fmt: skip
+        return text
 
 
 def dense_grid_check(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> DenseGridCheck:

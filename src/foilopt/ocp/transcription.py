@@ -36,8 +36,9 @@ class Collocation:
     D : ndarray, shape (d+1,)
         Basis values at the interval's end.
     B : ndarray, shape (d,)
-        Quadrature weights on the collocation points: Gauss-Legendre (exact to degree 2d-1)
-        or Radau IIA (2d-2).
+        Quadrature weights on the collocation points over the unit interval (they sum to 1):
+        Gauss-Legendre (exact to degree 2d-1) or Radau IIA (2d-2; for d = 1, the right-endpoint
+        rule, exact to degree 0).
     """
 
     scheme: str
@@ -52,7 +53,15 @@ class Collocation:
         """Coefficients for ``degree`` points of ``scheme``."""
         points = ca.collocation_points(degree, scheme)
         C, D, B = ca.collocation_coeff(points)
-        return cls(scheme, degree, np.array([0.0, *points]), np.array(C), np.array(D).ravel(), np.array(B).ravel())
+        B = np.array(B).ravel()
+        # CasADi's weights integrate the polynomial through the start *and* the collocation points,
+        # and drop the start's weight. That weight is zero wherever the rule on the collocation
+        # points alone is exact to degree d (Gauss-Legendre: 2d-1; Radau: 2d-2 >= d for d >= 2),
+        # but for Radau with d = 1 it is the trapezoid's 1/2: the NLP, which samples the collocation
+        # points only, would integrate half of every mean. There the rule on the point itself.
+        if abs(1.0 - B.sum()) > 1e-12:
+            B = interpolatory_weights(np.asarray(points, dtype=float))
+        return cls(scheme, degree, np.array([0.0, *points]), np.array(C), np.array(D).ravel(), B)
 
     def condensed(self) -> tuple[np.ndarray, np.ndarray]:
         """The collocation equations of a double integrator, solved on one interval.
@@ -102,3 +111,10 @@ class Collocation:
                 if m != r:
                     out[:, r] *= (s - self.tau[m]) / (self.tau[r] - self.tau[m])
         return out
+
+
+def interpolatory_weights(points: np.ndarray) -> np.ndarray:
+    """Weights ``w`` with ``sum(w * points**k) = 1 / (k + 1)`` for k < len(points): the rule on
+    ``points`` in [0, 1] that integrates every polynomial of degree below their number exactly."""
+    k = np.arange(points.size)
+    return np.linalg.solve(points[None, :] ** k[:, None], 1.0 / (k + 1.0))
