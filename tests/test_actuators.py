@@ -53,8 +53,8 @@ def test_a_solution_reports_its_drives():
     # mean thrust in newtons: CT of the NLP times q c s (the dense grid agrees to its CT check)
     q = 0.5 * PAPER.flow.density * PAPER.flow.speed**2 * PAPER.foil.chord
     assert a["mean_thrust"] == pytest.approx(sol.ct * q * PAPER.foil.span, rel=1e-4)
-    # the heave drive must at least accelerate its mass: its peak force is above m times a
-    # typical acceleration and below m a_max plus the span's largest lateral force
+    # the heave drive's peak force is at most m a_max plus the span's largest lateral force (the
+    # triangle inequality on the mass's force and the lateral force, with this foil's m = 2 kg)
     assert a["peak_heave_force"] <= 2.0 * sol.peak_heave_accel + PAPER.foil.span * np.max(np.abs(tr.lateral)) + 1e-9
     # the drives' mean power is the NLP's CP (its own quadrature) times q U s
     assert a["mean_power"] == pytest.approx(sol.cp * q * PAPER.flow.speed * PAPER.foil.span, rel=1e-4)

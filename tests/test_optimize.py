@@ -35,13 +35,36 @@ def coarse_problem():
 def test_paper_case_is_optimal_and_verified(paper_solution):
     s = paper_solution
     assert s.status == "optimal" and s.success and s.ipopt_status == "Solve_Succeeded" and s.message == ""
-    assert s.limits_hold and all(v <= LIMIT_TOL * 15 for v in s.max_violation.values())
+    assert s.limits_hold
+    tr = s.trajectory  # the limits on the reported cycle itself, not through the check's own verdict
+    assert np.abs(tr.alpha).max() <= math.radians(15.0) * (1 + LIMIT_TOL)
+    assert np.abs(tr.hddot).max() <= s.limits.heave_accel * (1 + LIMIT_TOL)
     assert abs(s.objective_dense / s.ct - 1) < CT_TOL
     assert s.intervals == 200 and all(c.passed for c in s.checks)  # N = 100 judged against 50 failed: refined
     assert s.converged and abs(s.mesh_change) < 1e-3
     assert abs(s.regularization_change) < 1e-4
     assert s.baseline_beta == pytest.approx(0.6366, abs=1e-3)
     assert s.ct > s.baseline_ct
+
+
+def test_the_dense_grid_check_flags_a_limit_the_cycle_exceeds(coarse_problem):
+    """The check is not a formality: judged against a limit 1e-4 below the peak it was solved
+    for, the same cycle fails that limit by the known gap (and passes the limit it was solved for)."""
+    from foilopt.ocp.quality import dense_grid_check
+    from foilopt.ocp.solve import Optimizer
+
+    opt = Optimizer(coarse_problem, mesh_check=False)
+    s = opt.solve(rescore=False)
+    assert s.status == "optimal"
+    nlp, w, lim = opt.transcribed(s.intervals).nlp, s.nlp_result.w, s.limits
+    assert dense_grid_check(nlp, w, lim).passed
+    tight = lim.with_(heave_accel=lim.heave_accel * (1 - 1e-4))
+    check = dense_grid_check(nlp, w, tight)
+    assert not check.passed and not check.limits_hold
+    assert [c.name for c in check.checks if not c.passed] == ["limit heave_accel"]
+    assert check.max_violation["heave_accel"] == pytest.approx(s.peak_heave_accel - tight.heave_accel, rel=1e-6)
+    assert check.max_violation["heave_accel"] == pytest.approx(1e-4 * lim.heave_accel, rel=1e-3)  # the limit binds
+    assert "limit heave_accel" in check.reason() and "m/s^2 above" in check.reason()
 
 
 def test_baseline_sits_on_the_limit(paper_solution):
@@ -524,20 +547,34 @@ def test_shared_derivatives_equal_casadis_own():
 
 
 def test_tangent_rows_hold_a_line_below_a_convex_edge_exactly():
-    """The lemma behind the band's rows: a line is below a convex function on [0, 1] exactly when
-    it is below one of its tangents at both ends. Checked on random convex quadratics and lines
-    against a dense grid: the best tangent point (the rows' own choice) decides it."""
-    rng = np.random.default_rng(11)
+    """The band's tangent rows, at the tangent points ``tangent_points`` picks, hold exactly when
+    the interval's line of hdot is below the edge's quadratic everywhere on it (a dense grid of the
+    interval decides): a line is below a convex function on [0, 1] exactly when it is below the
+    tangent at the point nearest to it at both ends. Random cycles, most of them crossing it."""
+    from foilopt.ocp.nlp import CycleNLP
+
+    nlp = CycleNLP(foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": 24}}))
+    row, n = nlp.band[0], nlp.N
     s = np.linspace(0.0, 1.0, 2001)
-    agree = 0
-    for _ in range(2000):
-        c0, c1, c2 = rng.normal(), rng.normal(), rng.uniform(0.01, 3.0)
-        a, b = rng.normal(), rng.normal()
-        below = bool(np.all(a + b * s <= c0 + c1 * s + c2 * s**2 + 1e-12))
-        t = np.clip((b - c1) / (2 * c2), 0.0, 1.0)  # the tangent point nearest the line
-        rows = (c0 - c2 * t**2 - a >= -1e-12) and (c0 + c1 + 2 * c2 * t - c2 * t**2 - (a + b) >= -1e-12)
-        agree += below == rows
-    assert agree == 2000
+    rng = np.random.default_rng(11)
+    agree = checked = crossing = 0
+    for _ in range(40):
+        w = rng.normal(size=nlp.n_w)  # hdot (scaled) near the edges' reference, with noise
+        w[nlp.x_index[row]] = np.cos(2 * np.pi * np.arange(n) / n) + 0.3 * rng.normal(size=n)
+        w[nlp.t_index] = nlp.tangent_points(w)
+        g = np.array(nlp._g_fn(w, np.zeros(nlp.p.numel()))).ravel()
+        xs = w[nlp.x_index[row]]
+        for name, sign in (("alpha_hi", 1.0), ("alpha_lo", -1.0)):
+            k, c = nlp.band_quad[name]
+            rows = g[nlp.rows.slices[name]].reshape(2, -1)
+            for j, kk in enumerate(k):
+                a, b = sign * xs[kk], sign * (xs[(kk + 1) % n] - xs[kk])
+                below = bool(np.all(a + b * s <= c[j, 0] + c[j, 1] * s + c[j, 2] * s**2 + 1e-12))
+                agree += below == bool(np.all(rows[:, j] >= -1e-12))
+                checked += 1
+                crossing += not below
+    assert checked > 100 and 0.2 * checked < crossing < 0.8 * checked  # both verdicts tested often
+    assert agree == checked
 
 
 @pytest.mark.parametrize("intervals", [12, 24])

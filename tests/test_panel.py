@@ -331,9 +331,22 @@ def test_period_copy_only_where_it_is_exact(monkeypatch):
     for kw in ({"free_wake": True}, {"tiled": False}):
         copied, direct = _march_both(24, 3, **kw)
         assert np.array_equal(copied.thrust, direct.thrust), kw
-    monkeypatch.setattr(panel, "_WAKE_COPY_BYTES", 40 * 8 * 30)  # room for one step's columns, or a few
+    monkeypatch.setattr(panel, "_WAKE_COPY_BYTES", 40 * 8 * 30)  # room for a few steps' columns
     copied, direct = _march_both(24, 3)
     assert np.array_equal(copied.moment, direct.moment)
+    computed = []
+    chain = panel._chain_angles
+
+    def counting(px, py, wx, wy, *args, **kwargs):
+        computed.append(wx.size - 1)
+        return chain(px, py, wx, wy, *args, **kwargs)
+
+    monkeypatch.setattr(panel, "_chain_angles", counting)
+    monkeypatch.setattr(panel, "_WAKE_COPY_BYTES", 0)  # no room: none kept, every column computed
+    n = 24 * 3
+    copied, direct = _march_both(24, 3)
+    assert computed[: n - 1] == list(range(1, n)) == computed[n - 1 :]
+    assert np.array_equal(copied.thrust, direct.thrust)
 
 
 # ----------------------------------------------------------------------------- the paper's case
@@ -375,9 +388,8 @@ def test_paper_harmonic_case():
     assert r.ct == pytest.approx(0.6847, abs=2e-3)
     assert ct == pytest.approx(0.6597, abs=2e-3)
     assert ct / cp == pytest.approx(0.558, abs=2e-3)
-    # gap to MODEL.md section 7 (0.732 / 0.57): bounded, reported, not hidden
-    assert ct / 0.732 == pytest.approx(1.0, abs=0.15)
-    assert ct / cp == pytest.approx(0.57, abs=0.03)
+    # The gap to MODEL.md section 7 (0.732 / 0.57), 10% in CT and 2% in efficiency, follows from
+    # the pinned values above: reported in the docstring, not asserted twice.
 
 
 # ----------------------------------------------------------------------------- interface

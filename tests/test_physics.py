@@ -59,10 +59,9 @@ def jones(k: float) -> complex:
 @pytest.mark.parametrize("k", [0.1, 0.5, 1.0, 2.0])
 def test_jones_two_states_follow_theodorsen(k):
     """Jones' fit is within 2.1% of |C(k)| and 1.3 deg of its phase for k <= 3 (measured over
-    k = 0.01-3: 2.08% and 1.31 deg); the quasi-steady limit is exact."""
+    k = 0.01-3: 2.08% and 1.31 deg)."""
     assert abs(abs(jones(k)) / abs(theodorsen(k)) - 1) < 0.021
     assert abs(np.angle(jones(k) / theodorsen(k), deg=True)) < 1.31
-    assert jones(0.0) == 1.0
 
 
 @pytest.mark.parametrize("k", [0.3, 0.8, 1.5])

@@ -1,5 +1,5 @@
 """Stroke and pitch-amplitude limits: they hold on the dense grid, bind where tightest, and their
-sensitivities agree with a finite difference of re-solves."""
+sensitivities are the derivative of the optimum (a finite difference of re-solves)."""
 
 from __future__ import annotations
 
@@ -18,22 +18,31 @@ HEAVE_H = foilopt.Problem().replace(kinematics="heave-harmonic", intervals=60)
 
 
 def _fd_check(problem, key, value, si_name, step):
+    """The solution at the limit, and two central differences of re-solves at limit +- step:
+    of the reported CT (every solve its own back-off), and of the NLP's optimum (the penalised
+    objective, whose multipliers the sensitivity sums) on the reported mesh with its back-off held."""
     opt = Optimizer(with_limits(problem, **{key: value}), mesh_check=False)
     s0 = opt.solve(rescore=False)
     assert s0.status in ("optimal", "unconfirmed") and s0.limits_hold
-    up = opt.solve(limits=opt.limits.with_(**{si_name: getattr(opt.limits, si_name) + step}), rescore=False)
-    down = opt.solve(limits=opt.limits.with_(**{si_name: getattr(opt.limits, si_name) - step}), rescore=False)
+    at = getattr(opt.limits, si_name)
+    up = opt.solve(limits=opt.limits.with_(**{si_name: at + step}), rescore=False)
+    down = opt.solve(limits=opt.limits.with_(**{si_name: at - step}), rescore=False)
     fd = (up.ct - down.ct) / (2 * step)
-    return s0, fd
+    tr, r, held = opt.transcribed(s0.intervals), s0.nlp_result, s0.meshes[s0.intervals].backoff
+    ends = [tr.ipopt.solve(opt.limits.with_(**{si_name: at + dv}), r.w, r.lam_x, r.lam_g, backoff=held)
+            for dv in (step, -step)]  # fmt: skip
+    assert all(e.success for e in ends)
+    return s0, fd, -(ends[0].objective - ends[1].objective) / (2 * step)
 
 
 def test_heave_stroke_binds_and_its_sensitivity_is_the_derivative():
     free = foilopt.optimize(PITCH_H, heave_accel_ratio=1.5, mesh_check=False, rescore=False)
     stroke = 0.9 * free.heave_amplitude * PITCH_H.foil.chord  # tighter than the unlimited optimum's
-    s0, fd = _fd_check(PITCH_H.replace(heave_accel_ratio=1.5), "heave_stroke", stroke, "heave_amplitude", 1e-5)
+    s0, fd, fd_nlp = _fd_check(PITCH_H.replace(heave_accel_ratio=1.5), "heave_stroke", stroke, "heave_amplitude", 1e-5)
     peak = float(np.max(np.abs(s0.trajectory.h)))
     assert peak <= stroke * (1 + 1e-7) and peak >= stroke * (1 - 1e-4)  # holds, and binds
     assert s0.ct < free.ct
+    assert s0.sensitivity["heave_amplitude"] == pytest.approx(fd_nlp, rel=1e-3)  # the envelope theorem
     assert s0.sensitivity["heave_amplitude"] == pytest.approx(fd, rel=0.02)
     assert fd > 0
 
@@ -43,13 +52,16 @@ def test_pitch_amplitude_binds_and_its_sensitivity_is_the_derivative():
     free = foilopt.optimize(HEAVE_H, pitch_accel_ratio=1.5, mesh_check=False, rescore=False)
     amp = 36.8  # deg: below the unlimited optimum's, above the smallest |theta| the band allows
     assert math.degrees(np.max(np.abs(free.trajectory.theta))) > amp
-    s0, fd = _fd_check(HEAVE_H.replace(pitch_accel_ratio=1.5), "pitch_amplitude_deg", amp, "pitch_amplitude", 1e-5)
+    s0, fd, fd_nlp = _fd_check(HEAVE_H.replace(pitch_accel_ratio=1.5), "pitch_amplitude_deg", amp, "pitch_amplitude",
+                               1e-5)  # fmt: skip
     peak = math.degrees(float(np.max(np.abs(s0.trajectory.theta))))
     assert peak <= amp * (1 + 1e-7) and peak >= amp * (1 - 1e-4)
-    # 4.5% below the finite difference, at every step from 1e-4 to 1e-6 rad (measured): the limit
-    # binds at several near-parallel rows of one interval where |theta| is flat at its peak, so
-    # the multipliers are not unique and the derivative is only bounded by their sum
-    assert s0.sensitivity["pitch_amplitude"] == pytest.approx(fd, rel=0.1)
+    assert s0.sensitivity["pitch_amplitude"] == pytest.approx(fd_nlp, rel=1e-3)  # the envelope theorem
+    # The reported CT's own difference is 4.5% larger (measured at steps of 1e-4 to 1e-6 rad). With
+    # the back-off held, the NLP's CT changes 2.2% less than its penalised objective (the
+    # anti-chattering penalty's own derivative); but each re-solve backs its alpha band off anew
+    # (by up to 3e-5 rad, 1.8e-7 rad differently at limit + and - 1e-5), and that adds 7%.
+    assert s0.sensitivity["pitch_amplitude"] == pytest.approx(fd, rel=0.06)
     assert fd > 0
 
 

@@ -30,7 +30,8 @@ def test_size_inverts_a_forward_solve():
 
 def test_a_target_that_does_not_bind_gives_the_smallest_admissible_peak():
     """CT >= -1 holds for every admissible cycle here: the answer is the smallest peak any cycle
-    needs (the minimum-peak NLP's, a second route), not a limit a smaller one "may" beat."""
+    needs (the minimum-peak NLP's on the same mesh, solved here again from its own start), not a
+    limit a smaller one "may" beat."""
     from foilopt.ocp.solve import smallest_limit
 
     sz = smallest_limit_for(P, -1.0, "heave_accel")

@@ -141,7 +141,11 @@ class Solution:
         may be another local optimum's, and the message says so.
     sensitivity : dict
         d(objective)/d(limit) for each active limit, from the Lagrange multipliers (per SI unit
-        of the limit); written to JSON as ``d_ct`` or ``d_efficiency``.
+        of the limit); written to JSON as ``d_ct`` or ``d_efficiency``. Exactly (to 1e-3 in the
+        tests) the derivative of the NLP's optimum on the reported mesh with its back-off held,
+        the anti-chattering penalty included. Re-solves at a nearby limit can differ by a few per
+        cent: each backs its limits off anew (a pitch amplitude limit in heave-harmonic mode:
+        4.5%, ``tests/test_position_limits.py``).
     smallest_limit : dict
         The smallest value of a limit (SI, by its name here) any admissible cycle can meet under
         the others, where it was needed: the acceleration limits where no nominal baseline
