@@ -18,7 +18,7 @@ from foilopt.io.schema import FlowSection, ProblemError
 from foilopt.model.evaluate import efficiency
 from foilopt.studies.pareto import front_limits
 
-from .conftest import run_cli, run_cli_process
+from .conftest import ROOT, run_cli, run_cli_process
 
 FAST = {"solver": {"intervals": 30}, "panel": {"rescore": False}}  # the NLP's honesty; the flow's is test_physics
 
@@ -86,13 +86,48 @@ def test_a_ct_floor_above_the_best_says_so():
 
 
 def test_a_band_narrower_than_the_mesh_resolves_says_so():
-    """alpha_max = 0.01 deg: no cycle meets the band at N = 30 (the minimum-peak NLPs fail too, and
-    the message names the band they all keep); at N = 400 one does."""
+    """alpha_max = 0.01 deg: the NLP finds no cycle at N = 30 (its margins between nodes take the
+    band), yet a modified(beta) baseline meets every limit: not infeasible, a failed solve that
+    says so and what to change; at N = 400 the NLP finds one."""
     p = foilopt.Problem.from_dict({"motion": {"alpha_max_deg": 0.01}, "limits": {"heave_accel_ratio": 0.9}, **FAST})
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "infeasible" and s.message.startswith("no admissible cycle, and no minimum-peak NLP finds one")
-    assert "one they all keep (|alpha| <= 0.01 deg), exclude every cycle on N = 30 intervals" in s.message
+    assert s.baseline_profile == "modified"
+    assert s.status == "failed" and s.message.startswith("not infeasible: the baseline modified(")
+    assert "meets every limit" in s.message and "on N = 30 intervals finds no cycle" in s.message
+    assert "narrow |alpha| band needs more [solver] intervals" in s.message
     assert foilopt.optimize(p.replace(intervals=400), mesh_check=False).has_numbers
+
+
+def test_a_limit_a_cycle_meets_is_never_called_infeasible():
+    """paper-st04 at N = 24 under a heave force 2.3237 N, just above the smallest any cycle needs
+    (2.3214 N at the nodes): Ipopt finds no cycle, from either start, its back-off between nodes
+    taking the last of the room. But the minimum-peak cycle of the heave acceleration keeps the
+    force limit on the dense grid: a cycle meets every limit, so the solve failed; it is not
+    infeasible. (A reviewer's finding: it was reported infeasible beside a smaller smallest_limit.)"""
+    from foilopt.model.channels import HEAVE
+    from foilopt.ocp.quality import dense_grid_check
+    from foilopt.ocp.solve import Optimizer
+
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=24, rescore=False)
+    s = foilopt.optimize(p, heave_force=2.3237, mesh_check=False)
+    assert s.status == "failed" and s.message.startswith("not infeasible: the minimum-peak cycle of heave_accel")
+    assert s.smallest_limit["heave_force"] < 2.3237
+    opt = Optimizer(p.replace(heave_force=2.3237), mesh_check=False)  # the witness, checked here on its own
+    _, res, tr = opt.min_peak_cycle(HEAVE, opt.limits)
+    check = dense_grid_check(tr.nlp, res.w, opt.limits)
+    assert res.success and check.limits_hold and check.peaks["heave_accel"] <= opt.limits.heave_accel
+
+
+def test_no_cycle_and_no_baseline_is_infeasible_in_one_line():
+    """alpha_max = 1e-38 deg in free mode: no baseline, and no NLP finds a cycle (bounds crossed
+    by round-off inside the minimum-peak NLP once raised a CasADi exception of five lines)."""
+    p = foilopt.Problem.from_dict({"motion": {"kinematics": "free", "strouhal": 0.001, "alpha_max_deg": 1.175494351e-38},
+                                   "foil": {"chord": 100.0}, "model": {"forces": "unsteady"},
+                                   "solver": {"intervals": 12}, "limits": {"heave_accel_ratio": 0.3,
+                                                                           "pitch_accel_ratio": 0.9}})  # fmt: skip
+    s = foilopt.optimize(p, mesh_check=False, rescore=False)
+    assert s.status == "infeasible" and s.baseline_profile == ""
+    assert "\n" not in s.message and "error" not in s.message and "Infeasible_Problem_Detected" in s.message
 
 
 @pytest.mark.parametrize("command", ["pareto", "sweep"])

@@ -106,7 +106,12 @@ class Baseline:
         if not self.exists:
             return "none"
         base = "harmonic" if self.profile == "harmonic" else f"modified({self.beta:.4g})"
-        return base if self.scale == 1.0 else f"{base} x {self.scale:.4g}"
+        if self.scale == 1.0:
+            return base
+        digits = 4
+        while f"{self.scale:.{digits}g}" == "1" and digits < 17:  # a reduced amplitude never reads "x 1"
+            digits += 2
+        return f"{base} x {self.scale:.{digits}g}"
 
     @property
     def metrics(self) -> Metrics | None:

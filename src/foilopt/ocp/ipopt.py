@@ -191,7 +191,9 @@ class IpoptSolver:
         """
         nlp = self.nlp
         lbx, ubx, lbg, ubg, p = nlp.solve_data(limits, floor, backoff, box, regularization, correction)
-        if (lbx > ubx).any():  # e.g. a rate limit outside the alpha band: no cycle, and Ipopt would refuse it
+        # e.g. a rate limit outside the alpha band, or a band narrower than its margins between nodes:
+        # no cycle, and Ipopt would refuse the crossed bounds with an exception
+        if (lbx > ubx).any() or (lbg > ubg).any():
             return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, "Infeasible_Problem_Detected",
                              False, 0, 0.0)  # fmt: skip
         warm = lam_x0 is not None and lam_g0 is not None and not robust
@@ -203,9 +205,10 @@ class IpoptSolver:
         try:
             with interrupt.deferred():
                 sol = solver(**args)
-        except RuntimeError as exc:
-            return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, f"error: {exc}", False, 0,
-                             time.perf_counter() - t0)  # fmt: skip
+        except RuntimeError as exc:  # CasADi's message ends with its cause, after a line per call site
+            cause = next((line for line in reversed(str(exc).splitlines()) if line.strip()), type(exc).__name__)
+            return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, f"error: {cause.strip()}", False,
+                             0, time.perf_counter() - t0)  # fmt: skip
         elapsed = time.perf_counter() - t0
         stats = solver.stats()
         return NLPResult(

@@ -64,7 +64,8 @@ class Solution:
         baseline (the ``baseline`` check), or, in a front or sweep, a verified tighter point beats
         it (the table's ``beaten_by``). ``acceptable``: Ipopt
         stopped at its acceptable level only. ``infeasible``: no admissible cycle meets the
-        limits. ``failed``: anything else (see ``message``).
+        limits (where the baseline or a minimum-peak cycle meets them all, the NLP's failure to
+        find one is ``failed``, "not infeasible: ..."). ``failed``: anything else (see ``message``).
     message : str
         Why the status is not "optimal" (empty otherwise).
     ipopt_status : str

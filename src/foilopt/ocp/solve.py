@@ -33,6 +33,7 @@ from foilopt.ocp.ipopt import IpoptSolver, NLPResult, warm_iteration_limit
 from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
 from foilopt.ocp.panel_check import PanelScores
 from foilopt.ocp.quality import (
+    LIMIT_KEYS,
     LIMIT_TOL,
     Check,
     DenseGridCheck,
@@ -289,13 +290,63 @@ class Optimizer:
             )
         return self._meshes[intervals]
 
-    def min_peak_cycle(self, ch: Channel, limits: Limits | None = None) -> tuple[float, NLPResult, Transcribed]:
-        """:func:`min_peak_cycle` under ``limits`` (default: the problem's), cached per limits."""
+    def min_peak_cycle(self, ch: Channel | str, limits: Limits | None = None) -> tuple[float, NLPResult, Transcribed]:
+        """:func:`min_peak_cycle` under ``limits`` (default: the problem's), cached per limits:
+        a channel's acceleration, or a named limit (a load, an amplitude, a jerk)."""
         limits = limits or self.limits
-        key = (ch.name, tuple(v for k, v in limits.as_dict().items() if k != ch.accel_limit))
+        name = ch.accel_limit if isinstance(ch, Channel) else ch
+        key = (name, tuple(v for k, v in limits.as_dict().items() if k != name))
         if key not in self._min_peak:
             self._min_peak[key] = min_peak_cycle(self.problem, ch, limits, self.main.nlp.path_limits)
         return self._min_peak[key]
+
+    def _limit_names(self) -> list[tuple[str, Channel | str]]:
+        """Every limit a minimum-peak NLP exists for, with what :meth:`min_peak_cycle` takes: the
+        free channels' accelerations, their jerks and amplitudes, and the actuators' loads."""
+        free = {ch.name for ch in self.main.nlp.channels}
+        names: list[tuple[str, Channel | str]] = [(ch.accel_limit, ch) for ch in self.main.nlp.channels]
+        names += [(goal.removeprefix("min-"), goal.removeprefix("min-")) for goal, (ch, _) in MIN_STATE_GOALS.items()
+                  if ch.name in free]  # fmt: skip
+        return names + [(name, name) for name in LOAD_LIMITS]
+
+    def _admissible_cycle(self, limits: Limits) -> tuple[str, float, np.ndarray] | None:
+        """A cycle that meets every limit on the dense grid, where Ipopt found none: a
+        minimum-peak cycle (it keeps every limit but its own) whose peak is under that limit too.
+        Its limit's name, its dense-grid peak, and the cycle packed as a start of the main NLP;
+        None where there is none. Only the limits: no efficiency or CT floor."""
+        for name, what in self._limit_names():
+            if not math.isfinite(getattr(limits, name)):
+                continue
+            _, res, tr = self.min_peak_cycle(what, limits)
+            if res.success and dense_grid_check(tr.nlp, res.w, limits).limits_hold:
+                t, st = tr.nlp.dense(res.w, self.problem.solver.verify_factor)
+                return name, float(np.max(np.abs(st[LIMIT_KEYS[name]]))), self.main.nlp.pack(t, st)
+        return None
+
+    def _solve_from_admissible(self, f: dict, limits: Limits, mesh: MeshSolve) -> tuple[MeshSolve, str]:
+        """Where Ipopt calls the main NLP infeasible, look for a cycle that meets every limit
+        (:meth:`_admissible_cycle`) and solve again from it. The mesh to go on with, and (where
+        such a cycle exists but the re-solve fails too) why the problem is not infeasible."""
+        if mesh.result.return_status not in INFEASIBLE_STATUSES or self.floor is not None:
+            return mesh, ""
+        found = self._admissible_cycle(limits)
+        if found is None:
+            return mesh, ""
+        name, peak, w0 = found
+        res, backoff = _solve_with_backoff(self.main, limits, w0, self.floor)
+        res.solve_time += mesh.result.solve_time
+        res.iterations += mesh.result.iterations
+        what = f"the minimum-peak cycle of {name} meets every limit ({limit_label(name, peak)} on the dense grid)"
+        f["notes"].append(f"Ipopt found no cycle ({mesh.result.return_status}), but {what}: solved again from it, "
+                          f"{res.return_status}")  # fmt: skip
+        if res.success:
+            f["warm_start"] = f"minimum-peak cycle of {name} (Ipopt found no cycle from the first start)"
+            return MeshSolve(self.main.nlp.N, res, backoff), ""
+        return MeshSolve(self.main.nlp.N, res, backoff), (
+            f"not infeasible: {what}, but the NLP on N = {self.main.nlp.N} intervals finds no cycle from it either "
+            f"({res.return_status}): its back-off between nodes, or Ipopt, misses it (a limit this close to its "
+            "smallest may need more [solver] intervals)"
+        )
 
     def _start(self, f: dict, limits: Limits, baseline: Baseline) -> np.ndarray | None:
         """Initial point from the baseline, or from the minimum-peak cycle; None when infeasible
@@ -608,7 +659,9 @@ class Optimizer:
         step("solve")
         mesh = self._solve_main(f, limits, baseline, warm)
         if mesh is None:
+            self._not_infeasible(f, baseline)
             return _finish(f, t_start)
+        mesh, not_infeasible = self._solve_from_admissible(f, limits, mesh)
         re_solved = False  # from the baseline, where the solve ended below it
         if mesh.result.success and baseline.exists:
             mesh, re_solved = self._not_below_baseline(f, limits, baseline, mesh)
@@ -680,11 +733,32 @@ class Optimizer:
                 f["message"] = reason if status == "optimal" else f"{f['message']}; and {reason}"
                 status = "unconverged"
         f["status"], f["checks"] = status, tuple(checks)
+        self._not_infeasible(f, baseline, not_infeasible)
         sol = _finish(f, t_start)
         if rescore and sol.status in WITH_NUMBERS:
             step("panel")
             sol = self.panel_scores.submit(sol).result()
         return sol
+
+    def _not_infeasible(self, f: dict, baseline: Baseline, why: str = "") -> None:
+        """An admissible baseline is a cycle that meets every limit (and the CT floor, for the
+        efficiency goal), as is a minimum-peak cycle under its own limit (``why`` then says so):
+        where the NLP finds none, the problem is not infeasible, the solve failed. (At |alpha|
+        bands below about 1 deg the NLP's margins between nodes can take the whole band.)"""
+        if f["status"] != "infeasible":
+            return
+        if why:
+            f["status"], f["message"] = "failed", why
+            return
+        if not baseline.exists:
+            return
+        if self.objective == "ct" and self.floor is not None and not baseline.efficiency >= self.floor:
+            return  # the baseline need not meet an efficiency floor: the floor may exclude every cycle
+        f["status"] = "failed"
+        f["message"] = (f"not infeasible: the baseline {baseline.name} meets every limit ({self.objective} "
+                        f"{baseline.value(self.objective):.6g}), but the NLP on N = {f.get('intervals') or self.main.nlp.N} "
+                        f"intervals finds no cycle ({f.get('ipopt_status', 'not run')}): its margins between nodes (a "
+                        "narrow |alpha| band needs more [solver] intervals), or Ipopt, miss the admissible cycles")  # fmt: skip
 
     def _infeasible_message(self, f: dict, limits: Limits) -> str | None:
         """Which finite limit is below the smallest peak any admissible cycle needs under the
@@ -693,20 +767,12 @@ class Optimizer:
         minimum-peak NLP fails too, that (at least two limits, or one they all keep, exclude every
         cycle); None where every one alone admits a cycle (the limits exclude every cycle only
         together)."""
-        free = {ch.name for ch in self.main.nlp.channels}
-        names = [(ch.accel_limit, ch) for ch in self.main.nlp.channels]
-        names += [(goal.removeprefix("min-"), goal.removeprefix("min-")) for goal, (ch, _) in MIN_STATE_GOALS.items()
-                  if ch.name in free]  # fmt: skip
-        names += [(name, name) for name in LOAD_LIMITS]
         below, failed, tried = [], [], 0
-        for name, what in names:
+        for name, what in self._limit_names():
             limit = getattr(limits, name)
             if not math.isfinite(limit):
                 continue
-            if isinstance(what, Channel):
-                smallest, res, _ = self.min_peak_cycle(what, limits)
-            else:
-                smallest, res, _ = min_peak_cycle(self.problem, what, limits, self.main.nlp.path_limits)
+            smallest, res, _ = self.min_peak_cycle(what, limits)
             tried += 1
             if math.isnan(smallest):
                 failed.append(res.return_status)
