@@ -162,3 +162,28 @@ def test_evaluate_refuses_a_bad_profile_or_beta_in_one_line(problem, args, kwarg
     with pytest.raises(ProblemError) as err:
         foilopt.evaluate(problem, *args, **kwargs)
     assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)
+
+
+def test_the_correction_loop_refuses_a_start_it_cannot_use(problem):
+    """A reviewer passed the optimum of St = 0.3 to the St = 0.4 loop: it reported a panel gain of
+    +54% where its own start gives +2%. Another case's, another model's, other limits' or an
+    un-re-scored optimum is one ProblemError line before any work; a wrong type a TypeError."""
+    other = foilopt.optimize(problem.replace(strouhal=0.3), mesh_check=False)
+    with pytest.raises(ProblemError, match=r"the solution is of another case \(\[motion\] strouhal = 0.3 there"):
+        foilopt.panel_corrected(problem, model_optimum=other)
+    looser = foilopt.optimize(problem, mesh_check=False, rescore=True, heave_accel_ratio=1.2)
+    with pytest.raises(ProblemError, match="model_optimum is solved with other limits than these"):
+        foilopt.panel_corrected(problem, model_optimum=looser)
+    unsteady = foilopt.optimize(problem.replace(forces="unsteady"), mesh_check=False, rescore=True)
+    with pytest.raises(ProblemError, match=r"\[model\] forces = 'unsteady' there, 'quasi-steady' here"):
+        foilopt.panel_corrected(problem, model_optimum=unsteady)
+    plain = foilopt.optimize(problem, mesh_check=False)  # FAST: rescore = false
+    with pytest.raises(ProblemError, match="model_optimum is not re-scored by the panel method"):
+        foilopt.panel_corrected(problem, model_optimum=plain)
+    with pytest.raises(TypeError, match=r"limits = \{'heave_accel': 3.0\}: expected a solution's .limits or None"):
+        foilopt.panel_corrected(problem, limits={"heave_accel": 3.0})
+    for kw, needle in (({"radius": -1.0}, "radius = -1.0: expected a finite number > 0"),
+                       ({"iterations": 0}, "iterations = 0: expected an integer >= 1"),
+                       ({"min_radius": 0.5}, "min_radius = 0.5: expected at most radius = 0.2")):  # fmt: skip
+        with pytest.raises(ProblemError, match=needle):
+            foilopt.panel_corrected(problem, **kw)

@@ -215,3 +215,14 @@ def test_a_memoized_motion_gives_evaluates_means_at_every_scale(mode):
         m = foilopt.evaluate(problem, "modified", 0.4, s)
         assert (ct, cp) == (m.ct, m.cp)
     assert memo.memo  # the states were kept
+
+
+@pytest.mark.parametrize(("mode", "factor"), [("pitch-harmonic", 0.5), ("heave-harmonic", 1.0)])
+def test_a_scaled_harmonic_motion_reports_its_own_heave_amplitude(mode, factor):
+    """The harmonic profile at half its free channel's amplitude: in pitch-harmonic mode the heave
+    is halved (h0/c 0.75 -> 0.375), in heave-harmonic mode it stays (the pitch is scaled). Against
+    the sampled cycle's own max |h| (a reviewer's finding: 0.75 was reported for both)."""
+    p = foilopt.Problem().replace(kinematics=mode)
+    m = foilopt.evaluate(p, "harmonic", scale=0.5)
+    assert m.heave_amplitude == pytest.approx(0.75 * factor, rel=1e-12)
+    assert m.heave_amplitude == pytest.approx(np.abs(m.trajectory.h).max() / p.foil.chord, rel=1e-4)

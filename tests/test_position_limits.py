@@ -13,6 +13,8 @@ from foilopt.io.schema import ProblemError
 from foilopt.model.limits import with_limits
 from foilopt.ocp.solve import Optimizer
 
+from .conftest import ROOT
+
 PITCH_H = foilopt.Problem().replace(intervals=60)
 HEAVE_H = foilopt.Problem().replace(kinematics="heave-harmonic", intervals=60)
 
@@ -108,3 +110,14 @@ def test_a_limit_at_the_minimum_says_by_how_much_it_is_below():
     msg = _below_smallest("pitch_amplitude", 0.4939950, 0.4939950 * (1 + 3e-8))
     assert msg.count("0.493995 rad") == 2 and msg.endswith("0.493995 rad (3e-08 above the limit, relative)")
     assert "above the limit" not in _below_smallest("heave_accel", 1.0, 2.0)  # apart: no gap printed
+
+
+def test_an_effective_angle_limit_has_its_sensitivity():
+    """[limits] alpha_eff_max_deg = 31 binds on paper-st04 (CT 1.10 without it): its multipliers
+    are the derivative of the optimum per rad (a reviewer's finding: it was left out of
+    ``sensitivity``, beside the heave acceleration's)."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=60)
+    s0, fd, fd_nlp = _fd_check(p, "alpha_eff_max_deg", 31.0, "alpha_eff", 1e-5)
+    assert s0.max_alpha_eff_deg == pytest.approx(31.0, rel=1e-4)  # it binds
+    assert s0.sensitivity["alpha_eff"] == pytest.approx(fd_nlp, rel=1e-3)  # the envelope theorem
+    assert s0.sensitivity["alpha_eff"] == pytest.approx(fd, rel=1e-3) and fd > 0

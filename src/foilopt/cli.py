@@ -219,7 +219,6 @@ def cmd_pareto(
     from foilopt.studies.swept import axis_label, reference_peak
 
     points = points or problem.pareto.points
-    limit = limit or (None if problem.pareto.limit == "auto" else problem.pareto.limit)
     channel = limit or default_channel(problem)
     folder = out / problem.name
     t0 = time.perf_counter()

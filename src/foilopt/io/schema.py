@@ -511,7 +511,8 @@ class SolverSection(Section):
 
 @dataclass(frozen=True)
 class ParetoSection(Section):
-    """``[pareto]``: the default front of ``foilopt pareto`` (the command line overrides it)."""
+    """``[pareto]``: the default front of ``foilopt pareto`` and ``foilopt.pareto`` (the command
+    line's flags and the call's arguments override it)."""
 
     section: ClassVar[str] = "pareto"
 

@@ -153,7 +153,10 @@ def _sampled(motion: ProfileMotion, n: int) -> tuple[np.ndarray, dict[str, np.nd
     tau = 0.5 * (edges[:-1] + edges[1:])
     st = motion.states(tau)
     if "h" in st:  # prescribed heave
-        h_peak = float(np.max(np.abs(st["h"]))) if motion.shape is not None else motion.ref.h0
+        if motion.shape is not None:
+            h_peak = float(np.max(np.abs(st["h"])))
+        else:  # the reference motion's exact amplitude, scaled where its heave is (pitch-harmonic mode)
+            h_peak = motion.ref.h0 * (motion.scale if "h" in SCALED_STATES[motion.mode] else 1.0)
     else:
         st["h"], h_peak = _heave_from_rate(motion, edges, motion.ref.period)
     return tau, st, h_peak

@@ -30,8 +30,8 @@ import numpy as np
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import check_problem_argument
-from foilopt.io.schema import Problem
+from foilopt.io.arguments import check_problem_argument, check_same_case, checked_count
+from foilopt.io.schema import Problem, ProblemError, is_bool
 from foilopt.model.evaluate import gain_over
 from foilopt.model.limits import Limits
 from foilopt.model.motion import peak_alpha_eff_deg
@@ -137,9 +137,32 @@ def panel_corrected(
         The best cycle the panel method confirmed, with the path that led to it.
     """
     check_problem_argument(problem, "panel_corrected")
+    if limits is not None and not isinstance(limits, Limits):
+        raise TypeError(f"panel_corrected: limits = {limits!r:.60}: expected a solution's .limits or None (set limits "
+                        "on the problem instead: problem.replace(heave_accel=...))")  # fmt: skip
+    if model_optimum is not None and not isinstance(model_optimum, Solution):
+        raise TypeError(f"panel_corrected: model_optimum = {model_optimum!r:.60}: expected a foilopt.Solution or None")
+    iterations = checked_count(problem, "panel_corrected", "iterations", iterations)
+    for name, value in (("radius", radius), ("min_radius", min_radius)):
+        if is_bool(value) or not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
+            raise ProblemError(f"{problem.source}: panel_corrected: {name} = {value!r}: expected a finite number > 0 "
+                               "(a half-width in the NLP's scaled variables, O(1))")  # fmt: skip
+    if min_radius > radius:
+        raise ProblemError(f"{problem.source}: panel_corrected: min_radius = {min_radius!r}: expected at most "
+                           f"radius = {radius!r}")  # fmt: skip
     t0 = time.perf_counter()
     opt = Optimizer(problem, mesh_check=False)
     limits = limits or opt.limits
+    if model_optimum is not None:  # it must be this loop's own start: the same case, model and limits
+        check_same_case(problem, model_optimum.problem, "panel_corrected")
+        if model_optimum.forces != problem.model.forces or model_optimum.limits != limits:
+            what = (f"[model] forces = {model_optimum.forces!r} there, {problem.model.forces!r} here"
+                    if model_optimum.forces != problem.model.forces else "other limits than these")  # fmt: skip
+            raise ProblemError(f"{problem.source}: panel_corrected: model_optimum is solved with {what}: expected the "
+                               "model's optimum for these limits (or None: solved here)")  # fmt: skip
+        if model_optimum.has_numbers and not math.isfinite(model_optimum.baseline_ct_panel):
+            raise ProblemError(f"{problem.source}: panel_corrected: model_optimum is not re-scored by the panel method: "
+                               "expected one solved with rescore=True (or None: solved here)")  # fmt: skip
     sol = model_optimum or opt.solve(limits, rescore=True)
     if not sol.has_numbers or not math.isfinite(sol.baseline_ct_panel):
         raise ValueError(f"no admissible model optimum and baseline to start from ({sol.status}: {sol.message})")

@@ -967,6 +967,8 @@ def _sensitivity(nlp: CycleNLP, res: NLPResult, limits: Limits) -> dict[str, flo
             out[ch.position_limit] = lam / scales[0]
     for name in nlp.load_limits:
         out[name] = nlp.row_multipliers(res.w, res.lam_g, f"{name}_load") / nlp.load_scales[name]
+    if nlp.has_alpha_eff and math.isfinite(limits.alpha_eff):  # its rows are in rad, unscaled
+        out["alpha_eff"] = sum(nlp.row_multipliers(res.w, res.lam_g, rows) for rows in ("alpha_eff", "alpha_eff_mid"))
     return out
 
 

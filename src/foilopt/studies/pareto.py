@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import checked_count, checked_limits, checked_study
+from foilopt.io.arguments import check_problem_argument, checked_count, checked_limits, checked_study
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
 from foilopt.model.channels import CHANNELS, free_channels
@@ -36,7 +36,10 @@ class NoAdmissibleCycle(RuntimeError):
 
 
 def default_channel(problem: Problem) -> str:
-    """The swept limit: pitch acceleration in heave-harmonic mode, else heave acceleration."""
+    """The swept limit: ``[pareto] limit``, where it is "auto" the pitch acceleration in
+    heave-harmonic mode, else the heave acceleration."""
+    if problem.pareto.limit != "auto":
+        return problem.pareto.limit
     return default_channel_of(problem.motion.kinematics).name
 
 
@@ -77,7 +80,7 @@ def pareto(
     limits: Sequence[float] | None = None,
     jobs: int = 1,
     *,
-    points: int = 40,
+    points: int | None = None,
     channel: str | None = None,
     scheduler: str | None = None,
     cache_dir: str | None = None,
@@ -103,11 +106,13 @@ def pareto(
     jobs : int
         Split the front into this many contiguous sub-chains, solved in parallel worker
         processes (each sub-chain starts cold from its baseline).
-    points : int
-        Number of default limit values, 2 to 10000.
+    points : int, optional
+        Number of default limit values, 2 to 10000 (default ``[pareto] points``, 40 unless the file
+        says otherwise).
     channel : str, optional
-        The swept limit, one of :data:`foilopt.studies.swept.SWEPT`: an acceleration limit,
-        "heave" or "pitch" (default: pitch in heave-harmonic mode, else heave); an actuator load
+        The swept limit, one of :data:`foilopt.studies.swept.SWEPT` (default ``[pareto] limit``;
+        its "auto": pitch in heave-harmonic mode, else heave): an acceleration limit,
+        "heave" or "pitch"; an actuator load
         limit, "heave_force" (N), "pitch_torque" (N m), "heave_power" or "pitch_power" (W); a jerk,
         "heave_jerk" (m/s^3) or "pitch_jerk" (rad/s^3); or an amplitude, "heave_stroke" (max |h|,
         m) or "pitch_amplitude" (rad).
@@ -159,6 +164,7 @@ def pareto(
             f"{problem.source}: [objective] maximize = {problem.objective.maximize!r}: expected "
             '"thrust" for a front (it draws CT against the limit; solve efficiency problems one by one)'
         )
+    points = problem.pareto.points if points is None else points
     channel = channel or default_channel(problem)
     if channel not in SWEPT:
         raise ProblemError(
@@ -228,6 +234,10 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
     named : DataFrame
         ``profile, peak, ct`` for harmonic, cosine, sawtooth and square (peak may be inf).
     """
+    check_problem_argument(problem, "family_curve")
+    if channel not in SWEPT:
+        raise ProblemError(f"{problem.source}: family_curve: channel = {channel!r}: expected one of {', '.join(SWEPT)}")
+    betas = checked_count(problem, "family_curve", "betas", betas, 2, 10_000)
     p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
 
     def peak(m, profile: str, beta: float | None) -> float:
