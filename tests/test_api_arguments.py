@@ -27,6 +27,7 @@ def problem():
         (lambda p: foilopt.optimize(p, rescore=1), "rescore = 1: expected True, False or None"),
         (lambda p: foilopt.optimize(p, mesh_chek=False), "did you mean 'mesh_check'?"),
         (lambda p: foilopt.optimize(p, intervals=60), "unexpected keyword 'intervals'"),
+        (lambda p: foilopt.optimize(p, alpha_eff=0.5), "the [limits] key is 'alpha_eff_max_deg', in deg"),
         (lambda p: foilopt.pareto(p, show_progress="yes"), "show_progress = 'yes'"),
         (lambda p: foilopt.sweep(p, mesh_check=None), "mesh_check = None: expected True or False"),
     ],
@@ -187,3 +188,43 @@ def test_the_correction_loop_refuses_a_start_it_cannot_use(problem):
                        ({"min_radius": 0.5}, "min_radius = 0.5: expected at most radius = 0.2")):  # fmt: skip
         with pytest.raises(ProblemError, match=needle):
             foilopt.panel_corrected(problem, **kw)
+
+
+def test_a_cycle_plot_of_a_solution_without_a_cycle_says_so(problem):
+    """An infeasible solution has no trajectory: its plots and set-points refuse it in one line
+    naming the status (a reviewer's finding: AttributeError on None)."""
+    import foilopt.plots as fp
+
+    inf = foilopt.optimize(problem, heave_accel_ratio=0.1, mesh_check=False)
+    assert inf.status == "infeasible"
+    for call, needle in ((lambda: fp.cycle(inf, {}), "plots.cycle: the solution is infeasible"),
+                         (lambda: fp.forces(inf), "plots.forces: the solution is infeasible"),
+                         (inf.setpoints, "the solution is infeasible and has no cycle to export")):  # fmt: skip
+        with pytest.raises(ValueError, match=needle) as err:
+            call()
+        assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "si", "ratio"),
+    [
+        ({"heave_accel": None, "heave_accel_ratio": 0.5}, None, 0.5),
+        ({"heave_accel": 2.0, "heave_accel_ratio": None}, 2.0, None),
+        ({"heave_accel_ratio": None, "heave_accel": 2.0}, 2.0, None),
+        ({"heave_accel": 2.0}, 2.0, None),
+        ({"heave_accel_ratio": None}, None, None),
+    ],
+)
+def test_an_override_with_none_for_the_other_of_a_pair_is_taken(problem, overrides, si, ratio):
+    """None removes a limit; beside its pair's value it is no conflict (a reviewer's 'expected no
+    ratio when heave_accel = None is given'), and it never removes the value given with it."""
+    from foilopt.model.limits import with_limits
+
+    lim = with_limits(problem, **overrides).limits
+    assert (lim.heave_accel, lim.heave_accel_ratio) == (si, ratio)
+
+
+def test_evaluate_refuses_a_bad_scale_in_one_line(problem):
+    for scale in ("1", 0, 1.5, float("nan"), True):
+        with pytest.raises(ProblemError, match=r"evaluate: scale = .*: expected a number in \(0, 1\]"):
+            foilopt.evaluate(problem, "harmonic", scale=scale)

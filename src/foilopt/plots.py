@@ -131,6 +131,7 @@ def cycle(solution, references: dict):
     """
     from foilopt.model.channels import free_channels
 
+    _has_cycle(solution, "cycle")
     p = solution.problem
     period = reference_of(p).period
     chord = p.foil.chord
@@ -191,6 +192,7 @@ def forces(solution, baseline=None, baseline_label: str = "baseline"):
     baseline_label : str
         Its name in the legend.
     """
+    _has_cycle(solution, "forces")
     from foilopt.model.actuators import Drive
 
     p = solution.problem
@@ -523,3 +525,11 @@ def crosscheck(table, problem):
                  "scored by three force models (same friction term)", fontsize=9)  # fmt: skip
     fig.tight_layout()
     return fig
+
+
+def _has_cycle(solution, call: str) -> None:
+    """A plot of a cycle needs one: an infeasible or failed solution has none to draw."""
+    if getattr(solution, "trajectory", None) is None or not solution.has_numbers:
+        raise ValueError(
+            f"plots.{call}: the solution is {solution.status} and has no cycle to draw ({solution.message})"
+        )

@@ -412,6 +412,9 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: f
     """
     check_problem_argument(problem, "evaluate")
     check_profile(problem, "evaluate", profile, beta)
+    if is_bool(scale) or not isinstance(scale, numbers.Real) or not 0 < scale <= 1:
+        raise ProblemError(f"{problem.source}: evaluate: " + bad_value("scale", scale, "a number in (0, 1], the free "
+                                                                       "channel's amplitude relative to the profile's"))  # fmt: skip
     motion = motion_of(problem, profile, beta, scale)
     ref = motion.ref
     n = problem.model.samples

@@ -141,8 +141,8 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
             overrides[key] = None if value is None else math.degrees(value)
     ratio_of = {ch.ratio_key: ch.accel_limit for ch in CHANNELS.values()}
     si_of = {v: k for k, v in ratio_of.items()}
-    for ratio_key, si_key in ratio_of.items():
-        if ratio_key in overrides and si_key in overrides:
+    for ratio_key, si_key in ratio_of.items():  # one of the two may be None: that one is removed
+        if overrides.get(ratio_key) is not None and overrides.get(si_key) is not None:
             raise ProblemError(
                 f"{problem.source}: {ratio_key} = {overrides[ratio_key]!r}: expected no ratio when "
                 f"{si_key} = {overrides[si_key]!r} is given (one of the two)"
@@ -150,9 +150,9 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
     for key, value in overrides.items():
         if key not in raw:
             raise ProblemError(f"{problem.source}: unknown limit {key!r}: expected one of {', '.join(raw)}")
-        if key in ratio_of:
+        if value is not None and key in ratio_of:  # a ratio replaces its SI value, and vice versa
             raw[ratio_of[key]] = None
-        elif key in si_of:
+        elif value is not None and key in si_of:
             raw[si_of[key]] = None
         raw[key] = value
     return problem.replace(**raw) if overrides else problem

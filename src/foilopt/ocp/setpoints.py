@@ -70,7 +70,7 @@ def solution_nlp(sol) -> tuple[CycleNLP, np.ndarray]:
     """The solution's NLP rebuilt (CasADi objects are not kept in a Solution) and its variables."""
     res = sol.nlp_result
     if res is None or not sol.has_numbers:
-        raise ValueError(f"a {sol.status} solution has no cycle to export ({sol.message})")
+        raise ValueError(f"the solution is {sol.status} and has no cycle to export ({sol.message})")
     nlp = CycleNLP(sol.problem, intervals=sol.intervals)
     if nlp.n_w != res.w.size:
         raise ValueError("the solution's variables do not fit its problem's NLP (was it made by another version?)")

@@ -910,11 +910,12 @@ def optimize(
     check_flags("optimize", ("rescore",), mesh_check=mesh_check, rescore=rescore)
     limit_keys = [f.name for f in dataclasses.fields(problem.limits)]
     for key in limit_overrides:
-        if key not in limit_keys and key not in SI_ALIASES:
+        if key in SI_ALIASES:  # the Limits field, in rad: a file's key is in degrees
+            raise TypeError(f"optimize: unexpected keyword {key!r}: the [limits] key is {SI_ALIASES[key]!r}, in deg")
+        if key not in limit_keys:
             near = difflib.get_close_matches(key, ["mesh_check", "rescore", "on_step", *limit_keys], n=1)
             raise TypeError(f"optimize: unexpected keyword {key!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
-                            + f": expected mesh_check, rescore, on_step or a [limits] key "
-                            f"({', '.join([*limit_keys, *SI_ALIASES])})")  # fmt: skip
+                            + f": expected mesh_check, rescore, on_step or a [limits] key ({', '.join(limit_keys)})")  # fmt: skip
     t_start = time.perf_counter()
     if on_step:
         on_step("build")
