@@ -103,8 +103,10 @@ def test_sweep_over_a_load_limit():
     assert np.all(table.peak_heave_force <= table.limit * (1 + 1e-6))
     for _, chain in table.groupby("strouhal"):
         assert list(chain.limit_ratio) == [2.0, 1.0] and chain.ct.iloc[0] >= chain.ct.iloc[1]
-    with pytest.raises(ProblemError, match="limit and limit_ratio together"):
+    with pytest.raises(ProblemError, match=r"\[sweep\] limit_ratio = unset: expected limit and limit_ratio together"):
         RIG.replace(**{"sweep.limit": "heave_force"})
+    with pytest.raises(ProblemError, match=r"\[sweep\] limit = unset: expected limit and limit_ratio together"):
+        RIG.replace(**{"sweep.limit_ratio": [1.0]})  # the missing key is named, not the other's value under it
     with pytest.raises(ProblemError, match="pitch is prescribed in pitch-harmonic mode"):
         foilopt.sweep(RIG.replace(**{"sweep.limit": "pitch_jerk", "sweep.limit_ratio": [1.0]}))
 

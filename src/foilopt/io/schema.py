@@ -572,9 +572,8 @@ class SweepSection(Section):
         axes = self.map_axes
         if axes is not None and (len(axes) != 2 or axes[0] == axes[1]):
             self._fail("map_axes", list(axes), "two different axis names")
-        if (self.limit is None) != (self.limit_ratio is None):
-            self._fail("limit_ratio" if self.limit is not None else "limit",
-                       list(self.limit_ratio) if self.limit_ratio else None,
+        if (self.limit is None) != (self.limit_ratio is None):  # the missing one of the pair is named
+            self._fail("limit_ratio" if self.limit is not None else "limit", None,
                        "limit and limit_ratio together (which limit, and its ratios)")  # fmt: skip
 
 
