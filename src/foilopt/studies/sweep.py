@@ -12,7 +12,7 @@ from foilopt.model.channels import CHANNELS
 from foilopt.model.preconditions import DESIGN_AXES, check_problem, sweep_grid, sweep_points
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains
 from foilopt.studies.pareto import rescore_flags
-from foilopt.studies.swept import reference_peak
+from foilopt.studies.swept import axis_label, reference_peak
 
 
 def swept_limit(problem: Problem) -> str:
@@ -92,9 +92,13 @@ def sweep(
     df = pd.DataFrame(rows)
     if ratio_key == "limit_ratio":  # [sweep] limit: the front's own limit_ratio column is the axis
         df.insert(3, "swept_limit", problem.sweep.limit)
-        return df[[*DESIGN_AXES, "swept_limit", *FRONT_COLUMNS]]
-    df.insert(3, ratio_key, df["limit_ratio"])
-    return df[[*DESIGN_AXES, ratio_key, *FRONT_COLUMNS]]
+        df = df[[*DESIGN_AXES, "swept_limit", *FRONT_COLUMNS]]
+    else:
+        df.insert(3, ratio_key, df["limit_ratio"])
+        df = df[[*DESIGN_AXES, ratio_key, *FRONT_COLUMNS]]
+    name = swept_limit(problem)  # what the limit column is, as a front's table says it
+    df.attrs.update(limit=name, limit_unit=axis_label(name)[1])
+    return df
 
 
 def map_axes(problem: Problem, table: pd.DataFrame) -> tuple[str, str] | None:
