@@ -5,7 +5,14 @@ from foilopt.model.theodorsen import lift_factor, theodorsen
 
 
 def test_quasi_steady_limit():
+    """C(k) -> 1 as k -> 0 along its small-k expansion, Re C = 1 - (pi/2) k + O(k^2 log k) and
+    Im C = k (ln(k/2) + gamma) + O(k^2): the formula itself, not only the k = 0 branch, which
+    returns 1 by construction."""
     assert theodorsen(0.0) == 1.0
+    for k in (1e-6, 1e-4):
+        c = theodorsen(k)
+        assert c.real == pytest.approx(1.0 - np.pi / 2 * k, abs=5 * k**1.5)
+        assert c.imag == pytest.approx(k * (np.log(k / 2) + np.euler_gamma), rel=1e-2)
 
 
 def test_known_value_at_half():
