@@ -178,13 +178,16 @@ def test_the_correction_loop_refuses_a_start_it_cannot_use(problem):
     unsteady = foilopt.optimize(problem.replace(forces="unsteady"), mesh_check=False, rescore=True)
     with pytest.raises(ProblemError, match=r"\[model\] forces = 'unsteady' there, 'quasi-steady' here"):
         foilopt.panel_corrected(problem, model_optimum=unsteady)
+    coarse = foilopt.optimize(problem.replace(panels=40), mesh_check=False, rescore=True)
+    with pytest.raises(ProblemError, match=r"re-scored with \[panel\] panels = 40 there, 120 here"):
+        foilopt.panel_corrected(problem, model_optimum=coarse)
     plain = foilopt.optimize(problem, mesh_check=False)  # FAST: rescore = false
     with pytest.raises(ProblemError, match="model_optimum is not re-scored by the panel method"):
         foilopt.panel_corrected(problem, model_optimum=plain)
     with pytest.raises(TypeError, match=r"limits = \{'heave_accel': 3.0\}: expected a solution's .limits or None"):
         foilopt.panel_corrected(problem, limits={"heave_accel": 3.0})
     for kw, needle in (({"radius": -1.0}, "radius = -1.0: expected a finite number > 0"),
-                       ({"iterations": 0}, "iterations = 0: expected an integer >= 1"),
+                       ({"iterations": -1}, "iterations = -1: expected an integer >= 0"),
                        ({"min_radius": 0.5}, "min_radius = 0.5: expected at most radius = 0.2")):  # fmt: skip
         with pytest.raises(ProblemError, match=needle):
             foilopt.panel_corrected(problem, **kw)
@@ -213,6 +216,7 @@ def test_a_cycle_plot_of_a_solution_without_a_cycle_says_so(problem):
         ({"heave_accel_ratio": None, "heave_accel": 2.0}, 2.0, None),
         ({"heave_accel": 2.0}, 2.0, None),
         ({"heave_accel_ratio": None}, None, None),
+        ({"heave_accel": None}, None, None),  # the problem's ratio goes too: None removes the limit
     ],
 )
 def test_an_override_with_none_for_the_other_of_a_pair_is_taken(problem, overrides, si, ratio):
@@ -228,3 +232,30 @@ def test_evaluate_refuses_a_bad_scale_in_one_line(problem):
     for scale in ("1", 0, 1.5, float("nan"), True):
         with pytest.raises(ProblemError, match=r"evaluate: scale = .*: expected a number in \(0, 1\]"):
             foilopt.evaluate(problem, "harmonic", scale=scale)
+
+
+def test_a_front_takes_the_files_pareto_section():
+    """foilopt.pareto() draws the front [pareto] asks for, as `foilopt pareto` does (a reviewer's
+    finding: 40 points of heave acceleration for a rig file's 20 of heave force); arguments win."""
+    from .conftest import ROOT
+
+    rig = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04-rig.toml")
+    assert (rig.pareto.points, rig.pareto.limit) == (20, "heave_force")
+    rig = rig.replace(intervals=24, rescore=False, points=3)
+    front = foilopt.pareto(rig, mesh_check=False)
+    assert len(front) == 3 and front.attrs["limit"] == "heave_force" and front.attrs["limit_unit"] == "N"
+    front = foilopt.pareto(rig, mesh_check=False, points=2, channel="heave")
+    assert len(front) == 2 and front.attrs["limit"] == "heave"
+
+
+@pytest.mark.parametrize(("kwargs", "needle"), [
+    ({"channel": "heave_accel"}, "channel = 'heave_accel': expected one of heave, pitch"),
+    ({"channel": None}, "channel = None: expected one of heave, pitch"),
+    ({"channel": "heave", "betas": 0}, "betas = 0: expected an integer in [2, 10000]"),
+    ({"channel": "heave", "betas": 2.5}, "betas = 2.5: expected an integer in [2, 10000]"),
+])  # fmt: skip
+def test_a_family_curve_refuses_a_bad_channel_or_betas(problem, kwargs, needle):
+    """Any unknown name once drew theta0 as an acceleration peak (a reviewer's finding)."""
+    with pytest.raises(ProblemError) as err:
+        foilopt.family_curve(problem, **kwargs)
+    assert needle in str(err.value) and "\n" not in str(err.value)

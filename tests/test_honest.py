@@ -112,6 +112,10 @@ def test_a_limit_a_cycle_meets_is_never_called_infeasible():
     s = foilopt.optimize(p, heave_force=2.3237, mesh_check=False)
     assert s.status == "failed" and s.message.startswith("not infeasible: the minimum-peak cycle of heave_accel")
     assert s.smallest_limit["heave_force"] < 2.3237
+    floored = foilopt.optimize(p.replace(min_efficiency=0.0), heave_force=2.3237, mesh_check=False)
+    assert floored.status == "failed" and "meets every limit and min_efficiency = 0" in floored.message
+    too_high = foilopt.optimize(p.replace(min_efficiency=0.9), heave_force=2.3237, mesh_check=False)
+    assert too_high.status == "infeasible"  # no known cycle meets that floor: the floor's own message
     opt = Optimizer(p.replace(heave_force=2.3237), mesh_check=False)  # the witness, checked here on its own
     _, res, tr = opt.min_peak_cycle(HEAVE, opt.limits)
     check = dense_grid_check(tr.nlp, res.w, opt.limits)
@@ -127,7 +131,7 @@ def test_no_cycle_and_no_baseline_is_infeasible_in_one_line():
                                                                            "pitch_accel_ratio": 0.9}})  # fmt: skip
     s = foilopt.optimize(p, mesh_check=False, rescore=False)
     assert s.status == "infeasible" and s.baseline_profile == ""
-    assert "\n" not in s.message and "error" not in s.message and "Infeasible_Problem_Detected" in s.message
+    assert "\n" not in s.message and "error" not in s.message and "Crossed_Bounds (Ipopt not run)" in s.message
 
 
 @pytest.mark.parametrize("command", ["pareto", "sweep"])

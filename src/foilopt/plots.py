@@ -528,8 +528,9 @@ def crosscheck(table, problem):
 
 
 def _has_cycle(solution, call: str) -> None:
-    """A plot of a cycle needs one: an infeasible or failed solution has none to draw."""
-    if getattr(solution, "trajectory", None) is None or not solution.has_numbers:
+    """A plot of a cycle needs one: an infeasible solution, or one whose solver gave up without an
+    iterate, has none to draw (a failed one with a cycle is drawn, its status in the title)."""
+    if getattr(solution, "trajectory", None) is None:
         raise ValueError(
             f"plots.{call}: the solution is {solution.status} and has no cycle to draw ({solution.message})"
         )

@@ -150,10 +150,11 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
     for key, value in overrides.items():
         if key not in raw:
             raise ProblemError(f"{problem.source}: unknown limit {key!r}: expected one of {', '.join(raw)}")
-        if value is not None and key in ratio_of:  # a ratio replaces its SI value, and vice versa
-            raw[ratio_of[key]] = None
-        elif value is not None and key in si_of:
-            raw[si_of[key]] = None
+        # A ratio replaces its SI value and vice versa; None removes the limit, in either form,
+        # unless this call gives the other form a value.
+        pair = ratio_of.get(key) or si_of.get(key)
+        if pair is not None and (value is not None or overrides.get(pair) is None):
+            raw[pair] = None
         raw[key] = value
     return problem.replace(**raw) if overrides else problem
 

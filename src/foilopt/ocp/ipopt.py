@@ -22,6 +22,10 @@ from foilopt.io.schema import Problem
 from foilopt.model.limits import Limits
 from foilopt.ocp.nlp import CycleNLP
 
+#: The status of a solve whose bounds cross (a lower above an upper): no cycle, and Ipopt not run
+#: (it would raise). An infeasible status, like Ipopt's own ``Infeasible_Problem_Detected``.
+CROSSED_BOUNDS = "Crossed_Bounds (Ipopt not run)"
+
 #: The functions Ipopt's interface evaluates (all solvers of one NLP share them).
 NLP_FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
@@ -194,7 +198,7 @@ class IpoptSolver:
         # e.g. a rate limit outside the alpha band, or a band narrower than its margins between nodes:
         # no cycle, and Ipopt would refuse the crossed bounds with an exception
         if (lbx > ubx).any() or (lbg > ubg).any():
-            return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, "Infeasible_Problem_Detected",
+            return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, CROSSED_BOUNDS,
                              False, 0, 0.0)  # fmt: skip
         warm = lam_x0 is not None and lam_g0 is not None and not robust
         args = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}

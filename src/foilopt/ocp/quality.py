@@ -170,6 +170,13 @@ class DenseGridCheck:
         return text
 
 
+def continuous_peak(nlp: CycleNLP, w: np.ndarray, limit: str, per_interval: int = 80) -> float:
+    """The peak of a limited quantity between nodes (SI): a minimum-peak NLP bounds it at its
+    check points only, and a limit below the continuous peak is tighter than the cycle meets."""
+    _, st = nlp.dense(w, per_interval, closed=True)
+    return refined_peaks(st[LIMIT_KEYS[limit]].reshape(nlp.N, -1))
+
+
 def dense_grid_check(nlp: CycleNLP, w: np.ndarray, limits: Limits) -> DenseGridCheck:
     """Check a solution on the uniform midpoint grid of ``verify_factor`` cells per interval:
     every limit, and CT and CP recomputed by the NumPy path against the NLP's quadrature (where

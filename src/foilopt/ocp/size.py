@@ -16,8 +16,6 @@ import numbers
 from dataclasses import dataclass
 from typing import Literal
 
-import numpy as np
-
 from foilopt import interrupt
 from foilopt.io.arguments import check_problem_argument
 from foilopt.io.schema import Problem, ProblemError, is_bool
@@ -26,7 +24,7 @@ from foilopt.model.evaluate import evaluate, reference_of
 from foilopt.model.limits import LIMIT_UNITS, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem, ratio_scale
 from foilopt.ocp.nlp import LOAD_LIMITS, peak_goal
-from foilopt.ocp.quality import LIMIT_KEYS, refined_peaks
+from foilopt.ocp.quality import continuous_peak
 from foilopt.ocp.solution import VERIFIED
 from foilopt.ocp.solve import Transcribed, _solve_with_backoff, _trajectory_start, optimize
 
@@ -84,13 +82,6 @@ class Sizing:
     @property
     def success(self) -> bool:
         return self.status == "optimal"
-
-
-def continuous_peak(nlp, w: np.ndarray, limit: str, per_interval: int = 80) -> float:
-    """The peak of the sized quantity between nodes (SI): the minimum-peak NLP bounds it at its check
-    points only, and a forward solve at a value below the continuous peak would be tighter."""
-    _, st = nlp.dense(w, per_interval, closed=True)
-    return refined_peaks(st[LIMIT_KEYS[limit]].reshape(nlp.N, -1))
 
 
 @interrupt.clean

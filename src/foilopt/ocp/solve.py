@@ -29,7 +29,7 @@ from foilopt.model.evaluate import efficiency, evaluate, gain_over, reference_of
 from foilopt.model.limits import LIMIT_UNITS, SI_ALIASES, Limits, limit_label, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
-from foilopt.ocp.ipopt import IpoptSolver, NLPResult, warm_iteration_limit
+from foilopt.ocp.ipopt import CROSSED_BOUNDS, IpoptSolver, NLPResult, warm_iteration_limit
 from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
 from foilopt.ocp.panel_check import PanelScores
 from foilopt.ocp.quality import (
@@ -38,6 +38,7 @@ from foilopt.ocp.quality import (
     Check,
     DenseGridCheck,
     continuous_excess,
+    continuous_peak,
     dense_grid_check,
     limit_values,
     mesh_check,
@@ -49,7 +50,7 @@ from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
 
 #: Limits imposed at nodes and check points only, whose between-node excess is backed off.
 PATH_LIMITS = ("alpha", "alpha_eff", "heave_rate", "pitch_rate", "heave_amplitude", "pitch_amplitude", *LOAD_LIMITS)
-INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
+INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected", CROSSED_BOUNDS)
 
 
 @dataclass
@@ -211,7 +212,12 @@ def min_peak_cycle(
     free_limits = limits.with_(**{name: math.inf})
     w0 = _trajectory_start(tr.nlp, evaluate(problem, "harmonic").trajectory)
     res, _ = _solve_with_backoff(tr, free_limits, w0, floor=None)
-    return (tr.nlp.slack_value(res.w) if res.success else math.nan), res, tr
+    if not res.success:
+        return math.nan, res, tr
+    # The slack bounds the peak at the check points; between them a load (not an acceleration,
+    # constant or linear on an interval) can rise above it, by 1e-3 at N = 24: the smallest limit
+    # this cycle meets is the larger of the two.
+    return max(tr.nlp.slack_value(res.w), continuous_peak(tr.nlp, res.w, name)), res, tr
 
 
 @interrupt.clean
@@ -310,35 +316,51 @@ class Optimizer:
         return names + [(name, name) for name in LOAD_LIMITS]
 
     def _admissible_cycle(self, limits: Limits) -> tuple[str, float, np.ndarray] | None:
-        """A cycle that meets every limit on the dense grid, where Ipopt found none: a
-        minimum-peak cycle (it keeps every limit but its own) whose peak is under that limit too.
-        Its limit's name, its dense-grid peak, and the cycle packed as a start of the main NLP;
-        None where there is none. Only the limits: no efficiency or CT floor."""
+        """A cycle that meets every limit on the dense grid, and the floor where there is one
+        (the efficiency floor of a thrust problem, the CT floor of an efficiency one), where Ipopt
+        found none: a minimum-peak cycle (it keeps every limit but its own) whose peak is under
+        that limit too. Its limit's name, its dense-grid peak, and the cycle packed as a start of
+        the main NLP; None where there is none."""
         for name, what in self._limit_names():
             if not math.isfinite(getattr(limits, name)):
                 continue
             _, res, tr = self.min_peak_cycle(what, limits)
-            if res.success and dense_grid_check(tr.nlp, res.w, limits).limits_hold:
+            if not res.success:
+                continue
+            check = dense_grid_check(tr.nlp, res.w, limits)
+            if check.limits_hold and self._meets_floor(check.ct_dense, efficiency(check.ct_dense, check.cp_dense)):
                 t, st = tr.nlp.dense(res.w, self.problem.solver.verify_factor)
                 return name, float(np.max(np.abs(st[LIMIT_KEYS[name]]))), self.main.nlp.pack(t, st)
         return None
+
+    def _meets_floor(self, ct: float, eta: float) -> bool:
+        """Whether a cycle of mean CT ``ct`` and efficiency ``eta`` meets the problem's floor (the
+        efficiency floor of a thrust problem, the CT floor of an efficiency one; true without one)."""
+        if self.floor is None:
+            return True
+        return bool((eta if self.objective == "ct" else ct) >= self.floor)  # NaN meets no floor
 
     def _solve_from_admissible(self, f: dict, limits: Limits, mesh: MeshSolve) -> tuple[MeshSolve, str]:
         """Where Ipopt calls the main NLP infeasible, look for a cycle that meets every limit
         (:meth:`_admissible_cycle`) and solve again from it. The mesh to go on with, and (where
         such a cycle exists but the re-solve fails too) why the problem is not infeasible."""
-        if mesh.result.return_status not in INFEASIBLE_STATUSES or self.floor is not None:
+        if mesh.result.return_status not in INFEASIBLE_STATUSES:
             return mesh, ""
         found = self._admissible_cycle(limits)
         if found is None:
             return mesh, ""
         name, peak, w0 = found
-        res, backoff = _solve_with_backoff(self.main, limits, w0, self.floor)
+        # The cold start may have been this very cycle: then another attempt, Ipopt's robust options.
+        robust = f.get("warm_start") == _min_peak_start(name)
+        res, backoff = _solve_with_backoff(self.main, limits, w0, self.floor, robust=robust)
         res.solve_time += mesh.result.solve_time
         res.iterations += mesh.result.iterations
-        what = f"the minimum-peak cycle of {name} meets every limit ({limit_label(name, peak)} on the dense grid)"
-        f["notes"].append(f"Ipopt found no cycle ({mesh.result.return_status}), but {what}: solved again from it, "
-                          f"{res.return_status}")  # fmt: skip
+        floor = "" if self.floor is None else (f" and min_efficiency = {self.floor:g}" if self.objective == "ct"
+                                               else f" and min_ct = {self.floor:g}")  # fmt: skip
+        what = (f"the minimum-peak cycle of {name} meets every limit{floor} ({limit_label(name, peak)} on the dense "
+                "grid)")  # fmt: skip
+        f["notes"].append(f"Ipopt found no cycle ({mesh.result.return_status}), but {what}: solved again from it"
+                          f"{' (robust options)' if robust else ''}, {res.return_status}")  # fmt: skip
         if res.success:
             f["warm_start"] = f"minimum-peak cycle of {name} (Ipopt found no cycle from the first start)"
             return MeshSolve(self.main.nlp.N, res, backoff), ""
@@ -366,20 +388,27 @@ class Optimizer:
                 continue
             smallest, res_min, tr_min = self.min_peak_cycle(ch, limits)
             f["smallest_limit"][ch.accel_limit] = smallest
-            if math.isnan(smallest):
-                f["status"], f["ipopt_status"] = _ipopt_status(res_min), res_min.return_status
-                f["message"] = f"no admissible cycle under the other limits (minimum-peak NLP: {res_min.return_status})"
-                if f["status"] == "infeasible":
-                    f["message"] = self._infeasible_message(f, limits) or f["message"]
-                return None
-            if limit < smallest * (1 - 1e-9):
-                f["status"], f["ipopt_status"] = "infeasible", "not run"
-                f["message"] = _below_smallest(ch.accel_limit, limit, smallest)
+            if math.isnan(smallest) or limit < smallest * (1 - 1e-9):
+                if baseline.exists:  # a reduced-amplitude baseline meets every limit: the NLP starts there
+                    f["notes"].append(f"the minimum-peak NLP of {ch.accel_limit} found no cycle under the limit "
+                                      f"({res_min.return_status}), but the baseline {baseline.name} meets it")  # fmt: skip
+                    f["warm_start"] = f"{baseline.name} baseline, {baseline.mode}"
+                    f["notes"].append(f"started from the {baseline.name} baseline")
+                    return _trajectory_start(nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
+                if math.isnan(smallest):
+                    f["status"], f["ipopt_status"] = _ipopt_status(res_min), res_min.return_status
+                    f["message"] = ("no admissible cycle under the other limits (minimum-peak NLP: "
+                                    f"{res_min.return_status})")  # fmt: skip
+                    if f["status"] == "infeasible":
+                        f["message"] = self._infeasible_message(f, limits) or f["message"]
+                else:
+                    f["status"], f["ipopt_status"] = "infeasible", "not run"
+                    f["message"] = _below_smallest(ch.accel_limit, limit, smallest)
                 return None
             if w0 is None:
                 t, st = tr_min.nlp.dense(res_min.w, self.problem.solver.verify_factor)
                 w0 = nlp.pack(t, st)
-                f["warm_start"] = f"minimum-peak-{ch.name}-acceleration cycle (no feasible beta)"
+                f["warm_start"] = _min_peak_start(ch.accel_limit)
         if w0 is None:
             w0 = _trajectory_start(nlp, evaluate(self.problem, "harmonic").trajectory)
             f["warm_start"] = "reference harmonic motion (no feasible beta)"
@@ -752,7 +781,7 @@ class Optimizer:
             return
         if not baseline.exists:
             return
-        if self.objective == "ct" and self.floor is not None and not baseline.efficiency >= self.floor:
+        if not self._meets_floor(baseline.ct, baseline.efficiency):
             return  # the baseline need not meet an efficiency floor: the floor may exclude every cycle
         f["status"] = "failed"
         f["message"] = (f"not infeasible: the baseline {baseline.name} meets every limit ({self.objective} "
@@ -841,6 +870,11 @@ def _rescaled_backoff(backoff: dict, ratio: float) -> dict:
         else:
             out[key] = value / 4 if ratio > 1 else 4 * value
     return out
+
+
+def _min_peak_start(name: str) -> str:
+    """The ``warm_start`` of a solve started from the minimum-peak cycle of limit ``name``."""
+    return f"minimum-peak cycle of {name} (no feasible beta)"
 
 
 def _finish(f: dict, t_start: float) -> Solution:
