@@ -298,11 +298,10 @@ def test_period_copy_changes_no_load(steps, cycles, speed, camber):
     assert np.ptp(copied.thrust) > 0  # a motion that loads the foil
 
 
-def test_period_copy_computes_only_the_oldest_period(monkeypatch):
-    """With the copy, step k computes min(k, S + 1) of its k wake columns (all k without it): the
-    copy is really taken, through ``simulate`` too (a guard that always refused it would leave the
-    loads unchanged and only cost time)."""
-    computed = []
+def _count_columns(monkeypatch) -> list[int]:
+    """The wake columns each march step computes (appended as they are), counted through
+    ``panel._chain_angles``."""
+    computed: list[int] = []
     chain = panel._chain_angles
 
     def counting(px, py, wx, wy, *args, **kwargs):
@@ -310,6 +309,14 @@ def test_period_copy_computes_only_the_oldest_period(monkeypatch):
         return chain(px, py, wx, wy, *args, **kwargs)
 
     monkeypatch.setattr(panel, "_chain_angles", counting)
+    return computed
+
+
+def test_period_copy_computes_only_the_oldest_period(monkeypatch):
+    """With the copy, step k computes min(k, S + 1) of its k wake columns (all k without it): the
+    copy is really taken, through ``simulate`` too (a guard that always refused it would leave the
+    loads unchanged and only cost time)."""
+    computed = _count_columns(monkeypatch)
     steps, cycles = 24, 3
     _march_both(steps, cycles)
     n = steps * cycles
@@ -334,14 +341,7 @@ def test_period_copy_only_where_it_is_exact(monkeypatch):
     monkeypatch.setattr(panel, "_WAKE_COPY_BYTES", 40 * 8 * 30)  # room for a few steps' columns
     copied, direct = _march_both(24, 3)
     assert np.array_equal(copied.moment, direct.moment)
-    computed = []
-    chain = panel._chain_angles
-
-    def counting(px, py, wx, wy, *args, **kwargs):
-        computed.append(wx.size - 1)
-        return chain(px, py, wx, wy, *args, **kwargs)
-
-    monkeypatch.setattr(panel, "_chain_angles", counting)
+    computed = _count_columns(monkeypatch)
     monkeypatch.setattr(panel, "_WAKE_COPY_BYTES", 0)  # no room: none kept, every column computed
     n = 24 * 3
     copied, direct = _march_both(24, 3)
