@@ -167,7 +167,7 @@ def panel_corrected(
                     if model_optimum.forces != problem.model.forces else "other limits than these")  # fmt: skip
             raise ProblemError(f"{problem.source}: panel_corrected: model_optimum is solved with {what}: expected the "
                                "model's optimum for these limits (or None: solved here)")  # fmt: skip
-        if model_optimum.has_numbers and not math.isfinite(model_optimum.baseline_ct_panel):
+        if model_optimum.has_numbers and not math.isfinite(model_optimum.ct_panel):
             raise ProblemError(f"{problem.source}: panel_corrected: model_optimum is not re-scored by the panel method: "
                                "expected one solved with rescore=True (or None: solved here)")  # fmt: skip
     sol = model_optimum or opt.solve(limits, rescore=True)

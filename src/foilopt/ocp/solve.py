@@ -770,10 +770,10 @@ class Optimizer:
         return sol
 
     def _not_infeasible(self, f: dict, baseline: Baseline, why: str = "") -> None:
-        """An admissible baseline is a cycle that meets every limit (and the CT floor, for the
-        efficiency goal), as is a minimum-peak cycle under its own limit (``why`` then says so):
-        where the NLP finds none, the problem is not infeasible, the solve failed. (At |alpha|
-        bands below about 1 deg the NLP's margins between nodes can take the whole band.)"""
+        """An admissible baseline that meets the floor (where there is one) is a cycle that meets
+        everything, as is a minimum-peak cycle under its own limit (``why`` then says so): where the
+        NLP finds none, the problem is not infeasible, the solve failed. (At |alpha| bands below
+        about 1 deg the NLP's margins between nodes can take the whole band.)"""
         if f["status"] != "infeasible":
             return
         if why:
