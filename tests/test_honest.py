@@ -115,7 +115,11 @@ def test_a_limit_a_cycle_meets_is_never_called_infeasible():
     floored = foilopt.optimize(p.replace(min_efficiency=0.0), heave_force=2.3237, mesh_check=False)
     assert floored.status == "failed" and "meets every limit and min_efficiency = 0" in floored.message
     too_high = foilopt.optimize(p.replace(min_efficiency=0.9), heave_force=2.3237, mesh_check=False)
-    assert too_high.status == "infeasible"  # no known cycle meets that floor: the floor's own message
+    assert too_high.status == "infeasible" and "min_efficiency = 0.9" in too_high.message  # the floor's own line
+    import foilopt.plots as fp
+
+    with pytest.raises(ValueError, match="plots.cycle: the solution is infeasible"):  # Ipopt ran: an iterate, no cycle
+        fp.cycle(too_high, {})
     opt = Optimizer(p.replace(heave_force=2.3237), mesh_check=False)  # the witness, checked here on its own
     _, res, tr = opt.min_peak_cycle(HEAVE, opt.limits)
     check = dense_grid_check(tr.nlp, res.w, opt.limits)

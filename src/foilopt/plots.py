@@ -146,7 +146,8 @@ def cycle(solution, references: dict):
     axes = fig.subplots(len(panels), 1, sharex=True)
     styles = [("tab:gray", "--"), ("black", ":"), ("tab:orange", "-.")]
     status = "" if solution.success else f" [{solution.status}]"
-    curves = [(f"optimum{status} (CT = {solution.ct:.4f})", solution.trajectory, None, ("tab:red", "-"))]
+    what = "optimum" if solution.has_numbers else "last iterate"  # a failed solve's cycle is no optimum
+    curves = [(f"{what}{status} (CT = {solution.ct:.4f})", solution.trajectory, None, ("tab:red", "-"))]
     for i, (label, ref) in enumerate(references.items()):
         tr = getattr(ref, "trajectory", ref)
         unbounded = dict(getattr(ref, "unbounded", {}) or {})
@@ -528,9 +529,10 @@ def crosscheck(table, problem):
 
 
 def _has_cycle(solution, call: str) -> None:
-    """A plot of a cycle needs one: an infeasible solution, or one whose solver gave up without an
-    iterate, has none to draw (a failed one with a cycle is drawn, its status in the title)."""
-    if getattr(solution, "trajectory", None) is None:
+    """A plot of a cycle needs one: an infeasible solution (whatever Ipopt's last iterate was), or
+    one whose solver gave up without an iterate, has none to draw (a failed one with a cycle is
+    drawn as its last iterate, its status in the legend)."""
+    if getattr(solution, "trajectory", None) is None or solution.status == "infeasible":
         raise ValueError(
             f"plots.{call}: the solution is {solution.status} and has no cycle to draw ({solution.message})"
         )

@@ -143,11 +143,13 @@ def panel_corrected(
                         "on the problem instead: problem.replace(heave_accel=...))")  # fmt: skip
     if model_optimum is not None and not isinstance(model_optimum, Solution):
         raise TypeError(f"panel_corrected: model_optimum = {model_optimum!r:.60}: expected a foilopt.Solution or None")
-    iterations = checked_count(problem, "panel_corrected", "iterations", iterations, lo=0)  # 0: keep the model optimum
+    # 0: no step, the better of the baseline and the model optimum by the panel method
+    iterations = checked_count(problem, "panel_corrected", "iterations", iterations, lo=0)
     for name, value in (("radius", radius), ("min_radius", min_radius)):
         if is_bool(value) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
             raise ProblemError(f"{problem.source}: panel_corrected: {name} = {value!r}: expected a finite number > 0 "
                                "(a half-width in the NLP's scaled variables, O(1))")  # fmt: skip
+    radius, min_radius = float(radius), float(min_radius)
     if min_radius > radius:
         raise ProblemError(f"{problem.source}: panel_corrected: min_radius = {min_radius!r}: expected at most "
                            f"radius = {radius!r}")  # fmt: skip
@@ -156,12 +158,6 @@ def panel_corrected(
     limits = limits or opt.limits
     if model_optimum is not None:  # it must be this loop's own start: the same case, model and limits
         check_same_case(problem, model_optimum.problem, "panel_corrected")
-        judge = ("panels", "steps", "cycles", "free_wake")  # its panel scores must be this loop's judge's
-        for key in judge:
-            here, there = getattr(problem.panel, key), getattr(model_optimum.problem.panel, key)
-            if here != there:
-                raise ProblemError(f"{problem.source}: panel_corrected: model_optimum is re-scored with [panel] {key} = "
-                                   f"{there!r} there, {here!r} here: expected this problem's panel method")  # fmt: skip
         if model_optimum.forces != problem.model.forces or model_optimum.limits != limits:
             what = (f"[model] forces = {model_optimum.forces!r} there, {problem.model.forces!r} here"
                     if model_optimum.forces != problem.model.forces else "other limits than these")  # fmt: skip
@@ -170,6 +166,12 @@ def panel_corrected(
         if model_optimum.has_numbers and not math.isfinite(model_optimum.ct_panel):
             raise ProblemError(f"{problem.source}: panel_corrected: model_optimum is not re-scored by the panel method: "
                                "expected one solved with rescore=True (or None: solved here)")  # fmt: skip
+        judge = ("panels", "steps", "cycles", "free_wake")  # its panel scores must be this loop's judge's
+        for key in judge:
+            here, there = getattr(problem.panel, key), getattr(model_optimum.problem.panel, key)
+            if here != there:
+                raise ProblemError(f"{problem.source}: panel_corrected: model_optimum is re-scored with [panel] {key} = "
+                                   f"{there!r} there, {here!r} here: expected this problem's panel method")  # fmt: skip
     sol = model_optimum or opt.solve(limits, rescore=True)
     if not sol.has_numbers or not math.isfinite(sol.baseline_ct_panel):
         raise ValueError(f"no admissible model optimum and baseline to start from ({sol.status}: {sol.message})")

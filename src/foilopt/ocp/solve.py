@@ -390,8 +390,12 @@ class Optimizer:
             f["smallest_limit"][ch.accel_limit] = smallest
             if math.isnan(smallest) or limit < smallest * (1 - 1e-9):
                 if baseline.exists:  # a reduced-amplitude baseline meets every limit: the NLP starts there
-                    f["notes"].append(f"the minimum-peak NLP of {ch.accel_limit} found no cycle under the limit "
-                                      f"({res_min.return_status}), but the baseline {baseline.name} meets it")  # fmt: skip
+                    why = (f"found no cycle ({res_min.return_status})" if math.isnan(smallest) else
+                           f"found none under the limit (its smallest peak {smallest:.6g}, the other limits backed "
+                           "off between nodes)")  # fmt: skip
+                    f["notes"].append(f"the minimum-peak NLP of {ch.accel_limit} {why}, but the baseline "
+                                      f"{baseline.name} meets every limit")  # fmt: skip
+                    del f["smallest_limit"][ch.accel_limit]  # the baseline refutes it
                     f["warm_start"] = f"{baseline.name} baseline, {baseline.mode}"
                     f["notes"].append(f"started from the {baseline.name} baseline")
                     return _trajectory_start(nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
