@@ -25,7 +25,7 @@ import scipy.sparse.linalg as spl
 
 from foilopt import interrupt
 from foilopt.model.limits import Limits
-from foilopt.ocp.ipopt import IpoptSolver, NLPResult
+from foilopt.ocp.ipopt import IpoptSolver, NLPResult, bounds_cross, error_cause
 from foilopt.ocp.nlp import CycleNLP
 from foilopt.ocp.stageform import StageForm, handles
 
@@ -153,7 +153,7 @@ class FatropSolver:
         nlp = self.nlp
         sf, S = self._built(warm)
         lbx_w, ubx_w, lbg_w, ubg_w, p = nlp.solve_data(limits, **kw)
-        if (lbx_w > ubx_w).any() or (lbg_w > ubg_w).any():  # Ipopt's fallback says so (ipopt.CROSSED_BOUNDS)
+        if bounds_cross(lbx_w, ubx_w, lbg_w, ubg_w):  # Ipopt's fallback says so (ipopt.CROSSED_BOUNDS)
             return None, "empty bounds", 0, 0.0
         try:
             lbx, ubx, lbg, ubg = sf.bounds(lbx_w, ubx_w, lbg_w, ubg_w)
@@ -164,8 +164,7 @@ class FatropSolver:
             with interrupt.deferred():
                 out = S(x0=sf.to_stage(w0), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
         except RuntimeError as exc:
-            cause = next((line for line in reversed(str(exc).splitlines()) if line.strip()), type(exc).__name__)
-            return None, f"error {cause.strip()[:60]}", 0, time.perf_counter() - t0
+            return None, f"error {error_cause(exc)[:60]}", 0, time.perf_counter() - t0
         stats = S.stats()
         iterations = int(stats.get("iter_count", 0))
         if not stats.get("success", False):

@@ -26,6 +26,18 @@ from foilopt.ocp.nlp import CycleNLP
 #: (it would raise). An infeasible status, like Ipopt's own ``Infeasible_Problem_Detected``.
 CROSSED_BOUNDS = "Crossed_Bounds (Ipopt not run)"
 
+
+def bounds_cross(lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> bool:
+    """Whether a lower bound is above its upper one (a rate limit outside the alpha band, or a band
+    narrower than its margins between nodes): no cycle, and the solvers would raise."""
+    return bool((lbx > ubx).any() or (lbg > ubg).any())
+
+
+def error_cause(exc: Exception) -> str:
+    """The cause of a CasADi error, its last non-empty line (after one line per call site)."""
+    return next((line.strip() for line in reversed(str(exc).splitlines()) if line.strip()), type(exc).__name__)
+
+
 #: The functions Ipopt's interface evaluates (all solvers of one NLP share them).
 NLP_FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
@@ -195,9 +207,7 @@ class IpoptSolver:
         """
         nlp = self.nlp
         lbx, ubx, lbg, ubg, p = nlp.solve_data(limits, floor, backoff, box, regularization, correction)
-        # e.g. a rate limit outside the alpha band, or a band narrower than its margins between nodes:
-        # no cycle, and Ipopt would refuse the crossed bounds with an exception
-        if (lbx > ubx).any() or (lbg > ubg).any():
+        if bounds_cross(lbx, ubx, lbg, ubg):
             return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, CROSSED_BOUNDS,
                              False, 0, 0.0)  # fmt: skip
         warm = lam_x0 is not None and lam_g0 is not None and not robust
@@ -209,10 +219,9 @@ class IpoptSolver:
         try:
             with interrupt.deferred():
                 sol = solver(**args)
-        except RuntimeError as exc:  # CasADi's message ends with its cause, after a line per call site
-            cause = next((line for line in reversed(str(exc).splitlines()) if line.strip()), type(exc).__name__)
-            return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, f"error: {cause.strip()}", False,
-                             0, time.perf_counter() - t0)  # fmt: skip
+        except RuntimeError as exc:
+            return NLPResult(w0, np.zeros(nlp.n_w), np.zeros(nlp.lbg.size), math.nan, f"error: {error_cause(exc)}",
+                             False, 0, time.perf_counter() - t0)  # fmt: skip
         elapsed = time.perf_counter() - t0
         stats = solver.stats()
         return NLPResult(
