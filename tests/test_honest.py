@@ -126,6 +126,54 @@ def test_a_limit_a_cycle_meets_is_never_called_infeasible():
     assert res.success and check.limits_hold and check.peaks["heave_accel"] <= opt.limits.heave_accel
 
 
+def _first_solve_fails(monkeypatch, status: str) -> None:
+    """Ipopt's first verdict on the main NLP replaced by ``status`` (its iterate the start itself): the
+    retries after it then run for real. A test double for the false verdicts Ipopt gives near a
+    limit's edge, which no small case here reproduces on demand."""
+    import foilopt.ocp.solve as solve_mod
+    from foilopt.ocp.ipopt import NLPResult
+
+    real, calls = solve_mod._solve_with_backoff, []
+
+    def once(tr, limits, w0, *args, **kwargs):
+        calls.append(kwargs.get("robust", False))
+        if len(calls) == 1:
+            n_g = tr.nlp.lbg.size
+            return NLPResult(np.asarray(w0), np.zeros(tr.nlp.n_w), np.zeros(n_g), math.nan, status, False, 7, 0.0), {}
+        return real(tr, limits, w0, *args, **kwargs)
+
+    monkeypatch.setattr(solve_mod, "_solve_with_backoff", once)
+
+
+def test_a_failed_cold_start_is_retried_from_the_harmonic_motion_and_says_so(monkeypatch):
+    """The last retry (the harmonic motion, Ipopt's robust options) succeeds: the point is optimal,
+    its warm_start names the start that produced it, not the baseline that failed, and the
+    failed attempt's iterations count."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=30, rescore=False)
+    _first_solve_fails(monkeypatch, "Maximum_Iterations_Exceeded")
+    s = foilopt.optimize(p, mesh_check=False)
+    assert s.status == "optimal", s.message
+    assert s.warm_start == "reference harmonic motion (robust retry: the cold start failed)"
+    assert any("cold start failed (Maximum_Iterations_Exceeded); retry from the harmonic motion" in n for n in s.notes)
+    assert s.iterations > 7
+    reference = foilopt.optimize(p, mesh_check=False)  # a local optimum of a convex-in-heave NLP: the same one
+    assert s.ct == pytest.approx(reference.ct, rel=1e-6)
+
+
+def test_a_false_infeasible_verdict_is_refuted_and_solved_from_the_witness(monkeypatch):
+    """Ipopt calls the main NLP infeasible, but the minimum-peak cycle of the heave acceleration meets
+    every limit: the solve starts again from it and succeeds, and warm_start says so."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=30, rescore=False)
+    _first_solve_fails(monkeypatch, "Infeasible_Problem_Detected")
+    s = foilopt.optimize(p, mesh_check=False)
+    assert s.status == "optimal", s.message
+    assert s.warm_start == "minimum-peak cycle of heave_accel (Ipopt found no cycle from the first start)"
+    assert any(n.startswith("Ipopt found no cycle (Infeasible_Problem_Detected), but the minimum-peak cycle of "
+                            "heave_accel meets every limit") for n in s.notes)  # fmt: skip
+    reference = foilopt.optimize(p, mesh_check=False)
+    assert s.ct == pytest.approx(reference.ct, rel=1e-6)
+
+
 def test_no_cycle_and_no_baseline_is_infeasible_in_one_line():
     """alpha_max = 1e-38 deg in free mode: no baseline, and no NLP finds a cycle (bounds crossed
     by round-off inside the minimum-peak NLP once raised a CasADi exception of five lines)."""

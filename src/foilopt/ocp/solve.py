@@ -450,6 +450,8 @@ class Optimizer:
                 tried.append(res)
                 w_ref = _trajectory_start(main.nlp, evaluate(self.problem, "harmonic").trajectory)
                 res, backoff = _solve_with_backoff(main, limits, w_ref, self.floor, robust=True)
+                if res.success:
+                    f["warm_start"] = "reference harmonic motion (robust retry: the cold start failed)"
             for t in tried:
                 res.solve_time += t.solve_time
                 res.iterations += t.iterations
