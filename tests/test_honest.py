@@ -412,6 +412,33 @@ def test_the_rig_case_has_a_baseline_at_a_reduced_amplitude():
     assert s.achieved_strouhal == pytest.approx(2 * np.max(np.abs(s.trajectory.h)) * f / p.flow.speed, rel=1e-3)
 
 
+def test_a_baseline_refutes_a_minimum_peak_nlp_that_finds_no_cycle(monkeypatch):
+    """Where the minimum-peak NLP of the heave acceleration finds no cycle under the limit (here made
+    to fail), but a reduced-amplitude baseline meets every limit, the solve starts from the baseline,
+    is not called infeasible, and reports no smallest limit that the baseline refutes."""
+    from foilopt.ocp.ipopt import NLPResult
+    from foilopt.ocp.solve import Optimizer
+
+    p = foilopt.Problem.from_dict({"flow": {"speed": 0.8}, "foil": {"chord": 0.05, "span": 0.25},
+                                   "motion": {"strouhal": 0.3, "heave_amplitude": 1.0, "alpha_max_deg": 20.0},
+                                   "limits": {"heave_accel": 6.0}, **FAST})  # fmt: skip
+    real = Optimizer.min_peak_cycle
+
+    def no_cycle(self, ch, limits=None):
+        smallest, res, tr = real(self, ch, limits)
+        failed = NLPResult(res.w, res.lam_x, res.lam_g, math.nan, "Restoration_Failed", False, res.iterations, 0.0)
+        return math.nan, failed, tr
+
+    monkeypatch.setattr(Optimizer, "min_peak_cycle", no_cycle)
+    s = foilopt.optimize(p, mesh_check=False)
+    assert s.status == "optimal", s.message
+    assert 0 < s.baseline_scale < 1 and s.warm_start.endswith(" baseline, pitch-harmonic")
+    assert f"x {s.baseline_scale:.4g}" in s.warm_start  # the reduced-amplitude one
+    assert "heave_accel" not in s.smallest_limit
+    assert any(n.startswith("the minimum-peak NLP of heave_accel found no cycle (Restoration_Failed), but the "
+                            "baseline") for n in s.notes)  # fmt: skip
+
+
 #: A zero reference pitch (alpha_max above the heave's own angle): no modified(beta) meets the heave
 #: limit at the nominal amplitude, and the minimum-peak cycle the solve starts from is no motion at
 #: all, a stationary point of CT (even in the heave) that Ipopt stops at. A user found it reported
