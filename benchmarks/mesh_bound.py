@@ -60,7 +60,7 @@ def check_front(name: str, factor: int, largest: int) -> pd.DataFrame:
     meta = json.loads((ROOT / "results" / name / "pareto.json").read_text())
     committed = pd.read_csv(ROOT / "results" / name / "pareto.csv")
     spec = meta["problem"]
-    spec["panel"]["rescore"] = False
+    spec["panel"].update(rescore=False, correct=0)  # the panel loop needs the re-score, and moves no NLP optimum
     values = tuple(float(v) for v in meta["limits"])  # exact: the CSV's text need not read back to the bit
     if len(values) != len(committed):
         raise SystemExit(f"{name}: pareto.json lists {len(values)} limits, pareto.csv has {len(committed)} rows")

@@ -84,7 +84,7 @@ def _alone(problem: foilopt.Problem, channel: str, limits: list[float]) -> pd.Da
 def measure(fronts: tuple[str, ...]) -> tuple[list[dict], pd.DataFrame]:
     rows, points = Rows(), []
     for name in fronts:
-        problem = foilopt.Problem.from_toml(ROOT / "problems" / f"{name}.toml").replace(rescore=False)
+        problem = foilopt.Problem.from_toml(ROOT / "problems" / f"{name}.toml").replace(rescore=False, correct=0)
         shipped = json.loads((ROOT / "results" / name / "pareto.json").read_text())
         channel, limits = shipped["channel"], [float(v) for v in shipped["limits"]]
         limits = sorted(limits, reverse=True)

@@ -69,7 +69,7 @@ def measure(free: bool, stall: int) -> Rows:
             continue
         if (problem.motion.kinematics == "free") != free:
             continue
-        problem = problem.replace(rescore=False)
+        problem = problem.replace(rescore=False, correct=0)  # the panel loop needs the re-score
         t0 = time.perf_counter()
         open_table, open_log = traced(problem.replace(warm_max_iter=problem.solver.max_iter))
         wall_open = time.perf_counter() - t0

@@ -297,8 +297,8 @@ class PanelSection(Section):
     cycles: int = option(4, unit="-", doc="cycles simulated from rest; the last one is scored", lo=2, hi=50)
     free_wake: bool = option(False, unit="-", doc="convect the wake with the local flow (slower) instead of at U")
     correct: int = option(
-        0, unit="-", doc="foilopt solve: candidates of the trust-region correction loop judged by the panel method "
-        "(0: off)", lo=0, hi=200,
+        0, unit="-", doc="foilopt solve: steps of the trust-region correction loop, each scoring at most one "
+        "candidate by the panel method (0: off)", lo=0, hi=200,
     )  # fmt: skip
 
 
@@ -453,7 +453,8 @@ class SolverSection(Section):
         "ipopt", unit="-", doc="the NLP solver: Ipopt, or fatrop (a Riccati interior-point method on the NLP in stage "
         "form, then an Ipopt polish, Ipopt alone where it fails; thrust goals without an efficiency floor, constant "
         "controls): its "
-        "solves are faster from N = 400, but its solver takes longer to build (benchmarks/fatrop_foilopt.py)",
+        "solves were faster at N = 400 and as fast at N = 800 in the last run, slower below, and its solver takes "
+        "longer to build (benchmarks/fatrop_foilopt.py)",
         choices=("ipopt", "fatrop"),
     )  # fmt: skip
     max_iter: int = option(3000, unit="-", doc="Ipopt iteration limit", lo=1, hi=100000)
@@ -484,8 +485,9 @@ class SolverSection(Section):
         "sweeps in the prescribed modes tight_first takes 26% fewer Ipopt iterations on the reported meshes, and of "
         "their 320 points 77 come out higher (by up to 1.4e-3, relative), 40 lower (by up to 3.9e-5 on the same mesh, "
         "4.8e-4 on another) and 203 within 1e-6; in free mode CT moves by up to +30% (on another mesh) and -24% (a "
-        "point turned unconverged, as two more did); on the 1,000-point map of benchmarks/sweep_map.py no faster, and CT "
-        "as often lower as higher (benchmarks/front_order.py, optimum_spread.py)",
+        "point turned unconverged, as two more did); on the 1,000-point map of benchmarks/sweep_map.py 15% faster with "
+        "constant controls and 7% with linear ones in the last run (an earlier one found no gain), and CT as often "
+        "lower as higher (benchmarks/front_order.py, optimum_spread.py)",
         choices=("loose_first", "tight_first"),
     )  # fmt: skip
     tol: float = option(1e-9, unit="-", doc="Ipopt convergence tolerance", lo=1e-14, hi=1e-2)

@@ -1,5 +1,5 @@
 """An unsteady thin-airfoil force model that carries the circulatory lag of any motion
-(docs/model.md section 7).
+(docs/model.md section 5).
 
 The quasi-steady model (:mod:`foilopt.model.forces`) applies one lift factor F(k), taken at
 the fundamental frequency, to every harmonic of a motion and has no lag at all: an optimiser
