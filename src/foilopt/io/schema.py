@@ -438,7 +438,7 @@ class SolverSection(Section):
     mesh_estimate: str = option(
         "half", unit="-", doc="how the mesh check judges a mesh: against a solve on half its intervals, reporting the finer "
         "mesh of the pair that passes (against a solve on 4N, or 2N above N = 400, its change bounded the reported "
-        "CT's error at 211 of 220 verified points of the shipped fronts in the prescribed modes, and was within 1.52x "
+        "CT's error at 250 of 260 verified points of the shipped fronts in the prescribed modes, and was within 1.52x "
         "of it at the others; 16 of 19 in free mode, within 2.42x; no error exceeded the check's tolerance: "
         "benchmarks/mesh_bound.py), "
         "or against a re-solve on twice its intervals, reporting the coarser (against N = 800 the change understated "

@@ -121,7 +121,7 @@ class Solution:
     mesh_change : float
         Relative change of the objective from half of ``intervals`` to ``intervals``
         (``[solver] mesh_estimate = "half"``, the default: an estimate of the reported objective's
-        error, which bounded it, against a solve on 4N (2N above N = 400), at 211 of the 220
+        error, which bounded it, against a solve on 4N (2N above N = 400), at 250 of the 260
         verified points of the shipped fronts in the prescribed modes and was within 1.52x of it at
         the others, at 16 of 19 in free mode and within 2.42x at the others; no error exceeded the check's tolerance:
         ``benchmarks/mesh_bound.py``); with ``"double"``, from ``intervals`` to twice as many (which

@@ -564,7 +564,7 @@ class Optimizer:
         passes, and report that mesh: the finer of the pair. Where the error falls as 1/N^p with
         p >= 1 the change from N/2 exceeds N's own error; the convergence is not that regular
         everywhere (the switches of the controls move from mesh to mesh), and against a solve on
-        4N (2N above N = 400) the change understated the error at 12 of the 239 verified points
+        4N (2N above N = 400) the change understated the error at 13 of the 279 verified points
         of the shipped fronts, by up to 1.52x in the prescribed modes and 2.42x in free mode
         (``benchmarks/mesh_bound.py``). A pass by ``mesh_atol`` alone counts once the next
         doubling passes too (:meth:`_passes`).
