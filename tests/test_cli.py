@@ -267,6 +267,19 @@ def test_no_admissible_cycle_is_a_status_for_solve_and_pareto(tmp_path):
     assert json.loads((tmp_path / "res" / "z" / "pareto.json").read_text())["status"] == "infeasible"
 
 
+def test_a_front_whose_minimum_peak_nlp_fails_is_failed_not_infeasible(tmp_path):
+    """The minimum-peak NLP stopped by max_iter says nothing about the limits (a cold user's find:
+    the front was called infeasible where its smallest limit is 0.82 m/s^2): status failed, Ipopt's
+    status in the message."""
+    proc = run_cli("pareto", str(ROOT / "problems" / "paper-st04.toml"), "--points", "2", "--set",
+                   "solver.intervals=40", "--set", "solver.max_iter=2", "--set", "name=maxit2", "--out",
+                   str(tmp_path), "--quiet")  # fmt: skip
+    assert proc.returncode == 1 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    meta = json.loads((tmp_path / "maxit2" / "pareto.json").read_text())
+    assert meta["status"] == "failed" and "Maximum_Iterations_Exceeded" in meta["message"]
+    assert "no admissible cycle" not in meta["message"]
+
+
 def test_the_summary_line_counts_the_backward_pass():
     from foilopt.cli import backward_counts
 

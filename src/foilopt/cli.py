@@ -215,7 +215,7 @@ def cmd_pareto(
     """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.studies.pareto import NoAdmissibleCycle, default_channel, family_curve, pareto
+    from foilopt.studies.pareto import NoFront, default_channel, family_curve, pareto
     from foilopt.studies.swept import axis_label, reference_peak
 
     points = points or problem.pareto.points
@@ -227,9 +227,9 @@ def cmd_pareto(
                        cache_dir=str(folder / ".cache" / "pareto"), mesh_check=mesh_check, show_progress=not quiet,
                        panel_every=panel_every, background_panel=False if panel_inline else None,
                        background_baselines=False if baselines_inline else None)  # fmt: skip
-    except NoAdmissibleCycle as exc:  # a status, not a traceback: in the files too, no earlier front beside it
+    except NoFront as exc:  # a status, not a traceback: in the files too, no earlier front beside it
         files = ResultFiles(folder, STUDY_FILES["pareto"])
-        files.json("pareto.json", provenance(problem, channel=channel, status="infeasible", message=str(exc)))
+        files.json("pareto.json", provenance(problem, channel=channel, status=exc.status, message=str(exc)))
         files.commit()
         _say(f"{exc}; wrote {folder}/pareto.json")
         return EXIT_FAILED

@@ -19,7 +19,7 @@ from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import largest_limit, with_limits
 from foilopt.model.preconditions import check_problem, checked_ratio_scale
-from foilopt.ocp.solve import min_peak_cycle, objective_name
+from foilopt.ocp.solve import INFEASIBLE_STATUSES, min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
 from foilopt.studies.swept import SWEPT, axis_label, limit_name, swept
 
@@ -31,8 +31,14 @@ TIGHT_MARGIN = 1e-3
 FLOOR_RATIO = 0.02
 
 
-class NoAdmissibleCycle(RuntimeError):
-    """The minimum-peak NLP found no cycle that meets the other limits (one-line message)."""
+class NoFront(RuntimeError):
+    """No front traced: the minimum-peak NLP that finds its smallest limit found no cycle (one-line
+    message). ``status`` is ``"infeasible"`` where Ipopt found the other limits infeasible, else
+    ``"failed"`` (the NLP failed, which says nothing about the limits)."""
+
+    def __init__(self, message: str, status: str) -> None:
+        super().__init__(message)
+        self.status = status
 
 
 def default_channel(problem: Problem) -> str:
@@ -61,14 +67,16 @@ def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[floa
     # acceleration in its Limits directly, never through the key.)
     largest = largest_limit(s.key) if s.structural else math.inf
     if channel in CHANNELS:
-        smallest, _, _ = min_peak_cycle(problem, channel_named(channel))
+        smallest, res, _ = min_peak_cycle(problem, channel_named(channel))
     else:  # the NLP needs the limit's rows (or its jerk control): built with the limit set, loose
         loose = with_limits(problem, **{s.key: min(LOOSEST_RATIO * peak, largest)})
-        smallest, _, _ = min_peak_cycle(loose, s.field)
+        smallest, res, _ = min_peak_cycle(loose, s.field)
     if not math.isfinite(smallest):
-        raise NoAdmissibleCycle(
-            f"{problem.source}: the minimum-peak NLP failed: no admissible cycle under the other limits"
-        )
+        what = f"the minimum-peak NLP of {s.field} (Ipopt: {res.return_status})"
+        if res.return_status in INFEASIBLE_STATUSES:
+            raise NoFront(f"{problem.source}: no admissible cycle under the other limits, by {what}", "infeasible")
+        raise NoFront(f"{problem.source}: {what} failed: the front's smallest limit is unknown, so no front is traced",
+                      "failed")  # fmt: skip
     low = max(smallest * (1 + TIGHT_MARGIN), FLOOR_RATIO * peak)
     top = min(max(LOOSEST_RATIO * peak, 1.5 * low), largest)
     return [float(v) for v in np.geomspace(top, low, points)], smallest
