@@ -232,6 +232,44 @@ def test_check_rejects_what_sweep_rejects(tmp_path, sweep, needle):
     assert not (tmp_path / "res").exists()
 
 
+def test_check_rejects_what_pareto_rejects(tmp_path):
+    """[pareto] limit on the prescribed channel: check refuses it as pareto does, both naming the
+    file's key (pareto blamed a --limit flag nobody gave: a cold user's find)."""
+    f = write(tmp_path, '[pareto]\nlimit = "pitch"\n')
+    for command in (("check",), ("pareto", "--out", str(tmp_path / "res"))):
+        proc = run_cli(command[0], str(f), *command[1:])
+        lines = proc.stderr.strip().splitlines()
+        assert proc.returncode == 2 and len(lines) == 1, (command, proc.stderr)
+        assert (
+            "[pareto] limit = 'pitch': expected a limit the optimiser decides" in lines[0] and "--limit" not in lines[0]
+        )
+    proc = run_cli(
+        "pareto", str(ROOT / "problems" / "paper-st04.toml"), "--limit", "pitch", "--out", str(tmp_path / "r")
+    )
+    assert proc.returncode == 2 and "(--limit on the command line) = 'pitch'" in proc.stderr
+    assert not (tmp_path / "res").exists() and not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize(
+    ("address", "needle"),
+    [("foo", "expected a Dask scheduler's address protocol://host:port"),
+     ("tcp://127.0.0.1", "expected a Dask scheduler's address"),
+     pytest.param("tcp://127.0.0.1:1", "no scheduler answers there", marks=pytest.mark.slow)],  # Dask waits 30 s
+)  # fmt: skip
+def test_a_bad_scheduler_is_one_line_before_any_work(tmp_path, address, needle):
+    """--scheduler that is no address, or where nothing listens: one line, exit 2 (was a traceback
+    after the front's first solves)."""
+    pytest.importorskip("distributed", reason="the test extras install distributed")
+    f = write(tmp_path, '[solver]\nintervals = 30\n[pareto]\npoints = 2\n[sweep]\nstrouhal = [0.3, 0.4]\n'
+              "heave_accel_ratio = [1.0]\n")  # fmt: skip
+    for command in ("pareto", "sweep"):
+        proc = run_cli(command, str(f), "--scheduler", address, "--out", str(tmp_path / "res"), "--quiet")
+        lines = proc.stderr.strip().splitlines()
+        assert proc.returncode == 2 and len(lines) == 1 and needle in lines[0], (command, proc.stderr)
+        assert f"{command}: scheduler = {address!r}" in lines[0]
+    assert not (tmp_path / "res").exists()
+
+
 def test_direct_construction_and_replace_validate():
     with pytest.raises(ProblemError, match=r"\[flow\] speed = -0.4: expected"):
         FlowSection(speed=-0.4)

@@ -223,7 +223,7 @@ def cmd_pareto(
     folder = out / problem.name
     t0 = time.perf_counter()
     try:
-        front = pareto(problem, jobs=jobs, points=points, channel=channel, scheduler=scheduler,
+        front = pareto(problem, jobs=jobs, points=points, channel=limit, scheduler=scheduler,
                        cache_dir=str(folder / ".cache" / "pareto"), mesh_check=mesh_check, show_progress=not quiet,
                        panel_every=panel_every, background_panel=False if panel_inline else None,
                        background_baselines=False if baselines_inline else None)  # fmt: skip
@@ -590,14 +590,16 @@ def _as_bad_input(problem: Problem) -> Iterator[None]:
         raise ProblemError(f"{problem.source}: {exc}") from None
 
 
-def _prepare(problem: Problem, study: str, out: Path, quiet: bool) -> Path:
-    """Every check before any work: the model's preconditions (warnings printed), and a results
-    folder that can be written. Returns the folder."""
+def _prepare(problem: Problem, study: str, out: Path, quiet: bool, flags: dict | None = None) -> Path:
+    """Every check before any work: the model's preconditions (warnings printed), the flags the
+    study checks only once it runs (:func:`_check_flags`), and a results folder that can be
+    written. Returns the folder."""
     from foilopt.io.results import writable_folder
     from foilopt.model.preconditions import check_problem
 
     with _as_bad_input(problem):
         warnings = check_problem(problem, studies=(study,))
+        _check_flags(problem, study, flags or {})
     if not quiet:
         for w in warnings:
             _say(f"warning: {w}")
@@ -608,13 +610,26 @@ def _prepare(problem: Problem, study: str, out: Path, quiet: bool) -> Path:
     return folder
 
 
+def _check_flags(problem: Problem, study: str, extra: dict) -> None:
+    """The flags a study checks only once it runs (``--scheduler``, ``--limit``), checked before any
+    file or folder is made."""
+    from foilopt.io.arguments import checked_scheduler
+    from foilopt.model.preconditions import check_front_limit
+    from foilopt.studies.swept import SWEPT
+
+    checked_scheduler(problem, study, extra.get("scheduler"))
+    limit = extra.get("limit") if study == "pareto" else None
+    if limit is not None and limit in SWEPT:  # argparse took only SWEPT's names
+        check_front_limit(problem, limit, "channel (--limit on the command line)")
+
+
 def run_study(source: str, study: str, out: Path, quiet: bool, overrides: dict | None = None, **extra) -> int:
     """Check, lock the results folder and run one study of one problem file (a worker's task);
     ``overrides`` are ``--set`` keys over the file's."""
     from foilopt.io.results import folder_lock
 
     problem = Problem.from_toml(source, overrides)
-    folder = _prepare(problem, study, out, quiet)
+    folder = _prepare(problem, study, out, quiet, extra)
     with folder_lock(folder, study), _as_bad_input(problem):
         return STUDY_COMMANDS[study](problem, out, quiet, **extra)
 

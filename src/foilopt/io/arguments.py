@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import re
 from collections.abc import Iterable
 from typing import Any
 
@@ -30,6 +31,36 @@ def check_problem_argument(problem: Any, call: str) -> None:
     else:
         hint = ""
     raise TypeError(f"{call}: problem = {problem!r:.60}: expected a foilopt.Problem{hint}")
+
+
+#: A Dask scheduler's address: protocol://host:port.
+_SCHEDULER_RE = re.compile(
+    r"^[a-z][a-z0-9+]*://[^\s/:]+(:[^\s/:]+)*:\d{1,5}$|^[a-z][a-z0-9+]*://\[[0-9a-fA-F:]+\]:\d{1,5}$"
+)
+
+
+def checked_scheduler(problem: Problem, call: str, scheduler: Any) -> str | None:
+    """``scheduler`` (None, or a Dask scheduler's address ``tcp://host:port``), checked before any
+    work: the address's form, Dask's ``distributed`` installed, and the scheduler answering
+    (within 30 s), each one line."""
+    if scheduler is None:
+        return None
+    where = f"{problem.source}: {call}: scheduler = {scheduler!r:.80}"
+    if not isinstance(scheduler, str) or not _SCHEDULER_RE.match(scheduler):
+        raise ProblemError(
+            f"{where}: expected a Dask scheduler's address protocol://host:port, e.g. tcp://127.0.0.1:8786"
+        )
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ProblemError(f"{where}: Dask's distributed is not installed (pip install 'foilopt[dask]')") from None
+    try:
+        with Client(scheduler, timeout="30s"):
+            pass
+    except (OSError, TimeoutError, ValueError) as exc:
+        cause = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ProblemError(f"{where}: no scheduler answers there ({cause})") from None
+    return scheduler
 
 
 def check_flags(call: str, optional: tuple[str, ...] = (), **flags: Any) -> None:

@@ -19,6 +19,7 @@ import numpy as np
 
 from foilopt.io.schema import Problem, ProblemError, bad_value
 from foilopt.model.channels import CHANNELS, free_channels, prescribed_channel
+from foilopt.model.channels import channel as channel_named
 from foilopt.model.evaluate import motion_of, reference_of
 from foilopt.model.kinematics import ModelError
 from foilopt.model.limits import FIELD_OF_KEY, LIMIT_UNITS, SI_ALIASES, largest_limit
@@ -152,6 +153,19 @@ def _has_sweep(problem: Problem) -> bool:
     return any(v is not None for v in problem.sweep.__dict__.values())
 
 
+#: A front's limits that exist in every mode (an actuator drives the prescribed motion too).
+_LOAD_AXES = ("heave_force", "heave_power", "pitch_torque", "pitch_power")
+
+
+def check_front_limit(problem: Problem, channel: str, where: str) -> None:
+    """A front's swept limit ``channel`` (given by ``where``: ``[pareto] limit``, or an argument) is
+    one the optimiser decides: not a limit on the channel the mode prescribes."""
+    axis = channel.split("_")[0]  # heave or pitch
+    mode = problem.motion.kinematics
+    if axis in CHANNELS and channel not in _LOAD_AXES and channel_named(axis) not in free_channels(mode):
+        _fail(problem, where, channel, f"a limit the optimiser decides: the {axis} is prescribed in {mode} mode")
+
+
 def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> list[str]:
     """Check what the schema cannot: raise :class:`ProblemError` (one line) on bad input, and
     return warnings (one line each) about values that are valid but probably not meant.
@@ -205,6 +219,9 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     if problem.solver.nlp_solver == "fatrop" and (obj.maximize != "thrust" or obj.min_efficiency is not None):
         _fail(problem, "[solver] nlp_solver", "fatrop", '"ipopt" (fatrop handles maximize = "thrust" without '
               "min_efficiency)")  # fmt: skip
+
+    if problem.pareto.limit != "auto":
+        check_front_limit(problem, problem.pareto.limit, "[pareto] limit")
 
     if "profiles" in studies:
         p = problem.profiles

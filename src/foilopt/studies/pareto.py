@@ -10,15 +10,21 @@ import numpy as np
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import check_problem_argument, checked_count, checked_limits, checked_study
+from foilopt.io.arguments import (
+    check_problem_argument,
+    checked_count,
+    checked_limits,
+    checked_scheduler,
+    checked_study,
+)
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
-from foilopt.model.channels import CHANNELS, free_channels
+from foilopt.model.channels import CHANNELS
 from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import largest_limit, with_limits
-from foilopt.model.preconditions import check_problem, checked_ratio_scale
+from foilopt.model.preconditions import check_front_limit, check_problem, checked_ratio_scale
 from foilopt.ocp.solve import INFEASIBLE_STATUSES, min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
 from foilopt.studies.swept import SWEPT, axis_label, limit_name, swept
@@ -173,19 +179,13 @@ def pareto(
             '"thrust" for a front (it draws CT against the limit; solve efficiency problems one by one)'
         )
     points = problem.pareto.points if points is None else points
+    if channel is not None:  # the file's [pareto] limit is check_problem's
+        if channel not in SWEPT:
+            raise ProblemError(f"{problem.source}: channel = {channel!r} (--limit on the command line): expected one "
+                               f"of {', '.join(SWEPT)}")  # fmt: skip
+        check_front_limit(problem, channel, "channel (--limit on the command line)")
     channel = channel or default_channel(problem)
-    if channel not in SWEPT:
-        raise ProblemError(
-            f"{problem.source}: channel = {channel!r} (--limit on the command line): expected one of {', '.join(SWEPT)}"
-        )
-    axis = channel.split("_")[0]  # heave or pitch
-    if (
-        axis in CHANNELS
-        and channel not in ("heave_force", "heave_power", "pitch_torque", "pitch_power")
-        and (channel_named(axis) not in free_channels(problem.motion.kinematics))
-    ):
-        raise ProblemError(f"{problem.source}: channel = {channel!r} (--limit on the command line): expected a limit the optimiser decides: the "
-                           f"{axis} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
+    scheduler = checked_scheduler(problem, "pareto", scheduler)
     smallest = math.nan
     scale = _front_scale(problem, channel)  # the table's limit_ratio column, given limits or not
     if limits is None:

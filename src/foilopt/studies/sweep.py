@@ -6,7 +6,7 @@ from __future__ import annotations
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import checked_study
+from foilopt.io.arguments import checked_scheduler, checked_study
 from foilopt.io.schema import SWEEP_AXES, Problem, ProblemError
 from foilopt.model.channels import CHANNELS
 from foilopt.model.preconditions import DESIGN_AXES, check_problem, sweep_grid, sweep_points
@@ -84,6 +84,7 @@ def sweep(
             f"{problem.source}: [objective] maximize = {problem.objective.maximize!r}: expected "
             '"thrust" for a sweep (the maps show CT and its gain; solve efficiency problems one by one)'
         )
+    scheduler = checked_scheduler(problem, "sweep", scheduler)
     chains = sweep_chains(problem, mesh_check=mesh_check)
     _, ratio_key = sweep_grid(problem)
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
