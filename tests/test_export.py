@@ -159,6 +159,34 @@ def test_evaluate_a_motion_against_the_optimum(tmp_path):
     assert (tmp_path / "m" / "evaluate.png").stat().st_size > 10_000
 
 
+def test_evaluate_exits_1_where_the_optimum_is_not_optimal(tmp_path, capsys):
+    """The quasi-steady optimum of the paper case, re-scored by the panel method, is unconfirmed:
+    the table still has it, but the exit status is 1, and evaluate.json says why (exit 0 only when
+    every result is optimal; a cold user found 0)."""
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 30\n')
+    code = main(["evaluate", str(f), "--optimum", "--model", "quasi-steady", "--out", str(tmp_path), "--quiet"])
+    meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
+    assert code == 1 and meta["optimum_status"] == "unconfirmed" and meta["optimum_message"]
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the optimum is unconfirmed: " in err[0], err
+    assert pd.read_csv(tmp_path / "m" / "evaluate.csv").motion.iloc[1] == "optimum [unconfirmed]"
+
+
+def test_a_motion_and_a_profile_together_are_bad_input(tmp_path, capsys):
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n')
+    pd.DataFrame({"t": [0.0, 0.2, 0.4, 0.6], "h": [0.0, 0.01, 0.0, -0.01], "theta": [0.0] * 4}).to_csv(
+        tmp_path / "m.csv", index=False
+    )
+    for flag in (["--profile", "square"], ["--beta", "0.5"]):
+        args = ["evaluate", str(f), "--motion", str(tmp_path / "m.csv"), *flag, "--out", str(tmp_path), "--quiet"]
+        assert main(args) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"and {flag[0]}: expected one of a motion file and a profile" in err[0], err
+    assert not (tmp_path / "m").exists()
+
+
 def test_a_motion_with_theta_in_degrees_is_bad_input(tmp_path, capsys):
     """theta is in radians: a pitch of 90 deg or more (degrees typed as radians) is one line, exit 2."""
     f = tmp_path / "m.toml"

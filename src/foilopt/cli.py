@@ -393,6 +393,7 @@ def cmd_evaluate(
             raise ProblemError(f"{problem.source}: {exc}") from None
         traj, label = metrics.trajectory, metrics.profile
     scored = [(label, traj, metrics, metrics.trajectory)]  # (name, scored motion, metrics, what is drawn)
+    sol = None
     if optimum:
         from foilopt.ocp.solve import optimize
 
@@ -417,13 +418,18 @@ def cmd_evaluate(
     files = ResultFiles(folder, STUDY_FILES["evaluate"])
     files.csv("evaluate.csv", table)
     files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
-    files.json("evaluate.json", provenance(problem, motion=label, warnings=warnings, rows=rows))
+    extra = {} if sol is None else {"optimum_status": sol.status, "optimum_message": sol.message}
+    files.json("evaluate.json", provenance(problem, motion=label, warnings=warnings, rows=rows, **extra))
     files.commit()
     if not quiet:
         print(table[["motion", "model", "ct", "cp", "efficiency"]].to_string(index=False,
                                                                            float_format=lambda v: f"{v:.4f}"))  # fmt: skip
         _say(f"evaluate: {label}: peak heave accel {metrics.peak_heave_accel:.4g} m/s^2, peak pitch accel "
              f"{metrics.peak_pitch_accel:.4g} rad/s^2, max |alpha| {metrics.max_alpha_deg:.3g} deg; wrote {folder}/")  # fmt: skip
+    if sol is not None and sol.status != "optimal":  # exit 1 says why, on one line
+        if sol.has_numbers:  # (without numbers the line above said it)
+            _say(f"{problem.source}: the optimum is {sol.status}: {sol.message}")
+        return EXIT_FAILED
     return EXIT_OK
 
 
@@ -611,8 +617,9 @@ def _prepare(problem: Problem, study: str, out: Path, quiet: bool, flags: dict |
 
 
 def _check_flags(problem: Problem, study: str, extra: dict) -> None:
-    """The flags a study checks only once it runs (``--scheduler``, ``--limit``), checked before any
-    file or folder is made."""
+    """The flags a study checks only once it runs (``--scheduler``, ``--limit``), and flags that
+    exclude each other (``evaluate --motion`` and ``--profile``), checked before any file or folder
+    is made."""
     from foilopt.io.arguments import checked_scheduler
     from foilopt.model.preconditions import check_front_limit
     from foilopt.studies.swept import SWEPT
@@ -621,6 +628,10 @@ def _check_flags(problem: Problem, study: str, extra: dict) -> None:
     limit = extra.get("limit") if study == "pareto" else None
     if limit is not None and limit in SWEPT:  # argparse took only SWEPT's names
         check_front_limit(problem, limit, "channel (--limit on the command line)")
+    motion = extra.get("motion") if study == "evaluate" else None
+    if motion is not None and (extra.get("profile") is not None or extra.get("beta") is not None):
+        given = "--profile" if extra.get("profile") is not None else "--beta"
+        raise ProblemError(f"--motion {motion} and {given}: expected one of a motion file and a profile, not both")
 
 
 def run_study(source: str, study: str, out: Path, quiet: bool, overrides: dict | None = None, **extra) -> int:
