@@ -121,3 +121,15 @@ def test_public_api_is_documented():
         if inspect.isfunction(obj):
             assert "Parameters" in doc and "Returns" in doc, name
     assert "m/s^2" in inspect.getdoc(foilopt.optimize)
+
+
+def test_a_file_without_a_name_takes_its_own(tmp_path):
+    """A file without ``name`` wrote into results/paper-st04/, over the shipped results (a cold
+    user's find): it takes the file's name; a file name that is no folder name is one line."""
+    (tmp_path / "mine.toml").write_text("[limits]\nheave_accel_ratio = 0.9\n")
+    assert foilopt.Problem.from_toml(tmp_path / "mine.toml").name == "mine"
+    assert foilopt.Problem.from_toml(tmp_path / "mine.toml", {"name": "other"}).name == "other"
+    (tmp_path / "my rig.toml").write_text("")
+    with pytest.raises(ProblemError, match=r"my rig.toml: name = unset: expected a name for the results folder"):
+        foilopt.Problem.from_toml(tmp_path / "my rig.toml")
+    assert foilopt.Problem.from_dict({}).name == "paper-st04"  # a dict has no file name: the paper case's

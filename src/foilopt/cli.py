@@ -714,7 +714,7 @@ def cmd_check(problem: Problem) -> int:
     limits = {k: v for k, v in resolve_limits(problem, ref).as_dict().items() if math.isfinite(v)}
     shown = ", ".join(limit_label(k, v) for k, v in limits.items()) or "none"
     note = f" ({ref.note})" if ref.note else ""
-    print(f"{problem.source}: valid: {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
+    print(f"{problem.source}: valid: name {problem.name}, {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
           f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}")  # fmt: skip
     for w in warnings:
         if not (ref.note and w.endswith(")") and ref.note in w):  # the note is already on the line

@@ -654,7 +654,8 @@ class Problem:
 
     @classmethod
     def from_toml(cls, path: str | Path, overrides: dict[str, Any] | None = None) -> Problem:
-        """Read and validate a TOML problem file (UTF-8, with or without a byte-order mark).
+        """Read and validate a TOML problem file (UTF-8, with or without a byte-order mark). Without a
+        ``name`` the problem takes the file's (its stem): its results go to a folder of that name.
 
         Parameters
         ----------
@@ -683,6 +684,11 @@ class Problem:
             raise ProblemError(f"{path}: not valid TOML ({exc})") from None
         for dotted, value in (overrides or {}).items():
             _set_key(data, dotted, value, f"{path}: {'--unset' if value is UNSET else '--set'} {dotted}")
+        if "name" not in data:  # the results go to a folder of the file's own name, not the paper case's
+            if not _NAME_RE.match(path.stem):
+                raise ProblemError(f"{path}: name = unset: expected a name for the results folder (the file's own, "
+                                   f"{path.stem!r}, is not one: 1-80 letters, digits, '.', '_' or '-')")  # fmt: skip
+            data["name"] = path.stem
         try:
             return cls.from_dict(data, source=str(path))
         except ProblemError as exc:  # say where a bad value came from: not the file, the command line
@@ -894,7 +900,7 @@ def json_schema() -> dict[str, Any]:
     "Even Better TOML" extension of VS Code, with ``#:schema foilopt.schema.json`` on a file's
     first line). ``foilopt schema`` prints it."""
     props: dict[str, Any] = {
-        "name": {"type": "string", "pattern": _NAME_RE.pattern, "description": "names the results folder"},
+        "name": {"type": "string", "pattern": _NAME_RE.pattern, "description": "names the results folder (default: the file's name without .toml)"},
         "studies": {
             "type": "array", "items": {"enum": list(STUDIES)}, "uniqueItems": True,
             "description": "what `foilopt regenerate` runs for this file",
