@@ -135,6 +135,16 @@ def test_a_sweep_map_picks_its_axes_as_the_cli_does():
     one = table[table[y] == table[y].iloc[0]]
     with pytest.raises(ValueError, match="fewer than two"):
         plots.sweep_map(one, None, problem)
+    # One axis varies: the gain against it, each line's points the table's gains in %, in its order.
+    from foilopt.studies.sweep import varying_axes
+
+    (axis,) = varying_axes(one)
+    fig = plots.sweep_line(one, axis, problem)
+    drawn = [line for line in fig.axes[0].get_lines() if line.get_linestyle() == "-" and len(line.get_xdata()) > 2]
+    ordered = one.sort_values(axis)
+    np.testing.assert_allclose(drawn[0].get_xdata(), ordered[axis])
+    np.testing.assert_allclose(drawn[0].get_ydata(), 100 * ordered.gain)
+    np.testing.assert_allclose(drawn[1].get_ydata(), 100 * ordered.gain_panel)
 
 
 def test_a_cache_dir_that_cannot_be_a_folder_is_one_line_before_any_work(problem, tmp_path):

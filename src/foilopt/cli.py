@@ -305,7 +305,7 @@ def cmd_sweep(
     """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.studies.sweep import map_axes, sweep, swept_limit
+    from foilopt.studies.sweep import map_axes, sweep, swept_limit, varying_axes
     from foilopt.studies.swept import axis_label
 
     folder = out / problem.name
@@ -318,9 +318,13 @@ def cmd_sweep(
     files.csv("sweep.csv", table, exact=("limit",))
     limit = swept_limit(problem)
     files.json("sweep.json", provenance(problem, limit=limit, limit_unit=axis_label(limit)[1], mesh_check=mesh_check))
-    axes = map_axes(problem, table)
+    axes, varying = map_axes(problem, table), varying_axes(table)
     if axes:
         files.figure("sweep.png", plots.sweep_map(table, axes, problem))
+    elif varying:  # one axis: a line, not a map
+        files.figure("sweep.png", plots.sweep_line(table, varying[0], problem))
+    else:
+        _say(f"sweep: one grid point: no sweep.png drawn (its numbers are in {folder}/sweep.csv)")
     files.commit()
     n_bad = int((table.status != "optimal").sum())
     if not quiet or n_bad:  # exit 1 always says why, on one line

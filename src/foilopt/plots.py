@@ -443,6 +443,29 @@ def _gain_map(fig, ax, sub, x, y, column: str, label: str) -> None:
     ax.set(xlabel=x, ylabel=y, title=label)
 
 
+def sweep_line(table, axis: str, problem):
+    """Gain over the baseline against the one sweep axis that varies (a grid with one axis has no
+    map), by the NLP's model and, where re-scored, by the panel method; one marker per status,
+    hollow when not optimal (a point without a cycle has no gain and is counted in the title)."""
+    sub = table.sort_values(axis)
+    fig = Figure(figsize=(7.5, 4.5))
+    ax = fig.subplots()
+    x = sub[axis].to_numpy()
+    columns = [("gain", f"{problem.model.forces} model", "tab:blue")]
+    if "gain_panel" in sub and sub.gain_panel.notna().any():
+        columns.append(("gain_panel", "panel method", "tab:orange"))
+    for column, label, color in columns:
+        y = 100 * sub[column].to_numpy(dtype=float)
+        ax.plot(x, y, color=color, lw=0.8, alpha=0.6)
+        _by_status(ax, x, y, sub.status, color, label)
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    none = int(sub.status.isin(["infeasible", "failed"]).sum())
+    title = f"{problem.name}: gain over the baseline" + (f" ({none} points without a cycle)" if none else "")
+    ax.set(xlabel=axis, ylabel="gain (%)", title=title)
+    ax.legend(fontsize=7, loc="best")
+    return fig
+
+
 def sweep_map(table, axes, problem):
     """Gain over the baseline over two sweep axes (other axes at their first value), by the NLP's
     model and, where re-scored, by the panel method: every grid point drawn, coloured by its gain,

@@ -102,9 +102,14 @@ def sweep(
     return df
 
 
+def varying_axes(table: pd.DataFrame) -> list[str]:
+    """The sweep axes that take more than one value in ``table``, in the grid's order."""
+    return [k for k in SWEEP_AXES if k in table and table[k].nunique() > 1]
+
+
 def map_axes(problem: Problem, table: pd.DataFrame) -> tuple[str, str] | None:
     """The two axes of the gain map: ``[sweep] map_axes``, else the first two that vary."""
     if problem.sweep.map_axes:
         return problem.sweep.map_axes[0], problem.sweep.map_axes[1]
-    varying = [k for k in SWEEP_AXES if k in table and table[k].nunique() > 1]
+    varying = varying_axes(table)
     return (varying[0], varying[1]) if len(varying) >= 2 else None
