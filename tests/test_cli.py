@@ -280,6 +280,39 @@ def test_a_front_whose_minimum_peak_nlp_fails_is_failed_not_infeasible(tmp_path)
     assert "no admissible cycle" not in meta["message"]
 
 
+def test_every_committed_table_has_its_units_beside_it():
+    """Each study's JSON names the unit of every column of its CSVs (a cold user found pareto.json
+    with the swept limit's unit alone): the committed files, as regenerate writes them."""
+    from foilopt.io.units import units_of
+
+    tables = {"pareto.json": ["pareto.csv"], "sweep.json": ["sweep.csv"], "evaluate.json": ["evaluate.csv"],
+              "crosscheck.json": ["crosscheck.csv"]}  # fmt: skip
+    seen = 0
+    for folder in sorted((ROOT / "results").iterdir()):
+        for meta_name, csvs in tables.items():
+            if not (folder / meta_name).exists():
+                continue
+            meta = json.loads((folder / meta_name).read_text())
+            for name in csvs:
+                columns = list(pd.read_csv(folder / name, nrows=0).columns)
+                assert list(meta["units"]) == columns, (folder.name, name)
+                seen += 1
+            if "limit_unit" in meta:
+                assert meta["units"]["limit"] == meta["limit_unit"] and meta["limit_unit"] in meta["units"]["slope"]
+        if (folder / "profiles.json").exists():
+            units = json.loads((folder / "profiles.json").read_text())["units"]
+            for name, declared in units.items():
+                assert list(declared) == list(pd.read_csv(folder / name, nrows=0).columns), (folder.name, name)
+                seen += 1
+        if (folder / "corrected.json").exists():
+            declared = json.loads((folder / "corrected.json").read_text())["trajectory_units"]
+            assert list(declared) == list(pd.read_csv(folder / "corrected.csv", nrows=0).columns)
+            seen += 1
+    assert seen >= 20
+    with pytest.raises(KeyError, match="no unit declared for the columns \\['furlongs'\\]"):
+        units_of(pd.DataFrame({"ct": [1.0], "furlongs": [2.0]}))
+
+
 def test_the_summary_line_counts_the_backward_pass():
     from foilopt.cli import backward_counts
 

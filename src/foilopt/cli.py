@@ -81,6 +81,7 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Run the paper's profile study and write its tables and figures."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.io.units import units_of
     from foilopt.studies.paper import error_summary, run_profile_study
 
     t0 = time.perf_counter()
@@ -91,7 +92,10 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     files.csv("beta_map.csv", study.beta_map)
     files.csv("table1.csv", study.table1)
     files.csv("validation.csv", study.validation)
-    files.json("profiles.json", provenance(problem, matches_experiment=study.matches_experiment))
+    files.json("profiles.json", provenance(problem, matches_experiment=study.matches_experiment, units={
+        name: units_of(table) for name, table in (("profiles.csv", study.profiles), ("beta_map.csv", study.beta_map),
+                                                  ("table1.csv", study.table1), ("validation.csv", study.validation))
+    }))  # fmt: skip
     files.figure("fig10.png", plots.fig10(study))
     files.figure("fig9.png", plots.fig9(study))
     files.figure("fig5.png", plots.fig5(study))
@@ -112,7 +116,8 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
 def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Solve the problem's optimal-control problem and write summary, trajectory and cycle plot."""
     from foilopt import plots
-    from foilopt.io.results import ResultFiles
+    from foilopt.io.results import ResultFiles, provenance
+    from foilopt.io.units import units_of
     from foilopt.model.actuators import Drive, actuator_summary
     from foilopt.model.evaluate import evaluate
     from foilopt.model.measured import beyond_phrase
@@ -153,7 +158,10 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
 
         step("panel correction")
         corrected = panel_corrected(problem, iterations=problem.panel.correct, model_optimum=sol)
-        files.json("corrected.json", corrected.to_dict())
+        files.json(
+            "corrected.json",
+            provenance(problem, **corrected.to_dict(), trajectory_units=units_of(corrected.trajectory)),
+        )
         files.csv("corrected.csv", corrected.trajectory)
         refs[f"panel-corrected (CT panel = {corrected.ct_panel:.4f})"] = corrected.trajectory
     files.figure("cycle.png", plots.cycle(sol, refs))
@@ -215,6 +223,7 @@ def cmd_pareto(
     """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.io.units import units_of
     from foilopt.studies.pareto import NoFront, default_channel, family_curve, pareto
     from foilopt.studies.swept import axis_label, reference_peak
 
@@ -239,8 +248,10 @@ def cmd_pareto(
     files.csv("pareto.csv", front, exact=("limit",))
     files.figure("pareto.png", fig)
     # The limits again, in JSON (exact in any reader): pareto(problem, limits=...) retraces the chain.
-    files.json("pareto.json", provenance(problem, channel=channel, limit_unit=axis_label(channel)[1], points=points,
-                                         mesh_check=mesh_check, limits=[float(v) for v in front.limit]))  # fmt: skip
+    unit = axis_label(channel)[1]
+    files.json("pareto.json", provenance(problem, channel=channel, limit_unit=unit, points=points,
+                                         mesh_check=mesh_check, limits=[float(v) for v in front.limit],
+                                         units=units_of(front, unit)))  # fmt: skip
     files.commit()
     n_bad = int((front.status != "optimal").sum())
     if not quiet or n_bad:  # exit 1 always says why, on one line
@@ -305,6 +316,7 @@ def cmd_sweep(
     """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.io.units import units_of
     from foilopt.studies.sweep import map_axes, sweep, swept_limit, varying_axes
     from foilopt.studies.swept import axis_label
 
@@ -317,7 +329,9 @@ def cmd_sweep(
     files = ResultFiles(folder, STUDY_FILES["sweep"])
     files.csv("sweep.csv", table, exact=("limit",))
     limit = swept_limit(problem)
-    files.json("sweep.json", provenance(problem, limit=limit, limit_unit=axis_label(limit)[1], mesh_check=mesh_check))
+    unit = axis_label(limit)[1]
+    files.json("sweep.json", provenance(problem, limit=limit, limit_unit=unit, mesh_check=mesh_check,
+                                        units=units_of(table, unit)))  # fmt: skip
     axes, varying = map_axes(problem, table), varying_axes(table)
     if axes:
         files.figure("sweep.png", plots.sweep_map(table, axes, problem))
@@ -372,6 +386,7 @@ def cmd_evaluate(
 
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.io.units import units_of
     from foilopt.model.evaluate import evaluate
     from foilopt.model.motion import evaluate_motion, evaluate_trajectory, motion_trajectory, suspicious_motion
     from foilopt.model.scoring import score_trajectory
@@ -423,7 +438,8 @@ def cmd_evaluate(
     files.csv("evaluate.csv", table)
     files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
     extra = {} if sol is None else {"optimum_status": sol.status, "optimum_message": sol.message}
-    files.json("evaluate.json", provenance(problem, motion=label, warnings=warnings, rows=rows, **extra))
+    files.json("evaluate.json", provenance(problem, motion=label, warnings=warnings, rows=rows, units=units_of(table),
+                                           **extra))  # fmt: skip
     files.commit()
     if not quiet:
         print(table[["motion", "model", "ct", "cp", "efficiency"]].to_string(index=False,
@@ -553,6 +569,7 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     """The optimum, its baseline and the paper's profiles scored by the three force models."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.io.units import units_of
     from foilopt.ocp.solve import optimize
     from foilopt.studies.crosscheck import crosscheck, has_limits
 
@@ -562,7 +579,8 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     folder = out / problem.name
     files = ResultFiles(folder, STUDY_FILES["crosscheck"])
     files.csv("crosscheck.csv", table)
-    files.json("crosscheck.json", provenance(problem))
+    optimum = {} if solution is None else {"optimum_status": solution.status, "optimum_message": solution.message}
+    files.json("crosscheck.json", provenance(problem, units=units_of(table), **optimum))
     files.figure("crosscheck.png", plots.crosscheck(table, problem))
     files.commit()
     if not quiet:
