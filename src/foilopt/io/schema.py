@@ -804,6 +804,8 @@ def parse_assignment(text: str) -> tuple[str, Any]:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw
+        if re.fullmatch(r"[+-]?(\d+\.|\.\d+)([eE][+-]?\d+)?", raw):  # .3 and 3.: numbers, not TOML's
+            value = float(raw)
     return key, value
 
 
