@@ -826,6 +826,7 @@ def template(name: str) -> str:
     ]
     for sec, cls in SECTIONS.items():
         summary = " ".join((cls.__doc__ or "").strip().split("\n\n")[0].split()).split(": ", 1)[-1]
+        summary = summary.replace("``", "`")  # the docstring's reST, as Markdown in a comment
         lines += ["", f"[{sec}]", *textwrap.wrap(summary, 100, initial_indent="# ", subsequent_indent="# ")]
         for f in dataclasses.fields(cls):
             unit = "" if f.metadata["unit"] in ("-", "") else f" [{f.metadata['unit']}]"
