@@ -291,6 +291,8 @@ def confirmed_counts(table) -> str:
     from foilopt.model.measured import beyond_measured_rows, largest_measured_alpha_eff_deg
 
     optimal = table[table.status == "optimal"]
+    if optimal.empty:
+        return "no optimal point for the panel method to confirm"
     yes = optimal.confirmed == True  # noqa: E712
     beyond = 0
     if "max_alpha_eff_deg" in optimal:  # (not in a table written before the column)

@@ -387,7 +387,7 @@ def pareto_front(front, curve, named, problem, channel: str | None = None, refer
         ax2.set_ylim(lo, hi)
         clipped = int(((every > hi) | (every < lo)).sum())
         if clipped:
-            ax2.text(0.99, 0.97, f"{clipped} gains beyond the axis (baseline CT near zero)", transform=ax2.transAxes,
+            ax2.text(0.99, 0.97, f"{clipped} gain{'s' if clipped != 1 else ''} beyond the axis (baseline CT near zero)", transform=ax2.transAxes,
                      ha="right", va="top", fontsize=7)  # fmt: skip
     ax2.legend(fontsize=7, loc="lower right")
     if "baseline_scale" in front and (front.baseline_scale < 1).any():
