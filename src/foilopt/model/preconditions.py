@@ -247,6 +247,9 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
                       "takes no more)")  # fmt: skip
 
     warnings = []
+    if "sweep" in studies and not _has_sweep(problem):
+        warnings.append(f"{problem.source}: no [sweep] axis: the sweep is the file's one design point at its one "
+                        "limit (set [sweep] axes, e.g. strouhal = [0.3, 0.4])")  # fmt: skip
     if problem.motion.alpha_max_deg < 1.0:
         warnings.append(f"{problem.source}: [motion] alpha_max_deg = {problem.motion.alpha_max_deg:g} deg is below "
                         "1 deg: radians typed as degrees?")  # fmt: skip
