@@ -70,7 +70,9 @@ def test_a_sweep_through_such_a_point_names_it():
 def test_a_front_over_a_pitch_limit_is_refused(channel):
     """A front spans ratios of the reference peak (3x down to 2%): of zero, nothing. Before, the
     front over pitch divided by zero, and over pitch_jerk blamed a limit of 0 the user never set."""
-    with pytest.raises(foilopt.ProblemError, match=rf"channel = '{channel}': expected another channel"):
+    with pytest.raises(
+        foilopt.ProblemError, match=rf"channel \(--limit on the command line\) = '{channel}': expected another limit"
+    ):
         foilopt.pareto(foilopt.Problem.from_dict(NO_PITCH), channel=channel, points=3, mesh_check=False)
 
 
@@ -93,7 +95,7 @@ def test_a_pitch_power_too_small_to_scale_by_is_refused_as_a_front_s_scale():
     p = foilopt.Problem.from_toml(PAPER).replace(intervals=24, rescore=False)
     flow = 0.5 * p.flow.density * p.flow.speed**3 * p.foil.chord * p.foil.span  # 1.92 W
     assert reference_peak(p, "pitch_power") < 1e-6 * flow < reference_peak(p, "heave_power")
-    with pytest.raises(foilopt.ProblemError, match=r"channel = 'pitch_power': expected another channel .* too small"):
+    with pytest.raises(foilopt.ProblemError, match=r"channel = 'pitch_power': expected another limit .* too small"):
         front_limits(p, "pitch_power", 3)
 
 
@@ -137,6 +139,16 @@ def test_a_sweep_over_the_heave_stroke_checks_and_runs():
     assert sorted(table.limit) == pytest.approx([0.8 * 0.5 * p.foil.chord, 0.5 * p.foil.chord], rel=1e-12)
 
 
+def test_a_file_s_front_over_a_pitch_limit_is_refused_by_check_naming_its_key():
+    """[pareto] limit = "pitch" with no reference pitch: check refuses it as pareto would, naming the
+    file's key (not a --limit flag), before any folder is made."""
+    from foilopt.model.preconditions import check_problem
+
+    p = foilopt.Problem.from_dict({**NO_PITCH, "pareto": {"limit": "pitch"}})
+    with pytest.raises(foilopt.ProblemError, match=r"\[pareto\] limit = 'pitch': expected another limit instead"):
+        check_problem(p, studies=("solve",))
+
+
 @pytest.mark.parametrize("limit", ["heave_accel", "pitch_accel"])
 def test_sizing_an_acceleration_in_free_mode_is_refused_naming_it(limit):
     """Free mode needs both acceleration limits: dropping one to size it failed, blaming a key that is set."""
@@ -149,7 +161,9 @@ def test_sizing_an_acceleration_in_free_mode_is_refused_naming_it(limit):
 
 def test_a_front_with_given_limits_needs_the_scale_too():
     """Its table's limit_ratio column divides by the reference peak: given limits divided by zero."""
-    with pytest.raises(foilopt.ProblemError, match=r"channel = 'pitch': expected another channel"):
+    with pytest.raises(
+        foilopt.ProblemError, match=r"channel \(--limit on the command line\) = 'pitch': expected another limit"
+    ):
         foilopt.pareto(foilopt.Problem.from_dict(NO_PITCH), channel="pitch", limits=[5.0, 3.0], mesh_check=False)
 
 

@@ -113,11 +113,7 @@ def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
         if given:
             _fail(problem, f"[sweep] {given[0].ratio_key}", list(getattr(sw, given[0].ratio_key)),
                   f"one swept limit, not both it and [sweep] limit = {sw.limit!r}")  # fmt: skip
-        axis = sw.limit.split("_")[0]
-        drives_prescribed = sw.limit.endswith(("_jerk", "_stroke", "_amplitude"))
-        if drives_prescribed and CHANNELS[axis] not in free_channels(mode):
-            _fail(problem, "[sweep] limit", sw.limit, f"a limit the optimiser decides: the {axis} is prescribed in "
-                  f"{mode} mode")  # fmt: skip
+        check_decided(problem, sw.limit, "[sweep] limit")  # (its scale is checked per design point)
         axes = {key: tuple(getattr(sw, key) or (getattr(problem.motion, key),)) for key in DESIGN_AXES}
         axes["limit_ratio"] = tuple(sorted(sw.limit_ratio, reverse=True))
         return axes, "limit_ratio"
@@ -157,13 +153,21 @@ def _has_sweep(problem: Problem) -> bool:
 _LOAD_AXES = ("heave_force", "heave_power", "pitch_torque", "pitch_power")
 
 
-def check_front_limit(problem: Problem, channel: str, where: str) -> None:
-    """A front's swept limit ``channel`` (given by ``where``: ``[pareto] limit``, or an argument) is
-    one the optimiser decides: not a limit on the channel the mode prescribes."""
+def check_decided(problem: Problem, channel: str, where: str) -> None:
+    """A swept limit ``channel`` (given by ``where``: ``[pareto] limit``, ``[sweep] limit`` or an
+    argument) is one the optimiser decides: not a limit on the channel the mode prescribes."""
     axis = channel.split("_")[0]  # heave or pitch
     mode = problem.motion.kinematics
     if axis in CHANNELS and channel not in _LOAD_AXES and channel_named(axis) not in free_channels(mode):
         _fail(problem, where, channel, f"a limit the optimiser decides: the {axis} is prescribed in {mode} mode")
+
+
+def check_front_limit(problem: Problem, channel: str, where: str) -> float:
+    """A front's swept limit ``channel`` is one the optimiser decides (:func:`check_decided`), and
+    the reference harmonic motion has a peak of it to scale the front by: that peak (SI)."""
+    check_decided(problem, channel, where)
+    field = f"{channel}_accel" if channel in CHANNELS else FIELD_OF_KEY.get(channel, channel)
+    return checked_ratio_scale(problem, field, where, channel, "another limit")
 
 
 def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> list[str]:

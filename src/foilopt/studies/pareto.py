@@ -24,10 +24,10 @@ from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import largest_limit, with_limits
-from foilopt.model.preconditions import check_front_limit, check_problem, checked_ratio_scale
+from foilopt.model.preconditions import check_front_limit, check_problem
 from foilopt.ocp.solve import INFEASIBLE_STATUSES, min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
-from foilopt.studies.swept import SWEPT, axis_label, limit_name, swept
+from foilopt.studies.swept import SWEPT, axis_label, swept
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -55,18 +55,11 @@ def default_channel(problem: Problem) -> str:
     return default_channel_of(problem.motion.kinematics).name
 
 
-def _front_scale(problem: Problem, channel: str) -> float:
-    """The reference peak of ``channel``, the scale of a front's ``limit_ratio`` column and of its
-    default limits (3x down to 2%); one line where there is none (:func:`checked_ratio_scale`)."""
-    return checked_ratio_scale(problem, limit_name(channel), "channel", channel,
-                               "another channel (--limit on the command line)")  # fmt: skip
-
-
 def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[float], float]:
     """Geometrically spaced limits from 3x the harmonic peak (at most the largest value the
     problem file's key takes) down to just above the smallest feasible one (or 2% of the harmonic
     peak, if that is larger); and that smallest limit."""
-    peak = _front_scale(problem, channel)
+    peak = check_front_limit(problem, channel, "channel")
     s = swept(channel)
     # Never beyond the largest value the file's key takes (a pitch amplitude of 3 theta0 can pass
     # 90 deg): there the loosest point is just inside it, and still loose. (A chain sets an
@@ -179,15 +172,13 @@ def pareto(
             '"thrust" for a front (it draws CT against the limit; solve efficiency problems one by one)'
         )
     points = problem.pareto.points if points is None else points
-    if channel is not None:  # the file's [pareto] limit is check_problem's
-        if channel not in SWEPT:
-            raise ProblemError(f"{problem.source}: channel = {channel!r} (--limit on the command line): expected one "
-                               f"of {', '.join(SWEPT)}")  # fmt: skip
-        check_front_limit(problem, channel, "channel (--limit on the command line)")
+    where = "channel (--limit on the command line)" if channel is not None else "[pareto] limit"
+    if channel is not None and channel not in SWEPT:
+        raise ProblemError(f"{problem.source}: {where} = {channel!r}: expected one of {', '.join(SWEPT)}")
     channel = channel or default_channel(problem)
+    scale = check_front_limit(problem, channel, where)  # the table's limit_ratio column, given limits or not
     scheduler = checked_scheduler(problem, "pareto", scheduler)
     smallest = math.nan
-    scale = _front_scale(problem, channel)  # the table's limit_ratio column, given limits or not
     if limits is None:
         values, smallest = front_limits(problem, channel, checked_count(problem, "pareto", "points", points, 2, 10_000))
     else:
