@@ -278,6 +278,13 @@ def test_a_front_whose_minimum_peak_nlp_fails_is_failed_not_infeasible(tmp_path)
     meta = json.loads((tmp_path / "maxit2" / "pareto.json").read_text())
     assert meta["status"] == "failed" and "Maximum_Iterations_Exceeded" in meta["message"]
     assert "no admissible cycle" not in meta["message"]
+    # solve, where its start needs that NLP (no baseline meets a limit this tight): the same verdict
+    proc = run_cli("solve", str(ROOT / "problems" / "paper-st04.toml"), "--set", "solver.intervals=30", "--set",
+                   "solver.max_iter=3", "--set", "limits.heave_accel_ratio=0.2", "--set", "name=maxit3", "--out",
+                   str(tmp_path), "--quiet")  # fmt: skip
+    summary = json.loads((tmp_path / "maxit3" / "summary.json").read_text())
+    assert proc.returncode == 1 and summary["status"] == "failed", proc.stderr
+    assert "failed: the smallest limit is unknown" in summary["message"] and "no admissible" not in summary["message"]
 
 
 def test_every_committed_table_has_its_units_beside_it():

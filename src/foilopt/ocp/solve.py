@@ -234,8 +234,8 @@ def smallest_limit(problem: Problem, channel_name: str) -> float:
     Returns
     -------
     float
-        The smallest peak acceleration (m/s^2 for heave, rad/s^2 for pitch); NaN when no
-        admissible cycle exists.
+        The smallest peak acceleration (m/s^2 for heave, rad/s^2 for pitch); NaN when the
+        minimum-peak NLP finds no cycle (no admissible one exists, or the NLP failed).
     """
     check_problem_argument(problem, "smallest_limit")
     value, _, _ = min_peak_cycle(problem, channel(channel_name))
@@ -401,8 +401,9 @@ class Optimizer:
                     return _trajectory_start(nlp, baseline.metrics.trajectory)  # type: ignore[union-attr]
                 if math.isnan(smallest):
                     f["status"], f["ipopt_status"] = _ipopt_status(res_min), res_min.return_status
-                    f["message"] = ("no admissible cycle under the other limits (minimum-peak NLP: "
-                                    f"{res_min.return_status})")  # fmt: skip
+                    f["message"] = (("no admissible cycle under the other limits" if f["status"] == "infeasible" else
+                                     f"the minimum-peak NLP of {ch.accel_limit} failed: the smallest limit is unknown")
+                                    + f" (minimum-peak NLP: {res_min.return_status})")  # fmt: skip
                     if f["status"] == "infeasible":
                         f["message"] = self._infeasible_message(f, limits) or f["message"]
                 else:
