@@ -252,14 +252,15 @@ def test_check_rejects_what_pareto_rejects(tmp_path):
 
 @pytest.mark.parametrize(
     ("address", "needle"),
-    [("foo", "expected a Dask scheduler's address protocol://host:port"),
+    [("foo", "expected a Dask scheduler's address [protocol://]host:port"),
      ("tcp://127.0.0.1", "expected a Dask scheduler's address"),
-     pytest.param("tcp://127.0.0.1:1", "no scheduler answers there", marks=pytest.mark.slow)],  # Dask waits 30 s
+     pytest.param("tcp://127.0.0.1:1", "cannot connect to a scheduler there", marks=pytest.mark.slow)],  # 30 s
 )  # fmt: skip
 def test_a_bad_scheduler_is_one_line_before_any_work(tmp_path, address, needle):
     """--scheduler that is no address, or where nothing listens: one line, exit 2 (was a traceback
     after the front's first solves)."""
-    pytest.importorskip("distributed", reason="the test extras install distributed")
+    if "cannot connect" in needle:  # the form is checked without Dask; a connection needs it
+        pytest.importorskip("distributed", reason="the test extras install distributed")
     f = write(tmp_path, '[solver]\nintervals = 30\n[pareto]\npoints = 2\n[sweep]\nstrouhal = [0.3, 0.4]\n'
               "heave_accel_ratio = [1.0]\n")  # fmt: skip
     for command in ("pareto", "sweep"):

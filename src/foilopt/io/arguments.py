@@ -33,23 +33,21 @@ def check_problem_argument(problem: Any, call: str) -> None:
     raise TypeError(f"{call}: problem = {problem!r:.60}: expected a foilopt.Problem{hint}")
 
 
-#: A Dask scheduler's address: protocol://host:port.
-_SCHEDULER_RE = re.compile(
-    r"^[a-z][a-z0-9+]*://[^\s/:]+(:[^\s/:]+)*:\d{1,5}$|^[a-z][a-z0-9+]*://\[[0-9a-fA-F:]+\]:\d{1,5}$"
-)
+#: A Dask scheduler's address: [protocol://]host:port (Dask takes tcp where the protocol is left out).
+_SCHEDULER_RE = re.compile(r"^([A-Za-z][A-Za-z0-9+]*://)?([^\s/:\[\]]+|\[[0-9a-fA-F:]+\]):\d{1,5}$")
 
 
 def checked_scheduler(problem: Problem, call: str, scheduler: Any) -> str | None:
     """``scheduler`` (None, or a Dask scheduler's address ``tcp://host:port``), checked before any
     work: the address's form, Dask's ``distributed`` installed, and the scheduler answering
-    (within 30 s), each one line."""
+    (within 30 s), each one line. (The run connects again: a probe costs milliseconds where a
+    scheduler answers, and saves a traceback after the first solves where none does.)"""
     if scheduler is None:
         return None
     where = f"{problem.source}: {call}: scheduler = {scheduler!r:.80}"
     if not isinstance(scheduler, str) or not _SCHEDULER_RE.match(scheduler):
-        raise ProblemError(
-            f"{where}: expected a Dask scheduler's address protocol://host:port, e.g. tcp://127.0.0.1:8786"
-        )
+        raise ProblemError(f"{where}: expected a Dask scheduler's address [protocol://]host:port, e.g. "
+                           "tcp://127.0.0.1:8786")  # fmt: skip
     try:
         from distributed import Client
     except ImportError:
@@ -57,9 +55,9 @@ def checked_scheduler(problem: Problem, call: str, scheduler: Any) -> str | None
     try:
         with Client(scheduler, timeout="30s"):
             pass
-    except (OSError, TimeoutError, ValueError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:  # ValueError: an address or protocol Dask cannot use
         cause = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ProblemError(f"{where}: no scheduler answers there ({cause})") from None
+        raise ProblemError(f"{where}: cannot connect to a scheduler there ({cause})") from None
     return scheduler
 
 
