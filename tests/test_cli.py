@@ -320,6 +320,23 @@ def test_every_committed_table_has_its_units_beside_it():
         units_of(pd.DataFrame({"ct": [1.0], "furlongs": [2.0]}))
 
 
+def test_a_sweep_of_one_axis_draws_a_line_and_of_one_point_nothing(tmp_path):
+    """sweep.png was silently missing where one axis varies (a cold user's find): the gain against
+    it; a single grid point draws nothing and says so, and only without --quiet."""
+    base = 'name = "{}"\n[solver]\nintervals = 30\n[panel]\nrescore = false\n[limits]\nheave_accel_ratio = 1.0\n'
+    f = tmp_path / "line.toml"
+    f.write_text(base.format("line") + "[sweep]\nstrouhal = [0.3, 0.4]\n")
+    proc = run_cli("sweep", str(f), "--out", str(tmp_path), "--no-mesh-check", "--quiet")
+    assert proc.returncode == 0 and (tmp_path / "line" / "sweep.png").stat().st_size > 10_000, proc.stderr
+    f = tmp_path / "dot.toml"
+    f.write_text(base.format("dot") + "[sweep]\nstrouhal = [0.3]\n")
+    loud = run_cli("sweep", str(f), "--out", str(tmp_path), "--no-mesh-check")
+    assert loud.returncode == 0 and "one grid point: no sweep.png drawn" in loud.stderr
+    assert not (tmp_path / "dot" / "sweep.png").exists()
+    quiet = run_cli("sweep", str(f), "--out", str(tmp_path), "--no-mesh-check", "--quiet")
+    assert quiet.returncode == 0 and quiet.stderr.strip() == ""
+
+
 def test_the_summary_line_counts_the_backward_pass():
     from foilopt.cli import backward_counts
 

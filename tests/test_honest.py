@@ -126,7 +126,7 @@ def test_a_limit_a_cycle_meets_is_never_called_infeasible():
     assert res.success and check.limits_hold and check.peaks["heave_accel"] <= opt.limits.heave_accel
 
 
-def _first_solve_fails(monkeypatch, status: str) -> None:
+def _first_solve_fails(monkeypatch, status: str) -> list[bool]:
     """Ipopt's first verdict on the main NLP replaced by ``status`` (its iterate the start itself): the
     retries after it then run for real. A test double for the false verdicts Ipopt gives near a
     limit's edge, which no small case here reproduces on demand."""
@@ -143,6 +143,7 @@ def _first_solve_fails(monkeypatch, status: str) -> None:
         return real(tr, limits, w0, *args, **kwargs)
 
     monkeypatch.setattr(solve_mod, "_solve_with_backoff", once)
+    return calls
 
 
 def test_a_failed_cold_start_is_retried_from_the_harmonic_motion_and_says_so(monkeypatch):
@@ -150,9 +151,10 @@ def test_a_failed_cold_start_is_retried_from_the_harmonic_motion_and_says_so(mon
     its warm_start names the start that produced it, not the baseline that failed, and the
     failed attempt's iterations count."""
     p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=30, rescore=False)
-    _first_solve_fails(monkeypatch, "Maximum_Iterations_Exceeded")
+    calls = _first_solve_fails(monkeypatch, "Maximum_Iterations_Exceeded")
     s = foilopt.optimize(p, mesh_check=False)
     assert s.status == "optimal", s.message
+    assert calls[:2] == [False, True]  # the retry with Ipopt's robust options, and only then
     assert s.warm_start == "reference harmonic motion (robust retry: the cold start failed)"
     assert any("cold start failed (Maximum_Iterations_Exceeded); retry from the harmonic motion" in n for n in s.notes)
     assert s.iterations > 7

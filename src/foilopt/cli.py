@@ -339,7 +339,7 @@ def cmd_sweep(
         files.figure("sweep.png", plots.sweep_map(table, axes, problem))
     elif varying:  # one axis: a line, not a map
         files.figure("sweep.png", plots.sweep_line(table, varying[0], problem))
-    else:
+    elif not quiet:
         _say(f"sweep: one grid point: no sweep.png drawn (its numbers are in {folder}/sweep.csv)")
     files.commit()
     n_bad = int((table.status != "optimal").sum())

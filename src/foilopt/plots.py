@@ -456,7 +456,8 @@ def sweep_line(table, axis: str, problem):
         columns.append(("gain_panel", "panel method", "tab:orange"))
     for column, label, color in columns:
         y = 100 * sub[column].to_numpy(dtype=float)
-        ax.plot(x, y, color=color, lw=0.8, alpha=0.6)
+        finite = np.isfinite(y)  # a point not re-scored (or without a cycle) breaks no line
+        ax.plot(x[finite], y[finite], color=color, lw=0.8, alpha=0.6)
         _by_status(ax, x, y, sub.status, color, label)
     ax.axhline(0.0, color="0.6", lw=0.6)
     none = int(sub.status.isin(["infeasible", "failed"]).sum())

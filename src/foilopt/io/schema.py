@@ -687,7 +687,7 @@ class Problem:
         if "name" not in data:  # the results go to a folder of the file's own name, not the paper case's
             if not _NAME_RE.match(path.stem):
                 raise ProblemError(f"{path}: name = unset: expected a name for the results folder (the file's own, "
-                                   f"{path.stem!r}, is not one: 1-80 letters, digits, '.', '_' or '-')")  # fmt: skip
+                                   f"{path.stem!r}, is not one: 1-80 letters, digits, '.', '_' or '-', starting with a letter or digit)")  # fmt: skip
             data["name"] = path.stem
         try:
             return cls.from_dict(data, source=str(path))
@@ -700,7 +700,9 @@ class Problem:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Problem:
-        """Validate a nested dict with the TOML layout (``{"flow": {"speed": 0.4}, ...}``)."""
+        """Validate a nested dict with the TOML layout (``{"flow": {"speed": 0.4}, ...}``). Without a
+        ``name`` it is the paper case's, ``paper-st04`` (a dict has no file name to take, as
+        :meth:`from_toml` does)."""
         if not isinstance(data, dict):
             raise ProblemError(f"{source}: expected a table of sections, got {type(data).__name__}")
         known_top = {"name", "studies", *SECTIONS}
@@ -804,7 +806,7 @@ def parse_assignment(text: str) -> tuple[str, Any]:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw
-        if re.fullmatch(r"[+-]?(\d+\.|\.\d+)([eE][+-]?\d+)?", raw):  # .3 and 3.: numbers, not TOML's
+        if key != "name" and re.fullmatch(r"[+-]?(\d+\.|\.\d+)([eE][+-]?\d+)?", raw):  # .3, 3.: numbers
             value = float(raw)
     return key, value
 
