@@ -316,6 +316,12 @@ def test_every_committed_table_has_its_units_beside_it():
             assert list(declared) == list(pd.read_csv(folder / "corrected.csv", nrows=0).columns)
             seen += 1
     assert seen >= 20
+    # every column a front, a sweep or a crosscheck can have, whether or not a shipped file has it
+    from foilopt.io.schema import SWEEP_AXES
+    from foilopt.studies.chains import FRONT_COLUMNS
+    from foilopt.studies.crosscheck import COLUMNS
+
+    units_of(pd.DataFrame(columns=[*FRONT_COLUMNS, "smallest_limit", *SWEEP_AXES, "swept_limit", *COLUMNS]), "N")
     with pytest.raises(KeyError, match="no unit declared for the columns \\['furlongs'\\]"):
         units_of(pd.DataFrame({"ct": [1.0], "furlongs": [2.0]}))
 

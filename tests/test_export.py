@@ -170,7 +170,9 @@ def test_evaluate_exits_1_where_the_optimum_is_not_optimal(tmp_path, capsys):
     assert code == 1 and meta["optimum_status"] == "unconfirmed" and meta["optimum_message"]
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "the optimum is unconfirmed: " in err[0], err
-    assert pd.read_csv(tmp_path / "m" / "evaluate.csv").motion.iloc[1] == "optimum [unconfirmed]"
+    table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
+    assert table.motion.iloc[1] == "optimum [unconfirmed]"
+    assert list(meta["units"]) == list(table.columns) and meta["units"]["peak_heave_accel"] == "m/s^2"
 
 
 def test_a_motion_and_a_profile_together_are_bad_input(tmp_path, capsys):

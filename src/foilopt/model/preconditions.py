@@ -180,7 +180,9 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
         A schema-valid problem.
     studies : iterable of str, optional
         What will be run ("profiles", "solve", "pareto", "sweep"); default the file's own
-        ``studies``. The ``[sweep]`` grid is checked whenever the file sets one.
+        ``studies``. The ``[sweep]`` grid is checked whenever the file sets one, and a
+        ``[pareto] limit`` other than "auto" always (a file is one set of choices: a ``solve``
+        refuses one whose front could not be traced).
 
     Returns
     -------

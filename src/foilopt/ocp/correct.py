@@ -71,9 +71,12 @@ class Corrected:
         The cycle's largest effective angle at the three-quarter chord (deg): beyond the measured
         motions' (:mod:`foilopt.model.measured`), the panel method is the only check.
     iterations : int
-        Candidates scored by the panel method.
+        Candidates the loop proposed (the rows of ``history``), out of its budget of trust-region
+        steps (a step where the corrected model sees no gain proposes none).
     history : DataFrame
-        One row per candidate: ``radius, ct_model, ct_panel, predicted, actual, ratio, accepted``;
+        One row per candidate: ``radius, ct_model, ct_panel, predicted, actual, ratio`` (actual over
+        predicted), ``accepted``, NaN where the candidate broke a limit on the dense grid (it is not
+        scored, and the region shrinks);
         ``accepted``: the candidate beat the best cycle so far on the path, which starts at the
         baseline (not at the model optimum, which is kept at the end where nothing beat it).
     stop : str

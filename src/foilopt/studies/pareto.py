@@ -159,6 +159,14 @@ def pareto(
         front_order = "tight_first"``: tight to loose), then back, tight to loose: a point that a
         tighter one beats is re-solved from that point's cycle
         (:func:`foilopt.studies.chains.run_chain`).
+
+    Raises
+    ------
+    ProblemError
+        One line, on bad input, before any work.
+    NoFront
+        Where the minimum-peak NLP that finds the front's smallest limit finds no cycle: its
+        ``status`` says whether Ipopt found the other limits infeasible or the NLP failed.
     """
     jobs, mesh_check, show_progress, background_panel, background_baselines = checked_study(
         problem, "pareto", jobs, mesh_check, show_progress, background_panel, background_baselines
