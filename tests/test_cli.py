@@ -290,7 +290,7 @@ def test_a_front_whose_minimum_peak_nlp_fails_is_failed_not_infeasible(tmp_path)
 def test_every_committed_table_has_its_units_beside_it():
     """Each study's JSON names the unit of every column of its CSVs (a cold user found pareto.json
     with the swept limit's unit alone): the committed files, as regenerate writes them."""
-    from foilopt.io.units import units_of
+    from foilopt.studies.units import units_of
 
     tables = {"pareto.json": ["pareto.csv"], "sweep.json": ["sweep.csv"], "evaluate.json": ["evaluate.csv"],
               "crosscheck.json": ["crosscheck.csv"]}  # fmt: skip

@@ -81,8 +81,8 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Run the paper's profile study and write its tables and figures."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.io.units import units_of
     from foilopt.studies.paper import error_summary, run_profile_study
+    from foilopt.studies.units import units_of
 
     t0 = time.perf_counter()
     study = run_profile_study(problem, show_progress=not quiet)
@@ -117,11 +117,11 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Solve the problem's optimal-control problem and write summary, trajectory and cycle plot."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.io.units import units_of
     from foilopt.model.actuators import Drive, actuator_summary
     from foilopt.model.evaluate import evaluate
     from foilopt.model.measured import beyond_phrase
     from foilopt.ocp.solve import optimize
+    from foilopt.studies.units import units_of
 
     started = time.perf_counter()
 
@@ -223,9 +223,9 @@ def cmd_pareto(
     """Trace the front of optimal CT against one limit; write pareto.csv and pareto.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.io.units import units_of
     from foilopt.studies.pareto import NoFront, default_channel, family_curve, pareto
     from foilopt.studies.swept import axis_label, reference_peak
+    from foilopt.studies.units import units_of
 
     points = points or problem.pareto.points
     channel = limit or default_channel(problem)
@@ -318,9 +318,9 @@ def cmd_sweep(
     """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.io.units import units_of
     from foilopt.studies.sweep import map_axes, sweep, swept_limit, varying_axes
     from foilopt.studies.swept import axis_label
+    from foilopt.studies.units import units_of
 
     folder = out / problem.name
     t0 = time.perf_counter()
@@ -388,10 +388,10 @@ def cmd_evaluate(
 
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.io.units import units_of
     from foilopt.model.evaluate import evaluate
     from foilopt.model.motion import evaluate_motion, evaluate_trajectory, motion_trajectory, suspicious_motion
     from foilopt.model.scoring import score_trajectory
+    from foilopt.studies.units import units_of
 
     if motion is not None:
         t, h, theta = read_motion(motion)
@@ -571,9 +571,9 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     """The optimum, its baseline and the paper's profiles scored by the three force models."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.io.units import units_of
     from foilopt.ocp.solve import optimize
     from foilopt.studies.crosscheck import crosscheck, has_limits
+    from foilopt.studies.units import units_of
 
     solution = optimize(problem) if has_limits(problem) else None
     interrupt.check()

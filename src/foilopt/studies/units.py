@@ -45,5 +45,5 @@ def units_of(frame: pd.DataFrame, limit_unit: str = "") -> dict[str, str]:
     known = {**TRAJECTORY_UNITS, **COLUMN_UNITS}
     missing = [c for c in frame.columns if c not in known]
     if missing:
-        raise KeyError(f"no unit declared for the columns {missing}: add them to foilopt.io.units.COLUMN_UNITS")
+        raise KeyError(f"no unit declared for the columns {missing}: add them to foilopt.studies.units.COLUMN_UNITS")
     return {c: known[c].replace(LIMIT, limit_unit or "the limit's unit") for c in frame.columns}
