@@ -67,11 +67,12 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess(["foilopt", *args], code, out.getvalue(), err.getvalue())
 
 
-def run_cli_process(*args: str, cwd: Path | None = None, **kwargs) -> subprocess.CompletedProcess:
-    """Run ``python -m foilopt.cli`` in a new process (signals, umask, worker processes)."""
+def run_cli_process(*args: str, cwd: Path | None = None, timeout: float = 900, **kwargs) -> subprocess.CompletedProcess:
+    """Run ``python -m foilopt.cli`` in a new process (signals, umask, worker processes). The
+    timeout catches a hang, not a slow machine."""
     return subprocess.run(
-        [sys.executable, "-m", "foilopt.cli", *args], capture_output=True, text=True, cwd=cwd or ROOT, timeout=900,
-        **kwargs,
+        [sys.executable, "-m", "foilopt.cli", *args], capture_output=True, text=True, cwd=cwd or ROOT,
+        timeout=timeout, **kwargs,
     )  # fmt: skip
 
 
@@ -79,8 +80,18 @@ def run_cli_process(*args: str, cwd: Path | None = None, **kwargs) -> subprocess
 def regenerated(tmp_path_factory) -> Path:
     """A fresh ``foilopt regenerate`` of every shipped problem, once per test session."""
     out = tmp_path_factory.mktemp("results")
+    # About 10 min on 2 idle cores, 22 min on a loaded machine, longer beside the other tests: the
+    # timeout is for a hang.
     proc = run_cli_process(
-        "regenerate", "--problems", str(ROOT / "problems"), "--out", str(out), "--quiet", "--jobs", "2"
+        "regenerate",
+        "--problems",
+        str(ROOT / "problems"),
+        "--out",
+        str(out),
+        "--quiet",
+        "--jobs",
+        "2",
+        timeout=3600,
     )
     # 1: some shipped result is not optimal (unconfirmed by the panel method, unconverged): said in its files
     assert proc.returncode in (0, 1), proc.stderr
