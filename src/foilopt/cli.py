@@ -646,11 +646,10 @@ def _check_flags(problem: Problem, study: str, extra: dict) -> None:
     is made."""
     from foilopt.io.arguments import checked_scheduler
     from foilopt.model.preconditions import check_front_limit
-    from foilopt.studies.swept import SWEPT
 
     checked_scheduler(problem, study, extra.get("scheduler"))
     limit = extra.get("limit") if study == "pareto" else None
-    if limit is not None and limit in SWEPT:  # argparse took only SWEPT's names
+    if limit is not None:  # argparse took only the swept limits' names
         check_front_limit(problem, limit, "channel (--limit on the command line)")
     motion = extra.get("motion") if study == "evaluate" else None
     if motion is not None and (extra.get("profile") is not None or extra.get("beta") is not None):
