@@ -436,6 +436,13 @@ def test_cache_report_and_clear(tmp_path):
     assert "0 cached points" in run_cli("cache", "--out", str(tmp_path)).stdout
 
 
+def test_cache_of_a_missing_folder_is_one_line_and_exit_2(tmp_path):
+    """A mistyped --out is not a folder with no caches (which ends 0): one line, exit 2."""
+    r = run_cli("cache", "--out", str(tmp_path / "nowhere"))
+    assert r.returncode == 2 and "no such folder" in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
 # -- a baseline wherever one is admissible -------------------------------------------------------
 
 

@@ -79,6 +79,15 @@ def test_key_names_are_unique_and_documented():
         ({"name": 7}, "name = 7"),
         ({"studies": ["everything"]}, "studies = ['everything']"),
         ({"studies": "profiles"}, "studies = 'profiles'"),
+        ({"sweep": {"strouhal": [0.3, 0.4], "map_axes": ["strouhal", "strouhal"]}}, "two different axis names"),
+        (
+            {"sweep": {"strouhal": [0.3, 0.4], "alpha_max_deg": [20.0], "map_axes": ["strouhal", "alpha_max_deg"]}},
+            "(alpha_max_deg takes one; those that vary: strouhal)",
+        ),
+        (
+            {"sweep": {"strouhal": [0.3, 0.3], "map_axes": ["strouhal", "heave_amplitude"]}},
+            "(strouhal takes one; those that vary: none)",
+        ),
     ],
 )
 def test_schema_errors(data, needle):

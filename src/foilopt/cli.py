@@ -749,7 +749,10 @@ def cmd_cache(out: Path, clear: bool) -> int:
     """Report (or delete) the point caches of every results folder under ``out``."""
     from foilopt.io.cache import cache_size, clear_cache
 
-    folders = sorted(p for p in Path(out).glob("*/.cache") if p.is_dir()) if Path(out).is_dir() else []
+    if not Path(out).is_dir():
+        why = "not a folder" if Path(out).exists() else "no such folder"
+        raise ProblemError(f"--out {out}: {why}: expected a results folder to look for point caches in")
+    folders = sorted(p for p in Path(out).glob("*/.cache") if p.is_dir())
     if not folders:
         print(f"{out}: no caches")
         return EXIT_OK

@@ -567,13 +567,22 @@ class SweepSection(Section):
         None, unit="-", doc="values of [sweep] limit over the harmonic motion's peak of it", lo=0, hi=1e4, lo_open=True
     )
     map_axes: tuple[str, ...] | None = option(
-        None, unit="-", doc="the two axes of the gain map (default: the first two that vary)", choices=SWEEP_AXES
+        None,
+        unit="-",
+        doc="the two axes of the gain map, each given two or more values (default: the first two that vary)",
+        choices=SWEEP_AXES,
     )
 
     def _cross_check(self) -> None:
         axes = self.map_axes
         if axes is not None and (len(axes) != 2 or axes[0] == axes[1]):
             self._fail("map_axes", list(axes), "two different axis names")
+        if axes is not None:  # a map over an axis that takes one value is a line drawn as an empty map
+            varying = [k for k in SWEEP_AXES if len(set(getattr(self, k) or ())) > 1]
+            for axis in axes:
+                if axis not in varying:
+                    self._fail("map_axes", list(axes), f"axes that [sweep] gives two or more values ({axis} "
+                               f"takes one; those that vary: {', '.join(varying) or 'none'})")  # fmt: skip
         if (self.limit is None) != (self.limit_ratio is None):  # the missing one of the pair is named
             self._fail("limit_ratio" if self.limit is not None else "limit", None,
                        "limit and limit_ratio together (which limit, and its ratios)")  # fmt: skip
