@@ -169,7 +169,9 @@ def test_evaluate_exits_1_where_the_optimum_is_not_optimal(tmp_path, capsys):
     meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
     assert code == 1 and meta["optimum_status"] == "unconfirmed" and meta["optimum_message"]
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "the optimum is unconfirmed: " in err[0], err
+    # the harmonic motion scored beside it has h0 omega^2, above the limit 0.9 h0 omega^2
+    assert len(err) == 2 and "harmonic: warning: breaks [limits] heave_accel = " in err[0], err
+    assert err[0].endswith(", 11.1% above") and "the optimum is unconfirmed: " in err[1], err
     table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
     assert table.motion.iloc[1] == "optimum [unconfirmed]"
     assert list(meta["units"]) == list(table.columns) and meta["units"]["peak_heave_accel"] == "m/s^2"
@@ -240,8 +242,11 @@ def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys)
     args = ["evaluate", str(f), "--motion", str(tmp_path / "drift.csv"), "--out", str(tmp_path), "--quiet"]
     assert main([*args, "--model", "quasi-steady"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "drift.csv: warning: h at the last sample differs" in err[0], err
-    assert json.loads((tmp_path / "m" / "evaluate.json").read_text())["warnings"] == [err[0].split("warning: ")[1]]
+    assert len(err) == 2 and "drift.csv: warning: h at the last sample differs" in err[0], err
+    assert "drift.csv: warning: breaks [motion] alpha_max_deg = 15 deg: its peak is " in err[1], err  # a real excess
+    meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
+    assert meta["warnings"] == [err[0].split("warning: ")[1]]
+    assert [(r["limit"], r["within"]) for r in meta["limits"]] == [("alpha", False)]
 
 
 def test_a_setpoint_table_too_long_to_write_is_refused_before_any_work(tmp_path, capsys, monkeypatch):
@@ -264,3 +269,48 @@ def test_a_setpoint_table_too_long_to_write_is_refused_before_any_work(tmp_path,
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "expected at most 10000000" in err[0], err
     assert not (tmp_path / "ex").exists() or not any((tmp_path / "ex").glob("setpoints*"))
+
+
+def test_the_limit_check_of_the_harmonic_motion_gives_its_known_peaks():
+    """h = h0 sin(omega t), theta = theta0 sin(omega t + phase): max |hdot| = h0 omega, max |hddot| =
+    h0 omega^2, max |dhddot/dt| = h0 omega^3, max |theta| = theta0; each limit set at half its peak
+    (the acceleration at 0.9 of it) is broken by that ratio, the angle of attack is met; the same
+    from the motion's samples, and a square profile's acceleration and jerk are unbounded."""
+    from foilopt.model.evaluate import motion_of
+    from foilopt.model.limit_check import broken_limits, limit_check
+
+    base = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    ref = reference_of(base)
+    omega, h0 = 2 * np.pi / ref.period, base.motion.heave_amplitude * base.foil.chord
+    p = base.replace(heave_rate=0.5 * h0 * omega, heave_jerk=0.5 * h0 * omega**3,
+                     pitch_amplitude_deg=0.5 * math.degrees(ref.theta0))  # fmt: skip
+    want = {"alpha": 1.0, "heave_accel": 1 / 0.9, "heave_rate": 2.0, "heave_jerk": 2.0, "pitch_amplitude": 2.0}
+    exact = limit_check(p, foilopt.evaluate(p, "harmonic"), motion_of(p, "harmonic"))
+    assert {r["limit"]: r["ratio"] for r in exact} == pytest.approx(want, rel=1e-5)
+    assert [r["limit"] for r in exact if r["within"]] == ["alpha"]
+    t = np.linspace(0.0, ref.period, 400, endpoint=False)
+    tr = foilopt.evaluate(p, "harmonic").trajectory
+    h, theta = (np.interp(t, tr.t, tr[k], period=ref.period) for k in ("h", "theta"))
+    sampled = limit_check(p, foilopt.evaluate_motion(p, t, h, theta, "quasi-steady"))
+    assert {r["limit"]: r["ratio"] for r in sampled} == pytest.approx(want, rel=2e-3)
+    lines = broken_limits(limit_check(p, foilopt.evaluate(p, "square"), motion_of(p, "square")))
+    assert "breaks [limits] heave_accel = 3.032 m/s^2: its peak is unbounded" in lines
+    jerk = [line for line in lines if line.startswith("breaks [limits] heave_jerk = ")]
+    assert len(jerk) == 1 and jerk[0].endswith("its peak is unbounded"), lines
+    loose = p.replace(heave_rate=2 * h0 * omega, heave_jerk=2 * h0 * omega**3, heave_accel_ratio=1.5,
+                      pitch_amplitude_deg=2 * math.degrees(ref.theta0))  # fmt: skip
+    assert all(
+        r["within"] for r in limit_check(loose, foilopt.evaluate(loose, "harmonic"), motion_of(loose, "harmonic"))
+    )
+
+
+def test_evaluate_says_which_limits_a_profile_breaks(tmp_path, capsys):
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n[limits]\nheave_accel_ratio = 0.9\n')
+    assert main(["evaluate", str(f), "--profile", "square", "--model", "quasi-steady", "--out", str(tmp_path),
+                 "--quiet"]) == 0  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["square: warning: breaks [limits] heave_accel = 3.032 m/s^2: its peak is unbounded"], err
+    meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
+    accel = [r for r in meta["limits"] if r["limit"] == "heave_accel"][0]
+    assert accel["within"] is False and accel["peak"] is None and accel["unit"] == "m/s^2"  # JSON null: unbounded

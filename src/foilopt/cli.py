@@ -413,6 +413,14 @@ def cmd_evaluate(
         except ValueError as exc:
             raise ProblemError(f"{problem.source}: {exc}") from None
         traj, label = metrics.trajectory, metrics.profile
+    from foilopt.model.evaluate import motion_of
+    from foilopt.model.limit_check import broken_limits, limit_check
+
+    exact = None if motion is not None else motion_of(problem, profile or "harmonic", beta)
+    limit_rows = limit_check(problem, metrics, exact)
+    spline = " (the splines' peak: they overshoot a step)" if motion is not None else ""
+    for line in broken_limits(limit_rows):  # scored all the same: the limits are the optimiser's
+        _say(f"{label}: warning: {line}{spline}")
     scored = [(label, traj, metrics, metrics.trajectory)]  # (name, scored motion, metrics, what is drawn)
     sol = None
     if optimum:
@@ -441,7 +449,7 @@ def cmd_evaluate(
     files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
     extra = {} if sol is None else {"optimum_status": sol.status, "optimum_message": sol.message}
     files.json("evaluate.json", provenance(problem, motion=label, warnings=warnings, rows=rows, units=units_of(table),
-                                           **extra))  # fmt: skip
+                                           limits=limit_rows, **extra))  # fmt: skip
     files.commit()
     if not quiet:
         print(table[["motion", "model", "ct", "cp", "efficiency"]].to_string(index=False,
