@@ -61,7 +61,7 @@ def test_force_sensitivity_is_the_derivative(unlimited):
     step = 1e-4 * limit
     up = opt.solve(limits=opt.limits.with_(heave_force=limit + step), rescore=False)
     down = opt.solve(limits=opt.limits.with_(heave_force=limit - step), rescore=False)
-    assert s0.sensitivity["heave_force"] == pytest.approx((up.ct - down.ct) / (2 * step), rel=0.02)
+    assert s0.sensitivity["heave_force"] == pytest.approx((up.ct - down.ct) / (2 * step), rel=1e-3)  # measured 1.5e-5
 
 
 def test_unsteady_model_force_limit_holds_in_the_independent_evaluation():

@@ -49,7 +49,9 @@ def test_a_solution_reports_its_drives():
     sol = foilopt.optimize(PAPER.replace(intervals=40), heave_accel_ratio=0.9, mesh_check=False, rescore=False)
     a = sol.actuators
     tr = sol.trajectory
-    assert a["peak_heave_force"] == pytest.approx(float(np.max(np.abs(tr.heave_force))))
+    # Newton's law on the foil, from the trajectory's own motion and fluid force (not its load columns)
+    newton = PAPER.foil.mass * tr.hddot - PAPER.foil.span * tr.lateral
+    assert PAPER.foil.mass > 0 and a["peak_heave_force"] == pytest.approx(float(np.max(np.abs(newton))), rel=1e-12)
     # mean thrust in newtons: CT of the NLP times q c s (the dense grid agrees to its CT check)
     q = 0.5 * PAPER.flow.density * PAPER.flow.speed**2 * PAPER.foil.chord
     assert a["mean_thrust"] == pytest.approx(sol.ct * q * PAPER.foil.span, rel=1e-4)

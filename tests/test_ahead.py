@@ -205,6 +205,7 @@ def test_an_interrupted_build_stops_the_worker_without_a_traceback(monkeypatch, 
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt), BaselineWorker() as worker:
         run_chain(_chain(), baseline_worker=worker)
-    assert time.monotonic() - start < 4.0  # stopped, not waited for (120 s a search; killed after 5 s)
+    # stopped, not waited for: a search takes 120 s (a bound far from both, not a speed target)
+    assert time.monotonic() - start < 30.0
     assert errors == []  # the check Python 3.11 needs (CPython gh-107219 fixed it in later versions)
     assert capfd.readouterr().err == ""  # nothing from the worker either

@@ -2,6 +2,8 @@
 TypeError, a wrong value one ProblemError line; NumPy's scalars taken as Python's. Found by a user
 trying the API cold."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -104,6 +106,9 @@ def test_a_front_says_what_its_limit_is_and_its_plot_reads_it(problem):
 
     front = foilopt.pareto(problem, limits=[3.0, 2.5], mesh_check=False)
     assert front.attrs["limit"] == "heave" and front.attrs["limit_unit"] == "m/s^2"
+    m = problem.motion  # the harmonic heave's peak acceleration h0 omega^2, omega = 2 pi St U / (2 h0)
+    h0 = m.heave_amplitude * problem.foil.chord
+    assert front.attrs["reference_peak"] == pytest.approx(h0 * (math.pi * m.strouhal * problem.flow.speed / h0) ** 2)
     assert (front.limit / front.attrs["reference_peak"]).to_numpy() == pytest.approx(
         front.limit_ratio.to_numpy(), rel=1e-12
     )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -111,9 +112,11 @@ def test_export_cli(tmp_path):
         meta["limits_si"]["heave_accel"] == pytest.approx(0.9 * ref.heave_accel)
         and meta["limit_units"]["heave_accel"] == "m/s^2"
     )
-    assert meta["baseline"].startswith("modified(") and meta["gain"] == pytest.approx(
-        meta["ct"] / meta["baseline_ct"] - 1
-    )
+    # the baseline named is the one scored: evaluated afresh at its beta (as shown, 4 digits), its CT
+    beta = float(re.fullmatch(r"modified\(([0-9.]+)\)", meta["baseline"]).group(1))
+    fresh = foilopt.evaluate(foilopt.Problem.from_toml(f), "modified", beta).ct
+    assert meta["baseline_ct"] == pytest.approx(fresh, rel=1e-3)
+    assert meta["gain"] == pytest.approx(meta["ct"] / fresh - 1, abs=2e-3)
     assert "+y up" in meta["conventions"]["h"] and "nose-up" in meta["conventions"]["theta"]
     assert meta["cycle"].startswith("the NLP optimum (not a panel-corrected cycle")
     arm = (0.75 - 1 / 3) * 0.1

@@ -162,11 +162,15 @@ def test_trajectory_layout_and_consistency(paper):
 
 
 def test_peaks_are_exact_not_sampled(paper):
-    """Peaks do not depend on the evaluation grid, and bound every sample."""
-    coarse = foilopt.evaluate(paper.replace(samples=40), "sawtooth")
-    fine = foilopt.evaluate(paper, "sawtooth")
-    assert coarse.peak_heave_accel == fine.peak_heave_accel
-    assert fine.peak_heave_accel >= np.max(np.abs(fine.trajectory.hddot))
+    """Peaks do not depend on the evaluation grid (MODEL.md's 2.4981 m/s^2 for the sawtooth on 40
+    samples as on 4,000), and bound every sample, which approach them from below as the grid grows."""
+    sampled = []
+    for n in (40, 400, 4000):
+        m = foilopt.evaluate(paper.replace(samples=n), "sawtooth")
+        assert close_to_digits(m.peak_heave_accel, 2.4981), (n, m.peak_heave_accel)
+        sampled.append(float(np.max(np.abs(m.trajectory.hddot))))
+        assert sampled[-1] <= m.peak_heave_accel
+    assert sampled[0] < sampled[1] < sampled[2] and m.peak_heave_accel - sampled[2] < 1e-2 * m.peak_heave_accel
     # sawtooth in heave-harmonic mode: thetadot jumps, so the pitch acceleration is unbounded
     hh = foilopt.evaluate(paper.replace(kinematics="heave-harmonic"), "sawtooth")
     assert math.isinf(hh.peak_pitch_accel) and math.isfinite(hh.peak_heave_accel)
@@ -191,14 +195,19 @@ def test_cycle_means_are_smooth_in_beta_with_jumping_derivatives(paper):
 
 @pytest.mark.parametrize("mode", ["pitch-harmonic", "heave-harmonic"])
 def test_scalar_evaluations_equal_evaluate(mode):
-    """The baseline's CT-only and amplitude-only paths give evaluate's values to the bit."""
+    """The baseline's CT-only and amplitude-only paths give MODEL.md's check values (section 6),
+    which both share with evaluate, and evaluate's at other betas to rounding."""
     from foilopt.model.evaluate import profile_ct_cp, profile_heave_amplitude
 
     problem = foilopt.Problem().replace(kinematics=mode)
+    _, _, _, ct, cp, _, _, _, hc = next(r for r in CHECK if r[:3] == (mode, "modified", 0.5))
+    got_ct, got_cp = profile_ct_cp(problem, "modified", 0.5)
+    assert close_to_digits(got_ct, ct) and close_to_digits(got_cp, cp), (got_ct, got_cp)
+    assert close_to_digits(profile_heave_amplitude(problem, "modified", 0.5), hc)
     for beta in (0.2, 0.63, 1.0):
         m = foilopt.evaluate(problem, "modified", beta)
-        assert profile_ct_cp(problem, "modified", beta) == (m.ct, m.cp)
-        assert profile_heave_amplitude(problem, "modified", beta) == m.heave_amplitude
+        assert profile_ct_cp(problem, "modified", beta) == pytest.approx((m.ct, m.cp), rel=1e-12)
+        assert profile_heave_amplitude(problem, "modified", beta) == pytest.approx(m.heave_amplitude, rel=1e-12)
 
 
 @pytest.mark.parametrize("mode", ["pitch-harmonic", "heave-harmonic"])

@@ -159,7 +159,7 @@ def test_multiplier_sensitivity_matches_finite_difference(coarse_problem):
     down = foilopt.optimize(coarse_problem, mesh_check=False, heave_accel=a - d)
     fd = (up.ct - down.ct) / (2 * d)
     assert fd > 0
-    assert mid.sensitivity["heave_accel"] == pytest.approx(fd, rel=0.05)
+    assert mid.sensitivity["heave_accel"] == pytest.approx(fd, rel=1e-3)  # measured 1e-4
 
 
 def test_mesh_error_falls_with_the_mesh(coarse_problem):

@@ -35,7 +35,6 @@ from foilopt.model.panel import (
     simulate,
     steady_lift_coefficient,
 )
-from foilopt.model.theodorsen import theodorsen
 
 # ----------------------------------------------------------------------------- classical results
 
@@ -62,9 +61,10 @@ def test_garrick_limits():
     eta = lambda kk: garrick_plunge_thrust(kk, 0.1) / garrick_plunge_power(kk, 0.1)
     assert eta(1e-4) == pytest.approx(1.0, abs=2e-3)
     assert eta(1e3) == pytest.approx(0.5, abs=1e-3)
-    c1 = theodorsen(1.0)
-    assert eta(1.0) == pytest.approx(abs(c1) ** 2 / c1.real, rel=1e-12)
-    assert 0.5 < eta(1.0) < 1.0
+    # at k = 1, (F^2 + G^2)/F from the tabulated C(1) = 0.5394 - 0.1003i (test_theodorsen's table),
+    # to the table's four digits
+    f1, g1 = 0.5394, -0.1003
+    assert eta(1.0) == pytest.approx((f1**2 + g1**2) / f1, abs=2e-4)
 
 
 def test_theodorsen_limits():
@@ -220,7 +220,8 @@ def test_zero_motion():
 def test_galilean_invariance():
     """A foil heaving down at constant speed V in a stream U is the same flow as the foil pitched
     by atan(V/U) in a stream sqrt(U^2 + V^2) (the prescribed wake lies along the relative flow in
-    both): forces in the relative-flow frame and the moment agree (measured 1e-4 after 100 steps)."""
+    both): forces in the relative-flow frame and the moment agree (measured after 100 steps:
+    4.2e-4 in lift, 1.0e-4 in drag, 1.9e-4 in moment, of their peaks)."""
     steps, v = 300, 0.28
     wrel, phi = np.hypot(U, v), np.arctan2(v, U)
     t = np.arange(steps) * 0.005
@@ -233,9 +234,9 @@ def test_galilean_invariance():
     drag_a = fx * np.cos(phi) + fy * np.sin(phi)
     sl = slice(100, None)
     scale = np.max(np.abs(b.lateral))
-    assert np.max(np.abs(lift_a[sl] - b.lateral[sl])) / scale < 2e-3
-    assert np.max(np.abs(drag_a[sl] + b.thrust[sl])) / scale < 2e-3
-    assert np.max(np.abs(a.moment[sl] - b.moment[sl])) / np.max(np.abs(b.moment)) < 2e-3
+    assert np.max(np.abs(lift_a[sl] - b.lateral[sl])) / scale < 1e-3
+    assert np.max(np.abs(drag_a[sl] + b.thrust[sl])) / scale < 1e-3
+    assert np.max(np.abs(a.moment[sl] - b.moment[sl])) / np.max(np.abs(b.moment)) < 1e-3
 
 
 def test_pivot_moves_only_the_moment():

@@ -58,19 +58,21 @@ def test_every_point_at_least_its_baseline(front):
 
 def test_multiplier_slope_agrees_with_the_front(front, problem):
     """The multiplier slope dCT/dlimit, integrated along the front, gives its CT drop; and at
-    points of the front it matches a central finite difference of CT(limit) (+-1%).
+    points of the front it matches a central finite difference of CT(limit) (to 1e-3; measured
+    5e-5 and 1e-6).
 
-    Pointwise, where the front is steep: where it is nearly flat (loose limits) the slope is
-    small and, on this coarse mesh, dominated by switches moving from one interval to the next."""
+    Pointwise, where the front is steep, with a step of 1e-4 of the limit: CT(limit) has kinks
+    where a switch moves from one interval to the next on this coarse mesh, and a step of 1%
+    straddles one at point 8 (a difference 4% off the multiplier, which is right on either side)."""
     lim, ct, slope = front.limit.to_numpy(), front.ct.to_numpy(), front.slope.to_numpy()
     integral = np.sum(0.5 * (slope[1:] + slope[:-1]) * -np.diff(lim))
     assert integral == pytest.approx(ct[0] - ct[-1], rel=0.05)
     for i in (8, 10):
         assert slope[i] > 0.2
         a = lim[i]
-        around = pareto(problem, limits=[1.01 * a, a, 0.99 * a], mesh_check=False)
-        fd = (around.ct.iloc[0] - around.ct.iloc[2]) / (0.02 * a)
-        assert around.slope.iloc[1] == pytest.approx(fd, rel=0.05)
+        around = pareto(problem, limits=[1.0001 * a, a, 0.9999 * a], mesh_check=False)
+        fd = (around.ct.iloc[0] - around.ct.iloc[2]) / (2e-4 * a)
+        assert around.slope.iloc[1] == pytest.approx(fd, rel=1e-3)
 
 
 def test_explicit_limits_and_parallel_sub_chains(problem, front):

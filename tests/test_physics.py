@@ -213,7 +213,13 @@ def test_the_correction_loop_only_accepts_what_the_panel_method_confirms():
     accepted = c.history[c.history.accepted]
     assert (np.diff([c.baseline_ct_panel, *accepted.ct_panel]) > 0).all()  # every accepted step improves
     assert c.ct_panel >= max(c.baseline_ct_panel, c.model_ct_panel) - 1e-12
-    assert c.gain_panel == pytest.approx(c.ct_panel / c.baseline_ct_panel - 1)
+    # the baseline it reports is the problem's best admissible one, scored by the panel method afresh
+    from foilopt.model.baseline import best_beta
+    from foilopt.model.evaluate import reference_of
+    from foilopt.model.limits import resolve_limits
+
+    base = best_beta(p, resolve_limits(p, reference_of(p)))
+    assert c.baseline_ct_panel == pytest.approx(score_trajectory(p, base.metrics.trajectory, "panel").ct, rel=1e-9)
     # the finer panelling's scores are another panelling's (not a copy), and near the default's
     assert c.ct_panel_fine != c.ct_panel and c.ct_panel_fine == pytest.approx(c.ct_panel, rel=0.05)
     assert c.baseline_ct_panel_fine == pytest.approx(c.baseline_ct_panel, rel=0.05)
