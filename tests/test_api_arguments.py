@@ -91,9 +91,13 @@ def test_a_crosscheck_refuses_another_cases_solution(problem):
 
 
 def test_what_was_not_checked_is_said_in_the_notes(problem):
-    """An optimal status without the mesh check or the panel re-score says which was skipped."""
+    """An optimal status without the mesh check or the panel re-score says which was skipped, in its
+    notes and in its message (a notebook user reading status and message saw nothing amiss): it is
+    not verified."""
     sol = foilopt.optimize(problem, mesh_check=False, rescore=False)
-    assert sol.status == "optimal"
+    assert sol.status == "optimal" and sol.success and not sol.verified
+    assert sol.message == sol.caveat and sol.message.startswith("not verified: its mesh was not checked"), sol.message
+    assert "; not re-scored by the panel method: the gain is the quasi-steady model's alone" in sol.message
     assert any("no mesh check (mesh_check = False)" in n and "N = 30" in n for n in sol.notes), sol.notes
     assert any("not re-scored by the panel method (rescore = False)" in n for n in sol.notes), sol.notes
 

@@ -34,7 +34,10 @@ def coarse_problem():
 
 def test_paper_case_is_optimal_and_verified(paper_solution):
     s = paper_solution
-    assert s.status == "optimal" and s.success and s.ipopt_status == "Solve_Succeeded" and s.message == ""
+    assert s.status == "optimal" and s.success and s.ipopt_status == "Solve_Succeeded"
+    # the mesh checked and converged, but not re-scored (rescore off): not verified, and the message says why
+    assert not s.verified and s.message.startswith("not verified: not re-scored by the panel method"), s.message
+    assert "mesh" not in s.message
     assert s.limits_hold
     tr = s.trajectory  # the limits on the reported cycle itself, not through the check's own verdict
     assert np.abs(tr.alpha).max() <= math.radians(15.0) * (1 + LIMIT_TOL)

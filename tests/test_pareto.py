@@ -475,8 +475,10 @@ def test_a_re_solve_not_kept_is_said_in_the_message(failing_first, monkeypatch, 
     assert rows[0]["ct"] == looser and math.isnan(rows[0]["beaten_by"]) and math.isnan(rows[0]["restarted_from"])
     assert rows[1]["ct"] == pytest.approx(tight["ct"], rel=1e-12)
     outcome = re_solve["status"] + (f", ct = {values[re_solve['ct']]:.6g}" if "ct" in re_solve else "")
-    assert rows[0]["message"] == f"re-solved from the cycle at 2.6 m/s^2: {outcome} (not kept, {why})"
-    assert "re-solved" not in rows[1]["message"]
+    caveat = rows[1]["message"]  # rescore off here: each optimal point says it is not verified
+    assert caveat.startswith("not verified: not re-scored by the panel method") and "re-solved" not in caveat
+    assert rows[0]["message"].startswith(f"re-solved from the cycle at 2.6 m/s^2: {outcome} (not kept, {why}); "
+                                         "not verified: ")  # fmt: skip
     count[0] = 100  # solve nothing more
     rerun = run_chain(failing_first, cache_dir=str(tmp_path))
     assert count[0] == 100 and pd.DataFrame(rerun).to_csv() == pd.DataFrame(rows).to_csv()
@@ -518,8 +520,11 @@ def test_confirm_reads_the_two_panel_scores():
     unconverged = confirm(Solution(**{**sol.__dict__, "status": "unconverged", "message": "mesh"}), own, base)
     assert (unconverged.status, unconverged.message) == ("unconverged", "mesh")
     assert unconverged.notes[-1] == "panel method: gain -25.00% against the model's +25.00%"
-    alone = confirm(sol, own, None)  # no baseline: nothing to confirm
+    alone = confirm(sol, own, None)  # no baseline: nothing to confirm, and the caveat says so
     assert alone.status == "optimal" and alone.confirmed is None and math.isnan(alone.gain_panel)
+    assert alone.caveat.endswith(
+        "no admissible baseline to compare with: the panel method (CT 0.3) has no gain to confirm"
+    )
     # Both in drag by the panel method (its friction): better or not is still a comparison, with no relative
     # gain; where the model itself finds drag, less drag than the baseline's is confirmed...
     drag, more_drag = Score("panel", -0.29, 1.0, -0.29), Score("panel", -0.30, 1.0, -0.30)

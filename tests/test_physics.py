@@ -157,6 +157,8 @@ def test_the_unsteady_optimum_is_confirmed_by_the_panel_method():
                                    "solver": {"intervals": 40, "mesh_tol": 0.5}})  # fmt: skip
     s = foilopt.optimize(p, mesh_check=False)
     assert s.status == "optimal" and s.confirmed
+    # confirmed, but its mesh not checked here: not verified, and the message says only that
+    assert not s.verified and s.message.startswith("not verified: its mesh was not checked") and ";" not in s.message
     assert s.gain > 0 and s.gain_panel > 0  # the same sign: a few percent, not tens
     assert s.gain < 0.15 and s.gain_panel < 0.1
     assert s.ct_panel == pytest.approx(score_trajectory(p, s.trajectory, "panel").ct, rel=1e-12)

@@ -67,7 +67,9 @@ class Solution:
         limits (where the baseline or a minimum-peak cycle meets them all, the NLP's failure to
         find one is ``failed``, "not infeasible: ..."). ``failed``: anything else (see ``message``).
     message : str
-        Why the status is not "optimal" (empty otherwise).
+        Why the status is not "optimal"; for an optimal one from :func:`foilopt.optimize` (and in a
+        front's or sweep's table) what its checks left unverified (:attr:`caveat`: the mesh, the
+        panel method's confirmation). Empty only for a :attr:`verified` optimum.
     ipopt_status : str
         Ipopt's own return status of the reported solve.
     objective : {"ct", "efficiency"}
@@ -222,6 +224,32 @@ class Solution:
     def success(self) -> bool:
         """True when the status is "optimal" (scipy's ``OptimizeResult.success``)."""
         return self.status == "optimal"
+
+    @property
+    def verified(self) -> bool:
+        """True for an optimum that every check confirmed: ``optimal``, its mesh checked and within
+        the tolerance, and its gain confirmed by the panel method. An ``optimal`` one that is not
+        says what was not checked in :attr:`caveat` (and in ``message``, from :func:`foilopt.optimize`
+        and in a front's or sweep's table)."""
+        return self.status == "optimal" and self.converged is True and self.confirmed is True
+
+    @property
+    def caveat(self) -> str:
+        """What an ``optimal`` solution's checks left unverified, or '' (also for the other statuses,
+        whose ``message`` says why they are not optimal)."""
+        if self.status != "optimal":
+            return ""
+        missing = []
+        if self.converged is None:
+            missing.append(f"its mesh was not checked (mesh_check = False): the objective carries the N = "
+                           f"{self.intervals} mesh's error, not estimated")  # fmt: skip
+        if not math.isfinite(self.ct_panel):
+            missing.append(f"not re-scored by the panel method: the gain is the {self.forces} model's alone, "
+                           "not confirmed by a higher-fidelity model")  # fmt: skip
+        elif self.confirmed is None:
+            missing.append(f"no admissible baseline to compare with: the panel method (CT {self.ct_panel:.4g}) has "
+                           "no gain to confirm")  # fmt: skip
+        return "not verified: " + "; ".join(missing) if missing else ""
 
     @property
     def has_numbers(self) -> bool:

@@ -136,7 +136,7 @@ def solution_row(sol: Solution, name: str, reference_peak: float, attempts: int)
         "attempts": attempts,
         "restarted_from": math.nan,
         "beaten_by": math.nan,
-        "message": sol.message,
+        "message": sol.message or sol.caveat,  # an optimal point says what was not verified
     }
 
 
