@@ -240,3 +240,35 @@ def test_the_experiments_are_compared_only_at_their_own_case():
     p = foilopt.Problem.from_dict({"profiles": {"strouhal_points": 3, "beta_points": 5}})
     assert foilopt.profile_study(p).matches_experiment
     assert not foilopt.profile_study(p.replace(pivot=0.5)).matches_experiment
+
+
+def test_a_trajectory_that_is_not_one_cycle_of_the_problem_is_refused():
+    """score_trajectory scored these silently and wrongly (a cold notebook user's findings): another
+    case's cycle (CT 0.7282 for 0.7169), a cycle with a part cut out (0.8071), theta in degrees
+    (0.2643); malformed tables raised KeyError, IndexError or ZeroDivisionError."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04-unsteady.toml")
+    tr = foilopt.evaluate(p, "harmonic").trajectory
+    assert np.isfinite(score_trajectory(p, tr, "unsteady").ct)
+    cases = [
+        (p.replace(strouhal=0.5), tr, ValueError, r"not a uniform grid of one cycle: .* \(T = 0.75 s"),
+        (p, tr.iloc[np.r_[0:1000, 1500 : len(tr)]], ValueError, r"steps from 0.000234375 to 0.117422 s"),
+        (p, tr.assign(theta=np.degrees(tr.theta)), ValueError, r"max \|theta\| = 37.74.* rad: expected radians"),
+        (p, tr.drop(columns=["thetaddot"]), ValueError, "no column thetaddot: expected t, h, hdot"),
+        (p, tr.to_numpy(), TypeError, "expected a pandas DataFrame"),
+        (p, tr.iloc[:0], ValueError, "0 rows"),
+        (p, tr.assign(h=np.nan), ValueError, "not finite"),
+    ]
+    for problem, traj, kind, needle in cases:
+        with pytest.raises(kind, match=needle):
+            score_trajectory(problem, traj, "unsteady")
+
+
+def test_a_motion_whose_last_sample_repeats_the_first_says_so():
+    """t from 0 to T inclusive: the message said 't spans 0.9375 s: expected ... less than T = 0.9375 s',
+    two numbers that read the same; it names the repeated sample now. Half a period less is scored."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")  # T = 0.9375 s
+    t = np.linspace(0.0, 0.9375, 51)
+    h, theta = 0.075 * np.sin(2 * np.pi * t / 0.9375), 0.3 * np.cos(2 * np.pi * t / 0.9375)
+    with pytest.raises(ValueError, match=r"t spans exactly one period T = 0.9375 s: its last sample repeats the first"):
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")
+    assert np.isfinite(foilopt.evaluate_motion(p, t[:-1], h[:-1], theta[:-1], "quasi-steady").ct)

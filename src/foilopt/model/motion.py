@@ -58,6 +58,9 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     if (peak := float(np.max(np.abs(theta)))) >= math.pi / 2:  # the foil would face the flow edge-on or backwards
         raise ValueError(f"max |theta| = {peak:.6g} rad ({math.degrees(peak):.4g} deg): expected radians below pi/2 "
                          "(degrees typed as radians?)")  # fmt: skip
+    if abs(t[-1] - t[0] - period) <= 1e-9 * period:
+        raise ValueError(f"t spans exactly one period T = {period:.10g} s: its last sample repeats the first, one "
+                         "period on: drop it (one cycle's samples, without the first of the next)")  # fmt: skip
     if t[-1] - t[0] >= period * (1 - 1e-12):
         raise ValueError(
             f"t spans {t[-1] - t[0]:.6g} s: expected one period of the problem, less than T = {period:.6g} s "

@@ -96,7 +96,8 @@ def score_trajectory(problem: Problem, traj: pd.DataFrame, model: ForceModel) ->
         The case (flow, foil, ``[panel]`` settings); its ``[model] forces`` is not used: ``model`` says.
     traj : DataFrame
         One cycle on a uniform midpoint grid with columns ``t, h, hdot, hddot, theta, thetadot,
-        thetaddot`` (SI, rad), e.g. ``Solution.trajectory`` or ``Metrics.trajectory``.
+        thetaddot`` (SI, rad), e.g. ``Solution.trajectory`` or ``Metrics.trajectory``: one cycle
+        of the problem's period, checked (:func:`check_trajectory`).
     model : {"quasi-steady", "unsteady", "panel"}
         The force model.
 
@@ -104,10 +105,17 @@ def score_trajectory(problem: Problem, traj: pd.DataFrame, model: ForceModel) ->
     -------
     Score
         CT, CP, efficiency and the loads over the cycle.
+
+    Raises
+    ------
+    TypeError, ValueError
+        A trajectory that is not one cycle of the problem's (:func:`check_trajectory`), or an
+        unknown model.
     """
     check_problem_argument(problem, "score_trajectory")
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
+    check_trajectory(problem, traj)
     t0 = time.perf_counter()
     if model != "panel":
         p = problem.replace(forces=model)
@@ -124,6 +132,41 @@ def score_trajectory(problem: Problem, traj: pd.DataFrame, model: ForceModel) ->
                    pivot=fc.pivot, density=fc.density, options=opts)  # fmt: skip
     ct, cp, loads = panel_with_drag(problem, res, m)
     return Score("panel", ct, cp, efficiency(ct, cp), res.periodic_change, time.perf_counter() - t0, loads)
+
+
+def check_trajectory(problem: Problem, traj) -> None:
+    """Refuse, in one line, what :func:`score_trajectory` would score wrongly without a word: not a
+    table, a missing column, non-finite values, samples that are not one cycle of the problem's
+    period T on a uniform grid (another case's cycle, a part of one), or a pitch in degrees.
+
+    Raises
+    ------
+    TypeError
+        ``traj`` is not a pandas DataFrame.
+    ValueError
+        One line: what is wrong with the trajectory, and what is expected.
+    """
+    if not isinstance(traj, pd.DataFrame):
+        raise TypeError(f"traj: expected a pandas DataFrame (a Solution's or Metrics' trajectory), got "
+                        f"{type(traj).__name__}")  # fmt: skip
+    missing = [c for c in ("t", *STATE_COLUMNS) if c not in traj.columns]
+    if missing:
+        raise ValueError(f"traj: no column {', '.join(missing)}: expected t, {', '.join(STATE_COLUMNS)} (SI, rad; "
+                         "foilopt.evaluate_motion takes t, h and theta alone)")  # fmt: skip
+    if len(traj) < 8:
+        raise ValueError(f"traj: {len(traj)} rows: expected one cycle on a uniform grid of at least 8")
+    values = traj[["t", *STATE_COLUMNS]].to_numpy(dtype=float)
+    if not np.all(np.isfinite(values)):
+        raise ValueError("traj: values that are not finite: expected finite t, h, ... thetaddot")
+    t, period = values[:, 0], reference_of(problem).period
+    step = np.diff(t)
+    spacing = period / len(t)
+    if np.any(np.abs(step - spacing) > 1e-6 * spacing):
+        raise ValueError(f"traj: t is not a uniform grid of one cycle: steps from {step.min():.6g} to {step.max():.6g} "
+                         f"s, expected T/{len(t)} = {spacing:.6g} s for its {len(t)} samples (T = {period:.10g} s, the "
+                         "problem's period: another case's cycle, or a part of one?)")  # fmt: skip
+    if (peak := float(np.max(np.abs(traj["theta"])))) >= np.pi / 2:
+        raise ValueError(f"traj: max |theta| = {peak:.6g} rad: expected radians below pi/2 (degrees?)")
 
 
 def panel_with_drag(problem: Problem, res, m: dict[str, np.ndarray]) -> tuple[float, float, pd.DataFrame]:
