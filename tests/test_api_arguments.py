@@ -56,7 +56,7 @@ def test_a_wrong_type_is_a_type_error_naming_the_call(problem, call, needle):
         ({"jobs": 1.5}, "jobs = 1.5"),
         ({"limits": [3.0], "panel_every": 0}, "panel_every = 0"),
         ({"limits": [3.0], "panel_every": -5}, "panel_every = -5"),
-        ({"channel": "heeve"}, "channel (--limit on the command line) = 'heeve': expected one of heave, pitch"),
+        ({"channel": "heeve"}, "channel = 'heeve': expected one of heave, pitch"),
     ],
 )
 def test_a_front_refuses_bad_arguments_before_any_work(problem, kwargs, needle):

@@ -57,6 +57,12 @@ def test_set_overrides_the_file_and_is_validated(tmp_path, capsys):
         foilopt.Problem.from_toml(path, {"motion.strouhal": 5})
     with pytest.raises(ProblemError, match="unknown key 'speeed' in \\[flow\\]"):
         foilopt.Problem.from_toml(path, {"flow.speeed": 1})
+    # in the API's terms, not a --set the notebook user never typed
+    with pytest.raises(ProblemError, match=r"p.toml: overrides\['limit.heave_accel'\]: expected section.key") as err:
+        foilopt.Problem.from_toml(path, {"limit.heave_accel": 3.0})
+    assert "--set" not in str(err.value)
+    with pytest.raises(ProblemError, match=r"\(given by overrides\['limits.heave_accel_ratio'\]\)$"):
+        foilopt.Problem.from_toml(path, {"limits.heave_accel_ratio": -1})
     capsys.readouterr()
     assert main(["check", str(path), "--set", "motion.strouhal=abc"]) == 2
     err = capsys.readouterr().err

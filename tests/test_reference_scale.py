@@ -71,7 +71,7 @@ def test_a_front_over_a_pitch_limit_is_refused(channel):
     """A front spans ratios of the reference peak (3x down to 2%): of zero, nothing. Before, the
     front over pitch divided by zero, and over pitch_jerk blamed a limit of 0 the user never set."""
     with pytest.raises(
-        foilopt.ProblemError, match=rf"channel \(--limit on the command line\) = '{channel}': expected another limit"
+        foilopt.ProblemError, match=rf": channel = '{channel}': expected another limit"
     ):
         foilopt.pareto(foilopt.Problem.from_dict(NO_PITCH), channel=channel, points=3, mesh_check=False)
 
@@ -154,7 +154,7 @@ def test_sizing_an_acceleration_in_free_mode_is_refused_naming_it(limit):
     """Free mode needs both acceleration limits: dropping one to size it failed, blaming a key that is set."""
     p = foilopt.Problem.from_dict({"motion": {"kinematics": "free"},
                                    "limits": {"heave_accel_ratio": 1.0, "pitch_accel_ratio": 1.5}})  # fmt: skip
-    with pytest.raises(foilopt.ProblemError, match=rf"limit = '{limit}' \(--limit on the command line\): expected "
+    with pytest.raises(foilopt.ProblemError, match=rf": limit = '{limit}': expected "
                        "an actuator load"):  # fmt: skip
         smallest_limit_for(p, 0.8, limit)
 
@@ -162,7 +162,7 @@ def test_sizing_an_acceleration_in_free_mode_is_refused_naming_it(limit):
 def test_a_front_with_given_limits_needs_the_scale_too():
     """Its table's limit_ratio column divides by the reference peak: given limits divided by zero."""
     with pytest.raises(
-        foilopt.ProblemError, match=r"channel \(--limit on the command line\) = 'pitch': expected another limit"
+        foilopt.ProblemError, match=r": channel = 'pitch': expected another limit"
     ):
         foilopt.pareto(foilopt.Problem.from_dict(NO_PITCH), channel="pitch", limits=[5.0, 3.0], mesh_check=False)
 

@@ -670,7 +670,7 @@ def run_study(source: str, study: str, out: Path, quiet: bool, overrides: dict |
     ``overrides`` are ``--set`` keys over the file's."""
     from foilopt.io.results import folder_lock
 
-    problem = Problem.from_toml(source, overrides)
+    problem = Problem.from_toml(source, overrides, cli=True)
     folder = _prepare(problem, study, out, quiet, extra)
     with folder_lock(folder, study), _as_bad_input(problem):
         return STUDY_COMMANDS[study](problem, out, quiet, **extra)
@@ -956,7 +956,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         overrides = {key.strip(): UNSET for key in args.unsets}
         overrides.update(parse_assignment(a) for a in args.assignments)
         if args.command == "check":
-            problem = Problem.from_toml(args.file, overrides)
+            problem = Problem.from_toml(args.file, overrides, cli=True)
             with _as_bad_input(problem):
                 return cmd_check(problem)
         extra = {}

@@ -662,7 +662,7 @@ class Problem:
                     )
 
     @classmethod
-    def from_toml(cls, path: str | Path, overrides: dict[str, Any] | None = None) -> Problem:
+    def from_toml(cls, path: str | Path, overrides: dict[str, Any] | None = None, *, cli: bool = False) -> Problem:
         """Read and validate a TOML problem file (UTF-8, with or without a byte-order mark). Without a
         ``name`` the problem takes the file's (its stem): its results go to a folder of that name.
 
@@ -674,6 +674,9 @@ class Problem:
             ``{"section.key": value}`` (or ``{"name": value}``) set over the file's keys before
             validation, as the command line's ``--set section.key=value`` does; a value of
             :data:`UNSET` drops the file's key (``--unset section.key``), so its default applies.
+        cli : bool
+            Messages name an override as the command line gave it (``--set section.key``), not as
+            ``overrides['section.key']``.
 
         Raises
         ------
@@ -691,8 +694,13 @@ class Problem:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ProblemError(f"{path}: not valid TOML ({exc})") from None
+        def given(dotted: str, value: Any) -> str:  # an override, in the caller's terms
+            if cli:
+                return f"{'--unset' if value is UNSET else '--set'} {dotted}"
+            return f"overrides[{dotted!r}]" + (" = UNSET" if value is UNSET else "")
+
         for dotted, value in (overrides or {}).items():
-            _set_key(data, dotted, value, f"{path}: {'--unset' if value is UNSET else '--set'} {dotted}")
+            _set_key(data, dotted, value, f"{path}: {given(dotted, value)}")
         if "name" not in data:  # the results go to a folder of the file's own name, not the paper case's
             if not _NAME_RE.match(path.stem):
                 raise ProblemError(f"{path}: name = unset: expected a name for the results folder (the file's own, "
@@ -704,7 +712,7 @@ class Problem:
             for dotted, value in (overrides or {}).items():
                 sec, _, key = dotted.rpartition(".")
                 if value is not UNSET and (f"[{sec}] {key} = " if sec else f"{key} = ") in str(exc):
-                    raise ProblemError(f"{exc} (given by --set {dotted})") from None
+                    raise ProblemError(f"{exc} (given by {given(dotted, value)})") from None
             raise
 
     @classmethod

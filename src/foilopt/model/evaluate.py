@@ -384,8 +384,7 @@ def check_profile(problem: Problem, call: str, profile: Any, beta: Any) -> None:
             where + bad_value("beta", beta, f"unset for the {profile} profile (beta is the modified one's)")
         )
     if profile == "modified" and (is_bool(beta) or not isinstance(beta, numbers.Real) or not 0 < beta <= 1):
-        raise ProblemError(where + bad_value("beta", beta, "the modified profile's slope factor, in (0, 1] "
-                                                           "(--beta on the command line)"))  # fmt: skip
+        raise ProblemError(where + bad_value("beta", beta, "the modified profile's slope factor, in (0, 1]"))  # fmt: skip
 
 
 def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> Metrics:

@@ -111,17 +111,17 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     check_problem_argument(problem, "smallest_limit_for")
     if limit not in SIZABLE:
         raise ProblemError(
-            f"{problem.source}: limit = {limit!r} (--limit on the command line): expected one of {', '.join(SIZABLE)}"
+            f"{problem.source}: limit = {limit!r}: expected one of {', '.join(SIZABLE)}"
         )
     if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):
-        raise ProblemError(f"{problem.source}: ct = {ct!r} (--ct): expected a finite thrust coefficient")
+        raise ProblemError(f"{problem.source}: ct = {ct!r}: expected a finite thrust coefficient")
     ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
     if ch is not None and problem.motion.kinematics == "free":  # its best CT would be without that limit
-        raise ProblemError(f"{problem.source}: limit = {limit!r} (--limit on the command line): expected an "
+        raise ProblemError(f"{problem.source}: limit = {limit!r}: expected an "
                            'actuator load: kinematics = "free" needs both acceleration limits, so neither can be '
                            "dropped to size it")  # fmt: skip
     if ch is not None and ch not in free_channels(problem.motion.kinematics):
-        raise ProblemError(f"{problem.source}: limit = {limit!r} (--limit on the command line): expected a limit the optimiser decides: the "
+        raise ProblemError(f"{problem.source}: limit = {limit!r}: expected a limit the optimiser decides: the "
                            f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     if problem.objective.maximize != "thrust":
         raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')

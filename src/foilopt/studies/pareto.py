@@ -180,7 +180,7 @@ def pareto(
             '"thrust" for a front (it draws CT against the limit; solve efficiency problems one by one)'
         )
     points = problem.pareto.points if points is None else points
-    where = "channel (--limit on the command line)" if channel is not None else "[pareto] limit"
+    where = "channel" if channel is not None else "[pareto] limit"  # the CLI checks --limit first
     if channel is not None and channel not in SWEPT:
         raise ProblemError(f"{problem.source}: {where} = {channel!r}: expected one of {', '.join(SWEPT)}")
     channel = channel or default_channel(problem)
