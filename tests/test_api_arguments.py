@@ -278,3 +278,18 @@ def test_a_family_curve_refuses_a_bad_channel_or_betas(problem, kwargs, needle):
     with pytest.raises(ProblemError) as err:
         foilopt.family_curve(problem, **kwargs)
     assert needle in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_bad_value_given_by_a_call_is_blamed_on_the_call_not_the_file():
+    """optimize(p, heave_accel=-1.0) said '<file>: [limits] heave_accel = -1.0', a value the file does
+    not hold; replace() the same; and the ratio that excludes an SI limit now says how to drop it."""
+    from pathlib import Path
+
+    p = foilopt.Problem.from_toml(Path(__file__).parents[1] / "problems" / "paper-st04-unsteady.toml")
+    with pytest.raises(ProblemError, match=r"heave_accel = -1.0: expected .* \(given as heave_accel=-1.0\)$"):
+        foilopt.optimize(p, heave_accel=-1.0)
+    with pytest.raises(ProblemError, match=r"strouhal = 9: expected .* \(given by replace\(strouhal=9\)\)$"):
+        p.replace(strouhal=9)
+    with pytest.raises(ProblemError, match=r"one of the two: drop the ratio: .* heave_accel_ratio=None in replace\(\)"):
+        p.replace(heave_accel=3.0)
+    assert p.replace(heave_accel=3.0, heave_accel_ratio=None).limits.heave_accel == 3.0

@@ -70,9 +70,7 @@ def test_a_sweep_through_such_a_point_names_it():
 def test_a_front_over_a_pitch_limit_is_refused(channel):
     """A front spans ratios of the reference peak (3x down to 2%): of zero, nothing. Before, the
     front over pitch divided by zero, and over pitch_jerk blamed a limit of 0 the user never set."""
-    with pytest.raises(
-        foilopt.ProblemError, match=rf": channel = '{channel}': expected another limit"
-    ):
+    with pytest.raises(foilopt.ProblemError, match=rf": channel = '{channel}': expected another limit"):
         foilopt.pareto(foilopt.Problem.from_dict(NO_PITCH), channel=channel, points=3, mesh_check=False)
 
 
@@ -161,9 +159,7 @@ def test_sizing_an_acceleration_in_free_mode_is_refused_naming_it(limit):
 
 def test_a_front_with_given_limits_needs_the_scale_too():
     """Its table's limit_ratio column divides by the reference peak: given limits divided by zero."""
-    with pytest.raises(
-        foilopt.ProblemError, match=r": channel = 'pitch': expected another limit"
-    ):
+    with pytest.raises(foilopt.ProblemError, match=r": channel = 'pitch': expected another limit"):
         foilopt.pareto(foilopt.Problem.from_dict(NO_PITCH), channel="pitch", limits=[5.0, 3.0], mesh_check=False)
 
 

@@ -369,7 +369,10 @@ class LimitsSection(Section):
             si, ratio = getattr(self, f"{axis}_accel"), getattr(self, f"{axis}_accel_ratio")
             if si is not None and ratio is not None:
                 self._fail(
-                    f"{axis}_accel_ratio", ratio, f"no ratio when {axis}_accel = {si!r} is given (one of the two)"
+                    f"{axis}_accel_ratio",
+                    ratio,
+                    f"no ratio when {axis}_accel = {si!r} is given (one of the two: drop "
+                    f"the ratio: --unset limits.{axis}_accel_ratio, or {axis}_accel_ratio=None in replace())",
                 )
 
 
@@ -694,6 +697,7 @@ class Problem:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ProblemError(f"{path}: not valid TOML ({exc})") from None
+
         def given(dotted: str, value: Any) -> str:  # an override, in the caller's terms
             if cli:
                 return f"{'--unset' if value is UNSET else '--set'} {dotted}"
@@ -767,7 +771,15 @@ class Problem:
                 names = ", ".join(k for k in KEY_SECTION if "." not in k)
                 raise ProblemError(f"{self.source}: unknown key {key!r} in replace(): expected one of {names}")
             data[KEY_SECTION[key]][key.split(".")[-1]] = value
-        return Problem.from_dict(data, source=self.source)
+        try:
+            return Problem.from_dict(data, source=self.source)
+        except ProblemError as exc:  # say where a bad value came from: this call, not the file
+            raise ProblemError(f"{exc} (given by replace({call_args(changes)}))") from None
+
+
+def call_args(changes: dict[str, Any]) -> str:
+    """``heave_accel=3.0, strouhal=0.3``: keyword arguments as the call gave them."""
+    return ", ".join(f"{k}={v!r}" for k, v in changes.items())
 
 
 class _Unset:

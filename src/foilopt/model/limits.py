@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from foilopt.io.schema import LimitsSection, Problem, ProblemError
+from foilopt.io.schema import LimitsSection, Problem, ProblemError, call_args
 from foilopt.model.channels import CHANNELS, Channel
 from foilopt.model.kinematics import Reference
 
@@ -156,7 +156,12 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
         if pair is not None and (value is not None or overrides.get(pair) is None):
             raw[pair] = None
         raw[key] = value
-    return problem.replace(**raw) if overrides else problem
+    if not overrides:
+        return problem
+    try:
+        return Problem.from_dict({**problem.to_dict(), "limits": raw}, source=problem.source)
+    except ProblemError as exc:  # say where a bad value came from: these limits, not the file
+        raise ProblemError(f"{exc} (given as {call_args(overrides)})") from None
 
 
 def resolve_limits(problem: Problem, ref: Reference) -> Limits:

@@ -110,9 +110,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     """
     check_problem_argument(problem, "smallest_limit_for")
     if limit not in SIZABLE:
-        raise ProblemError(
-            f"{problem.source}: limit = {limit!r}: expected one of {', '.join(SIZABLE)}"
-        )
+        raise ProblemError(f"{problem.source}: limit = {limit!r}: expected one of {', '.join(SIZABLE)}")
     if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):
         raise ProblemError(f"{problem.source}: ct = {ct!r}: expected a finite thrust coefficient")
     ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
