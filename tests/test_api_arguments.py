@@ -293,3 +293,17 @@ def test_a_bad_value_given_by_a_call_is_blamed_on_the_call_not_the_file():
     with pytest.raises(ProblemError, match=r"one of the two: drop the ratio: .* heave_accel_ratio=None in replace\(\)"):
         p.replace(heave_accel=3.0)
     assert p.replace(heave_accel=3.0, heave_accel_ratio=None).limits.heave_accel == 3.0
+
+
+def test_smallest_limit_takes_a_channel_or_its_limit_and_refuses_the_rest_in_one_line():
+    """It raised ValueError "goal 'min-pitch-accel': ..." (an internal name) for a prescribed channel,
+    and took 'heave' but not 'heave_accel', the name smallest_limit_for takes."""
+    p = foilopt.Problem.from_dict({"solver": {"intervals": 30}})  # pitch-harmonic: the pitch is prescribed
+    assert foilopt.smallest_limit(p, "heave_accel") == pytest.approx(foilopt.smallest_limit(p, "heave"), rel=1e-12)
+    with pytest.raises(ProblemError, match=r"channel_name = 'pitch': expected a channel the optimiser decides: the "
+                       "pitch is prescribed in pitch-harmonic mode"):  # fmt: skip
+        foilopt.smallest_limit(p, "pitch")
+    with pytest.raises(ProblemError, match=r"channel_name = 'heave_acel': expected 'heave' or 'pitch'"):
+        foilopt.smallest_limit(p, "heave_acel")
+    with pytest.raises(TypeError, match="got int"):
+        foilopt.smallest_limit(p, 3)

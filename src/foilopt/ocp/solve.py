@@ -21,10 +21,10 @@ import pandas as pd
 
 from foilopt import interrupt
 from foilopt.io.arguments import check_flags, check_problem_argument
-from foilopt.io.schema import Problem
+from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.actuators import Drive, actuator_summary
 from foilopt.model.baseline import Baseline, Baselines
-from foilopt.model.channels import Channel, channel
+from foilopt.model.channels import CHANNELS, Channel, channel, free_channels
 from foilopt.model.evaluate import efficiency, evaluate, gain_over, reference_of
 from foilopt.model.limits import LIMIT_UNITS, SI_ALIASES, Limits, limit_label, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem
@@ -229,16 +229,34 @@ def smallest_limit(problem: Problem, channel_name: str) -> float:
     problem : Problem
         The case; its other ``[limits]`` apply.
     channel_name : {"heave", "pitch"}
-        Whose peak acceleration is minimised (it must be free in the problem's mode).
+        Whose peak acceleration is minimised (it must be free in the problem's mode);
+        ``heave_accel`` and ``pitch_accel``, the limits' names, are taken too.
 
     Returns
     -------
     float
         The smallest peak acceleration (m/s^2 for heave, rad/s^2 for pitch); NaN when the
         minimum-peak NLP finds no cycle (no admissible one exists, or the NLP failed).
+
+    Raises
+    ------
+    TypeError
+        ``channel_name`` is not a string.
+    ProblemError
+        A channel that is not ``heave`` or ``pitch``, or one the problem's mode prescribes.
     """
     check_problem_argument(problem, "smallest_limit")
-    value, _, _ = min_peak_cycle(problem, channel(channel_name))
+    names = {name: ch for name, ch in CHANNELS.items()} | {ch.accel_limit: ch for ch in CHANNELS.values()}
+    if not isinstance(channel_name, str):
+        raise TypeError(f"smallest_limit: channel_name: expected 'heave' or 'pitch', got {type(channel_name).__name__}")
+    if channel_name not in names:
+        raise ProblemError(f"{problem.source}: smallest_limit: channel_name = {channel_name!r}: expected 'heave' or "
+                           "'pitch' (foilopt.smallest_limit_for sizes the other limits)")  # fmt: skip
+    ch = names[channel_name]
+    if ch not in free_channels(problem.motion.kinematics):
+        raise ProblemError(f"{problem.source}: smallest_limit: channel_name = {channel_name!r}: expected a channel the "
+                           f"optimiser decides: the {ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
+    value, _, _ = min_peak_cycle(problem, ch)
     return value
 
 
