@@ -96,9 +96,14 @@ class Check:
     value : float
         The measured figure (in ``unit``).
     threshold : float
-        The largest value that passes.
+        The bound ``value`` is judged against: the largest value that passes, but for the
+        ``panel`` and ``panel thrust`` checks, where it is the smallest (a gain, a CT: must be >=
+        0, > 0), and ``panel resolution``, whose value (the gain with finer panels) passes where its
+        verdict is the default panelling's. ``note`` says which, in words.
     passed : bool or None
-        The verdict; None when the check did not run.
+        The verdict; None where the check ran but had nothing to judge against (no baseline).
+        A check that did not run (the mesh check with ``mesh_check=False``, the panel checks
+        without a re-score) is not in a solution's ``checks``.
     unit : str
         Unit of ``value`` and ``threshold``.
     note : str
