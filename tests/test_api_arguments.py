@@ -307,3 +307,12 @@ def test_smallest_limit_takes_a_channel_or_its_limit_and_refuses_the_rest_in_one
         foilopt.smallest_limit(p, "heave_acel")
     with pytest.raises(TypeError, match="got int"):
         foilopt.smallest_limit(p, 3)
+
+
+def test_pareto_refuses_points_with_limits_and_exports_nofront():
+    """points was dropped without a word where limits were given; NoFront, in pareto's Raises, was not
+    reachable as foilopt.NoFront."""
+    p = foilopt.Problem.from_dict({"solver": {"intervals": 20}, "panel": {"rescore": False}})
+    with pytest.raises(ProblemError, match=r"pareto: points = 5 and limits: expected one of the two"):
+        foilopt.pareto(p, limits=[3.0, 2.0], points=5, mesh_check=False)
+    assert issubclass(foilopt.NoFront, RuntimeError) and foilopt.NoFront.__module__ == "foilopt.studies.pareto"

@@ -7,6 +7,7 @@ The public API:
 - :func:`evaluate_motion` -- any periodic heave and pitch motion, by any of the three force models;
 - :func:`optimize` -- the thrust-optimal cycle under actuation limits, verified (:class:`Solution`);
 - :func:`pareto` -- the front of optimal CT against one limit (an acceleration or an actuator load);
+  :class:`NoFront` where there is none (its ``status``: infeasible or failed);
 - :func:`smallest_limit_for` -- the smallest limit that still gives a CT target (the inverse question);
 - ``Solution.setpoints`` and ``Solution.fourier`` -- the optimum for a motion controller;
 - :func:`sweep` -- optimal CT and gain over a grid of St, h0/c, alpha_max and limit ratio;
@@ -31,13 +32,14 @@ from foilopt.ocp.solution import Solution
 from foilopt.ocp.solve import optimize, smallest_limit
 from foilopt.studies.crosscheck import crosscheck
 from foilopt.studies.paper import run_profile_study as profile_study
-from foilopt.studies.pareto import family_curve, pareto
+from foilopt.studies.pareto import NoFront, family_curve, pareto
 from foilopt.studies.sweep import sweep
 from foilopt.version import __version__
 
 __all__ = [
     "Metrics",
     "ModelError",
+    "NoFront",
     "Problem",
     "ProblemError",
     "Solution",

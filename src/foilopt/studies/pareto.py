@@ -115,7 +115,7 @@ def pareto(
         processes (each sub-chain starts cold from its baseline).
     points : int, optional
         Number of default limit values, 2 to 10000 (default ``[pareto] points``, 40 unless the file
-        says otherwise).
+        says otherwise); not with ``limits``.
     channel : str, optional
         The swept limit, one of :data:`foilopt.studies.swept.SWEPT` (default ``[pareto] limit``;
         its "auto": pitch in heave-harmonic mode, else heave): an acceleration limit,
@@ -179,6 +179,9 @@ def pareto(
             f"{problem.source}: [objective] maximize = {problem.objective.maximize!r}: expected "
             '"thrust" for a front (it draws CT against the limit; solve efficiency problems one by one)'
         )
+    if points is not None and limits is not None:  # points would be dropped without a word
+        raise ProblemError(f"{problem.source}: pareto: points = {points!r} and limits: expected one of the two (the "
+                           f"limits are the front's points)")  # fmt: skip
     points = problem.pareto.points if points is None else points
     where = "channel" if channel is not None else "[pareto] limit"  # the CLI checks --limit first
     if channel is not None and channel not in SWEPT:
