@@ -5,7 +5,7 @@ project: Wagner's indicial lift function computed exactly from Theodorsen's func
 Theodorsen's complex lift and moment for harmonic heave and pitch about a pivot, and Garrick's
 mean thrust and power for harmonic plunge.
 
-Conventions are those of MODEL.md section 1: heave ``h`` of the pivot +y up, pitch ``theta``
+Conventions are those of docs/model.md section 1: heave ``h`` of the pivot +y up, pitch ``theta``
 nose-up positive, pivot at ``x0*c`` behind the leading edge, lift +y, moment about the pivot
 nose-up positive, thrust upstream positive. Linear theory: a flat plate, small amplitudes, a
 flat wake convected at the free stream ``U``. The classical texts use the semichord ``b = c/2``,

@@ -298,7 +298,7 @@ def _lag(problem: Problem, st: dict[str, np.ndarray]) -> tuple[np.ndarray, np.nd
 
 def model_loads(problem: Problem, st: dict[str, np.ndarray], lag: tuple | None = None) -> Loads:
     """Loads at the samples ``st`` by the problem's force model (``[model] forces``): quasi-steady
-    (MODEL.md section 4) or unsteady (:mod:`foilopt.model.unsteady`, whose lag states ``lag`` at
+    (docs/model.md section 4) or unsteady (:mod:`foilopt.model.unsteady`, whose lag states ``lag`` at
     the same samples come from :func:`_lag`)."""
     args = (st["theta"], st["thetadot"], st["thetaddot"], st["hdot"], st["hddot"])
     return loads_by_model(constants_of(problem), problem.model.forces, *args, lag=lag)
@@ -354,7 +354,7 @@ def piecewise_means(problem: Problem, motion: ProfileMotion, n: int) -> tuple[fl
     """CT, CP and the lateral-force coefficient by the midpoint rule on the uniform grid of
     ``n`` cells, with every cell that holds a breakpoint of the profile split there.
 
-    MODEL.md's grid (n divisible by 4) keeps samples off the breakpoints at multiples of
+    The grid of docs/model.md section 3 (n divisible by 4) keeps samples off the breakpoints at multiples of
     T/4; modified(beta) also breaks at (1 +- beta)/4 and (3 +- beta)/4, where in
     heave-harmonic mode thetaddot jumps: an unsplit cell there would make the mean first-order
     in 1/n and jagged in beta (~1e-4 in CT at n = 4000). Split, it stays second-order.

@@ -61,7 +61,7 @@ class Loads:
 
 @dataclass(frozen=True)
 class RelativeFlow:
-    """The flow seen by the moving chord (MODEL.md section 4), per instant.
+    """The flow seen by the moving chord (docs/model.md section 4), per instant.
 
     Attributes
     ----------

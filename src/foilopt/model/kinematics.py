@@ -49,7 +49,7 @@ def angle_of_attack(theta, hdot, speed: float):
 def effective_angle_of_attack(theta, thetadot, hdot, speed: float, arm: float):
     """The effective angle of attack at the three-quarter chord, pitch-rate downwash included (rad):
     ``atan2(U sin(theta) - hdot cos(theta) + arm thetadot, U cos(theta) + hdot sin(theta))``, the
-    angle of the relative flow to the chord there (MODEL.md section 4's ``alpha_e``).
+    angle of the relative flow to the chord there (docs/model.md section 4's ``alpha_e``).
 
     Parameters
     ----------

@@ -156,7 +156,7 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
 
 def peak_alpha_eff_deg(problem: Problem, traj: pd.DataFrame) -> float:
     """Largest |alpha_eff| (deg) of a trajectory (columns ``theta, thetadot, hdot``, SI): the
-    effective angle at the three-quarter chord, MODEL.md section 4's ``alpha_e``."""
+    effective angle at the three-quarter chord, docs/model.md section 4's ``alpha_e``."""
     fc = constants_of(problem)
     alpha_eff = effective_angle_of_attack(np.asarray(traj["theta"]), np.asarray(traj["thetadot"]),
                                           np.asarray(traj["hdot"]), fc.speed, (0.75 - fc.pivot) * fc.chord)  # fmt: skip

@@ -1,7 +1,7 @@
 """2-D unsteady source + doublet panel method for a heaving and pitching NACA 4-digit foil.
 
 Re-scores any periodic heave/pitch motion with an inviscid potential-flow model that carries
-what the quasi-steady model of MODEL.md section 4 leaves out: the shed wake (circulatory lag,
+what the quasi-steady model of docs/model.md section 4 leaves out: the shed wake (circulatory lag,
 wake energy), thickness, and the leading-edge suction (from the pressure). No friction: the
 project adds its own friction term to every force model.
 
@@ -18,7 +18,7 @@ node ``j`` to node ``j+1``, unit tangent ``t_j`` along that direction, outward n
 ``n_j = (-t_y, t_x)``, collocation point at the panel midpoint. Body coordinates ``(x_b, y_b)``
 have their origin at the pivot, ``x_b`` along the chord from LE to TE; in the lab frame the
 chord direction is ``e_c = (cos theta, -sin theta)`` and the chord normal
-``e_n = (sin theta, cos theta)`` (MODEL.md section 1).
+``e_n = (sin theta, cos theta)`` (docs/model.md section 1).
 
 Singularities and sign convention
 ---------------------------------
@@ -85,7 +85,7 @@ finite difference along the surface, one-sided at the TE panels), and ``dPhi/dt|
 at the body-fixed collocation point by a backward difference (first order at the second step,
 second order (BDF2) from the third; the first step from rest carries a delta-function impulse,
 which is left out). Force ``F = sum_j rho q_j n_j L_j`` with ``q = (p_inf - p)/rho``; moment
-about the pivot, nose-up positive. Outputs follow MODEL.md section 1: thrust ``Tx = -Fx``
+about the pivot, nose-up positive. Outputs follow docs/model.md section 1: thrust ``Tx = -Fx``
 (upstream positive), lateral force ``Fy``, input power ``P = -(Fy hdot + M thetadot)``.
 
 Accuracy and limits

@@ -1,4 +1,4 @@
-"""Angle-of-attack profile shapes ``S(tau)`` (MODEL.md section 3).
+"""Angle-of-attack profile shapes ``S(tau)`` (docs/model.md section 3).
 
 ``alpha(t) = -alpha_max * S(tau)`` with ``tau = t/T`` in [0, 1). A profile is a
 list of smooth :class:`Piece` objects on closed sub-intervals of [0, 1]; each

@@ -1,6 +1,6 @@
 """Any periodic motion scored by any of the three force models, with the same friction term.
 
-- ``quasi-steady``: the paper's model (MODEL.md section 4, :mod:`foilopt.model.forces`);
+- ``quasi-steady``: the paper's model (docs/model.md section 4, :mod:`foilopt.model.forces`);
 - ``unsteady``: thin-airfoil theory with Wagner's lag and Garrick's suction
   (:mod:`foilopt.model.unsteady`);
 - ``panel``: the 2-D unsteady source + doublet panel method on the NACA 00tt section
@@ -170,7 +170,7 @@ def check_trajectory(problem: Problem, traj) -> None:
 
 
 def panel_with_drag(problem: Problem, res, m: dict[str, np.ndarray]) -> tuple[float, float, pd.DataFrame]:
-    """The panel method's pressure loads plus the drag every model shares (MODEL.md section 4),
+    """The panel method's pressure loads plus the drag every model shares (docs/model.md section 4),
     at its time steps: CT, CP and the loads table.
 
     Parameters

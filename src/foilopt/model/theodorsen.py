@@ -35,7 +35,7 @@ def theodorsen(k: float | np.ndarray) -> complex | np.ndarray:
 
 
 def lift_factor(k: float, option: TheodorsenOption) -> float:
-    """The real factor ``F(k)`` applied to the circulatory lift (MODEL.md section 4).
+    """The real factor ``F(k)`` applied to the circulatory lift (docs/model.md section 4).
 
     Parameters
     ----------

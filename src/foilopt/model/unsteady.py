@@ -17,7 +17,7 @@ the three-quarter-chord normal velocity ``w = vn(3/4)`` of the actual motion,
 
 (steady state: w_eff = w; harmonic motion: w_eff = C_J(k) w, Jones' fit of Theodorsen's C(k)).
 With it, per unit span (the linear theory of Theodorsen 1935 and Garrick 1936, written with
-the large-angle kinematics of MODEL.md section 4):
+the large-angle kinematics of docs/model.md section 4):
 
 - circulatory normal force ``N_c = pi rho c vt w_eff`` at the quarter chord, along the chord
   normal e_n (``2 pi rho U b C(k) Q`` in Theodorsen's notation);

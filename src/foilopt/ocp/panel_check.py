@@ -1,4 +1,4 @@
-"""The panel method's check of an optimum (MODEL.md section 7): its cycle and its baseline's
+"""The panel method's check of an optimum (docs/model.md sections 6 and 8): its cycle and its baseline's
 re-scored by the 2-D panel method, and what that means for the status. An optimum the panel
 method finds worse than its baseline is ``unconfirmed``: the force model's optimum, not better
 physics.

@@ -81,6 +81,7 @@ class Sizing:
 
     @property
     def success(self) -> bool:
+        """True when the status is "optimal" (the sized limit found and verified by a forward solve)."""
         return self.status == "optimal"
 
 

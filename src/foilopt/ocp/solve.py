@@ -963,7 +963,7 @@ def optimize(
     ('unconfirmed', 1.103, 0.176)
 
     The paper case's optimum gains 17.6% over its baseline in the quasi-steady model, but the
-    panel method does not confirm it (``sol.message``; MODEL.md section 7).
+    panel method does not confirm it (``sol.message``; docs/model.md section 8).
     """
     check_problem_argument(problem, "optimize")
     check_flags("optimize", ("rescore",), mesh_check=mesh_check, rescore=rescore)

@@ -150,11 +150,14 @@ def pareto(
         One row per limit, loose to tight (``attrs``: ``limit``, the swept limit's name,
         ``limit_unit``, and ``reference_peak``, the harmonic motion's peak of it, SI):
         ``limit, limit_ratio, ct, cp, efficiency,
-        status, iterations, solve_time, baseline_beta, baseline_ct, gain, slope`` (dCT/dlimit
+        status, iterations, solve_time, baseline_beta, baseline_ct, gain``, the panel method's
+        ``ct_panel, efficiency_panel, baseline_ct_panel, gain_panel, confirmed`` (empty where a
+        point was not re-scored), ``slope`` (dCT/dlimit
         from the multiplier), ``converged``, ``mesh_change``, ``solver`` (which made the point),
         ``attempts``, ``restarted_from`` (the tighter limit a point was re-solved from going
         back over the front), ``beaten_by`` (the tighter limit whose point still beats it),
-        ``message`` and ``smallest_limit`` (NaN when ``limits`` are given): every column of
+        ``message`` (for an optimal point, what was not verified: :attr:`Solution.caveat`) and
+        ``smallest_limit`` (NaN when ``limits`` are given): every column of
         :data:`foilopt.studies.chains.FRONT_COLUMNS`. Traced loose to tight (``[solver]
         front_order = "tight_first"``: tight to loose), then back, tight to loose: a point that a
         tighter one beats is re-solved from that point's cycle
@@ -240,7 +243,8 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
     Returns
     -------
     curve : DataFrame
-        ``beta, peak, ct`` for beta in (0, 1].
+        ``beta, peak, ct`` for beta in (0, 1]: ``peak`` in the swept limit's SI unit (m/s^2,
+        rad/s^2, N, N m, W, m/s^3, rad/s^3, m or rad: :func:`foilopt.studies.swept.axis_label`).
     named : DataFrame
         ``profile, peak, ct`` for harmonic, cosine, sawtooth and square (peak may be inf).
     """
