@@ -31,6 +31,23 @@ def paper() -> foilopt.Problem:
     return foilopt.Problem()
 
 
+@pytest.fixture
+def sigkills(monkeypatch) -> list[int]:
+    """The pids foilopt SIGKILLs (a worker that did not stop on SIGTERM within the grace): a test
+    that a stop is taken at once asserts this stays empty, where a time bound would be a race."""
+    import multiprocessing.process
+
+    killed: list[int] = []
+    kill = multiprocessing.process.BaseProcess.kill
+
+    def recorded(self):
+        killed.append(self.pid)
+        kill(self)
+
+    monkeypatch.setattr(multiprocessing.process.BaseProcess, "kill", recorded)
+    return killed
+
+
 def kill_once(worker, killed: list[int]):
     """An ``on_point`` callback that kills a background worker's process at its first call (its pid
     into ``killed``)."""

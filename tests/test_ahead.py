@@ -187,7 +187,7 @@ def held(problem, limits, objective, min_ct):
     return SEARCH(problem, limits, objective, min_ct)
 
 
-def test_an_interrupted_build_stops_the_worker_without_a_traceback(monkeypatch, capfd):
+def test_an_interrupted_build_stops_the_worker_without_a_traceback(monkeypatch, capfd, sigkills):
     """A SIGTERM landing in a chain's build, its 5 baseline searches queued in the worker: the
     worker is stopped at once, and its pool's manager thread raises nothing (in CI it printed an
     InvalidStateError traceback, the chain's searches having been cancelled before the stop)."""
@@ -205,7 +205,8 @@ def test_an_interrupted_build_stops_the_worker_without_a_traceback(monkeypatch, 
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt), BaselineWorker() as worker:
         run_chain(_chain(), baseline_worker=worker)
-    # stopped, not waited for: a search takes 120 s (a bound far from both, not a speed target)
-    assert time.monotonic() - start < 30.0
+    # stopped, not waited for: a search takes 120 s (a bound far from both, not a speed target),
+    # and by the SIGTERM, not the SIGKILL after the 5 s grace
+    assert time.monotonic() - start < 30.0 and sigkills == []
     assert errors == []  # the check Python 3.11 needs (CPython gh-107219 fixed it in later versions)
     assert capfd.readouterr().err == ""  # nothing from the worker either

@@ -293,6 +293,10 @@ def test_a_bad_value_given_by_a_call_is_blamed_on_the_call_not_the_file():
     with pytest.raises(ProblemError, match=r"one of the two: drop the ratio: .* heave_accel_ratio=None in replace\(\)"):
         p.replace(heave_accel=3.0)
     assert p.replace(heave_accel=3.0, heave_accel_ratio=None).limits.heave_accel == 3.0
+    from foilopt.model.limits import with_limits
+
+    with pytest.raises(ProblemError, match=r"\(given as pitch_amplitude=-1.0\)$"):  # in rad, as given: not its deg
+        with_limits(p, pitch_amplitude=-1.0)
 
 
 def test_smallest_limit_takes_a_channel_or_its_limit_and_refuses_the_rest_in_one_line():

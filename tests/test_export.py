@@ -173,7 +173,7 @@ def test_evaluate_exits_1_where_the_optimum_is_not_optimal(tmp_path, capsys):
     assert code == 1 and meta["optimum_status"] == "unconfirmed" and meta["optimum_message"]
     err = capsys.readouterr().err.strip().splitlines()
     # the harmonic motion scored beside it has h0 omega^2, above the limit 0.9 h0 omega^2
-    assert len(err) == 2 and "harmonic: warning: breaks [limits] heave_accel = " in err[0], err
+    assert len(err) == 2 and "harmonic: warning: breaks [limits] heave_accel_ratio = 0.9 (" in err[0], err
     assert err[0].endswith(", 11.1% above") and "the optimum is unconfirmed: " in err[1], err
     table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
     assert table.motion.iloc[1] == "optimum [unconfirmed]"
@@ -297,7 +297,7 @@ def test_the_limit_check_of_the_harmonic_motion_gives_its_known_peaks():
     sampled = limit_check(p, foilopt.evaluate_motion(p, t, h, theta, "quasi-steady"))
     assert {r["limit"]: r["ratio"] for r in sampled} == pytest.approx(want, rel=2e-3)
     lines = broken_limits(limit_check(p, foilopt.evaluate(p, "square"), motion_of(p, "square")))
-    assert "breaks [limits] heave_accel = 3.032 m/s^2: its peak is unbounded" in lines
+    assert "breaks [limits] heave_accel_ratio = 0.9 (3.032 m/s^2): its peak is unbounded" in lines
     jerk = [line for line in lines if line.startswith("breaks [limits] heave_jerk = ")]
     assert len(jerk) == 1 and jerk[0].endswith("its peak is unbounded"), lines
     loose = p.replace(heave_rate=2 * h0 * omega, heave_jerk=2 * h0 * omega**3, heave_accel_ratio=1.5,
@@ -313,7 +313,37 @@ def test_evaluate_says_which_limits_a_profile_breaks(tmp_path, capsys):
     assert main(["evaluate", str(f), "--profile", "square", "--model", "quasi-steady", "--out", str(tmp_path),
                  "--quiet"]) == 0  # fmt: skip
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["square: warning: breaks [limits] heave_accel = 3.032 m/s^2: its peak is unbounded"], err
+    assert err == ["square: warning: breaks [limits] heave_accel_ratio = 0.9 (3.032 m/s^2): its peak is unbounded"], err
     meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
     accel = [r for r in meta["limits"] if r["limit"] == "heave_accel"][0]
     assert accel["within"] is False and accel["peak"] is None and accel["unit"] == "m/s^2"  # JSON null: unbounded
+
+
+def test_the_limit_check_of_a_sampled_motion_judges_its_splines_and_the_problem_s_own_loads():
+    """A cycle at its alpha limit, sampled 50 times, is not called a break for its spline's 2e-5; its
+    loads are those of the problem's own model (the unsteady one here), as with the profile's exact
+    path; a free-mode amplitude names [motion] heave_amplitude in chords, with h0 in metres."""
+    from foilopt.model.evaluate import motion_of
+    from foilopt.model.limit_check import broken_limits, limit_check
+
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04-unsteady.toml")
+    exact = foilopt.evaluate(p, "harmonic")
+    limit = 0.95 * exact.trajectory.heave_force.abs().max()
+    p = p.replace(heave_force=float(limit))
+    ref = reference_of(p)
+    t = np.linspace(0.0, ref.period, 50, endpoint=False)
+    h, theta = (np.interp(t, exact.trajectory.t, exact.trajectory[k], period=ref.period) for k in ("h", "theta"))
+    sampled = {r["limit"]: r for r in limit_check(p, foilopt.evaluate_motion(p, t, h, theta))}
+    profile = {r["limit"]: r for r in limit_check(p, foilopt.evaluate(p, "harmonic"), motion_of(p, "harmonic"))}
+    assert sampled["alpha"]["within"] and 1 < sampled["alpha"]["ratio"] < 1 + 1e-3  # the spline's overshoot
+    assert sampled["heave_force"]["ratio"] == pytest.approx(profile["heave_force"]["ratio"], rel=2e-3)
+    assert not sampled["heave_force"]["within"] and sampled["heave_force"]["ratio"] == pytest.approx(1 / 0.95, rel=2e-3)
+    lines = broken_limits(list(sampled.values()))  # the harmonic heave breaks heave_accel_ratio = 0.9 too
+    force = [line for line in lines if "heave_force" in line]
+    assert len(lines) == 2 and force[0].startswith(f"breaks [limits] heave_force = {limit:.4g} N: its peak is ")
+    assert "spline" not in force[0] and "spline" in lines[0]  # a spline's overshoot is the accelerations' question
+    free = foilopt.Problem.from_dict({"motion": {"kinematics": "free"},
+                                      "limits": {"heave_accel_ratio": 1.0, "pitch_accel_ratio": 1.0}})  # fmt: skip
+    rows = {r["limit"]: r for r in limit_check(free, foilopt.evaluate_motion(free, t, h, theta))}
+    assert rows["heave_amplitude"]["key"] == "[motion] heave_amplitude"
+    assert rows["heave_amplitude"]["given"] == "0.75 (h0 = 0.075 m, max |h| in free mode)"

@@ -352,10 +352,11 @@ def _work_for_half_a_minute() -> None:
     time.sleep(30)  # between solves: a worker takes a stop here at once
 
 
-def test_an_interrupt_stops_the_worker_pool_at_once_not_after_its_tasks(python_sigint):
+def test_an_interrupt_stops_the_worker_pool_at_once_not_after_its_tasks(python_sigint, sigkills):
     """``terminate()`` stops a pool worker between its solves at once: the worker neither inherits
-    the parent's handler nor its deferral (the pool forks its workers inside a deferred submit). The
-    bound is half a task, far from both outcomes: a behaviour, not a speed target."""
+    the parent's handler nor its deferral (the pool forks its workers inside a deferred submit).
+    Not the SIGKILL after the 5 s grace either (none is sent), nor the task's end (the bound is
+    half a task, far from both outcomes: a behaviour, not a speed target)."""
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     start = time.perf_counter()
     try:
@@ -365,6 +366,7 @@ def test_an_interrupt_stops_the_worker_pool_at_once_not_after_its_tasks(python_s
     finally:
         timer.cancel()
     assert time.perf_counter() - start < 15  # not a task's 30 s
+    assert sigkills == []  # every worker took the SIGTERM
 
 
 def _fail_or_solve(fail: bool) -> None:
@@ -373,12 +375,14 @@ def _fail_or_solve(fail: bool) -> None:
     _work_for_half_a_minute()
 
 
-def test_a_task_s_error_stops_the_other_workers_at_once():
-    """The error ends the run: the other worker's half-minute task is not waited for."""
+def test_a_task_s_error_stops_the_other_workers_at_once(sigkills):
+    """The error ends the run: the other worker's half-minute task is not waited for, and the
+    worker takes the SIGTERM (no SIGKILL after the grace)."""
     start = time.perf_counter()
     with pytest.raises(ArithmeticError, match="a task's error"):
         parallel.run_tasks(_fail_or_solve, [(False,), (True,)], jobs=2)
     assert time.perf_counter() - start < 15  # not the other task's 30 s
+    assert sigkills == []
 
 
 def test_a_held_block_records_an_interrupt_and_leaves_it_to_the_caller():
@@ -420,3 +424,26 @@ def test_the_command_line_takes_sigint_even_where_its_shell_ignores_it():
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
     finally:
         signal.signal(signal.SIGINT, before)
+
+
+def _deaf_to_sigterm() -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    time.sleep(30)
+
+
+def test_the_sigkill_record_sees_a_worker_that_ignores_sigterm(sigkills):
+    """The ``sigkills`` record the at-once tests assert empty does see a SIGKILL where one is sent."""
+    import concurrent.futures
+    import multiprocessing
+
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("forked workers only")
+
+    from foilopt.background import stop_processes
+
+    pool = concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
+    pool.submit(_deaf_to_sigterm)
+    time.sleep(0.5)  # the task has set its handler
+    stop_processes(pool, grace=0.5)
+    pool.shutdown(wait=False, cancel_futures=True)
+    assert len(sigkills) == 1

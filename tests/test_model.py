@@ -206,8 +206,8 @@ def test_scalar_evaluations_equal_evaluate(mode):
     assert close_to_digits(profile_heave_amplitude(problem, "modified", 0.5), hc)
     for beta in (0.2, 0.63, 1.0):
         m = foilopt.evaluate(problem, "modified", beta)
-        assert profile_ct_cp(problem, "modified", beta) == pytest.approx((m.ct, m.cp), rel=1e-12)
-        assert profile_heave_amplitude(problem, "modified", beta) == pytest.approx(m.heave_amplitude, rel=1e-12)
+        assert profile_ct_cp(problem, "modified", beta) == (m.ct, m.cp)  # to the bit, as documented
+        assert profile_heave_amplitude(problem, "modified", beta) == m.heave_amplitude
 
 
 @pytest.mark.parametrize("mode", ["pitch-harmonic", "heave-harmonic"])

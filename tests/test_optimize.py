@@ -32,7 +32,7 @@ def coarse_problem():
     return foilopt.Problem.from_dict({**PAPER, "solver": {"intervals": 50}})
 
 
-def test_paper_case_is_optimal_and_verified(paper_solution):
+def test_paper_case_is_optimal_and_its_checks_pass(paper_solution):
     s = paper_solution
     assert s.status == "optimal" and s.success and s.ipopt_status == "Solve_Succeeded"
     # the mesh checked and converged, but not re-scored (rescore off): not verified, and the message says why

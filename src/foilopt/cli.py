@@ -401,7 +401,8 @@ def cmd_evaluate(
             raise ProblemError(f"{motion}: {exc}") from None
         label = str(motion)
         warnings = suspicious_motion(problem, t, h, theta)
-        metrics = evaluate_trajectory(problem, traj, "quasi-steady", warnings)  # the spline fitted once
+        # the spline fitted once; the loads by the problem's own model, as the optimiser holds its limits
+        metrics = evaluate_trajectory(problem, traj, problem.model.forces, warnings)
         for line in warnings:  # scored all the same: each can be a real motion
             _say(f"{motion}: warning: {line}")
     else:
@@ -418,9 +419,8 @@ def cmd_evaluate(
 
     exact = None if motion is not None else motion_of(problem, profile or "harmonic", beta)
     limit_rows = limit_check(problem, metrics, exact)
-    spline = " (the splines' peak: they overshoot a step)" if motion is not None else ""
     for line in broken_limits(limit_rows):  # scored all the same: the limits are the optimiser's
-        _say(f"{label}: warning: {line}{spline}")
+        _say(f"{label}: warning: {line}")
     scored = [(label, traj, metrics, metrics.trajectory)]  # (name, scored motion, metrics, what is drawn)
     sol = None
     if optimum:
@@ -757,9 +757,10 @@ def cmd_cache(out: Path, clear: bool) -> int:
     """Report (or delete) the point caches of every results folder under ``out``."""
     from foilopt.io.cache import cache_size, clear_cache
 
-    if not Path(out).is_dir():
+    if not Path(out).is_dir():  # a mistyped root is not a root without caches
         why = "not a folder" if Path(out).exists() else "no such folder"
-        raise ProblemError(f"--out {out}: {why}: expected a results folder to look for point caches in")
+        raise ProblemError(f"{out}: {why}: expected the results root to look for point caches in (--out, "
+                           "default results/)")  # fmt: skip
     folders = sorted(p for p in Path(out).glob("*/.cache") if p.is_dir())
     if not folders:
         print(f"{out}: no caches")

@@ -22,13 +22,13 @@ from foilopt.model.evaluate import Metrics, reference_of
 from foilopt.model.kinematics import ProfileMotion
 from foilopt.model.limits import LIMIT_UNITS, resolve_limits
 
-#: A peak counts as within its limit up to this relative excess: the limits a profile meets by
-#: construction (its angle of attack, a baseline scaled onto a limit) are met to rounding.
-RTOL = 1e-9
-
-#: The problem-file key of each :class:`~foilopt.model.limits.Limits` field, as messages name it.
-FILE_KEY = {"heave_amplitude": "[limits] heave_stroke", "pitch_amplitude": "[limits] pitch_amplitude_deg",
-            "alpha_eff": "[limits] alpha_eff_max_deg", "alpha": "[motion] alpha_max_deg"}  # fmt: skip
+#: A profile's peaks are exact: within a limit to the optimiser's own tolerance on its cycles
+#: (``ocp/quality.py``'s ``LIMIT_TOL``; the limits a profile meets by construction, its angle of
+#: attack or a baseline scaled onto a limit, hold to rounding).
+EXACT_RTOL = 1e-7
+#: A motion file's peaks are its splines': a cycle sampled 50 times at its limit of alpha comes
+#: out 2e-5 above it, so an excess below 0.1% is not called a break.
+SAMPLED_RTOL = 1e-3
 
 
 def _sampled_jerk(t: np.ndarray, accel: np.ndarray, period: float) -> float:
@@ -78,38 +78,77 @@ def motion_peaks(problem: Problem, metrics: Metrics, motion: ProfileMotion | Non
     return peaks
 
 
+def _given(problem: Problem, name: str, value: float) -> tuple[str, str]:
+    """The problem-file key that sets limit ``name`` and its value as the file gives it (with the SI
+    value where the file gives a ratio, and degrees for angles)."""
+    deg = f"{math.degrees(value):.4g} deg"
+    if name == "alpha":
+        return "[motion] alpha_max_deg", deg
+    ch = next((c for c in CHANNELS.values() if c.accel_limit == name), None)
+    if ch is not None and getattr(problem.limits, ch.ratio_key) is not None:
+        return (
+            f"[limits] {ch.ratio_key}",
+            f"{getattr(problem.limits, ch.ratio_key):g} ({value:.4g} {LIMIT_UNITS[name]})",
+        )
+    if name == "heave_amplitude":
+        stroke = problem.limits.heave_stroke
+        if stroke is None or value < stroke:  # free mode: the nominal amplitude bounds max |h|
+            return (
+                "[motion] heave_amplitude",
+                f"{problem.motion.heave_amplitude:g} (h0 = {value:.4g} m, max |h| in free mode)",
+            )
+        return "[limits] heave_stroke", f"{value:.4g} m"
+    if name == "pitch_amplitude":
+        return "[limits] pitch_amplitude_deg", deg
+    if name == "alpha_eff":
+        return "[limits] alpha_eff_max_deg", deg
+    return f"[limits] {name}", f"{value:.4g} {LIMIT_UNITS[name]}"
+
+
 def limit_check(problem: Problem, metrics: Metrics, motion: ProfileMotion | None = None) -> list[dict[str, Any]]:
     """The motion's peak of each quantity the problem limits, against the limit.
 
     The angle of attack is always limited, by ``[motion] alpha_max_deg``; the others where
-    ``[limits]`` sets them (in free mode the nominal heave amplitude bounds max |h| too).
+    ``[limits]`` sets them (in free mode the nominal heave amplitude bounds max |h| too). The loads
+    are those of ``metrics``' force model: score the motion with the problem's own
+    (``[model] forces``), as the optimiser holds them.
+
+    Parameters
+    ----------
+    problem, metrics : Problem, Metrics
+        The case and the motion's scores (:func:`foilopt.evaluate`, :func:`foilopt.evaluate_motion`).
+    motion : ProfileMotion, optional
+        A profile's exact kinematics: its peaks are exact and judged to :data:`EXACT_RTOL`.
+        Without it the motion is a sampled one (a motion file), judged to :data:`SAMPLED_RTOL`.
 
     Returns
     -------
     list of dict
         One per limit: ``limit`` (the :class:`~foilopt.model.limits.Limits` name, or ``alpha``),
-        ``key`` (the problem file's key), ``value`` and ``peak`` (SI, ``unit``), ``ratio``
-        (peak over value, -) and ``within`` (the peak at most the value, to :data:`RTOL`).
+        ``key`` and ``given`` (the problem file's key and its value as the file gives it),
+        ``value`` and ``peak`` (SI, ``unit``: rad for the angles), ``ratio`` (peak over value,
+        -), ``within`` (the peak at most the value, to ``rtol``) and ``sampled`` (the peaks are a
+        motion file's splines').
     """
     ref = reference_of(problem)
     limits = {"alpha": ref.alpha_max, **resolve_limits(problem, ref).active()}
     peaks = motion_peaks(problem, metrics, motion)
-    keys = dict(FILE_KEY)
-    stroke = problem.limits.heave_stroke
-    if problem.motion.kinematics == "free" and (stroke is None or ref.h0 <= stroke):
-        keys["heave_amplitude"] = "[motion] heave_amplitude (free mode: max |h|)"
+    sampled = motion is None
+    rtol = SAMPLED_RTOL if sampled else EXACT_RTOL
     rows = []
     for name, value in limits.items():
         peak = peaks[name]
-        rows.append({"limit": name, "key": keys.get(name, f"[limits] {name}"), "value": float(value),
-                     "peak": float(peak), "unit": "rad" if name == "alpha" else LIMIT_UNITS[name],
+        key, given = _given(problem, name, value)
+        rows.append({"limit": name, "key": key, "given": given, "value": float(value), "peak": float(peak),
+                     "unit": "rad" if name == "alpha" else LIMIT_UNITS[name],
                      "ratio": float(peak / value) if value > 0 else math.inf,
-                     "within": bool(peak <= value * (1 + RTOL))})  # fmt: skip
+                     "within": bool(peak <= value * (1 + rtol)), "rtol": rtol, "sampled": sampled})  # fmt: skip
     return rows
 
 
 def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
-    """One line for each limit of :func:`limit_check` the motion breaks, its excess in % (or 'unbounded')."""
+    """One line for each limit of :func:`limit_check` the motion breaks: its peak and excess (or
+    'unbounded'); a sampled motion's acceleration and jerk lines say that a spline overshoots a step."""
 
     def shown(value: float, unit: str) -> str:
         return f"{math.degrees(value):.4g} deg" if unit == "rad" else f"{value:.4g} {unit}"
@@ -118,7 +157,14 @@ def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
     for r in rows:
         if r["within"]:
             continue
-        u = r["unit"]
-        excess = "unbounded" if math.isinf(r["peak"]) else f"{shown(r['peak'], u)}, {r['ratio'] - 1:.1%} above"
-        lines.append(f"breaks {r['key']} = {shown(r['value'], u)}: its peak is {excess}")
+        if math.isinf(r["peak"]):
+            peak = "unbounded"
+        else:
+            excess = r["ratio"] - 1
+            peak = (
+                f"{shown(r['peak'], r['unit'])}, " + (f"{excess:.1%}" if excess >= 1e-3 else f"{excess:.2g}") + " above"
+            )
+        spline = r["sampled"] and r["limit"].endswith(("_accel", "_jerk"))
+        lines.append(f"breaks {r['key']} = {r['given']}: its peak is {peak}"
+                     + (" (a spline's peak: where the motion's acceleration steps, it overshoots)" if spline else ""))  # fmt: skip
     return lines

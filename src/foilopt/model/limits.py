@@ -134,6 +134,7 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
     An SI value replaces a ratio of the same axis and vice versa; ``None`` removes a limit.
     """
     raw = {f.name: getattr(problem.limits, f.name) for f in fields(problem.limits)}
+    given = call_args(overrides)  # as the caller gave them (an SI angle in rad, before its file key's deg)
     overrides = dict(overrides)
     for si_name, key in SI_ALIASES.items():
         if si_name in overrides:  # the SI name of a limit given in degrees in the file
@@ -161,7 +162,7 @@ def with_limits(problem: Problem, **overrides: Any) -> Problem:
     try:
         return Problem.from_dict({**problem.to_dict(), "limits": raw}, source=problem.source)
     except ProblemError as exc:  # say where a bad value came from: these limits, not the file
-        raise ProblemError(f"{exc} (given as {call_args(overrides)})") from None
+        raise ProblemError(f"{exc} (given as {given})") from None
 
 
 def resolve_limits(problem: Problem, ref: Reference) -> Limits:

@@ -241,14 +241,17 @@ class Solution:
             return ""
         missing = []
         if self.converged is None:
-            missing.append(f"its mesh was not checked (mesh_check = False): the objective carries the N = "
-                           f"{self.intervals} mesh's error, not estimated")  # fmt: skip
+            missing.append(f"its mesh was not checked: the objective carries the N = {self.intervals} mesh's "
+                           "error, not estimated")  # fmt: skip
         if not math.isfinite(self.ct_panel):
             missing.append(f"not re-scored by the panel method: the gain is the {self.forces} model's alone, "
                            "not confirmed by a higher-fidelity model")  # fmt: skip
-        elif self.confirmed is None:
+        elif self.confirmed is None and not self.baseline_profile:
             missing.append(f"no admissible baseline to compare with: the panel method (CT {self.ct_panel:.4g}) has "
                            "no gain to confirm")  # fmt: skip
+        elif self.confirmed is None:
+            missing.append(f"the panel method scored the cycle (CT {self.ct_panel:.4g}) but not its baseline: no "
+                           "gain confirmed")  # fmt: skip
         return "not verified: " + "; ".join(missing) if missing else ""
 
     @property
