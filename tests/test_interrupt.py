@@ -236,7 +236,9 @@ def _deaf_to_sigterm(ready: str) -> None:
     time.sleep(30)
 
 
-def test_a_worker_that_does_not_stop_is_killed_after_the_grace(tmp_path):
+def test_a_worker_that_does_not_stop_is_killed_after_the_grace(tmp_path, sigkills):
+    """A worker that ignores SIGTERM is SIGKILLed after the grace, and the ``sigkills`` record (which
+    the at-once tests assert empty) sees it."""
     from concurrent.futures import ProcessPoolExecutor
 
     from foilopt.background import stop_processes
@@ -251,6 +253,7 @@ def test_a_worker_that_does_not_stop_is_killed_after_the_grace(tmp_path):
     (proc,) = pool._processes.values()
     stop_processes(pool, grace=0.5)
     assert proc.exitcode == -signal.SIGKILL  # not the SIGTERM, which it ignores
+    assert sigkills == [proc.pid]
     pool.shutdown(wait=True, cancel_futures=True)
 
 
@@ -424,26 +427,3 @@ def test_the_command_line_takes_sigint_even_where_its_shell_ignores_it():
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
     finally:
         signal.signal(signal.SIGINT, before)
-
-
-def _deaf_to_sigterm() -> None:
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    time.sleep(30)
-
-
-def test_the_sigkill_record_sees_a_worker_that_ignores_sigterm(sigkills):
-    """The ``sigkills`` record the at-once tests assert empty does see a SIGKILL where one is sent."""
-    import concurrent.futures
-    import multiprocessing
-
-    if "fork" not in multiprocessing.get_all_start_methods():
-        pytest.skip("forked workers only")
-
-    from foilopt.background import stop_processes
-
-    pool = concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
-    pool.submit(_deaf_to_sigterm)
-    time.sleep(0.5)  # the task has set its handler
-    stop_processes(pool, grace=0.5)
-    pool.shutdown(wait=False, cancel_futures=True)
-    assert len(sigkills) == 1
