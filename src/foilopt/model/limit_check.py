@@ -20,7 +20,7 @@ from foilopt.model.baseline import jerk_peak
 from foilopt.model.channels import CHANNELS
 from foilopt.model.evaluate import Metrics, reference_of
 from foilopt.model.kinematics import ProfileMotion
-from foilopt.model.limits import LIMIT_UNITS, resolve_limits
+from foilopt.model.limits import LIMIT_UNITS, SI_ALIASES, resolve_limits
 
 #: A profile's peaks are exact: within a limit to the optimiser's own tolerance on its cycles
 #: (``ocp/quality.py``'s ``LIMIT_TOL``; the limits a profile meets by construction, its angle of
@@ -98,10 +98,8 @@ def _given(problem: Problem, name: str, value: float) -> tuple[str, str]:
                 f"{problem.motion.heave_amplitude:g} (h0 = {value:.4g} m, max |h| in free mode)",
             )
         return "[limits] heave_stroke", f"{value:.4g} m"
-    if name == "pitch_amplitude":
-        return "[limits] pitch_amplitude_deg", deg
-    if name == "alpha_eff":
-        return "[limits] alpha_eff_max_deg", deg
+    if name in SI_ALIASES:  # an angle the file gives in degrees
+        return f"[limits] {SI_ALIASES[name]}", deg
     return f"[limits] {name}", f"{value:.4g} {LIMIT_UNITS[name]}"
 
 

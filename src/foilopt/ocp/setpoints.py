@@ -21,9 +21,10 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.schema import Problem
-from foilopt.model.actuators import TRAJECTORY_UNITS, load_peaks_of
+from foilopt.model.actuators import TRAJECTORY_UNITS
 from foilopt.model.evaluate import cycle_means, reference_of
 from foilopt.model.fourier import FourierSeries, truncated_motion
+from foilopt.model.limit_check import motion_peaks
 from foilopt.model.motion import evaluate_trajectory
 from foilopt.ocp.nlp import CycleNLP
 
@@ -185,19 +186,10 @@ def fourier(sol, harmonics: int, samples: int = 4096) -> Truncation:
     pitch = FourierSeries.fit(st["theta"], period, harmonics)
     truncated = truncated_motion(sol.problem, heave, pitch)
     m = evaluate_trajectory(sol.problem, truncated, sol.problem.model.forces)
-    tr = m.trajectory
-    peaks = {
+    peaks = {  # the series' jerks are exact: its third derivative, not the samples' differences
+        **motion_peaks(sol.problem, m),
         "heave_jerk": float(np.max(np.abs(heave(truncated.t, 3)))),
         "pitch_jerk": float(np.max(np.abs(pitch(truncated.t, 3)))),
-        "pitch_amplitude": float(np.max(np.abs(tr.theta))),
-        **load_peaks_of(tr),
-        "heave_accel": m.peak_heave_accel,
-        "pitch_accel": m.peak_pitch_accel,
-        "heave_rate": float(np.max(np.abs(tr.hdot))),
-        "pitch_rate": float(np.max(np.abs(tr.thetadot))),
-        "heave_amplitude": m.heave_amplitude * sol.problem.foil.chord,
-        "alpha": math.radians(m.max_alpha_deg),
-        "alpha_eff": math.radians(m.max_alpha_eff_deg),
     }
     limits = {"alpha": math.radians(sol.problem.motion.alpha_max_deg), **sol.limits.active()}
     excess = {k: peaks[k] / v - 1 for k, v in limits.items() if k in peaks}
