@@ -32,6 +32,12 @@ def problem():
         (lambda p: foilopt.optimize(p, alpha_eff=0.5), "the [limits] key is 'alpha_eff_max_deg', in deg"),
         (lambda p: foilopt.pareto(p, show_progress="yes"), "show_progress = 'yes'"),
         (lambda p: foilopt.sweep(p, mesh_check=None), "mesh_check = None: expected True or False"),
+        # a misspelt keyword of any public call: the nearest one and the ones it takes
+        (lambda p: foilopt.pareto(p, point=3), "pareto: unexpected keyword 'point' (did you mean 'points'?)"),
+        (lambda p: foilopt.sweep(p, job=2), "sweep: unexpected keyword 'job' (did you mean 'jobs'?): expected jobs,"),
+        (lambda p: foilopt.evaluate(p, "modified", bta=1.0), "did you mean 'beta'?): expected profile, beta, scale"),
+        (lambda p: foilopt.smallest_limit_for(p, 1.0, limt="heave"), "did you mean 'limit'?"),
+        (lambda p: foilopt.crosscheck(p, xyz=1), "crosscheck: unexpected keyword 'xyz': expected solution,"),
     ],
 )
 def test_a_wrong_type_is_a_type_error_naming_the_call(problem, call, needle):

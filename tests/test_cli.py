@@ -172,6 +172,9 @@ def test_solve_end_to_end(tmp_path):
     assert (folder / "forces.png").stat().st_size > 10_000
     assert len(tr) == summary["intervals"] * 20 and summary["intervals"] >= 40
     assert (folder / "cycle.png").stat().st_size > 10_000
+    # optimal but not re-scored: the first line says so, once; the panel line says it did not run
+    assert "solve: optimal: not verified: not re-scored by the panel method" in proc.stderr
+    assert proc.stderr.count("not re-scored") == 1 and "panel method: not run ([panel] rescore = false)" in proc.stderr
 
 
 def test_solve_infeasible_exits_1_with_reason(tmp_path):

@@ -42,7 +42,9 @@ def test_init_writes_once(tmp_path, capsys):
      ("sweep.strouhal=[0.2, 0.4]", "sweep.strouhal", [0.2, 0.4]), ("panel.rescore=false", "panel.rescore", False),
      ("solver.intervals = 40", "solver.intervals", 40), ('name="x"', "name", "x"),
      ("motion.strouhal=.3", "motion.strouhal", 0.3), ("motion.strouhal=3.", "motion.strouhal", 3.0),
-     ("flow.speed=-.5e-1", "flow.speed", -0.05), ("name=1.2.3", "name", "1.2.3"), ("name=3.", "name", "3.")],
+     ("flow.speed=-.5e-1", "flow.speed", -0.05), ("name=1.2.3", "name", "1.2.3"), ("name=3.", "name", "3."),
+     ("sweep.strouhal=[.3,.4]", "sweep.strouhal", [0.3, 0.4]), ("sweep.strouhal=[.3, 4e-1]", "sweep.strouhal", [0.3, 0.4]),
+     ("sweep.strouhal=[.3, x]", "sweep.strouhal", [0.3, "x"])],
 )  # fmt: skip
 def test_parse_assignment(text, key, value):
     assert parse_assignment(text) == (key, value)

@@ -193,8 +193,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: "
                  f"{_gain(sol.gain_panel)} ({verdict})")  # fmt: skip
         else:
-            _say(f"  panel method: not re-scored ([panel] rescore = false): the gain is the {sol.forces} model's, "
-                 "not confirmed by a higher-fidelity model")  # fmt: skip
+            _say("  panel method: not run ([panel] rescore = false)")  # the first line's message says what that leaves
         if corrected is not None:
             angle = f"; {far}" if (far := beyond_phrase(corrected.max_alpha_eff_deg)) else ""
             _say(f"  panel-corrected cycle: CT panel {corrected.ct_panel:.5f}, {_gain(corrected.gain_panel)} over the baseline "

@@ -6,18 +6,43 @@ expected. The CLI never passes either (argparse checks its flags): these are for
 
 from __future__ import annotations
 
+import difflib
+import functools
+import inspect
 import math
 import numbers
 import os
 import re
-from collections.abc import Iterable
-from typing import Any
+from collections.abc import Callable, Iterable
+from typing import Any, TypeVar
 
 from foilopt.io.schema import Problem, ProblemError, is_bool
 
 #: Sections that make the case: a solution of a problem that differs in them is another case's (the
 #: force model may differ: a cycle is scored by every model whatever it was solved with).
 CASE_SECTIONS = ("flow", "foil", "motion")
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def keyword_hints(fn: _F) -> _F:
+    """A public function whose misspelt keyword says the nearest right one and the ones it takes, in
+    the form of :func:`foilopt.optimize`'s own (Python 3.11's TypeError names neither)."""
+    kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    names = [n for n, par in inspect.signature(fn).parameters.items() if par.kind in kinds]
+
+    @functools.wraps(fn)
+    def checked(*args: Any, **kwargs: Any) -> Any:
+        for key in kwargs:
+            if key not in names:
+                near = difflib.get_close_matches(key, names, 1)
+                raise TypeError(f"{fn.__name__}: unexpected keyword {key!r}"
+                                + (f" (did you mean {near[0]!r}?)" if near else "")
+                                + f": expected {', '.join(n for n in names if n != 'problem')}")  # fmt: skip
+        return fn(*args, **kwargs)
+
+    return checked  # type: ignore[return-value]
 
 
 def check_problem_argument(problem: Any, call: str) -> None:

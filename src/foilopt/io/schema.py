@@ -831,13 +831,25 @@ def parse_assignment(text: str) -> tuple[str, Any]:
                            "the file's key, so its default applies)")  # fmt: skip
     if not sep or not key or not raw:
         raise ProblemError(f"--set {text}: expected section.key=value, e.g. --set motion.strouhal=0.3")
+    if key == "name":
+        return key, _toml_or_bare(raw, numbers=False)
+    if raw.startswith("[") and raw.endswith("]") and raw[1:-1].strip():  # [.3, .4]: each as one value
+        try:
+            return key, tomllib.loads(f"v = {raw}")["v"]
+        except tomllib.TOMLDecodeError:
+            return key, [_toml_or_bare(item.strip()) for item in raw[1:-1].split(",")]
+    return key, _toml_or_bare(raw)
+
+
+def _toml_or_bare(raw: str, numbers: bool = True) -> Any:
+    """One ``--set`` value: a TOML value, else a number TOML does not write (``.3``, ``3.``), else
+    the bare string (``free``), which the key's own check then judges."""
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
+        return tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
-        value = raw
-        if key != "name" and re.fullmatch(r"[+-]?(\d+\.|\.\d+)([eE][+-]?\d+)?", raw):  # .3, 3.: numbers
-            value = float(raw)
-    return key, value
+        if numbers and re.fullmatch(r"[+-]?(\d+\.|\.\d+)([eE][+-]?\d+)?", raw):
+            return float(raw)
+        return raw
 
 
 def template(name: str) -> str:

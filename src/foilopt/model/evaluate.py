@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from foilopt.io.arguments import check_problem_argument
+from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem, ProblemError, bad_value, is_bool
 from foilopt.model.actuators import ACTUATOR_UNITS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
@@ -387,6 +387,7 @@ def check_profile(problem: Problem, call: str, profile: Any, beta: Any) -> None:
         raise ProblemError(where + bad_value("beta", beta, "the modified profile's slope factor, in (0, 1]"))  # fmt: skip
 
 
+@keyword_hints
 def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> Metrics:
     """Evaluate one alpha profile in the problem's kinematic mode.
 

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicSpline
 
-from foilopt.io.arguments import check_problem_argument
+from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_actuators
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
@@ -89,6 +89,7 @@ def kinematics_table(problem: Problem, t: np.ndarray, cols: dict[str, np.ndarray
     return table
 
 
+@keyword_hints
 def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = None) -> Metrics:
     """CT, CP, efficiency and peaks of any periodic heave and pitch motion, by any force model.
 

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicHermiteSpline
 
-from foilopt.io.arguments import check_problem_argument
+from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import constants_of, cycle_means, efficiency, reference_of
 from foilopt.model.forces import drag, relative_flow
@@ -87,6 +87,7 @@ def resample(traj: pd.DataFrame, times: np.ndarray, period: float) -> dict[str, 
     return out
 
 
+@keyword_hints
 def score_trajectory(problem: Problem, traj: pd.DataFrame, model: ForceModel) -> Score:
     """Score one cycle by ``model``.
 

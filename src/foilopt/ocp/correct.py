@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import check_problem_argument, check_same_case, checked_count
+from foilopt.io.arguments import check_problem_argument, check_same_case, checked_count, keyword_hints
 from foilopt.io.schema import Problem, ProblemError, is_bool
 from foilopt.model.evaluate import gain_over
 from foilopt.model.limits import Limits
@@ -111,6 +111,7 @@ class Corrected:
 
 
 @interrupt.clean
+@keyword_hints
 def panel_corrected(
     problem: Problem,
     limits: Limits | None = None,

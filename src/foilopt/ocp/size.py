@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from foilopt import interrupt
-from foilopt.io.arguments import check_problem_argument
+from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem, ProblemError, is_bool
 from foilopt.model.channels import CHANNELS, free_channels
 from foilopt.model.evaluate import evaluate, reference_of
@@ -86,6 +86,7 @@ class Sizing:
 
 
 @interrupt.clean
+@keyword_hints
 def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") -> Sizing:
     """The smallest value of one limit that still admits CT >= ``ct`` under the problem's other limits.
 

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import check_flags, check_problem_argument
+from foilopt.io.arguments import check_flags, check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.actuators import Drive, actuator_summary
 from foilopt.model.baseline import Baseline, Baselines
@@ -221,6 +221,7 @@ def min_peak_cycle(
 
 
 @interrupt.clean
+@keyword_hints
 def smallest_limit(problem: Problem, channel_name: str) -> float:
     """The smallest acceleration limit any admissible cycle can meet under the problem's other limits.
 

@@ -8,7 +8,7 @@ import math
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import check_flags, check_problem_argument, check_same_case
+from foilopt.io.arguments import check_flags, check_problem_argument, check_same_case, keyword_hints
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, gain_over, reference_of
 from foilopt.model.limits import resolve_limits
@@ -26,6 +26,7 @@ def has_limits(problem: Problem) -> bool:
 
 
 @interrupt.clean
+@keyword_hints
 def crosscheck(problem: Problem, solution: Solution | None = None, show_progress: bool = False) -> pd.DataFrame:
     """Score the optimum (solved here unless given), its baseline and the named profiles by every
     force model.

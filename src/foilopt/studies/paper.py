@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from foilopt.io.arguments import check_problem_argument
+from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.experiments import EXPERIMENT_CONDITIONS, EXPERIMENT_FOIL, load_experiments
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, motion_of
@@ -88,6 +88,7 @@ def _row(st: float, profile: str, beta: float | None, m) -> dict:
     }
 
 
+@keyword_hints
 def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileStudy:
     """Run the paper's profile comparison over the problem's Strouhal range.
 

@@ -16,6 +16,7 @@ from foilopt.io.arguments import (
     checked_limits,
     checked_scheduler,
     checked_study,
+    keyword_hints,
 )
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
@@ -82,6 +83,7 @@ def front_limits(problem: Problem, channel: str, points: int) -> tuple[list[floa
 
 
 @interrupt.clean
+@keyword_hints
 def pareto(
     problem: Problem,
     limits: Sequence[float] | None = None,
@@ -226,6 +228,7 @@ def rescore_flags(problem: Problem, n: int, every: int | None = None) -> list[bo
     return [i % k == 0 or i == n - 1 for i in range(n)]
 
 
+@keyword_hints
 def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The beta family's CT against its exact peak acceleration, and the named profiles.
 

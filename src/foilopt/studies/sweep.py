@@ -6,7 +6,7 @@ from __future__ import annotations
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import checked_scheduler, checked_study
+from foilopt.io.arguments import checked_scheduler, checked_study, keyword_hints
 from foilopt.io.schema import SWEEP_AXES, Problem, ProblemError
 from foilopt.model.channels import CHANNELS
 from foilopt.model.preconditions import DESIGN_AXES, check_problem, sweep_grid, sweep_points
@@ -37,6 +37,7 @@ def sweep_chains(problem: Problem, mesh_check: bool = True) -> list[Chain]:
 
 
 @interrupt.clean
+@keyword_hints
 def sweep(
     problem: Problem,
     jobs: int = 1,
