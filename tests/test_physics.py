@@ -238,8 +238,11 @@ def test_the_experiments_are_compared_only_at_their_own_case():
     import foilopt
 
     p = foilopt.Problem.from_dict({"profiles": {"strouhal_points": 3, "beta_points": 5}})
-    assert foilopt.profile_study(p).matches_experiment
-    assert not foilopt.profile_study(p.replace(pivot=0.5)).matches_experiment
+    own, other = foilopt.profile_study(p), foilopt.profile_study(p.replace(pivot=0.5))
+    assert own.matches_experiment and not other.matches_experiment
+    # the table has the measurements either way, but no relative error for another case's motion
+    assert own.validation.rel_error.notna().all() and other.validation.rel_error.isna().all()
+    assert other.validation.measured.equals(own.validation.measured)
 
 
 def test_a_trajectory_that_is_not_one_cycle_of_the_problem_is_refused():

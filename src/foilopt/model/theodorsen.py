@@ -11,7 +11,7 @@ TheodorsenOption = Literal["abs", "real", "none"]
 
 
 def theodorsen(k: float | np.ndarray) -> complex | np.ndarray:
-    """Theodorsen function ``C(k) = H1(k) / (H1(k) + i H0(k))``.
+    """Theodorsen function ``C(k) = H1(k) / (H1(k) + i H0(k))``, Hn the Hankel functions of the second kind.
 
     Parameters
     ----------

@@ -7,6 +7,7 @@ thrust loss of square) and Fig. 5 (model against the experiments).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -125,16 +126,22 @@ def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileS
         t1_rows.append(
             {"St": st, "beta": beta_star, "ct_ratio": mod.ct / ct_sq, "ct_modified": mod.ct, "ct_square": ct_sq}
         )
-    matches = all(abs(getattr(problem.motion, key) - value) < 1e-9 for key, value in EXPERIMENT_CONDITIONS.items())
-    matches = matches and all(abs(getattr(problem.foil, key) - value) < 1e-9 for key, value in EXPERIMENT_FOIL.items())
     return ProfileStudy(
         problem=problem,
         profiles=pd.DataFrame(rows),
         beta_map=pd.DataFrame(map_rows),
         table1=pd.DataFrame(t1_rows),
         validation=validate_against_experiments(problem),
-        matches_experiment=matches,
+        matches_experiment=at_experiment_conditions(problem),
     )
+
+
+def at_experiment_conditions(problem: Problem) -> bool:
+    """Whether the problem's h0/c, alpha_max, phase and pivot are the experiments' (a comparison
+    with the measurements means something only there)."""
+    return all(
+        abs(getattr(problem.motion, key) - value) < 1e-9 for key, value in EXPERIMENT_CONDITIONS.items()
+    ) and all(abs(getattr(problem.foil, key) - value) < 1e-9 for key, value in EXPERIMENT_FOIL.items())
 
 
 #: The force models every measured point is scored by too, beside the problem's own (``model``):
@@ -154,12 +161,14 @@ def validate_against_experiments(problem: Problem) -> pd.DataFrame:
     pandas.DataFrame
         One row per measurement: ``quantity`` ("CT" or "eta"), ``St``, ``measured`` (-),
         ``model`` (the problem's force model, ``[model] forces``), ``rel_error = model / measured -
-        1``, ``source``; ``max_alpha_eff_deg`` (deg), the motion's largest effective angle at the
+        1`` (empty where the problem is not at the experiments' conditions,
+        :func:`at_experiment_conditions`: its motion is not the measured one), ``source``; ``max_alpha_eff_deg`` (deg), the motion's largest effective angle at the
         three-quarter chord; and the same motion scored by the unsteady model (``unsteady``), the
         panel method (``panel``) and the panel method with twice ``[panel] panels``
         (``panel_fine``), each with the problem's friction term. No coefficient is adjusted.
     """
     exp = load_experiments()
+    comparable = at_experiment_conditions(problem)
     scored: dict[float, tuple] = {}  # per St: a CT and an efficiency measured at one St share the motion's scores
     rows = []
     for _, r in exp.iterrows():
@@ -172,7 +181,7 @@ def validate_against_experiments(problem: Problem) -> pd.DataFrame:
         pick = (lambda s: s.ct) if r.quantity == "CT" else (lambda s: s.efficiency)
         model = pick(m)
         row = {"quantity": r.quantity, "St": r.St, "measured": r.value, "model": model,
-               "rel_error": model / r.value - 1.0, "source": r.source, "max_alpha_eff_deg": m.max_alpha_eff_deg}  # fmt: skip
+               "rel_error": model / r.value - 1.0 if comparable else math.nan, "source": r.source, "max_alpha_eff_deg": m.max_alpha_eff_deg}  # fmt: skip
         rows.append(row | {column: pick(score) for column, score in scores.items()})
     return pd.DataFrame(rows)
 
