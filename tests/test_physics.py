@@ -157,8 +157,15 @@ def test_the_unsteady_optimum_is_confirmed_by_the_panel_method():
                                    "solver": {"intervals": 40, "mesh_tol": 0.5}})  # fmt: skip
     s = foilopt.optimize(p, mesh_check=False)
     assert s.status == "optimal" and s.confirmed
-    # confirmed, but its mesh not checked here: not verified, and the message says only that
-    assert not s.verified and s.message.startswith("not verified: its mesh was not checked") and ";" not in s.message
+    # confirmed, but its mesh not checked here, and beyond the measured angles: not verified, and why
+    assert s.max_alpha_eff_deg > 31.0
+    assert not s.verified and s.message.startswith("not verified: its mesh was not checked")
+    assert s.message.endswith(f"; confirmed by the inviscid panel method alone: effective angle "
+                              f"{s.max_alpha_eff_deg:.1f} deg, beyond the measured motions' 30.7 deg")  # fmt: skip
+    # capped inside the measured angles, only the mesh is left unverified
+    capped = foilopt.optimize(p.replace(alpha_eff_max_deg=30.7), mesh_check=False)
+    assert capped.status == "optimal" and capped.confirmed and capped.max_alpha_eff_deg <= 30.7 + 1e-6
+    assert capped.message.startswith("not verified: its mesh was not checked") and ";" not in capped.message
     assert s.gain > 0 and s.gain_panel > 0  # the same sign: a few percent, not tens
     assert s.gain < 0.15 and s.gain_panel < 0.1
     assert s.ct_panel == pytest.approx(score_trajectory(p, s.trajectory, "panel").ct, rel=1e-12)

@@ -190,8 +190,10 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             verdict = "confirmed" if sol.confirmed else "NOT confirmed"
             if sol.confirmed and (far := beyond_phrase(sol.max_alpha_eff_deg)):
                 verdict += f"; {far}: the inviscid panel method is the only check"
+            versus = (_gain(sol.gain_panel) if sol.gain_panel == sol.gain_panel else  # a baseline in drag: absolute
+                      f"{sol.ct_panel - sol.baseline_ct_panel:+.5f} absolute, no relative gain")  # fmt: skip
             _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: "
-                 f"{_gain(sol.gain_panel)} ({verdict})")  # fmt: skip
+                 f"{versus} ({verdict})")  # fmt: skip
         else:
             _say("  panel method: not run ([panel] rescore = false)")  # the first line's message says what that leaves
         if corrected is not None:
@@ -272,6 +274,10 @@ def front_gains(front, unit: str) -> str:
     best = opt.loc[(opt.ct - opt.baseline_ct).idxmax()]
     # the headline says whether a better model backs it: a point between re-scored ones is the model's alone
     backed = "confirmed by the panel method" if best.confirmed == True else "the model's alone: not re-scored"  # noqa: E712
+    if best.confirmed == True and "ct_panel" in best and best.ct_panel == best.ct_panel:  # noqa: E712
+        # the panel method's own figure beside the model's: it can be a fraction of it
+        backed = (f"the panel method ranks it above its baseline: CT {best.baseline_ct_panel:.4f} to "
+                  f"{best.ct_panel:.4f}, {best.ct_panel - best.baseline_ct_panel:+.4f}")  # fmt: skip
     return (f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f}, absolute "
             f"({best.baseline_ct:.4f} to {best.ct:.4f}), at {best.limit:.4g} {unit} ({backed}); "
             f"{confirmed_counts(front)}")  # fmt: skip

@@ -19,6 +19,7 @@ from foilopt.io.schema import Problem
 from foilopt.model.actuators import SUMMARY_UNITS, TRAJECTORY_UNITS
 from foilopt.model.baseline import Baseline
 from foilopt.model.limits import LIMIT_UNITS, Limits
+from foilopt.model.measured import beyond_phrase
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.quality import Check
 
@@ -228,10 +229,12 @@ class Solution:
     @property
     def verified(self) -> bool:
         """True for an optimum that every check confirmed: ``optimal``, its mesh checked and within
-        the tolerance, and its gain confirmed by the panel method. An ``optimal`` one that is not
-        says what was not checked in :attr:`caveat` (and in ``message``, from :func:`foilopt.optimize`
-        and in a front's or sweep's table)."""
-        return self.status == "optimal" and self.converged is True and self.confirmed is True
+        the tolerance, and its gain confirmed by the panel method inside the effective angles the
+        shipped measurements reach (:mod:`foilopt.model.measured`: beyond them the inviscid panel
+        method is the only judge, and separation could take the gain away). An ``optimal`` one that
+        is not says why in :attr:`caveat` (and in ``message``, from :func:`foilopt.optimize` and in a
+        front's or sweep's table)."""
+        return self.status == "optimal" and not self.caveat
 
     @property
     def caveat(self) -> str:
@@ -252,6 +255,14 @@ class Solution:
         elif self.confirmed is None:
             missing.append(f"the panel method scored the cycle (CT {self.ct_panel:.4g}) but not its baseline: no "
                            "gain confirmed")  # fmt: skip
+        elif self.confirmed and (far := beyond_phrase(self.max_alpha_eff_deg)):
+            missing.append(f"confirmed by the inviscid panel method alone: {far}")
+        if self.confirmed and math.isfinite(self.gain) and not math.isfinite(self.gain_panel):
+            # better at any sign, but a relative gain over a baseline in drag is no figure to quote
+            what, own, base = (("CT", self.ct_panel, self.baseline_ct_panel) if self.objective == "ct" else
+                               ("efficiency", self.efficiency_panel, self.baseline_efficiency_panel))  # fmt: skip
+            missing.append(f"the panel method ranks it above its baseline ({what} {own:.4g} against {base:.4g}) but "
+                           f"gives no relative gain to set against the model's {self.gain:+.1%}")  # fmt: skip
         return "not verified: " + "; ".join(missing) if missing else ""
 
     @property
