@@ -63,8 +63,11 @@ def test_a_wrong_type_is_a_type_error_naming_the_call(problem, call, needle):
         ({"limits": [3.0], "panel_every": 0}, "panel_every = 0"),
         ({"limits": [3.0], "panel_every": -5}, "panel_every = -5"),
         ({"channel": "heeve"}, "channel = 'heeve': expected one of heave, pitch"),
+        # the acceleration by its [limits] name is the channel (the limits then in its unit, m/s^2)
+        ({"channel": "heave_accel", "limits": [3.0, -1.0]}, "limits hold -1.0: expected a list of finite numbers > 0 (m/s^2)"),
+        ({"channel": "pitch_accel", "limits": [3.0]}, "a limit the optimiser decides: the pitch is prescribed"),
     ],
-)
+)  # fmt: skip
 def test_a_front_refuses_bad_arguments_before_any_work(problem, kwargs, needle):
     with pytest.raises(ProblemError) as err:
         foilopt.pareto(problem, mesh_check=False, **kwargs)
@@ -326,3 +329,12 @@ def test_pareto_refuses_points_with_limits_and_exports_nofront():
     with pytest.raises(ProblemError, match=r"pareto: points = 5 and limits: expected one of the two"):
         foilopt.pareto(p, limits=[3.0, 2.0], points=5, mesh_check=False)
     assert issubclass(foilopt.NoFront, RuntimeError) and foilopt.NoFront.__module__ == "foilopt.studies.pareto"
+
+
+def test_sizing_takes_an_acceleration_by_a_fronts_name_too(problem):
+    """``limit="heave"`` (as a front's channel) is heave_accel: past the name check to the next one."""
+    for name in ("heave", "heave_accel"):
+        with pytest.raises(ProblemError, match=r"ct = 'x': expected a finite thrust coefficient"):
+            foilopt.smallest_limit_for(problem, ct="x", limit=name)
+    with pytest.raises(ProblemError, match=r"limit = 'heave_jerk': expected one of heave_accel, pitch_accel, "):
+        foilopt.smallest_limit_for(problem, ct=1.0, limit="heave_jerk")

@@ -219,8 +219,8 @@ def _cycle(n: int = 50):
 
 
 def test_a_measured_motion_that_may_not_be_meant_is_noted_not_refused():
-    """A drifting log, half a cycle, a heave in chords: each scores (it can be a real motion) with a
-    note saying what looks wrong; a clean cycle has none."""
+    """A drifting log, a dropout of a fifth of the cycle, a heave in chords: each scores (it can be a
+    real motion) with a note saying what looks wrong; a clean cycle has none."""
     from foilopt.model.motion import suspicious_motion
 
     p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
@@ -228,13 +228,32 @@ def test_a_measured_motion_that_may_not_be_meant_is_noted_not_refused():
     assert suspicious_motion(p, t, h, theta) == []
     drift = suspicious_motion(p, t, h + 0.1 * t, theta)
     assert len(drift) == 1 and drift[0].startswith("h at the last sample differs from the first by 0.08")
-    half = suspicious_motion(p, t[:25], h[:25], theta[:25])
-    assert len(half) == 1 and "52% of the period" in half[0], half
+    cut = suspicious_motion(p, t[:40], h[:40], theta[:40])  # samples 40-49 of 50 lost: a gap of 11/50 of T
+    assert len(cut) == 1 and "22% of the period" in cut[0], cut
     chords = suspicious_motion(p, t, h / 0.1, theta)  # h/c where h was meant: 10 times h0 = 0.075 m
     assert chords == ["max |h| = 0.7485 m, 9.98 times the problem's heave amplitude h0 = 0.075 m: h given in "
                       "chords, not metres?"]  # fmt: skip
     m = foilopt.evaluate_motion(p, t, h + 0.1 * t, theta, "quasi-steady")
     assert drift[0] in m.notes and np.isfinite(m.ct)
+
+
+def test_a_motion_that_is_not_one_cycle_in_metres_is_refused():
+    """Half a cycle, another period's cycle (St 0.6's 0.625 s for St 0.4's 0.9375 s) and a heave in
+    millimetres cannot be what was meant: one line each, nothing scored (a cold user found them
+    scored with exit 0)."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    t, h, theta = _cycle()
+    with pytest.raises(ValueError, match=r"a gap of 0.4875 s, 52% of the problem's period T = 0.9375 s: expected "
+                                         r"one whole cycle"):  # fmt: skip
+        foilopt.evaluate_motion(p, t[:25], h[:25], theta[:25], "quasi-steady")
+    short = t * 0.625 / 0.9375  # one whole cycle of period 0.625 s: the wrap leaves 0.3125 s + a step out
+    with pytest.raises(ValueError, match=r"a gap of 0.325 s, 35% of the problem's period"):
+        foilopt.evaluate_motion(p, short, h, theta, "quasi-steady")
+    # St = 2 f max|h| / U: 0.4 x 998 for h in mm; the schema's bound on [motion] strouhal is 2
+    with pytest.raises(ValueError, match=r"max \|h\| = 74.85 m, 998 times .* Strouhal number 2 f max\|h\| / U = 399, "
+                                         r"beyond the 2 .* \(given in millimetres\?\)"):  # fmt: skip
+        foilopt.evaluate_motion(p, t, h * 1000, theta, "quasi-steady")
+    assert foilopt.evaluate_motion(p, t[:40], h[:40], theta[:40], "quasi-steady").ct > 0  # 22%: noted, scored
 
 
 def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys):

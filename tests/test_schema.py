@@ -57,7 +57,9 @@ def test_key_names_are_unique_and_documented():
 @pytest.mark.parametrize(
     ("data", "needle"),
     [
-        ({"flow": {"speed": "fast"}}, "[flow] speed = 'fast': expected a finite number in [0.001, 100]"),
+        ({"flow": {"speed": "fast"}}, "[flow] speed = 'fast': expected a finite number in [0.001, 100] (m/s)"),
+        ({"foil": {"mass": "2 kg"}}, "[foil] mass = '2 kg': expected a finite number in [0, 1e+06] (kg)"),
+        ({"motion": {"strouhal": "x"}}, "[motion] strouhal = 'x': expected a finite number in [0.001, 2]"),
         ({"flow": {"speed": 0.0}}, "[flow] speed = 0.0: expected a finite number in [0.001, 100]"),
         ({"flow": {"speed": -2}}, "[flow] speed = -2"),
         ({"flow": {"speed": float("nan")}}, "[flow] speed = nan"),
@@ -73,7 +75,11 @@ def test_key_names_are_unique_and_documented():
         ({"foil": {"pivot": 1.5}}, "[foil] pivot = 1.5: expected a finite number in [0, 1]"),
         ({"model": {"theodorsen": "exact"}}, "[model] theodorsen = 'exact'"),
         ({"model": {"samples": 1001}}, "[model] samples = 1001: expected an integer in [8, 2e+06], a multiple of 4"),
-        ({"model": {"samples": 400.0}}, "[model] samples = 400.0: expected an integer"),
+        (
+            {"model": {"samples": 400.0}},
+            "[model] samples = 400.0: expected an integer in [8, 2e+06], a multiple of 4 (cells): write 400, not 400.0",
+        ),
+        ({"model": {"samples": 400.5}}, "[model] samples = 400.5: expected an integer in [8, 2e+06], a multiple of 4"),
         ({"profiles": {"strouhal_min": 0.5, "strouhal_max": 0.4}}, "[profiles] strouhal_max = 0.4"),
         ({"name": "../evil"}, "name = '../evil'"),
         ({"name": 7}, "name = 7"),

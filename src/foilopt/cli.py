@@ -2,8 +2,9 @@
 
 Bad input (a problem file that does not follow the schema, parameters the model cannot serve,
 an output folder that cannot be written) prints one line and exits with status 2, before any
-work starts and before anything is written. Exit 0 means every result is a verified optimum
-(``optimal``); 1 means something was not (its status is in the files); 130 an interrupt.
+work starts and before anything is written. Exit 0 means every result is ``optimal`` (every check
+that ran passed; where one did not reach it, its message begins "not verified: " and says which);
+1 means something was not (its status is in the files); 130 an interrupt.
 """
 
 from __future__ import annotations
@@ -25,6 +26,20 @@ from foilopt.version import __version__
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 #: What ``pareto --limit`` sweeps (:data:`foilopt.studies.swept.SWEPT`; spelled out so that
 #: ``--help`` needs no import of the numerical stack).
+#: What ``foilopt --help`` says first and last.
+DESCRIPTION = ("foilopt: thrust-optimal heave and pitch cycles of a flapping foil under actuator limits, "
+               "each optimum checked on a finer mesh and re-scored by a 2-D panel method.")  # fmt: skip
+EPILOG = """\
+Each command takes a problem file (TOML; `foilopt init NAME` writes a commented one, `foilopt keys`
+lists every key with its unit). Results go to OUT/<name>/, OUT being --out (default: ./results).
+
+exit status:
+  0    every result optimal (a message beginning "not verified:" says what a check did not reach)
+  1    a result is not optimal (infeasible, unconfirmed by the panel method, unconverged, failed):
+       its status and message are in the files and on the last line
+  2    bad input: one line (file, key, value, what was expected), nothing written
+  130  interrupted: nothing partial written (a front's or sweep's finished points stay cached)
+"""
 SWEPT_NAMES = ("heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power", "heave_jerk",
                "pitch_jerk", "heave_stroke", "pitch_amplitude")  # fmt: skip
 #: The files each study writes in its results folder (one set: :class:`foilopt.io.results.ResultFiles`).
@@ -362,19 +377,29 @@ def read_motion(path: Path) -> tuple:
     ProblemError
         One line: the file, what is wrong, what is expected.
     """
+    import numpy as np
     import pandas as pd
 
     try:
         table = pd.read_csv(path, comment="#")
     except (OSError, ValueError) as exc:
         raise ProblemError(f"{path}: cannot read a CSV motion ({exc})") from None
+    given = list(table.columns)
+    table.columns = [str(c).strip().lower() for c in table.columns]  # "t, h, theta" and "T,H,Theta" too
     missing = [c for c in ("t", "h", "theta") if c not in table.columns]
-    if missing:
-        raise ProblemError(f"{path}: columns {list(table.columns)}: expected t (s), h (m) and theta (rad)")
+    if missing or table.columns.duplicated().any():
+        raise ProblemError(f"{path}: columns {given}: expected t (s), h (m) and theta (rad), once each")
     try:
-        return tuple(table[c].to_numpy(dtype=float) for c in ("t", "h", "theta"))
+        columns = tuple(table[c].to_numpy(dtype=float) for c in ("t", "h", "theta"))
     except ValueError as exc:
         raise ProblemError(f"{path}: {exc}: expected numbers in t, h and theta") from None
+    for name, values in zip(("t", "h", "theta"), columns, strict=True):
+        if bad := np.flatnonzero(~np.isfinite(values)).tolist():  # a short row reads as empty fields
+            what = "empty (a short row?)" if np.isnan(values[bad[0]]) else f"{values[bad[0]]}"
+            raise ProblemError(f"{path}: data row {bad[0] + 1} of {len(values)}: {name} is {what}: expected a finite "
+                               f"number in every row of t, h and theta" + (f" ({len(bad)} rows of {name} are not)"
+                                                                            if len(bad) > 1 else ""))  # fmt: skip
+    return columns
 
 
 def cmd_evaluate(
@@ -836,7 +861,8 @@ def cmd_schema() -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="foilopt", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="foilopt", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     parser.add_argument("--version", action="version", version=f"foilopt {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -871,7 +897,8 @@ def build_parser() -> argparse.ArgumentParser:
     sz = study("size", "the smallest limit (an acceleration or an actuator load) that still gives a CT target")
     sz.add_argument("--ct", type=float, required=True, help="the thrust coefficient to reach")
     sz.add_argument("--limit", default="heave_accel", choices=("heave_accel", "pitch_accel", "heave_force",
-                    "pitch_torque", "heave_power", "pitch_power"), help="what to size (default heave_accel)")  # fmt: skip
+                    "pitch_torque", "heave_power", "pitch_power", "heave", "pitch"),
+                    help="what to size (default heave_accel; heave and pitch are the accelerations too)")  # fmt: skip
     ex = study("export", "solve, then write the optimum's setpoints for a motion controller")
     ex.add_argument("--rate", type=float, default=1000.0, help="sampling rate in Hz (default 1000; rounded so "
                     "that a cycle holds a whole number of samples)")  # fmt: skip
@@ -897,9 +924,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "panel check is not in one; the same table)")  # fmt: skip
     pa = sub.choices["pareto"]
     pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
-    pa.add_argument("--limit", choices=SWEPT_NAMES, default=None,
-                    help="which limit to sweep: an acceleration (heave, pitch), an actuator load, a jerk or an "
-                    "amplitude")  # fmt: skip
+    pa.add_argument("--limit", choices=(*SWEPT_NAMES, "heave_accel", "pitch_accel"), default=None,
+                    help="which limit to sweep: an acceleration (heave, pitch; or heave_accel, pitch_accel), an "
+                    "actuator load, a jerk or an amplitude")  # fmt: skip
     pa.add_argument("--panel-every", type=int, default=None,
                     help="re-score every k-th point by the panel method (default [panel] every)")  # fmt: skip
 
@@ -976,7 +1003,10 @@ def _dispatch(args: argparse.Namespace) -> int:
                 raise ProblemError(f"--points = {args.points}: expected an integer >= 2")
             if args.panel_every is not None and args.panel_every < 1:
                 raise ProblemError(f"--panel-every = {args.panel_every}: expected an integer >= 1")
-            extra.update(points=args.points, limit=args.limit, panel_every=args.panel_every)
+            from foilopt.studies.swept import SWEPT_ALIASES
+
+            limit = SWEPT_ALIASES.get(args.limit, args.limit)  # a front names the accelerations heave, pitch
+            extra.update(points=args.points, limit=limit, panel_every=args.panel_every)
         if args.command == "export":
             if not (args.rate > 0 and args.rate < 1e7):
                 raise ProblemError(f"--rate = {args.rate}: expected a rate in Hz, > 0 and < 1e7")

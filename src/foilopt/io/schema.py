@@ -161,7 +161,12 @@ class Section:
             try:
                 converted = _check_value(f, value)
             except ValueError as exc:
-                raise ProblemError(f"[{self.section}] {f.name} = {value!r}: expected {exc}") from None
+                unit = f.metadata["unit"]  # a number's unit, where it has one ("0.4 m/s" is not a number)
+                unit = f" ({unit})" if unit not in ("-", "") and _kind(f) not in ("str", "bool") else ""
+                hint = ""
+                if _kind(f) == "int" and isinstance(value, float) and value.is_integer():
+                    hint = f": write {int(value)}, not {value!r} (a number with a point or exponent is not an integer)"
+                raise ProblemError(f"[{self.section}] {f.name} = {value!r}: expected {exc}{unit}{hint}") from None
             object.__setattr__(self, f.name, converted)
         self._cross_check()
 

@@ -44,6 +44,14 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     -------
     DataFrame
         ``t, h, hdot, hddot, theta, thetadot, thetaddot, alpha`` on the uniform midpoint grid.
+
+    Raises
+    ------
+    ValueError
+        One line, for samples that are not one cycle of the problem in SI units: lengths, fewer
+        than 4, not finite, not increasing, theta not in radians, a span of a period or more, a gap
+        over :data:`MAX_GAP` of the period, or a heave whose Strouhal number is beyond
+        :data:`MAX_STROUHAL` (millimetres or chords for metres).
     """
     t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
     period = reference_of(problem).period
@@ -66,6 +74,17 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
             f"t spans {t[-1] - t[0]:.6g} s: expected one period of the problem, less than T = {period:.6g} s "
             "(the last sample of a cycle is not the first of the next)"
         )
+    steps = np.append(np.diff(t), t[0] + period - t[-1])  # the last one wraps round to the next cycle
+    if (gap := float(steps.max())) > MAX_GAP * period and gap > GAP_FACTOR * float(np.median(steps)):
+        raise ValueError(f"the samples leave a gap of {gap:.4g} s, {gap / period:.0%} of the problem's period "
+                         f"T = {period:.6g} s: expected one whole cycle of it (a motion of another period, or a "
+                         f"part of a cycle?), no gap above {MAX_GAP:.0%} of T")  # fmt: skip
+    strouhal = 2.0 * float(np.max(np.abs(h))) / period / problem.flow.speed  # the motion's own St, 2 f max|h| / U
+    if strouhal > MAX_STROUHAL:
+        peak, h0 = float(np.max(np.abs(h))), problem.motion.heave_amplitude * problem.foil.chord
+        raise ValueError(f"max |h| = {peak:.4g} m, {peak / h0:.3g} times the problem's h0 = {h0:.4g} m: a Strouhal "
+                         f"number 2 f max|h| / U = {strouhal:.3g}, beyond the {MAX_STROUHAL:g} a problem allows: "
+                         "expected h in metres" + (f" (given in {unit}?)" if (unit := heave_unit(problem, peak / h0)) else ""))  # fmt: skip
     closed = np.append(t, t[0] + period)
     grid = midpoint_grid(problem)
     cols: dict[str, np.ndarray] = {}
@@ -124,16 +143,32 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
 #: A gap between samples (the wrap from the last to the first included) this many times their median
 #: spacing, or a step between the last and the first sample this many times the largest other step, is noted.
 GAP_FACTOR, WRAP_FACTOR = 5.0, 3.0
+#: Such a gap over more than this share of the period is refused: the spline would make up that much of
+#: the cycle (over a quarter period a cubic still follows a harmonic to about 1%).
+MAX_GAP = 0.25
 #: A heave amplitude above this many times the problem's own (h0 = heave_amplitude x chord) is noted:
 #: h given in chords where metres are expected?
 LARGE_HEAVE = 3.0
+#: A motion whose own Strouhal number 2 f max|h| / U exceeds the schema's bound on ``[motion] strouhal``
+#: is refused: no problem the tool takes flaps that hard (h in millimetres or chords?).
+MAX_STROUHAL = 2.0
+
+
+def heave_unit(problem: Problem, ratio: float) -> str:
+    """The unit h was probably given in where max |h| is ``ratio`` times h0: "millimetres",
+    "centimetres" or "chords" (about 1000, 100 or 1/chord times), else ''."""
+    for factor, unit in ((1000.0, "millimetres"), (100.0, "centimetres"), (1.0 / problem.foil.chord, "chords")):
+        if abs(math.log(ratio / factor)) < math.log(1.5):
+            return unit
+    return ""
 
 
 def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
     """Notes on a measured motion that scores, but perhaps not as meant: samples that leave a part
-    of the period out, a log that does not close on itself (a drift, a part of a cycle), and a heave
-    of more than :data:`LARGE_HEAVE` times the problem's own (given in chords?). Notes, not errors:
-    each can be a real motion."""
+    of the period out (up to :data:`MAX_GAP` of it: a larger gap is refused by
+    :func:`motion_trajectory`), a log that does not close on itself (a drift, a part of a cycle),
+    and a heave of more than :data:`LARGE_HEAVE` times the problem's own (given in chords?). Notes,
+    not errors: each can be a real motion."""
     t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
     period = reference_of(problem).period
     steps = np.append(np.diff(t), t[0] + period - t[-1])  # the last one wraps round to the next cycle
@@ -150,8 +185,8 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
                          "cycle)? The periodic spline joins the ends")  # fmt: skip
     h0 = problem.motion.heave_amplitude * problem.foil.chord
     if (peak := float(np.max(np.abs(h)))) > LARGE_HEAVE * h0:
-        notes.append(f"max |h| = {peak:.4g} m, {peak / h0:.3g} times the problem's heave amplitude h0 = {h0:.4g} m: "
-                     "h given in chords, not metres?")  # fmt: skip
+        notes.append(f"max |h| = {peak:.4g} m, {peak / h0:.3g} times the problem's heave amplitude h0 = {h0:.4g} m"
+                     + (f": h given in {unit}, not metres?" if (unit := heave_unit(problem, peak / h0)) else ""))  # fmt: skip
     return notes
 
 

@@ -97,6 +97,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     ct : float
         The thrust target (-).
     limit : {"heave_accel", "pitch_accel", "heave_force", "pitch_torque", "heave_power", "pitch_power"}
+        (or "heave", "pitch": the accelerations, as a front names them)
         What to size (SI: m/s^2, rad/s^2, N, N m, W).
 
     Returns
@@ -111,6 +112,8 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         (which needs both), a target that is not a number.
     """
     check_problem_argument(problem, "smallest_limit_for")
+    if isinstance(limit, str) and limit in CHANNELS:  # "heave" as a front names it: heave_accel
+        limit = CHANNELS[limit].accel_limit
     if limit not in SIZABLE:
         raise ProblemError(f"{problem.source}: limit = {limit!r}: expected one of {', '.join(SIZABLE)}")
     if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):

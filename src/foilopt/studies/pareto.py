@@ -28,7 +28,7 @@ from foilopt.model.limits import largest_limit, with_limits
 from foilopt.model.preconditions import check_front_limit, check_problem
 from foilopt.ocp.solve import INFEASIBLE_STATUSES, min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
-from foilopt.studies.swept import SWEPT, axis_label, swept
+from foilopt.studies.swept import SWEPT, SWEPT_ALIASES, axis_label, swept
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -189,6 +189,7 @@ def pareto(
                            f"limits are the front's points)")  # fmt: skip
     points = problem.pareto.points if points is None else points
     where = "channel" if channel is not None else "[pareto] limit"  # the CLI checks --limit first
+    channel = SWEPT_ALIASES.get(channel, channel) if isinstance(channel, str) else channel
     if channel is not None and channel not in SWEPT:
         raise ProblemError(f"{problem.source}: {where} = {channel!r}: expected one of {', '.join(SWEPT)}")
     channel = channel or default_channel(problem)

@@ -46,6 +46,8 @@ SWEPT: dict[str, Swept] = {
     "heave_stroke": Swept(FIELD_OF_KEY["heave_stroke"], "heave_stroke", "heave stroke max |h|"),
     "pitch_amplitude": Swept("pitch_amplitude", "pitch_amplitude", "pitch amplitude max |theta|"),
 }
+#: The accelerations by their ``[limits]`` names too (``foilopt size`` and ``smallest_limit_for`` use them).
+SWEPT_ALIASES = {"heave_accel": "heave", "pitch_accel": "pitch"}
 
 
 def swept(name: str) -> Swept:
