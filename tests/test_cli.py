@@ -1,6 +1,7 @@
 """The command line end to end, as a user runs it."""
 
 import json
+import re
 
 import numpy as np
 import pandas as pd
@@ -89,6 +90,13 @@ def test_keys_lists_every_key():
 def test_console_script_help():
     proc = run_cli_process("--help")  # a real process: the entry point itself
     assert proc.returncode == 0 and "profiles" in proc.stdout
+    from foilopt.cli import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
+
+    # the exit statuses the help lists are the ones the command returns
+    status = proc.stdout.split("exit status:")[1]
+    for code, phrase in ((EXIT_OK, "every result optimal"), (EXIT_FAILED, "a result is not optimal"),
+                         (EXIT_BAD_INPUT, "bad input"), (EXIT_INTERRUPTED, "interrupted")):  # fmt: skip
+        assert re.search(rf"^  {code} +{phrase}", status, re.M), (code, status)
 
 
 def _compare_tables(a: pd.DataFrame, b: pd.DataFrame) -> None:
