@@ -300,7 +300,11 @@ def test_a_byte_order_mark_is_accepted(tmp_path):
 
 
 @pytest.mark.parametrize(("text", "needle"), [("[motion]\nalpha_max_deg = 0.3\n", "radians typed as degrees"),
-                                              ("[foil]\nchord = 3.0\n", "over 2 m")])  # fmt: skip
+                                              ("[foil]\nchord = 3.0\n", "over 2 m"),
+                                              ("[motion]\nphase_deg = 1.57\n", "phase_deg = 1.57 deg: radians typed"),
+                                              ("[limits]\nalpha_eff_max_deg = 0.5\n", "alpha_eff_max_deg = 0.5 deg is below"),
+                                              ("[motion]\nkinematics = \"heave-harmonic\"\n[limits]\npitch_amplitude_deg = 0.6\n",
+                                               "pitch_amplitude_deg = 0.6 deg is below 1 deg")])  # fmt: skip
 def test_suspicious_values_get_a_warning_line(tmp_path, text, needle):
     proc = run_cli("check", str(write(tmp_path, text)))
     assert proc.returncode == 0 and needle in proc.stderr and proc.stderr.count("\n") == 1

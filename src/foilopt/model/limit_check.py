@@ -164,5 +164,6 @@ def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
             )
         spline = r["sampled"] and r["limit"].endswith(("_accel", "_jerk"))
         lines.append(f"breaks {r['key']} = {r['given']}: its peak is {peak}"
-                     + (" (a spline's peak: where the motion's acceleration steps, it overshoots)" if spline else ""))  # fmt: skip
+                     + (" (a spline's peak: if the motion's acceleration steps, as an optimum's does, it overshoots the step)"
+                        if spline else ""))  # fmt: skip
     return lines

@@ -256,9 +256,16 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     if "sweep" in studies and not _has_sweep(problem):
         warnings.append(f"{problem.source}: no [sweep] axis: the sweep is the file's one design point at its one "
                         "limit (set [sweep] axes, e.g. strouhal = [0.3, 0.4])")  # fmt: skip
-    if problem.motion.alpha_max_deg < 1.0:
-        warnings.append(f"{problem.source}: [motion] alpha_max_deg = {problem.motion.alpha_max_deg:g} deg is below "
-                        "1 deg: radians typed as degrees?")  # fmt: skip
+    # an angle in degrees whose value looks like radians (pi/2 and less, not 0)
+    angles = {"[motion] alpha_max_deg": problem.motion.alpha_max_deg,
+              "[limits] pitch_amplitude_deg": problem.limits.pitch_amplitude_deg,
+              "[limits] alpha_eff_max_deg": problem.limits.alpha_eff_max_deg}  # fmt: skip
+    for key, deg in angles.items():
+        if deg is not None and 0 < deg < 1.0:
+            warnings.append(f"{problem.source}: {key} = {deg:g} deg is below 1 deg: radians typed as degrees?")
+    if (psi := problem.motion.phase_deg) != 0 and abs(psi) <= math.pi / 2 + 1e-3:  # a quarter period is 90, not 1.57
+        warnings.append(f"{problem.source}: [motion] phase_deg = {psi:g} deg: radians typed as degrees? (the "
+                        "paper's pitch lead is 90 deg)")  # fmt: skip
     if problem.foil.chord > 2.0:
         warnings.append(f"{problem.source}: [foil] chord = {problem.foil.chord:g} m is over 2 m: millimetres or "
                         "centimetres typed as metres?")  # fmt: skip
