@@ -43,7 +43,7 @@ import pandas as pd
 from foilopt.io.results import write_csv
 from foilopt.io.schema import Problem
 from foilopt.ocp.quality import mesh_tolerance
-from foilopt.ocp.solution import VERIFIED, MeshSolve, Solution
+from foilopt.ocp.solution import MESH_CHECKED, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_of
 from foilopt.studies.chains import Chain, run_chain
 
@@ -69,7 +69,7 @@ def check_front(name: str, factor: int, largest: int) -> pd.DataFrame:
     def reference(i: int, opt: Optimizer, sol: Solution) -> None:
         out = {"reference_n": math.nan, "reference_status": "", "reference_ct": math.nan, "error": math.nan,
                "error_abs": math.nan, "left_basin": False, "retried": False}  # fmt: skip
-        if sol.status in VERIFIED and sol.intervals in sol.meshes:
+        if sol.status in MESH_CHECKED and sol.intervals in sol.meshes:
             out.update(_reference(opt, sol.limits, sol.meshes[sol.intervals], factor, largest))
         references[i] = out  # a point the chain's backward pass re-solves is seen again
 
@@ -118,9 +118,11 @@ def summarise(df: pd.DataFrame) -> dict:
     est, err = v.mesh_change.abs(), v.error.abs()
     bounded = est >= err
     ratio = (err / est.where(est > 0)).max() if len(v) else math.nan
-    ns = ", ".join(f"{k}: {c}" for k, c in df.intervals[df.status.isin(VERIFIED)].value_counts().sort_index().items())
+    ns = ", ".join(
+        f"{k}: {c}" for k, c in df.intervals[df.status.isin(MESH_CHECKED)].value_counts().sort_index().items()
+    )
     return {"problem": df.problem.iloc[0], "points": len(df), "reproduced": int(df.reproduced.sum()),
-            "verified": int(df.status.isin(VERIFIED).sum()), "references": len(v), "bounded": int(bounded.sum()),
+            "verified": int(df.status.isin(MESH_CHECKED).sum()), "references": len(v), "bounded": int(bounded.sum()),
             "worst error / estimate": ratio, "above tolerance": int((err > v.tolerance).sum()),
             "left the basin": int(df.left_basin.sum()), "retried": int(df.retried.sum()), "median |error|": err.median() if len(v) else math.nan,
             "max |error|": err.max() if len(v) else math.nan,

@@ -87,6 +87,15 @@ def test_keys_lists_every_key():
         assert key in proc.stdout
 
 
+def test_the_clis_spelled_out_limit_names_are_the_fronts():
+    """cli.py spells them out so that --help imports no numerical code; they must not drift."""
+    from foilopt.cli import SWEPT_ALIAS_NAMES, SWEPT_NAMES
+    from foilopt.studies.swept import SWEPT, SWEPT_ALIASES
+
+    assert SWEPT_NAMES == tuple(SWEPT) and SWEPT_ALIAS_NAMES == tuple(SWEPT_ALIASES)
+    assert set(SWEPT_ALIASES.values()) <= set(SWEPT)
+
+
 def test_console_script_help():
     proc = run_cli_process("--help")  # a real process: the entry point itself
     assert proc.returncode == 0 and "profiles" in proc.stdout

@@ -231,8 +231,9 @@ def test_a_measured_motion_that_may_not_be_meant_is_noted_not_refused():
     cut = suspicious_motion(p, t[:40], h[:40], theta[:40])  # samples 40-49 of 50 lost: a gap of 11/50 of T
     assert len(cut) == 1 and "22% of the period" in cut[0], cut
     chords = suspicious_motion(p, t, h / 0.1, theta)  # h/c where h was meant: 10 times h0 = 0.075 m
-    assert chords == ["max |h| = 0.7485 m, 9.98 times the problem's heave amplitude h0 = 0.075 m: h given in "
-                      "chords, not metres?"]  # fmt: skip
+    assert chords == ["h's amplitude (half its stroke) = 0.7485 m, 9.98 times the problem's heave amplitude h0 = "
+                      "0.075 m: h given in chords, not metres?"]  # fmt: skip
+    assert suspicious_motion(p, t, h + 0.5, theta) == []  # a log about another origin: the same motion
     m = foilopt.evaluate_motion(p, t, h + 0.1 * t, theta, "quasi-steady")
     assert drift[0] in m.notes and np.isfinite(m.ct)
 
@@ -249,10 +250,11 @@ def test_a_motion_that_is_not_one_cycle_in_metres_is_refused():
     short = t * 0.625 / 0.9375  # one whole cycle of period 0.625 s: the wrap leaves 0.3125 s + a step out
     with pytest.raises(ValueError, match=r"a gap of 0.325 s, 35% of the problem's period"):
         foilopt.evaluate_motion(p, short, h, theta, "quasi-steady")
-    # St = 2 f max|h| / U: 0.4 x 998 for h in mm; the schema's bound on [motion] strouhal is 2
-    with pytest.raises(ValueError, match=r"max \|h\| = 74.85 m, 998 times .* Strouhal number 2 f max\|h\| / U = 399, "
-                                         r"beyond the 2 .* \(given in millimetres\?\)"):  # fmt: skip
+    # St = 2 f h0 / U of the motion's own amplitude: 0.4 x 998 for h in mm; the schema's bound is 2
+    with pytest.raises(ValueError, match=r"h's amplitude \(half its stroke\) = 74.85 m, 998 times .* Strouhal number "
+                                         r"2 f h0 / U = 399, beyond the 2 .* \(given in millimetres\?\)"):  # fmt: skip
         foilopt.evaluate_motion(p, t, h * 1000, theta, "quasi-steady")
+    assert foilopt.evaluate_motion(p, t, h + 0.5, theta, "quasi-steady").ct > 0  # metres about another origin
     assert foilopt.evaluate_motion(p, t[:40], h[:40], theta[:40], "quasi-steady").ct > 0  # 22%: noted, scored
 
 

@@ -303,6 +303,7 @@ def test_a_byte_order_mark_is_accepted(tmp_path):
                                               ("[foil]\nchord = 3.0\n", "over 2 m"),
                                               ("[motion]\nphase_deg = 1.57\n", "phase_deg = 1.57 deg: radians typed"),
                                               ("[limits]\nalpha_eff_max_deg = 0.5\n", "alpha_eff_max_deg = 0.5 deg is below"),
+                                              ("[sweep]\nalpha_max_deg = [15.0, 0.26]\nheave_accel_ratio = [1.0]\n", "[sweep] alpha_max_deg value 2 = 0.26 deg"),
                                               ("[motion]\nkinematics = \"heave-harmonic\"\n[limits]\npitch_amplitude_deg = 0.6\n",
                                                "pitch_amplitude_deg = 0.6 deg is below 1 deg")])  # fmt: skip
 def test_suspicious_values_get_a_warning_line(tmp_path, text, needle):

@@ -44,7 +44,7 @@ def test_init_writes_once(tmp_path, capsys):
      ("motion.strouhal=.3", "motion.strouhal", 0.3), ("motion.strouhal=3.", "motion.strouhal", 3.0),
      ("flow.speed=-.5e-1", "flow.speed", -0.05), ("name=1.2.3", "name", "1.2.3"), ("name=3.", "name", "3."),
      ("sweep.strouhal=[.3,.4]", "sweep.strouhal", [0.3, 0.4]), ("sweep.strouhal=[.3, 4e-1]", "sweep.strouhal", [0.3, 0.4]),
-     ("sweep.strouhal=[.3, x]", "sweep.strouhal", [0.3, "x"])],
+     ("sweep.strouhal=[.3, x]", "sweep.strouhal", [0.3, "x"]), ("sweep.strouhal=[.3,.4,]", "sweep.strouhal", [0.3, 0.4])],
 )  # fmt: skip
 def test_parse_assignment(text, key, value):
     assert parse_assignment(text) == (key, value)

@@ -100,6 +100,12 @@ def test_schema_errors(data, needle):
     assert needle in err(data)
 
 
+def test_an_integer_written_as_a_float_is_told_how_to_write_it_only_where_it_would_pass():
+    assert err({"model": {"samples": 400.0}}).endswith("write 400, not 400.0 (a number with a point or exponent is "
+                                                       "not an integer)")  # fmt: skip
+    assert err({"model": {"samples": 1001.0}}).endswith("a multiple of 4 (cells)")  # 1001 is wrong too: no hint
+
+
 def test_not_a_table():
     with pytest.raises(ProblemError, match="expected a table"):
         Problem.from_dict([1, 2])  # type: ignore[arg-type]

@@ -24,24 +24,27 @@ from foilopt.model.kinematics import ModelError
 from foilopt.version import __version__
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
-#: What ``pareto --limit`` sweeps (:data:`foilopt.studies.swept.SWEPT`; spelled out so that
-#: ``--help`` needs no import of the numerical stack).
 #: What ``foilopt --help`` says first and last.
 DESCRIPTION = ("foilopt: thrust-optimal heave and pitch cycles of a flapping foil under actuator limits, "
                "each optimum checked on a finer mesh and re-scored by a 2-D panel method.")  # fmt: skip
 EPILOG = """\
-Each command takes a problem file (TOML; `foilopt init NAME` writes a commented one, `foilopt keys`
-lists every key with its unit). Results go to OUT/<name>/, OUT being --out (default: ./results).
+The studies take a problem file (TOML; `foilopt init NAME` writes a commented one, `foilopt keys`
+lists every key with its unit) and write to OUT/<name>/, OUT being --out (default: ./results).
 
 exit status:
   0    every result optimal (a message beginning "not verified:" says what a check did not reach)
   1    a result is not optimal (infeasible, unconfirmed by the panel method, unconverged, failed):
        its status and message are in the files and on the last line
-  2    bad input: one line (file, key, value, what was expected), nothing written
+  2    bad input or an output folder in use or not writable: one line, before that study writes
+       anything (regenerate goes on with the other problems)
   130  interrupted: nothing partial written (a front's or sweep's finished points stay cached)
 """
+#: What ``pareto --limit`` sweeps (:data:`foilopt.studies.swept.SWEPT`, and the accelerations by
+#: their ``[limits]`` names, :data:`~foilopt.studies.swept.SWEPT_ALIASES`; spelled out so that
+#: ``--help`` needs no import of the numerical stack: a test keeps them the same).
 SWEPT_NAMES = ("heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power", "heave_jerk",
                "pitch_jerk", "heave_stroke", "pitch_amplitude")  # fmt: skip
+SWEPT_ALIAS_NAMES = ("heave_accel", "pitch_accel")
 #: The files each study writes in its results folder (one set: :class:`foilopt.io.results.ResultFiles`).
 STUDY_FILES = {
     "profiles": ("profiles.csv", "beta_map.csv", "table1.csv", "validation.csv", "profiles.json", "fig10.png",
@@ -924,7 +927,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "panel check is not in one; the same table)")  # fmt: skip
     pa = sub.choices["pareto"]
     pa.add_argument("--points", type=int, default=None, help="limits on the front (default [pareto] points, 40)")
-    pa.add_argument("--limit", choices=(*SWEPT_NAMES, "heave_accel", "pitch_accel"), default=None,
+    pa.add_argument("--limit", choices=(*SWEPT_NAMES, *SWEPT_ALIAS_NAMES), default=None,
                     help="which limit to sweep: an acceleration (heave, pitch; or heave_accel, pitch_accel), an "
                     "actuator load, a jerk or an amplitude")  # fmt: skip
     pa.add_argument("--panel-every", type=int, default=None,

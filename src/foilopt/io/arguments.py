@@ -26,23 +26,34 @@ CASE_SECTIONS = ("flow", "foil", "motion")
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
-def keyword_hints(fn: _F) -> _F:
-    """A public function whose misspelt keyword says the nearest right one and the ones it takes, in
-    the form of :func:`foilopt.optimize`'s own (Python 3.11's TypeError names neither)."""
-    kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
-    names = [n for n, par in inspect.signature(fn).parameters.items() if par.kind in kinds]
+def unexpected_keyword(call: str, key: str, names: Iterable[str], expected: str | None = None) -> TypeError:
+    """``optimize: unexpected keyword 'mesh_chek' (did you mean 'mesh_check'?): expected ...``: the
+    nearest of ``names`` and what the call takes (``expected``, default the names)."""
+    names = list(names)
+    near = difflib.get_close_matches(key, names, 1)
+    return TypeError(f"{call}: unexpected keyword {key!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
+                     + f": expected {expected or ', '.join(names)}")  # fmt: skip
 
-    @functools.wraps(fn)
-    def checked(*args: Any, **kwargs: Any) -> Any:
-        for key in kwargs:
-            if key not in names:
-                near = difflib.get_close_matches(key, names, 1)
-                raise TypeError(f"{fn.__name__}: unexpected keyword {key!r}"
-                                + (f" (did you mean {near[0]!r}?)" if near else "")
-                                + f": expected {', '.join(n for n in names if n != 'problem')}")  # fmt: skip
-        return fn(*args, **kwargs)
 
-    return checked  # type: ignore[return-value]
+def keyword_hints(fn: _F | None = None, *, name: str | None = None) -> Any:
+    """A public function whose misspelt keyword says the nearest right one and the ones it takes
+    (:func:`unexpected_keyword`; Python 3.11's TypeError names neither). ``name``: the call's public
+    name where it is exported under another (``profile_study``)."""
+
+    def decorate(fn: _F) -> _F:
+        kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+        names = [n for n, par in inspect.signature(fn).parameters.items() if par.kind in kinds and n != "problem"]
+
+        @functools.wraps(fn)
+        def checked(*args: Any, **kwargs: Any) -> Any:
+            for key in kwargs:
+                if key not in names and key != "problem":
+                    raise unexpected_keyword(name or fn.__name__, key, names)
+            return fn(*args, **kwargs)
+
+        return checked  # type: ignore[return-value]
+
+    return decorate(fn) if fn is not None else decorate
 
 
 def check_problem_argument(problem: Any, call: str) -> None:

@@ -117,6 +117,15 @@ def _check_value(f: dataclasses.Field, value: Any) -> Any:
     return _check_scalar(kind, m, value, f)
 
 
+def _passes(f: dataclasses.Field, value: Any) -> bool:
+    """Whether ``value`` is one the key takes."""
+    try:
+        _check_value(f, value)
+    except ValueError:
+        return False
+    return True
+
+
 def is_bool(value: Any) -> bool:
     """True and False, NumPy's too (``numpy.bool_`` is no ``bool``)."""
     return isinstance(value, bool | np.bool_)
@@ -164,7 +173,7 @@ class Section:
                 unit = f.metadata["unit"]  # a number's unit, where it has one ("0.4 m/s" is not a number)
                 unit = f" ({unit})" if unit not in ("-", "") and _kind(f) not in ("str", "bool") else ""
                 hint = ""
-                if _kind(f) == "int" and isinstance(value, float) and value.is_integer():
+                if _kind(f) == "int" and isinstance(value, float) and value.is_integer() and _passes(f, int(value)):
                     hint = f": write {int(value)}, not {value!r} (a number with a point or exponent is not an integer)"
                 raise ProblemError(f"[{self.section}] {f.name} = {value!r}: expected {exc}{unit}{hint}") from None
             object.__setattr__(self, f.name, converted)
@@ -842,7 +851,10 @@ def parse_assignment(text: str) -> tuple[str, Any]:
         try:
             return key, tomllib.loads(f"v = {raw}")["v"]
         except tomllib.TOMLDecodeError:
-            return key, [_toml_or_bare(item.strip()) for item in raw[1:-1].split(",")]
+            items = raw[1:-1].split(",")
+            if len(items) > 1 and not items[-1].strip():  # [.3, .4,]: TOML's trailing comma
+                items.pop()
+            return key, [_toml_or_bare(item.strip()) for item in items]
     return key, _toml_or_bare(raw)
 
 

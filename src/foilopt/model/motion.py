@@ -50,8 +50,9 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     ValueError
         One line, for samples that are not one cycle of the problem in SI units: lengths, fewer
         than 4, not finite, not increasing, theta not in radians, a span of a period or more, a gap
-        over :data:`MAX_GAP` of the period, or a heave whose Strouhal number is beyond
-        :data:`MAX_STROUHAL` (millimetres or chords for metres).
+        over :data:`MAX_GAP` of the period (and :data:`GAP_FACTOR` times the median spacing: an
+        even coarse sampling is one cycle), or a heave whose amplitude (half its stroke) gives a
+        Strouhal number beyond :data:`MAX_STROUHAL` (millimetres or chords for metres).
     """
     t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
     period = reference_of(problem).period
@@ -79,11 +80,12 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
         raise ValueError(f"the samples leave a gap of {gap:.4g} s, {gap / period:.0%} of the problem's period "
                          f"T = {period:.6g} s: expected one whole cycle of it (a motion of another period, or a "
                          f"part of a cycle?), no gap above {MAX_GAP:.0%} of T")  # fmt: skip
-    strouhal = 2.0 * float(np.max(np.abs(h))) / period / problem.flow.speed  # the motion's own St, 2 f max|h| / U
+    amplitude = float(np.ptp(h)) / 2.0  # half the stroke: a log about another origin is the same motion
+    strouhal = 2.0 * amplitude / period / problem.flow.speed  # the motion's own St = 2 f h0 / U
     if strouhal > MAX_STROUHAL:
-        peak, h0 = float(np.max(np.abs(h))), problem.motion.heave_amplitude * problem.foil.chord
-        raise ValueError(f"max |h| = {peak:.4g} m, {peak / h0:.3g} times the problem's h0 = {h0:.4g} m: a Strouhal "
-                         f"number 2 f max|h| / U = {strouhal:.3g}, beyond the {MAX_STROUHAL:g} a problem allows: "
+        peak, h0 = amplitude, problem.motion.heave_amplitude * problem.foil.chord
+        raise ValueError(f"h's amplitude (half its stroke) = {peak:.4g} m, {peak / h0:.3g} times the problem's h0 = "
+                         f"{h0:.4g} m: a Strouhal number 2 f h0 / U = {strouhal:.3g}, beyond the {MAX_STROUHAL:g} a problem allows: "
                          "expected h in metres" + (f" (given in {unit}?)" if (unit := heave_unit(problem, peak / h0)) else ""))  # fmt: skip
     closed = np.append(t, t[0] + period)
     grid = midpoint_grid(problem)
@@ -184,8 +186,9 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
                          f"times the largest step between samples: not one periodic cycle (a drift, or part of a "
                          "cycle)? The periodic spline joins the ends")  # fmt: skip
     h0 = problem.motion.heave_amplitude * problem.foil.chord
-    if (peak := float(np.max(np.abs(h)))) > LARGE_HEAVE * h0:
-        notes.append(f"max |h| = {peak:.4g} m, {peak / h0:.3g} times the problem's heave amplitude h0 = {h0:.4g} m"
+    if (peak := float(np.ptp(h)) / 2.0) > LARGE_HEAVE * h0:  # half the stroke: an offset origin changes nothing
+        notes.append(f"h's amplitude (half its stroke) = {peak:.4g} m, {peak / h0:.3g} times the problem's heave "
+                     f"amplitude h0 = {h0:.4g} m"
                      + (f": h given in {unit}, not metres?" if (unit := heave_unit(problem, peak / h0)) else ""))  # fmt: skip
     return notes
 

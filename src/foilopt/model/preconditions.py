@@ -260,6 +260,7 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     angles = {"[motion] alpha_max_deg": problem.motion.alpha_max_deg,
               "[limits] pitch_amplitude_deg": problem.limits.pitch_amplitude_deg,
               "[limits] alpha_eff_max_deg": problem.limits.alpha_eff_max_deg}  # fmt: skip
+    angles |= {f"[sweep] alpha_max_deg value {i + 1}": deg for i, deg in enumerate(problem.sweep.alpha_max_deg or ())}
     for key, deg in angles.items():
         if deg is not None and 0 < deg < 1.0:
             warnings.append(f"{problem.source}: {key} = {deg:g} deg is below 1 deg: radians typed as degrees?")

@@ -25,7 +25,7 @@ from foilopt.model.limits import LIMIT_UNITS, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem, ratio_scale
 from foilopt.ocp.nlp import LOAD_LIMITS, peak_goal
 from foilopt.ocp.quality import continuous_peak
-from foilopt.ocp.solution import VERIFIED
+from foilopt.ocp.solution import MESH_CHECKED
 from foilopt.ocp.solve import Transcribed, _solve_with_backoff, _trajectory_start, optimize
 
 #: Sizing NLPs solved at most, each re-started from the forward optimum at the previous answer.
@@ -112,19 +112,22 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         (which needs both), a target that is not a number.
     """
     check_problem_argument(problem, "smallest_limit_for")
+    given = limit  # messages name what the caller wrote
     if isinstance(limit, str) and limit in CHANNELS:  # "heave" as a front names it: heave_accel
         limit = CHANNELS[limit].accel_limit
     if limit not in SIZABLE:
-        raise ProblemError(f"{problem.source}: limit = {limit!r}: expected one of {', '.join(SIZABLE)}")
+        raise ProblemError(
+            f"{problem.source}: limit = {given!r}: expected one of {', '.join(SIZABLE)} (or heave, pitch)"
+        )
     if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):
         raise ProblemError(f"{problem.source}: ct = {ct!r}: expected a finite thrust coefficient")
     ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
     if ch is not None and problem.motion.kinematics == "free":  # its best CT would be without that limit
-        raise ProblemError(f"{problem.source}: limit = {limit!r}: expected an "
+        raise ProblemError(f"{problem.source}: limit = {given!r}: expected an "
                            'actuator load: kinematics = "free" needs both acceleration limits, so neither can be '
                            "dropped to size it")  # fmt: skip
     if ch is not None and ch not in free_channels(problem.motion.kinematics):
-        raise ProblemError(f"{problem.source}: limit = {limit!r}: expected a limit the optimiser decides: the "
+        raise ProblemError(f"{problem.source}: limit = {given!r}: expected a limit the optimiser decides: the "
                            f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
     if problem.objective.maximize != "thrust":
         raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')
@@ -165,7 +168,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         if not (forward.has_numbers and forward.ct > ct + tol) or forward.trajectory is None:
             break
         start = forward.trajectory
-    reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in VERIFIED
+    reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in MESH_CHECKED
     if reached and forward.ct <= ct + tol:
         below = (f"the forward CT {forward.ct:.6g} is below the target by less than its tolerance "
                  f"({problem.solver.mesh_tol:g} relative)")  # fmt: skip

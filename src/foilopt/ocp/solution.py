@@ -28,8 +28,9 @@ Status = Literal["optimal", "unconfirmed", "unconverged", "acceptable", "infeasi
 STATUSES: tuple[str, ...] = ("optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed")
 #: Statuses whose cycle is reported with its numbers (not optimal, but a cycle that holds the limits).
 WITH_NUMBERS: tuple[str, ...] = ("optimal", "unconfirmed", "unconverged", "acceptable")
-#: Statuses whose objective passed the mesh check (and every other check but the panel's).
-VERIFIED: tuple[str, ...] = ("optimal", "unconfirmed")
+#: Statuses whose objective passed the mesh check (and every other check but the panel's; not
+#: :attr:`Solution.verified`, which asks for the panel method's confirmation too).
+MESH_CHECKED: tuple[str, ...] = ("optimal", "unconfirmed")
 
 
 @dataclass(frozen=True)
@@ -234,7 +235,7 @@ class Solution:
         method is the only judge, and separation could take the gain away). An ``optimal`` one that
         is not says why in :attr:`caveat` (and in ``message``, from :func:`foilopt.optimize` and in a
         front's or sweep's table)."""
-        return self.status == "optimal" and not self.caveat
+        return self.status == "optimal" and self.converged is True and self.confirmed is True and not self.caveat
 
     @property
     def caveat(self) -> str:

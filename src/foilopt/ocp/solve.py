@@ -9,7 +9,6 @@ re-solves that the quality checks judge (2N mesh, penalty off). The NLP itself i
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import time
 from collections.abc import Callable
@@ -20,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt import interrupt
-from foilopt.io.arguments import check_flags, check_problem_argument, keyword_hints
+from foilopt.io.arguments import check_flags, check_problem_argument, keyword_hints, unexpected_keyword
 from foilopt.io.schema import Problem, ProblemError
 from foilopt.model.actuators import Drive, actuator_summary
 from foilopt.model.baseline import Baseline, Baselines
@@ -973,9 +972,8 @@ def optimize(
         if key in SI_ALIASES:  # the Limits field, in rad: a file's key is in degrees
             raise TypeError(f"optimize: unexpected keyword {key!r}: the [limits] key is {SI_ALIASES[key]!r}, in deg")
         if key not in limit_keys:
-            near = difflib.get_close_matches(key, ["mesh_check", "rescore", "on_step", *limit_keys], n=1)
-            raise TypeError(f"optimize: unexpected keyword {key!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
-                            + f": expected mesh_check, rescore, on_step or a [limits] key ({', '.join(limit_keys)})")  # fmt: skip
+            raise unexpected_keyword("optimize", key, ["mesh_check", "rescore", "on_step", *limit_keys],
+                                     f"mesh_check, rescore, on_step or a [limits] key ({', '.join(limit_keys)})")  # fmt: skip
     t_start = time.perf_counter()
     if on_step:
         on_step("build")

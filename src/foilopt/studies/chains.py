@@ -29,7 +29,7 @@ from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limit
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.panel_check import BackgroundPanel, Pending
 from foilopt.ocp.quality import mesh_tolerance_abs
-from foilopt.ocp.solution import VERIFIED, WITH_NUMBERS, MeshSolve, Solution
+from foilopt.ocp.solution import MESH_CHECKED, WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_name
 from foilopt.progress import bar
 from foilopt.studies.ahead import BaselineWorker
@@ -373,7 +373,7 @@ def _value(row: dict, objective: str) -> float:
 
 def _rank(row: dict) -> int:
     """0 for a verified point, 1 for one with numbers only, 2 for one without."""
-    return 0 if row["status"] in VERIFIED else 1 if row["status"] in WITH_NUMBERS else 2
+    return 0 if row["status"] in MESH_CHECKED else 1 if row["status"] in WITH_NUMBERS else 2
 
 
 def _beats(a: dict, b: dict, objective: str, mesh_tol: float, mesh_atol: float, margin: float = 1.0) -> bool:
@@ -431,7 +431,9 @@ def beaten_by(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: floa
     unverified point's objective may carry a larger mesh error, so it demotes nothing.
     """
     with_numbers = _best_tighter(rows, objective, lambda r: math.isfinite(_value(r, objective)))
-    verified = _best_tighter(rows, objective, lambda r: r["status"] in VERIFIED and math.isfinite(_value(r, objective)))
+    verified = _best_tighter(
+        rows, objective, lambda r: r["status"] in MESH_CHECKED and math.isfinite(_value(r, objective))
+    )
     out: list[int | None] = []
     for r, j_any, j in zip(rows, with_numbers, verified, strict=True):
         if not math.isfinite(_value(r, objective)):

@@ -89,7 +89,7 @@ def _row(st: float, profile: str, beta: float | None, m) -> dict:
     }
 
 
-@keyword_hints
+@keyword_hints(name="profile_study")
 def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileStudy:
     """Run the paper's profile comparison over the problem's Strouhal range.
 

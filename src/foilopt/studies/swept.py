@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 from foilopt.io.schema import Problem
 from foilopt.model.baseline import reference_peak as limit_reference_peak
+from foilopt.model.channels import CHANNELS
 from foilopt.model.limits import FIELD_OF_KEY, LIMIT_UNITS
 
 
@@ -46,8 +47,8 @@ SWEPT: dict[str, Swept] = {
     "heave_stroke": Swept(FIELD_OF_KEY["heave_stroke"], "heave_stroke", "heave stroke max |h|"),
     "pitch_amplitude": Swept("pitch_amplitude", "pitch_amplitude", "pitch amplitude max |theta|"),
 }
-#: The accelerations by their ``[limits]`` names too (``foilopt size`` and ``smallest_limit_for`` use them).
-SWEPT_ALIASES = {"heave_accel": "heave", "pitch_accel": "pitch"}
+#: The accelerations by their ``[limits]`` names too (as ``foilopt size`` and ``smallest_limit_for`` name them).
+SWEPT_ALIASES = {ch.accel_limit: ch.name for ch in CHANNELS.values()}
 
 
 def swept(name: str) -> Swept:
