@@ -151,13 +151,14 @@ MAX_GAP = 0.25
 #: A heave amplitude above this many times the problem's own (h0 = heave_amplitude x chord) is noted:
 #: h given in chords where metres are expected?
 LARGE_HEAVE = 3.0
-#: A motion whose own Strouhal number 2 f max|h| / U exceeds the schema's bound on ``[motion] strouhal``
-#: is refused: no problem the tool takes flaps that hard (h in millimetres or chords?).
+#: A motion whose own Strouhal number 2 f h0 / U (h0 its amplitude, half its stroke) exceeds the
+#: schema's bound on ``[motion] strouhal`` is refused: no problem the tool takes flaps that hard (h in
+#: millimetres or chords?).
 MAX_STROUHAL = 2.0
 
 
 def heave_unit(problem: Problem, ratio: float) -> str:
-    """The unit h was probably given in where max |h| is ``ratio`` times h0: "millimetres",
+    """The unit h was probably given in where its amplitude is ``ratio`` times h0: "millimetres",
     "centimetres" or "chords" (about 1000, 100 or 1/chord times), else ''."""
     for factor, unit in ((1000.0, "millimetres"), (100.0, "centimetres"), (1.0 / problem.foil.chord, "chords")):
         if abs(math.log(ratio / factor)) < math.log(1.5):
