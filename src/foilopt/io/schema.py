@@ -478,8 +478,8 @@ class SolverSection(Section):
     warm_max_iter: int | None = option(
         None, unit="-", doc="Ipopt iteration limit of a warm start (from a solution's primal and dual values; at most "
         "max_iter), after which the solve is restarted without multipliers. Unset: 300 in the "
-        "prescribed modes, where no warm start of the shipped fronts and sweeps took more than 128 iterations but two "
-        "that stalled against a bound (2,628 and 3,000); max_iter in free mode, where long warm starts found better "
+        "prescribed modes, where no warm start of the shipped fronts and sweeps took more than 128 iterations but three "
+        "that stalled against a bound (2,628, 3,000 and 3,000); max_iter in free mode, where long warm starts found better "
         "optima than the restart does (benchmarks/warm_stalls.py)",
         lo=1, hi=100000,
     )  # fmt: skip
