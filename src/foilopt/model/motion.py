@@ -75,12 +75,12 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
             f"t spans {t[-1] - t[0]:.6g} s: expected one period of the problem, less than T = {period:.6g} s "
             "(the last sample of a cycle is not the first of the next)"
         )
-    steps = np.append(np.diff(t), t[0] + period - t[-1])  # the last one wraps round to the next cycle
+    steps = sample_steps(t, period)
     if (gap := float(steps.max())) > MAX_GAP * period and gap > GAP_FACTOR * float(np.median(steps)):
         raise ValueError(f"the samples leave a gap of {gap:.4g} s, {gap / period:.0%} of the problem's period "
                          f"T = {period:.6g} s: expected one whole cycle of it (a motion of another period, or a "
                          f"part of a cycle?), no gap above {MAX_GAP:.0%} of T")  # fmt: skip
-    amplitude = float(np.ptp(h)) / 2.0  # half the stroke: a log about another origin is the same motion
+    amplitude = heave_amplitude(h)
     strouhal = 2.0 * amplitude / period / problem.flow.speed  # the motion's own St = 2 f h0 / U
     if strouhal > MAX_STROUHAL:
         peak, h0 = amplitude, problem.motion.heave_amplitude * problem.foil.chord
@@ -157,6 +157,16 @@ LARGE_HEAVE = 3.0
 MAX_STROUHAL = 2.0
 
 
+def sample_steps(t: np.ndarray, period: float) -> np.ndarray:
+    """The steps between samples (s), the last one wrapping round to the first of the next cycle."""
+    return np.append(np.diff(t), t[0] + period - t[-1])
+
+
+def heave_amplitude(h: np.ndarray) -> float:
+    """Half the stroke (m): a log about another origin is the same motion."""
+    return float(np.ptp(h)) / 2.0
+
+
 def heave_unit(problem: Problem, ratio: float) -> str:
     """The unit h was probably given in where its amplitude is ``ratio`` times h0: "millimetres",
     "centimetres" or "chords" (about 1000, 100 or 1/chord times), else ''."""
@@ -174,7 +184,7 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
     not errors: each can be a real motion."""
     t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
     period = reference_of(problem).period
-    steps = np.append(np.diff(t), t[0] + period - t[-1])  # the last one wraps round to the next cycle
+    steps = sample_steps(t, period)
     notes = []
     if steps.max() > GAP_FACTOR * np.median(steps):
         notes.append(f"the samples leave a gap of {steps.max():.4g} s ({steps.max() / period:.0%} of the period "
@@ -187,7 +197,7 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
                          f"times the largest step between samples: not one periodic cycle (a drift, or part of a "
                          "cycle)? The periodic spline joins the ends")  # fmt: skip
     h0 = problem.motion.heave_amplitude * problem.foil.chord
-    if (peak := float(np.ptp(h)) / 2.0) > LARGE_HEAVE * h0:  # half the stroke: an offset origin changes nothing
+    if (peak := heave_amplitude(h)) > LARGE_HEAVE * h0:
         notes.append(f"h's amplitude (half its stroke) = {peak:.4g} m, {peak / h0:.3g} times the problem's heave "
                      f"amplitude h0 = {h0:.4g} m"
                      + (f": h given in {unit}, not metres?" if (unit := heave_unit(problem, peak / h0)) else ""))  # fmt: skip
