@@ -1,5 +1,6 @@
 """The command line end to end, as a user runs it."""
 
+import dataclasses
 import json
 import re
 
@@ -94,6 +95,19 @@ def test_the_clis_spelled_out_limit_names_are_the_fronts():
 
     assert SWEPT_NAMES == tuple(SWEPT) and SWEPT_ALIAS_NAMES == tuple(SWEPT_ALIASES)
     assert set(SWEPT_ALIASES.values()) <= set(SWEPT)
+
+
+def test_a_files_pareto_limit_takes_the_accelerations_limits_names_too(paper):
+    """``[pareto] limit`` takes what ``--limit`` takes; a file's alias names the same front."""
+    from foilopt.io.schema import ParetoSection
+    from foilopt.studies.pareto import default_channel
+    from foilopt.studies.swept import SWEPT, SWEPT_ALIASES
+
+    (limit,) = (f for f in dataclasses.fields(ParetoSection) if f.name == "limit")
+    assert set(limit.metadata["choices"]) == {"auto", *SWEPT, *SWEPT_ALIASES}
+    assert default_channel(paper.replace(**{"pareto.limit": "heave_accel"})) == "heave"
+    heave_harmonic = paper.replace(kinematics="heave-harmonic", **{"pareto.limit": "pitch_accel"})
+    assert default_channel(heave_harmonic) == "pitch"
 
 
 def test_console_script_help():

@@ -537,10 +537,10 @@ class ParetoSection(Section):
 
     points: int = option(40, unit="-", doc="limits on the front, loose to tight", lo=2, hi=10000)
     limit: str = option(
-        "auto", unit="-", doc="swept limit: an acceleration (auto: pitch in heave-harmonic mode, else heave) or an "
-        "actuator load, jerk or amplitude limit",
-        choices=("auto", "heave", "pitch", "heave_force", "pitch_torque", "heave_power", "pitch_power", "heave_jerk",
-                 "pitch_jerk", "heave_stroke", "pitch_amplitude"),
+        "auto", unit="-", doc="swept limit: an acceleration, heave or pitch (also spelt heave_accel, pitch_accel; "
+        "auto: pitch in heave-harmonic mode, else heave) or an actuator load, jerk or amplitude limit",
+        choices=("auto", "heave", "pitch", "heave_accel", "pitch_accel", "heave_force", "pitch_torque", "heave_power",
+                 "pitch_power", "heave_jerk", "pitch_jerk", "heave_stroke", "pitch_amplitude"),
     )  # fmt: skip
 
 

@@ -49,10 +49,10 @@ class NoFront(RuntimeError):
 
 
 def default_channel(problem: Problem) -> str:
-    """The swept limit: ``[pareto] limit``, where it is "auto" the pitch acceleration in
-    heave-harmonic mode, else the heave acceleration."""
+    """The swept limit: ``[pareto] limit`` (its ``heave_accel``/``pitch_accel`` spelt ``heave``/``pitch``),
+    where it is "auto" the pitch acceleration in heave-harmonic mode, else the heave acceleration."""
     if problem.pareto.limit != "auto":
-        return problem.pareto.limit
+        return SWEPT_ALIASES.get(problem.pareto.limit, problem.pareto.limit)
     return default_channel_of(problem.motion.kinematics).name
 
 
