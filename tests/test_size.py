@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -55,7 +56,11 @@ def test_size_cli(tmp_path, capsys):
     f = tmp_path / "s.toml"
     f.write_text('name = "s"\n[solver]\nintervals = 60\n[panel]\nrescore = false\n')
     assert main(["size", str(f), "--ct", "5", "--out", str(tmp_path)]) == 1
-    assert "out of reach" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "out of reach" in err
+    # the progress line names each solve as it starts, and the outcome at the end
+    assert "size heave_accel: 0solve" in err and "the optimum without heave_accel" in err
+    assert re.search(r"1solve \[.*unreachable\]", err), err
     data = json.loads((tmp_path / "s" / "size.json").read_text())
     assert data["status"] == "unreachable" and data["best_ct"] > 1
     assert main(["size", str(f), "--ct", "1", "--limit", "pitch_accel", "--out", str(tmp_path)]) == 2

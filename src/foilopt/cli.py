@@ -589,7 +589,7 @@ def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, 
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.ocp.size import smallest_limit_for
 
-    sz = smallest_limit_for(problem, ct, limit)
+    sz = smallest_limit_for(problem, ct, limit, show_progress=not quiet)
     interrupt.check()
     folder = out / problem.name
     files = ResultFiles(folder, STUDY_FILES["size"])

@@ -13,10 +13,18 @@ from typing import Any
 from tqdm import tqdm
 
 
-def bar(iterable: Iterable | None = None, *, total: int | None = None, desc: str = "", enabled: bool = True) -> Any:
-    """A tqdm progress bar (``update(n)``, ``set_postfix(failed=...)``, ``close()``)."""
+def bar(
+    iterable: Iterable | None = None,
+    *,
+    total: int | None = None,
+    desc: str = "",
+    enabled: bool = True,
+    unit: str | None = None,
+) -> Any:
+    """A tqdm progress bar (``update(n)``, ``set_postfix(failed=...)``, ``close()``); ``unit``
+    counts points by default where there is no iterable."""
     tty = sys.stderr.isatty()
     return tqdm(
         iterable, total=total, desc=desc, disable=not enabled, file=sys.stderr, mininterval=0.2 if tty else 5.0,
-        dynamic_ncols=True, unit="pt" if iterable is None else "it", leave=True,
+        dynamic_ncols=True, unit=unit or ("pt" if iterable is None else "it"), leave=True,
     )  # fmt: skip

@@ -14,12 +14,12 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 from foilopt import interrupt
 from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem, ProblemError, is_bool
-from foilopt.model.channels import CHANNELS, free_channels
+from foilopt.model.channels import CHANNELS, Channel, free_channels
 from foilopt.model.evaluate import evaluate, reference_of
 from foilopt.model.limits import LIMIT_UNITS, resolve_limits, with_limits
 from foilopt.model.preconditions import check_problem, ratio_scale
@@ -27,6 +27,7 @@ from foilopt.ocp.nlp import LOAD_LIMITS, peak_goal
 from foilopt.ocp.quality import continuous_peak
 from foilopt.ocp.solution import MESH_CHECKED
 from foilopt.ocp.solve import Transcribed, _solve_with_backoff, _trajectory_start, optimize
+from foilopt.progress import bar
 
 #: Sizing NLPs solved at most, each re-started from the forward optimum at the previous answer.
 MAX_ROUNDS = 5
@@ -87,7 +88,7 @@ class Sizing:
 
 @interrupt.clean
 @keyword_hints
-def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") -> Sizing:
+def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel", show_progress: bool = False) -> Sizing:
     """The smallest value of one limit that still admits CT >= ``ct`` under the problem's other limits.
 
     Parameters
@@ -99,6 +100,9 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     limit : {"heave_accel", "pitch_accel", "heave_force", "pitch_torque", "heave_power", "pitch_power"}
         (or "heave", "pitch": the accelerations, as a front names them)
         What to size (SI: m/s^2, rad/s^2, N, N m, W).
+    show_progress : bool
+        A progress line on stderr, one step per solve: the optimum without the limit, then each
+        round's sizing NLP and forward solve (at most 1 + 2 x 5 solves; a load's take minutes).
 
     Returns
     -------
@@ -135,8 +139,31 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         raise ProblemError(f"{problem.source}: [objective] min_efficiency = {problem.objective.min_efficiency!r}: "
                            "expected none to size for CT (the sizing NLP has a CT floor only)")  # fmt: skip
     check_problem(problem, studies=("solve",))
+    with bar(total=None, desc=f"size {given}", enabled=show_progress, unit="solve") as steps:
+        sizing = _size(problem, ct, limit, ch, steps)
+        steps.set_postfix_str(sizing.status, refresh=False)
+        steps.update()  # the last solve; closing draws the line
+        return sizing
+
+
+def _size(problem: Problem, ct: float, limit: str, ch: Channel | None, steps: Any) -> Sizing:
+    """:func:`smallest_limit_for` on checked arguments; ``steps`` is told each solve's start and end."""
+
+    started = False
+
+    def step(what: str) -> None:  # the count is of the solves done, the text names the one now running
+        nonlocal started
+        if steps.disable:
+            return
+        steps.set_postfix_str(what, refresh=False)
+        steps.update(1 if started else 0)  # draws if it is time to
+        if steps.last_print_n != steps.n or not started:
+            steps.refresh()  # a new solve is always shown as it starts
+        started = True
+
     unit = LIMIT_UNITS[limit]
     free = with_limits(problem, **{limit: None})
+    step(f"the optimum without {limit}")
     best = optimize(free, rescore=False)
     if not best.has_numbers:
         return Sizing("failed", f"the optimum without {limit}: {best.status}: {best.message}", limit, unit, ct)
@@ -153,7 +180,8 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
     # Both NLPs are nonconvex: where the forward optimum at the answer beats the target by more
     # than the tolerance, the sizing NLP stopped in a local optimum; it is re-solved from that
     # forward optimum (feasible for it, in another basin) until the two agree.
-    for _ in range(MAX_ROUNDS):
+    for round_ in range(1, MAX_ROUNDS + 1):
+        step(f"round {round_}: the sizing NLP")
         res, _ = _solve_with_backoff(tr, limits, _trajectory_start(tr.nlp, start), floor=ct)
         if not res.success:
             if forward is not None:
@@ -164,6 +192,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel") 
         if forward is not None and not candidate < value:
             break
         value, sizing_ct = candidate, tr.nlp.ct_cp(res.w)[0]
+        step(f"round {round_}: the forward solve at {value:.4g} {unit}")
         forward = optimize(with_limits(sizing_problem, **{limit: value}), rescore=False)
         if not (forward.has_numbers and forward.ct > ct + tol) or forward.trajectory is None:
             break
