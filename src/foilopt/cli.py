@@ -705,6 +705,10 @@ def run_study(source: str, study: str, out: Path, quiet: bool, overrides: dict |
 
     problem = Problem.from_toml(source, overrides, cli=True)
     folder = _prepare(problem, study, out, quiet, extra)
+    if overrides and "name" not in overrides and any((folder / f).exists() for f in STUDY_FILES[study]):
+        # said under --quiet too: the files replaced are likely the unchanged file's own results
+        _say(f"warning: --set/--unset change the problem but not its name: this {study} replaces the one in "
+             f"{folder}/ (add --set name=NEW to keep it)")  # fmt: skip
     with folder_lock(folder, study), _as_bad_input(problem):
         return STUDY_COMMANDS[study](problem, out, quiet, **extra)
 
