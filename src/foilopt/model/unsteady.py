@@ -32,7 +32,8 @@ the large-angle kinematics of docs/model.md section 4):
 Written over :mod:`foilopt.model.backend`, so the same functions serve NumPy and the CasADi NLP.
 Its limits: linear lift and full leading-edge suction at any angle (no leading-edge separation:
 keep the effective angle moderate, ``[limits] alpha_eff_max_deg``), a planar wake (no wake
-deflection), Jones' fit of C(k) (within 1-2% of Theodorsen's function). The panel method
+deflection), Jones' fit of C(k) (within 2.1% in magnitude and 1.3 deg in phase of Theodorsen's
+function for k <= 3: the thrust, which goes with the square of its modulus, up to 4% low). The panel method
 (:mod:`foilopt.model.panel`) is the arbiter; the experiments are the judge.
 """
 
