@@ -442,8 +442,9 @@ def test_a_solve_s_files_are_one_set(tmp_path, monkeypatch):
 
     (folder / "trajectory.csv").unlink()
     (folder / "trajectory.csv").mkdir()  # a folder in the way of one file
-    proc = run_cli("solve", str(f), "--out", str(tmp_path), "--quiet", "--set", "motion.strouhal=0.35",
-                   "--set", "name=tiny")  # named: no warning that it replaces the file's own
+    proc = run_cli(
+        "solve", str(f), "--out", str(tmp_path), "--quiet", "--set", "motion.strouhal=0.35", "--set", "name=tiny"
+    )  # named: no warning that it replaces the file's own
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1 and "trajectory.csv: cannot write it" in lines[0], proc.stderr
     assert {n: (folder / n).read_bytes() for n in names if n != "trajectory.csv"} == {
