@@ -31,7 +31,7 @@ def _peak(sol, column):
 def test_load_limit_holds_binds_and_costs_thrust(unlimited, name):
     limit = 0.85 * _peak(unlimited, name)
     sol = foilopt.optimize(RIG, mesh_check=False, rescore=False, **{name: limit})
-    assert sol.status == "optimal" and sol.limits_hold
+    assert sol.status == "unverified" and sol.limits_hold
     assert _peak(sol, name) <= limit * (1 + 1e-7)  # the NumPy evaluation path's trajectory
     # it binds: the largest excess on closed intervals (both one-sided ends of each, where the
     # acceleration jumps) is zero to the back-off
@@ -71,7 +71,7 @@ def test_unsteady_model_force_limit_holds_in_the_independent_evaluation():
     free = foilopt.optimize(p, mesh_check=False, rescore=False)
     limit = 0.85 * _peak(free, "heave_force")
     sol = foilopt.optimize(p, heave_force=limit, mesh_check=False, rescore=False)
-    assert sol.status == "optimal"
+    assert sol.status == "unverified"
     assert _peak(sol, "heave_force") <= limit * (1 + 1e-5)
     nlp, w = solution_nlp(sol)
     assert continuous_excess(nlp, w, sol.limits, 80)["heave_force"] > -1e-4 * limit  # binds
@@ -84,7 +84,7 @@ def test_front_against_the_heave_force():
 
     p = RIG.replace(intervals=40, rescore=False)
     front = foilopt.pareto(p, points=5, channel="heave_force", mesh_check=False)
-    assert list(front.status) == ["optimal"] * 5
+    assert list(front.status) == ["unverified"] * 5
     assert np.all(np.diff(front.ct) <= 1e-6)
     assert np.all(np.diff(front.limit) < 0) and front.limit_ratio.iloc[0] == pytest.approx(3.0)
     smallest = front.smallest_limit.iloc[0]
@@ -99,7 +99,7 @@ def test_sweep_over_a_load_limit():
     p = RIG.replace(intervals=40, rescore=False, **{"sweep.strouhal": [0.3, 0.4], "sweep.limit": "heave_force",
                                                       "sweep.limit_ratio": [1.0, 2.0]})  # fmt: skip
     table = foilopt.sweep(p, mesh_check=False)
-    assert list(table.status) == ["optimal"] * 4 and set(table.swept_limit) == {"heave_force"}
+    assert list(table.status) == ["unverified"] * 4 and set(table.swept_limit) == {"heave_force"}
     assert table.attrs == {"limit": "heave_force", "limit_unit": "N"}  # what the limit column is, as a front says
     assert np.all(table.peak_heave_force <= table.limit * (1 + 1e-6))
     for _, chain in table.groupby("strouhal"):

@@ -91,7 +91,7 @@ def test_numpy_scalars_are_taken_as_python_ones(problem):
     with pytest.raises(ProblemError, match="expected an integer"):
         problem.replace(intervals=np.float64(32.0))
     front = foilopt.pareto(p, limits=np.array([3.0, 2.5]), jobs=np.int64(1), mesh_check=np.bool_(False))
-    assert list(front.limit) == [3.0, 2.5] and (front.status == "optimal").all()
+    assert list(front.limit) == [3.0, 2.5] and (front.status == "unverified").all()
 
 
 def test_a_crosscheck_refuses_another_cases_solution(problem):
@@ -108,7 +108,7 @@ def test_what_was_not_checked_is_said_in_the_notes(problem):
     notes and in its message (a notebook user reading status and message saw nothing amiss): it is
     not verified."""
     sol = foilopt.optimize(problem, mesh_check=False, rescore=False)
-    assert sol.status == "optimal" and sol.success and not sol.verified
+    assert sol.status == "unverified" and not sol.success and not sol.verified
     assert sol.message == sol.caveat and sol.message.startswith("not verified: its mesh was not checked"), sol.message
     assert "; not re-scored by the panel method: the gain is the quasi-steady model's alone" in sol.message
     assert any("no mesh check (mesh_check = False)" in n and "N = 30" in n for n in sol.notes), sol.notes

@@ -183,12 +183,12 @@ def test_solve_end_to_end(tmp_path):
     f = tmp_path / "tiny.toml"
     f.write_text(SOLVE)
     proc = run_cli("solve", str(f), "--out", str(tmp_path))
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 1 and "solve: unverified: not verified: not re-scored by the panel method" in proc.stderr
     for phase in ("build", "baseline", "solve", "verify"):
         assert f"solve: {phase}" in proc.stderr
     folder = tmp_path / "tiny"
     summary = json.loads((folder / "summary.json").read_text())
-    assert summary["status"] == "optimal" and summary["problem"]["solver"]["intervals"] == 40
+    assert summary["status"] == "unverified" and summary["problem"]["solver"]["intervals"] == 40
     assert summary["casadi_version"] and summary["foilopt_version"]
     for key in ("ct", "cp", "efficiency", "intervals", "achieved_strouhal", "baseline_beta", "baseline_scale",
                 "baseline_ct", "gain", "max_violation", "objective_dense", "mesh_change", "converged", "d_ct",
@@ -204,7 +204,7 @@ def test_solve_end_to_end(tmp_path):
     assert len(tr) == summary["intervals"] * 20 and summary["intervals"] >= 40
     assert (folder / "cycle.png").stat().st_size > 10_000
     # optimal but not re-scored: the first line says so, once; the panel line says it did not run
-    assert "solve: optimal: not verified: not re-scored by the panel method" in proc.stderr
+    assert "solve: unverified: not verified: not re-scored by the panel method" in proc.stderr
     assert proc.stderr.count("not re-scored") == 1 and "panel method: not run ([panel] rescore = false)" in proc.stderr
 
 
@@ -284,7 +284,7 @@ def test_readme_python_blocks_run(tmp_path, monkeypatch):
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102
-    assert namespace["sol"].status == "optimal" and namespace["sol"].confirmed
+    assert namespace["sol"].status == "unverified" and namespace["sol"].confirmed
 
 
 def test_no_admissible_cycle_is_a_status_for_solve_and_pareto(tmp_path):
@@ -367,14 +367,15 @@ def test_a_sweep_of_one_axis_draws_a_line_and_of_one_point_nothing(tmp_path):
     f = tmp_path / "line.toml"
     f.write_text(base.format("line") + "[sweep]\nstrouhal = [0.3, 0.4]\n")
     proc = run_cli("sweep", str(f), "--out", str(tmp_path), "--no-mesh-check", "--quiet")
-    assert proc.returncode == 0 and (tmp_path / "line" / "sweep.png").stat().st_size > 10_000, proc.stderr
+    assert proc.returncode == 1 and (tmp_path / "line" / "sweep.png").stat().st_size > 10_000, proc.stderr
     f = tmp_path / "dot.toml"
     f.write_text(base.format("dot") + "[sweep]\nstrouhal = [0.3]\n")
     loud = run_cli("sweep", str(f), "--out", str(tmp_path), "--no-mesh-check")
-    assert loud.returncode == 0 and "one grid point: no sweep.png drawn" in loud.stderr
+    assert loud.returncode == 1 and "one grid point: no sweep.png drawn" in loud.stderr  # 1: unverified
     assert not (tmp_path / "dot" / "sweep.png").exists()
     quiet = run_cli("sweep", str(f), "--out", str(tmp_path), "--no-mesh-check", "--quiet")
-    assert quiet.returncode == 0 and quiet.stderr.strip() == ""
+    assert quiet.returncode == 1 and "no sweep.png drawn" not in quiet.stderr
+    assert quiet.stderr.strip().startswith("sweep: 1 points: 1 unverified")  # exit 1 always says why
 
 
 def test_the_summary_line_counts_the_backward_pass():
@@ -388,29 +389,31 @@ def test_the_summary_line_counts_the_backward_pass():
 
 def test_the_summary_line_gives_the_gain_in_ct_and_the_panel_s_verdicts():
     """The largest gain is the largest in CT (a relative one is huge over a baseline near CT = 0),
-    among optimal points only, and the line counts what the panel method confirmed."""
+    among converged optima only (optimal and unverified), with its status, and the line counts what
+    the panel method confirmed."""
     from foilopt.cli import front_gains
 
-    table = pd.DataFrame({"status": ["optimal", "optimal", "optimal", "unconfirmed"], "limit": [3.0, 2.0, 1.0, 0.5],
+    table = pd.DataFrame({"status": ["optimal", "unverified", "unverified", "unconfirmed"], "limit": [3.0, 2.0, 1.0, 0.5],
                           "ct": [1.2, 0.60, -0.2, 0.9], "baseline_ct": [1.0, 0.001, np.nan, 0.1],
                           "gain": [0.2, 599.0, np.nan, 8.0], "confirmed": [True, np.nan, np.nan, False],
                           "max_alpha_eff_deg": [25.0, 40.0, 40.0, 40.0]})  # fmt: skip
     assert front_gains(table, "m/s^2") == (
-        "largest gain over beta (optimal points) CT +0.5990, absolute (0.0010 to 0.6000), at 2 m/s^2 (the model's "
-        "alone: not re-scored); the panel method confirmed 1 of 3 optimal points (2 not re-scored or without a "
-        "baseline)"
+        "largest gain over beta (optimal and unverified points) CT +0.5990, absolute (0.0010 to 0.6000), at 2 m/s^2 "
+        "(unverified: the model's alone: not re-scored); the panel method confirmed 1 of 3 optimal and unverified "
+        "points (2 not re-scored or without a baseline)"
     )
     table.loc[1, "confirmed"] = True  # the same point, re-scored and confirmed: the headline says so
-    assert "CT +0.5990, absolute (0.0010 to 0.6000), at 2 m/s^2 (confirmed by the panel method)" in front_gains(
-        table, "m/s^2"
+    assert (
+        "CT +0.5990, absolute (0.0010 to 0.6000), at 2 m/s^2 (unverified: confirmed by the panel method)"
+        in front_gains(table, "m/s^2")
     )
     # ... and how many confirmations lie beyond the measured effective angles (the panel method's alone)
     assert (
-        "confirmed 2 of 3 optimal points, 1 of them at effective angles beyond the measured motions' 30.7 deg (1 "
+        "confirmed 2 of 3 optimal and unverified points, 1 of them at effective angles beyond the measured motions' 30.7 deg (1 "
         in (front_gains(table, "m/s^2"))
     )
     assert "beyond" not in front_gains(table.drop(columns="max_alpha_eff_deg"), "m/s^2")  # a table of before it
-    assert front_gains(table.iloc[2:3], "N") == "no optimal point with a baseline"
+    assert front_gains(table.iloc[2:3], "N") == "no optimal or unverified point with a baseline"
 
 
 def test_a_solve_s_files_are_one_set(tmp_path, monkeypatch):
@@ -424,7 +427,7 @@ def test_a_solve_s_files_are_one_set(tmp_path, monkeypatch):
     folder = tmp_path / "tiny"
     folder.mkdir()
     (folder / "corrected.json").write_text("{}")  # an earlier run's panel correction
-    assert run_cli("solve", str(f), "--out", str(tmp_path), "--quiet").returncode == 0
+    assert run_cli("solve", str(f), "--out", str(tmp_path), "--quiet").returncode == 1  # unverified: not re-scored
     assert not (folder / "corrected.json").exists()
     names = ("summary.json", "trajectory.csv", "cycle.png", "forces.png")
     before = {n: (folder / n).read_bytes() for n in names}
@@ -553,7 +556,7 @@ def test_an_interrupt_that_a_c_callback_turned_into_a_system_error_is_still_an_i
 
 
 def test_a_front_without_the_mesh_check_says_so_on_its_summary_line(tmp_path):
-    """Its optimal points passed every check but the mesh's: the line says the mesh error is not
+    """Its points could pass every check but the mesh's: the line says the mesh error is not
     estimated (the table's ``converged`` is empty); with the check, the line does not say it."""
     f = tmp_path / "f.toml"
     f.write_text('name = "f"\n[solver]\nintervals = 24\n[panel]\nrescore = false\n')
@@ -562,7 +565,7 @@ def test_a_front_without_the_mesh_check_says_so_on_its_summary_line(tmp_path):
         proc = run_cli("pareto", str(f), "--points", "3", "--out", str(tmp_path / "out"), *extra)
         assert proc.returncode in (0, 1), proc.stderr
         lines[bool(extra)] = [line for line in proc.stderr.splitlines() if line.startswith("pareto: ")][-1]
-    assert "no mesh check (--no-mesh-check): the optimal points' mesh error is not estimated" in lines[True]
+    assert "no mesh check (--no-mesh-check): no point's mesh error is estimated" in lines[True]
     assert "mesh check" not in lines[False]
     table = pd.read_csv(tmp_path / "out" / "f" / "pareto.csv")
     assert table.converged.isna().all()

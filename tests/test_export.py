@@ -95,7 +95,7 @@ def test_export_cli(tmp_path):
     f = tmp_path / "ex.toml"
     f.write_text('name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n')
     code = main(["export", str(f), "--out", str(tmp_path), "--quiet", "--cycles", "2", "--harmonics", "3"])
-    assert code == 0
+    assert code == 1  # exported, and the optimum said unverified: not re-scored
     folder = tmp_path / "ex"
     meta = json.loads((folder / "setpoints.meta.json").read_text())
     tb = pd.read_csv(folder / "setpoints.csv")
@@ -105,6 +105,11 @@ def test_export_cli(tmp_path):
     # the sidecar says what the rig should know besides the numbers: no panel verdict here (rescore off, and
     # the notes say so), and the cycle's effective angle, which the setpoints themselves give again
     assert meta["confirmed"] is None and meta["ct_panel"] is None and any("panel" in n for n in meta["notes"])
+    assert meta["verified"] is False and meta["status"] == "unverified"
+    # ... that the first sample is in motion, and that, without a jerk limit, the acceleration steps
+    assert "in motion" in meta["start"] and tb.hdot.iloc[0] != 0
+    step = meta["acceleration_steps"]["hddot"]
+    assert step["largest_step"] > 0.05 * step["peak"] and step["peak"] == pytest.approx(tb.hddot.abs().max())
     # ... the limits it meets in SI (0.9 of the harmonic motion's peak here), what its gain is over, and the
     # conventions a controller needs
     ref = reference_of(foilopt.Problem.from_toml(f))
@@ -126,7 +131,7 @@ def test_export_cli(tmp_path):
     assert main(["export", str(f), "--out", str(tmp_path), "--rate", "0"]) == 2
     code = main(["export", str(f), "--out", str(tmp_path / "j"), "--quiet", "--format", "json"])
     data = json.loads((tmp_path / "j" / "ex" / "setpoints.json").read_text())
-    assert code == 0 and len(data["data"]["t"]) == data["samples_per_cycle"]
+    assert code == 1 and len(data["data"]["t"]) == data["samples_per_cycle"]
 
 
 def test_an_export_in_the_other_format_replaces_the_earlier_one_and_says_so(tmp_path, capsys):
@@ -134,15 +139,15 @@ def test_an_export_in_the_other_format_replaces_the_earlier_one_and_says_so(tmp_
     that export had), and names them."""
     f = tmp_path / "ex.toml"
     f.write_text('name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n')
-    assert main(["export", str(f), "--out", str(tmp_path), "--quiet", "--harmonics", "3"]) == 0
+    assert main(["export", str(f), "--out", str(tmp_path), "--quiet", "--harmonics", "3"]) == 1  # unverified
     folder = tmp_path / "ex"
     assert {p.name for p in folder.iterdir() if p.is_file()} == {"setpoints.csv", "setpoints.meta.json", "fourier.csv"}
     capsys.readouterr()
-    assert main(["export", str(f), "--out", str(tmp_path), "--format", "json"]) == 0
+    assert main(["export", str(f), "--out", str(tmp_path), "--format", "json"]) == 1
     assert {p.name for p in folder.iterdir() if p.is_file()} == {"setpoints.json"}
     err = capsys.readouterr().err
     assert "removed an earlier export's fourier.csv, setpoints.csv, setpoints.meta.json" in err, err
-    assert main(["export", str(f), "--out", str(tmp_path), "--format", "json"]) == 0
+    assert main(["export", str(f), "--out", str(tmp_path), "--format", "json"]) == 1
     assert "removed" not in capsys.readouterr().err  # nothing of another set to remove
 
 
@@ -150,12 +155,12 @@ def test_evaluate_a_motion_against_the_optimum(tmp_path):
     """The exported setpoints, evaluated as a measured motion, score as the optimum does."""
     f = tmp_path / "m.toml"
     f.write_text('name = "m"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n')
-    assert main(["export", str(f), "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["export", str(f), "--out", str(tmp_path), "--quiet"]) == 1  # unverified: not re-scored
     sp = pd.read_csv(tmp_path / "m" / "setpoints.csv")
     sp[["t", "h", "theta"]].to_csv(tmp_path / "motion.csv", index=False)
     code = main(["evaluate", str(f), "--motion", str(tmp_path / "motion.csv"), "--optimum", "--model", "quasi-steady",
                  "--out", str(tmp_path), "--quiet"])  # fmt: skip
-    assert code == 0
+    assert code == 1  # the optimum is unverified: not re-scored
     table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
     assert len(table) == 2 and table.motion.iloc[1].startswith("optimum")
     assert table.ct.iloc[0] == pytest.approx(table.ct.iloc[1], rel=1e-4)

@@ -51,7 +51,7 @@ def test_the_efficiency_objective_is_verified_on_efficiency():
         {"limits": {"heave_accel_ratio": 0.9}, "objective": {"maximize": "efficiency", "min_ct": 0.9}, **FAST}
     )
     s = foilopt.optimize(p)
-    assert s.status == "optimal" and s.objective == "efficiency" and s.converged
+    assert s.status == "unverified" and s.objective == "efficiency" and s.converged
     assert s.ct >= 0.9 * (1 - 1e-8)
     assert s.objective_dense == pytest.approx(s.efficiency, rel=1e-4)  # the dense check of efficiency
     data = json.loads(s.to_json())
@@ -153,7 +153,7 @@ def test_a_failed_cold_start_is_retried_from_the_harmonic_motion_and_says_so(mon
     p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=30, rescore=False)
     calls = _first_solve_fails(monkeypatch, "Maximum_Iterations_Exceeded")
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal", s.message
+    assert s.status == "unverified", s.message
     assert calls[:2] == [False, True]  # the retry with Ipopt's robust options, and only then
     assert s.warm_start == "reference harmonic motion (robust retry: the cold start failed)"
     assert any("cold start failed (Maximum_Iterations_Exceeded); retry from the harmonic motion" in n for n in s.notes)
@@ -168,7 +168,7 @@ def test_a_false_infeasible_verdict_is_refuted_and_solved_from_the_witness(monke
     p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=30, rescore=False)
     _first_solve_fails(monkeypatch, "Infeasible_Problem_Detected")
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal", s.message
+    assert s.status == "unverified", s.message
     assert s.warm_start == "minimum-peak cycle of heave_accel (Ipopt found no cycle from the first start)"
     assert any(n.startswith("Ipopt found no cycle (Infeasible_Problem_Detected), but the minimum-peak cycle of "
                             "heave_accel meets every limit") for n in s.notes)  # fmt: skip
@@ -334,9 +334,10 @@ def test_a_front_without_the_mesh_check_leaves_convergence_unknown(tmp_path):
         tmp_path, 'name = "n"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 24\n[panel]\nrescore = false\n'
     )
     proc = run_cli("pareto", str(f), "--out", str(tmp_path), "--points", "3", "--no-mesh-check", "--quiet")
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 1, proc.stderr  # no point verified
     front = pd.read_csv(tmp_path / "n" / "pareto.csv")
-    assert front.converged.isna().all() and (front.status == "optimal").all()
+    assert front.converged.isna().all() and (front.status == "unverified").all()
+    assert front.message.str.startswith("not verified: its mesh was not checked").all()
     # The limits read back to the bit (the CSV with a float converter, which older pandas needs,
     # and pareto.json), so that pareto(problem, limits=...) retraces the chain.
     traced, _ = front_limits(foilopt.Problem.from_toml(f), "heave", 3)
@@ -344,13 +345,16 @@ def test_a_front_without_the_mesh_check_leaves_convergence_unknown(tmp_path):
     assert exact.limit.tolist() == list(traced)
     assert json.loads((tmp_path / "n" / "pareto.json").read_text())["limits"] == list(traced)
     assert json.loads((tmp_path / "n" / "pareto.json").read_text())["limit_unit"] == "m/s^2"
-    assert proc.stderr == ""  # quiet, and every point optimal
+    # quiet, and no point verified (no mesh check, no re-score): one line says so
+    assert proc.stderr.startswith("pareto: 3 points: 3 unverified") and len(proc.stderr.splitlines()) == 1
     # Re-scored by the panel method, the quasi-steady optimum is not confirmed everywhere: exit 1,
     # and --quiet still says why on one line.
     proc = run_cli("pareto", str(f), "--out", str(tmp_path), "--points", "3", "--no-mesh-check", "--quiet",
                    "--set", "panel.rescore=true")  # fmt: skip
     lines = proc.stderr.strip().splitlines()
-    assert proc.returncode == 1 and len(lines) == 1 and "unconfirmed" in lines[0], proc.stderr
+    # the summary on one line, after the warning that this run replaces the file's own front
+    assert proc.returncode == 1 and len(lines) == 2 and "unconfirmed" in lines[1], proc.stderr
+    assert lines[0].startswith("warning: --set/--unset change the problem but not its name")
 
 
 def test_exact_columns_read_back_to_the_bit_and_the_others_keep_twelve_digits(tmp_path):
@@ -388,7 +392,9 @@ def test_a_second_run_on_the_same_folder_is_refused(tmp_path):
         proc = run_cli("solve", str(f), "--out", str(tmp_path))
         lines = proc.stderr.strip().splitlines()
         assert proc.returncode == 2 and len(lines) == 1 and "another foilopt solve run" in lines[0]
-    assert run_cli("solve", str(f), "--out", str(tmp_path), "--quiet").returncode == 0  # released
+    assert (
+        run_cli("solve", str(f), "--out", str(tmp_path), "--quiet").returncode == 1
+    )  # released (unverified: not re-scored)
 
 
 def test_the_stale_file_sweep_spares_a_running_jobs_file(tmp_path):
@@ -433,7 +439,7 @@ def test_cache_report_and_clear(tmp_path):
         tmp_path, 'name = "c"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 20\n[panel]\nrescore = false\n'
     )
     assert (
-        run_cli("pareto", str(f), "--out", str(tmp_path), "--points", "3", "--no-mesh-check", "--quiet").returncode == 0
+        run_cli("pareto", str(f), "--out", str(tmp_path), "--points", "3", "--no-mesh-check", "--quiet").returncode == 1
     )
     report = run_cli("cache", "--out", str(tmp_path))
     assert report.returncode == 0 and "3 cached points" in report.stdout
@@ -457,7 +463,7 @@ def test_the_rig_case_has_a_baseline_at_a_reduced_amplitude():
                                    "motion": {"strouhal": 0.3, "heave_amplitude": 1.0, "alpha_max_deg": 20.0},
                                    "limits": {"heave_accel": 6.0}, **FAST})  # fmt: skip
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal" and np.isfinite(s.gain) and s.gain >= 0
+    assert s.status == "unverified" and np.isfinite(s.gain) and s.gain >= 0
     assert 0 < s.baseline_scale < 1
     base = foilopt.evaluate(p, s.baseline_profile, s.baseline_beta, s.baseline_scale)
     assert base.peak_heave_accel <= 6.0 * (1 + 1e-9) and base.max_alpha_deg <= 20 * (1 + 1e-9)
@@ -484,7 +490,7 @@ def test_a_baseline_refutes_a_minimum_peak_nlp_that_finds_no_cycle(monkeypatch):
 
     monkeypatch.setattr(Optimizer, "min_peak_cycle", no_cycle)
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal", s.message
+    assert s.status == "unverified", s.message
     assert 0 < s.baseline_scale < 1 and s.warm_start.endswith(" baseline, pitch-harmonic")
     assert f"x {s.baseline_scale:.4g}" in s.warm_start  # the reduced-amplitude one
     assert "heave_accel" not in s.smallest_limit
@@ -504,7 +510,7 @@ def test_a_solve_that_ends_below_its_baseline_is_re_solved_from_it():
     p = foilopt.Problem.from_dict(STILL_START)
     s = foilopt.optimize(p, mesh_check=False)
     assert 0 < s.baseline_scale < 1  # the baseline is a reduced modified(beta): admissible, thrust-making
-    assert s.status == "optimal" and s.ct > s.baseline_ct > 0 and s.gain > 0
+    assert s.status == "unverified" and s.ct > s.baseline_ct > 0 and s.gain > 0
     assert any("below its baseline" in n and "re-solved from the baseline" in n for n in s.notes), s.notes
     check = next(c for c in s.checks if c.name == "baseline")
     assert check.passed and check.value < 0  # above the baseline

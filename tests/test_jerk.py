@@ -33,7 +33,7 @@ def test_jerk_limit_holds_binds_and_sits_between_unlimited_and_baseline():
     unlimited = foilopt.optimize(P, mesh_check=False)
     loose = foilopt.optimize(P, heave_jerk=1000 * J0, mesh_check=False)  # the same formulation, inactive
     sol = foilopt.optimize(P, heave_jerk=3 * J0, mesh_check=False)
-    assert sol.status == "optimal" and sol.limits_hold
+    assert sol.status == "unverified" and sol.limits_hold
     jerk = _jerk(sol)
     assert jerk.max() <= 3 * J0 * (1 + 1e-6)
     assert jerk.max() >= 3 * J0 * (1 - 1e-3)  # binds
@@ -41,6 +41,14 @@ def test_jerk_limit_holds_binds_and_sits_between_unlimited_and_baseline():
     # optimum's piecewise-constant acceleration jumps by far more
     dt = float(np.diff(sol.trajectory.t).max())
     assert np.abs(np.diff(unlimited.trajectory.hddot)).max() > 10 * 3 * J0 * dt
+    # what export tells a rig: the unlimited cycle's acceleration steps (by more than 5% of its peak), the
+    # limited one's changes between its close samples by no more than the jerk limit allows
+    from foilopt.ocp.setpoints import STEP_SAMPLES, acceleration_steps
+
+    period = 2 * np.pi / REF.omega
+    steps = acceleration_steps(sol)["hddot"]
+    assert steps["largest_step"] <= 3 * J0 * period / (STEP_SAMPLES * sol.intervals) * (1 + 1e-6)
+    assert acceleration_steps(unlimited)["hddot"]["largest_step"] > 0.05 * steps["peak"]
     assert sol.baseline_ct <= sol.ct <= min(unlimited.ct, loose.ct)
     # the baseline meets the jerk limit too
     assert jerk_peak(motion_of(P, "modified", sol.baseline_beta, sol.baseline_scale), HEAVE) <= 3 * J0 * (1 + 1e-6)
@@ -63,7 +71,7 @@ def test_pitch_jerk_in_heave_harmonic_mode():
     ref = reference_of(p)
     limit = 3 * ref.theta0 * ref.omega**3
     sol = foilopt.optimize(p, pitch_jerk=limit, mesh_check=False)
-    assert sol.status == "optimal"
+    assert sol.status == "unverified"
     assert _jerk(sol, "thetaddot").max() <= limit * (1 + 1e-6)
 
 
@@ -76,7 +84,7 @@ def test_jerk_limit_on_a_prescribed_channel_is_bad_input():
 def test_front_against_a_jerk_or_stroke_limit(name, key):
     p = P.replace(intervals=40)
     front = foilopt.pareto(p, points=4, channel=name, mesh_check=False)
-    assert list(front.status) == ["optimal"] * 4
+    assert list(front.status) == ["unverified"] * 4
     assert np.all(np.diff(front.ct) <= 1e-6) and front.limit_ratio.iloc[0] == pytest.approx(3.0)
     smallest = front.smallest_limit.iloc[0]
     assert foilopt.optimize(p, mesh_check=False, **{key: 1.01 * smallest}).has_numbers

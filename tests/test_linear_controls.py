@@ -104,7 +104,7 @@ def fronts_at_n100():
 
 def test_linear_controls_hold_the_band_between_nodes_without_a_back_off(fronts_at_n100):
     sol = fronts_at_n100["linear"]
-    assert sol.status == "optimal" and sol.limits_hold
+    assert sol.status == "unverified" and sol.limits_hold
     nlp, w = solution_nlp(sol)
     assert nlp.bernstein_band and not nlp.tangent_band
     assert not np.any(sol.meshes[nlp.N].backoff.get("alpha_band", [0.0]))  # the rows alone held it
@@ -128,7 +128,7 @@ def test_the_band_holds_exactly_on_coarse_meshes(case):
     alpha exceed its limit by 5e-7 rad at N = 10, a reviewer found). Checked on 2000 cells per
     interval, and with no back-off needed."""
     sol = foilopt.optimize(_paper(control="linear", **case), mesh_check=False, heave_accel_ratio=0.9)
-    assert sol.status == "optimal"
+    assert sol.status == "unverified"
     nlp, w = solution_nlp(sol)
     assert not np.any(sol.meshes[nlp.N].backoff.get("alpha_band", [0.0]))
     _, alpha = nlp.band_excess(w, nlp.ref.alpha_max, 2000)
@@ -160,7 +160,7 @@ def test_linear_controls_meet_a_force_limit_at_both_ends_of_each_interval():
     free = foilopt.optimize(rig, mesh_check=False, rescore=False)
     limit = 0.85 * float(np.max(np.abs(free.trajectory.heave_force)))
     sol = foilopt.optimize(rig, mesh_check=False, rescore=False, heave_force=limit)
-    assert sol.status == "optimal" and sol.limits_hold
+    assert sol.status == "unverified" and sol.limits_hold
     assert np.max(np.abs(sol.trajectory.heave_force)) <= limit * (1 + 1e-7)
     nlp, w = solution_nlp(sol)
     assert nlp.linear
@@ -177,7 +177,7 @@ def test_linear_controls_in_the_other_modes(mode):
     p = _paper(control="linear", kinematics=mode, intervals=40, **limits)
     const = foilopt.optimize(p.replace(control="constant"), mesh_check=False)
     sol = foilopt.optimize(p, mesh_check=False)
-    assert sol.status == "optimal" and sol.limits_hold
+    assert sol.status == "unverified" and sol.limits_hold
     assert solution_nlp(sol)[0].linear
     for ch in ("heave", "pitch"):
         key = "hddot" if ch == "heave" else "thetaddot"
@@ -190,9 +190,9 @@ def test_linear_controls_in_the_other_modes(mode):
 
 def test_linear_controls_with_the_unsteady_model_and_an_efficiency_goal():
     unsteady = foilopt.optimize(_paper(control="linear", forces="unsteady", intervals=40), mesh_check=False)
-    assert unsteady.status == "optimal" and unsteady.limits_hold and solution_nlp(unsteady)[0].linear
+    assert unsteady.status == "unverified" and unsteady.limits_hold and solution_nlp(unsteady)[0].linear
     eff = foilopt.optimize(_paper(control="linear", intervals=40, maximize="efficiency", min_ct=0.8), mesh_check=False)
-    assert eff.status == "optimal" and eff.limits_hold
+    assert eff.status == "unverified" and eff.limits_hold
     assert eff.ct >= 0.8 * (1 - 1e-6)
 
 
@@ -204,7 +204,7 @@ def test_the_smallest_limit_with_linear_controls_is_the_peak_it_meets():
     p = _paper(control="linear", intervals=40)
     a_min = smallest_limit(p, "heave")
     sol = foilopt.optimize(p, mesh_check=False, heave_accel=a_min * (1 + 1e-6))
-    assert sol.status == "optimal"
+    assert sol.status == "unverified"
     assert np.max(np.abs(sol.trajectory.hddot)) <= a_min * (1 + 1e-6) * (1 + 1e-12)
     assert foilopt.optimize(p, mesh_check=False, heave_accel=a_min * (1 - 1e-3)).status == "infeasible"
 
@@ -212,7 +212,7 @@ def test_the_smallest_limit_with_linear_controls_is_the_peak_it_meets():
 def test_a_front_with_linear_controls():
     tab = foilopt.pareto(_paper(control="linear", intervals=40), points=4, mesh_check=False)
     const = foilopt.pareto(_paper(intervals=40), points=4, mesh_check=False)
-    assert (tab.status == "optimal").all()
+    assert (tab.status == "unverified").all()
     assert not np.allclose(tab.ct, const.ct, rtol=1e-9)  # the option reached the NLP
     assert np.all(np.diff(tab.ct.to_numpy()) < 0)  # tighter limits, less thrust
     assert (tab.solver == "ipopt").all()

@@ -29,7 +29,7 @@ def test_uniform_moving_mesh_is_foilopts_nlp():
     N, limit = 24, 3.0  # m/s^2, below paper-st04's harmonic peak of 3.37
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(intervals=N, rescore=False)
     sol = foilopt.optimize(problem, mesh_check=False, heave_accel=limit)
-    assert sol.status == "optimal"
+    assert sol.status == "unverified"
     args = argparse.Namespace(control="constant", quad=3, checks=4, sigma_min=1.0, sigma_max=1.0, band="backoff")
     mm = MovingMesh(problem, N, args)
     backoff = np.zeros(N)

@@ -34,7 +34,7 @@ def coarse_problem():
 
 def test_paper_case_is_optimal_and_its_checks_pass(paper_solution):
     s = paper_solution
-    assert s.status == "optimal" and s.success and s.ipopt_status == "Solve_Succeeded"
+    assert s.status == "unverified" and not s.success and s.ipopt_status == "Solve_Succeeded"
     # the mesh checked and converged, but not re-scored (rescore off): not verified, and the message says why
     assert not s.verified and s.message.startswith("not verified: not re-scored by the panel method"), s.message
     assert "mesh" not in s.message
@@ -112,7 +112,7 @@ def test_dense_trajectory_is_a_consistent_cycle_within_the_limits(paper_solution
 @pytest.mark.parametrize("ratio", [0.85, 1.0, 1.3, 2.0])
 def test_optimum_beats_baseline(coarse_problem, ratio):
     s = foilopt.optimize(coarse_problem, mesh_check=False, heave_accel_ratio=ratio)
-    assert s.status == "optimal"
+    assert s.status == "unverified"
     assert math.isfinite(s.baseline_ct)
     assert s.ct >= s.baseline_ct
     b = foilopt.evaluate(coarse_problem, "modified", s.baseline_beta)
@@ -121,7 +121,7 @@ def test_optimum_beats_baseline(coarse_problem, ratio):
 
 def test_loose_limit_reaches_square(coarse_problem):
     s = foilopt.optimize(coarse_problem, mesh_check=False, heave_accel_ratio=20.0)
-    assert s.status == "optimal"
+    assert s.status == "unverified"
     assert s.ct >= foilopt.evaluate(coarse_problem, "square").ct
 
 
@@ -131,7 +131,7 @@ def test_below_every_beta_profile_the_baseline_is_a_reduced_amplitude(coarse_pro
     choose too (same pitch, alpha within its limit), so the gain cannot be negative."""
     cos_peak = foilopt.evaluate(coarse_problem, "cosine").peak_heave_accel
     s = foilopt.optimize(coarse_problem, mesh_check=False, heave_accel=0.95 * cos_peak)
-    assert s.status == "optimal" and s.baseline_profile == "modified"
+    assert s.status == "unverified" and s.baseline_profile == "modified"
     assert 0.9 < s.baseline_scale < 1
     assert "minimum-peak" in s.warm_start
     assert s.peak_heave_accel <= s.limits.heave_accel * (1 + 1e-12)
@@ -151,7 +151,7 @@ def test_infeasible_limit_reports_reason(coarse_problem):
     assert s.limits.heave_accel < smallest
     # just above that smallest limit the problem is feasible again
     ok = foilopt.optimize(coarse_problem, mesh_check=False, heave_accel=smallest * 1.02)
-    assert ok.status == "optimal"
+    assert ok.status == "unverified"
 
 
 def test_multiplier_sensitivity_matches_finite_difference(coarse_problem):
@@ -178,7 +178,7 @@ def test_the_mesh_is_refined_until_converged(coarse_problem):
     until it does not, and reports the final N with its (now small) mesh change."""
     coarse = coarse_problem.replace(intervals=20, mesh_tol=1e-3)
     s = foilopt.optimize(coarse)
-    assert s.status == "optimal" and s.converged
+    assert s.status == "unverified" and s.converged
     assert s.intervals > 20 and abs(s.mesh_change) < 1e-3
     assert any("refined to" in n for n in s.notes)
     assert len(s.trajectory) == s.intervals * coarse.solver.verify_factor  # the reported mesh's cycle
@@ -219,7 +219,7 @@ def test_a_pass_by_mesh_atol_alone_needs_the_next_doubling(coarse_problem):
     assert "within mesh_atol" in capped.message and "not confirmed" in capped.message
     assert capped.mesh_change == pytest.approx(s0.mesh_change, rel=1e-9)  # the same pair, 12 and 24
     confirmed = foilopt.optimize(tight.replace(mesh_atol=1.01 * delta, max_intervals=48))
-    assert confirmed.converged and confirmed.status == "optimal", confirmed.message
+    assert confirmed.converged and confirmed.status == "unverified", confirmed.message
     assert confirmed.intervals == 24  # the "double" check (N < 16) reports the coarser of the pair 24, 48
     assert any("within mesh_atol only; refined to 24" in n for n in confirmed.notes)
     above = foilopt.optimize(tight.replace(mesh_atol=0.99 * delta, max_intervals=48))
@@ -240,7 +240,7 @@ def test_the_half_check_confirms_a_pass_by_mesh_atol_on_the_next_doubling(half_p
     alone; 16 -> 32 (0.039) confirms it, and N = 32, the finer mesh of that pair, is reported
     without a solve on 64."""
     s = foilopt.optimize(half_problem.replace(mesh_atol=0.09))
-    assert s.status == "optimal" and s.converged, (s.status, s.notes)
+    assert s.status == "unverified" and s.converged, (s.status, s.notes)
     assert s.intervals == 32 and sorted(s.meshes) == [8, 16, 32]  # the finer mesh of the confirming pair
     assert any("N = 16: change" in n and "within mesh_atol only" in n for n in s.notes)
     mesh = next(c for c in s.checks if c.name == "mesh")
@@ -365,7 +365,7 @@ def test_a_coarse_objective_of_exactly_zero_fails_the_pair_instead_of_dividing_b
 
 def test_without_the_mesh_check_convergence_is_unknown(coarse_problem):
     s = foilopt.optimize(coarse_problem, mesh_check=False)
-    assert s.status == "optimal" and s.converged is None and math.isnan(s.mesh_change)
+    assert s.status == "unverified" and s.converged is None and math.isnan(s.mesh_change)
     assert json.loads(s.to_json())["converged"] is None
 
 
@@ -385,7 +385,7 @@ def test_other_modes(mode, limits):
         {"motion": {"kinematics": mode}, "limits": limits, "solver": {"intervals": 50}, **NO_PANEL}
     )
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal" and s.limits_hold
+    assert s.status == "unverified" and s.limits_hold
     assert s.ct >= s.baseline_ct
     tr = s.trajectory
     if mode == "free":
@@ -400,7 +400,7 @@ def test_other_modes(mode, limits):
 def test_rate_limit_holds_and_has_a_multiplier(coarse_problem):
     free_rate = np.max(np.abs(foilopt.optimize(coarse_problem, mesh_check=False).trajectory.hdot))
     s = foilopt.optimize(coarse_problem, mesh_check=False, heave_rate=0.9 * free_rate)
-    assert s.status == "optimal"
+    assert s.status == "unverified"
     assert np.max(np.abs(s.trajectory.hdot)) <= 0.9 * free_rate * (1 + LIMIT_TOL)
     assert s.sensitivity["heave_rate"] > 0
 
@@ -410,7 +410,7 @@ def test_efficiency_objective_with_ct_floor():
         {**PAPER, "objective": {"maximize": "efficiency", "min_ct": 0.9}, "solver": {"intervals": 50}}
     )
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal"
+    assert s.status == "unverified"
     assert s.ct >= 0.9 - 1e-8
     thrust = foilopt.optimize(p.replace(maximize="thrust", min_ct=None), mesh_check=False)
     assert s.efficiency >= thrust.efficiency
@@ -418,7 +418,7 @@ def test_efficiency_objective_with_ct_floor():
 
 def test_to_json_roundtrip(paper_solution):
     data = json.loads(paper_solution.to_json())
-    assert data["status"] == "optimal" and data["casadi_version"] and data["foilopt_version"]
+    assert data["status"] == "unverified" and data["casadi_version"] and data["foilopt_version"]
     assert foilopt.Problem.from_dict(data["problem"]) == paper_solution.problem
     assert data["ct"] == pytest.approx(paper_solution.ct)
     assert set(data["max_violation"]) == {"alpha", "heave_accel"}
@@ -435,7 +435,7 @@ def test_failure_is_a_status_not_an_exception(coarse_problem):
 def test_radau_scheme_agrees_with_legendre(coarse_problem):
     leg = foilopt.optimize(coarse_problem, mesh_check=False)
     rad = foilopt.optimize(coarse_problem.replace(scheme="radau"), mesh_check=False)
-    assert rad.status == "optimal" and rad.limits_hold
+    assert rad.status == "unverified" and rad.limits_hold
     assert rad.ct == pytest.approx(leg.ct, rel=3e-3)  # two quadratures of one problem, within mesh error
 
 
@@ -443,7 +443,7 @@ def test_thrust_with_efficiency_floor(coarse_problem):
     free = foilopt.optimize(coarse_problem, mesh_check=False)
     floor = free.efficiency + 0.002
     s = foilopt.optimize(coarse_problem.replace(min_efficiency=floor), mesh_check=False)
-    assert s.status == "optimal"
+    assert s.status == "unverified"
     assert s.efficiency >= floor - 1e-8
     assert s.ct <= free.ct  # the floor costs thrust
 
@@ -460,7 +460,7 @@ def test_pitch_rate_limit_in_heave_harmonic_mode():
     loose = foilopt.optimize(p, mesh_check=False)
     cap = 0.9 * float(np.max(np.abs(loose.trajectory.thetadot)))
     s = foilopt.optimize(p, mesh_check=False, pitch_rate=cap)
-    assert s.status == "optimal" and s.limits_hold
+    assert s.status == "unverified" and s.limits_hold
     assert np.max(np.abs(s.trajectory.thetadot)) <= cap * (1 + LIMIT_TOL)
     assert s.ct <= loose.ct and s.sensitivity["pitch_rate"] > 0
 

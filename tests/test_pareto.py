@@ -36,7 +36,7 @@ def test_front_spans_from_loose_to_the_smallest_feasible_limit(front, problem):
     smallest = front.smallest_limit.iloc[0]
     assert 0 < smallest < front.limit.min() <= smallest * 1.01
     assert (np.diff(front.limit) < 0).all()
-    assert (front.status == "optimal").all()
+    assert (front.status == "unverified").all()
     np.testing.assert_allclose(front.limit_ratio, front.limit / ref)
 
 
@@ -79,7 +79,7 @@ def test_explicit_limits_and_parallel_sub_chains(problem, front):
     values = front.limit.iloc[[2, 5, 8]].tolist()
     two = pareto(problem, limits=values, jobs=2, mesh_check=False)
     assert two.limit.tolist() == sorted(values, reverse=True)
-    assert (two.status == "optimal").all()
+    assert (two.status == "unverified").all()
     # Another warm-start path: the NLP is not convex, and on this coarse mesh (N = 40) the two
     # paths can settle in optima that differ below the mesh-convergence tolerance.
     np.testing.assert_allclose(two.ct, front.ct.iloc[[2, 5, 8]], rtol=1e-3)
@@ -92,7 +92,7 @@ def test_a_tight_first_front_is_a_front(problem, front):
     other local optima, 1.7e-3 higher and 1.0e-3 lower.)"""
     tight = pareto(problem.replace(front_order="tight_first"), limits=front.limit.tolist(), mesh_check=False)
     assert tight.limit.tolist() == front.limit.tolist()
-    assert (tight.status == "optimal").all()
+    assert (tight.status == "unverified").all()
     assert (np.diff(tight.ct) <= 1e-7 * tight.ct.abs().max()).all()
     has = tight.baseline_ct.notna()
     assert has.sum() >= 5 and (tight.ct[has] >= tight.baseline_ct[has] - 1e-9).all()
@@ -407,7 +407,7 @@ def test_the_backward_pass_re_solves_a_beaten_point_from_the_tighter_cycle(faili
     seen = []
     rows = run_chain(failing_first, cache_dir=str(tmp_path), on_solution=lambda i, opt, sol: seen.append((i, sol)))
     assert count[0] == 3
-    assert [r["status"] for r in rows] == ["optimal", "optimal"], rows[0]["message"]
+    assert [r["status"] for r in rows] == ["unverified", "unverified"], rows[0]["message"]
     assert rows[0]["restarted_from"] == 2.6 and math.isnan(rows[1]["restarted_from"])
     assert all(math.isnan(r["beaten_by"]) for r in rows)
     assert rows[0]["ct"] >= rows[1]["ct"] - 1e-6
@@ -425,7 +425,7 @@ def test_a_point_the_re_solve_cannot_mend_is_flagged(failing_first, monkeypatch)
 
     _fail_on(monkeypatch, {0, 2})
     rows = run_chain(failing_first)
-    assert [r["status"] for r in rows] == ["failed", "optimal"]
+    assert [r["status"] for r in rows] == ["failed", "unverified"]
     assert rows[0]["beaten_by"] == 2.6 and math.isnan(rows[0]["restarted_from"])
     assert "re-solved from the cycle at 2.6 m/s^2: failed" in rows[0]["message"]
 
@@ -447,7 +447,7 @@ def test_a_verified_point_is_not_replaced_by_an_unverified_re_solve(failing_firs
     "re_solve, why",
     [
         ({"status": "optimal", "ct": "looser"}, "not better by more than both points' mesh tolerances"),
-        ({"status": "unconverged", "ct": "higher"}, "unconverged where this point is verified"),
+        ({"status": "unconverged", "ct": "higher"}, "unconverged where this point is mesh-checked"),
         ({"status": "failed", "message": "made to fail"}, "no cycle: made to fail"),
     ],
 )
@@ -462,7 +462,7 @@ def test_a_re_solve_not_kept_is_said_in_the_message(failing_first, monkeypatch, 
 
     spec = failing_first.spec
     tight = run_chain(Chain(spec=spec, channel="heave", limits=(2.6,)))[0]
-    assert tight["status"] == "optimal"
+    assert tight["status"] == "unverified"  # not re-scored
     solver = foilopt.Problem.from_dict(spec).solver
     looser = tight["ct"] - 3 * mesh_tolerance_abs(tight["ct"], solver.mesh_tol, solver.mesh_atol)
     values = {"looser": looser, "higher": tight["ct"] + 1.0}
@@ -471,11 +471,12 @@ def test_a_re_solve_not_kept_is_said_in_the_message(failing_first, monkeypatch, 
     count = _fail_on(monkeypatch, set(), made)
     rows = run_chain(failing_first, cache_dir=str(tmp_path))
     assert count[0] == 3  # the re-solve ran
-    assert [r["status"] for r in rows] == ["optimal", "optimal"]
+    assert [r["status"] for r in rows] == ["unverified", "unverified"]
     assert rows[0]["ct"] == looser and math.isnan(rows[0]["beaten_by"]) and math.isnan(rows[0]["restarted_from"])
     assert rows[1]["ct"] == pytest.approx(tight["ct"], rel=1e-12)
-    outcome = re_solve["status"] + (f", ct = {values[re_solve['ct']]:.6g}" if "ct" in re_solve else "")
-    caveat = rows[1]["message"]  # rescore off here: each optimal point says it is not verified
+    settled = {"optimal": "unverified"}.get(re_solve["status"], re_solve["status"])  # not re-scored
+    outcome = settled + (f", ct = {values[re_solve['ct']]:.6g}" if "ct" in re_solve else "")
+    caveat = rows[1]["message"]  # rescore off here: each point is unverified and says why
     assert caveat.startswith("not verified: not re-scored by the panel method") and "re-solved" not in caveat
     assert rows[0]["message"].startswith(f"re-solved from the cycle at 2.6 m/s^2: {outcome} (not kept, {why}); "
                                          "not verified: ")  # fmt: skip
@@ -589,7 +590,10 @@ def test_the_background_panel_gives_the_inline_rows_and_cache(tmp_path):
     inline = pd.DataFrame(run_chain(chain))
     with BackgroundPanel() as panel:
         background = pd.DataFrame(run_chain(chain, cache_dir=str(tmp_path), panel=panel))
-    assert {"optimal", "unconfirmed"} <= set(inline.status), "the test front should show both verdicts"
+    verdicts = set(inline.status)
+    assert "unconfirmed" in verdicts and verdicts & {"optimal", "unverified"}, (
+        "the test front should show both verdicts"
+    )
     drop = ["solve_time"]
     assert background.drop(columns=drop).to_csv() == inline.drop(columns=drop).to_csv()
     rerun = pd.DataFrame(run_chain(chain, cache_dir=str(tmp_path)))

@@ -156,7 +156,7 @@ def test_the_unsteady_optimum_is_confirmed_by_the_panel_method():
     p = foilopt.Problem.from_dict({"limits": {"heave_accel_ratio": 0.9}, "model": {"forces": "unsteady"},
                                    "solver": {"intervals": 40, "mesh_tol": 0.5}})  # fmt: skip
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal" and s.confirmed
+    assert s.status == "unverified" and s.confirmed
     # confirmed, but its mesh not checked here, and beyond the measured angles: not verified, and why
     assert s.max_alpha_eff_deg > 31.0
     assert not s.verified and s.message.startswith("not verified: its mesh was not checked")
@@ -164,7 +164,7 @@ def test_the_unsteady_optimum_is_confirmed_by_the_panel_method():
                               f"{s.max_alpha_eff_deg:.1f} deg, beyond the measured motions' 30.7 deg")  # fmt: skip
     # capped inside the measured angles, only the mesh is left unverified
     capped = foilopt.optimize(p.replace(alpha_eff_max_deg=30.7), mesh_check=False)
-    assert capped.status == "optimal" and capped.confirmed and capped.max_alpha_eff_deg <= 30.7 + 1e-6
+    assert capped.status == "unverified" and capped.confirmed and capped.max_alpha_eff_deg <= 30.7 + 1e-6
     assert capped.message.startswith("not verified: its mesh was not checked") and ";" not in capped.message
     assert s.gain > 0 and s.gain_panel > 0  # the same sign: a few percent, not tens
     assert s.gain < 0.15 and s.gain_panel < 0.1
@@ -176,7 +176,7 @@ def test_the_effective_angle_limit_holds_and_binds():
                                    "model": {"forces": "unsteady"}, "solver": {"intervals": 40},
                                    "panel": {"rescore": False}})  # fmt: skip
     s = foilopt.optimize(p, mesh_check=False)
-    assert s.status == "optimal" and s.limits_hold
+    assert s.status == "unverified" and s.limits_hold
     tr = s.trajectory
     arm = (0.75 - p.foil.pivot) * p.foil.chord
     vn = U * np.sin(tr.theta) - tr.hdot * np.cos(tr.theta) + arm * tr.thetadot  # MODEL.md section 4, written out

@@ -77,7 +77,7 @@ def test_an_infeasible_stroke_is_named_with_the_smallest_stroke_any_cycle_needs(
     assert sol.message == (f"heave_amplitude (max |h|) = 0.01 m is below the smallest peak any "
                            f"admissible cycle needs under the other limits, {smallest:.6g} m")  # fmt: skip
     above = foilopt.optimize(problem, heave_stroke=1.01 * smallest, mesh_check=False, rescore=False)
-    assert above.status in ("optimal", "unconfirmed") and above.limits_hold
+    assert above.status == "unverified" and above.limits_hold  # not re-scored
     below = foilopt.optimize(problem, heave_stroke=0.99 * smallest, mesh_check=False, rescore=False)
     assert below.status == "infeasible"
 

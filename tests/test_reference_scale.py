@@ -54,7 +54,7 @@ def test_the_absolute_limit_the_message_asks_for_solves():
     p = foilopt.Problem.from_dict({**NO_PITCH, "limits": {"pitch_accel": 5.0}})
     check_problem(p)  # valid: no ProblemError
     sol = foilopt.optimize(p, mesh_check=False)
-    assert sol.status == "optimal" and sol.peak_pitch_accel <= 5.0 * (1 + 1e-6)
+    assert sol.status == "unverified" and sol.peak_pitch_accel <= 5.0 * (1 + 1e-6)
 
 
 def test_a_sweep_through_such_a_point_names_it():
@@ -110,7 +110,7 @@ def test_a_front_over_the_pitch_amplitude_stays_below_90_deg():
     assert limits[0] == pytest.approx(math.pi / 2, rel=1e-8) and limits[0] < math.pi / 2
     assert limits[0] > theta0 and limits[-1] > smallest
     table = foilopt.pareto(p, channel="pitch_amplitude", limits=limits, mesh_check=False)
-    assert (table.status == "optimal").all()
+    assert (table.status == "unverified").all()
 
 
 def test_a_sweep_whose_ratio_passes_the_key_s_range_is_refused_before_it_starts():

@@ -19,7 +19,7 @@ def test_size_inverts_a_forward_solve():
     """Size for the CT a forward solve gives at 2.5 m/s^2: the answer is 2.5 m/s^2, and forward
     solves just below and above it fall short of and reach the target."""
     forward = foilopt.optimize(P, heave_accel=2.5)
-    assert forward.status == "optimal"
+    assert forward.status == "unverified"
     sz = smallest_limit_for(P, forward.ct, "heave_accel")
     assert sz.status == "optimal", sz.message
     assert sz.value == pytest.approx(2.5, rel=2e-3)

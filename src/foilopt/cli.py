@@ -2,9 +2,10 @@
 
 Bad input (a problem file that does not follow the schema, parameters the model cannot serve,
 an output folder that cannot be written) prints one line and exits with status 2, before any
-work starts and before anything is written. Exit 0 means every result is ``optimal`` (every check
-that ran passed; where one did not reach it, its message begins "not verified: " and says which);
-1 means something was not (its status is in the files); 130 an interrupt.
+work starts and before anything is written. Exit 0 means every result is ``optimal``: verified,
+every check run and passed; 1 means something was not (``unverified``: a check did not run or
+could not decide, its message beginning "not verified: " says which; or worse: its status is in
+the files); 130 an interrupt.
 """
 
 from __future__ import annotations
@@ -32,9 +33,10 @@ The studies take a problem file (TOML; `foilopt init NAME` writes a commented on
 lists every key with its unit) and write to OUT/<name>/, OUT being --out (default: ./results).
 
 exit status:
-  0    every result optimal (a message beginning "not verified:" says what a check did not reach)
-  1    a result is not optimal (infeasible, unconfirmed by the panel method, unconverged, failed):
-       its status and message are in the files and on the last line
+  0    every result optimal: verified, every check run and passed
+  1    a result is not optimal (unverified: a check did not run or could not decide; unconfirmed
+       by the panel method, unconverged, infeasible, failed): its status and message are in the
+       files and on the last line
   2    bad input or an output folder in use or not writable: one line, before that study writes
        anything (regenerate goes on with the other problems)
   130  interrupted: nothing partial written (a front's or sweep's finished points stay cached)
@@ -57,6 +59,8 @@ STUDY_FILES = {
     "crosscheck": ("crosscheck.csv", "crosscheck.json", "crosscheck.png"),
     "size": ("size.json",),
 }  # fmt: skip
+#: The statuses of a converged optimum, verified or not (:class:`foilopt.Solution`'s status).
+CONVERGED = ("optimal", "unverified")
 #: Commands whose interrupted runs resume from a cache.
 CACHED = ("pareto", "sweep")
 
@@ -284,11 +288,12 @@ def cmd_pareto(
 
 
 def front_gains(front, unit: str) -> str:
-    """The largest gain in CT over the beta baseline among the optimal points (in CT: a relative gain
-    is huge over a baseline near CT = 0), and how many the panel method confirmed or did not check."""
-    opt = front[(front.status == "optimal") & front.baseline_ct.notna()]
+    """The largest gain in CT over the beta baseline among the optimal and unverified points (in CT: a
+    relative gain is huge over a baseline near CT = 0), with that point's status, and how many the
+    panel method confirmed or did not check."""
+    opt = front[front.status.isin(CONVERGED) & front.baseline_ct.notna()]
     if not len(opt):
-        return "no optimal point with a baseline"
+        return "no optimal or unverified point with a baseline"
     best = opt.loc[(opt.ct - opt.baseline_ct).idxmax()]
     # the headline says whether a better model backs it: a point between re-scored ones is the model's alone
     backed = "confirmed by the panel method" if best.confirmed == True else "the model's alone: not re-scored"  # noqa: E712
@@ -296,26 +301,25 @@ def front_gains(front, unit: str) -> str:
         # the panel method's own figure beside the model's: it can be a fraction of it
         backed = (f"the panel method ranks it above its baseline: CT {best.baseline_ct_panel:.4f} to "
                   f"{best.ct_panel:.4f}, {best.ct_panel - best.baseline_ct_panel:+.4f}")  # fmt: skip
-    return (f"largest gain over beta (optimal points) CT {best.ct - best.baseline_ct:+.4f}, absolute "
-            f"({best.baseline_ct:.4f} to {best.ct:.4f}), at {best.limit:.4g} {unit} ({backed}); "
+    return (f"largest gain over beta (optimal and unverified points) CT {best.ct - best.baseline_ct:+.4f}, "
+            f"absolute ({best.baseline_ct:.4f} to {best.ct:.4f}), at {best.limit:.4g} {unit} ({best.status}: {backed}); "
             f"{confirmed_counts(front)}")  # fmt: skip
 
 
 def mesh_unchecked(mesh_check: bool) -> str:
-    """What a front's or sweep's summary adds where the mesh check was off: its optimal points are
-    verified without it."""
-    return "" if mesh_check else "; no mesh check (--no-mesh-check): the optimal points' mesh error is not estimated"
+    """What a front's or sweep's summary adds where the mesh check was off (no point is optimal then)."""
+    return "" if mesh_check else "; no mesh check (--no-mesh-check): no point's mesh error is estimated"
 
 
 def confirmed_counts(table) -> str:
-    """How many optimal points of a front or sweep the panel method confirmed, how many of those lie
-    beyond the measured motions' effective angles (the panel method is the only check there), and
-    how many it did not check."""
+    """How many optimal and unverified points of a front or sweep the panel method confirmed, how
+    many of those lie beyond the measured motions' effective angles (the panel method is the only
+    check there: unverified), and how many it did not check."""
     from foilopt.model.measured import beyond_measured_rows, largest_measured_alpha_eff_deg
 
-    optimal = table[table.status == "optimal"]
+    optimal = table[table.status.isin(CONVERGED)]
     if optimal.empty:
-        return "no optimal point for the panel method to confirm"
+        return "no optimal or unverified point for the panel method to confirm"
     yes = optimal.confirmed == True  # noqa: E712
     beyond = 0
     if "max_alpha_eff_deg" in optimal:  # (not in a table written before the column)
@@ -323,7 +327,7 @@ def confirmed_counts(table) -> str:
     top = largest_measured_alpha_eff_deg()
     beyond_text = f", {beyond} of them at effective angles beyond the measured motions' {top:.1f} deg" if beyond else ""
     return (
-        f"the panel method confirmed {int(yes.sum())} of {len(optimal)} optimal points{beyond_text} "
+        f"the panel method confirmed {int(yes.sum())} of {len(optimal)} optimal and unverified points{beyond_text} "
         f"({int(optimal.confirmed.isna().sum())} not re-scored or without a baseline)"
     )
 
@@ -507,9 +511,10 @@ def cmd_export(
 ) -> int:
     """Solve, then write the optimum's setpoints for a motion controller (and its Fourier series)."""
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.model.channels import CHANNELS
     from foilopt.model.limits import LIMIT_UNITS
-    from foilopt.model.measured import beyond_phrase, largest_measured_alpha_eff_deg
-    from foilopt.ocp.setpoints import samples_per_cycle
+    from foilopt.model.measured import largest_measured_alpha_eff_deg
+    from foilopt.ocp.setpoints import acceleration_steps, samples_per_cycle
     from foilopt.ocp.solve import optimize
 
     try:  # before the solve: a table too long to write is bad input, not a late traceback
@@ -534,7 +539,9 @@ def cmd_export(
         "pitch_torque": f"what the pitch drive applies, nose-up: [foil] inertia {f.inertia:g} kg m^2 x thetaddot minus "
                         "the fluid's moment about the pivot on the whole span",
     }  # fmt: skip
-    meta = provenance(problem, status=sol.status, message=sol.message, ct=sol.ct, intervals=sol.intervals,
+    steps = acceleration_steps(sol)
+    start = sp.table.iloc[0]
+    meta = provenance(problem, status=sol.status, verified=sol.verified, message=sol.message, ct=sol.ct, intervals=sol.intervals,
                       limits_si=sol.limits.active(), limit_units=LIMIT_UNITS, baseline=baseline_name(sol),
                       baseline_ct=sol.baseline_ct, gain=sol.gain, forces=sol.forces, ct_panel=sol.ct_panel,
                       baseline_ct_panel=sol.baseline_ct_panel, gain_panel=sol.gain_panel, gain_panel_fine=fine,
@@ -544,10 +551,25 @@ def cmd_export(
                       "`foilopt solve`'s corrected.csv, with [panel] correct)",
                       period=sp.period, rate=sp.rate, requested_rate=sp.requested_rate,
                       samples_per_cycle=sp.samples_per_cycle, cycles=sp.cycles, units=sp.units,
-                      columns=list(sp.table.columns))  # fmt: skip
+                      columns=list(sp.table.columns), acceleration_steps=steps,
+                      start="the first sample is the cycle's t = 0, in motion (not at rest): bring the rig to it "
+                      "within its limits, and back to rest after the last, yourself")  # fmt: skip
     folder = out / problem.name
     files = ResultFiles(folder, STUDY_FILES["export"])
-    lines = []
+    lines = [
+        f"  the samples start in motion (h = {start.h:.4g} m, hdot = {start.hdot:.4g} m/s, theta = "
+        f"{start.theta:.4g} rad, thetadot = {start.thetadot:.4g} rad/s): ramp the rig in and out yourself"
+    ]
+    if sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5:  # raised to the fewest samples, not rounded
+        lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
+                     "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip
+    for ch in CHANNELS.values():
+        step = steps.get(ch.accel)
+        if step and getattr(sol.limits, ch.jerk_limit) == float("inf") and step["largest_step"] > 0.05 * step["peak"]:
+            unit = ch.units[2]
+            lines.append(f"  {ch.accel} steps by up to {step['largest_step']:.4g} {unit} (peak "
+                         f"{step['peak']:.4g}) at any rate: the controls are piecewise constant, and no [limits] "
+                         f"{ch.jerk_limit} smooths them")  # fmt: skip
     if harmonics:
         tr = sol.fourier(harmonics)
         meta["fourier"] = tr.summary()
@@ -572,8 +594,6 @@ def cmd_export(
         if problem.panel.correct:  # the problem asks for a correction loop: say which cycle this is
             lines.append("  exported the NLP optimum; the panel-corrected cycle of `foilopt solve` (corrected.csv) "
                          "is not exported")  # fmt: skip
-        if sol.confirmed and (far := beyond_phrase(sol.max_alpha_eff_deg)):
-            lines.append(f"  {far}: the inviscid panel method is the only check of this cycle's gain")
         for line in lines:
             _say(line)
     elif not sol.success:  # exit 1 always says why, on one line

@@ -7,7 +7,7 @@ Staying inside their effective angles is therefore a necessary condition for a c
 mean something in a towing tank, not a validation of it. Where an optimum's effective angle at
 the three-quarter chord goes beyond the largest the measured motions reach, nothing here has
 seen the flow at all: the solution's notes say so (:func:`foilopt.ocp.panel_check.confirm`), and so
-do its ``caveat`` and ``message`` (it is not ``verified``: :attr:`foilopt.Solution.caveat`).
+do its ``caveat`` and ``message``: its status is ``unverified`` (:attr:`foilopt.Solution.caveat`).
 """
 
 from __future__ import annotations

@@ -132,6 +132,28 @@ def setpoints(sol, rate: float = 1000.0, cycles: int = 1) -> Setpoints:
     return Setpoints(table, n / period, float(rate), n, cycles, period)
 
 
+#: Samples per mesh interval at which :func:`acceleration_steps` looks for steps.
+STEP_SAMPLES = 64
+
+
+def acceleration_steps(sol) -> dict[str, dict[str, float]]:
+    """The largest step of each decided channel's acceleration, with its peak (SI), whatever the
+    export's rate: the largest change between samples :data:`STEP_SAMPLES` to a mesh interval
+    apart (the wrap-round included). Piecewise-constant controls step the acceleration at
+    every interval where no jerk limit smooths it, and a drive sees the step at any rate; a
+    smooth acceleration changes by ``|jerk| T / (64 N)`` at most between such samples."""
+    from foilopt.model.channels import free_channels
+
+    nlp, _ = solution_nlp(sol)
+    _, st = one_cycle(sol, STEP_SAMPLES * nlp.N)
+    out = {}
+    for ch in free_channels(sol.problem.motion.kinematics):
+        a = np.asarray(st[ch.accel], float)
+        out[ch.accel] = {"largest_step": float(np.max(np.abs(np.diff(a, append=a[0])))),
+                         "peak": float(np.max(np.abs(a)))}  # fmt: skip
+    return out
+
+
 @dataclass(frozen=True)
 class Truncation:
     """What a motion truncated to M harmonics does, against the full optimum.

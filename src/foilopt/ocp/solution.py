@@ -7,6 +7,7 @@ everything else is the cycle's figures and the quality checks that judged them
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
@@ -23,14 +24,17 @@ from foilopt.model.measured import beyond_phrase
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.quality import Check
 
-Status = Literal["optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"]
+Status = Literal["optimal", "unverified", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"]
 #: Every status, best first.
-STATUSES: tuple[str, ...] = ("optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed")
+STATUSES: tuple[str, ...] = (
+    "optimal", "unverified", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"
+)  # fmt: skip
 #: Statuses whose cycle is reported with its numbers (not optimal, but a cycle that holds the limits).
-WITH_NUMBERS: tuple[str, ...] = ("optimal", "unconfirmed", "unconverged", "acceptable")
-#: Statuses whose objective passed the mesh check (and every other check but the panel's; not
-#: :attr:`Solution.verified`, which asks for the panel method's confirmation too).
-MESH_CHECKED: tuple[str, ...] = ("optimal", "unconfirmed")
+WITH_NUMBERS: tuple[str, ...] = ("optimal", "unverified", "unconfirmed", "unconverged", "acceptable")
+#: Statuses whose objective passed every check that ran but the panel method's: a converged local
+#: optimum of the NLP (its mesh checked where the mesh check ran; not :attr:`Solution.verified`,
+#: which asks for every check and the panel method's confirmation).
+MESH_CHECKED: tuple[str, ...] = ("optimal", "unverified", "unconfirmed")
 
 
 @dataclass(frozen=True)
@@ -50,14 +54,18 @@ class Solution:
 
     Attributes
     ----------
-    status : {"optimal", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"}
-        ``optimal``: Ipopt's ``Solve_Succeeded``, every dense-grid check passed, where the
+    status : {"optimal", "unverified", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"}
+        ``optimal``: :attr:`verified`, no caveat: Ipopt's ``Solve_Succeeded``, every dense-grid check passed, where the
         mesh check ran the objective changed by less than ``[solver] mesh_tol`` (relative) or
         ``mesh_atol`` (absolute, on two successive pairs: N/4 to N/2 too) from N/2 to N intervals
         (refined up to ``[solver] max_intervals``), and where the panel method
         re-scored it (``[panel] rescore``) it confirms the gain over the baseline (the optimum
-        is at least as good as the baseline there too). A verified *local* optimum: the NLP is
-        not convex. ``unconfirmed``: all that, but the panel method finds the optimum worse
+        is at least as good as the baseline there too), and at effective angles the shipped
+        measurements reach. A verified *local* optimum: the NLP is not convex. ``unverified``:
+        every check that ran passed, but one did not run or could not decide (no mesh check, no
+        panel re-score, no baseline, a confirmation beyond the measured effective angles or over a
+        baseline in drag): ``message`` (:attr:`caveat`) says which. ``unconfirmed``: the checks
+        passed, but the panel method finds the optimum worse
         than its baseline: the force model's optimum, not better physics (the numbers are
         reported, with both gains). ``unconverged``: the mesh change stayed above the
         tolerance, or the anti-chattering penalty moves the objective by more (or its effect
@@ -69,9 +77,8 @@ class Solution:
         limits (where the baseline or a minimum-peak cycle meets them all, the NLP's failure to
         find one is ``failed``, "not infeasible: ..."). ``failed``: anything else (see ``message``).
     message : str
-        Why the status is not "optimal"; for an optimal one from :func:`foilopt.optimize` (and in a
-        front's or sweep's table) what its checks left unverified (:attr:`caveat`: the mesh, the
-        panel method's confirmation). Empty only for a :attr:`verified` optimum.
+        Why the status is not "optimal" (for an ``unverified`` one, :attr:`caveat`: what its checks
+        left unverified). Empty only for a :attr:`verified` optimum.
     ipopt_status : str
         Ipopt's own return status of the reported solve.
     objective : {"ct", "efficiency"}
@@ -224,7 +231,7 @@ class Solution:
 
     @property
     def success(self) -> bool:
-        """True when the status is "optimal" (scipy's ``OptimizeResult.success``)."""
+        """True when the status is "optimal", a :attr:`verified` optimum (scipy's ``OptimizeResult.success``)."""
         return self.status == "optimal"
 
     @property
@@ -232,16 +239,17 @@ class Solution:
         """True for an optimum that every check confirmed: ``optimal``, its mesh checked and within
         the tolerance, and its gain confirmed by the panel method inside the effective angles the
         shipped measurements reach (:mod:`foilopt.model.measured`: beyond them the inviscid panel
-        method is the only judge, and separation could take the gain away). An ``optimal`` one that
-        is not says why in :attr:`caveat` (and in ``message``, from :func:`foilopt.optimize` and in a
-        front's or sweep's table)."""
+        method is the only judge, and separation could take the gain away). Of a :meth:`settled`
+        solution (what :func:`foilopt.optimize` returns, a front's or sweep's row) exactly the
+        ``optimal`` ones; an ``unverified`` one says why in :attr:`caveat` and ``message``."""
         return self.status == "optimal" and self.converged is True and self.confirmed is True and not self.caveat
 
     @property
     def caveat(self) -> str:
-        """What an ``optimal`` solution's checks left unverified, or '' (also for the other statuses,
-        whose ``message`` says why they are not optimal)."""
-        if self.status != "optimal":
+        """What the checks of an ``unverified`` solution (or of one that :meth:`settled` would make
+        so) left unverified, or '' (also for the other statuses, whose ``message`` says why they are
+        not optimal)."""
+        if self.status not in ("optimal", "unverified"):
             return ""
         missing = []
         if self.converged is None:
@@ -266,9 +274,18 @@ class Solution:
                            f"gives no relative gain to set against the model's {self.gain:+.1%}")  # fmt: skip
         return "not verified: " + "; ".join(missing) if missing else ""
 
+    def settled(self) -> Solution:
+        """This solution with the status its checks earned: an ``optimal`` one with a :attr:`caveat`
+        is ``unverified``, its message the caveat (what :func:`foilopt.optimize` returns and a
+        front's or sweep's table holds: ``optimal`` then means verified)."""
+        if self.status == "optimal" and (caveat := self.caveat):
+            return dataclasses.replace(self, status="unverified", message=caveat)
+        return self
+
     @property
     def has_numbers(self) -> bool:
-        """True when the cycle's figures are reported (optimal, unconfirmed, unconverged, acceptable)."""
+        """True when the cycle's figures are reported (optimal, unverified, unconfirmed, unconverged,
+        acceptable)."""
         return self.status in WITH_NUMBERS
 
     @property
@@ -305,6 +322,7 @@ class Solution:
             if key not in skip:
                 out[key] = list(value) if isinstance(value, tuple) else value
         out[f"d_{self.objective}"] = self.sensitivity
+        out["verified"] = self.verified
         out["checks"] = [c.as_dict() for c in self.checks]
         return out
 

@@ -987,8 +987,8 @@ def optimize(
     if sol.has_numbers and not rescore:
         skipped.append(f"not re-scored by the panel method (rescore = False): the gain is the "
                        f"{opt.problem.model.forces} model's alone, not confirmed")  # fmt: skip
-    return dataclasses.replace(sol, notes=(*sol.notes, *skipped), message=sol.message or sol.caveat,
-                               total_time=time.perf_counter() - t_start)  # fmt: skip
+    # settled: an optimum a check left unverified is "unverified", its message saying which
+    return dataclasses.replace(sol.settled(), notes=(*sol.notes, *skipped), total_time=time.perf_counter() - t_start)
 
 
 def _fill_metrics(f: dict, nlp: CycleNLP, res: NLPResult, dense: DenseGridCheck, objective: str) -> None:

@@ -1,7 +1,7 @@
 """Continuation chains: a list of limits solved loose to tight (or tight to loose, ``[solver]
 front_order``), each point warm-started from its neighbour, each finished point cached
 (:mod:`foilopt.io.cache`); then a backward pass: a point that a tighter one beats is re-solved from
-that point's cycle (:func:`worth_re_solving`), and one a verified tighter point still beats is
+that point's cycle (:func:`worth_re_solving`), and one a mesh-checked tighter point still beats is
 flagged (:func:`beaten_by`).
 
 A chain is described by numbers only (the problem as a dict, the limit values), so it can be
@@ -49,7 +49,8 @@ FRONT_COLUMNS = (
 SUMMED = ("attempts", "iterations", "solve_time")
 #: Statuses a point that a tighter one beats (:func:`beaten_by`) takes: it is not the best cycle under its
 #: own limits, and a limit that a tighter point's cycle meets is not infeasible.
-BEATEN_STATUS = {"optimal": "unconverged", "unconfirmed": "unconverged", "infeasible": "failed"}
+BEATEN_STATUS = {"optimal": "unconverged", "unverified": "unconverged", "unconfirmed": "unconverged",
+                 "infeasible": "failed"}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -101,8 +102,10 @@ class Chain:
 
 def solution_row(sol: Solution, name: str, reference_peak: float, attempts: int) -> dict[str, Any]:
     """One table row of a solved point, whose swept limit is ``name`` (a :class:`Limits` field):
-    figures wherever the status has them (optimal, unconverged, acceptable), NaN elsewhere;
-    ``converged`` empty where the mesh check did not run."""
+    figures wherever the status has them (:data:`~foilopt.ocp.solution.WITH_NUMBERS`), NaN elsewhere;
+    ``converged`` empty where the mesh check did not run; the status :meth:`Solution.settled`
+    (``optimal`` only where verified)."""
+    sol = sol.settled()
     limit = getattr(sol.limits, name)
     return {
         "limit": limit,
@@ -136,7 +139,7 @@ def solution_row(sol: Solution, name: str, reference_peak: float, attempts: int)
         "attempts": attempts,
         "restarted_from": math.nan,
         "beaten_by": math.nan,
-        "message": sol.message or sol.caveat,  # an optimal point says what was not verified
+        "message": sol.message,  # an unverified point's says what was not verified
     }
 
 
@@ -181,10 +184,10 @@ def run_chain(
 
     A point whose warm start fails is retried cold (inside :meth:`Optimizer.solve`); one that
     still fails is recorded with its status and reason and the chain goes on from the last
-    optimum. The backward re-solve replaces a point where it beats it and is verified at least as
+    optimum. The backward re-solve replaces a point where it beats it and is mesh-checked at least as
     well (``restarted_from`` is then the tighter limit), and else is named in the point's message;
     it is not tried from the cycle the forward solve started from (tight first, a tighter
-    neighbour's), where it would only repeat that solve. A point that a verified tighter one still
+    neighbour's), where it would only repeat that solve. A point that a mesh-checked tighter one still
     beats is flagged (:func:`beaten_by`, :func:`flag_beaten`). Finished
     points, re-solves included, are cached under ``cache_dir`` and skipped on a rerun. This is the
     function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
@@ -330,7 +333,7 @@ def run_chain(
                 for i, (limit, row, why) in tried.items()}  # fmt: skip
     flagged = flag_beaten(rows, objective, unit, tol, atol, notes=resolved)
     # A flagged point's message names its re-solve; so does an unflagged one's (the tighter point
-    # beat it by more than one but not two tolerances, or was not verified), so that the table
+    # beat it by more than one but not two tolerances, or was not mesh-checked), so that the table
     # shows every re-solve tried.
     return [_noted(r, resolved[i]) if i in tried and tried[i][2] and not _finite(r["beaten_by"]) else r
             for i, r in enumerate(flagged)]  # fmt: skip
@@ -341,7 +344,7 @@ def _why_not_kept(re_solved: dict, row: dict) -> str:
     if _rank(re_solved) == 2:
         return f"no cycle: {re_solved['message']}" if re_solved.get("message") else "no cycle"
     if _rank(re_solved) > _rank(row):
-        return f"{re_solved['status']} where this point is verified"
+        return f"{re_solved['status']} where this point is mesh-checked"
     return "not better by more than both points' mesh tolerances"
 
 
@@ -372,7 +375,7 @@ def _value(row: dict, objective: str) -> float:
 
 
 def _rank(row: dict) -> int:
-    """0 for a verified point, 1 for one with numbers only, 2 for one without."""
+    """0 for a mesh-checked point (optimal, unverified, unconfirmed), 1 for one with numbers only, 2 for one without."""
     return 0 if row["status"] in MESH_CHECKED else 1 if row["status"] in WITH_NUMBERS else 2
 
 
@@ -421,7 +424,7 @@ def worth_re_solving(rows: list[dict], objective: str, mesh_tol: float, mesh_ato
 
 def beaten_by(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: float) -> list[int | None]:
     """For each row of a chain or front (loose to tight), the tighter point that shows it is not
-    the best under its limits, else None: for a row with numbers, the best *verified* tighter
+    the best under its limits, else None: for a row with numbers, the best *mesh-checked* tighter
     point, where it beats it by more than twice both points' mesh tolerances; for a row without,
     the best tighter point with numbers (its cycle held every limit on the dense grid).
 

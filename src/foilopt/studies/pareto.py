@@ -158,7 +158,7 @@ def pareto(
         from the multiplier), ``converged``, ``mesh_change``, ``solver`` (which made the point),
         ``attempts``, ``restarted_from`` (the tighter limit a point was re-solved from going
         back over the front), ``beaten_by`` (the tighter limit whose point still beats it),
-        ``message`` (for an optimal point, what was not verified: :attr:`Solution.caveat`) and
+        ``message`` (for an ``unverified`` point, what was not verified: :attr:`Solution.caveat`) and
         ``smallest_limit`` (NaN when ``limits`` are given): every column of
         :data:`foilopt.studies.chains.FRONT_COLUMNS`. Traced loose to tight (``[solver]
         front_order = "tight_first"``: tight to loose), then back, tight to loose: a point that a
