@@ -580,3 +580,40 @@ def test_an_unconfirmed_message_over_a_baseline_in_drag_gives_no_nan_percent():
     assert s.status == "unconfirmed" and "nan" not in s.message and "nan" not in s.notes[-1], (s.message, s.notes)
     assert s.message.endswith(f"where the quasi-steady model gives CT {s.ct:.5g} against the baseline's "
                               f"{s.baseline_ct:.5g}")  # fmt: skip
+
+
+def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_why():
+    """``optimal`` means verified in every shipped solve, front and sweep: the mesh converged, the
+    panel method confirmed the gain (with a relative gain to set against the model's), inside the measured effective
+    angles, and the message is empty; an ``unverified`` result says what was not verified. (A
+    cold user filtered a front on ``status == "optimal"`` and kept a +371% point the panel method
+    ranks above a baseline in drag.)"""
+    from foilopt.model.measured import largest_measured_alpha_eff_deg
+
+    top = largest_measured_alpha_eff_deg()
+    rows = []
+    for folder in sorted((ROOT / "results").iterdir()):
+        summary = folder / "summary.json"
+        if summary.exists():
+            d = json.loads(summary.read_text())
+            rows.append({k: d.get(k) for k in ("status", "message", "converged", "confirmed", "gain", "gain_panel",
+                                                "max_alpha_eff_deg", "verified")} | {"where": str(summary)})  # fmt: skip
+        for name in ("pareto.csv", "sweep.csv"):
+            if (folder / name).exists():
+                table = pd.read_csv(folder / name, keep_default_na=False, na_values=[""])
+                for r in table.to_dict("records"):
+                    rows.append(r | {"where": f"{folder.name}/{name}", "verified": None})
+    statuses = {r["status"] for r in rows}
+    assert {"optimal", "unverified"} <= statuses  # the invariant is tested on both
+    for r in rows:
+        message = "" if r["message"] is None or r["message"] != r["message"] else r["message"]
+        if r["status"] == "optimal":
+            assert not message, r
+            assert r["converged"] in (True, "True") and r["confirmed"] in (True, "True"), r
+            # a relative gain by the model has one by the panel method to set against it
+            assert math.isfinite(float(r["gain_panel"])) or not math.isfinite(float(r.get("gain", math.nan))), r
+            assert float(r["max_alpha_eff_deg"]) <= top + 1e-6, r
+            assert r["verified"] in (None, True), r
+        elif r["status"] == "unverified":
+            assert message.startswith("not verified: ") or "; not verified: " in message, r
+            assert r["verified"] in (None, False), r
