@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from naive_opti import solve_naive  # noqa: E402
 
 import foilopt  # noqa: E402
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 
 
@@ -50,7 +51,7 @@ def main() -> None:
         naive_t.append(dt)
     t_naive = float(np.sum(naive_t))
 
-    ok = np.isfinite(naive_ct) & (front.status == "optimal").to_numpy()
+    ok = np.isfinite(naive_ct) & front.status.isin(CONVERGED).to_numpy()
     diff = np.max(np.abs(np.asarray(naive_ct)[ok] - front.ct.to_numpy()[ok])) if ok.any() else math.nan
     print(
         f"paper case St = {problem.motion.strouhal}, N = {args.intervals}, d = 3, {args.points} limits from "

@@ -7,7 +7,8 @@ front. Not a test: it regenerates every shipped problem (about 10 min on 2 cores
 Each problem file is copied with ``control = "linear"`` added to its ``[solver]`` section and run
 by ``foilopt regenerate`` into a temporary folder (``--keep`` to keep it). Prints one row per
 front and every point whose status differs, and writes ``results/linear_controls.csv``
-(CT columns: the relative difference, linear against constant, over the points optimal in both).
+(CT columns: the relative difference, linear against constant, over the points converged in both:
+optimal or unverified; the optimal_ columns count those too).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from foilopt.io.results import write_csv
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLES = ("pareto.csv", "sweep.csv")
@@ -47,12 +49,12 @@ def compare(linear_root: Path) -> pd.DataFrame:
         for before_path in sorted((ROOT / "results").glob(f"*/{table}")):
             after_path = linear_root / before_path.parent.name / table
             a, b = pd.read_csv(before_path), pd.read_csv(after_path)
-            both = ((a.status == "optimal") & (b.status == "optimal")).to_numpy()
+            both = (a.status.isin(CONVERGED) & b.status.isin(CONVERGED)).to_numpy()
             rel = ((b.ct - a.ct) / a.ct.abs()).to_numpy()[both]
             changed = [f"{i}: {a.status[i]} -> {b.status[i]}" for i in range(len(a)) if a.status[i] != b.status[i]]
             rows.append({
                 "table": f"{before_path.parent.name}/{table}", "points": len(a),
-                "optimal_constant": int((a.status == "optimal").sum()), "optimal_linear": int((b.status == "optimal").sum()),
+                "optimal_constant": int(a.status.isin(CONVERGED).sum()), "optimal_linear": int(b.status.isin(CONVERGED).sum()),
                 "mean_intervals_constant": a.intervals.mean(), "mean_intervals_linear": b.intervals.mean(),
                 "iterations_constant": int(a.iterations.sum()), "iterations_linear": int(b.iterations.sum()),
                 "solve_time_constant_s": a.solve_time.sum(), "solve_time_linear_s": b.solve_time.sum(),

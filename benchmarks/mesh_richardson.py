@@ -31,6 +31,7 @@ import pandas as pd
 
 import foilopt
 from foilopt.io.results import write_csv
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 from foilopt.studies.pareto import front_limits
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -59,7 +60,7 @@ def main() -> None:
     ct = {}
     for n in MESHES:
         front = foilopt.pareto(problem.replace(intervals=n, max_intervals=max(n, 800)), limits=limits, mesh_check=False)
-        ct[n] = np.where(front.status == "optimal", front.ct, np.nan)  # a point not optimal counts nowhere
+        ct[n] = np.where(front.status.isin(CONVERGED), front.ct, np.nan)  # a point not converged counts nowhere
         if np.isnan(ct[n]).any():
             print(f"N = {n}: {int(np.isnan(ct[n]).sum())} points not optimal")
     reference = ct[MESHES[-1]]

@@ -31,6 +31,7 @@ from bench_table import Rows, header  # noqa: E402
 
 import foilopt  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
@@ -49,7 +50,7 @@ def measure() -> list[dict]:
             base = problem.replace(control=control)
             a = pareto(base, limits=limits, mesh_check=check)
             b = pareto(base.replace(speed=nudged_speed), limits=limits, mesh_check=check)
-            both = ((a.status == "optimal") & (b.status == "optimal")).to_numpy()
+            both = (a.status.isin(CONVERGED) & b.status.isin(CONVERGED)).to_numpy()
             same_mesh = (a.intervals == b.intervals).to_numpy()
             rel = ((b.ct - a.ct) / a.ct.abs()).to_numpy()
             same = rel[both & same_mesh]  # the same mesh reported: what moved is the optimum on it

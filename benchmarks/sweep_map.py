@@ -42,6 +42,7 @@ from bench_table import Rows, clocks, header
 
 import foilopt
 from foilopt.io.schema import Problem
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 
 ROOT = Path(__file__).parents[1]
 
@@ -112,7 +113,11 @@ def _sweep_and_add_rows(
 def _relative_ct(base: list[dict], other: list[dict]) -> np.ndarray:
     """The relative change of CT from ``base``'s rows to ``other``'s (the same chains, point by
     point), at the points optimal in both."""
-    pairs = [(a["ct"], b["ct"]) for a, b in zip(base, other, strict=True) if a["status"] == b["status"] == "optimal"]
+    pairs = [
+        (a["ct"], b["ct"])
+        for a, b in zip(base, other, strict=True)
+        if a["status"] in CONVERGED and b["status"] in CONVERGED
+    ]
     return np.array([(b - a) / abs(a) for a, b in pairs])
 
 
@@ -206,9 +211,9 @@ def measure(
         ):
             client.run(importlib.import_module, "foilopt.studies.chains")  # imports are not the speed-up's
             dask[workers], table = run_subset(some, True, scheduler=cluster.scheduler_address)
-        ok = sum(r["status"] == "optimal" for r in table)
+        ok = sum(r["status"] in CONVERGED for r in table)
         add(f"  {n_some} points verified, Dask LocalCluster: {workers} worker(s)", dask[workers], "s", "",
-            f"{ok}/{n_some} optimal")  # fmt: skip
+            f"{ok}/{n_some} optimal or unverified")  # fmt: skip
     add("  speed-up, Dask 2 workers / 1", dask[1] / dask[2], "x", "")
     rows += measure_unsteady(problems[::unsteady_stride], jobs)
     return rows

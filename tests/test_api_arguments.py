@@ -38,6 +38,7 @@ def problem():
         (lambda p: foilopt.evaluate(p, "modified", bta=1.0), "did you mean 'beta'?): expected profile, beta, scale"),
         (lambda p: foilopt.smallest_limit_for(p, 1.0, limt="heave"), "did you mean 'limit'?"),
         (lambda p: foilopt.crosscheck(p, xyz=1), "crosscheck: unexpected keyword 'xyz': expected solution,"),
+        (lambda p: foilopt.optimize(p, on_step="print"), "optimize: on_step = 'print': expected a function"),
         (
             lambda p: foilopt.profile_study(p, show_progres=True),
             "profile_study: unexpected keyword 'show_progres' (did you mean 'show_progress'?)",

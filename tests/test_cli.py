@@ -108,6 +108,11 @@ def test_a_files_pareto_limit_takes_the_accelerations_limits_names_too(paper):
     assert default_channel(paper.replace(**{"pareto.limit": "heave_accel"})) == "heave"
     heave_harmonic = paper.replace(kinematics="heave-harmonic", **{"pareto.limit": "pitch_accel"})
     assert default_channel(heave_harmonic) == "pitch"
+    # family_curve, which draws the front's family, takes the same names
+    from foilopt.studies.pareto import family_curve
+
+    alias, name = family_curve(paper, "heave_accel", betas=3)[0], family_curve(paper, "heave", betas=3)[0]
+    assert alias.equals(name) and (alias.peak > 0).all()
 
 
 def test_console_script_help():

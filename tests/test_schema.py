@@ -42,6 +42,8 @@ def test_roundtrip_and_replace():
         p.replace(strouhal=-1)
     with pytest.raises(ProblemError, match="unknown key 'nope'"):
         p.replace(nope=1)
+    with pytest.raises(ProblemError, match=r"unknown key 'strouhl' in replace\(\) \(did you mean 'strouhal'\?\)"):
+        p.replace(strouhl=0.3)
 
 
 def test_key_names_are_unique_and_documented():

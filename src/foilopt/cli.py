@@ -59,8 +59,6 @@ STUDY_FILES = {
     "crosscheck": ("crosscheck.csv", "crosscheck.json", "crosscheck.png"),
     "size": ("size.json",),
 }  # fmt: skip
-#: The statuses of a converged optimum, verified or not (:class:`foilopt.Solution`'s status).
-CONVERGED = ("optimal", "unverified")
 #: Commands whose interrupted runs resume from a cache.
 CACHED = ("pareto", "sweep")
 
@@ -291,6 +289,8 @@ def front_gains(front, unit: str) -> str:
     """The largest gain in CT over the beta baseline among the optimal and unverified points (in CT: a
     relative gain is huge over a baseline near CT = 0), with that point's status, and how many the
     panel method confirmed or did not check."""
+    from foilopt.ocp.solution import CONVERGED
+
     opt = front[front.status.isin(CONVERGED) & front.baseline_ct.notna()]
     if not len(opt):
         return "no optimal or unverified point with a baseline"
@@ -316,6 +316,7 @@ def confirmed_counts(table) -> str:
     many of those lie beyond the measured motions' effective angles (the panel method is the only
     check there: unverified), and how many it did not check."""
     from foilopt.model.measured import beyond_measured_rows, largest_measured_alpha_eff_deg
+    from foilopt.ocp.solution import CONVERGED
 
     optimal = table[table.status.isin(CONVERGED)]
     if optimal.empty:

@@ -11,6 +11,7 @@ with one line naming the file, the key, the value and what was expected.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import numbers
 import re
@@ -782,8 +783,11 @@ class Problem:
                 data[key] = value
                 continue
             if key not in KEY_SECTION:
+                close = difflib.get_close_matches(key, list(KEY_SECTION), n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
                 names = ", ".join(k for k in KEY_SECTION if "." not in k)
-                raise ProblemError(f"{self.source}: unknown key {key!r} in replace(): expected one of {names}")
+                raise ProblemError(f"{self.source}: unknown key {key!r} in replace(){hint}: expected one of {names}, "
+                                   'or "sweep.<axis>" for a [sweep] axis')  # fmt: skip
             data[KEY_SECTION[key]][key.split(".")[-1]] = value
         try:
             return Problem.from_dict(data, source=self.source)

@@ -29,6 +29,8 @@ Status = Literal["optimal", "unverified", "unconfirmed", "unconverged", "accepta
 STATUSES: tuple[str, ...] = (
     "optimal", "unverified", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"
 )  # fmt: skip
+#: The statuses of a converged local optimum of the NLP, verified (``optimal``) or not (``unverified``).
+CONVERGED: tuple[str, ...] = ("optimal", "unverified")
 #: Statuses whose cycle is reported with its numbers (not optimal, but a cycle that holds the limits).
 WITH_NUMBERS: tuple[str, ...] = ("optimal", "unverified", "unconfirmed", "unconverged", "acceptable")
 #: Statuses whose objective passed every check that ran but the panel method's: a converged local

@@ -974,6 +974,8 @@ def optimize(
         if key not in limit_keys:
             raise unexpected_keyword("optimize", key, ["mesh_check", "rescore", "on_step", *limit_keys],
                                      f"mesh_check, rescore, on_step or a [limits] key ({', '.join(limit_keys)})")  # fmt: skip
+    if on_step is not None and not callable(on_step):
+        raise TypeError(f"optimize: on_step = {on_step!r}: expected a function of the step's name (or None)")
     t_start = time.perf_counter()
     if on_step:
         on_step("build")

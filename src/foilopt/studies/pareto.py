@@ -240,7 +240,8 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
     problem : Problem
         The case.
     channel : str
-        The swept limit (:data:`foilopt.studies.swept.SWEPT`): the peak of that quantity is drawn.
+        The swept limit (:data:`foilopt.studies.swept.SWEPT`, or an acceleration by its ``[limits]``
+        name, ``heave_accel``): the peak of that quantity is drawn.
     betas : int
         Beta values, geometrically spaced in [0.02, 1].
 
@@ -253,8 +254,10 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
         ``profile, peak, ct`` for harmonic, cosine, sawtooth and square (peak may be inf).
     """
     check_problem_argument(problem, "family_curve")
+    channel = SWEPT_ALIASES.get(channel, channel) if isinstance(channel, str) else channel  # heave_accel: heave
     if channel not in SWEPT:
-        raise ProblemError(f"{problem.source}: family_curve: channel = {channel!r}: expected one of {', '.join(SWEPT)}")
+        raise ProblemError(f"{problem.source}: family_curve: channel = {channel!r}: expected one of {', '.join(SWEPT)}"
+                           f" (or {', '.join(SWEPT_ALIASES)})")  # fmt: skip
     betas = checked_count(problem, "family_curve", "betas", betas, 2, 10_000)
     p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
 
