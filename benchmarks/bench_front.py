@@ -58,15 +58,15 @@ def main() -> None:
         f"{limits[0]:.3g} to {limits[-1]:.4g} m/s^2 (smallest feasible {smallest:.4g}, found in {t_limits:.2f} s)"
     )
     print()
-    print("| run | wall time (s) | per point (s) | points optimal |")
+    print("| run | wall time (s) | per point (s) | points converged |")
     print("| --- | ---: | ---: | ---: |")
     print(
         f"| front: build once, warm-started, dense-grid checks | {t_front:.2f} | {t_front / len(limits):.3f} | "
-        f"{int((front.status == 'optimal').sum())}/{len(limits)} |"
+        f"{int(front.status.isin(CONVERGED).sum())}/{len(limits)} |"
     )
     print(
         f"| front with 2N mesh and regularization re-solves | {t_verified:.2f} | {t_verified / len(limits):.3f} | "
-        f"{int((verified.status == 'optimal').sum())}/{len(limits)} |"
+        f"{int(verified.status.isin(CONVERGED).sum())}/{len(limits)} |"
     )
     print(
         f"| naive: Opti (MX) rebuilt per point, cold start | {t_naive:.2f} | {t_naive / len(limits):.3f} | "

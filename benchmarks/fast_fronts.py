@@ -44,6 +44,7 @@ from naive_opti import solve_naive_timed  # noqa: E402
 
 import foilopt  # noqa: E402
 import foilopt.ocp.nlp as nlp_module  # noqa: E402
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa: E402
 from foilopt.studies.pareto import front_limits, pareto  # noqa: E402
 
@@ -88,7 +89,7 @@ def _variant_rows(
         meshes = ", ".join(f"{k}: {v}" for k, v in tab.intervals.value_counts().items())
         rows.add(f"  the same, {what} ({'verified' if check else 'unverified'})", t_v, "s",
                  "<= 2.0" if check else "<= 1.0",
-                 f"{t_c / t_v:.2f}x faster than {faster_than}; {int((tab.status == 'optimal').sum())}/40 optimal; "
+                 f"{t_c / t_v:.2f}x faster than {faster_than}; {int(tab.status.isin(CONVERGED).sum())}/40 converged; "
                  f"N {meshes}; median {tab.iterations.median():.0f} iterations; CT against {against}: {_counts(rel)} "
                  f"(min {rel.min():.1e}, max {rel.max():.1e})")  # fmt: skip
     return times
@@ -179,9 +180,9 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     t_unv, unv = _front(problem, limits, False, repeats)
     t_ver, ver = _front(problem, limits, True, 1 if quick else repeats)
     add("front, 40 points, N = 100: foilopt unverified", t_unv, "s", "<= 1.0",
-        f"{int((unv.status == 'optimal').sum())}/40 optimal, median {unv.iterations.median():.0f} iterations")  # fmt: skip
+        f"{int(unv.status.isin(CONVERGED).sum())}/40 converged, median {unv.iterations.median():.0f} iterations")  # fmt: skip
     add("front, 40 points, N = 100: foilopt verified (mesh check)", t_ver, "s", "<= 2.0",
-        f"{int((ver.status == 'optimal').sum())}/40 optimal; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
+        f"{int(ver.status.isin(CONVERGED).sum())}/40 converged; N {', '.join(f'{k}: {v}' for k, v in ver.intervals.value_counts().items())}")  # fmt: skip
 
     fronts = ((False, t_unv, unv), (True, t_ver, ver))
     for check, t_default, ref in fronts:  # the baselines searched in this process, as each point is reached
@@ -211,7 +212,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         rel_2 = _relative(tab.ct, ref.ct)
         add(f"  the same, 2 worker processes (pareto jobs = 2, {'verified' if check else 'unverified'})", t_two, "s",
             "<= 2.0" if check else "<= 1.0",
-            f"{t_one / t_two:.2f}x faster than one process; {int((tab.status == 'optimal').sum())}/40 optimal; CT against "
+            f"{t_one / t_two:.2f}x faster than one process; {int(tab.status.isin(CONVERGED).sum())}/40 converged; CT against "
             f"one process: {_counts(rel_2)} (the second sub-chain starts cold)")  # fmt: skip
 
     fatrop = problem.replace(nlp_solver="fatrop")  # the same fronts, [solver] nlp_solver = "fatrop"
@@ -220,7 +221,7 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
         rel_f = _relative(tab.ct, ref.ct)
         add(f"  the same, nlp_solver = fatrop ({'verified' if check else 'unverified'})", t_f, "s", "",
             f"{t_f / t_ipopt:.2f}x Ipopt's time; in the solvers, on the reported meshes, {tab.solve_time.sum():.2f} s against "
-            f"{ref.solve_time.sum():.2f} s; {int((tab.status == 'optimal').sum())}/40 optimal; solver "
+            f"{ref.solve_time.sum():.2f} s; {int(tab.status.isin(CONVERGED).sum())}/40 converged; solver "
             f"{', '.join(f'{k}: {v}' for k, v in tab.solver.value_counts().items())}; CT against Ipopt's: "
             f"{_counts(rel_f)} (min {rel_f.min():.1e}, max {rel_f.max():.1e})")  # fmt: skip
 
@@ -287,14 +288,14 @@ def measure(naive_points: int = 8, repeats: int = 3, quick: bool = False) -> lis
     t_u, fu = _front(unsteady, lim_u, False, 1)
     t_uv, fuv = _front(unsteady, lim_u, True, 1)
     add("unsteady front, 40 points, N = 100: unverified", t_u, "s", "",
-        f"{int((fu.status == 'optimal').sum())}/40 optimal, median {fu.iterations.median():.0f} iterations")  # fmt: skip
+        f"{int(fu.status.isin(CONVERGED).sum())}/40 converged, median {fu.iterations.median():.0f} iterations")  # fmt: skip
     add("unsteady front, 40 points, N = 100: verified", t_uv, "s", "",
-        f"{int((fuv.status == 'optimal').sum())}/40 optimal; N "
+        f"{int(fuv.status.isin(CONVERGED).sum())}/40 converged; N "
         f"{', '.join(f'{k}: {v}' for k, v in fuv.intervals.value_counts().items())}")  # fmt: skip
     for check, t_c in ((False, t_u), (True, t_uv)):
         t_l, tab = _front(unsteady.replace(control="linear"), lim_u, check, 1)
         add(f"  the same, control = linear ({'verified' if check else 'unverified'})", t_l, "s", "",
-            f"{t_c / t_l:.2f}x faster than constant; {int((tab.status == 'optimal').sum())}/40 optimal; N "
+            f"{t_c / t_l:.2f}x faster than constant; {int(tab.status.isin(CONVERGED).sum())}/40 converged; N "
             f"{', '.join(f'{k}: {v}' for k, v in tab.intervals.value_counts().items())}")  # fmt: skip
     rows += warm_resolves(unsteady, MESHES if not quick else (50, 100, 200), label="unsteady: ")
     return rows

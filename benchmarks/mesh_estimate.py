@@ -18,6 +18,7 @@ import pandas as pd
 
 import foilopt
 from foilopt.io.results import write_csv
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE_N = 800
@@ -40,12 +41,12 @@ def main() -> None:
         rows[f"{mode}_estimate"] = fr.mesh_change.to_numpy()
         rows[f"{mode}_error"] = fr.ct.to_numpy() / ref.ct.to_numpy() - 1
     write_csv(ROOT / "results" / "mesh_estimate.csv", rows)
-    print(f"{'mesh check':<10} {'time (s)':>8} {'optimal':>8} {'N used':<26} {'|error| median':>14} {'max':>9} "
+    print(f"{'mesh check':<10} {'time (s)':>8} {'converged':>9} {'N used':<26} {'|error| median':>14} {'max':>9} "
           f"{'|estimate| median':>17} {'bounds error':>12}")  # fmt: skip
     for mode in fronts:
         err, est = rows[f"{mode}_error"].abs(), rows[f"{mode}_estimate"].abs()
         ns = ", ".join(f"{k}: {v}" for k, v in rows[f"{mode}_N"].value_counts().sort_index().items())
-        print(f"{mode:<10} {times[mode]:8.2f} {int((rows[f'{mode}_status'] == 'optimal').sum()):8d} {ns:<26} "
+        print(f"{mode:<10} {times[mode]:8.2f} {int(rows[f'{mode}_status'].isin(CONVERGED).sum()):9d} {ns:<26} "
               f"{err.median():14.2e} {err.max():9.2e} {est.median():17.2e} {int((est >= err).sum()):>9d}/40")  # fmt: skip
     same = rows.double_N == rows.half_N
     print(

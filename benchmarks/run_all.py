@@ -43,6 +43,7 @@ from naive_opti import solve_naive_timed  # noqa: E402
 import foilopt  # noqa: E402
 from foilopt.io.results import write_csv  # noqa: E402
 from foilopt.model.baseline import best_beta  # noqa: E402
+from foilopt.ocp.solution import CONVERGED  # a converged optimum, verified or not
 from foilopt.ocp.solve import Optimizer, Transcribed, _trajectory_start  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
@@ -109,7 +110,7 @@ def measure(problem: foilopt.Problem) -> list[dict]:
         front = foilopt.pareto(front_problem, points=20, mesh_check=False, background_panel=False)
         wall = time.perf_counter() - t0
     add("20-point front, wall time (verification on the dense grid)", wall, "s", "",
-        f"{int((front.status == 'optimal').sum())}/20 optimal")  # fmt: skip
+        f"{int(front.status.isin(CONVERGED).sum())}/20 converged")  # fmt: skip
     t0 = time.perf_counter()
     behind = foilopt.pareto(front_problem, points=20, mesh_check=False, background_panel=True)
     t_behind = time.perf_counter() - t0

@@ -568,7 +568,7 @@ def test_a_front_without_the_mesh_check_says_so_on_its_summary_line(tmp_path):
     lines = {}
     for extra in ([], ["--no-mesh-check"]):
         proc = run_cli("pareto", str(f), "--points", "3", "--out", str(tmp_path / "out"), *extra)
-        assert proc.returncode in (0, 1), proc.stderr
+        assert proc.returncode == 1, proc.stderr  # not re-scored: no point optimal
         lines[bool(extra)] = [line for line in proc.stderr.splitlines() if line.startswith("pareto: ")][-1]
     assert "no mesh check (--no-mesh-check): no point's mesh error is estimated" in lines[True]
     assert "mesh check" not in lines[False]

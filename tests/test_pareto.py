@@ -180,7 +180,7 @@ def test_sweep_killed_midway_resumes_to_the_same_table(tmp_path):
     f = tmp_path / "s.toml"
     f.write_text(SWEEP.format(name="s"))
     full = tmp_path / "full"
-    assert run(["sweep", str(f), "--out", str(full), "--quiet"]).returncode == 0
+    assert run(["sweep", str(f), "--out", str(full), "--quiet"]).returncode == 1  # 1: unverified, not re-scored
     part = tmp_path / "part"
     proc = subprocess.Popen([sys.executable, "-m", "foilopt.cli", "sweep", str(f), "--out", str(part), "--quiet"],
                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
@@ -196,7 +196,7 @@ def test_sweep_killed_midway_resumes_to_the_same_table(tmp_path):
     for p in cache.glob("*.npz"):  # every cached point is whole (writes are atomic)
         with np.load(p) as data:
             assert "row" in data
-    assert run(["sweep", str(f), "--out", str(part), "--quiet"]).returncode == 0
+    assert run(["sweep", str(f), "--out", str(part), "--quiet"]).returncode == 1
     a = pd.read_csv(full / "s" / "sweep.csv").drop(columns="solve_time")
     b = pd.read_csv(part / "s" / "sweep.csv").drop(columns="solve_time")
     pd.testing.assert_frame_equal(a, b)
@@ -222,7 +222,7 @@ def test_interrupt_is_clean_and_resumes(tmp_path, sig):
     assert not (out / "s" / "sweep.csv").exists()
     assert not list((out / "s").rglob("*.tmp"))
     done = run(["sweep", str(f), "--out", str(out), "--quiet", "--no-mesh-check"])
-    assert done.returncode == 0
+    assert done.returncode == 1  # finished: every point unverified (not re-scored, no mesh check)
     table = pd.read_csv(out / "s" / "sweep.csv", converters={"limit": float})
     assert len(table) == 12
     # Its limits are the chains' own, to the bit (not rounded to the table's 12 digits).
@@ -240,7 +240,7 @@ def test_dask_cluster_equals_local(tmp_path):
                                   processes=True) as cluster:  # fmt: skip
         remote = sweep(p, scheduler=cluster.scheduler_address, mesh_check=False)
     pd.testing.assert_frame_equal(local.drop(columns="solve_time"), remote.drop(columns="solve_time"))
-    assert (local.status == "optimal").all()
+    assert (local.status == "unverified").all()
 
 
 def test_sweep_table_layout(tmp_path):
@@ -745,7 +745,7 @@ def test_an_interrupted_front_stops_whole_and_resumes(tmp_path, extra):
     f.write_text('name = "f"\n[solver]\nintervals = 24\n[panel]\npanels = 40\nsteps = 40\ncycles = 3\n')
     full, part = tmp_path / "full", tmp_path / "part"
     args = ["pareto", str(f), "--points", "30", "--no-mesh-check", "--quiet", *extra]
-    finished = (0, 1)  # 1: not every point is optimal (some are unconfirmed)
+    finished = (1,)  # finished, and no point optimal (no mesh check: unverified, or unconfirmed)
     assert run([*args, "--out", str(full)]).returncode in finished
     proc = subprocess.Popen([sys.executable, "-m", "foilopt.cli", *args, "--out", str(part)], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
@@ -910,7 +910,7 @@ def test_the_cli_panel_inline_switch_gives_the_same_front(tmp_path):
     for extra, out in (([], "a"), (["--panel-inline"], "b"), (["--panel-inline", "--baselines-inline"], "c")):
         proc = run_cli("pareto", str(f), "--points", "4", "--no-mesh-check", "--quiet", "--out", str(tmp_path / out),
                        *extra)  # fmt: skip
-        assert proc.returncode in (0, 1), proc.stderr
+        assert proc.returncode == 1, proc.stderr  # no mesh check: no point optimal
         tables.append(pd.read_csv(tmp_path / out / "f" / "pareto.csv").drop(columns="solve_time"))
     pd.testing.assert_frame_equal(tables[0], tables[1])
     pd.testing.assert_frame_equal(tables[0], tables[2])

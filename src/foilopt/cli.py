@@ -564,12 +564,13 @@ def cmd_export(
     if sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5:  # raised to the fewest samples, not rounded
         lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
                      "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip
+    shape = "piecewise constant" if problem.solver.control == "constant" else "piecewise linear, free to jump"
     for ch in CHANNELS.values():
         step = steps.get(ch.accel)
         if step and getattr(sol.limits, ch.jerk_limit) == float("inf") and step["largest_step"] > 0.05 * step["peak"]:
             unit = ch.units[2]
             lines.append(f"  {ch.accel} steps by up to {step['largest_step']:.4g} {unit} (peak "
-                         f"{step['peak']:.4g}) at any rate: the controls are piecewise constant, and no [limits] "
+                         f"{step['peak']:.4g}) at any rate: the controls are {shape}, and no [limits] "
                          f"{ch.jerk_limit} smooths them")  # fmt: skip
     if harmonics:
         tr = sol.fourier(harmonics)
@@ -726,11 +727,11 @@ def run_study(source: str, study: str, out: Path, quiet: bool, overrides: dict |
 
     problem = Problem.from_toml(source, overrides, cli=True)
     folder = _prepare(problem, study, out, quiet, extra)
-    if overrides and "name" not in overrides and any((folder / f).exists() for f in STUDY_FILES[study]):
-        # said under --quiet too: the files replaced are likely the unchanged file's own results
-        _say(f"warning: --set/--unset change the problem but not its name: this {study} replaces the one in "
-             f"{folder}/ (add --set name=NEW to keep it)")  # fmt: skip
     with folder_lock(folder, study), _as_bad_input(problem):
+        if overrides and "name" not in overrides and any((folder / f).exists() for f in STUDY_FILES[study]):
+            # said under --quiet too: the files replaced are likely the unchanged file's own results
+            _say(f"warning: --set/--unset change the problem but not its name: this {study} replaces the one in "
+                 f"{folder}/ (add --set name=NEW to keep it)")  # fmt: skip
         return STUDY_COMMANDS[study](problem, out, quiet, **extra)
 
 

@@ -272,7 +272,7 @@ def motions(problem, curves: dict):
 
 
 #: How each status is drawn: optimal filled, anything else hollow (and said so in the legend).
-STATUS_MARKERS = {"optimal": "o", "unverified": "^", "unconfirmed": "P", "unconverged": "s", "acceptable": "D",
+STATUS_MARKERS = {"optimal": "o", "unverified": "v", "unconfirmed": "P", "unconverged": "s", "acceptable": "D",
                   "infeasible": "x", "failed": "X"}  # fmt: skip
 #: The gain axis of a front: gains over a baseline that barely makes thrust run to thousands of
 #: percent, and would flatten everything else.

@@ -150,7 +150,7 @@ def confirm(
         model = f"{what} {own_value:.5g}" + (
             f" against the baseline's {base_value:.5g}" if math.isfinite(base_value) else ""
         )
-        if status == "optimal":
+        if status in ("optimal", "unverified"):  # (unverified: a settled solution, re-scored)
             status = "unconfirmed"
             if turned:  # better than the baseline at the default panelling, yet not confirmed
                 model_gain = f"gain {sol.gain:+.1%}" if math.isfinite(sol.gain) else model

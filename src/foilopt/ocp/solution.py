@@ -57,12 +57,12 @@ class Solution:
     Attributes
     ----------
     status : {"optimal", "unverified", "unconfirmed", "unconverged", "acceptable", "infeasible", "failed"}
-        ``optimal``: :attr:`verified`, no caveat: Ipopt's ``Solve_Succeeded``, every dense-grid check passed, where the
-        mesh check ran the objective changed by less than ``[solver] mesh_tol`` (relative) or
-        ``mesh_atol`` (absolute, on two successive pairs: N/4 to N/2 too) from N/2 to N intervals
-        (refined up to ``[solver] max_intervals``), and where the panel method
-        re-scored it (``[panel] rescore``) it confirms the gain over the baseline (the optimum
-        is at least as good as the baseline there too), and at effective angles the shipped
+        ``optimal``: :attr:`verified`, no caveat: Ipopt's ``Solve_Succeeded``, every dense-grid
+        check passed, the mesh checked and the objective changed by less than ``[solver]
+        mesh_tol`` (relative) or ``mesh_atol`` (absolute, on two successive pairs: N/4 to N/2 too)
+        from N/2 to N intervals (refined up to ``[solver] max_intervals``), and the panel method
+        re-scored it (``[panel] rescore``) and confirms the gain over a baseline (the optimum is
+        at least as good as the baseline there too), at effective angles the shipped
         measurements reach. A verified *local* optimum: the NLP is not convex. ``unverified``:
         every check that ran passed, but one did not run or could not decide (no mesh check, no
         panel re-score, no baseline, a confirmation beyond the measured effective angles or over a
@@ -73,8 +73,8 @@ class Solution:
         tolerance, or the anti-chattering penalty moves the objective by more (or its effect
         could not be measured: ``regularization_change`` NaN), or the objective ends below its
         own admissible baseline's by more than the mesh tolerance, also after a re-solve from the
-        baseline (the ``baseline`` check), or, in a front or sweep, a verified tighter point beats
-        it (the table's ``beaten_by``). ``acceptable``: Ipopt
+        baseline (the ``baseline`` check), or, in a front or sweep, a mesh-checked tighter point
+        (``MESH_CHECKED``) beats it (the table's ``beaten_by``). ``acceptable``: Ipopt
         stopped at its acceptable level only. ``infeasible``: no admissible cycle meets the
         limits (where the baseline or a minimum-peak cycle meets them all, the NLP's failure to
         find one is ``failed``, "not infeasible: ..."). ``failed``: anything else (see ``message``).

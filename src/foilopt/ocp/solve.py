@@ -694,6 +694,10 @@ class Optimizer:
         check makes a reported optimum still below it ``unconverged``. ``on_step`` is called with
         the name of each step as it starts (baseline, solve, verify, panel). ``rescore`` (default
         ``[panel] rescore``) re-scores the optimum and its baseline by the panel method.
+
+        The solution is not :meth:`~foilopt.ocp.solution.Solution.settled`: an optimum whose checks
+        left something unverified is still ``optimal`` here, with its :attr:`caveat` (a front's
+        background panel check completes it later); :func:`optimize` and a table's rows settle it.
         """
         rescore = self.problem.panel.rescore if rescore is None else rescore
         t_start = time.perf_counter()

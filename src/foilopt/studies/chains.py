@@ -29,7 +29,7 @@ from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limit
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.panel_check import BackgroundPanel, Pending
 from foilopt.ocp.quality import mesh_tolerance_abs
-from foilopt.ocp.solution import MESH_CHECKED, WITH_NUMBERS, MeshSolve, Solution
+from foilopt.ocp.solution import CONVERGED, MESH_CHECKED, WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_name
 from foilopt.progress import bar
 from foilopt.studies.ahead import BaselineWorker
@@ -192,7 +192,8 @@ def run_chain(
     points, re-solves included, are cached under ``cache_dir`` and skipped on a rerun. This is the
     function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
     each point solved here (not taken from the cache) that goes into the table, with its index
-    and optimizer: a point the backward pass replaces is seen twice, the second time replacing the
+    and optimizer, as :meth:`Optimizer.solve` returned it (not settled: its row's status is the
+    settled one): a point the backward pass replaces is seen twice, the second time replacing the
     first.
 
     ``panel`` scores the points' cycles in a background worker (:class:`BackgroundPanel`) while
@@ -429,16 +430,17 @@ def beaten_by(rows: list[dict], objective: str, mesh_tol: float, mesh_atol: floa
     the best tighter point with numbers (its cycle held every limit on the dense grid).
 
     Twice: each reported objective may differ from its optimum's by its mesh error and by the
-    anti-chattering penalty's effect, each checked to be within the tolerance (and no verified
+    anti-chattering penalty's effect, each checked to be within the tolerance (and no mesh-checked
     point's error against a 4x finer solve exceeded it: ``benchmarks/mesh_bound.py``). An
-    unverified point's objective may carry a larger mesh error, so it demotes nothing.
+    ``unconverged`` or ``acceptable`` point's objective may carry a larger mesh error, so it demotes
+    nothing.
     """
     with_numbers = _best_tighter(rows, objective, lambda r: math.isfinite(_value(r, objective)))
-    verified = _best_tighter(
+    checked = _best_tighter(
         rows, objective, lambda r: r["status"] in MESH_CHECKED and math.isfinite(_value(r, objective))
     )
     out: list[int | None] = []
-    for r, j_any, j in zip(rows, with_numbers, verified, strict=True):
+    for r, j_any, j in zip(rows, with_numbers, checked, strict=True):
         if not math.isfinite(_value(r, objective)):
             out.append(j_any)
         else:
@@ -502,18 +504,21 @@ def run_chains(
             ) from exc
         remove_stale_temporaries(Path(cache_dir))
     progress = bar(total=sum(len(c.limits) for c in chains), desc=label, enabled=show_progress)
-    finished, running = 0, 0  # points not optimal: in finished chains, and so far in the running one
+    # points that are no converged optimum (unconfirmed ones included): in finished chains, and so
+    # far in the running one (an unverified point is counted as converged: a run without the panel
+    # re-score or the mesh check has nothing else)
+    finished, running = 0, 0
 
     def point(row: dict) -> None:  # in-process: a point of the running chain, as its forward pass left it
         nonlocal running
-        running += row["status"] != "optimal"
-        progress.set_postfix(not_optimal=finished + running, refresh=False)
+        running += row["status"] not in CONVERGED
+        progress.set_postfix(not_converged=finished + running, refresh=False)
         progress.update(1)
 
     def chain_done(rows: list[dict], counted: bool = True) -> None:  # final rows, the backward pass's included
         nonlocal finished, running
-        finished, running = finished + sum(r["status"] != "optimal" for r in rows), 0
-        progress.set_postfix(not_optimal=finished, refresh=False)
+        finished, running = finished + sum(r["status"] not in CONVERGED for r in rows), 0
+        progress.set_postfix(not_converged=finished, refresh=False)
         if not counted:  # a worker's chain: its points arrive all at once
             progress.update(len(rows))
 
