@@ -154,7 +154,13 @@ def stop_processes(pool: Executor, grace: float = 5.0) -> None:
         proc.terminate()
     deadline = time.monotonic() + grace
     for proc in procs:
-        proc.join(max(0.0, deadline - time.monotonic()))
+        # join() returns once the worker's sentinel closes, which an exiting worker does before it
+        # has exited: is_alive() is then still true for a moment (longer on a loaded machine), and
+        # a SIGKILL there would hit a worker that took the SIGTERM. Only one alive at the deadline is.
+        while proc.is_alive() and time.monotonic() < deadline:
+            proc.join(max(0.0, deadline - time.monotonic()))
+            if proc.is_alive():
+                time.sleep(0.01)
         if proc.is_alive():
             proc.kill()
             proc.join(grace)
