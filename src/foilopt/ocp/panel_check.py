@@ -31,7 +31,7 @@ from foilopt.model.evaluate import gain_over
 from foilopt.model.measured import beyond_measured, largest_measured_alpha_eff_deg
 from foilopt.model.scoring import Score, score_trajectory
 from foilopt.ocp.quality import Check
-from foilopt.ocp.solution import Solution
+from foilopt.ocp.solution import CONVERGED, Solution
 
 PANEL_NOTE = (
     "the gain over the baseline, both re-scored by the 2-D panel method (must be >= 0; over a baseline in "
@@ -150,7 +150,7 @@ def confirm(
         model = f"{what} {own_value:.5g}" + (
             f" against the baseline's {base_value:.5g}" if math.isfinite(base_value) else ""
         )
-        if status in ("optimal", "unverified"):  # (unverified: a settled solution, re-scored)
+        if status in CONVERGED:  # (unverified: a settled solution, re-scored)
             status = "unconfirmed"
             if turned:  # better than the baseline at the default panelling, yet not confirmed
                 model_gain = f"gain {sol.gain:+.1%}" if math.isfinite(sol.gain) else model

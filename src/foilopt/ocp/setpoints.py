@@ -144,8 +144,7 @@ def acceleration_steps(sol) -> dict[str, dict[str, float]]:
     smooth acceleration changes by ``|jerk| T / (64 N)`` at most between such samples."""
     from foilopt.model.channels import free_channels
 
-    nlp, _ = solution_nlp(sol)
-    _, st = one_cycle(sol, STEP_SAMPLES * nlp.N)
+    _, st = one_cycle(sol, STEP_SAMPLES * sol.intervals)  # (its NLP has sol.intervals intervals)
     out = {}
     for ch in free_channels(sol.problem.motion.kinematics):
         a = np.asarray(st[ch.accel], float)

@@ -251,7 +251,7 @@ class Solution:
         """What the checks of an ``unverified`` solution (or of one that :meth:`settled` would make
         so) left unverified, or '' (also for the other statuses, whose ``message`` says why they are
         not optimal)."""
-        if self.status not in ("optimal", "unverified"):
+        if self.status not in CONVERGED:
             return ""
         missing = []
         if self.converged is None:
