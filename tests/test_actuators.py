@@ -9,6 +9,8 @@ import pytest
 
 import foilopt
 from foilopt.model.evaluate import evaluate, reference_of
+from foilopt.ocp.quality import continuous_excess
+from foilopt.ocp.setpoints import solution_nlp
 
 PAPER = foilopt.Problem().replace(mass=2.0, inertia=0.01)
 
@@ -60,3 +62,42 @@ def test_a_solution_reports_its_drives():
     assert a["peak_heave_force"] <= 2.0 * sol.peak_heave_accel + PAPER.foil.span * np.max(np.abs(tr.lateral)) + 1e-9
     # the drives' mean power is the NLP's CP (its own quadrature) times q U s
     assert a["mean_power"] == pytest.approx(sol.cp * q * PAPER.flow.speed * PAPER.foil.span, rel=1e-4)
+
+
+@pytest.mark.parametrize("weight", [3.0, -3.0])
+def test_a_heave_weight_shifts_the_force_by_itself_and_its_peak_by_its_size(weight):
+    """[foil] heave_weight W: F_h = m hddot - s L + W. The paper case's harmonic motion is odd
+    over half a cycle (its force at t + T/2 is minus that at t, on a grid that has both), so
+    max |F_h| grows by |W| exactly, whichever sign W has; the weight's power W hdot averages to
+    zero over the cycle, and the torque does not see it."""
+    plain = evaluate(PAPER, "harmonic").trajectory
+    heavy = evaluate(PAPER.replace(heave_weight=weight), "harmonic").trajectory
+    f = plain.heave_force.to_numpy()
+    n = f.size
+    np.testing.assert_allclose(f[n // 2 :], -f[: n // 2], rtol=0, atol=1e-12 * np.max(np.abs(f)))  # the premise
+    np.testing.assert_allclose(heavy.heave_force - plain.heave_force, weight, rtol=0, atol=1e-12)
+    peak0 = float(np.max(np.abs(f)))
+    assert float(np.max(np.abs(heavy.heave_force))) == pytest.approx(peak0 + abs(weight), rel=1e-12)
+    assert float(np.mean(heavy.heave_power)) == pytest.approx(float(np.mean(plain.heave_power)), rel=1e-9)
+    # ... while its power is not small: a weight entered with the wrong sign or not at all is seen
+    assert float(np.max(heavy.heave_power)) != pytest.approx(float(np.max(plain.heave_power)), rel=1e-3)
+    np.testing.assert_array_equal(heavy.pitch_torque, plain.pitch_torque)
+
+
+def test_an_optimum_under_a_force_limit_holds_it_with_the_weight():
+    """The NLP's force rows and the NumPy path share one Newton's law: with W = 2 N, the optimum at
+    a force limit meets it by Newton recomputed from its own motion and fluid force, binds, and
+    gives less thrust than the weightless foil at the same limit (the weight uses up force)."""
+    rig = PAPER.replace(intervals=40, heave_accel_ratio=1.5)
+    free = foilopt.optimize(rig, mesh_check=False, rescore=False)
+    limit = 0.9 * float(np.max(np.abs(free.trajectory.heave_force)))
+    light = foilopt.optimize(rig, heave_force=limit, mesh_check=False, rescore=False)
+    heavy = foilopt.optimize(rig.replace(heave_weight=2.0), heave_force=limit, mesh_check=False, rescore=False)
+    assert light.has_numbers and heavy.has_numbers and heavy.limits_hold
+    tr = heavy.trajectory
+    newton = 2.0 * tr.hddot - rig.foil.span * tr.lateral + 2.0
+    assert float(np.max(np.abs(newton))) <= limit * (1 + 1e-7)
+    # it binds: on closed intervals (both one-sided ends of each, where the acceleration jumps)
+    nlp, w = solution_nlp(heavy)
+    assert continuous_excess(nlp, w, heavy.limits, 80)["heave_force"] > -1e-4 * limit
+    assert heavy.ct < light.ct - 1e-4

@@ -373,3 +373,28 @@ def test_the_limit_check_of_a_sampled_motion_judges_its_splines_and_the_problem_
     rows = {r["limit"]: r for r in limit_check(free, foilopt.evaluate_motion(free, t, h, theta))}
     assert rows["heave_amplitude"]["key"] == "[motion] heave_amplitude"
     assert rows["heave_amplitude"]["given"] == "0.75 (h0 = 0.075 m, max |h| in free mode)"
+
+
+def test_a_series_that_breaks_a_limit_exits_1_even_from_an_optimal_cycle(sol, tmp_path, monkeypatch, capsys):
+    """--harmonics M writes a motion a rig may run: where it breaks a limit (20 harmonics overshoot
+    the heave acceleration's steps, Gibbs) the export is not a clean one. An optimal cycle stands
+    in for a verified solve (the solve itself is tested elsewhere): exported with exit 0 alone,
+    exit 1 with the series, and the one line says which limit it breaks."""
+    import dataclasses
+
+    import foilopt.ocp.solve as solve_module
+
+    optimal = dataclasses.replace(sol, status="optimal", message="")
+    monkeypatch.setattr(solve_module, "optimize", lambda problem: optimal)
+    f = tmp_path / "ex.toml"
+    f.write_text('name = "ex"\n[solver]\nintervals = 60\n[foil]\nmass = 2.0\ninertia = 0.01\n')
+    assert main(["export", str(f), "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["export", str(f), "--out", str(tmp_path), "--quiet", "--harmonics", "1"]) == 1
+    assert main(["export", str(f), "--out", str(tmp_path), "--quiet", "--harmonics", "20"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "the 20-harmonic series breaks heave_accel by +" in err[-1], err
+    coefficients = pd.read_csv(tmp_path / "ex" / "fourier.csv")
+    assert list(coefficients.columns[:2]) == ["harmonic", "frequency [Hz]"]
+    assert coefficients["frequency [Hz]"].iloc[1] == pytest.approx(1 / reference_of(PROBLEM).period)
+    meta = json.loads((tmp_path / "ex" / "setpoints.meta.json").read_text())
+    assert "cos(2 pi f_m t)" in meta["fourier"]["series"]

@@ -536,7 +536,7 @@ def cmd_export(
         "h": "heave of the pivot, +y up (across the stream)", "theta": "pitch about the pivot, nose-up positive",
         "pivot": f"{f.pivot:.6g} chord behind the leading edge", "t": "from the cycle's start (h has zero mean)",
         "heave_force": f"what the heave drive applies, +y: [foil] mass {f.mass:g} kg x hddot minus the fluid's lateral "
-                       "force on the whole span",
+                       f"force on the whole span, plus [foil] heave_weight {f.heave_weight:g} N (the static load it holds)",
         "pitch_torque": f"what the pitch drive applies, nose-up: [foil] inertia {f.inertia:g} kg m^2 x thetaddot minus "
                         "the fluid's moment about the pivot on the whole span",
     }  # fmt: skip
@@ -572,13 +572,16 @@ def cmd_export(
             lines.append(f"  {ch.accel} steps by up to {step['largest_step']:.4g} {unit} (peak "
                          f"{step['peak']:.4g}) at any rate: the controls are {shape}, and no [limits] "
                          f"{ch.jerk_limit} smooths them")  # fmt: skip
+    series_breaks = ""  # a series asked for that breaks a limit is not a motion to run: exit 1, and say so
     if harmonics:
         tr = sol.fourier(harmonics)
         meta["fourier"] = tr.summary()
         files.csv("fourier.csv", tr.coefficients())
         worst = max(tr.excess.items(), key=lambda kv: kv[1])
+        if worst[1] > 1e-6:
+            series_breaks = f"the {harmonics}-harmonic series breaks {worst[0]} by {worst[1]:+.2%}"
         lines.append(f"  {harmonics} harmonics: CT {tr.ct:.5f} ({tr.ct_change:+.2%} against the optimum); largest "
-                     f"excess over a limit: {worst[0]} {worst[1]:+.2%}" + (" (violated)" if worst[1] > 1e-6 else ""))  # fmt: skip
+                     f"excess over a limit: {worst[0]} {worst[1]:+.2%}" + (" (violated)" if series_breaks else ""))  # fmt: skip
     if fmt == "json":
         files.json("setpoints.json", {**meta, "data": {c: sp.table[c].tolist() for c in sp.table.columns}})
         written = "setpoints.json"
@@ -598,9 +601,10 @@ def cmd_export(
                          "is not exported")  # fmt: skip
         for line in lines:
             _say(line)
-    elif not sol.success:  # exit 1 always says why, on one line
-        _say(f"{problem.source}: {sol.status}: {sol.message}; exported to {folder}/")
-    return EXIT_OK if sol.success else EXIT_FAILED
+    elif not sol.success or series_breaks:  # exit 1 always says why, on one line
+        why = "; ".join(x for x in (f"{sol.status}: {sol.message}" if not sol.success else "", series_breaks) if x)
+        _say(f"{problem.source}: {why}; exported to {folder}/")
+    return EXIT_OK if sol.success and not series_breaks else EXIT_FAILED
 
 
 def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, limit: str = "heave_accel") -> int:

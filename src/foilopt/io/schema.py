@@ -223,6 +223,11 @@ class FoilSection(Section):
         0.0, unit="kg", doc="heaving mass m the heave actuator moves: foil plus carriage", lo=0, hi=1e6
     )
     inertia: float = option(0.0, unit="kg m^2", doc="pitching inertia I of the foil about the pivot", lo=0, hi=1e6)
+    heave_weight: float = option(
+        0.0, unit="N", doc="static load W the heave actuator holds, along -y: (m - rho V) g where the heave is "
+        "vertical (+y up; negative if buoyant); 0 where it is horizontal or a counterweight carries it",
+        lo=-1e7, hi=1e7,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -4,20 +4,22 @@ The fluid loads of :mod:`foilopt.model.forces` are per unit span; the drives mov
 foil (span ``s``) and their own moving parts. Newton for the heaving mass ``m`` (foil plus
 carriage, ``[foil] mass``) and the pitching inertia ``I`` about the pivot (``[foil] inertia``):
 
-    m hddot     = F_h + s L        ->  F_h = m hddot     - s L
+    m hddot     = F_h + s L - W    ->  F_h = m hddot     - s L + W
     I thetaddot = Q   + s M        ->  Q   = I thetaddot - s M
 
 with ``L`` the fluid's lateral force (+y) and ``M`` its moment about the pivot (nose-up
-positive), per unit span. ``F_h`` (N, +y) and ``Q`` (N m, nose-up) are what the actuators
-apply to the foil. Their powers are ``F_h hdot`` and ``Q thetadot`` (W): positive when the
-drive does work on the foil, negative when the foil drives it back (a drive absorbs that in a
-braking resistor or regenerates it; the power limits bound the positive side only). Over a
-cycle the inertial parts average to zero, so the mean powers add up to the power the foil puts
-into the fluid, ``s * power``.
+positive), per unit span, and ``W`` the static load along -y the heave drive holds
+(``[foil] heave_weight``: the moving parts' weight less their buoyancy, (m - rho V) g, on a
+vertical heave axis with +y up; 0 on a horizontal one or where a counterweight or spring carries
+it). ``F_h`` (N, +y) and ``Q`` (N m, nose-up) are what the actuators apply to the foil. Their
+powers are ``F_h hdot`` and ``Q thetadot`` (W): positive when the drive does work on the foil,
+negative when the foil drives it back (a drive absorbs that in a braking resistor or regenerates
+it; the power limits bound the positive side only). Over a cycle the inertial parts and the
+weight's (``W hdot``, h periodic) average to zero, so the mean powers add up to the power the
+foil puts into the fluid, ``s * power``; the weight moves the force's and the powers' peaks.
 
-Assumptions: the heave is horizontal or the weight is carried apart from the actuator (gravity
-and buoyancy, (m - rho V) g, are not in F_h), and the pitching parts' centre of mass is on the
-pivot (no coupling of the heave acceleration into the torque, m_p x_cg hddot).
+Assumption: the pitching parts' centre of mass is on the pivot (no coupling of the heave
+acceleration into the torque, m_p x_cg hddot, nor of the weight).
 """
 
 from __future__ import annotations
@@ -57,21 +59,24 @@ class Drive:
         Pitching inertia I about the pivot (kg m^2).
     span : float
         Span s of the foil (m).
+    weight : float
+        Static load W along -y the heave drive holds (N; 0: none).
     """
 
     mass: float
     inertia: float
     span: float
+    weight: float = 0.0
 
     @classmethod
     def of(cls, problem) -> Drive:
         """The drive of a problem's ``[foil]`` section."""
         f = problem.foil
-        return cls(mass=f.mass, inertia=f.inertia, span=f.span)
+        return cls(mass=f.mass, inertia=f.inertia, span=f.span, weight=f.heave_weight)
 
     def heave_force(self, hddot, lateral):
         """Force of the heave actuator on the foil, +y (N); ``lateral`` per unit span (N/m)."""
-        return self.mass * hddot - self.span * lateral
+        return self.mass * hddot - self.span * lateral + self.weight
 
     def pitch_torque(self, thetaddot, moment):
         """Torque of the pitch actuator on the foil, nose-up (N m); ``moment`` per unit span (N m/m)."""

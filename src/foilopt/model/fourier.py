@@ -17,6 +17,9 @@ import pandas as pd
 from foilopt.io.schema import Problem
 from foilopt.model.motion import kinematics_table, midpoint_grid
 
+#: How a table of :meth:`FourierSeries.table` reads (its rows m = 0..M, f_m their frequencies).
+SERIES_FORM = "x(t) = sum over m of x_cos[m] cos(2 pi f_m t) + x_sin[m] sin(2 pi f_m t), t in s from the cycle's start"
+
 
 @dataclass(frozen=True)
 class FourierSeries:
@@ -67,12 +70,13 @@ class FourierSeries:
         return out + (self.mean if derivative == 0 else 0.0)
 
     def table(self, name: str, unit: str) -> pd.DataFrame:
-        """Rows ``harmonic, frequency (Hz), <name>_cos, <name>_sin`` (in ``unit``), the mean as harmonic 0."""
+        """Rows ``harmonic, frequency [Hz], <name>_cos [unit], <name>_sin [unit]``, the mean as harmonic 0
+        (:data:`SERIES_FORM`)."""
         m = np.arange(self.harmonics + 1)
         return pd.DataFrame(
             {
                 "harmonic": m,
-                "frequency": m / self.period,
+                "frequency [Hz]": m / self.period,
                 f"{name}_cos [{unit}]": np.append(self.mean, self.cos),
                 f"{name}_sin [{unit}]": np.append(0.0, self.sin),
             }

@@ -23,7 +23,7 @@ import pandas as pd
 from foilopt.io.schema import Problem
 from foilopt.model.actuators import TRAJECTORY_UNITS
 from foilopt.model.evaluate import cycle_means, reference_of
-from foilopt.model.fourier import FourierSeries, truncated_motion
+from foilopt.model.fourier import SERIES_FORM, FourierSeries, truncated_motion
 from foilopt.model.limit_check import motion_peaks
 from foilopt.model.motion import evaluate_trajectory
 from foilopt.ocp.nlp import CycleNLP
@@ -184,10 +184,10 @@ class Truncation:
     def coefficients(self) -> pd.DataFrame:
         """One row per harmonic (0 = the mean): frequency (Hz) and the cos/sin coefficients of h and theta."""
         h, th = self.heave.table("h", "m"), self.pitch.table("theta", "rad")
-        return pd.concat([h, th.drop(columns=["harmonic", "frequency"])], axis=1)
+        return pd.concat([h, th.drop(columns=["harmonic", "frequency [Hz]"])], axis=1)
 
     def summary(self) -> dict:
-        return {"harmonics": self.heave.harmonics, "ct": self.ct, "efficiency": self.efficiency,
+        return {"series": SERIES_FORM, "harmonics": self.heave.harmonics, "ct": self.ct, "efficiency": self.efficiency,
                 "ct_change": self.ct_change, "peaks": self.peaks, "excess_over_limit": self.excess}  # fmt: skip
 
 
