@@ -582,3 +582,22 @@ def test_a_report_of_a_folder_without_solve_results_says_its_table_is_empty(tmp_
     assert proc.returncode == 0
     assert f"report: no solve results under {tmp_path}" in proc.stderr
     assert proc.stdout.count("\n| ") == 1  # the header row only
+
+
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (("export", "problems/paper-st04.toml", "--rate", "abc"), "argument --rate: invalid float value: 'abc'"),
+        (("pareto", "problems/paper-st04.toml", "--points", "x"), "argument --points: invalid int value: 'x'"),
+        (("solve",), "the following arguments are required: file"),
+        (("bogus",), "invalid choice: 'bogus'"),
+    ],
+)
+def test_a_malformed_command_line_is_one_line_and_exit_2(args, says, tmp_path):
+    """Like every other bad input: one line naming what was wrong and where the usage is, no
+    usage block, exit 2, and nothing written."""
+    proc = run_cli(*args, "--out", str(tmp_path)) if args[0] != "bogus" else run_cli(*args)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert says in lines[0] and lines[0].endswith("-h)") and "usage:" not in proc.stderr
+    assert not any(tmp_path.iterdir())

@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import NoReturn
 
 from foilopt import interrupt
 from foilopt.io.schema import UNSET, Problem, ProblemError, json_schema, key_table_markdown, parse_assignment
@@ -893,9 +894,17 @@ def cmd_schema() -> int:
     return EXIT_OK
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but bad input is one line (what was wrong, and where the usage is) and exit 2,
+    as for every other bad input; the usage block stays behind ``-h``."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} -h)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="foilopt", description=DESCRIPTION, epilog=EPILOG,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    parser = _Parser(prog="foilopt", description=DESCRIPTION, epilog=EPILOG,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     parser.add_argument("--version", action="version", version=f"foilopt {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
