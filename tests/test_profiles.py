@@ -68,3 +68,28 @@ def test_unknown_and_misused():
         shape("triangle")
     with pytest.raises(ValueError, match="modified"):
         shape("square", 0.5)
+
+
+def test_a_profile_s_metrics_say_which_limits_it_breaks():
+    """paper-st04 limits the heave acceleration to 0.9 of the harmonic motion's peak: the harmonic
+    profile breaks it by exactly 1/0.9 (its peak is exact), the square profile's is unbounded, and
+    the baseline the optimiser starts from (the best admissible beta) breaks none."""
+    import pickle
+    from pathlib import Path
+
+    import foilopt
+    from foilopt.model.baseline import best_beta
+    from foilopt.ocp.solve import Optimizer
+
+    problem = foilopt.Problem.from_toml(Path(__file__).parents[1] / "problems" / "paper-st04.toml")
+    harmonic = foilopt.evaluate(problem, "harmonic")
+    rows = harmonic.limit_check().set_index("limit")
+    assert rows.loc["heave_accel", "ratio"] == pytest.approx(1 / 0.9, rel=1e-12)
+    assert not rows.loc["heave_accel", "within"] and rows.loc["alpha", "within"]
+    assert not rows.loc["heave_accel", "sampled"]  # the profile's exact peak, not a spline's
+    (line,) = harmonic.broken_limits()
+    assert "heave_accel_ratio = 0.9" in line and "11.1% above" in line
+    assert "unbounded" in foilopt.evaluate(problem, "square").broken_limits()[0]
+    base = best_beta(problem, Optimizer(problem, mesh_check=False).limits)
+    assert base.metrics.broken_limits() == []
+    assert pickle.loads(pickle.dumps(harmonic)).broken_limits() == [line]  # workers hand metrics back

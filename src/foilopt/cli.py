@@ -453,12 +453,8 @@ def cmd_evaluate(
         except ValueError as exc:
             raise ProblemError(f"{problem.source}: {exc}") from None
         traj, label = metrics.trajectory, metrics.profile
-    from foilopt.model.evaluate import motion_of
-    from foilopt.model.limit_check import broken_limits, limit_check
-
-    exact = None if motion is not None else motion_of(problem, profile or "harmonic", beta)
-    limit_rows = limit_check(problem, metrics, exact)
-    for line in broken_limits(limit_rows):  # scored all the same: the limits are the optimiser's
+    limit_rows = metrics.limit_check().to_dict("records")  # a profile's exact peaks, a motion's sampled
+    for line in metrics.broken_limits():  # scored all the same: the limits are the optimiser's
         _say(f"{label}: warning: {line}")
     scored = [(label, traj, metrics, metrics.trajectory)]  # (name, scored motion, metrics, what is drawn)
     sol = None

@@ -94,6 +94,12 @@ class Metrics:
         impulse the sampled trajectory does not show); empty for smooth profiles.
     trajectory : pandas.DataFrame
         One cycle on the uniform midpoint grid, columns ``TRAJECTORY_COLUMNS`` (SI, rad).
+    problem : Problem
+        The case it was scored for (its limits are what :meth:`limit_check` judges against).
+    motion : ProfileMotion or None
+        A profile's exact kinematics (None for a sampled motion): its peaks are exact.
+
+    A motion is scored whatever the limits: :meth:`broken_limits` says which it breaks.
     """
 
     profile: str
@@ -111,10 +117,31 @@ class Metrics:
     notes: list[str] = field(default_factory=list)
     unbounded: dict[str, tuple[float, ...]] = field(default_factory=dict)
     trajectory: pd.DataFrame = field(default=None, repr=False)  # type: ignore[assignment]
+    problem: Problem | None = field(default=None, repr=False, compare=False)
+    motion: ProfileMotion | None = field(default=None, repr=False, compare=False)
 
     def as_row(self) -> dict[str, float | str]:
         """The scalar metrics as a flat dict (for tables)."""
-        return {k: v for k, v in self.__dict__.items() if k not in ("trajectory", "notes", "unbounded")}
+        skip = ("trajectory", "notes", "unbounded", "problem", "motion")
+        return {k: v for k, v in self.__dict__.items() if k not in skip}
+
+    def limit_check(self) -> pd.DataFrame:
+        """The motion's peak of each quantity its problem limits, against the limit: one row per
+        limit, ``limit, key, given, value, peak, unit, ratio, within, rtol, sampled`` (SI, rad for
+        the angles; :func:`foilopt.model.limit_check.limit_check`). A profile's peaks are exact."""
+        from foilopt.model.limit_check import limit_check
+
+        if self.problem is None:
+            raise ValueError("these metrics carry no problem to check limits against: score them with "
+                             "foilopt.evaluate or foilopt.evaluate_motion")  # fmt: skip
+        return pd.DataFrame(limit_check(self.problem, self, self.motion))
+
+    def broken_limits(self) -> list[str]:
+        """One line for each limit of the problem the motion breaks (empty: it meets them all), as
+        ``foilopt evaluate`` prints them."""
+        from foilopt.model.limit_check import broken_limits
+
+        return broken_limits(self.limit_check().to_dict("records"))
 
 
 def motion_of(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> ProfileMotion:
@@ -438,4 +465,6 @@ def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: f
         notes=notes,
         unbounded={key: motion.unbounded_at(key) for key in sorted(motion.infinite_peaks())},
         trajectory=traj,
+        problem=problem,
+        motion=motion,
     )

@@ -247,4 +247,5 @@ def evaluate_trajectory(
         mean_lateral=float(traj.lateral.mean() / fc.force_scale),
         notes=notes,
         trajectory=with_actuators(problem, traj),
+        problem=problem,
     )
