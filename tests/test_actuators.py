@@ -101,3 +101,59 @@ def test_an_optimum_under_a_force_limit_holds_it_with_the_weight():
     nlp, w = solution_nlp(heavy)
     assert continuous_excess(nlp, w, heavy.limits, 80)["heave_force"] > -1e-4 * limit
     assert heavy.ct < light.ct - 1e-4
+
+
+COUPLED = PAPER.replace(mass=2.0, inertia=0.01, static_moment=0.02, heave_weight=15.0, weight_moment=0.15)
+
+
+def test_an_off_pivot_centre_of_mass_is_newton_for_the_centre_of_mass():
+    """All the heaving mass pitching (m = m_p = 2 kg), its centre of mass x_cg = S / m_p = 1 cm aft
+    of the pivot, in a near vacuum: the heave drive accelerates that centre, at height
+    y = h - x_cg sin(theta), and holds the weight: F_h = m_p y'' + W. y'' here is the periodic
+    second difference of y's samples (a second method: no derivative of the tool's)."""
+    p = COUPLED.replace(density=1e-3)
+    tr = evaluate(p, "harmonic").trajectory
+    dt = float(tr.t.iloc[1] - tr.t.iloc[0])
+    y = tr.h.to_numpy() - 0.01 * np.sin(tr.theta.to_numpy())
+    ydd = (np.roll(y, -1) - 2 * y + np.roll(y, 1)) / dt**2
+    newton = 2.0 * ydd + 15.0
+    scale = float(np.max(np.abs(newton - 15.0)))
+    np.testing.assert_allclose(tr.heave_force, newton, rtol=0, atol=1e-4 * scale)
+    # ... and the coupling is not small beside the pivot's own heave: a sign slip would be seen
+    assert float(np.max(np.abs(2.0 * tr.hddot + 15.0 - newton))) > 1e-2 * scale
+
+
+def test_with_a_coupled_heavy_foil_the_mean_power_is_still_the_power_into_the_fluid():
+    """The static moment's and the weights' terms are the time derivative of the moving parts'
+    kinetic energy (1/2 m hdot^2 + 1/2 I thetadot^2 - S hdot thetadot cos(theta)) and potential
+    energy (W h - G sin(theta)), periodic: the mean of the two drives' powers is the fluid's power
+    still, in every mode. Each term alone would not average out."""
+    for mode in ("pitch-harmonic", "heave-harmonic"):
+        p = COUPLED.replace(kinematics=mode)
+        m = evaluate(p, "modified", 0.6)
+        tr = m.trajectory
+        fluid = p.foil.span * m.cp * 0.5 * p.flow.density * p.flow.speed**3 * p.foil.chord
+        total = float(np.mean(tr.heave_power + tr.pitch_power))
+        assert total == pytest.approx(fluid, rel=1e-6)
+        coupling = 0.02 * tr.hddot * np.cos(tr.theta) * tr.thetadot  # one of the S terms' powers
+        assert float(np.max(np.abs(coupling))) > 0.05 * abs(fluid)
+
+
+def test_a_torque_limit_binds_the_heave_through_the_static_moment():
+    """In pitch-harmonic mode the pitch is prescribed, so only the static moment (-S hddot cos
+    theta) lets the optimiser change the torque: a limit below the unlimited optimum's peak holds,
+    recomputed from its own motion and fluid moment, and costs thrust; without the static moment
+    the same limit would not be reachable by any heave."""
+    rig = COUPLED.replace(intervals=40, heave_accel_ratio=1.5, static_moment=0.2, inertia=0.05)
+    free = foilopt.optimize(rig, mesh_check=False, rescore=False)
+    limit = 0.97 * float(np.max(np.abs(free.trajectory.pitch_torque)))
+    sol = foilopt.optimize(rig, pitch_torque=limit, mesh_check=False, rescore=False)
+    assert sol.has_numbers and sol.limits_hold, sol.message
+    tr = sol.trajectory
+    euler = (
+        0.05 * tr.thetaddot - 0.2 * tr.hddot * np.cos(tr.theta) - rig.foil.span * tr.moment - 0.15 * np.cos(tr.theta)
+    )
+    assert float(np.max(np.abs(euler))) <= limit * (1 + 1e-7)
+    nlp, w = solution_nlp(sol)
+    assert continuous_excess(nlp, w, sol.limits, 80)["pitch_torque"] > -1e-4 * limit  # it binds
+    assert sol.ct < free.ct

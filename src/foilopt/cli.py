@@ -532,10 +532,11 @@ def cmd_export(
     conventions = {
         "h": "heave of the pivot, +y up (across the stream)", "theta": "pitch about the pivot, nose-up positive",
         "pivot": f"{f.pivot:.6g} chord behind the leading edge", "t": "from the cycle's start (h has zero mean)",
-        "heave_force": f"what the heave drive applies, +y: [foil] mass {f.mass:g} kg x hddot minus the fluid's lateral "
-                       f"force on the whole span, plus [foil] heave_weight {f.heave_weight:g} N (the static load it holds)",
-        "pitch_torque": f"what the pitch drive applies, nose-up: [foil] inertia {f.inertia:g} kg m^2 x thetaddot minus "
-                        "the fluid's moment about the pivot on the whole span",
+        "heave_force": f"what the heave drive applies, +y: m hddot - S (thetaddot cos theta - thetadot^2 sin theta) - "
+                       f"span x lateral + W, [foil] mass m = {f.mass:g} kg, static_moment S = {f.static_moment:g} kg m, "
+                       f"heave_weight W = {f.heave_weight:g} N",
+        "pitch_torque": f"what the pitch drive applies, nose-up: I thetaddot - S hddot cos theta - span x moment - "
+                        f"G cos theta, [foil] inertia I = {f.inertia:g} kg m^2, weight_moment G = {f.weight_moment:g} N m",
     }  # fmt: skip
     steps = acceleration_steps(sol)
     start = sp.table.iloc[0]

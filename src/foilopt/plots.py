@@ -231,7 +231,9 @@ def forces(solution, baseline=None, baseline_label: str = "baseline"):
     a = solution.actuators
     fig.suptitle(
         f"{p.name}: loads over one cycle, span {span:g} m, heaving mass {drive.mass:g} kg"
+        + (f", static moment {drive.static_moment:g} kg m" if drive.static_moment else "")
         + (f", heave weight {drive.weight:g} N" if drive.weight else "")
+        + (f", weight moment {drive.weight_moment:g} N m" if drive.weight_moment else "")
         + f", pitch inertia {drive.inertia:g} kg m$^2$\noptimum: mean thrust {a.get('mean_thrust', np.nan):.3g} N, peak force "
         f"{a.get('peak_heave_force', np.nan):.3g} N, peak torque {a.get('peak_pitch_torque', np.nan):.3g} N m, "
         f"mean power {a.get('mean_power', np.nan):.3g} W",

@@ -223,10 +223,20 @@ class FoilSection(Section):
         0.0, unit="kg", doc="heaving mass m the heave actuator moves: foil plus carriage", lo=0, hi=1e6
     )
     inertia: float = option(0.0, unit="kg m^2", doc="pitching inertia I of the foil about the pivot", lo=0, hi=1e6)
+    static_moment: float = option(
+        0.0, unit="kg m", doc="static moment S = m_p x_cg of the pitching parts about the pivot: their mass times "
+        "their centre of mass's distance aft of the pivot (negative: ahead); couples heave and pitch inertia",
+        lo=-1e6, hi=1e6,
+    )  # fmt: skip
     heave_weight: float = option(
         0.0, unit="N", doc="static load W the heave actuator holds, along -y: (m - rho V) g where the heave is "
         "vertical (+y up; negative if buoyant); 0 where it is horizontal or a counterweight carries it",
         lo=-1e7, hi=1e7,
+    )  # fmt: skip
+    weight_moment: float = option(
+        0.0, unit="N m", doc="the pitching parts' weight moment G about the pivot at theta = 0, nose-up: "
+        "(m_p x_cg - rho V_p x_b) g where the heave is vertical; the pitch actuator holds G cos(theta); 0 where "
+        "it is horizontal", lo=-1e7, hi=1e7,
     )  # fmt: skip
 
 

@@ -1,25 +1,29 @@
 """What the actuators see: force, torque and power of the heave and pitch drives, whole span, SI.
 
 The fluid loads of :mod:`foilopt.model.forces` are per unit span; the drives move the whole
-foil (span ``s``) and their own moving parts. Newton for the heaving mass ``m`` (foil plus
-carriage, ``[foil] mass``) and the pitching inertia ``I`` about the pivot (``[foil] inertia``):
+foil (span ``s``) and their own moving parts. Newton and Euler for the heaving mass ``m`` (foil
+plus carriage, ``[foil] mass``) and the pitching parts, of inertia ``I`` about the pivot
+(``[foil] inertia``) and static moment ``S = m_p x_cg`` (``[foil] static_moment``: their mass
+times their centre of mass's distance aft of the pivot along the chord), the pivot at height h:
 
-    m hddot     = F_h + s L - W    ->  F_h = m hddot     - s L + W
-    I thetaddot = Q   + s M        ->  Q   = I thetaddot - s M
+    F_h = m hddot - S (thetaddot cos(theta) - thetadot^2 sin(theta)) - s L + W
+    Q   = I thetaddot - S hddot cos(theta)                           - s M - G cos(theta)
 
 with ``L`` the fluid's lateral force (+y) and ``M`` its moment about the pivot (nose-up
-positive), per unit span, and ``W`` the static load along -y the heave drive holds
-(``[foil] heave_weight``: the moving parts' weight less their buoyancy, (m - rho V) g, on a
-vertical heave axis with +y up; 0 on a horizontal one or where a counterweight or spring carries
-it). ``F_h`` (N, +y) and ``Q`` (N m, nose-up) are what the actuators apply to the foil. Their
-powers are ``F_h hdot`` and ``Q thetadot`` (W): positive when the drive does work on the foil,
-negative when the foil drives it back (a drive absorbs that in a braking resistor or regenerates
-it; the power limits bound the positive side only). Over a cycle the inertial parts and the
-weight's (``W hdot``, h periodic) average to zero, so the mean powers add up to the power the
-foil puts into the fluid, ``s * power``; the weight moves the force's and the powers' peaks.
-
-Assumption: the pitching parts' centre of mass is on the pivot (no coupling of the heave
-acceleration into the torque, m_p x_cg hddot, nor of the weight).
+positive), per unit span. ``W`` (``[foil] heave_weight``, N) is the static load along -y the
+heave drive holds and ``G`` (``[foil] weight_moment``, N m) the weight's moment about the pivot
+at theta = 0, nose-up: on a vertical heave axis with +y up, (m - rho V) g and
+(m_p x_cg - rho V_p x_b) g (weight less buoyancy; x_b the pitching parts' centre of buoyancy aft
+of the pivot); 0 on a horizontal axis or where a counterweight carries them. The centre of mass
+aft of the pivot (S > 0) lags behind a heave acceleration: an upward hddot turns the foil
+nose-up, and the pitch drive holds ``-S hddot cos(theta)``; a nose-up thetaddot lowers it, and
+the heave drive holds that too. ``F_h`` (N, +y) and ``Q`` (N m, nose-up) are what the actuators
+apply to the foil. Their powers are ``F_h hdot`` and ``Q thetadot`` (W): positive when the drive
+does work on the foil, negative when the foil drives it back (a drive absorbs that in a braking
+resistor or regenerates it; the power limits bound the positive side only). Everything but the
+fluid's parts is the time derivative of the moving parts' kinetic and potential energy, periodic
+over a cycle: so the mean powers add up to the power the foil puts into the fluid,
+``s * power``, whatever m, I, S, W and G are; they move the loads' and powers' peaks.
 """
 
 from __future__ import annotations
@@ -29,6 +33,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from foilopt.model.backend import cos, sin
 
 #: Trajectory columns added by :func:`actuator_columns`, with their units.
 ACTUATOR_UNITS: dict[str, str] = {
@@ -59,34 +65,52 @@ class Drive:
         Pitching inertia I about the pivot (kg m^2).
     span : float
         Span s of the foil (m).
+    static_moment : float
+        Static moment S = m_p x_cg of the pitching parts about the pivot, aft positive (kg m).
     weight : float
         Static load W along -y the heave drive holds (N; 0: none).
+    weight_moment : float
+        The weight's moment G about the pivot at theta = 0, nose-up (N m; 0: none).
     """
 
     mass: float
     inertia: float
     span: float
+    static_moment: float = 0.0
     weight: float = 0.0
+    weight_moment: float = 0.0
 
     @classmethod
     def of(cls, problem) -> Drive:
         """The drive of a problem's ``[foil]`` section."""
         f = problem.foil
-        return cls(mass=f.mass, inertia=f.inertia, span=f.span, weight=f.heave_weight)
+        return cls(mass=f.mass, inertia=f.inertia, span=f.span, static_moment=f.static_moment,
+                   weight=f.heave_weight, weight_moment=f.weight_moment)  # fmt: skip
 
-    def heave_force(self, hddot, lateral):
-        """Force of the heave actuator on the foil, +y (N); ``lateral`` per unit span (N/m)."""
-        return self.mass * hddot - self.span * lateral + self.weight
+    def heave_force(self, hddot, lateral, theta=0.0, thetadot=0.0, thetaddot=0.0):
+        """Force of the heave actuator on the foil, +y (N); ``lateral`` per unit span (N/m). The
+        pitch's states matter only with a static moment. NumPy arrays or CasADi symbols."""
+        force = self.mass * hddot - self.span * lateral + self.weight
+        if self.static_moment:  # the pitching parts' centre of mass off the pivot: its own heave
+            force = force - self.static_moment * (thetaddot * cos(theta) - thetadot**2 * sin(theta))
+        return force
 
-    def pitch_torque(self, thetaddot, moment):
-        """Torque of the pitch actuator on the foil, nose-up (N m); ``moment`` per unit span (N m/m)."""
-        return self.inertia * thetaddot - self.span * moment
+    def pitch_torque(self, thetaddot, moment, theta=0.0, hddot=0.0):
+        """Torque of the pitch actuator on the foil, nose-up (N m); ``moment`` per unit span (N m/m).
+        theta and hddot matter only with a static moment or a weight moment."""
+        torque = self.inertia * thetaddot - self.span * moment
+        if self.static_moment:
+            torque = torque - self.static_moment * hddot * cos(theta)
+        if self.weight_moment:
+            torque = torque - self.weight_moment * cos(theta)
+        return torque
 
 
 def actuator_columns(drive: Drive, traj: pd.DataFrame | dict) -> dict[str, np.ndarray]:
     """``heave_force, pitch_torque, heave_power, pitch_power`` (N, N m, W, W) at the trajectory's samples."""
-    force = drive.heave_force(np.asarray(traj["hddot"]), np.asarray(traj["lateral"]))
-    torque = drive.pitch_torque(np.asarray(traj["thetaddot"]), np.asarray(traj["moment"]))
+    theta, thetadot, thetaddot, hddot = (np.asarray(traj[k]) for k in ("theta", "thetadot", "thetaddot", "hddot"))
+    force = drive.heave_force(hddot, np.asarray(traj["lateral"]), theta, thetadot, thetaddot)
+    torque = drive.pitch_torque(thetaddot, np.asarray(traj["moment"]), theta, hddot)
     return {
         "heave_force": force,
         "pitch_torque": torque,

@@ -526,8 +526,9 @@ class CycleNLP:
         their powers (N, N m, W, W), by the problem's force model."""
         drive = self.drive
         sym, ld = self._symbolic_loads()
-        thd, thdd, hd, hdd = sym[1], sym[2], sym[3], sym[4]
-        force, torque = drive.heave_force(hdd, ld.lateral), drive.pitch_torque(thdd, ld.moment)
+        th, thd, thdd, hd, hdd = (sym[i] for i in range(5))
+        force = drive.heave_force(hdd, ld.lateral, th, thd, thdd)
+        torque = drive.pitch_torque(thdd, ld.moment, th, hdd)
         return ca.Function("actuators", [sym], [ca.vertcat(force, torque, force * hd, torque * thd)])
 
     def _add_load_rows(self) -> None:
