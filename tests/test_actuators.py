@@ -140,10 +140,10 @@ def test_with_a_coupled_heavy_foil_the_mean_power_is_still_the_power_into_the_fl
 
 
 def test_a_torque_limit_binds_the_heave_through_the_static_moment():
-    """In pitch-harmonic mode the pitch is prescribed, so only the static moment (-S hddot cos
-    theta) lets the optimiser change the torque: a limit below the unlimited optimum's peak holds,
-    recomputed from its own motion and fluid moment, and costs thrust; without the static moment
-    the same limit would not be reachable by any heave."""
+    """In pitch-harmonic mode the pitch is prescribed: the heave moves the torque through the fluid's
+    moment and, here mostly, the static moment's -S hddot cos(theta). A limit below the unlimited
+    optimum's peak holds, recomputed from the optimum's own motion and fluid moment by Euler's
+    law with every term, binds, and costs thrust."""
     rig = COUPLED.replace(intervals=40, heave_accel_ratio=1.5, static_moment=0.2, inertia=0.05)
     free = foilopt.optimize(rig, mesh_check=False, rescore=False)
     limit = 0.97 * float(np.max(np.abs(free.trajectory.pitch_torque)))
