@@ -170,3 +170,19 @@ def test_baseline_is_found_where_only_a_window_of_scales_meets_a_force_limit(loa
             if admissible(e):
                 grid_best = max(grid_best, e.ct)
     assert np.isfinite(grid_best) and base.ct >= grid_best
+
+
+def test_the_forces_figure_draws_the_drives_limits():
+    """forces.png: a set force limit as two lines at +-its value, a delivered-power limit as one
+    upwards; unset limits draw nothing."""
+    import foilopt.plots as plots
+
+    sol = foilopt.optimize(RIG.replace(intervals=30), heave_force=9.0, pitch_power=0.5, mesh_check=False,
+                           rescore=False)  # fmt: skip
+    fig = plots.forces(sol)
+    drawn = {}
+    for ax in fig.axes:
+        for line in ax.get_lines():
+            if line.get_label().startswith("[limits]"):
+                drawn.setdefault(line.get_label(), set()).add(float(line.get_ydata()[0]))
+    assert drawn == {"[limits] heave_force": {9.0, -9.0}, "[limits] pitch_power": {0.5}}

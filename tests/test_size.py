@@ -65,3 +65,15 @@ def test_size_cli(tmp_path, capsys):
     assert data["status"] == "unreachable" and data["best_ct"] > 1
     assert main(["size", str(f), "--ct", "1", "--limit", "pitch_accel", "--out", str(tmp_path)]) == 2
     assert "prescribed in pitch-harmonic mode" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args", [("--ct", "nan"), ("--ct", "inf"), ("--ct", "1", "--limit", "pitch_accel")])
+def test_size_refuses_bad_arguments_before_it_writes_anything(tmp_path, capsys, args):
+    """Exit 2 writes nothing: not even the folder's lock file (it used to be made before --ct was read)."""
+    f = tmp_path / "s.toml"
+    f.write_text('name = "s"\n[solver]\nintervals = 60\n')
+    out = tmp_path / "out"
+    assert main(["size", str(f), *args, "--out", str(out)]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("error: ") and ("finite thrust coefficient" in line or "prescribed" in line)
+    assert not out.exists()

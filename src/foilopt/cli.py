@@ -576,10 +576,14 @@ def cmd_export(
         meta["fourier"] = tr.summary()
         files.csv("fourier.csv", tr.coefficients())
         worst = max(tr.excess.items(), key=lambda kv: kv[1])
-        if worst[1] > 1e-6:
-            series_breaks = f"the {harmonics}-harmonic series breaks {worst[0]} by {worst[1]:+.2%}"
-        lines.append(f"  {harmonics} harmonics: CT {tr.ct:.5f} ({tr.ct_change:+.2%} against the optimum); largest "
-                     f"excess over a limit: {worst[0]} {worst[1]:+.2%}" + (" (violated)" if series_breaks else ""))  # fmt: skip
+        broken = sorted(((k, v) for k, v in tr.excess.items() if v > 1e-6), key=lambda kv: -kv[1])
+        if broken:
+            series_breaks = f"the {harmonics}-harmonic series breaks " + ", ".join(
+                f"{k} by {v:+.2%}" for k, v in broken
+            )
+        lines.append(f"  {harmonics} harmonics: CT {tr.ct:.5f} ({tr.ct_change:+.2%} against the optimum); "
+                     + (series_breaks.replace(f"the {harmonics}-harmonic series ", "it ") if broken else
+                        f"within every limit (the closest: {worst[0]} {worst[1]:+.2%})"))  # fmt: skip
     if fmt == "json":
         files.json("setpoints.json", {**meta, "data": {c: sp.table[c].tolist() for c in sp.table.columns}})
         written = "setpoints.json"
@@ -716,6 +720,10 @@ def _check_flags(problem: Problem, study: str, extra: dict) -> None:
     limit = extra.get("limit") if study == "pareto" else None
     if limit is not None:  # argparse took only the swept limits' names
         check_front_limit(problem, limit, "channel (--limit on the command line)")
+    if study == "size":  # --ct nan, or a limit the mode prescribes: refused before the folder's lock
+        from foilopt.ocp.size import check_size_arguments
+
+        check_size_arguments(problem, extra.get("ct"), extra.get("limit", "heave_accel"))
     motion = extra.get("motion") if study == "evaluate" else None
     if motion is not None and (extra.get("profile") is not None or extra.get("beta") is not None):
         given = "--profile" if extra.get("profile") is not None else "--beta"

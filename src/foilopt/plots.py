@@ -180,6 +180,14 @@ def cycle(solution, references: dict):
     return fig
 
 
+#: The load limits drawn on each panel of :func:`forces` (name, the signs it bounds).
+LIMIT_LINES: dict[str, tuple[tuple[str, tuple[int, ...]], ...]] = {
+    "heave_force": (("heave_force", (1, -1)),),
+    "pitch_torque": (("pitch_torque", (1, -1)),),
+    "heave_power": (("heave_power", (1,)), ("pitch_power", (1,))),
+}
+
+
 def forces(solution, baseline=None, baseline_label: str = "baseline"):
     """The loads over one cycle: thrust, lateral force and moment of the fluid (whole span), the
     actuators' force and torque, and their power, for the optimum and its baseline.
@@ -222,6 +230,15 @@ def forces(solution, baseline=None, baseline_label: str = "baseline"):
             else:
                 ax.plot(x, tr[col] * factor, color=color, ls=ls, lw=1.4, label=label)
         ax.axhline(0.0, color="0.6", lw=0.6)
+        # the drives' limits where set: force and torque both ways, the delivered powers upwards
+        drawn = []
+        for name, signs in LIMIT_LINES.get(col, ()):
+            value = getattr(solution.limits, name)
+            if np.isfinite(value):
+                drawn += [ax.axhline(sign * value, color="tab:red", ls=":", lw=0.9, label=f"[limits] {name}")
+                          for sign in signs][:1]  # fmt: skip
+        if drawn and ax is not axes[-1]:  # the last panel's legend has every line
+            ax.legend(handles=drawn, fontsize=7, loc="upper right")
         ax.set_ylabel(ylabel, fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1].legend(fontsize=7, ncol=2)

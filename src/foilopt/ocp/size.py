@@ -86,6 +86,36 @@ class Sizing:
         return self.status == "optimal"
 
 
+def check_size_arguments(problem: Problem, ct: Any, limit: Any) -> tuple[str, Any]:
+    """Refuse (:class:`ProblemError`, one line) what :func:`smallest_limit_for` cannot size,
+    before any work or file: returns the limit's name (the accelerations' aliases resolved) and
+    its channel (None for a load)."""
+    check_problem_argument(problem, "smallest_limit_for")
+    given = limit  # messages name what the caller wrote
+    if isinstance(limit, str) and limit in CHANNELS:  # "heave" as a front names it: heave_accel
+        limit = CHANNELS[limit].accel_limit
+    if limit not in SIZABLE:
+        raise ProblemError(
+            f"{problem.source}: limit = {given!r}: expected one of {', '.join(SIZABLE)} (or heave, pitch)"
+        )
+    if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):
+        raise ProblemError(f"{problem.source}: ct = {ct!r}: expected a finite thrust coefficient")
+    ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
+    if ch is not None and problem.motion.kinematics == "free":  # its best CT would be without that limit
+        raise ProblemError(f"{problem.source}: limit = {given!r}: expected an "
+                           'actuator load: kinematics = "free" needs both acceleration limits, so neither can be '
+                           "dropped to size it")  # fmt: skip
+    if ch is not None and ch not in free_channels(problem.motion.kinematics):
+        raise ProblemError(f"{problem.source}: limit = {given!r}: expected a limit the optimiser decides: the "
+                           f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
+    if problem.objective.maximize != "thrust":
+        raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')
+    if problem.objective.min_efficiency is not None:
+        raise ProblemError(f"{problem.source}: [objective] min_efficiency = {problem.objective.min_efficiency!r}: "
+                           "expected none to size for CT (the sizing NLP has a CT floor only)")  # fmt: skip
+    return limit, ch
+
+
 @interrupt.clean
 @keyword_hints
 def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel", show_progress: bool = False) -> Sizing:
@@ -115,29 +145,8 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel", 
         A limit name it cannot size, a channel the mode prescribes, an acceleration in free mode
         (which needs both), a target that is not a number.
     """
-    check_problem_argument(problem, "smallest_limit_for")
-    given = limit  # messages name what the caller wrote
-    if isinstance(limit, str) and limit in CHANNELS:  # "heave" as a front names it: heave_accel
-        limit = CHANNELS[limit].accel_limit
-    if limit not in SIZABLE:
-        raise ProblemError(
-            f"{problem.source}: limit = {given!r}: expected one of {', '.join(SIZABLE)} (or heave, pitch)"
-        )
-    if is_bool(ct) or not (isinstance(ct, numbers.Real) and math.isfinite(ct)):
-        raise ProblemError(f"{problem.source}: ct = {ct!r}: expected a finite thrust coefficient")
-    ch = next((c for c in CHANNELS.values() if c.accel_limit == limit), None)
-    if ch is not None and problem.motion.kinematics == "free":  # its best CT would be without that limit
-        raise ProblemError(f"{problem.source}: limit = {given!r}: expected an "
-                           'actuator load: kinematics = "free" needs both acceleration limits, so neither can be '
-                           "dropped to size it")  # fmt: skip
-    if ch is not None and ch not in free_channels(problem.motion.kinematics):
-        raise ProblemError(f"{problem.source}: limit = {given!r}: expected a limit the optimiser decides: the "
-                           f"{ch.name} is prescribed in {problem.motion.kinematics} mode")  # fmt: skip
-    if problem.objective.maximize != "thrust":
-        raise ProblemError(f'{problem.source}: [objective] maximize = "efficiency": expected "thrust" to size for CT')
-    if problem.objective.min_efficiency is not None:
-        raise ProblemError(f"{problem.source}: [objective] min_efficiency = {problem.objective.min_efficiency!r}: "
-                           "expected none to size for CT (the sizing NLP has a CT floor only)")  # fmt: skip
+    given = limit  # the progress line names what the caller wrote
+    limit, ch = check_size_arguments(problem, ct, limit)
     check_problem(problem, studies=("solve",))
     with bar(total=None, desc=f"size {given}", enabled=show_progress, unit="solve") as steps:
         sizing = _size(problem, ct, limit, ch, steps)
