@@ -814,8 +814,12 @@ def cmd_check(problem: Problem) -> int:
     limits = {k: v for k, v in resolve_limits(problem, ref).as_dict().items() if math.isfinite(v)}
     shown = ", ".join(limit_label(k, v) for k, v in limits.items()) or "none"
     note = f" ({ref.note})" if ref.note else ""
+    f = problem.foil
+    drives = [(k, getattr(f, k), u) for k, u in (("mass", "kg"), ("inertia", "kg m^2"), ("static_moment", "kg m"),
+              ("heave_weight", "N"), ("weight_moment", "N m"))]  # fmt: skip
+    drives_shown = ", ".join(f"{k} {v:g} {u}" for k, v, u in drives if v) or "none"
     print(f"{problem.source}: valid: name {problem.name}, {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
-          f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}")  # fmt: skip
+          f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}; moving parts: {drives_shown}")  # fmt: skip
     for w in warnings:
         if not (ref.note and w.endswith(")") and ref.note in w):  # the note is already on the line
             _say(f"warning: {w}")

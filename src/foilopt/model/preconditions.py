@@ -270,6 +270,12 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     if problem.foil.chord > 2.0:
         warnings.append(f"{problem.source}: [foil] chord = {problem.foil.chord:g} m is over 2 m: millimetres or "
                         "centimetres typed as metres?")  # fmt: skip
+    f = problem.foil
+    if f.static_moment**2 > f.mass * f.inertia * (1 + 1e-9):  # m >= m_p and I >= m_p x_cg^2, so S^2 <= m I
+        warnings.append(f"{problem.source}: [foil] static_moment = {f.static_moment:g} kg m: its square is more "
+                        f"than mass x inertia = {f.mass:g} kg x {f.inertia:g} kg m^2, which no rigid body has (the "
+                        "heaving mass includes the pitching parts', and their inertia about the pivot is at least "
+                        "m_p x_cg^2)")  # fmt: skip
     if ref.note:
         warnings.append(f"{problem.source}: {ref.note} (max |alpha| of the harmonic motion "
                         f"{math.degrees(ref.alpha_max_achieved):.4g} deg)")  # fmt: skip
