@@ -157,3 +157,47 @@ def test_a_torque_limit_binds_the_heave_through_the_static_moment():
     nlp, w = solution_nlp(sol)
     assert continuous_excess(nlp, w, sol.limits, 80)["pitch_torque"] > -1e-4 * limit  # it binds
     assert sol.ct < free.ct
+
+
+def test_a_force_limit_holds_with_the_static_moment_coupling_the_pitch_into_it():
+    """The heave force's coupling terms in the NLP rows: with S = 0.2 kg m the pitch's own
+    acceleration and rate enter F_h. A limit of 0.95 of the unlimited optimum's peak holds by
+    Newton written out here from the optimum's motion and fluid force (a reviewer's mutant that
+    swapped thetadot and thetaddot in the rows broke it by 7%), and binds."""
+    rig = COUPLED.replace(intervals=40, heave_accel_ratio=1.5, static_moment=0.2, inertia=0.05)
+    free = foilopt.optimize(rig, mesh_check=False, rescore=False)
+    limit = 0.95 * float(np.max(np.abs(free.trajectory.heave_force)))
+    sol = foilopt.optimize(rig, heave_force=limit, mesh_check=False, rescore=False)
+    assert sol.has_numbers and sol.limits_hold, sol.message
+    tr = sol.trajectory
+    coupling = 0.2 * (tr.thetaddot * np.cos(tr.theta) - tr.thetadot**2 * np.sin(tr.theta))
+    newton = 2.0 * tr.hddot - coupling - rig.foil.span * tr.lateral + 15.0
+    assert float(np.max(np.abs(coupling))) > 0.1 * limit  # the coupling is not small here
+    assert float(np.max(np.abs(newton))) <= limit * (1 + 1e-7)
+    nlp, w = solution_nlp(sol)
+    assert continuous_excess(nlp, w, sol.limits, 80)["heave_force"] > -1e-4 * limit
+
+
+def test_the_nlp_load_rows_are_the_numpy_drive_at_any_state():
+    """The NLP's actuator function (force, torque and their powers, from the symbolic state
+    theta, thetadot, thetaddot, hdot, hddot) against the NumPy path (the columns the tests above
+    verify by a second difference and the energy) at random states, most with large theta: the
+    wiring of every state into every term, which a front's binding points (often at theta ~ 0,
+    where the heave acceleration peaks) cannot show."""
+    from foilopt.model.actuators import Drive, actuator_columns
+    from foilopt.model.evaluate import model_loads
+    from foilopt.ocp.solve import Transcribed
+
+    rig = COUPLED.replace(intervals=20, heave_accel_ratio=1.5)
+    nlp = Transcribed.build(rig.replace(heave_force=50.0, pitch_torque=5.0)).nlp
+    fn = nlp._load_function()
+    rng = np.random.default_rng(7)
+    st = {"theta": rng.uniform(-1.2, 1.2, 50), "thetadot": rng.uniform(-5, 5, 50),
+          "thetaddot": rng.uniform(-40, 40, 50), "hdot": rng.uniform(-0.5, 0.5, 50),
+          "hddot": rng.uniform(-5, 5, 50)}  # fmt: skip
+    ld = model_loads(rig, st)
+    cols = actuator_columns(Drive.of(rig), {**st, "lateral": ld.lateral, "moment": ld.moment})
+    keys = ("theta", "thetadot", "thetaddot", "hdot", "hddot")
+    rows = np.array(fn(np.vstack([st[k] for k in keys])))
+    for i, name in enumerate(("heave_force", "pitch_torque", "heave_power", "pitch_power")):
+        np.testing.assert_allclose(rows[i], cols[name], rtol=1e-12, atol=1e-12, err_msg=name)

@@ -36,8 +36,8 @@ lists every key with its unit) and write to OUT/<name>/, OUT being --out (defaul
 exit status:
   0    every result optimal: verified, every check run and passed
   1    a result is not optimal (unverified: a check did not run or could not decide; unconfirmed
-       by the panel method, unconverged, infeasible, failed): its status and message are in the
-       files and on the last line
+       by the panel method, unconverged, infeasible, failed), or an export's --harmonics series
+       breaks a limit: its status and message are in the files and on the last line
   2    bad input or an output folder in use or not writable: one line, before that study writes
        anything (regenerate goes on with the other problems)
   130  interrupted: nothing partial written (a front's or sweep's finished points stay cached)
@@ -956,7 +956,9 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--cycles", type=int, default=1, help="cycles to write (default 1)")
     ex.add_argument("--format", choices=("csv", "json"), default="csv", help="csv (with a JSON sidecar) or json")
     ex.add_argument("--harmonics", type=int, default=None,
-                    help="also fit M harmonics of h(t) and theta(t) and re-evaluate the truncated motion")  # fmt: skip
+                    help="also fit M harmonics of h(t) and theta(t) and re-evaluate the truncated motion; exit 1 "
+                    "if that series breaks a limit (an optimum's acceleration steps make any series overshoot: "
+                    "Gibbs)")  # fmt: skip
     for name, help in (("pareto", "the front of optimal CT against one limit (an acceleration or an actuator load)"),
                        ("sweep", "optimise over the [sweep] grid of St, h0/c, alpha_max and limit ratio")):  # fmt: skip
         p = study(name, help)

@@ -180,11 +180,12 @@ def cycle(solution, references: dict):
     return fig
 
 
-#: The load limits drawn on each panel of :func:`forces` (name, the signs it bounds).
-LIMIT_LINES: dict[str, tuple[tuple[str, tuple[int, ...]], ...]] = {
-    "heave_force": (("heave_force", (1, -1)),),
-    "pitch_torque": (("pitch_torque", (1, -1)),),
-    "heave_power": (("heave_power", (1,)), ("pitch_power", (1,))),
+#: The load limits drawn on each panel of :func:`forces` (name, the signs it bounds, line style:
+#: the power panel's two drives told apart as their curves are, thick and thin).
+LIMIT_LINES: dict[str, tuple[tuple[str, tuple[int, ...], float], ...]] = {
+    "heave_force": (("heave_force", (1, -1), 1.2),),
+    "pitch_torque": (("pitch_torque", (1, -1), 1.2),),
+    "heave_power": (("heave_power", (1,), 1.2), ("pitch_power", (1,), 0.7)),
 }
 
 
@@ -232,11 +233,11 @@ def forces(solution, baseline=None, baseline_label: str = "baseline"):
         ax.axhline(0.0, color="0.6", lw=0.6)
         # the drives' limits where set: force and torque both ways, the delivered powers upwards
         drawn = []
-        for name, signs in LIMIT_LINES.get(col, ()):
+        for name, signs, lw in LIMIT_LINES.get(col, ()):
             value = getattr(solution.limits, name)
-            if np.isfinite(value):
-                drawn += [ax.axhline(sign * value, color="tab:red", ls=":", lw=0.9, label=f"[limits] {name}")
-                          for sign in signs][:1]  # fmt: skip
+            if np.isfinite(value):  # not the curves' colours: a limit is not a motion
+                drawn += [ax.axhline(sign * value, color="tab:purple", ls=(0, (1, 1.5)), lw=lw,
+                                     label=f"[limits] {name}") for sign in signs][:1]  # fmt: skip
         if drawn and ax is not axes[-1]:  # the last panel's legend has every line
             ax.legend(handles=drawn, fontsize=7, loc="upper right")
         ax.set_ylabel(ylabel, fontsize=8)
@@ -249,7 +250,7 @@ def forces(solution, baseline=None, baseline_label: str = "baseline"):
     fig.suptitle(
         f"{p.name}: loads over one cycle, span {span:g} m, heaving mass {drive.mass:g} kg"
         + (f", static moment {drive.static_moment:g} kg m" if drive.static_moment else "")
-        + (f", heave weight {drive.weight:g} N" if drive.weight else "")
+        + (f", heave weight {drive.heave_weight:g} N" if drive.heave_weight else "")
         + (f", weight moment {drive.weight_moment:g} N m" if drive.weight_moment else "")
         + f", pitch inertia {drive.inertia:g} kg m$^2$\noptimum: mean thrust {a.get('mean_thrust', np.nan):.3g} N, peak force "
         f"{a.get('peak_heave_force', np.nan):.3g} N, peak torque {a.get('peak_pitch_torque', np.nan):.3g} N m, "

@@ -373,11 +373,12 @@ class LimitsSection(Section):
         None, unit="deg", doc="max |theta| (heave-harmonic and free modes)", lo=0, hi=90, lo_open=True, hi_open=True
     )
     heave_force: float | None = option(
-        None, unit="N", doc="max |F_h|, the heave actuator's force on the foil (m hddot - span x lateral force)",
+        None, unit="N", doc="max |F_h|, the heave actuator's force on the foil (m hddot - span x lateral force, with [foil] static_moment and heave_weight: README, Loads)",
         lo=0, hi=1e9, lo_open=True,
     )  # fmt: skip
     pitch_torque: float | None = option(
-        None, unit="N m", doc="max |Q|, the pitch actuator's torque (I thetaddot - span x moment)", lo=0, hi=1e9,
+        None, unit="N m", doc="max |Q|, the pitch actuator's torque (I thetaddot - span x moment, with [foil] static_moment and "
+        "weight_moment: README, Loads)", lo=0, hi=1e9,
         lo_open=True,
     )  # fmt: skip
     heave_power: float | None = option(

@@ -14,7 +14,8 @@ positive), per unit span. ``W`` (``[foil] heave_weight``, N) is the static load 
 heave drive holds and ``G`` (``[foil] weight_moment``, N m) the weight's moment about the pivot
 at theta = 0, nose-up: on a vertical heave axis with +y up, (m - rho V) g and
 (m_p x_cg - rho V_p x_b) g (weight less buoyancy; x_b the pitching parts' centre of buoyancy aft
-of the pivot); 0 on a horizontal axis or where a counterweight carries them. The centre of mass
+of the pivot); 0 on a horizontal axis or where a counterweight carries them (a counterweight adds to m,
+and to I and S if it pitches). The centre of mass
 aft of the pivot (S > 0) lags behind a heave acceleration: an upward hddot turns the foil
 nose-up, and the pitch drive holds ``-S hddot cos(theta)``; a nose-up thetaddot lowers it, and
 the heave drive holds that too. ``F_h`` (N, +y) and ``Q`` (N m, nose-up) are what the actuators
@@ -22,8 +23,13 @@ apply to the foil. Their powers are ``F_h hdot`` and ``Q thetadot`` (W): positiv
 does work on the foil, negative when the foil drives it back (a drive absorbs that in a braking
 resistor or regenerates it; the power limits bound the positive side only). Everything but the
 fluid's parts is the time derivative of the moving parts' kinetic and potential energy, periodic
-over a cycle: so the mean powers add up to the power the foil puts into the fluid,
-``s * power``, whatever m, I, S, W and G are; they move the loads' and powers' peaks.
+over a cycle: so the two drives' mean powers add up to the power the foil puts into the fluid,
+``s * power``, whatever m, I, S, W and G are. They move the loads' and powers' peaks, and S moves
+mean power from one drive to the other (only the sum of its two terms is a derivative).
+
+Assumptions: the pitching parts' centre of mass is on the chord line (an offset normal to it
+would add terms in thetaddot sin(theta) and thetadot^2 cos(theta)), and W and G are constant (a
+spring's force varies with h: it is not a weight).
 """
 
 from __future__ import annotations
@@ -67,7 +73,7 @@ class Drive:
         Span s of the foil (m).
     static_moment : float
         Static moment S = m_p x_cg of the pitching parts about the pivot, aft positive (kg m).
-    weight : float
+    heave_weight : float
         Static load W along -y the heave drive holds (N; 0: none).
     weight_moment : float
         The weight's moment G about the pivot at theta = 0, nose-up (N m; 0: none).
@@ -77,7 +83,7 @@ class Drive:
     inertia: float
     span: float
     static_moment: float = 0.0
-    weight: float = 0.0
+    heave_weight: float = 0.0
     weight_moment: float = 0.0
 
     @classmethod
@@ -85,19 +91,20 @@ class Drive:
         """The drive of a problem's ``[foil]`` section."""
         f = problem.foil
         return cls(mass=f.mass, inertia=f.inertia, span=f.span, static_moment=f.static_moment,
-                   weight=f.heave_weight, weight_moment=f.weight_moment)  # fmt: skip
+                   heave_weight=f.heave_weight, weight_moment=f.weight_moment)  # fmt: skip
 
-    def heave_force(self, hddot, lateral, theta=0.0, thetadot=0.0, thetaddot=0.0):
-        """Force of the heave actuator on the foil, +y (N); ``lateral`` per unit span (N/m). The
-        pitch's states matter only with a static moment. NumPy arrays or CasADi symbols."""
-        force = self.mass * hddot - self.span * lateral + self.weight
+    def heave_force(self, lateral, *, hddot, theta, thetadot, thetaddot):
+        """Force of the heave actuator on the foil, +y (N); ``lateral`` per unit span (N/m), the
+        states SI. Every state by name: the pitch's matter with a static moment, and a call that
+        left one out would drop the coupling silently. NumPy arrays or CasADi symbols."""
+        force = self.mass * hddot - self.span * lateral + self.heave_weight
         if self.static_moment:  # the pitching parts' centre of mass off the pivot: its own heave
             force = force - self.static_moment * (thetaddot * cos(theta) - thetadot**2 * sin(theta))
         return force
 
-    def pitch_torque(self, thetaddot, moment, theta=0.0, hddot=0.0):
-        """Torque of the pitch actuator on the foil, nose-up (N m); ``moment`` per unit span (N m/m).
-        theta and hddot matter only with a static moment or a weight moment."""
+    def pitch_torque(self, moment, *, hddot, theta, thetaddot):
+        """Torque of the pitch actuator on the foil, nose-up (N m); ``moment`` per unit span (N m/m),
+        the states SI and by name (theta and hddot matter with a static or a weight moment)."""
         torque = self.inertia * thetaddot - self.span * moment
         if self.static_moment:
             torque = torque - self.static_moment * hddot * cos(theta)
@@ -109,8 +116,9 @@ class Drive:
 def actuator_columns(drive: Drive, traj: pd.DataFrame | dict) -> dict[str, np.ndarray]:
     """``heave_force, pitch_torque, heave_power, pitch_power`` (N, N m, W, W) at the trajectory's samples."""
     theta, thetadot, thetaddot, hddot = (np.asarray(traj[k]) for k in ("theta", "thetadot", "thetaddot", "hddot"))
-    force = drive.heave_force(hddot, np.asarray(traj["lateral"]), theta, thetadot, thetaddot)
-    torque = drive.pitch_torque(thetaddot, np.asarray(traj["moment"]), theta, hddot)
+    force = drive.heave_force(np.asarray(traj["lateral"]), hddot=hddot, theta=theta, thetadot=thetadot,
+                              thetaddot=thetaddot)  # fmt: skip
+    torque = drive.pitch_torque(np.asarray(traj["moment"]), hddot=hddot, theta=theta, thetaddot=thetaddot)
     return {
         "heave_force": force,
         "pitch_torque": torque,

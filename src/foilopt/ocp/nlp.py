@@ -527,8 +527,8 @@ class CycleNLP:
         drive = self.drive
         sym, ld = self._symbolic_loads()
         th, thd, thdd, hd, hdd = (sym[i] for i in range(5))
-        force = drive.heave_force(hdd, ld.lateral, th, thd, thdd)
-        torque = drive.pitch_torque(thdd, ld.moment, th, hdd)
+        force = drive.heave_force(ld.lateral, hddot=hdd, theta=th, thetadot=thd, thetaddot=thdd)
+        torque = drive.pitch_torque(ld.moment, hddot=hdd, theta=th, thetaddot=thdd)
         return ca.Function("actuators", [sym], [ca.vertcat(force, torque, force * hd, torque * thd)])
 
     def _add_load_rows(self) -> None:

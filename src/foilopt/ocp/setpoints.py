@@ -121,7 +121,8 @@ def setpoints(sol, rate: float = 1000.0, cycles: int = 1) -> Setpoints:
     -------
     Setpoints
         Positions, rates and accelerations of both channels, and the actuator force and torque
-        (whole span, by the problem's force model, ``[foil] mass`` and ``inertia`` included).
+        (whole span, by the problem's force model, ``[foil] mass``, ``inertia``, ``static_moment``,
+        ``heave_weight`` and ``weight_moment`` included: :mod:`foilopt.model.actuators`).
     """
     n, cycles = samples_per_cycle(sol.problem, rate, cycles), int(cycles)
     period = reference_of(sol.problem).period
