@@ -276,6 +276,10 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
                         f"than mass x inertia = {f.mass:g} kg x {f.inertia:g} kg m^2, which no rigid body has (the "
                         "heaving mass includes the pitching parts', and their inertia about the pivot is at least "
                         "m_p x_cg^2)")  # fmt: skip
+    if f.heave_weight and f.static_moment and not f.weight_moment:  # a vertical axis, a centre of mass off the pivot
+        warnings.append(f"{problem.source}: [foil] heave_weight = {f.heave_weight:g} N (a vertical heave) and "
+                        f"static_moment = {f.static_moment:g} kg m, but no weight_moment: the pitching parts' weight "
+                        "torque G cos(theta), G = (m_p x_cg - rho V_p x_b) g, is left out")  # fmt: skip
     if ref.note:
         warnings.append(f"{problem.source}: {ref.note} (max |alpha| of the harmonic motion "
                         f"{math.degrees(ref.alpha_max_achieved):.4g} deg)")  # fmt: skip
