@@ -139,13 +139,19 @@ def test_with_a_coupled_heavy_foil_the_mean_power_is_still_the_power_into_the_fl
         assert float(np.max(np.abs(coupling))) > 0.05 * abs(fluid)
 
 
-def test_a_torque_limit_binds_the_heave_through_the_static_moment():
+@pytest.fixture(scope="module")
+def coupled_rig():
+    """A rig whose static moment is large (S = 0.2 kg m), and its optimum without load limits."""
+    rig = COUPLED.replace(intervals=40, heave_accel_ratio=1.5, static_moment=0.2, inertia=0.05)
+    return rig, foilopt.optimize(rig, mesh_check=False, rescore=False)
+
+
+def test_a_torque_limit_binds_the_heave_through_the_static_moment(coupled_rig):
     """In pitch-harmonic mode the pitch is prescribed: the heave moves the torque through the fluid's
     moment and, here mostly, the static moment's -S hddot cos(theta). A limit below the unlimited
     optimum's peak holds, recomputed from the optimum's own motion and fluid moment by Euler's
     law with every term, binds, and costs thrust."""
-    rig = COUPLED.replace(intervals=40, heave_accel_ratio=1.5, static_moment=0.2, inertia=0.05)
-    free = foilopt.optimize(rig, mesh_check=False, rescore=False)
+    rig, free = coupled_rig
     limit = 0.97 * float(np.max(np.abs(free.trajectory.pitch_torque)))
     sol = foilopt.optimize(rig, pitch_torque=limit, mesh_check=False, rescore=False)
     assert sol.has_numbers and sol.limits_hold, sol.message
@@ -159,13 +165,12 @@ def test_a_torque_limit_binds_the_heave_through_the_static_moment():
     assert sol.ct < free.ct
 
 
-def test_a_force_limit_holds_with_the_static_moment_coupling_the_pitch_into_it():
+def test_a_force_limit_holds_with_the_static_moment_coupling_the_pitch_into_it(coupled_rig):
     """The heave force's coupling terms in the NLP rows: with S = 0.2 kg m the pitch's own
     acceleration and rate enter F_h. A limit of 0.95 of the unlimited optimum's peak holds by
     Newton written out here from the optimum's motion and fluid force (a reviewer's mutant that
     swapped thetadot and thetaddot in the rows broke it by 7%), and binds."""
-    rig = COUPLED.replace(intervals=40, heave_accel_ratio=1.5, static_moment=0.2, inertia=0.05)
-    free = foilopt.optimize(rig, mesh_check=False, rescore=False)
+    rig, free = coupled_rig
     limit = 0.95 * float(np.max(np.abs(free.trajectory.heave_force)))
     sol = foilopt.optimize(rig, heave_force=limit, mesh_check=False, rescore=False)
     assert sol.has_numbers and sol.limits_hold, sol.message
