@@ -577,13 +577,10 @@ def cmd_export(
         files.csv("fourier.csv", tr.coefficients())
         worst = max(tr.excess.items(), key=lambda kv: kv[1])
         broken = sorted(((k, v) for k, v in tr.excess.items() if v > 1e-6), key=lambda kv: -kv[1])
-        if broken:
-            series_breaks = f"the {harmonics}-harmonic series breaks " + ", ".join(
-                f"{k} by {v:+.2%}" for k, v in broken
-            )
+        breaks = "breaks " + ", ".join(f"{k} by {v:+.2%}" for k, v in broken)
+        series_breaks = f"the {harmonics}-harmonic series {breaks}" if broken else ""
         lines.append(f"  {harmonics} harmonics: CT {tr.ct:.5f} ({tr.ct_change:+.2%} against the optimum); "
-                     + (series_breaks.replace(f"the {harmonics}-harmonic series ", "it ") if broken else
-                        f"within every limit (the closest: {worst[0]} {worst[1]:+.2%})"))  # fmt: skip
+                     + (f"it {breaks}" if broken else f"within every limit (the closest: {worst[0]} {worst[1]:+.2%})"))  # fmt: skip
     if fmt == "json":
         files.json("setpoints.json", {**meta, "data": {c: sp.table[c].tolist() for c in sp.table.columns}})
         written = "setpoints.json"
@@ -803,8 +800,10 @@ def execute_notebooks(folder: Path, quiet: bool = False) -> int:
 
 def cmd_check(problem: Problem) -> int:
     """Validate a problem file and the model's preconditions; print one line (and any warnings)."""
+    import dataclasses
     import math
 
+    from foilopt.model.actuators import DRIVE_KEYS
     from foilopt.model.evaluate import reference_of
     from foilopt.model.limits import limit_label, resolve_limits
     from foilopt.model.preconditions import check_problem
@@ -815,9 +814,8 @@ def cmd_check(problem: Problem) -> int:
     shown = ", ".join(limit_label(k, v) for k, v in limits.items()) or "none"
     note = f" ({ref.note})" if ref.note else ""
     f = problem.foil
-    drives = [(k, getattr(f, k), u) for k, u in (("mass", "kg"), ("inertia", "kg m^2"), ("static_moment", "kg m"),
-              ("heave_weight", "N"), ("weight_moment", "N m"))]  # fmt: skip
-    drives_shown = ", ".join(f"{k} {v:g} {u}" for k, v, u in drives if v) or "none"
+    units = {field.name: field.metadata["unit"] for field in dataclasses.fields(f)}  # the schema's own
+    drives_shown = ", ".join(f"{k} {getattr(f, k):g} {units[k]}" for k in DRIVE_KEYS if getattr(f, k)) or "none"
     print(f"{problem.source}: valid: name {problem.name}, {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
           f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}; moving parts: {drives_shown}")  # fmt: skip
     for w in warnings:

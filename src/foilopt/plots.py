@@ -235,9 +235,11 @@ def forces(solution, baseline=None, baseline_label: str = "baseline"):
         drawn = []
         for name, signs, lw in LIMIT_LINES.get(col, ()):
             value = getattr(solution.limits, name)
-            if np.isfinite(value):  # not the curves' colours: a limit is not a motion
-                drawn += [ax.axhline(sign * value, color="tab:purple", ls=(0, (1, 1.5)), lw=lw,
-                                     label=f"[limits] {name}") for sign in signs][:1]  # fmt: skip
+            if not np.isfinite(value):
+                continue
+            for sign in signs:  # not the curves' colours: a limit is not a motion
+                line = ax.axhline(sign * value, color="tab:purple", ls=(0, (1, 1.5)), lw=lw, label=f"[limits] {name}")
+            drawn.append(line)  # one legend entry per limit
         if drawn and ax is not axes[-1]:  # the last panel's legend has every line
             ax.legend(handles=drawn, fontsize=7, loc="upper right")
         ax.set_ylabel(ylabel, fontsize=8)

@@ -42,6 +42,8 @@ import pandas as pd
 
 from foilopt.model.backend import cos, sin
 
+#: The ``[foil]`` keys of the moving parts, which :class:`Drive` takes by the same names (with the span).
+DRIVE_KEYS: tuple[str, ...] = ("mass", "inertia", "static_moment", "heave_weight", "weight_moment")
 #: Trajectory columns added by :func:`actuator_columns`, with their units.
 ACTUATOR_UNITS: dict[str, str] = {
     "heave_force": "N",
@@ -90,8 +92,7 @@ class Drive:
     def of(cls, problem) -> Drive:
         """The drive of a problem's ``[foil]`` section."""
         f = problem.foil
-        return cls(mass=f.mass, inertia=f.inertia, span=f.span, static_moment=f.static_moment,
-                   heave_weight=f.heave_weight, weight_moment=f.weight_moment)  # fmt: skip
+        return cls(span=f.span, **{k: getattr(f, k) for k in DRIVE_KEYS})
 
     def heave_force(self, lateral, *, hddot, theta, thetadot, thetaddot):
         """Force of the heave actuator on the foil, +y (N); ``lateral`` per unit span (N/m), the
