@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -239,8 +240,52 @@ def test_a_measured_motion_that_may_not_be_meant_is_noted_not_refused():
     assert chords == ["h's amplitude (half its stroke) = 0.7485 m, 9.98 times the problem's heave amplitude h0 = "
                       "0.075 m: h given in chords, not metres?"]  # fmt: skip
     assert suspicious_motion(p, t, h + 0.5, theta) == []  # a log about another origin: the same motion
-    m = foilopt.evaluate_motion(p, t, h + 0.1 * t, theta, "quasi-steady")
-    assert drift[0] in m.notes and np.isfinite(m.ct)
+    with pytest.warns(UserWarning, match="evaluate_motion: h at the last sample differs") as caught:
+        m = foilopt.evaluate_motion(p, t, h + 0.1 * t, theta, "quasi-steady")
+    assert drift[0] in m.notes and np.isfinite(m.ct) and any(drift[0] in str(w.message) for w in caught)  # said too
+
+
+def test_a_cycle_of_another_period_is_refused_where_a_dropout_is_scored():
+    """A cold user's rig cycle of 0.95 T placed on the problem's T scored CT 0.787 (0.851 at its
+    own St) with a peak heave acceleration of 48.9 m/s^2 (3.7 really): the periodic spline brakes
+    the motion across the missing 0.05 T. Periods 0.99 to 0.8 T are refused with the motion's own;
+    a dropout of a real cycle (a harmonic's; random samples of a modified profile's and of the
+    square profile's, whose rate jumps) is not."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    period, rng = 0.9375, np.random.default_rng(3)
+    for share in (0.99, 0.95, 0.9, 0.8):
+        t = np.linspace(0.0, share * period, 200, endpoint=False)
+        phase = 2 * np.pi * t / (share * period)
+        own = f"{share * period:.4g}".rstrip("0")  # the message's estimate: the span plus a step
+        with pytest.raises(ValueError, match=rf"times the acceleration of h anywhere else: not one cycle of the "
+                                             rf"problem's period \(a cycle of about {own}\d* s\?"):  # fmt: skip
+            foilopt.evaluate_motion(p, t, 0.075 * np.sin(phase), 0.3 * np.cos(phase), "quasi-steady")
+    t, h, theta = _cycle(400)
+    for lost in ((t > 0.3) & (t < 0.5), t > 0.75):  # a fifth of the cycle lost inside it, and at its end
+        keep = ~lost
+        m = foilopt.evaluate_motion(p, t[keep], h[keep], theta[keep], "quasi-steady")
+        whole = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")
+        assert m.ct == pytest.approx(whole.ct, rel=2e-3)  # the spline bridges a harmonic's dropout well
+    for tr in (foilopt.evaluate(p, "modified", 0.3).trajectory, foilopt.evaluate(p, "square").trajectory):
+        for _ in range(20):  # random samples, 20 to 300 of them: gaps everywhere, none bridged by braking
+            idx = np.sort(rng.choice(len(tr), int(rng.integers(20, 300)), replace=False))
+            foilopt.evaluate_motion(p, tr.t.to_numpy()[idx], tr.h.to_numpy()[idx], tr.theta.to_numpy()[idx],
+                                    "quasi-steady")  # fmt: skip
+
+
+def test_a_motion_at_angles_no_model_holds_is_said():
+    """The cold user's pitch of the wrong sign scored CT 2.23 at 89 deg of alpha, three times the
+    right motion's, without a word: a warning (and a note) name the conventions."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    t, h, theta = _cycle(200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the right motion: no warning
+        right = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")
+    with pytest.warns(UserWarning, match=r"max \|alpha\| = \d+(\.\d)? deg, beyond 45 deg: .* theta or h of the "
+                                         r"other sign\?"):  # fmt: skip
+        flipped = foilopt.evaluate_motion(p, t, h, -theta, "quasi-steady")
+    assert right.max_alpha_deg < 45 < flipped.max_alpha_deg
+    assert any("theta or h of the other sign" in n for n in flipped.notes)
 
 
 def test_a_motion_that_is_not_one_cycle_in_metres_is_refused():
@@ -271,10 +316,11 @@ def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys)
     args = ["evaluate", str(f), "--motion", str(tmp_path / "drift.csv"), "--out", str(tmp_path), "--quiet"]
     assert main([*args, "--model", "quasi-steady"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2 and "drift.csv: warning: h at the last sample differs" in err[0], err
-    assert "drift.csv: warning: breaks [motion] alpha_max_deg = 15 deg: its peak is " in err[1], err  # a real excess
+    assert len(err) == 3 and "drift.csv: warning: h at the last sample differs" in err[0], err
+    assert "drift.csv: warning: max |alpha| = 103 deg, beyond 45 deg" in err[1], err  # the spline joins the ends
+    assert "drift.csv: warning: breaks [motion] alpha_max_deg = 15 deg: its peak is " in err[2], err  # a real excess
     meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
-    assert meta["warnings"] == [err[0].split("warning: ")[1]]
+    assert meta["warnings"] == [line.split("warning: ")[1] for line in err[:2]]
     assert [(r["limit"], r["within"]) for r in meta["limits"]] == [("alpha", False)]
 
 

@@ -148,6 +148,10 @@ def test_trajectory_layout_and_consistency(paper):
     m = foilopt.evaluate(paper, "cosine")
     tr = m.trajectory
     assert tuple(tr.columns) == TRAJECTORY_COLUMNS
+    units = tr.attrs["units"]  # the table names its own units, one per column
+    assert tuple(units) == TRAJECTORY_COLUMNS
+    assert (units["hddot"], units["thetaddot"], units["alpha"], units["thrust"], units["heave_force"]) == (
+        "m/s^2", "rad/s^2", "rad", "N/m", "N")  # fmt: skip
     assert len(tr) == paper.model.samples
     period = reference_of(paper).period
     assert tr.t.iloc[0] == pytest.approx(0.5 * period / len(tr))

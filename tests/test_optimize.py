@@ -89,6 +89,7 @@ def test_dense_trajectory_is_a_consistent_cycle_within_the_limits(paper_solution
     the accelerations integrate to the rates (exactly: they are piecewise constant), the rates
     to the positions (to the grid's order), the cycle closes, and the limits hold."""
     s, tr = paper_solution, paper_solution.trajectory
+    assert tr.attrs["units"]["hddot"] == "m/s^2" and tr.attrs["units"]["pitch_torque"] == "N m"
     U, dt = s.problem.flow.speed, tr.t.iloc[1] - tr.t.iloc[0]
     h, hdot, hddot = (tr[c].to_numpy() for c in ("h", "hdot", "hddot"))
     # trapezoid of a piecewise-constant acceleration between cell midpoints is exact, wrap-around included
@@ -937,3 +938,23 @@ def test_a_back_off_moves_between_meshes_by_the_square_of_the_spacing():
     assert coarse["alpha"] == pytest.approx([0.08, 0.02])
     back = _rescaled_backoff(fine, 0.5)
     assert back["alpha"] == pytest.approx(per_interval["alpha"]) and back["heave_rate"] == pytest.approx(0.08)
+
+
+def test_a_solutions_repr_is_its_verdict_and_headline_figures_not_the_whole_record():
+    # the dataclass's own repr echoed the problem and every check: 5.5 kB in a notebook cell
+    from foilopt.model.limits import Limits
+    from foilopt.ocp.solution import Solution
+
+    problem = foilopt.Problem()
+    failed = Solution(status="infeasible", message="no cycle meets heave_accel = 0.1 m/s^2", problem=problem,
+                      limits=Limits())  # fmt: skip
+    text = repr(failed)
+    assert "infeasible" in text and "no cycle meets heave_accel = 0.1 m/s^2" in text
+    assert "CT" not in text  # an infeasible solve reports no figures
+    solved = Solution(status="unverified", message="not verified: ...", problem=problem, limits=Limits(),
+                      ct=1.1028512, gain=0.1759, baseline_profile="modified", baseline_beta=0.6366,
+                      baseline_scale=1.0, peak_heave_accel=3.0321, intervals=200)  # fmt: skip
+    text = repr(solved)
+    assert len(text) < 800 and "'alpha_max_deg'" not in text  # no echo of the problem's keys
+    assert "CT 1.10285" in text and "+17.59%" in text and "modified(beta = 0.637)" in text
+    assert "3.032 m/s^2" in text and "N = 200" in text and "mesh not checked" in text

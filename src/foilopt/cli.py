@@ -428,7 +428,13 @@ def cmd_evaluate(
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.model.evaluate import evaluate
-    from foilopt.model.motion import evaluate_motion, evaluate_trajectory, motion_trajectory, suspicious_motion
+    from foilopt.model.motion import (
+        evaluate_motion,
+        evaluate_trajectory,
+        implausible_angle,
+        motion_trajectory,
+        suspicious_motion,
+    )
     from foilopt.model.scoring import score_trajectory
     from foilopt.studies.units import units_of
 
@@ -439,7 +445,7 @@ def cmd_evaluate(
         except ValueError as exc:
             raise ProblemError(f"{motion}: {exc}") from None
         label = str(motion)
-        warnings = suspicious_motion(problem, t, h, theta)
+        warnings = suspicious_motion(problem, t, h, theta) + implausible_angle(traj)
         # the spline fitted once; the loads by the problem's own model, as the optimiser holds its limits
         metrics = evaluate_trajectory(problem, traj, problem.model.forces, warnings)
         for line in warnings:  # scored all the same: each can be a real motion

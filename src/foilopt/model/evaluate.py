@@ -13,7 +13,7 @@ import pandas as pd
 
 from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem, ProblemError, bad_value, is_bool
-from foilopt.model.actuators import ACTUATOR_UNITS, Drive, actuator_columns, load_peaks_of
+from foilopt.model.actuators import ACTUATOR_UNITS, TRAJECTORY_UNITS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
 from foilopt.model.kinematics import SCALED_STATES, ProfileMotion, Reference, reference
 from foilopt.model.profiles import PROFILES, shape
@@ -372,9 +372,11 @@ def _table(problem: Problem, t: np.ndarray, st: dict[str, np.ndarray], ld) -> pd
 
 def with_actuators(problem: Problem, traj: pd.DataFrame) -> pd.DataFrame:
     """The trajectory with the actuator columns (force, torque, powers: whole span, SI) computed
-    from its motion and fluid loads (:mod:`foilopt.model.actuators`), in ``TRAJECTORY_COLUMNS`` order."""
-    traj = traj.assign(**actuator_columns(Drive.of(problem), traj))
-    return traj[list(TRAJECTORY_COLUMNS)]
+    from its motion and fluid loads (:mod:`foilopt.model.actuators`), in ``TRAJECTORY_COLUMNS`` order,
+    each column's unit in ``attrs["units"]``."""
+    traj = traj.assign(**actuator_columns(Drive.of(problem), traj))[list(TRAJECTORY_COLUMNS)]
+    traj.attrs["units"] = {c: TRAJECTORY_UNITS[c] for c in traj.columns}  # the table says its own units
+    return traj
 
 
 def piecewise_means(problem: Problem, motion: ProfileMotion, n: int) -> tuple[float, float, float]:

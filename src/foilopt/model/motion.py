@@ -13,6 +13,7 @@ friction term (:mod:`foilopt.model.scoring`). Peaks are the largest values on th
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -22,6 +23,7 @@ from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_actuators
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
+from foilopt.model.measured import largest_measured_alpha_eff_deg
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 
 #: The six kinematic columns of a motion (SI, rad).
@@ -51,7 +53,8 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
         One line, for samples that are not one cycle of the problem in SI units: lengths, fewer
         than 4, not finite, not increasing, theta not in radians, a span of a period or more, a gap
         over :data:`MAX_GAP` of the period (and :data:`GAP_FACTOR` times the median spacing: an
-        even coarse sampling is one cycle), or a heave whose amplitude (half its stroke) gives a
+        even coarse sampling is one cycle), a gap the spline bridges only by accelerations no sample
+        shows (a cycle of another period), or a heave whose amplitude (half its stroke) gives a
         Strouhal number beyond :data:`MAX_STROUHAL` (millimetres or chords for metres).
     """
     t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
@@ -92,9 +95,36 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     cols: dict[str, np.ndarray] = {}
     for name, values in (("h", h), ("theta", theta)):
         spline = CubicSpline(closed, np.append(values, values[0]), bc_type="periodic")
+        _check_bridge(name, spline(t, 2), steps, period)
         tau = np.mod(grid - t[0], period) + t[0]
         cols[name], cols[f"{name}dot"], cols[f"{name}ddot"] = spline(tau), spline(tau, 1), spline(tau, 2)
     return kinematics_table(problem, grid, cols)
+
+
+def _check_bridge(name: str, accel: np.ndarray, steps: np.ndarray, period: float) -> None:
+    """Refuse a spline that bridges the samples' largest gap with accelerations no sample shows.
+
+    A whole cycle of another period placed on the problem's (a rig run at 0.95 T: its end meets
+    its start, but 0.05 T early) leaves a gap that the periodic spline can bridge only by braking
+    hard: 3.5 to 15 times the acceleration anywhere else for periods 0.8 to 0.99 T. A dropout of a
+    real cycle (up to a quarter of it, of a harmonic, of a modified profile or of an optimum, or
+    random sampling) gives at most 1.6 times. ``accel`` is the spline's at the samples (its
+    second derivative is linear between them: its extremes are there)."""
+    k = int(np.argmax(steps))  # the gap: from sample k to sample k + 1 (the wrap: the last to the first)
+    if steps[k] <= BRIDGE_STEP * float(np.median(steps)):
+        return
+    n = accel.size
+    border = {(k + j) % n for j in (-1, 0, 1, 2)}
+    rest = np.abs(np.delete(accel, sorted(border)))
+    if rest.size == 0 or not (rest.max() > 0):
+        return
+    ratio = float(np.max(np.abs(accel))) / float(rest.max())
+    if ratio > BRIDGE_FACTOR:
+        own = period - steps[k] + float(np.median(steps))
+        raise ValueError(f"the periodic spline bridges the samples' gap of {steps[k]:.4g} s ({steps[k] / period:.1%} of "
+                         f"T = {period:.6g} s) with {ratio:.3g} times the acceleration of {name} anywhere else: not one "
+                         f"cycle of the problem's period (a cycle of about {own:.4g} s? set [motion] strouhal to the "
+                         "motion's own frequency)")  # fmt: skip
 
 
 def midpoint_grid(problem: Problem) -> np.ndarray:
@@ -139,7 +169,10 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
     notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples (where the "
              "acceleration steps, as an optimum's does, its spline peak overshoots the step: an exported "
              "table's hddot and thetaddot columns hold the exact ones)"]  # fmt: skip
-    return evaluate_trajectory(problem, traj, model, notes + suspicious_motion(problem, t, h, theta))
+    doubts = suspicious_motion(problem, t, h, theta) + implausible_angle(traj)
+    for doubt in doubts:  # scored all the same (each can be a real motion), but not silently
+        warnings.warn(f"evaluate_motion: {doubt}", UserWarning, stacklevel=3)
+    return evaluate_trajectory(problem, traj, model, notes + doubts)
 
 
 #: A gap between samples (the wrap from the last to the first included) this many times their median
@@ -148,6 +181,11 @@ GAP_FACTOR, WRAP_FACTOR = 5.0, 3.0
 #: Such a gap over more than this share of the period is refused: the spline would make up that much of
 #: the cycle (over a quarter period a cubic still follows a harmonic to about 1%).
 MAX_GAP = 0.25
+#: A largest step between samples this many times their median is a gap whose spline is checked;
+#: its accelerations this many times the largest elsewhere are refused (:func:`_check_bridge`).
+BRIDGE_STEP, BRIDGE_FACTOR = 1.5, 3.0
+#: A motion whose angle of attack reaches beyond this (deg) is noted (:func:`implausible_angle`).
+LARGE_ALPHA_DEG = 45.0
 #: A heave amplitude above this many times the problem's own (h0 = heave_amplitude x chord) is noted:
 #: h given in chords where metres are expected?
 LARGE_HEAVE = 3.0
@@ -202,6 +240,17 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
                      f"amplitude h0 = {h0:.4g} m"
                      + (f": h given in {unit}, not metres?" if (unit := heave_unit(problem, peak / h0)) else ""))  # fmt: skip
     return notes
+
+
+def implausible_angle(traj: pd.DataFrame) -> list[str]:
+    """A note where the motion's angle of attack exceeds :data:`LARGE_ALPHA_DEG`: no force model here
+    holds there (attached flow), and a sign flipped against the conventions gives such angles."""
+    peak = float(np.degrees(np.max(np.abs(traj["alpha"]))))
+    if peak <= LARGE_ALPHA_DEG:
+        return []
+    return [f"max |alpha| = {peak:.3g} deg, beyond {LARGE_ALPHA_DEG:g} deg: no force model here holds there (the "
+            f"measurements reach {largest_measured_alpha_eff_deg():.3g} deg); theta or h of the other sign? (theta "
+            "nose-up positive, h +y up: alpha = theta - atan(hdot/U))"]  # fmt: skip
 
 
 def peak_alpha_eff_deg(problem: Problem, traj: pd.DataFrame) -> float:

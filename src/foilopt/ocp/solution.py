@@ -231,6 +231,33 @@ class Solution:
     baseline: Baseline | None = field(default=None, repr=False)
     meshes: dict[int, MeshSolve] = field(default_factory=dict, repr=False)
 
+    def __repr__(self) -> str:
+        # the dataclass's own repr echoes the whole problem and every check (5 kB): in a notebook
+        # one wants what scipy's OptimizeResult shows, the verdict and the headline figures
+        lines = [f"Solution of {self.problem.name!r} ({self.forces} model): {self.status}",
+                 f"  message: {self.message}"]  # fmt: skip
+        if self.has_numbers:
+            panel = f", by the panel method {self.ct_panel:.6g}" if math.isfinite(self.ct_panel) else ""
+            lines += [
+                f"  CT {self.ct:.6g}{panel}; efficiency {self.efficiency:.4g} (-)",
+                f"  gain over {self._baseline_text()}: {self.gain:+.2%}"
+                + (f" (panel method: {self.gain_panel:+.2%})" if math.isfinite(self.gain_panel) else ""),
+                f"  peaks: heave {self.peak_heave_accel:.4g} m/s^2, pitch {self.peak_pitch_accel:.4g} rad/s^2, "
+                f"alpha {self.max_alpha_deg:.4g} deg",
+                f"  N = {self.intervals} intervals, "
+                + (f"mesh change {self.mesh_change:.2g} (relative)" if math.isfinite(self.mesh_change)
+                   else "mesh not checked")
+                + f", {self.iterations} iterations by {self.solver or 'no solver'}",
+            ]  # fmt: skip
+        return "\n".join(lines)
+
+    def _baseline_text(self) -> str:
+        if not self.baseline_profile:
+            return "no baseline"
+        beta = f"(beta = {self.baseline_beta:.3g})" if math.isfinite(self.baseline_beta) else ""
+        scale = f" scaled by {self.baseline_scale:.3g}" if self.baseline_scale != 1.0 else ""
+        return f"{self.baseline_profile}{beta}{scale}"
+
     @property
     def success(self) -> bool:
         """True when the status is "optimal", a :attr:`verified` optimum (scipy's ``OptimizeResult.success``)."""
