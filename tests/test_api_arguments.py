@@ -283,7 +283,7 @@ def test_a_front_takes_the_files_pareto_section():
 
 @pytest.mark.parametrize(("kwargs", "needle"), [
     ({"channel": "heave_acel"}, "channel = 'heave_acel': expected one of heave, pitch"),  # heave_accel is heave
-    ({"channel": None}, "channel = None: expected one of heave, pitch"),
+    ({"channel": 3}, "channel = 3: expected one of heave, pitch"),
     ({"channel": "heave", "betas": 0}, "betas = 0: expected an integer in [2, 10000]"),
     ({"channel": "heave", "betas": 2.5}, "betas = 2.5: expected an integer in [2, 10000]"),
 ])  # fmt: skip

@@ -113,6 +113,9 @@ def test_a_files_pareto_limit_takes_the_accelerations_limits_names_too(paper):
 
     alias, name = family_curve(paper, "heave_accel", betas=3)[0], family_curve(paper, "heave", betas=3)[0]
     assert alias.equals(name) and (alias.peak > 0).all()
+    # by default the front's own: heave here, pitch in heave-harmonic mode (a cold user had to find it)
+    assert family_curve(paper, betas=3)[0].equals(name)
+    assert family_curve(heave_harmonic, betas=3)[0].equals(family_curve(heave_harmonic, "pitch", betas=3)[0])
 
 
 def test_console_script_help():

@@ -623,3 +623,15 @@ def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_
         elif r["status"] == "unverified":
             assert message.startswith("not verified: ") or "; not verified: " in message, r
             assert r["verified"] in (None, False), r
+
+
+def test_a_correction_without_the_panel_is_refused_only_where_it_would_run():
+    """Only a solve runs the panel correction: a front of a problem made with ``replace(rescore=False)``
+    from a file asking for one was refused for it (a cold user), and the error hid their own."""
+    from foilopt.model.preconditions import check_problem
+
+    p = foilopt.Problem.from_dict({"limits": {"heave_accel_ratio": 0.9}, "panel": {"correct": 3, "rescore": False}})
+    with pytest.raises(foilopt.ProblemError, match=r"\[panel\] correct = 3: expected 0 where \[panel\] rescore"):
+        check_problem(p, studies=("solve",))
+    check_problem(p, studies=("pareto",))  # no ProblemError
+    check_problem(p, studies=("sweep",))

@@ -150,6 +150,12 @@ def test_infeasible_limit_reports_reason(coarse_problem):
     assert "heave_accel = " in s.message and "below the smallest peak any admissible cycle needs" in s.message
     smallest = s.smallest_limit["heave_accel"]
     assert s.limits.heave_accel < smallest
+    # given as a ratio, the smallest is said as one too: the SI value over the harmonic peak h0 omega^2
+    m = coarse_problem.motion
+    h0 = m.heave_amplitude * coarse_problem.foil.chord
+    peak = h0 * (2 * math.pi * m.strouhal * coarse_problem.flow.speed / (2 * h0)) ** 2
+    assert s.limits.heave_accel == pytest.approx(0.2 * peak, rel=1e-12)
+    assert f"(heave_accel_ratio = 0.2 given: the smallest is {smallest / peak:.4g})" in s.message
     # just above that smallest limit the problem is feasible again
     ok = foilopt.optimize(coarse_problem, mesh_check=False, heave_accel=smallest * 1.02)
     assert ok.status == "unverified"

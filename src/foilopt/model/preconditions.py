@@ -214,7 +214,7 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     # A ratio needs a scale: a limit given as a ratio of a zero reference peak would be zero.
     _check_limit_ratios(problem)
 
-    if problem.panel.correct and not problem.panel.rescore:
+    if "solve" in studies and problem.panel.correct and not problem.panel.rescore:  # only a solve corrects
         _fail(problem, "[panel] correct", problem.panel.correct, "0 where [panel] rescore = false: the correction "
               "starts from the panel method's scores of the optimum and its baseline")  # fmt: skip
 

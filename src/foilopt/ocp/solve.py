@@ -26,7 +26,7 @@ from foilopt.model.baseline import Baseline, Baselines
 from foilopt.model.channels import CHANNELS, Channel, channel, free_channels
 from foilopt.model.evaluate import efficiency, evaluate, gain_over, reference_of
 from foilopt.model.limits import LIMIT_UNITS, SI_ALIASES, Limits, limit_label, resolve_limits, with_limits
-from foilopt.model.preconditions import check_problem
+from foilopt.model.preconditions import check_problem, ratio_scale
 from foilopt.ocp.fatrop import FatropSolver, uses_fatrop
 from foilopt.ocp.ipopt import CROSSED_BOUNDS, IpoptSolver, NLPResult, warm_iteration_limit
 from foilopt.ocp.nlp import LOAD_LIMITS, MIN_STATE_GOALS, CycleNLP, peak_goal
@@ -426,7 +426,7 @@ class Optimizer:
                         f["message"] = self._infeasible_message(f, limits) or f["message"]
                 else:
                     f["status"], f["ipopt_status"] = "infeasible", "not run"
-                    f["message"] = _below_smallest(ch.accel_limit, limit, smallest)
+                    f["message"] = _below_smallest(ch.accel_limit, limit, smallest, self.problem)
                 return None
             if w0 is None:
                 t, st = tr_min.nlp.dense(res_min.w, self.problem.solver.verify_factor)
@@ -837,7 +837,7 @@ class Optimizer:
                 continue
             f["smallest_limit"][name] = smallest
             if limit < smallest * (1 - 1e-9):
-                below.append(_below_smallest(name, limit, smallest))
+                below.append(_below_smallest(name, limit, smallest, self.problem))
         if tried and len(failed) == tried:  # each keeps every limit but its own peak
             kept = [f"|alpha| <= {math.degrees(self.main.nlp.ref.alpha_max):.4g} deg"]
             kept += [limit_label(k, getattr(limits, k)) for k in ("alpha_eff", "heave_rate", "pitch_rate")
@@ -875,14 +875,19 @@ class Optimizer:
                 f"other limits, {best:.4g} (at CT >= 0.001)")  # fmt: skip
 
 
-def _below_smallest(name: str, limit: float, smallest: float) -> str:
+def _below_smallest(name: str, limit: float, smallest: float, problem: Problem) -> str:
     """Why a limit admits no cycle: it is below the smallest peak any cycle needs under the others
-    (by how much, relative, where the two print alike: a limit at the minimum to round-off)."""
+    (by how much, relative, where the two print alike: a limit at the minimum to round-off; and as
+    a ratio where the problem gave this limit as one)."""
     gap = (
         f" ({(smallest - limit) / smallest:.2g} above the limit, relative)"
         if f"{limit:.6g}" == f"{smallest:.6g}"
         else ""
     )
+    ratio_key = next((ch.ratio_key for ch in CHANNELS.values() if ch.accel_limit == name), None)
+    given = getattr(problem.limits, ratio_key) if ratio_key else None
+    if given is not None and (peak := ratio_scale(problem, name)) and math.isclose(limit, given * peak, rel_tol=1e-9):
+        gap += f" ({ratio_key} = {given:g} given: the smallest is {smallest / peak:.4g})"
     return (f"{limit_label(name, limit)} is below the smallest peak any admissible cycle needs under the other "
             f"limits, {smallest:.6g} {LIMIT_UNITS[name]}{gap}")  # fmt: skip
 

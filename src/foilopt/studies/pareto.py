@@ -191,7 +191,8 @@ def pareto(
     where = "channel" if channel is not None else "[pareto] limit"  # the CLI checks --limit first
     channel = SWEPT_ALIASES.get(channel, channel) if isinstance(channel, str) else channel
     if channel is not None and channel not in SWEPT:
-        raise ProblemError(f"{problem.source}: {where} = {channel!r}: expected one of {', '.join(SWEPT)}")
+        raise ProblemError(f"{problem.source}: {where} = {channel!r}: expected one of {', '.join(SWEPT)} (or "
+                           f"{', '.join(SWEPT_ALIASES)})")  # fmt: skip
     channel = channel or default_channel(problem)
     scale = check_front_limit(problem, channel, where)  # the table's limit_ratio column, given limits or not
     scheduler = checked_scheduler(problem, "pareto", scheduler)
@@ -230,7 +231,7 @@ def rescore_flags(problem: Problem, n: int, every: int | None = None) -> list[bo
 
 
 @keyword_hints
-def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.DataFrame, pd.DataFrame]:
+def family_curve(problem: Problem, channel: str | None = None, betas: int = 60) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The beta family's CT against its exact peak acceleration, and the named profiles.
 
     In ``free`` mode the pitch-harmonic family is drawn (the paper's).
@@ -239,9 +240,11 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
     ----------
     problem : Problem
         The case.
-    channel : str
+    channel : str, optional
         The swept limit (:data:`foilopt.studies.swept.SWEPT`, or an acceleration by its ``[limits]``
-        name, ``heave_accel``): the peak of that quantity is drawn.
+        name, ``heave_accel``): the peak of that quantity is drawn. Default: the problem's front's,
+        as :func:`pareto` takes it (``[pareto] limit``; "auto": pitch in heave-harmonic mode, else
+        heave); a front's own is ``front.attrs["limit"]``.
     betas : int
         Beta values, geometrically spaced in [0.02, 1].
 
@@ -254,6 +257,7 @@ def family_curve(problem: Problem, channel: str, betas: int = 60) -> tuple[pd.Da
         ``profile, peak, ct`` for harmonic, cosine, sawtooth and square (peak may be inf).
     """
     check_problem_argument(problem, "family_curve")
+    channel = default_channel(problem) if channel is None else channel
     channel = SWEPT_ALIASES.get(channel, channel) if isinstance(channel, str) else channel  # heave_accel: heave
     if channel not in SWEPT:
         raise ProblemError(f"{problem.source}: family_curve: channel = {channel!r}: expected one of {', '.join(SWEPT)}"
