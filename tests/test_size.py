@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import pytest
 
@@ -11,6 +12,8 @@ import foilopt
 from foilopt.cli import main
 from foilopt.model.evaluate import reference_of
 from foilopt.ocp.size import smallest_limit_for
+
+ROOT = Path(__file__).parents[1]
 
 P = foilopt.Problem().replace(intervals=60, rescore=False)
 
@@ -75,5 +78,20 @@ def test_size_refuses_bad_arguments_before_it_writes_anything(tmp_path, capsys, 
     out = tmp_path / "out"
     assert main(["size", str(f), *args, "--out", str(out)]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
-    assert line.startswith("error: ") and ("finite thrust coefficient" in line or "prescribed" in line)
+    assert line.startswith("foilopt size: error: ") and ("finite thrust coefficient" in line or "prescribed" in line)
     assert not out.exists()
+
+
+@pytest.mark.slow  # about 2 min: three solves of a jerk-limited rig at N = 200
+def test_a_target_that_does_not_bind_is_sized_where_the_forward_solve_admits_a_cycle():
+    """A rig holding a 15 N heave weight: the sizing NLP's answer (CT >= -1 binds nothing) was the
+    smallest admissible peak to 1e-7, where the forward solve finds no cycle, and the sizing came
+    out unverified with exit 1 (a rig engineer's finding). It is now sized a hair above that peak,
+    where the forward solve admits a cycle, and says so."""
+    rig = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04-rig.toml").replace(heave_weight=15.0)
+    sz = smallest_limit_for(rig, -1.0, "heave_force")
+    assert sz.status == "optimal" and sz.message.startswith("CT >= -1 does not bind: "), sz.message
+    assert "above the smallest peak any admissible cycle needs" in sz.message
+    assert sz.forward_ct > -1.0 and sz.forward_status == "unverified"  # converged, not re-scored
+    below = foilopt.optimize(rig.replace(intervals=sz.intervals), heave_force=sz.value * (1 - 2e-4), rescore=False)
+    assert below.status == "infeasible"  # no smaller limit (beyond the margin) admits a cycle

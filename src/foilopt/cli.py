@@ -754,7 +754,7 @@ def _regenerate_task(source: str, study: str, out: Path, quiet: bool) -> int:
     try:
         return run_study(source, study, out, quiet)
     except (ProblemError, ResultsNotWritten) as exc:
-        _say(f"error: {exc}")
+        _say(f"foilopt regenerate: error: {exc}")
         return EXIT_BAD_INPUT
 
 
@@ -1080,7 +1080,7 @@ def _dispatch(args: argparse.Namespace) -> int:
                      "optimum": args.optimum}  # fmt: skip
         return run_study(str(args.file), args.command, args.out, args.quiet, overrides, **extra)
     except (ProblemError, FolderInUse, ResultsNotWritten) as exc:
-        _say(f"error: {exc}")
+        _say(f"foilopt {args.command}: error: {exc}")  # argparse's own errors' style: one style for both
         return EXIT_BAD_INPUT
 
 

@@ -31,6 +31,10 @@ from foilopt.progress import bar
 
 #: Sizing NLPs solved at most, each re-started from the forward optimum at the previous answer.
 MAX_ROUNDS = 5
+#: Where the sizing NLP's answer is below the forward solve's own smallest admissible peak, the
+#: forward solve is re-run this far (relative) above that peak: at it exactly Ipopt finds no cycle
+#: (paper-st04-rig with a 15 N heave weight: infeasible at 1e-6 above, solved at 1e-4).
+FLOOR_MARGIN = 1e-4
 #: The limits :func:`smallest_limit_for` can size.
 SIZABLE = ("heave_accel", "pitch_accel", *LOAD_LIMITS)
 
@@ -206,8 +210,29 @@ def _size(problem: Problem, ct: float, limit: str, ch: Channel | None, steps: An
         if not (forward.has_numbers and forward.ct > ct + tol) or forward.trajectory is None:
             break
         start = forward.trajectory
+    lifted = ""
+    floor = (
+        forward.smallest_limit.get(limit, math.nan)
+        if forward is not None and forward.status == "infeasible"
+        else math.nan
+    )
+    if math.isfinite(floor) and floor > value:
+        # The forward solve holds the peak on its own (finer) mesh and dense grid: the sizing NLP's
+        # answer is below the smallest peak any cycle needs there. At that floor exactly the only
+        # admissible cycle is a point, which Ipopt does not find: a hair above it, it does.
+        above = floor * (1 + FLOOR_MARGIN)
+        step(f"the forward solve at {above:.4g} {unit}, just above its smallest peak")
+        retry = optimize(with_limits(sizing_problem, **{limit: above}), rescore=False)
+        if retry.has_numbers:
+            lifted = (f"{above:.6g} {unit}, {FLOOR_MARGIN:g} above the smallest peak any admissible cycle needs under "
+                      f"the other limits, {floor:.8g} {unit} (the forward solve's minimum-peak NLP, at which exactly "
+                      f"Ipopt finds no cycle; the sizing NLP's answer was {value:.8g})")  # fmt: skip
+            value, forward = above, retry
     reached = forward.has_numbers and forward.ct >= ct - tol and forward.status in MESH_CHECKED
-    if reached and forward.ct <= ct + tol:
+    if reached and lifted:  # no smaller limit admits a cycle at all
+        status, message = "optimal", (f"CT >= {ct:g} does not bind: {lifted}; its CT {forward.ct:.6g}"
+                                      if forward.ct > ct + tol else f"{lifted}; its CT {forward.ct:.6g}")  # fmt: skip
+    elif reached and forward.ct <= ct + tol:
         below = (f"the forward CT {forward.ct:.6g} is below the target by less than its tolerance "
                  f"({problem.solver.mesh_tol:g} relative)")  # fmt: skip
         status, message = "optimal", below if forward.ct < ct else ""
