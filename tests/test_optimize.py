@@ -964,3 +964,19 @@ def test_a_solutions_repr_is_its_verdict_and_headline_figures_not_the_whole_reco
     assert len(text) < 800 and "'alpha_max_deg'" not in text  # no echo of the problem's keys
     assert "CT 1.10285" in text and "+17.59%" in text and "modified(beta = 0.637)" in text
     assert "3.032 m/s^2" in text and "N = 200" in text and "mesh not checked" in text
+
+
+def test_a_limit_given_to_optimize_that_replaces_the_files_other_form_is_said():
+    """optimize(p, heave_accel=5.0) on a file with heave_accel_ratio = 0.9 (3.03 m/s^2) loosened the
+    file's limit without a word (a cold user); it still replaces it, as documented, and says so."""
+    p = foilopt.Problem().replace(intervals=30, rescore=False, heave_accel_ratio=0.9)
+    s = foilopt.optimize(p, heave_accel=5.0, mesh_check=False)
+    h0 = p.motion.heave_amplitude * p.foil.chord
+    peak = 0.9 * h0 * (2 * math.pi * p.motion.strouhal * p.flow.speed / (2 * h0)) ** 2  # 0.9 h0 omega^2
+    assert s.limits.heave_accel == 5.0
+    assert (
+        f"heave_accel = 5.0 (given to optimize) replaces the problem's heave_accel_ratio = 0.9 ({peak:.6g} m/s^2)"
+        in s.notes
+    )
+    quiet = foilopt.optimize(p, heave_accel_ratio=0.5, mesh_check=False)  # the same form: no note
+    assert not any("replaces" in n for n in quiet.notes)

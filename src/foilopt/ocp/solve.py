@@ -992,6 +992,12 @@ def optimize(
     rescore = opt.problem.panel.rescore if rescore is None else bool(rescore)
     sol = opt.solve(on_step=on_step, rescore=rescore)
     skipped = []  # what was not checked is said, not left to an empty field (fronts have their columns)
+    for ch in CHANNELS.values():  # an SI value given here replaces the file's ratio (or the reverse): said
+        for given, other in ((ch.accel_limit, ch.ratio_key), (ch.ratio_key, ch.accel_limit)):
+            if limit_overrides.get(given) is not None and (was := getattr(problem.limits, other)) is not None:
+                si = f" ({was * ch.reference_peak(opt.ref):.6g} {ch.accel_unit})" if other == ch.ratio_key else ""
+                skipped.append(f"{given} = {limit_overrides[given]!r} (given to optimize) replaces the problem's "
+                               f"{other} = {was!r}{si}")  # fmt: skip
     if sol.has_numbers and not mesh_check:
         skipped.append(f"no mesh check (mesh_check = False): the objective carries the N = {sol.intervals} mesh's "
                        "error, not estimated")  # fmt: skip
