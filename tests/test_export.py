@@ -282,7 +282,7 @@ def test_a_motion_at_angles_no_model_holds_is_said():
         warnings.simplefilter("error")  # the right motion: no warning
         right = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")
     with pytest.warns(UserWarning, match=r"max \|alpha\| = \d+(\.\d)? deg, beyond 45 deg: .* theta or h of the "
-                                         r"other sign\?"):  # fmt: skip
+                                         r"other sign \(theta nose-up positive"):  # fmt: skip
         flipped = foilopt.evaluate_motion(p, t, h, -theta, "quasi-steady")
     assert right.max_alpha_deg < 45 < flipped.max_alpha_deg
     assert any("theta or h of the other sign" in n for n in flipped.notes)
@@ -316,11 +316,12 @@ def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys)
     args = ["evaluate", str(f), "--motion", str(tmp_path / "drift.csv"), "--out", str(tmp_path), "--quiet"]
     assert main([*args, "--model", "quasi-steady"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and "drift.csv: warning: h at the last sample differs" in err[0], err
-    assert "drift.csv: warning: max |alpha| = 103 deg, beyond 45 deg" in err[1], err  # the spline joins the ends
-    assert "drift.csv: warning: breaks [motion] alpha_max_deg = 15 deg: its peak is " in err[2], err  # a real excess
+    assert len(err) == 4 and "drift.csv: warning: h at the last sample differs" in err[0], err
+    assert "drift.csv: warning: h's spline acceleration peaks at " in err[1], err  # the spline joins the ends
+    assert "drift.csv: warning: max |alpha| = 103 deg, beyond 45 deg" in err[2], err  # ... steeply
+    assert "drift.csv: warning: breaks [motion] alpha_max_deg = 15 deg: its peak is " in err[3], err  # a real excess
     meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
-    assert meta["warnings"] == [line.split("warning: ")[1] for line in err[:2]]
+    assert meta["warnings"] == [line.split("warning: ")[1] for line in err[:3]]
     assert [(r["limit"], r["within"]) for r in meta["limits"]] == [("alpha", False)]
 
 
@@ -444,3 +445,101 @@ def test_a_series_that_breaks_a_limit_exits_1_even_from_an_optimal_cycle(sol, tm
     assert coefficients["frequency [Hz]"].iloc[1] == pytest.approx(1 / reference_of(PROBLEM).period)
     meta = json.loads((tmp_path / "ex" / "setpoints.meta.json").read_text())
     assert "cos(2 pi f_m t)" in meta["fourier"]["series"]
+
+
+def test_a_least_squares_fit_of_harmonics_recovers_a_known_series_from_any_samples():
+    rng = np.random.default_rng(5)
+    period = 0.9375
+    t = np.sort(rng.uniform(0.0, period, 60))  # random times, not a uniform grid: no FFT
+    w = 2 * np.pi / period
+    x = 0.01 + 0.3 * np.cos(w * t) - 0.2 * np.sin(3 * w * t)
+    fit = FourierSeries.fit_samples(t, x, period, 4)
+    np.testing.assert_allclose([fit.mean, *fit.cos, *fit.sin], [0.01, 0.3, 0, 0, 0, 0, 0, -0.2, 0], atol=1e-12)
+    with pytest.raises(ValueError, match=r"harmonics = 30: expected 1 to 29 for 60 samples"):
+        FourierSeries.fit_samples(t, x, period, 30)
+
+
+def test_a_noisy_log_is_said_and_smoothing_scores_the_motion_under_the_noise():
+    """A cold experimentalist's harmonic cycle at 500 Hz with 20 um and 0.02 deg of noise scored
+    peak accelerations 28 times the motion's and, at 200 um, max |alpha| = 71 deg with a hint at the
+    sign conventions: the splines' second derivatives amplify the noise. It is now said, and the
+    fit of the first harmonics scores the motion underneath (the harmonic profile's own CT: a known
+    value from the exact profile)."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    exact = foilopt.evaluate(p, "harmonic")
+    period, rng = 0.9375, np.random.default_rng(7)
+    t = np.arange(0.0, period, 1 / 500)
+    h, theta = (np.interp(t, exact.trajectory.t, exact.trajectory[c], period=period) for c in ("h", "theta"))
+    noisy_h, noisy_theta = (
+        h + 2e-5 * rng.standard_normal(t.size),
+        theta + np.radians(0.02) * rng.standard_normal(t.size),
+    )
+    with pytest.warns(UserWarning, match=r"h's spline acceleration peaks at .* times that of the samples' first 20 "
+                                         r"harmonics: noise in the samples"):  # fmt: skip
+        raw = foilopt.evaluate_motion(p, t, noisy_h, noisy_theta, "quasi-steady")
+    assert raw.peak_heave_accel > 10 * exact.peak_heave_accel
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # smoothed: nothing to doubt
+        smooth = foilopt.evaluate_motion(p, t, noisy_h, noisy_theta, "quasi-steady", harmonics=10)
+        clean = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")  # the clean log: no doubt either
+    assert smooth.ct == pytest.approx(exact.ct, rel=1e-3) and smooth.efficiency == pytest.approx(
+        exact.efficiency, rel=1e-3
+    )
+    assert smooth.peak_heave_accel == pytest.approx(exact.peak_heave_accel, rel=2e-2)
+    assert clean.ct == pytest.approx(exact.ct, rel=1e-4)
+    # the one-harmonic fit of the exact harmonic cycle is that cycle: CT to the grid's accuracy
+    one = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", harmonics=1)
+    assert one.ct == pytest.approx(exact.ct, rel=1e-6)
+    assert [n for n in one.notes if n.startswith("smoothed:")]
+
+
+def test_a_smoothed_log_of_another_period_or_with_a_dropout_logged_as_zeros_is_said():
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    exact = foilopt.evaluate(p, "harmonic").trajectory
+    period, rng = 0.9375, np.random.default_rng(11)
+    t = np.arange(0.0, 0.95 * period, 1 / 500)  # a whole cycle of 0.95 T: noise defeats the splines' bridge check
+    h = np.interp(t / 0.95, exact.t, exact.h, period=period) + 2e-5 * rng.standard_normal(t.size)
+    theta = np.interp(t / 0.95, exact.t, exact.theta, period=period)
+    with pytest.warns(UserWarning, match=r"h: a fit of period 0.89\d* s leaves .* against .* for the problem's T = "
+                                         r"0.9375 s: a whole cycle of 0.89\d* s\?"):  # fmt: skip
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", harmonics=10)
+    t = np.arange(0.0, 0.8 * period, 1 / 500)  # a real cycle with its last fifth lost: not that doubt
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        foilopt.evaluate_motion(p, t, np.interp(t, exact.t, exact.h, period=period),
+                                np.interp(t, exact.t, exact.theta, period=period), "quasi-steady", harmonics=10)  # fmt: skip
+    assert caught and not any("a fit of period" in str(w.message) for w in caught)  # (the gap is noted)
+    t = np.arange(0.0, period, 1 / 500)
+    h = np.interp(t, exact.t, exact.h, period=period)
+    h[(t > 0.3) & (t < 0.38)] = 0.0  # a dropout logged as zeros
+    with pytest.warns(UserWarning, match=r"leave \d+\.\d% of h's amplitude unexplained .* a dropout logged as values"):
+        foilopt.evaluate_motion(p, t, h, np.interp(t, exact.t, exact.theta, period=period), "quasi-steady",
+                                harmonics=10)  # fmt: skip
+
+
+def test_evaluate_smooth_on_the_command_line(tmp_path, capsys):
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n')
+    t, h, theta = _cycle(200)
+    rng = np.random.default_rng(2)
+    pd.DataFrame({"t": t, "h": h + 2e-5 * rng.standard_normal(t.size), "theta": theta}).to_csv(tmp_path / "log.csv",
+                                                                                              index=False)  # fmt: skip
+    args = [
+        "evaluate",
+        str(f),
+        "--motion",
+        str(tmp_path / "log.csv"),
+        "--out",
+        str(tmp_path),
+        "--model",
+        "quasi-steady",
+    ]
+    assert main([*args, "--quiet"]) == 0
+    assert "noise in the samples" in capsys.readouterr().err
+    assert main([*args, "--quiet", "--smooth", "8"]) == 0
+    assert "noise" not in capsys.readouterr().err
+    meta = json.loads((tmp_path / "m" / "evaluate.json").read_text())
+    assert meta["motion"].endswith("log.csv (first 8 harmonics)")
+    assert main([*args, "--smooth", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "harmonics = 0: expected 1 to" in err[0], err

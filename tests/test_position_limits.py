@@ -107,9 +107,10 @@ def test_a_limit_at_the_minimum_says_by_how_much_it_is_below():
     is below ... 0.493995 rad")."""
     from foilopt.ocp.solve import _below_smallest
 
-    msg = _below_smallest("pitch_amplitude", 0.4939950, 0.4939950 * (1 + 3e-8))
+    p = foilopt.Problem()
+    msg = _below_smallest("pitch_amplitude", 0.4939950, 0.4939950 * (1 + 3e-8), p)
     assert msg.count("0.493995 rad") == 2 and msg.endswith("0.493995 rad (3e-08 above the limit, relative)")
-    assert "above the limit" not in _below_smallest("heave_accel", 1.0, 2.0)  # apart: no gap printed
+    assert "above the limit" not in _below_smallest("heave_accel", 1.0, 2.0, p)  # apart: no gap printed
 
 
 def test_an_effective_angle_limit_has_its_sensitivity():

@@ -15,6 +15,7 @@ import contextlib
 import os
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -420,38 +421,33 @@ def cmd_evaluate(
     beta: float | None = None,
     models: tuple[str, ...] = ("quasi-steady", "unsteady", "panel"),
     optimum: bool = False,
+    smooth: int | None = None,
 ) -> int:
-    """Score a measured or hand-made motion (``--motion``) or a profile by the force models; with
-    ``optimum``, the problem's optimum beside it (table rows and one plot, evaluate.png)."""
+    """Score a measured or hand-made motion (``--motion``, with ``smooth`` its first harmonics) or
+    a profile by the force models; with ``optimum``, the problem's optimum beside it (table rows
+    and one plot, evaluate.png)."""
     import pandas as pd
 
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.model.evaluate import evaluate
-    from foilopt.model.motion import (
-        evaluate_motion,
-        evaluate_trajectory,
-        implausible_angle,
-        motion_trajectory,
-        suspicious_motion,
-    )
+    from foilopt.model.motion import checked_motion, evaluate_motion, evaluate_trajectory
     from foilopt.model.scoring import score_trajectory
     from foilopt.studies.units import units_of
 
     if motion is not None:
         t, h, theta = read_motion(motion)
         try:
-            traj = motion_trajectory(problem, t, h, theta)
+            traj, notes, doubts = checked_motion(problem, t, h, theta, smooth)
         except ValueError as exc:
             raise ProblemError(f"{motion}: {exc}") from None
-        label = str(motion)
-        warnings = suspicious_motion(problem, t, h, theta) + implausible_angle(traj)
-        # the spline fitted once; the loads by the problem's own model, as the optimiser holds its limits
-        metrics = evaluate_trajectory(problem, traj, problem.model.forces, warnings)
-        for line in warnings:  # scored all the same: each can be a real motion
+        label = str(motion) + (f" (first {smooth} harmonics)" if smooth is not None else "")
+        # the motion put on the grid once; the loads by the problem's own model, as the optimiser holds its limits
+        metrics = evaluate_trajectory(problem, traj, problem.model.forces, notes + doubts)
+        for line in doubts:  # scored all the same: each can be a real motion
             _say(f"{motion}: warning: {line}")
     else:
-        warnings = []
+        doubts = []
         try:
             metrics = evaluate(problem, profile or "harmonic", beta)
         except ProblemError:  # names the problem file already
@@ -472,8 +468,10 @@ def cmd_evaluate(
         if not sol.has_numbers:
             _say(f"{problem.source}: the optimum: {sol.status}: {sol.message}; not compared")
         else:
-            opt_metrics = evaluate_motion(problem, sol.trajectory.t, sol.trajectory.h, sol.trajectory.theta,
-                                          "quasi-steady")  # fmt: skip
+            with warnings.catch_warnings():  # the optimum's own dense cycle: nothing to doubt, no second style
+                warnings.simplefilter("ignore")
+                opt_metrics = evaluate_motion(problem, sol.trajectory.t, sol.trajectory.h, sol.trajectory.theta,
+                                              "quasi-steady")  # fmt: skip
             scored.append((f"optimum [{sol.status}]", sol.trajectory, opt_metrics, sol.trajectory))
     rows = []
     for name, tr, m, _ in scored:
@@ -489,7 +487,7 @@ def cmd_evaluate(
     files.csv("evaluate.csv", table)
     files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
     extra = {} if sol is None else {"optimum_status": sol.status, "optimum_message": sol.message}
-    files.json("evaluate.json", provenance(problem, motion=label, warnings=warnings, rows=rows, units=units_of(table),
+    files.json("evaluate.json", provenance(problem, motion=label, warnings=doubts, rows=rows, units=units_of(table),
                                            limits=limit_rows, **extra))  # fmt: skip
     files.commit()
     if not quiet:
@@ -945,6 +943,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--beta", type=float, default=None, help="slope factor of --profile modified")
     ev.add_argument("--model", choices=("quasi-steady", "unsteady", "panel", "all"), default="all",
                     help="force model (default: all three)")  # fmt: skip
+    ev.add_argument("--smooth", type=int, default=None, metavar="M",
+                    help="score the least-squares fit of the first M harmonics to the --motion samples, not their "
+                    "splines (a measured log's noise, which the splines' accelerations amplify, left out)")  # fmt: skip
     ev.add_argument("--optimum", action="store_true",
                     help="solve the problem too and compare its optimum with the motion (rows and evaluate.png)")  # fmt: skip
     study("crosscheck", "the optimum, its baseline and the paper's profiles scored by all three force models")
@@ -1076,8 +1077,10 @@ def _dispatch(args: argparse.Namespace) -> int:
             extra = {"ct": args.ct, "limit": args.limit}
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
+            if args.smooth is not None and args.motion is None:
+                raise ProblemError(f"--smooth = {args.smooth}: expected with --motion (it smooths a motion's samples)")
             extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models,
-                     "optimum": args.optimum}  # fmt: skip
+                     "optimum": args.optimum, "smooth": args.smooth}  # fmt: skip
         return run_study(str(args.file), args.command, args.out, args.quiet, overrides, **extra)
     except (ProblemError, FolderInUse, ResultsNotWritten) as exc:
         _say(f"foilopt {args.command}: error: {exc}")  # argparse's own errors' style: one style for both

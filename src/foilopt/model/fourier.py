@@ -53,6 +53,20 @@ class FourierSeries:
         m = np.arange(1, harmonics + 1)
         return cls(period, float(spec[0].real), 2 * spec[m].real, -2 * spec[m].imag)
 
+    @classmethod
+    def fit_samples(cls, t: np.ndarray, values: np.ndarray, period: float, harmonics: int) -> FourierSeries:
+        """The least-squares fit of the first ``harmonics`` harmonics of period ``period`` (s) to
+        samples at any times ``t`` (s, within one period): a measured log's smooth motion, its
+        noise (broadband) left out. Needs more samples than coefficients, 2 M + 1."""
+        t, values = np.asarray(t, dtype=float), np.asarray(values, dtype=float)
+        if not 1 <= harmonics or 2 * harmonics + 1 >= t.size:
+            raise ValueError(f"harmonics = {harmonics}: expected 1 to {(t.size - 2) // 2} for {t.size} samples "
+                             "(more samples than the 2 M + 1 coefficients)")  # fmt: skip
+        phase = np.outer(t, 2 * np.pi / period * np.arange(1, harmonics + 1))
+        basis = np.hstack([np.ones((t.size, 1)), np.cos(phase), np.sin(phase)])
+        coef, *_ = np.linalg.lstsq(basis, values, rcond=None)
+        return cls(period, float(coef[0]), coef[1 : harmonics + 1], coef[harmonics + 1 :])
+
     @property
     def harmonics(self) -> int:
         return int(self.cos.size)

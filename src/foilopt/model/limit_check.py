@@ -26,6 +26,9 @@ from foilopt.model.limits import LIMIT_UNITS, SI_ALIASES, resolve_limits
 #: (``ocp/quality.py``'s ``LIMIT_TOL``; the limits a profile meets by construction, its angle of
 #: attack or a baseline scaled onto a limit, hold to rounding).
 EXACT_RTOL = 1e-7
+#: How a smoothed motion's notes begin (:func:`foilopt.model.motion.smooth_motion`): its peaks are a
+#: Fourier series', not splines'.
+SMOOTHED = "smoothed:"
 #: A motion file's peaks are its splines': a cycle sampled 50 times at its limit of alpha comes
 #: out 2e-5 above it, so an excess below 0.1% is not called a break.
 SAMPLED_RTOL = 1e-3
@@ -125,13 +128,14 @@ def limit_check(problem: Problem, metrics: Metrics, motion: ProfileMotion | None
         One per limit: ``limit`` (the :class:`~foilopt.model.limits.Limits` name, or ``alpha``),
         ``key`` and ``given`` (the problem file's key and its value as the file gives it),
         ``value`` and ``peak`` (SI, ``unit``: rad for the angles), ``ratio`` (peak over value,
-        -), ``within`` (the peak at most the value, to ``rtol``) and ``sampled`` (the peaks are a
-        motion file's splines').
+        -), ``within`` (the peak at most the value, to ``rtol``), ``sampled`` (the peaks are a
+        motion file's, on the problem's grid) and ``splines`` (its splines', not a smoothed fit's).
     """
     ref = reference_of(problem)
     limits = {"alpha": ref.alpha_max, **resolve_limits(problem, ref).active()}
     peaks = motion_peaks(problem, metrics, motion)
     sampled = motion is None
+    splines = sampled and not any(n.startswith(SMOOTHED) for n in metrics.notes)  # a smoothed log's are a series'
     rtol = SAMPLED_RTOL if sampled else EXACT_RTOL
     rows = []
     for name, value in limits.items():
@@ -140,7 +144,8 @@ def limit_check(problem: Problem, metrics: Metrics, motion: ProfileMotion | None
         rows.append({"limit": name, "key": key, "given": given, "value": float(value), "peak": float(peak),
                      "unit": "rad" if name == "alpha" else LIMIT_UNITS[name],
                      "ratio": float(peak / value) if value > 0 else math.inf,
-                     "within": bool(peak <= value * (1 + rtol)), "rtol": rtol, "sampled": sampled})  # fmt: skip
+                     "within": bool(peak <= value * (1 + rtol)), "rtol": rtol, "sampled": sampled,
+                     "splines": splines})  # fmt: skip
     return rows
 
 
@@ -162,7 +167,7 @@ def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
             peak = (
                 f"{shown(r['peak'], r['unit'])}, " + (f"{excess:.1%}" if excess >= 1e-3 else f"{excess:.2g}") + " above"
             )
-        spline = r["sampled"] and r["limit"].endswith(("_accel", "_jerk"))
+        spline = r.get("splines", r["sampled"]) and r["limit"].endswith(("_accel", "_jerk"))
         lines.append(f"breaks {r['key']} = {r['given']}: its peak is {peak}"
                      + (" (a spline's peak: if the motion's acceleration steps, as an optimum's does, it overshoots the step)"
                         if spline else ""))  # fmt: skip

@@ -23,6 +23,7 @@ from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_actuators
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
+from foilopt.model.limit_check import SMOOTHED
 from foilopt.model.measured import largest_measured_alpha_eff_deg
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 
@@ -141,7 +142,9 @@ def kinematics_table(problem: Problem, t: np.ndarray, cols: dict[str, np.ndarray
 
 
 @keyword_hints
-def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = None) -> Metrics:
+def evaluate_motion(
+    problem: Problem, t, h, theta, model: ForceModel | None = None, harmonics: int | None = None
+) -> Metrics:
     """CT, CP, efficiency and peaks of any periodic heave and pitch motion, by any force model.
 
     Parameters
@@ -156,6 +159,12 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
         Pitch (rad, nose-up positive) at ``t``.
     model : {"quasi-steady", "unsteady", "panel"}, optional
         The force model; default ``[model] forces``.
+    harmonics : int, optional
+        Score the least-squares fit of the first ``harmonics`` harmonics of the period to the
+        samples instead of their splines (:func:`smooth_motion`): a measured log's noise, which
+        the splines' second derivatives amplify, left out. Without it, a spline acceleration more
+        than :data:`NOISE_FACTOR` times that of the samples' first :data:`NOISE_HARMONICS`
+        harmonics is warned of.
 
     Returns
     -------
@@ -165,14 +174,28 @@ def evaluate_motion(problem: Problem, t, h, theta, model: ForceModel | None = No
         trajectory with the chosen model's loads.
     """
     check_problem_argument(problem, "evaluate_motion")
-    traj = motion_trajectory(problem, t, h, theta)
-    notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples (where the "
-             "acceleration steps, as an optimum's does, its spline peak overshoots the step: an exported "
-             "table's hddot and thetaddot columns hold the exact ones)"]  # fmt: skip
-    doubts = suspicious_motion(problem, t, h, theta) + implausible_angle(traj)
+    traj, notes, doubts = checked_motion(problem, t, h, theta, harmonics)
     for doubt in doubts:  # scored all the same (each can be a real motion), but not silently
         warnings.warn(f"evaluate_motion: {doubt}", UserWarning, stacklevel=3)
     return evaluate_trajectory(problem, traj, model, notes + doubts)
+
+
+def checked_motion(
+    problem: Problem, t, h, theta, harmonics: int | None = None
+) -> tuple[pd.DataFrame, list[str], list[str]]:
+    """The samples checked (:func:`motion_trajectory` raises on what cannot be one cycle) and put
+    on the problem's grid, by splines or, with ``harmonics``, smoothed (:func:`smooth_motion`);
+    notes on how, and doubts: what scores but may not be meant (:func:`suspicious_motion`,
+    :func:`noisy_motion`, :func:`implausible_angle`)."""
+    traj = motion_trajectory(problem, t, h, theta)
+    if harmonics is not None:
+        traj, notes, doubts = smooth_motion(problem, t, h, theta, harmonics)
+    else:
+        notes = [f"derivatives from periodic cubic splines through {len(np.atleast_1d(t))} samples (where the "
+                 "acceleration steps, as an optimum's does, its spline peak overshoots the step: an exported "
+                 "table's hddot and thetaddot columns hold the exact ones)"]  # fmt: skip
+        doubts = noisy_motion(problem, t, h, theta, traj)
+    return traj, notes, suspicious_motion(problem, t, h, theta) + doubts + implausible_angle(traj)
 
 
 #: A gap between samples (the wrap from the last to the first included) this many times their median
@@ -184,6 +207,14 @@ MAX_GAP = 0.25
 #: A largest step between samples this many times their median is a gap whose spline is checked;
 #: its accelerations this many times the largest elsewhere are refused (:func:`_check_bridge`).
 BRIDGE_STEP, BRIDGE_FACTOR = 1.5, 3.0
+#: A spline acceleration this many times that of the samples' first so many harmonics is noted
+#: (:func:`noisy_motion`): an optimum's steps, sampled, give about 1.
+NOISE_FACTOR, NOISE_HARMONICS = 2.0, 20
+#: A smoothed motion whose fit leaves more than this share of a channel's amplitude (rms) is noted.
+SMOOTH_RESIDUAL = 0.02
+#: A smoothed motion whose whole-cycle fit at a shorter period (its span) leaves this many times less
+#: residual than at the problem's is noted (:func:`_own_period`).
+OWN_PERIOD_GAIN = 1.5
 #: A motion whose angle of attack reaches beyond this (deg) is noted (:func:`implausible_angle`).
 LARGE_ALPHA_DEG = 45.0
 #: A heave amplitude above this many times the problem's own (h0 = heave_amplitude x chord) is noted:
@@ -227,7 +258,7 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
     if steps.max() > GAP_FACTOR * np.median(steps):
         notes.append(f"the samples leave a gap of {steps.max():.4g} s ({steps.max() / period:.0%} of the period "
                      f"T = {period:.4g} s, {steps.max() / np.median(steps):.0f} times their median spacing): the "
-                     "spline bridges it")  # fmt: skip
+                     "spline (or the smoothed fit) makes the motion up there")  # fmt: skip
     for name, values, unit in (("h", h, "m"), ("theta", theta, "rad")):
         wrap, inner = abs(values[0] - values[-1]), float(np.max(np.abs(np.diff(values))))
         if inner > 0 and wrap > WRAP_FACTOR * inner * max(1.0, steps[-1] / np.median(steps[:-1])):
@@ -242,6 +273,89 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
     return notes
 
 
+def _series(problem: Problem, t, values, harmonics: int):
+    from foilopt.model.fourier import FourierSeries  # (fourier builds on this module's tables)
+
+    return FourierSeries.fit_samples(np.asarray(t, dtype=float).ravel(), np.asarray(values, dtype=float).ravel(),
+                                     reference_of(problem).period, harmonics)  # fmt: skip
+
+
+def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.DataFrame, list[str], list[str]]:
+    """The least-squares fit of the first ``harmonics`` harmonics to the samples, on the problem's
+    grid with its exact derivatives; notes (what was fitted, the residual left), and doubts (a
+    residual over :data:`SMOOTH_RESIDUAL` of the amplitude: noise that large, or a motion that is
+    not of the problem's period)."""
+    from foilopt.model.fourier import truncated_motion
+
+    if isinstance(harmonics, bool) or not isinstance(harmonics, int | np.integer):
+        raise ValueError(f"harmonics = {harmonics!r}: expected a whole number of harmonics (or None)")
+    series = {name: _series(problem, t, values, int(harmonics)) for name, values in (("h", h), ("theta", theta))}
+    notes = [f"{SMOOTHED} the least-squares fit of the first {harmonics} harmonics to the {len(np.atleast_1d(t))} "
+             "samples, with their exact derivatives"]  # fmt: skip
+    doubts, residual = [], {}
+    for name, values, unit in (("h", h, "m"), ("theta", theta, "rad")):
+        values = np.asarray(values, dtype=float).ravel()
+        rms = float(np.sqrt(np.mean((values - series[name](np.asarray(t, dtype=float).ravel())) ** 2)))
+        amplitude = float(np.ptp(values)) / 2
+        share = rms / amplitude if amplitude > 0 else 0.0
+        residual[name] = rms
+        notes.append(f"{name}: the fit leaves {rms:.3g} {unit} rms of the samples ({share:.2%} of its amplitude)")
+        if share > SMOOTH_RESIDUAL:
+            doubts.append(f"the first {harmonics} harmonics leave {share:.1%} of {name}'s amplitude unexplained "
+                          f"({rms:.3g} {unit} rms): noise that large, a dropout logged as values, or a motion of "
+                          "another period than the problem's?")  # fmt: skip
+    samples = {name: np.asarray(v, dtype=float).ravel() for name, v in (("h", h), ("theta", theta))}
+    doubts += _own_period(problem, np.asarray(t, dtype=float).ravel(), samples, int(harmonics), residual)
+    return truncated_motion(problem, series["h"], series["theta"]), notes, doubts
+
+
+def _own_period(problem: Problem, t: np.ndarray, values: dict, harmonics: int, rms: dict) -> list[str]:
+    """A doubt where the samples are a whole cycle of a shorter period than the problem's: their
+    span plus one step (where the largest step is a gap), as the splines' bridge check
+    (:func:`_check_bridge`) finds it, which noise defeats. A fit of that period leaving
+    :data:`OWN_PERIOD_GAIN` times less residual than the problem's period, or less, says so (a log
+    of a 0.95 T cycle: 8 times less with 20 um of noise, 2.2 times with 200 um; a harmonic cycle with
+    its last fifth lost: over 10 times more residual at the shorter period)."""
+    period = reference_of(problem).period
+    steps = sample_steps(t, period)
+    if steps.max() <= BRIDGE_STEP * float(np.median(steps)):
+        return []
+    own = period - float(steps.max()) + float(np.median(steps))
+    from foilopt.model.fourier import FourierSeries
+
+    doubts = []
+    for name, unit in (("h", "m"), ("theta", "rad")):
+        fit = FourierSeries.fit_samples(t, values[name], own, harmonics)
+        left = float(np.sqrt(np.mean((values[name] - fit(t)) ** 2)))
+        if rms[name] > SMOOTH_RESIDUAL / 20 * float(np.ptp(values[name])) / 2 and left < rms[name] / OWN_PERIOD_GAIN:
+            doubts.append(f"{name}: a fit of period {own:.4g} s leaves {left:.3g} {unit} rms of the samples, against "
+                          f"{rms[name]:.3g} {unit} for the problem's T = {period:.6g} s: a whole cycle of {own:.4g} s? (set [motion] strouhal "
+                          "to the motion's own frequency)")  # fmt: skip
+    return doubts
+
+
+def noisy_motion(problem: Problem, t, h, theta, traj: pd.DataFrame) -> list[str]:
+    """A doubt where a channel's spline acceleration peaks over :data:`NOISE_FACTOR` times that of
+    the samples' first :data:`NOISE_HARMONICS` harmonics: noise in the samples (the spline's
+    second derivative amplifies it: 5 um of noise in a 500 Hz log of paper-st04's harmonic heave
+    gave 19.5 m/s^2 for 3.37), a dropout logged as values, or a motion sharper than the harmonics."""
+    n = np.asarray(t).size
+    m = min(NOISE_HARMONICS, (n - 2) // 2)
+    if m < 5:  # too few samples to tell noise from the motion
+        return []
+    grid = traj["t"].to_numpy()
+    doubts = []
+    for name, values, unit in (("h", h, "m/s^2"), ("theta", theta, "rad/s^2")):
+        spline = float(np.max(np.abs(traj[f"{name}ddot"])))
+        smooth = float(np.max(np.abs(_series(problem, t, values, m)(grid, 2))))
+        if spline > NOISE_FACTOR * smooth:
+            doubts.append(f"{name}'s spline acceleration peaks at {spline:.4g} {unit}, {spline / smooth:.3g} times that "
+                          f"of the samples' first {m} harmonics: noise in the samples, a dropout logged as values, or "
+                          f"a motion sharper than {m} harmonics? (harmonics = {m}, or --smooth {m}, scores their "
+                          "smooth fit)")  # fmt: skip
+    return doubts
+
+
 def implausible_angle(traj: pd.DataFrame) -> list[str]:
     """A note where the motion's angle of attack exceeds :data:`LARGE_ALPHA_DEG`: no force model here
     holds there (attached flow), and a sign flipped against the conventions gives such angles."""
@@ -249,8 +363,8 @@ def implausible_angle(traj: pd.DataFrame) -> list[str]:
     if peak <= LARGE_ALPHA_DEG:
         return []
     return [f"max |alpha| = {peak:.3g} deg, beyond {LARGE_ALPHA_DEG:g} deg: no force model here holds there (the "
-            f"measurements reach {largest_measured_alpha_eff_deg():.3g} deg); theta or h of the other sign? (theta "
-            "nose-up positive, h +y up: alpha = theta - atan(hdot/U))"]  # fmt: skip
+            f"measurements reach {largest_measured_alpha_eff_deg():.3g} deg); theta or h of the other sign (theta "
+            "nose-up positive, h +y up: alpha = theta - atan(hdot/U)), or noise or a dropout in the samples?"]  # fmt: skip
 
 
 def peak_alpha_eff_deg(problem: Problem, traj: pd.DataFrame) -> float:
