@@ -507,6 +507,12 @@ def test_crosscheck_exits_1_when_its_optimum_is_not_verified(tmp_path):
     table = pd.read_csv(tmp_path / "cc" / "crosscheck.csv")
     panel = table[table.model == "panel"].set_index("kind").ct
     assert panel["optimum"] < panel["baseline"]
+    # square outranks the optimum by every model, but its accelerations are unbounded; the harmonic
+    # motion's peak is 1/0.9 of the limit (heave_accel_ratio = 0.9): the table says both break it
+    within = table.groupby("motion").within_limits.all()
+    kind = table.groupby("motion").kind.first()
+    assert within[kind == "optimum"].all() and within[kind == "baseline"].all()
+    assert not within["square"] and not within["harmonic"]
     assert proc.returncode == 1, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("crosscheck: the optimum is unconfirmed: the panel method"), lines

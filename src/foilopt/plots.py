@@ -557,7 +557,9 @@ def crosscheck(table, problem):
     for j, model in enumerate(models):
         sub = table[table.model == model].set_index("motion").reindex(motions)
         ax.bar(x + (j - (len(models) - 1) / 2) * width, sub.ct, width, color=MODEL_COLORS.get(model), label=model)
-    ax.set_xticks(x, motions, rotation=15, ha="right", fontsize=8)
+    within = table.groupby("motion", sort=False).within_limits.all() if "within_limits" in table else {}
+    labels = [m if within.get(m, True) else f"{m}\n(breaks the limits)" for m in motions]
+    ax.set_xticks(x, labels, rotation=15, ha="right", fontsize=8)
     ax.set_ylabel("mean thrust coefficient CT")
     ax.axhline(0.0, color="k", lw=0.7)
     ax.legend(fontsize=8)

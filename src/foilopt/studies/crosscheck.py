@@ -11,13 +11,20 @@ from foilopt import interrupt
 from foilopt.io.arguments import check_flags, check_problem_argument, check_same_case, keyword_hints
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, gain_over, reference_of
+from foilopt.model.limit_check import limit_check
 from foilopt.model.limits import resolve_limits
 from foilopt.model.scoring import MODELS, score_trajectory
 from foilopt.ocp.solution import Solution
 from foilopt.ocp.solve import optimize
 
 NAMED = ("harmonic", "square", "cosine", "sawtooth")
-COLUMNS = ("motion", "kind", "model", "ct", "cp", "efficiency", "gain", "periodic_change")
+COLUMNS = ("motion", "kind", "model", "ct", "cp", "efficiency", "gain", "periodic_change", "within_limits")
+
+
+def _within(problem: Problem, metrics) -> bool:
+    """Whether a profile's exact peaks meet every limit of ``problem`` (``[motion] alpha_max_deg``
+    and ``[limits]``), its loads by the profile's own force model."""
+    return all(row["within"] for row in limit_check(problem, metrics, metrics.motion))
 
 
 def has_limits(problem: Problem) -> bool:
@@ -45,7 +52,9 @@ def crosscheck(problem: Problem, solution: Solution | None = None, show_progress
     DataFrame
         One row per (motion, model): ``motion, kind`` ("optimum", "baseline" or "profile"),
         ``model, ct, cp, efficiency``, ``gain`` (the optimum's CT over the baseline's by the same
-        model, minus 1; on the optimum's rows) and ``periodic_change`` (panel rows).
+        model, minus 1; on the optimum's rows), ``periodic_change`` (panel rows) and
+        ``within_limits``: whether the motion meets every limit of the problem (the optimum's on its
+        dense grid, a profile's exact peaks; square's accelerations are unbounded).
     """
     check_problem_argument(problem, "crosscheck")
     check_flags("crosscheck", show_progress=show_progress)
@@ -57,25 +66,28 @@ def crosscheck(problem: Problem, solution: Solution | None = None, show_progress
 
     mode = problem.motion.kinematics
     family = problem.replace(kinematics="pitch-harmonic") if mode == "free" else problem
-    motions: list[tuple[str, str, pd.DataFrame]] = []
+    motions: list[tuple[str, str, pd.DataFrame, bool]] = []  # (label, kind, cycle, within the problem's limits)
     if solution is None and has_limits(problem):
         solution = optimize(problem)
     if solution is not None and solution.has_numbers:
-        motions.append((f"optimum [{solution.status}, {solution.forces}]", "optimum", solution.trajectory))
+        motions.append((f"optimum [{solution.status}, {solution.forces}]", "optimum", solution.trajectory,
+                        solution.limits_hold))  # fmt: skip
         if solution.baseline_profile:
             base_mode = problem.replace(kinematics=solution.baseline_mode) if solution.baseline_mode else family
             beta = None if solution.baseline_profile == "harmonic" else solution.baseline_beta
             m = evaluate(base_mode, solution.baseline_profile, beta, solution.baseline_scale)
             scale = "" if solution.baseline_scale == 1.0 else f" x {solution.baseline_scale:.3g}"
-            motions.append((f"baseline {m.profile}{scale}", "baseline", m.trajectory))
-    for name in NAMED:
-        motions.append((name, "profile", evaluate(family, name).trajectory))
+            motions.append((f"baseline {m.profile}{scale}", "baseline", m.trajectory, _within(problem, m)))
+    for name in NAMED:  # a profile that breaks a limit (square's unbounded accelerations) ranks beside the optimum
+        m = evaluate(family, name)
+        motions.append((name, "profile", m.trajectory, _within(problem, m)))
     rows = []
-    for label, kind, traj in bar(motions, desc="crosscheck", enabled=show_progress):
+    for label, kind, traj, within in bar(motions, desc="crosscheck", enabled=show_progress):
         for model in MODELS:
             s = score_trajectory(problem, traj, model)  # type: ignore[arg-type]
             rows.append({"motion": label, "kind": kind, "model": model, "ct": s.ct, "cp": s.cp,
-                         "efficiency": s.efficiency, "gain": math.nan, "periodic_change": s.periodic_change})  # fmt: skip
+                         "efficiency": s.efficiency, "gain": math.nan, "periodic_change": s.periodic_change,
+                         "within_limits": bool(within)})  # fmt: skip
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     base = table[table.kind == "baseline"].set_index("model").ct
     for i in table.index[table.kind == "optimum"]:

@@ -34,7 +34,7 @@ COLUMN_UNITS: dict[str, str] = {
     "St": "-", "profile": "-", "beta": "-", "peak_heave_accel": "m/s^2", "peak_pitch_accel": "rad/s^2",
     "max_alpha_deg": "deg", "theta0_deg": "deg", "ct_ratio": "-", "ct_modified": "-", "ct_square": "-",
     "quantity": "-", "measured": "-", "model": "-", "rel_error": "- (relative)", "source": "-", "unsteady": "-",
-    "panel": "-", "panel_fine": "-", "motion": "-", "kind": "-", "periodic_change": "- (relative, cycle to cycle)",
+    "panel": "-", "panel_fine": "-", "motion": "-", "kind": "-", "periodic_change": "- (relative, cycle to cycle)", "within_limits": "-",
     "run_time": "s",
 }  # fmt: skip
 
