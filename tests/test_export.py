@@ -123,6 +123,10 @@ def test_export_cli(tmp_path):
     fresh = foilopt.evaluate(foilopt.Problem.from_toml(f), "modified", beta).ct
     assert meta["baseline_ct"] == pytest.approx(fresh, rel=1e-3)
     assert meta["gain"] == pytest.approx(meta["ct"] / fresh - 1, abs=2e-3)
+    # and its efficiency beside its thrust (a cold user found only the gain in CT): the baseline's afresh
+    base = foilopt.evaluate(foilopt.Problem.from_toml(f), "modified", beta)
+    assert meta["baseline_efficiency"] == pytest.approx(base.efficiency, rel=1e-3) and 0 < meta["efficiency"] < 1
+    assert meta["efficiency_panel"] is None  # not re-scored here
     assert "+y up" in meta["conventions"]["h"] and "nose-up" in meta["conventions"]["theta"]
     assert meta["cycle"].startswith("the NLP optimum (not a panel-corrected cycle")
     arm = (0.75 - 1 / 3) * 0.1
@@ -543,3 +547,14 @@ def test_evaluate_smooth_on_the_command_line(tmp_path, capsys):
     assert main([*args, "--smooth", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "harmonics = 0: expected 1 to" in err[0], err
+
+
+def test_an_export_without_the_moving_parts_says_its_loads_are_the_fluids(tmp_path, capsys):
+    """[foil] mass and inertia default to 0: heave_force is then the fluid's alone (7.9 N where a rig's
+    drive also accelerates its carriage); only the sidecar's conventions said so (a cold user)."""
+    text = 'name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n'
+    for foil, said in (("", True), ("[foil]\nmass = 2.0\ninertia = 0.01\n", False)):
+        f = tmp_path / "ex.toml"
+        f.write_text(text + foil)
+        assert main(["export", str(f), "--out", str(tmp_path)]) == 1  # unverified: not re-scored
+        assert ("heave_force and pitch_torque are the fluid's loads alone" in capsys.readouterr().err) is said

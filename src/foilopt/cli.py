@@ -546,7 +546,9 @@ def cmd_export(
     start = sp.table.iloc[0]
     meta = provenance(problem, status=sol.status, verified=sol.verified, message=sol.message, ct=sol.ct, intervals=sol.intervals,
                       limits_si=sol.limits.active(), limit_units=LIMIT_UNITS, baseline=baseline_name(sol),
-                      baseline_ct=sol.baseline_ct, gain=sol.gain, forces=sol.forces, ct_panel=sol.ct_panel,
+                      baseline_ct=sol.baseline_ct, gain=sol.gain, efficiency=sol.efficiency,
+                      baseline_efficiency=sol.baseline_efficiency, efficiency_panel=sol.efficiency_panel,
+                      baseline_efficiency_panel=sol.baseline_efficiency_panel, forces=sol.forces, ct_panel=sol.ct_panel,
                       baseline_ct_panel=sol.baseline_ct_panel, gain_panel=sol.gain_panel, gain_panel_fine=fine,
                       confirmed=sol.confirmed, max_alpha_eff_deg=sol.max_alpha_eff_deg,
                       largest_measured_alpha_eff_deg=largest_measured_alpha_eff_deg(), notes=list(sol.notes),
@@ -566,6 +568,9 @@ def cmd_export(
     if sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5:  # raised to the fewest samples, not rounded
         lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
                      "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip
+    if f.mass == 0 and f.inertia == 0:  # the default: a drive's load is then the fluid's alone
+        lines.append("  heave_force and pitch_torque are the fluid's loads alone: [foil] mass and inertia are 0 "
+                     "(set the moving parts to size the drives)")  # fmt: skip
     shape = "piecewise constant" if problem.solver.control == "constant" else "piecewise linear, free to jump"
     for ch in CHANNELS.values():
         step = steps.get(ch.accel)
