@@ -558,3 +558,18 @@ def test_an_export_without_the_moving_parts_says_its_loads_are_the_fluids(tmp_pa
         f.write_text(text + foil)
         assert main(["export", str(f), "--out", str(tmp_path)]) == 1  # unverified: not re-scored
         assert ("heave_force and pitch_torque are the fluid's loads alone" in capsys.readouterr().err) is said
+
+
+@pytest.mark.parametrize(("text", "needle"), [
+    ("t;h;theta\n0;0;0\n0.3;0.05;0.2\n0.6;-0.05;-0.2\n0.9;0;0\n", "(separated by ';'? expected commas)"),
+    ("t,h,theta\n0,0,0\n300,0.05,0.2\n600,-0.05,-0.2\n936,0,0\n", "t spans 936 s: expected one period of the problem, "
+                                                                   "less than T = 0.9375 s (t in milliseconds?)"),
+    ("t,h,theta\n0,0,0\n0.3,nan,0.2\n0.6,-0.05,-0.2\n0.9,0,0\n", "h is empty or NaN (a short row, or a sensor's dropout?)"),
+])  # fmt: skip
+def test_a_motion_file_a_logger_wrote_differently_is_one_line_that_says_how(tmp_path, capsys, text, needle):
+    f = tmp_path / "m.toml"
+    f.write_text('name = "m"\n')
+    (tmp_path / "log.csv").write_text(text)
+    assert main(["evaluate", str(f), "--motion", str(tmp_path / "log.csv"), "--out", str(tmp_path), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err

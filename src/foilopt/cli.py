@@ -398,14 +398,20 @@ def read_motion(path: Path) -> tuple:
     table.columns = [str(c).strip().lower() for c in table.columns]  # "t, h, theta" and "T,H,Theta" too
     missing = [c for c in ("t", "h", "theta") if c not in table.columns]
     if missing or table.columns.duplicated().any():
-        raise ProblemError(f"{path}: columns {given}: expected t (s), h (m) and theta (rad), once each")
+        sep = next((f" (separated by {c!r}? expected commas)" for c in (";", "\t", " ") if len(given) == 1
+                    and c in str(given[0])), "")  # fmt: skip
+        raise ProblemError(f"{path}: columns {given}: expected t (s), h (m) and theta (rad), once each{sep}")
     try:
         columns = tuple(table[c].to_numpy(dtype=float) for c in ("t", "h", "theta"))
     except ValueError as exc:
         raise ProblemError(f"{path}: {exc}: expected numbers in t, h and theta") from None
     for name, values in zip(("t", "h", "theta"), columns, strict=True):
         if bad := np.flatnonzero(~np.isfinite(values)).tolist():  # a short row reads as empty fields
-            what = "empty (a short row?)" if np.isnan(values[bad[0]]) else f"{values[bad[0]]}"
+            what = (
+                "empty or NaN (a short row, or a sensor's dropout?)"
+                if np.isnan(values[bad[0]])
+                else f"{values[bad[0]]}"
+            )
             raise ProblemError(f"{path}: data row {bad[0] + 1} of {len(values)}: {name} is {what}: expected a finite "
                                f"number in every row of t, h and theta" + (f" ({len(bad)} rows of {name} are not)"
                                                                             if len(bad) > 1 else ""))  # fmt: skip

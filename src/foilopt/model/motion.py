@@ -75,9 +75,11 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
         raise ValueError(f"t spans exactly one period T = {period:.10g} s: its last sample repeats the first, one "
                          "period on: drop it (one cycle's samples, without the first of the next)")  # fmt: skip
     if t[-1] - t[0] >= period * (1 - 1e-12):
+        span = t[-1] - t[0]
+        ms = 500 < span / period < 1000 * (1 + 1e-9)  # one cycle's span, in ms
         raise ValueError(
-            f"t spans {t[-1] - t[0]:.6g} s: expected one period of the problem, less than T = {period:.6g} s "
-            "(the last sample of a cycle is not the first of the next)"
+            f"t spans {span:.6g} s: expected one period of the problem, less than T = {period:.6g} s "
+            + ("(t in milliseconds?)" if ms else "(the last sample of a cycle is not the first of the next)")
         )
     steps = sample_steps(t, period)
     if (gap := float(steps.max())) > MAX_GAP * period and gap > GAP_FACTOR * float(np.median(steps)):
