@@ -116,6 +116,9 @@ def test_a_files_pareto_limit_takes_the_accelerations_limits_names_too(paper):
     # by default the front's own: heave here, pitch in heave-harmonic mode (a cold user had to find it)
     assert family_curve(paper, betas=3)[0].equals(name)
     assert family_curve(heave_harmonic, betas=3)[0].equals(family_curve(heave_harmonic, "pitch", betas=3)[0])
+    auto = paper.replace(kinematics="heave-harmonic")  # [pareto] limit = "auto": pitch in this mode
+    assert auto.pareto.limit == "auto"
+    assert family_curve(auto, betas=3)[0].equals(family_curve(auto, "pitch", betas=3)[0])
 
 
 def test_console_script_help():

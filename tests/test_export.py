@@ -546,14 +546,21 @@ def test_evaluate_smooth_on_the_command_line(tmp_path, capsys):
     assert meta["motion"].endswith("log.csv (first 8 harmonics)")
     assert main([*args, "--smooth", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "harmonics = 0: expected 1 to" in err[0], err
+    assert len(err) == 1 and "--smooth = 0: expected a number of harmonics >= 1" in err[0], err
+    assert main([*args, "--smooth", "150"]) == 2  # more than 200 samples can fit
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "harmonics = 150: expected 1 to 99 for 200 samples" in err[0], err
 
 
 def test_an_export_without_the_moving_parts_says_its_loads_are_the_fluids(tmp_path, capsys):
     """[foil] mass and inertia default to 0: heave_force is then the fluid's alone (7.9 N where a rig's
     drive also accelerates its carriage); only the sidecar's conventions said so (a cold user)."""
     text = 'name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n'
-    for foil, said in (("", True), ("[foil]\nmass = 2.0\ninertia = 0.01\n", False)):
+    for foil, said in (
+        ("", True),
+        ("[foil]\nmass = 2.0\ninertia = 0.01\n", False),
+        ("[foil]\nheave_weight = 15.0\n", False),
+    ):  # a weight alone: the drive holds it (a reviewer)
         f = tmp_path / "ex.toml"
         f.write_text(text + foil)
         assert main(["export", str(f), "--out", str(tmp_path)]) == 1  # unverified: not re-scored
@@ -573,3 +580,46 @@ def test_a_motion_file_a_logger_wrote_differently_is_one_line_that_says_how(tmp_
     assert main(["evaluate", str(f), "--motion", str(tmp_path / "log.csv"), "--out", str(tmp_path), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0], err
+
+
+def test_a_smoothed_fit_that_swings_across_a_gap_is_refused_and_few_samples_are_not_a_gap():
+    """Nothing holds a series inside a gap: a reviewer's 10% dropout fitted by 40 harmonics scored
+    CT 31.9 for 0.916 (and 20 harmonics over a 20% gap raised a 'degrees?' error). Fewer harmonics
+    follow the cycle; and 5 to 7 random samples of a real cycle were refused as another period."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    exact = foilopt.evaluate(p, "harmonic")
+    period, rng = 0.9375, np.random.default_rng(13)
+    t = np.arange(0.0, 0.9 * period, 1 / 500)
+    h = np.interp(t, exact.trajectory.t, exact.trajectory.h, period=period) + 2e-5 * rng.standard_normal(t.size)
+    theta = np.interp(t, exact.trajectory.t, exact.trajectory.theta, period=period)
+    with pytest.raises(ValueError, match=r"the fit of 40 harmonics swings .* beyond the samples' range of .* across "
+                                         r"the samples' gap of 0.09\d* s: fewer harmonics"):  # fmt: skip
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", harmonics=40)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # (the gap is noted)
+        few = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", harmonics=3)
+    assert few.ct == pytest.approx(exact.ct, rel=2e-3)
+    # noise is still said where a fifth of the cycle is lost inside it (the fit is judged at the samples)
+    t = np.arange(0.0, period, 1 / 500)
+    keep = (t < 0.3) | (t > 0.5)
+    h = np.interp(t, exact.trajectory.t, exact.trajectory.h, period=period) + 2e-5 * rng.standard_normal(t.size)
+    theta = np.interp(t, exact.trajectory.t, exact.trajectory.theta, period=period)
+    with pytest.warns(UserWarning, match=r"h's spline acceleration peaks at .* noise in the samples"):
+        foilopt.evaluate_motion(p, t[keep], h[keep], theta[keep], "quasi-steady")
+    for n in (5, 6, 7):  # too few samples to tell a gap from the sampling: scored
+        for _ in range(40):
+            s = (np.arange(n) + rng.uniform(0.05, 0.95, n)) * period / n  # one in each n-th: no gap over T/4
+            foilopt.evaluate_motion(p, s, np.interp(s, exact.trajectory.t, exact.trajectory.h, period=period),
+                                    np.interp(s, exact.trajectory.t, exact.trajectory.theta, period=period),
+                                    "quasi-steady")  # fmt: skip
+
+
+def test_a_smoothed_motions_limit_lines_name_the_series_overshoot():
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")  # the harmonic motion breaks 0.9 h0 w^2
+    tr = foilopt.evaluate(p, "harmonic").trajectory
+    smooth = foilopt.evaluate_motion(p, tr.t, tr.h, tr.theta, "quasi-steady", harmonics=3)
+    spline = foilopt.evaluate_motion(p, tr.t, tr.h, tr.theta, "quasi-steady")
+    (line,) = [b for b in smooth.broken_limits() if "heave_accel" in b]
+    assert "(a truncated series' peak: if the motion's acceleration steps" in line
+    assert "(a spline's peak:" in next(b for b in spline.broken_limits() if "heave_accel" in b)
+    assert smooth.peak_heave_accel == pytest.approx(spline.peak_heave_accel, rel=1e-3)  # the same motion: 1 harmonic

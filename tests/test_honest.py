@@ -635,3 +635,7 @@ def test_a_correction_without_the_panel_is_refused_only_where_it_would_run():
         check_problem(p, studies=("solve",))
     check_problem(p, studies=("pareto",))  # no ProblemError
     check_problem(p, studies=("sweep",))
+    # and the studies themselves take it (a reviewer: they build an Optimizer, which checked it again)
+    q = p.replace(intervals=30)
+    assert len(foilopt.pareto(q, points=2, mesh_check=False)) == 2
+    assert foilopt.optimize(q, mesh_check=False).has_numbers

@@ -964,6 +964,8 @@ def test_a_solutions_repr_is_its_verdict_and_headline_figures_not_the_whole_reco
     assert len(text) < 800 and "'alpha_max_deg'" not in text  # no echo of the problem's keys
     assert "CT 1.10285" in text and "+17.59%" in text and "modified(beta = 0.637)" in text
     assert "3.032 m/s^2" in text and "N = 200" in text and "mesh not checked" in text
+    drag = Solution(status="unverified", message="...", problem=problem, limits=Limits(), ct=-0.1, intervals=100)
+    assert "nan%" not in repr(drag) and "no gain figure: no baseline" in repr(drag)
 
 
 def test_a_limit_given_to_optimize_that_replaces_the_files_other_form_is_said():
@@ -980,3 +982,9 @@ def test_a_limit_given_to_optimize_that_replaces_the_files_other_form_is_said():
     )
     quiet = foilopt.optimize(p, heave_accel_ratio=0.5, mesh_check=False)  # the same form: no note
     assert not any("replaces" in n for n in quiet.notes)
+    gone = foilopt.optimize(p, heave_accel=None, mesh_check=False)  # None removes the limit in either form: said
+    assert math.isinf(gone.limits.heave_accel)
+    assert (
+        f"heave_accel = None (given to optimize) removes the problem's heave_accel_ratio = 0.9 ({peak:.6g} m/s^2)"
+        in gone.notes
+    )

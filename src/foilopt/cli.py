@@ -445,11 +445,11 @@ def cmd_evaluate(
         t, h, theta = read_motion(motion)
         try:
             traj, notes, doubts = checked_motion(problem, t, h, theta, smooth)
+            # the motion put on the grid once; the loads by the problem's own model, as the optimiser holds its limits
+            metrics = evaluate_trajectory(problem, traj, problem.model.forces, notes + doubts)
         except ValueError as exc:
             raise ProblemError(f"{motion}: {exc}") from None
         label = str(motion) + (f" (first {smooth} harmonics)" if smooth is not None else "")
-        # the motion put on the grid once; the loads by the problem's own model, as the optimiser holds its limits
-        metrics = evaluate_trajectory(problem, traj, problem.model.forces, notes + doubts)
         for line in doubts:  # scored all the same: each can be a real motion
             _say(f"{motion}: warning: {line}")
     else:
@@ -519,6 +519,7 @@ def cmd_export(
 ) -> int:
     """Solve, then write the optimum's setpoints for a motion controller (and its Fourier series)."""
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.model.actuators import DRIVE_KEYS
     from foilopt.model.channels import CHANNELS
     from foilopt.model.limits import LIMIT_UNITS
     from foilopt.model.measured import largest_measured_alpha_eff_deg
@@ -574,8 +575,8 @@ def cmd_export(
     if sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5:  # raised to the fewest samples, not rounded
         lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
                      "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip
-    if f.mass == 0 and f.inertia == 0:  # the default: a drive's load is then the fluid's alone
-        lines.append("  heave_force and pitch_torque are the fluid's loads alone: [foil] mass and inertia are 0 "
+    if not any(getattr(f, key) for key in DRIVE_KEYS):  # the default: a drive's load is then the fluid's alone
+        lines.append(f"  heave_force and pitch_torque are the fluid's loads alone: [foil] {', '.join(DRIVE_KEYS)} are 0 "
                      "(set the moving parts to size the drives)")  # fmt: skip
     shape = "piecewise constant" if problem.solver.control == "constant" else "piecewise linear, free to jump"
     for ch in CHANNELS.values():
@@ -710,10 +711,10 @@ def _prepare(problem: Problem, study: str, out: Path, quiet: bool, flags: dict |
     from foilopt.model.preconditions import check_problem
 
     with _as_bad_input(problem):
-        warnings = check_problem(problem, studies=(study,))
+        doubts = check_problem(problem, studies=(study,))
         _check_flags(problem, study, flags or {})
     if not quiet:
-        for w in warnings:
+        for w in doubts:
             _say(f"warning: {w}")
     folder = out / problem.name
     why = writable_folder(folder)
@@ -824,7 +825,7 @@ def cmd_check(problem: Problem) -> int:
     from foilopt.model.limits import limit_label, resolve_limits
     from foilopt.model.preconditions import check_problem
 
-    warnings = check_problem(problem)
+    doubts = check_problem(problem)
     ref = reference_of(problem)
     limits = {k: v for k, v in resolve_limits(problem, ref).as_dict().items() if math.isfinite(v)}
     shown = ", ".join(limit_label(k, v) for k, v in limits.items()) or "none"
@@ -834,7 +835,7 @@ def cmd_check(problem: Problem) -> int:
     drives_shown = ", ".join(f"{k} {getattr(f, k):g} {units[k]}" for k in DRIVE_KEYS if getattr(f, k)) or "none"
     print(f"{problem.source}: valid: name {problem.name}, {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
           f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}; moving parts: {drives_shown}")  # fmt: skip
-    for w in warnings:
+    for w in doubts:
         if not (ref.note and w.endswith(")") and ref.note in w):  # the note is already on the line
             _say(f"warning: {w}")
     return EXIT_OK
@@ -1089,6 +1090,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             extra = {"ct": args.ct, "limit": args.limit}
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
+            if args.smooth is not None and args.smooth < 1:
+                raise ProblemError(f"--smooth = {args.smooth}: expected a number of harmonics >= 1")
             if args.smooth is not None and args.motion is None:
                 raise ProblemError(f"--smooth = {args.smooth}: expected with --motion (it smooths a motion's samples)")
             extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models,

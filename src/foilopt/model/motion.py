@@ -98,13 +98,26 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     cols: dict[str, np.ndarray] = {}
     for name, values in (("h", h), ("theta", theta)):
         spline = CubicSpline(closed, np.append(values, values[0]), bc_type="periodic")
-        _check_bridge(name, spline(t, 2), steps, period)
+        _check_bridge(name, spline(t, 2), largest_gap(t, period), period)
         tau = np.mod(grid - t[0], period) + t[0]
         cols[name], cols[f"{name}dot"], cols[f"{name}ddot"] = spline(tau), spline(tau, 1), spline(tau, 2)
     return kinematics_table(problem, grid, cols)
 
 
-def _check_bridge(name: str, accel: np.ndarray, steps: np.ndarray, period: float) -> None:
+def largest_gap(t: np.ndarray, period: float) -> tuple[int, float, float] | None:
+    """The samples' largest step where it is a gap: over :data:`BRIDGE_STEP` times their median,
+    with at least :data:`BRIDGE_SAMPLES` samples (fewer are too few to tell a gap from the
+    sampling). ``(k, step, own)``: the gap runs from sample k to the next (the wrap: the last to the
+    first), ``step`` long (s), and ``own`` is the period (s) the samples would have if they were a
+    whole cycle without it: their span plus a median step. None where there is no gap."""
+    steps = sample_steps(t, period)
+    k = int(np.argmax(steps))
+    if t.size < BRIDGE_SAMPLES or steps[k] <= BRIDGE_STEP * float(np.median(steps)):
+        return None
+    return k, float(steps[k]), period - float(steps[k]) + float(np.median(steps))
+
+
+def _check_bridge(name: str, accel: np.ndarray, gap: tuple[int, float, float] | None, period: float) -> None:
     """Refuse a spline that bridges the samples' largest gap with accelerations no sample shows.
 
     A whole cycle of another period placed on the problem's (a rig run at 0.95 T: its end meets
@@ -113,9 +126,9 @@ def _check_bridge(name: str, accel: np.ndarray, steps: np.ndarray, period: float
     real cycle (up to a quarter of it, of a harmonic, of a modified profile or of an optimum, or
     random sampling) gives at most 1.6 times. ``accel`` is the spline's at the samples (its
     second derivative is linear between them: its extremes are there)."""
-    k = int(np.argmax(steps))  # the gap: from sample k to sample k + 1 (the wrap: the last to the first)
-    if steps[k] <= BRIDGE_STEP * float(np.median(steps)):
+    if gap is None:
         return
+    k, step, own = gap
     n = accel.size
     border = {(k + j) % n for j in (-1, 0, 1, 2)}
     rest = np.abs(np.delete(accel, sorted(border)))
@@ -123,8 +136,7 @@ def _check_bridge(name: str, accel: np.ndarray, steps: np.ndarray, period: float
         return
     ratio = float(np.max(np.abs(accel))) / float(rest.max())
     if ratio > BRIDGE_FACTOR:
-        own = period - steps[k] + float(np.median(steps))
-        raise ValueError(f"the periodic spline bridges the samples' gap of {steps[k]:.4g} s ({steps[k] / period:.1%} of "
+        raise ValueError(f"the periodic spline bridges the samples' gap of {step:.4g} s ({step / period:.1%} of "
                          f"T = {period:.6g} s) with {ratio:.3g} times the acceleration of {name} anywhere else: not one "
                          f"cycle of the problem's period (a cycle of about {own:.4g} s? set [motion] strouhal to the "
                          "motion's own frequency)")  # fmt: skip
@@ -207,13 +219,16 @@ GAP_FACTOR, WRAP_FACTOR = 5.0, 3.0
 #: the cycle (over a quarter period a cubic still follows a harmonic to about 1%).
 MAX_GAP = 0.25
 #: A largest step between samples this many times their median is a gap whose spline is checked;
-#: its accelerations this many times the largest elsewhere are refused (:func:`_check_bridge`).
-BRIDGE_STEP, BRIDGE_FACTOR = 1.5, 3.0
+#: its accelerations this many times the largest elsewhere are refused (:func:`_check_bridge`); with
+#: fewer samples than this none is checked (a reviewer: 5 random samples of a harmonic cycle were
+#: refused 79 times in 200, 7 samples 3 times, 8 or more never).
+BRIDGE_STEP, BRIDGE_FACTOR, BRIDGE_SAMPLES = 1.5, 3.0, 8
 #: A spline acceleration this many times that of the samples' first so many harmonics is noted
 #: (:func:`noisy_motion`): an optimum's steps, sampled, give about 1.
 NOISE_FACTOR, NOISE_HARMONICS = 2.0, 20
-#: A smoothed motion whose fit leaves more than this share of a channel's amplitude (rms) is noted.
-SMOOTH_RESIDUAL = 0.02
+#: A smoothed motion whose fit leaves more than this share of a channel's amplitude (rms) is noted;
+#: one that swings beyond the samples' range by more than this share of it is refused.
+SMOOTH_RESIDUAL, SWING = 0.02, 0.1
 #: A smoothed motion whose whole-cycle fit at a shorter period (its span) leaves this many times less
 #: residual than at the problem's is noted (:func:`_own_period`).
 OWN_PERIOD_GAIN = 1.5
@@ -275,11 +290,12 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
     return notes
 
 
-def _series(problem: Problem, t, values, harmonics: int):
+def _series(t, values, period: float, harmonics: int):
+    """The least-squares fit of ``harmonics`` harmonics of ``period`` to the samples."""
     from foilopt.model.fourier import FourierSeries  # (fourier builds on this module's tables)
 
     return FourierSeries.fit_samples(np.asarray(t, dtype=float).ravel(), np.asarray(values, dtype=float).ravel(),
-                                     reference_of(problem).period, harmonics)  # fmt: skip
+                                     period, harmonics)  # fmt: skip
 
 
 def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.DataFrame, list[str], list[str]]:
@@ -291,14 +307,16 @@ def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.Dat
 
     if isinstance(harmonics, bool) or not isinstance(harmonics, int | np.integer):
         raise ValueError(f"harmonics = {harmonics!r}: expected a whole number of harmonics (or None)")
-    series = {name: _series(problem, t, values, int(harmonics)) for name, values in (("h", h), ("theta", theta))}
+    period = reference_of(problem).period
+    series = {name: _series(t, values, period, int(harmonics)) for name, values in (("h", h), ("theta", theta))}
+    _check_swing(problem, np.asarray(t, dtype=float).ravel(), {"h": h, "theta": theta}, series, int(harmonics))
     notes = [f"{SMOOTHED} the least-squares fit of the first {harmonics} harmonics to the {len(np.atleast_1d(t))} "
              "samples, with their exact derivatives"]  # fmt: skip
     doubts, residual = [], {}
     for name, values, unit in (("h", h, "m"), ("theta", theta, "rad")):
         values = np.asarray(values, dtype=float).ravel()
         rms = float(np.sqrt(np.mean((values - series[name](np.asarray(t, dtype=float).ravel())) ** 2)))
-        amplitude = float(np.ptp(values)) / 2
+        amplitude = heave_amplitude(values)  # half the stroke, of either channel
         share = rms / amplitude if amplitude > 0 else 0.0
         residual[name] = rms
         notes.append(f"{name}: the fit leaves {rms:.3g} {unit} rms of the samples ({share:.2%} of its amplitude)")
@@ -311,6 +329,22 @@ def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.Dat
     return truncated_motion(problem, series["h"], series["theta"]), notes, doubts
 
 
+def _check_swing(problem: Problem, t: np.ndarray, values: dict, series: dict, harmonics: int) -> None:
+    """Refuse a smoothed fit that swings beyond the samples' range by over :data:`SWING` of a
+    channel's amplitude: nothing holds a series inside a gap in the samples (a reviewer's 10%
+    dropout fitted by 40 harmonics scored CT 31.9 for 0.916)."""
+    grid = midpoint_grid(problem)
+    for name, unit in (("h", "m"), ("theta", "rad")):
+        v = np.asarray(values[name], dtype=float).ravel()
+        fit = series[name](grid)
+        over = max(float(fit.max() - v.max()), float(v.min() - fit.min()))
+        if over > SWING * max(heave_amplitude(v), 1e-300):
+            gap = largest_gap(t, reference_of(problem).period)
+            where = f" across the samples' gap of {gap[1]:.4g} s" if gap else ""
+            raise ValueError(f"the fit of {harmonics} harmonics swings {over:.3g} {unit} beyond the samples' range of "
+                             f"{name}{where}: fewer harmonics, or samples without the gap")  # fmt: skip
+
+
 def _own_period(problem: Problem, t: np.ndarray, values: dict, harmonics: int, rms: dict) -> list[str]:
     """A doubt where the samples are a whole cycle of a shorter period than the problem's: their
     span plus one step (where the largest step is a gap), as the splines' bridge check
@@ -319,17 +353,13 @@ def _own_period(problem: Problem, t: np.ndarray, values: dict, harmonics: int, r
     of a 0.95 T cycle: 8 times less with 20 um of noise, 2.2 times with 200 um; a harmonic cycle with
     its last fifth lost: over 10 times more residual at the shorter period)."""
     period = reference_of(problem).period
-    steps = sample_steps(t, period)
-    if steps.max() <= BRIDGE_STEP * float(np.median(steps)):
+    if (gap := largest_gap(t, period)) is None:
         return []
-    own = period - float(steps.max()) + float(np.median(steps))
-    from foilopt.model.fourier import FourierSeries
-
+    own = gap[2]
     doubts = []
     for name, unit in (("h", "m"), ("theta", "rad")):
-        fit = FourierSeries.fit_samples(t, values[name], own, harmonics)
-        left = float(np.sqrt(np.mean((values[name] - fit(t)) ** 2)))
-        if rms[name] > SMOOTH_RESIDUAL / 20 * float(np.ptp(values[name])) / 2 and left < rms[name] / OWN_PERIOD_GAIN:
+        left = float(np.sqrt(np.mean((values[name] - _series(t, values[name], own, harmonics)(t)) ** 2)))
+        if rms[name] > SMOOTH_RESIDUAL / 20 * heave_amplitude(values[name]) and left < rms[name] / OWN_PERIOD_GAIN:
             doubts.append(f"{name}: a fit of period {own:.4g} s leaves {left:.3g} {unit} rms of the samples, against "
                           f"{rms[name]:.3g} {unit} for the problem's T = {period:.6g} s: a whole cycle of {own:.4g} s? (set [motion] strouhal "
                           "to the motion's own frequency)")  # fmt: skip
@@ -345,11 +375,12 @@ def noisy_motion(problem: Problem, t, h, theta, traj: pd.DataFrame) -> list[str]
     m = min(NOISE_HARMONICS, (n - 2) // 2)
     if m < 5:  # too few samples to tell noise from the motion
         return []
-    grid = traj["t"].to_numpy()
+    period = reference_of(problem).period
     doubts = []
     for name, values, unit in (("h", h, "m/s^2"), ("theta", theta, "rad/s^2")):
         spline = float(np.max(np.abs(traj[f"{name}ddot"])))
-        smooth = float(np.max(np.abs(_series(problem, t, values, m)(grid, 2))))
+        # the fit at the samples only: inside a gap it is free to swing, which would hide the noise
+        smooth = float(np.max(np.abs(_series(t, values, period, m)(np.asarray(t, dtype=float).ravel(), 2))))
         if spline > NOISE_FACTOR * smooth:
             doubts.append(f"{name}'s spline acceleration peaks at {spline:.4g} {unit}, {spline / smooth:.3g} times that "
                           f"of the samples' first {m} harmonics: noise in the samples, a dropout logged as values, or "
@@ -365,7 +396,7 @@ def implausible_angle(traj: pd.DataFrame) -> list[str]:
     if peak <= LARGE_ALPHA_DEG:
         return []
     return [f"max |alpha| = {peak:.3g} deg, beyond {LARGE_ALPHA_DEG:g} deg: no force model here holds there (the "
-            f"measurements reach {largest_measured_alpha_eff_deg():.3g} deg); theta or h of the other sign (theta "
+            f"measurements' effective angles reach {largest_measured_alpha_eff_deg():.3g} deg); theta or h of the other sign (theta "
             "nose-up positive, h +y up: alpha = theta - atan(hdot/U)), or noise or a dropout in the samples?"]  # fmt: skip
 
 

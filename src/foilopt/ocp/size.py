@@ -151,7 +151,7 @@ def smallest_limit_for(problem: Problem, ct: float, limit: str = "heave_accel", 
     """
     given = limit  # the progress line names what the caller wrote
     limit, ch = check_size_arguments(problem, ct, limit)
-    check_problem(problem, studies=("solve",))
+    check_problem(problem, studies=())
     with bar(total=None, desc=f"size {given}", enabled=show_progress, unit="solve") as steps:
         sizing = _size(problem, ct, limit, ch, steps)
         steps.set_postfix_str(sizing.status, refresh=False)
@@ -224,7 +224,7 @@ def _size(problem: Problem, ct: float, limit: str, ch: Channel | None, steps: An
         step(f"the forward solve at {above:.4g} {unit}, just above its smallest peak")
         retry = optimize(with_limits(sizing_problem, **{limit: above}), rescore=False)
         if retry.has_numbers:
-            lifted = (f"{above:.6g} {unit}, {FLOOR_MARGIN:g} above the smallest peak any admissible cycle needs under "
+            lifted = (f"{above:.6g} {unit}, {FLOOR_MARGIN:g} (relative) above the smallest peak any admissible cycle needs under "
                       f"the other limits, {floor:.8g} {unit} (the forward solve's minimum-peak NLP, at which exactly "
                       f"Ipopt finds no cycle; the sizing NLP's answer was {value:.8g})")  # fmt: skip
             value, forward = above, retry

@@ -288,7 +288,7 @@ class Optimizer:
     """
 
     def __init__(self, problem: Problem, mesh_check: bool = True) -> None:
-        check_problem(problem, studies=("solve",))
+        check_problem(problem, studies=())  # the rules of every use (a solve's own correction is the CLI's)
         self.problem = problem
         self.ref = reference_of(problem)
         self.limits = resolve_limits(problem, self.ref)
@@ -991,21 +991,24 @@ def optimize(
     opt = Optimizer(with_limits(problem, **limit_overrides), mesh_check=bool(mesh_check))
     rescore = opt.problem.panel.rescore if rescore is None else bool(rescore)
     sol = opt.solve(on_step=on_step, rescore=rescore)
-    skipped = []  # what was not checked is said, not left to an empty field (fronts have their columns)
-    for ch in CHANNELS.values():  # an SI value given here replaces the file's ratio (or the reverse): said
+    notes = []  # what was not checked is said, not left to an empty field (fronts have their columns)
+    for ch in CHANNELS.values():  # a limit given here replaces the file's other form of it (with_limits): said
+        peak = ch.reference_peak(opt.ref)
         for given, other in ((ch.accel_limit, ch.ratio_key), (ch.ratio_key, ch.accel_limit)):
-            if limit_overrides.get(given) is not None and (was := getattr(problem.limits, other)) is not None:
-                si = f" ({was * ch.reference_peak(opt.ref):.6g} {ch.accel_unit})" if other == ch.ratio_key else ""
-                skipped.append(f"{given} = {limit_overrides[given]!r} (given to optimize) replaces the problem's "
-                               f"{other} = {was!r}{si}")  # fmt: skip
+            if given not in limit_overrides or (was := getattr(problem.limits, other)) is None:
+                continue
+            si = was * peak if other == ch.ratio_key else was
+            what = "removes" if limit_overrides[given] is None else "replaces"
+            notes.append(f"{given} = {limit_overrides[given]!r} (given to optimize) {what} the problem's {other} = "
+                         f"{was!r} ({si:.6g} {ch.accel_unit})")  # fmt: skip
     if sol.has_numbers and not mesh_check:
-        skipped.append(f"no mesh check (mesh_check = False): the objective carries the N = {sol.intervals} mesh's "
+        notes.append(f"no mesh check (mesh_check = False): the objective carries the N = {sol.intervals} mesh's "
                        "error, not estimated")  # fmt: skip
     if sol.has_numbers and not rescore:
-        skipped.append(f"not re-scored by the panel method (rescore = False): the gain is the "
+        notes.append(f"not re-scored by the panel method (rescore = False): the gain is the "
                        f"{opt.problem.model.forces} model's alone, not confirmed")  # fmt: skip
     # settled: an optimum a check left unverified is "unverified", its message saying which
-    return dataclasses.replace(sol.settled(), notes=(*sol.notes, *skipped), total_time=time.perf_counter() - t_start)
+    return dataclasses.replace(sol.settled(), notes=(*sol.notes, *notes), total_time=time.perf_counter() - t_start)
 
 
 def _fill_metrics(f: dict, nlp: CycleNLP, res: NLPResult, dense: DenseGridCheck, objective: str) -> None:
