@@ -606,6 +606,12 @@ def test_a_smoothed_fit_that_swings_across_a_gap_is_refused_and_few_samples_are_
     theta = np.interp(t, exact.trajectory.t, exact.trajectory.theta, period=period)
     with pytest.warns(UserWarning, match=r"h's spline acceleration peaks at .* noise in the samples"):
         foilopt.evaluate_motion(p, t[keep], h[keep], theta[keep], "quasi-steady")
+    for n in (4, 5, 6, 12):  # a sparse log misses the crests, not a swing: one harmonic gives the cycle exactly
+        s = (np.arange(n) + 0.37) * period / n
+        sparse = foilopt.evaluate_motion(p, s, np.interp(s, exact.trajectory.t, exact.trajectory.h, period=period),
+                                         np.interp(s, exact.trajectory.t, exact.trajectory.theta, period=period),
+                                         "quasi-steady", harmonics=1)  # fmt: skip
+        assert sparse.ct == pytest.approx(exact.ct, rel=1e-6), n
     for n in (5, 6, 7):  # too few samples to tell a gap from the sampling: scored
         for _ in range(40):
             s = (np.arange(n) + rng.uniform(0.05, 0.95, n)) * period / n  # one in each n-th: no gap over T/4

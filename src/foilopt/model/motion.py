@@ -333,12 +333,14 @@ def _check_swing(problem: Problem, t: np.ndarray, values: dict, series: dict, ha
     """Refuse a smoothed fit that swings beyond the samples' range by over :data:`SWING` of a
     channel's amplitude: nothing holds a series inside a gap in the samples (a reviewer's 10%
     dropout fitted by 40 harmonics scored CT 31.9 for 0.916)."""
-    grid = midpoint_grid(problem)
+    grid, period = midpoint_grid(problem), reference_of(problem).period
+    # sparse samples miss a harmonic's crest by up to 1 - cos(pi step / T) of its amplitude: allowed
+    sparse = 1 - math.cos(math.pi * min(float(np.median(sample_steps(t, period))) / period, 0.5))
     for name, unit in (("h", "m"), ("theta", "rad")):
         v = np.asarray(values[name], dtype=float).ravel()
         fit = series[name](grid)
         over = max(float(fit.max() - v.max()), float(v.min() - fit.min()))
-        if over > SWING * max(heave_amplitude(v), 1e-300):
+        if over > (SWING + sparse) * max(heave_amplitude(v), 1e-300):
             gap = largest_gap(t, reference_of(problem).period)
             where = f" across the samples' gap of {gap[1]:.4g} s" if gap else ""
             raise ValueError(f"the fit of {harmonics} harmonics swings {over:.3g} {unit} beyond the samples' range of "
