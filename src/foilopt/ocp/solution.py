@@ -241,7 +241,8 @@ class Solution:
             lines += [
                 f"  CT {self.ct:.6g}{panel}; efficiency {self.efficiency:.4g} (-)",
                 (f"  gain over {self._baseline_text()}: {self.gain:+.2%}" if math.isfinite(self.gain) else
-                 f"  no gain figure: {self._baseline_text()}" + (" making thrust" if self.baseline_profile else ""))
+                 f"  no gain over {self._baseline_text()} (its objective is not positive)" if self.baseline_profile
+                 else "  no admissible baseline to gain over")
                 + (f" (panel method: {self.gain_panel:+.2%})" if math.isfinite(self.gain_panel) else ""),
                 f"  peaks: heave {self.peak_heave_accel:.4g} m/s^2, pitch {self.peak_pitch_accel:.4g} rad/s^2, "
                 f"alpha {self.max_alpha_deg:.4g} deg",
