@@ -670,7 +670,9 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     if not quiet:
         wide = table.pivot(index="motion", columns="model", values="ct")[["quasi-steady", "unsteady", "panel"]]
         wide.columns.name = "CT by model"  # the header's corner: what the numbers are
-        wide["within limits"] = table.groupby("motion").within_limits.all()  # square beats all, out of bounds
+        wide["within limits"] = table.groupby(
+            "motion"
+        ).within_limits.all()  # square can outrank the optimum, out of bounds
         print(wide.loc[table.motion.unique()].to_string(float_format=lambda v: f"{v:.4f}"))
         opt = table[table.kind == "optimum"]
         if len(opt):
