@@ -168,7 +168,7 @@ def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
                 f"{shown(r['peak'], r['unit'])}, " + (f"{excess:.1%}" if excess >= 1e-3 else f"{excess:.2g}") + " above"
             )
         stepped = r["sampled"] and r["limit"].endswith(("_accel", "_jerk"))  # an optimum's acceleration steps
-        fit = "a spline's peak" if r.get("splines", True) else "a truncated series' peak"
+        fit = "a spline's peak" if r["splines"] else "a truncated series' peak"
         lines.append(f"breaks {r['key']} = {r['given']}: its peak is {peak}"
                      + (f" ({fit}: if the motion's acceleration steps, as an optimum's does, it overshoots the step)"
                         if stepped else ""))  # fmt: skip

@@ -86,7 +86,7 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
         raise ValueError(f"the samples leave a gap of {gap:.4g} s, {gap / period:.0%} of the problem's period "
                          f"T = {period:.6g} s: expected one whole cycle of it (a motion of another period, or a "
                          f"part of a cycle?), no gap above {MAX_GAP:.0%} of T")  # fmt: skip
-    amplitude = heave_amplitude(h)
+    amplitude = half_stroke(h)
     strouhal = 2.0 * amplitude / period / problem.flow.speed  # the motion's own St = 2 f h0 / U
     if strouhal > MAX_STROUHAL:
         peak, h0 = amplitude, problem.motion.heave_amplitude * problem.foil.chord
@@ -248,9 +248,10 @@ def sample_steps(t: np.ndarray, period: float) -> np.ndarray:
     return np.append(np.diff(t), t[0] + period - t[-1])
 
 
-def heave_amplitude(h: np.ndarray) -> float:
-    """Half the stroke (m): a log about another origin is the same motion."""
-    return float(np.ptp(h)) / 2.0
+def half_stroke(values: np.ndarray) -> float:
+    """Half the stroke of a channel's samples (m for h, rad for theta): a log about another origin
+    is the same motion."""
+    return float(np.ptp(values)) / 2.0
 
 
 def heave_unit(problem: Problem, ratio: float) -> str:
@@ -283,19 +284,22 @@ def suspicious_motion(problem: Problem, t, h, theta) -> list[str]:
                          f"times the largest step between samples: not one periodic cycle (a drift, or part of a "
                          "cycle)? The periodic spline joins the ends")  # fmt: skip
     h0 = problem.motion.heave_amplitude * problem.foil.chord
-    if (peak := heave_amplitude(h)) > LARGE_HEAVE * h0:
+    if (peak := half_stroke(h)) > LARGE_HEAVE * h0:
         notes.append(f"h's amplitude (half its stroke) = {peak:.4g} m, {peak / h0:.3g} times the problem's heave "
                      f"amplitude h0 = {h0:.4g} m"
                      + (f": h given in {unit}, not metres?" if (unit := heave_unit(problem, peak / h0)) else ""))  # fmt: skip
     return notes
 
 
+def _arrays(values) -> np.ndarray:
+    return np.asarray(values, dtype=float).ravel()
+
+
 def _series(t, values, period: float, harmonics: int):
     """The least-squares fit of ``harmonics`` harmonics of ``period`` to the samples."""
     from foilopt.model.fourier import FourierSeries  # (fourier builds on this module's tables)
 
-    return FourierSeries.fit_samples(np.asarray(t, dtype=float).ravel(), np.asarray(values, dtype=float).ravel(),
-                                     period, harmonics)  # fmt: skip
+    return FourierSeries.fit_samples(_arrays(t), _arrays(values), period, harmonics)
 
 
 def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.DataFrame, list[str], list[str]]:
@@ -308,15 +312,15 @@ def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.Dat
     if isinstance(harmonics, bool) or not isinstance(harmonics, int | np.integer):
         raise ValueError(f"harmonics = {harmonics!r}: expected a whole number of harmonics (or None)")
     period = reference_of(problem).period
-    series = {name: _series(t, values, period, int(harmonics)) for name, values in (("h", h), ("theta", theta))}
-    _check_swing(problem, np.asarray(t, dtype=float).ravel(), {"h": h, "theta": theta}, series, int(harmonics))
+    t, samples = _arrays(t), {"h": _arrays(h), "theta": _arrays(theta)}
+    series = {name: _series(t, values, period, int(harmonics)) for name, values in samples.items()}
+    _check_swing(problem, t, samples, series, int(harmonics))
     notes = [f"{SMOOTHED} the least-squares fit of the first {harmonics} harmonics to the {len(np.atleast_1d(t))} "
              "samples, with their exact derivatives"]  # fmt: skip
     doubts, residual = [], {}
-    for name, values, unit in (("h", h, "m"), ("theta", theta, "rad")):
-        values = np.asarray(values, dtype=float).ravel()
-        rms = float(np.sqrt(np.mean((values - series[name](np.asarray(t, dtype=float).ravel())) ** 2)))
-        amplitude = heave_amplitude(values)  # half the stroke, of either channel
+    for (name, values), unit in zip(samples.items(), ("m", "rad"), strict=True):
+        rms = float(np.sqrt(np.mean((values - series[name](t)) ** 2)))
+        amplitude = half_stroke(values)
         share = rms / amplitude if amplitude > 0 else 0.0
         residual[name] = rms
         notes.append(f"{name}: the fit leaves {rms:.3g} {unit} rms of the samples ({share:.2%} of its amplitude)")
@@ -324,8 +328,7 @@ def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.Dat
             doubts.append(f"the first {harmonics} harmonics leave {share:.1%} of {name}'s amplitude unexplained "
                           f"({rms:.3g} {unit} rms): noise that large, a dropout logged as values, or a motion of "
                           "another period than the problem's?")  # fmt: skip
-    samples = {name: np.asarray(v, dtype=float).ravel() for name, v in (("h", h), ("theta", theta))}
-    doubts += _own_period(problem, np.asarray(t, dtype=float).ravel(), samples, int(harmonics), residual)
+    doubts += _own_period(problem, t, samples, int(harmonics), residual)
     return truncated_motion(problem, series["h"], series["theta"]), notes, doubts
 
 
@@ -337,11 +340,11 @@ def _check_swing(problem: Problem, t: np.ndarray, values: dict, series: dict, ha
     # sparse samples miss a harmonic's crest by up to 1 - cos(pi step / T) of its amplitude: allowed
     sparse = 1 - math.cos(math.pi * min(float(np.median(sample_steps(t, period))) / period, 0.5))
     for name, unit in (("h", "m"), ("theta", "rad")):
-        v = np.asarray(values[name], dtype=float).ravel()
+        v = values[name]
         fit = series[name](grid)
         over = max(float(fit.max() - v.max()), float(v.min() - fit.min()))
-        if over > (SWING + sparse) * max(heave_amplitude(v), 1e-300):
-            gap = largest_gap(t, reference_of(problem).period)
+        if over > (SWING + sparse) * max(half_stroke(v), 1e-300):
+            gap = largest_gap(t, period)
             where = f" across the samples' gap of {gap[1]:.4g} s" if gap else ""
             raise ValueError(f"the fit of {harmonics} harmonics swings {over:.3g} {unit} beyond the samples' range of "
                              f"{name}{where}: fewer harmonics, or samples without the gap")  # fmt: skip
@@ -361,7 +364,7 @@ def _own_period(problem: Problem, t: np.ndarray, values: dict, harmonics: int, r
     doubts = []
     for name, unit in (("h", "m"), ("theta", "rad")):
         left = float(np.sqrt(np.mean((values[name] - _series(t, values[name], own, harmonics)(t)) ** 2)))
-        if rms[name] > SMOOTH_RESIDUAL / 20 * heave_amplitude(values[name]) and left < rms[name] / OWN_PERIOD_GAIN:
+        if rms[name] > SMOOTH_RESIDUAL / 20 * half_stroke(values[name]) and left < rms[name] / OWN_PERIOD_GAIN:
             doubts.append(f"{name}: a fit of period {own:.4g} s leaves {left:.3g} {unit} rms of the samples, against "
                           f"{rms[name]:.3g} {unit} for the problem's T = {period:.6g} s: a whole cycle of {own:.4g} s? (set [motion] strouhal "
                           "to the motion's own frequency)")  # fmt: skip
@@ -377,12 +380,12 @@ def noisy_motion(problem: Problem, t, h, theta, traj: pd.DataFrame) -> list[str]
     m = min(NOISE_HARMONICS, (n - 2) // 2)
     if m < 5:  # too few samples to tell noise from the motion
         return []
-    period = reference_of(problem).period
+    period, t = reference_of(problem).period, _arrays(t)
     doubts = []
     for name, values, unit in (("h", h, "m/s^2"), ("theta", theta, "rad/s^2")):
         spline = float(np.max(np.abs(traj[f"{name}ddot"])))
         # the fit at the samples only: inside a gap it is free to swing, which would hide the noise
-        smooth = float(np.max(np.abs(_series(t, values, period, m)(np.asarray(t, dtype=float).ravel(), 2))))
+        smooth = float(np.max(np.abs(_series(t, values, period, m)(t, 2))))
         if spline > NOISE_FACTOR * smooth:
             doubts.append(f"{name}'s spline acceleration peaks at {spline:.4g} {unit}, {spline / smooth:.3g} times that "
                           f"of the samples' first {m} harmonics: noise in the samples, a dropout logged as values, or "
