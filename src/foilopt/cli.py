@@ -380,7 +380,8 @@ def cmd_sweep(
 
 
 def read_motion(path: Path) -> tuple:
-    """A motion file: CSV with columns ``t`` (s), ``h`` (m) and ``theta`` (rad), one period.
+    """A motion file: CSV with columns ``t`` (s), ``h`` (m) and ``theta`` (rad), one period (or,
+    for ``--phase-average``, whole cycles).
 
     Raises
     ------
@@ -428,9 +429,10 @@ def cmd_evaluate(
     models: tuple[str, ...] = ("quasi-steady", "unsteady", "panel"),
     optimum: bool = False,
     smooth: int | None = None,
+    phase_average: bool = False,
 ) -> int:
-    """Score a measured or hand-made motion (``--motion``, with ``smooth`` its first harmonics) or
-    a profile by the force models; with ``optimum``, the problem's optimum beside it (table rows
+    """Score a measured or hand-made motion (``--motion``, with ``smooth`` its first harmonics, with
+    ``phase_average`` a log of several cycles averaged into one) or a profile by the force models; with ``optimum``, the problem's optimum beside it (table rows
     and one plot, evaluate.png)."""
     import pandas as pd
 
@@ -444,16 +446,20 @@ def cmd_evaluate(
     if motion is not None:
         t, h, theta = read_motion(motion)
         try:
-            traj, notes, doubts = checked_motion(problem, t, h, theta, smooth)
+            traj, notes, doubts = checked_motion(problem, t, h, theta, smooth, phase_average)
             # the motion put on the grid once; the loads by the problem's own model, as the optimiser holds its limits
             metrics = evaluate_trajectory(problem, traj, problem.model.forces, notes + doubts)
         except ValueError as exc:
             raise ProblemError(f"{motion}: {exc}") from None
-        label = str(motion) + (f" (first {smooth} harmonics)" if smooth is not None else "")
+        how = [
+            *(["phase-averaged"] if phase_average else []),
+            *([f"first {smooth} harmonics"] if smooth is not None else []),
+        ]
+        label = str(motion) + (f" ({', '.join(how)})" if how else "")
         for line in doubts:  # scored all the same: each can be a real motion
             _say(f"{motion}: warning: {line}")
     else:
-        doubts = []
+        notes, doubts = [], []
         try:
             metrics = evaluate(problem, profile or "harmonic", beta)
         except ProblemError:  # names the problem file already
@@ -493,8 +499,8 @@ def cmd_evaluate(
     files.csv("evaluate.csv", table)
     files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
     extra = {} if sol is None else {"optimum_status": sol.status, "optimum_message": sol.message}
-    files.json("evaluate.json", provenance(problem, motion=label, warnings=doubts, rows=rows, units=units_of(table),
-                                           limits=limit_rows, **extra))  # fmt: skip
+    files.json("evaluate.json", provenance(problem, motion=label, notes=notes, warnings=doubts, rows=rows,
+                                           units=units_of(table), limits=limit_rows, **extra))  # fmt: skip
     files.commit()
     if not quiet:
         print(table[["motion", "model", "ct", "cp", "efficiency"]].to_string(index=False,
@@ -952,7 +958,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     study("profiles", "the paper's profile comparison over a Strouhal range")
     ev = study("evaluate", "score a motion (--motion CSV: t, h, theta) or a profile by the three force models")
-    ev.add_argument("--motion", type=Path, default=None, help="CSV of one period: t (s), h (m), theta (rad)")
+    ev.add_argument(
+        "--motion",
+        type=Path,
+        default=None,
+        help="CSV of one period (with --phase-average, whole cycles): t (s), h (m), theta (rad)",
+    )
     ev.add_argument("--profile", choices=("harmonic", "square", "sawtooth", "cosine", "modified"), default=None,
                     help="a profile instead of a motion (default harmonic)")  # fmt: skip
     ev.add_argument("--beta", type=float, default=None, help="slope factor of --profile modified")
@@ -961,6 +972,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--smooth", type=int, default=None, metavar="M",
                     help="score the least-squares fit of the first M harmonics to the --motion samples, not their "
                     "splines (a measured log's noise, which the splines' accelerations amplify, left out)")  # fmt: skip
+    ev.add_argument("--phase-average", action="store_true",
+                    help="the --motion file logs two or more whole cycles: average them phase by phase into one "
+                    "(a last part cycle left out; the cycles' scatter is said)")  # fmt: skip
     ev.add_argument("--optimum", action="store_true",
                     help="solve the problem too and compare its optimum with the motion (rows and evaluate.png)")  # fmt: skip
     study("crosscheck", "the optimum, its baseline and the paper's profiles scored by all three force models")
@@ -1096,8 +1110,10 @@ def _dispatch(args: argparse.Namespace) -> int:
                 raise ProblemError(f"--smooth = {args.smooth}: expected a number of harmonics >= 1")
             if args.smooth is not None and args.motion is None:
                 raise ProblemError(f"--smooth = {args.smooth}: expected with --motion (it smooths a motion's samples)")
+            if args.phase_average and args.motion is None:
+                raise ProblemError("--phase-average: expected with --motion (it averages a log's cycles)")
             extra = {"motion": args.motion, "profile": args.profile, "beta": args.beta, "models": models,
-                     "optimum": args.optimum, "smooth": args.smooth}  # fmt: skip
+                     "optimum": args.optimum, "smooth": args.smooth, "phase_average": args.phase_average}  # fmt: skip
         return run_study(str(args.file), args.command, args.out, args.quiet, overrides, **extra)
     except (ProblemError, FolderInUse, ResultsNotWritten) as exc:
         _say(f"foilopt {args.command}: error: {exc}")  # argparse's own errors' style: one style for both

@@ -7,7 +7,9 @@ of theta): exact for a motion that is cubic between samples, second-order accura
 smooth one, and noise in the samples is amplified twice over in the accelerations (smooth
 measured data first). The splines are sampled on the problem's uniform midpoint grid
 (``[model] samples``), and the cycle is scored by the chosen force model with the same
-friction term (:mod:`foilopt.model.scoring`). Peaks are the largest values on that grid.
+friction term (:mod:`foilopt.model.scoring`). Peaks are the largest values on that grid. A log
+of several whole cycles is averaged into one first, on request (``phase_average=True``,
+:mod:`foilopt.model.phase_average`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_act
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
 from foilopt.model.limit_check import SMOOTHED
 from foilopt.model.measured import largest_measured_alpha_eff_deg
+from foilopt.model.phase_average import phase_averaged
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 
 #: The six kinematic columns of a motion (SI, rad).
@@ -77,10 +80,13 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     if t[-1] - t[0] >= period * (1 - 1e-12):
         span = t[-1] - t[0]
         ms = 500 < span / period < 1000 * (1 + 1e-9)  # one cycle's span, in ms
+        several = not ms and span / period >= 2 - 1e-9
         raise ValueError(
             f"t spans {span:.6g} s: expected one period of the problem, less than T = {period:.6g} s "
-            + ("(t in milliseconds?)" if ms else "(the last sample of a cycle is not the first of the next)")
-        )
+            + ("(t in milliseconds?)" if ms else f"({span / period:.3g} cycles? phase-average them into one: "
+               "evaluate_motion(..., phase_average=True), or --phase-average)" if several else
+               "(the last sample of a cycle is not the first of the next)")
+        )  # fmt: skip
     steps = sample_steps(t, period)
     if (gap := float(steps.max())) > MAX_GAP * period and gap > GAP_FACTOR * float(np.median(steps)):
         raise ValueError(f"the samples leave a gap of {gap:.4g} s, {gap / period:.0%} of the problem's period "
@@ -157,7 +163,13 @@ def kinematics_table(problem: Problem, t: np.ndarray, cols: dict[str, np.ndarray
 
 @keyword_hints
 def evaluate_motion(
-    problem: Problem, t, h, theta, model: ForceModel | None = None, harmonics: int | None = None
+    problem: Problem,
+    t,
+    h,
+    theta,
+    model: ForceModel | None = None,
+    harmonics: int | None = None,
+    phase_average: bool = False,
 ) -> Metrics:
     """CT, CP, efficiency and peaks of any periodic heave and pitch motion, by any force model.
 
@@ -179,6 +191,10 @@ def evaluate_motion(
         the splines' second derivatives amplify, left out. Without it, a spline acceleration more
         than :data:`NOISE_FACTOR` times that of the samples' first :data:`NOISE_HARMONICS`
         harmonics is warned of.
+    phase_average : bool, default False
+        The samples are a log of two or more whole cycles (``t`` any span): average them phase by
+        phase into one cycle first (:func:`foilopt.model.phase_average.phase_averaged`), and say
+        how much the cycles scatter about it. A last part cycle is left out.
 
     Returns
     -------
@@ -188,19 +204,30 @@ def evaluate_motion(
         trajectory with the chosen model's loads.
     """
     check_problem_argument(problem, "evaluate_motion")
-    traj, notes, doubts = checked_motion(problem, t, h, theta, harmonics)
+    traj, notes, doubts = checked_motion(problem, t, h, theta, harmonics, phase_average)
     for doubt in doubts:  # scored all the same (each can be a real motion), but not silently
         warnings.warn(f"evaluate_motion: {doubt}", UserWarning, stacklevel=3)
     return evaluate_trajectory(problem, traj, model, notes + doubts)
 
 
 def checked_motion(
-    problem: Problem, t, h, theta, harmonics: int | None = None
+    problem: Problem, t, h, theta, harmonics: int | None = None, phase_average: bool = False
 ) -> tuple[pd.DataFrame, list[str], list[str]]:
     """The samples checked (:func:`motion_trajectory` raises on what cannot be one cycle) and put
-    on the problem's grid, by splines or, with ``harmonics``, smoothed (:func:`smooth_motion`);
-    notes on how, and doubts: what scores but may not be meant (:func:`suspicious_motion`,
-    :func:`noisy_motion`, :func:`implausible_angle`)."""
+    on the problem's grid, by splines or, with ``harmonics``, smoothed (:func:`smooth_motion`),
+    with ``phase_average`` after averaging a log's cycles into one; notes on how, and doubts: what
+    scores but may not be meant (:func:`suspicious_motion`, :func:`noisy_motion`,
+    :func:`implausible_angle`, the cycles' scatter)."""
+    if not isinstance(phase_average, bool | np.bool_):
+        raise ValueError(f"phase_average = {phase_average!r}: expected True or False")
+    averaging: tuple[list[str], list[str]] = ([], [])
+    if phase_average:
+        t, h, theta, *averaging = phase_averaged(reference_of(problem).period, t, h, theta)
+    traj, notes, doubts = _on_the_grid(problem, t, h, theta, harmonics)
+    return traj, averaging[0] + notes, averaging[1] + doubts
+
+
+def _on_the_grid(problem: Problem, t, h, theta, harmonics: int | None) -> tuple[pd.DataFrame, list[str], list[str]]:
     traj = motion_trajectory(problem, t, h, theta)
     if harmonics is not None:
         traj, notes, doubts = smooth_motion(problem, t, h, theta, harmonics)

@@ -1,0 +1,135 @@
+"""A towing tank's log of several cycles, phase-averaged into one (``phase_average=True``)."""
+
+from __future__ import annotations
+
+import json
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import foilopt
+from foilopt.cli import main
+from foilopt.model.phase_average import phase_averaged
+
+ROOT = Path(__file__).resolve().parents[1]
+PERIOD = 0.9375  # paper-st04: St 0.4, h0 0.075 m, U 0.4 m/s
+
+
+@pytest.fixture(scope="module")
+def case():
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    exact = foilopt.evaluate(p, "harmonic")
+    return p, exact
+
+
+def logged(exact, t, rig=1.0):
+    """The exact harmonic cycle as a rig running at ``rig`` x T would log it at times ``t``."""
+    tr = exact.trajectory
+    return tuple(np.interp(t / rig, tr.t, tr[c], period=PERIOD) for c in ("h", "theta"))
+
+
+def test_whole_cycles_at_a_rate_that_is_no_multiple_of_the_frequency_average_to_the_cycle(case):
+    """3.4 cycles at 487.3 Hz (the cycles' samples interleave): the average is the harmonic cycle,
+    whose CT the exact profile gives (a known value), and the part cycle is left out."""
+    p, exact = case
+    t = np.arange(0.0, 3.4 * PERIOD, 1 / 487.3)
+    h, theta = logged(exact, t)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing to doubt
+        m = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True)
+    assert m.ct == pytest.approx(exact.ct, rel=1e-5)
+    assert m.peak_heave_accel == pytest.approx(exact.peak_heave_accel, rel=1e-3)
+    first = int(np.sum(t < PERIOD))
+    said = next(n for n in m.notes if n.startswith("phase-averaged"))
+    assert f"3 whole cycles of T = 0.9375 s, each read at the first one's {first} sample times" in said
+    assert f"the last {int(np.sum(t >= 3 * PERIOD))} samples, a part cycle, left out" in said
+
+
+def test_averaging_divides_the_noise_by_the_root_of_the_cycles_and_measures_it(case):
+    """16 cycles with 20 um of white noise in h, at 512 Hz (480 samples a cycle: every cycle read at
+    its own samples): the average's own error is about 20/4 = 5 um rms, the scatter the note gives
+    about 20 sqrt(1 - 1/16) um (the statistics of a mean), and the average, smoothed, scores the
+    harmonic cycle. (At 500 Hz the spline between samples smooths the noise: the note read 7% low.)"""
+    p, exact = case
+    t = np.arange(0.0, 16 * PERIOD, 1 / 512)
+    h, theta = logged(exact, t)
+    sigma, rng = 2e-5, np.random.default_rng(4)
+    noisy = h + sigma * rng.standard_normal(t.size)
+    t1, h1, theta1, notes, doubts = phase_averaged(PERIOD, t, noisy, theta)
+    clean = logged(exact, t1)[0]
+    assert np.sqrt(np.mean((h1 - clean) ** 2)) == pytest.approx(sigma / 4, rel=0.15)
+    said = float(re.search(r"h: the cycles scatter about their average by (\S+) m rms", " ".join(notes)).group(1))
+    assert said == pytest.approx(sigma * np.sqrt(1 - 1 / 16), rel=0.05)
+    assert not doubts  # 20 um of a 75 mm amplitude
+    smooth = foilopt.evaluate_motion(p, t, noisy, theta, "quasi-steady", harmonics=10, phase_average=True)
+    assert smooth.ct == pytest.approx(exact.ct, rel=3e-4)
+
+
+def test_a_rig_at_another_period_is_refused_with_its_own_period(case):
+    """A rig running at 0.98 T, logged for 5 T: each cycle comes 0.02 T earlier. Averaged on T the
+    cycles blur (CT 0.65 for 0.92 in a first version): refused, with the rig's period."""
+    p, exact = case
+    t = np.arange(0.0, 5 * PERIOD, 1 / 500)
+    h, theta = logged(exact, t, rig=0.98)
+    with pytest.raises(ValueError, match=r"h: the 5 cycles scatter about their average by 1\d\.\d% .* each cycle: a "
+                                         r"rig period of about (\S+) s, not the problem's T = 0.9375 s") as err:  # fmt: skip
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True)
+    rig = float(re.search(r"a rig period of about (\S+) s", str(err.value)).group(1))
+    assert rig == pytest.approx(0.98 * PERIOD, rel=2e-3)
+
+
+def test_cycles_that_differ_without_a_drift_are_said_not_refused(case):
+    """Each cycle's stroke 5% larger or smaller at random: the cycles scatter, with no drift in phase."""
+    p, exact = case
+    t = np.arange(0.0, 6 * PERIOD, 1 / 500)
+    h, theta = logged(exact, t)
+    gain = 1 + 0.05 * np.random.default_rng(8).choice([-1.0, 1.0], 6)
+    h = h * gain[np.minimum((t // PERIOD).astype(int), 5)]
+    with pytest.warns(UserWarning, match=r"h: the 6 cycles scatter about their average by \d\.\d% of its amplitude "
+                                         r".* which the average blurs"):  # fmt: skip
+        m = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True)
+    assert np.isfinite(m.ct)
+
+
+def test_what_is_not_a_log_of_whole_cycles_is_refused_in_one_line(case):
+    p, exact = case
+    t = np.arange(0.0, 3 * PERIOD, 1 / 500)
+    h, theta = logged(exact, t)
+    with pytest.raises(ValueError, match=r"\(3 cycles\? phase-average them into one: evaluate_motion\(\.\.\., "
+                                         r"phase_average=True\), or --phase-average\)"):  # fmt: skip
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")
+    short = t < 1.5 * PERIOD
+    with pytest.raises(ValueError, match=r"1.5 periods of T = 0.9375 s: phase averaging needs at least two whole"):
+        foilopt.evaluate_motion(p, t[short], h[short], theta[short], "quasi-steady", phase_average=True)
+    with pytest.raises(ValueError, match=r"phase_average = 'yes': expected True or False"):
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average="yes")
+    # a log closed by the next cycle's first sample, at exactly 3 T: that sample is left out
+    closed = np.append(t, 3 * PERIOD)
+    hc, thc = logged(exact, closed)
+    m = foilopt.evaluate_motion(p, closed, hc, thc, "quasi-steady", phase_average=True)
+    assert any("3 whole cycles" in n and "the last 1 samples, a part cycle, left out" in n for n in m.notes)
+    assert m.ct == pytest.approx(exact.ct, rel=1e-5)
+
+
+def test_phase_average_on_the_command_line(case, tmp_path, capsys):
+    _, exact = case
+    t = np.arange(0.0, 2.5 * PERIOD, 1 / 400)
+    h, theta = logged(exact, t)
+    pd.DataFrame({"t": t, "h": h, "theta": theta}).to_csv(tmp_path / "log.csv", index=False)
+    args = ["evaluate", str(ROOT / "problems" / "paper-st04.toml"), "--motion", str(tmp_path / "log.csv"),
+            "--out", str(tmp_path), "--model", "quasi-steady", "--quiet"]  # fmt: skip
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "log.csv: t spans" in err[0] and "or --phase-average)" in err[0], err
+    assert main([*args, "--phase-average"]) == 0
+    meta = json.loads((tmp_path / "paper-st04" / "evaluate.json").read_text())
+    assert meta["motion"].endswith("log.csv (phase-averaged)")
+    assert any(n.startswith("phase-averaged: 2 whole cycles") for n in meta["notes"])
+    assert meta["rows"][0]["ct"] == pytest.approx(exact.ct, rel=1e-5)
+    assert main([*args[:2], "--phase-average", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "foilopt evaluate: error: --phase-average: expected with --motion (it averages a log's cycles)"
