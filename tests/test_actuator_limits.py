@@ -186,3 +186,38 @@ def test_the_forces_figure_draws_the_drives_limits():
             if line.get_label().startswith("[limits]"):
                 drawn.setdefault(line.get_label(), set()).add(float(line.get_ydata()[0]))
     assert drawn == {"[limits] heave_force": {9.0, -9.0}, "[limits] pitch_power": {0.5}}
+
+
+def test_the_panel_method_checks_the_loads_the_nlp_held_by_its_own_model():
+    """paper-st04-rig-unsteady at heave_force = 12 N: the unsteady model's cycle meets it, but with
+    the panel method's fluid loads its heave drive needs about 14.4 N (a cold controls engineer
+    found 19.4 N for 12 in free mode, and nothing said so). Not a cycle the rig is known to drive:
+    ``unconfirmed``, saying by how much. The panel peak against a second construction: the drive's
+    force m hddot - span lateral at the panel method's own time steps."""
+    from pathlib import Path
+
+    from foilopt.model.evaluate import reference_of
+    from foilopt.model.scoring import score_trajectory
+
+    root = Path(__file__).resolve().parents[1]
+    p = foilopt.Problem.from_toml(root / "problems" / "paper-st04-rig-unsteady.toml").replace(
+        heave_force=12.0, intervals=60
+    )
+    sol = foilopt.optimize(p, mesh_check=False)
+    assert sol.status == "unconfirmed", sol.message
+    assert sol.message.startswith("the panel method's loads break heave_force = 12 N: its peak 14."), sol.message
+    assert sol.message.endswith("which the unsteady model's meet") and sol.limits_hold  # the model's loads meet it
+    check = next(c for c in sol.checks if c.name == "panel heave_force")
+    assert not check.passed and check.threshold == pytest.approx(0.12)
+    loads = score_trajectory(p, sol.trajectory, "panel").loads
+    period = reference_of(p).period
+    hddot = np.interp(loads.t, sol.trajectory.t, sol.trajectory.hddot, period=period)
+    force = p.foil.mass * hddot - p.foil.span * loads.lateral
+    assert 12.0 + check.value == pytest.approx(np.max(np.abs(force)), rel=2e-2)  # 100 steps against the dense grid
+    # a limit the panel method's loads meet is checked and passes: the status is the gain's
+    loose = foilopt.optimize(p.replace(heave_force=20.0), mesh_check=False)
+    check = next(c for c in loose.checks if c.name == "panel heave_force")
+    assert check.passed and "loads break" not in loose.message
+    # without a load limit there is nothing of the loads to check
+    assert not any(c.name.startswith("panel heave") for c in foilopt.optimize(p.replace(heave_force=None),
+                                                                                 mesh_check=False).checks)  # fmt: skip

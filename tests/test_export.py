@@ -167,8 +167,13 @@ def test_evaluate_a_motion_against_the_optimum(tmp_path):
                  "--out", str(tmp_path), "--quiet"])  # fmt: skip
     assert code == 1  # the optimum is unverified: not re-scored
     table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
-    assert len(table) == 2 and table.motion.iloc[1].startswith("optimum")
+    assert len(table) == 3 and table.motion.iloc[1].startswith("optimum")
     assert table.ct.iloc[0] == pytest.approx(table.ct.iloc[1], rel=1e-4)
+    # the optimum's gain is over its baseline, scored alike: the same row a solve reports
+    sol = foilopt.optimize(foilopt.Problem.from_toml(f), mesh_check=False)
+    assert table.motion.iloc[2] == f"baseline modified({sol.baseline_beta:.4g})"
+    assert table.ct.iloc[2] == pytest.approx(sol.baseline_ct, rel=1e-9)
+    assert table.ct.iloc[1] > table.ct.iloc[2]
     assert (tmp_path / "m" / "evaluate.png").stat().st_size > 10_000
 
 
@@ -186,7 +191,7 @@ def test_evaluate_exits_1_where_the_optimum_is_not_optimal(tmp_path, capsys):
     assert len(err) == 2 and "harmonic: warning: breaks [limits] heave_accel_ratio = 0.9 (" in err[0], err
     assert err[0].endswith(", 11.1% above") and "the optimum is unconfirmed: " in err[1], err
     table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
-    assert table.motion.iloc[1] == "optimum [unconfirmed]"
+    assert table.motion.iloc[1] == "optimum [unconfirmed]" and table.motion.iloc[2].startswith("baseline modified(")
     assert list(meta["units"]) == list(table.columns) and meta["units"]["peak_heave_accel"] == "m/s^2"
 
 

@@ -69,17 +69,64 @@ def test_averaging_divides_the_noise_by_the_root_of_the_cycles_and_measures_it(c
     assert smooth.ct == pytest.approx(exact.ct, rel=3e-4)
 
 
-def test_a_rig_at_another_period_is_refused_with_its_own_period(case):
-    """A rig running at 0.98 T, logged for 5 T: each cycle comes 0.02 T earlier. Averaged on T the
-    cycles blur (CT 0.65 for 0.92 in a first version): refused, with the rig's period."""
+@pytest.mark.parametrize(("rig", "cycles"), [(0.98, 5), (0.98, 3), (0.998, 5), (0.999, 16)])
+def test_a_rig_at_another_period_is_refused_with_its_own_period(case, rig, cycles):
+    """A rig running at 0.98 T (or 0.999 T), logged for 5 T: each cycle comes 0.02 T earlier.
+    Averaged on T the cycles blur (CT 0.65 for 0.92), and a small slide leaves an average that does
+    not close (0.998 T: CT 0.912 for 0.921, silent once smoothed, a cold user found): refused, with
+    the rig's period and its Strouhal number, from two cycles on (here 5 T of a 0.98 T rig holds 5)."""
     p, exact = case
-    t = np.arange(0.0, 5 * PERIOD, 1 / 500)
-    h, theta = logged(exact, t, rig=0.98)
-    with pytest.raises(ValueError, match=r"h: the 5 cycles scatter about their average by 1\d\.\d% .* each cycle: a "
-                                         r"rig period of about (\S+) s, not the problem's T = 0.9375 s") as err:  # fmt: skip
-        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True)
-    rig = float(re.search(r"a rig period of about (\S+) s", str(err.value)).group(1))
-    assert rig == pytest.approx(0.98 * PERIOD, rel=2e-3)
+    t = np.arange(0.0, cycles * PERIOD, 1 / 500)
+    h, theta = logged(exact, t, rig=rig)
+    with pytest.raises(ValueError, match=r"each cycle: a rig period of about (\S+) s, not the problem's T = 0.9375 s: "
+                                         r"set \[motion\] strouhal = (\S+), the rig's") as err:  # fmt: skip
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True, harmonics=10)
+    found = re.search(r"a rig period of about (\S+) s.*strouhal = (\S+), the rig's", str(err.value))
+    assert float(found.group(1)) == pytest.approx(rig * PERIOD, rel=1e-4)
+    assert float(found.group(2)) == pytest.approx(0.4 / rig, rel=1e-4)
+
+
+def test_a_rig_within_the_tolerance_is_averaged_on_its_own_period(case):
+    """0.9999 T over 16 cycles (below the 5e-4 refused): averaged on the rig's own period, the
+    cycles do not blur, and the average is the harmonic cycle (CT of the exact profile)."""
+    p, exact = case
+    t = np.arange(0.0, 16 * PERIOD, 1 / 500)
+    h, theta = logged(exact, t, rig=0.9999)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing to doubt
+        m = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True)
+    assert m.ct == pytest.approx(exact.ct, rel=1e-5)  # (folded on T: -5e-4 and a spline acceleration 11 x the motion's)
+    said = float(re.search(r"the rig's period (\S+) s", " ".join(m.notes)).group(1))
+    assert said == pytest.approx(0.9999 * PERIOD, rel=1e-6)
+
+
+def test_a_drifting_mean_is_removed_and_said(case):
+    """The heave's mean creeping 1 mm/s (15 mm over 16 cycles): removed before averaging, the cycle
+    is the harmonic one; kept, the average's wrap-round would step by the drift of one period."""
+    p, exact = case
+    t = np.arange(0.0, 16 * PERIOD, 1 / 500)
+    h, theta = logged(exact, t)
+    with pytest.warns(UserWarning, match=r"h's mean drifts by 0.001 m/s, 0.015 m over the log \(20.0% of its "
+                                         r"amplitude\), removed before averaging"):  # fmt: skip
+        m = foilopt.evaluate_motion(p, t, h + 1e-3 * t, theta, "quasi-steady", phase_average=True)
+    assert m.ct == pytest.approx(exact.ct, rel=1e-5)
+
+
+def test_a_dropout_in_one_cycle_and_a_gap_in_the_log_are_said(case):
+    """50 ms of a 10-cycle log logged as held values (CT +0.4%, silent once smoothed, a cold user
+    found), or missing: the cycle and the gap are named."""
+    p, exact = case
+    t = np.arange(0.0, 10 * PERIOD, 1 / 500)
+    h, theta = logged(exact, t)
+    h = h + 2e-5 * np.random.default_rng(3).standard_normal(t.size)
+    out = (t > 3.1) & (t < 3.15)
+    held = h.copy()
+    held[out] = h[np.flatnonzero(out)[0] - 1]
+    with pytest.warns(UserWarning, match=r"h: cycle 4 of 10 deviates from the others by .* times the median cycle's"):
+        foilopt.evaluate_motion(p, t, held, theta, "quasi-steady", phase_average=True, harmonics=10)
+    with pytest.warns(UserWarning, match=r"the log leaves a gap of 0.05 s after t = 3.1 s"):
+        m = foilopt.evaluate_motion(p, t[~out], h[~out], theta[~out], "quasi-steady", phase_average=True, harmonics=10)
+    assert m.ct == pytest.approx(exact.ct, rel=1e-3)
 
 
 def test_cycles_that_differ_without_a_drift_are_said_not_refused(case):
@@ -105,6 +152,9 @@ def test_what_is_not_a_log_of_whole_cycles_is_refused_in_one_line(case):
     short = t < 1.5 * PERIOD
     with pytest.raises(ValueError, match=r"1.5 periods of T = 0.9375 s: phase averaging needs at least two whole"):
         foilopt.evaluate_motion(p, t[short], h[short], theta[short], "quasi-steady", phase_average=True)
+    for flag in (True, False):  # t in milliseconds, a log of cycles
+        with pytest.raises(ValueError, match=r"\(t in milliseconds\?\)"):
+            foilopt.evaluate_motion(p, 1e3 * t, h, theta, "quasi-steady", phase_average=flag)
     with pytest.raises(ValueError, match=r"phase_average = 'yes': expected True or False"):
         foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average="yes")
     # a log closed by the next cycle's first sample, at exactly 3 T: that sample is left out

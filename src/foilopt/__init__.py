@@ -16,6 +16,7 @@ The public API:
 - :func:`score_trajectory` -- one cycle scored by the quasi-steady, unsteady or panel model;
 - :func:`crosscheck` -- the optimum, its baseline and the paper's profiles by all three models;
 - :func:`panel_corrected` -- the best cycle a trust-region loop finds with the panel method as judge;
+- :func:`tracking` -- the optimum and its baseline under the same tracking errors of a rig;
 - :func:`load_experiments` -- the shipped towing-tank measurements;
 - ``foilopt.plots`` -- the figures, from those tables.
 """
@@ -34,6 +35,7 @@ from foilopt.studies.crosscheck import crosscheck
 from foilopt.studies.paper import run_profile_study as profile_study
 from foilopt.studies.pareto import NoFront, family_curve, pareto
 from foilopt.studies.sweep import sweep
+from foilopt.studies.tracking import Tracking, tracking
 from foilopt.version import __version__
 
 __all__ = [
@@ -43,6 +45,7 @@ __all__ = [
     "Problem",
     "ProblemError",
     "Solution",
+    "Tracking",
     "__version__",
     "crosscheck",
     "evaluate",
@@ -57,6 +60,7 @@ __all__ = [
     "smallest_limit",
     "smallest_limit_for",
     "sweep",
+    "tracking",
 ]
 
 

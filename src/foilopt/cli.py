@@ -60,6 +60,7 @@ STUDY_FILES = {
     "export": ("fourier.csv", "setpoints.json", "setpoints.csv", "setpoints.meta.json"),
     "crosscheck": ("crosscheck.csv", "crosscheck.json", "crosscheck.png"),
     "size": ("size.json",),
+    "tracking": ("tracking.csv", "tracking.json", "tracking.png"),
 }  # fmt: skip
 #: Commands whose interrupted runs resume from a cache.
 CACHED = ("pareto", "sweep")
@@ -432,8 +433,9 @@ def cmd_evaluate(
     phase_average: bool = False,
 ) -> int:
     """Score a measured or hand-made motion (``--motion``, with ``smooth`` its first harmonics, with
-    ``phase_average`` a log of several cycles averaged into one) or a profile by the force models; with ``optimum``, the problem's optimum beside it (table rows
-    and one plot, evaluate.png)."""
+    ``phase_average`` a log of several cycles averaged into one) or a profile by the force models;
+    with ``optimum``, the problem's optimum and its baseline beside it (table rows and one plot,
+    evaluate.png)."""
     import pandas as pd
 
     from foilopt import plots
@@ -485,6 +487,9 @@ def cmd_evaluate(
                 opt_metrics = evaluate_motion(problem, sol.trajectory.t, sol.trajectory.h, sol.trajectory.theta,
                                               "quasi-steady")  # fmt: skip
             scored.append((f"optimum [{sol.status}]", sol.trajectory, opt_metrics, sol.trajectory))
+            if sol.baseline is not None and sol.baseline.exists:  # what the optimum's gain is over, scored alike
+                base = sol.baseline.metrics
+                scored.append((f"baseline {sol.baseline.name}", base.trajectory, base, base.trajectory))
     rows = []
     for name, tr, m, _ in scored:
         for model in models:
@@ -690,6 +695,52 @@ def cmd_crosscheck(problem: Problem, out: Path, quiet: bool = False) -> int:
     return EXIT_OK
 
 
+def cmd_tracking(
+    problem: Problem,
+    out: Path,
+    quiet: bool = False,
+    pitch_lag: float = 0.0,
+    heave_error: float = 0.0,
+    pitch_error: float = 0.0,
+    model: str = "panel",
+) -> int:
+    """Solve, then score the optimum and its baseline under the same tracking errors of a rig.
+    Exit 0 only where the optimum is optimal and beats its baseline at every error."""
+    from foilopt import plots
+    from foilopt.io.results import ResultFiles, provenance
+    from foilopt.ocp.solve import optimize
+    from foilopt.studies.tracking import tracking
+    from foilopt.studies.units import units_of
+
+    sol = optimize(problem)
+    interrupt.check()
+    if not sol.has_numbers or sol.baseline is None or not sol.baseline.exists:
+        why = f"{sol.status}: {sol.message}" if not sol.has_numbers else "it has no baseline to compare with"
+        _say(f"{problem.source}: the optimum: {why}; no tracking errors scored")
+        return EXIT_FAILED
+    result = tracking(sol, pitch_lag=pitch_lag, heave_error=heave_error, pitch_error=pitch_error, model=model,
+                      show_progress=not quiet)  # type: ignore[arg-type]  # fmt: skip
+    table = result.table
+    folder = out / problem.name
+    files = ResultFiles(folder, STUDY_FILES["tracking"])
+    files.csv("tracking.csv", table)
+    files.json("tracking.json", provenance(problem, model=model, tolerances={"pitch_lag": pitch_lag, "heave_error":
+               heave_error, "pitch_error": pitch_error}, tolerance_units={"pitch_lag": "s", "heave_error": "- (relative)",
+               "pitch_error": "- (relative)"}, success=result.success, message=result.message,
+               optimum_status=sol.status, optimum_message=sol.message, units=units_of(table)))  # fmt: skip
+    files.figure("tracking.png", plots.tracking(result, problem))
+    files.commit()
+    if not quiet:
+        shown = table[["case", "ct_optimum", "ct_baseline", "gain"]]
+        print(shown.to_string(index=False, formatters={"gain": lambda v: f"{v:+.2%}"},
+                              float_format=lambda v: f"{v:.4f}"))  # fmt: skip
+    _say(f"tracking: {result.message}" + ("" if quiet else f"; wrote {folder}/"))  # the verdict, under --quiet too
+    if sol.status != "optimal":
+        _say(f"{problem.source}: the optimum is {sol.status}: {sol.message}")
+        return EXIT_FAILED
+    return EXIT_OK if result.success else EXIT_FAILED
+
+
 STUDY_COMMANDS: dict[str, Callable[..., int]] = {
     "profiles": cmd_profiles,
     "solve": cmd_solve,
@@ -699,6 +750,7 @@ STUDY_COMMANDS: dict[str, Callable[..., int]] = {
     "crosscheck": cmd_crosscheck,
     "export": cmd_export,
     "size": cmd_size,
+    "tracking": cmd_tracking,
 }
 
 
@@ -746,6 +798,15 @@ def _check_flags(problem: Problem, study: str, extra: dict) -> None:
         from foilopt.ocp.size import check_size_arguments
 
         check_size_arguments(problem, extra.get("ct"), extra.get("limit", "heave_accel"))
+    if study == "tracking":  # a tolerance out of range: refused before the solve
+        from foilopt.studies.tracking import check_tolerances
+
+        given = {key: extra.get(key, 0.0) for key in ("pitch_lag", "heave_error", "pitch_error")}
+        try:
+            check_tolerances(problem, **given)
+        except ValueError as exc:
+            key = str(exc).split(" = ")[0]
+            raise ProblemError(f"--{key.replace('_', '-')}{str(exc)[len(key) :]}") from None
     motion = extra.get("motion") if study == "evaluate" else None
     if motion is not None and (extra.get("profile") is not None or extra.get("beta") is not None):
         given = "--profile" if extra.get("profile") is not None else "--beta"
@@ -976,7 +1037,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the --motion file logs two or more whole cycles: average them phase by phase into one "
                     "(a last part cycle left out; the cycles' scatter is said)")  # fmt: skip
     ev.add_argument("--optimum", action="store_true",
-                    help="solve the problem too and compare its optimum with the motion (rows and evaluate.png)")  # fmt: skip
+                    help="solve the problem too and compare its optimum and the optimum's baseline with the motion "
+                    "(rows and evaluate.png)")  # fmt: skip
     study("crosscheck", "the optimum, its baseline and the paper's profiles scored by all three force models")
     study("solve", "maximise thrust under the limits: one periodic cycle as an NLP, verified")
     sz = study("size", "the smallest limit (an acceleration or an actuator load) that still gives a CT target")
@@ -984,6 +1046,16 @@ def build_parser() -> argparse.ArgumentParser:
     sz.add_argument("--limit", default="heave_accel", choices=("heave_accel", "pitch_accel", "heave_force",
                     "pitch_torque", "heave_power", "pitch_power", "heave", "pitch"),
                     help="what to size (default heave_accel; heave and pitch are the accelerations too)")  # fmt: skip
+    tr = study("tracking", "would the gain survive the rig? the optimum and its baseline under the same tracking "
+               "errors")  # fmt: skip
+    tr.add_argument("--pitch-lag", type=float, default=0.0, metavar="S",
+                    help="the largest lag of the pitch behind the heave in s, scored both ways (default 0)")  # fmt: skip
+    tr.add_argument("--heave-error", type=float, default=0.0, metavar="F",
+                    help="the largest relative error of the heave's stroke, both ways (0.02 for 2%%; default 0)")  # fmt: skip
+    tr.add_argument("--pitch-error", type=float, default=0.0, metavar="F",
+                    help="the largest relative error of the pitch's stroke, both ways (default 0)")  # fmt: skip
+    tr.add_argument("--model", choices=("panel", "unsteady", "quasi-steady"), default="panel",
+                    help="the force model that scores them (default the panel method, about 1 s a cycle)")  # fmt: skip
     ex = study("export", "solve, then write the optimum's setpoints for a motion controller")
     ex.add_argument("--rate", type=float, default=1000.0, help="sampling rate in Hz (default 1000; rounded so "
                     "that a cycle holds a whole number of samples)")  # fmt: skip
@@ -1104,6 +1176,9 @@ def _dispatch(args: argparse.Namespace) -> int:
             extra = {"rate": args.rate, "cycles": args.cycles, "fmt": args.format, "harmonics": args.harmonics}
         if args.command == "size":
             extra = {"ct": args.ct, "limit": args.limit}
+        if args.command == "tracking":
+            extra = {"pitch_lag": args.pitch_lag, "heave_error": args.heave_error, "pitch_error": args.pitch_error,
+                     "model": args.model}  # fmt: skip
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
             if args.smooth is not None and args.smooth < 1:

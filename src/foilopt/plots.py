@@ -577,6 +577,41 @@ def crosscheck(table, problem):
     return fig
 
 
+def tracking(result, problem):
+    """CT of the optimum and of its baseline under each tracking error (bars), and the optimum's
+    gain over the baseline there: where a bar of the gain crosses zero, a rig's error takes the
+    optimum's advantage away.
+
+    Parameters
+    ----------
+    result : Tracking
+        :func:`foilopt.studies.tracking.tracking`'s result.
+    problem : Problem
+        The case (for the title).
+    """
+    table = result.table
+    fig = Figure(figsize=(9, 7))
+    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    x = np.arange(len(table))
+    top.bar(x - 0.2, table.ct_optimum, 0.4, color="C0", label="optimum")
+    top.bar(x + 0.2, table.ct_baseline, 0.4, color="0.5", label="baseline")
+    top.set_ylabel(f"mean thrust coefficient CT\n({result.model})")
+    top.set_ylim(top=1.2 * max(float(table.ct_optimum.max()), float(table.ct_baseline.max()), 0.0) or None)
+    top.axhline(0.0, color="k", lw=0.7)
+    top.legend(fontsize=8)
+    top.grid(alpha=0.3, axis="y")
+    margin = table.ct_optimum - table.ct_baseline
+    bottom.bar(x, 100 * table.gain, color=np.where(margin > 0, "C2", "C3"))
+    bottom.axhline(0.0, color="k", lw=0.7)
+    bottom.set_ylabel("gain of the optimum\nover its baseline (%)")
+    bottom.grid(alpha=0.3, axis="y")
+    bottom.set_xticks(x, list(table.case), rotation=30, ha="right", fontsize=7)
+    fig.suptitle(f"{problem.name}: the optimum and its baseline under the same tracking errors of a rig "
+                 f"({'all beaten' if result.success else 'not all beaten'})", fontsize=9)  # fmt: skip
+    fig.tight_layout()
+    return fig
+
+
 def _has_cycle(solution, call: str) -> None:
     """A plot of a cycle needs one: an infeasible solution (whatever Ipopt's last iterate was), or
     one whose solver gave up without an iterate, has none to draw (a failed one with a cycle is

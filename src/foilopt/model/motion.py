@@ -80,6 +80,7 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     if t[-1] - t[0] >= period * (1 - 1e-12):
         span = t[-1] - t[0]
         ms = 500 < span / period < 1000 * (1 + 1e-9)  # one cycle's span, in ms
+        ms = ms or (t.size - 1) * period / span < 4 <= 1000 * (t.size - 1) * period / span  # a log of cycles in ms
         several = not ms and span / period >= 2 - 1e-9
         raise ValueError(
             f"t spans {span:.6g} s: expected one period of the problem, less than T = {period:.6g} s "
@@ -222,7 +223,7 @@ def checked_motion(
         raise ValueError(f"phase_average = {phase_average!r}: expected True or False")
     averaging: tuple[list[str], list[str]] = ([], [])
     if phase_average:
-        t, h, theta, *averaging = phase_averaged(reference_of(problem).period, t, h, theta)
+        t, h, theta, *averaging = phase_averaged(reference_of(problem).period, t, h, theta, problem.motion.strouhal)
     traj, notes, doubts = _on_the_grid(problem, t, h, theta, harmonics)
     return traj, averaging[0] + notes, averaging[1] + doubts
 

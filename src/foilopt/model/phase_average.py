@@ -21,14 +21,28 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 #: The cycles' scatter about their average (rms), as a share of a channel's amplitude, above which
-#: it is said as a doubt (the same share a smoothed fit may leave, ``motion.SMOOTH_RESIDUAL``), and
-#: refused where the cycles' drift in phase explains it: a rig period other than the problem's.
+#: it is said as a doubt (the same share a smoothed fit may leave, ``motion.SMOOTH_RESIDUAL``); so is
+#: a drift of a channel's mean over the log of this share of its amplitude (removed all the same).
 SCATTER = 0.02
-#: The share of the cycles' lags' spread a straight line must explain for a drift to be steady.
+#: A rig period (from the cycles' drift in phase) this far from the problem's, relatively, is
+#: refused: the average of cycles that slide against T does not close (a rig at 0.998 T over 5
+#: cycles scored CT 0.912 for 0.921 in a first version, without a word once smoothed). The
+#: fundamental's phase gives the period to about 1e-5 with 20 um of noise on a 75 mm stroke.
+PERIOD_TOL = 5e-4
+#: The share of the cycles' lags' spread a straight line must explain for a drift to be steady
+#: (three cycles or more).
 STEADY = 0.9
+#: A cycle whose deviation from the cycles' median is this many times the median cycle's (and over
+#: :data:`OUTLIER_FLOOR` of the amplitude) is said: a dropout or a disturbance in it.
+OUTLIER, OUTLIER_FLOOR = 5.0, 1e-3
+#: A step between samples this many times their median is a gap in the log (said: the spline
+#: makes the motion up there in one cycle).
+LOG_GAP = 5.0
 
 
-def phase_averaged(period: float, t, h, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
+def phase_averaged(
+    period: float, t, h, theta, strouhal: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
     """The log's whole cycles of ``period`` averaged into one cycle.
 
     Parameters
@@ -39,23 +53,27 @@ def phase_averaged(period: float, t, h, theta) -> tuple[np.ndarray, np.ndarray, 
         Sample times (s), strictly increasing, spanning at least two whole periods from ``t[0]``.
     h, theta : array
         Heave (m) and pitch (rad) at ``t``.
+    strouhal : float, optional
+        The problem's Strouhal number, for the one a refused rig period needs.
 
     Returns
     -------
     t, h, theta : ndarray
         One cycle: the first cycle's number of samples, times within ``[t[0], t[0] + T)``.
     notes : list of str
-        How many cycles were averaged, what was left out (a last part cycle), and the cycles'
-        scatter about their average in each channel.
+        How many cycles were averaged, what was left out (a last part cycle), each channel's drift
+        of its mean (removed: a straight line in time), the rig's period from the cycles' drift in
+        phase, and the cycles' scatter about their average.
     doubts : list of str
-        A scatter over :data:`SCATTER` of a channel's amplitude (noise, a drift).
+        A scatter or a drift of the mean over :data:`SCATTER` of a channel's amplitude, a cycle
+        that deviates from the others (:data:`OUTLIER`), a gap in the log.
 
     Raises
     ------
     ValueError
-        One line: lengths differ, values not finite, times not increasing, fewer than two whole
-        cycles, or cycles whose scatter a steady drift in phase explains (a rig period other than
-        ``period``: the message gives the rig's).
+        One line: lengths differ, values not finite, times not increasing (or in milliseconds),
+        fewer than two whole cycles, or cycles that slide in phase against ``period`` (a rig
+        period more than :data:`PERIOD_TOL` from it: the message gives the rig's).
     """
     t, h, theta = (np.asarray(a, dtype=float).ravel() for a in (t, h, theta))
     if not (t.size == h.size == theta.size):
@@ -64,26 +82,43 @@ def phase_averaged(period: float, t, h, theta) -> tuple[np.ndarray, np.ndarray, 
         raise ValueError("t, h and theta must be finite")
     if t.size < 8 or np.any(np.diff(t) <= 0):
         raise ValueError("phase averaging needs at least 8 samples, at strictly increasing t")
-    step = float(np.median(np.diff(t)))
-    span = t[-1] - t[0]
-    cycles = int(math.floor((span + step * (1 + 1e-6)) / period))  # a cycle is whole up to its last step
+    steps = np.diff(t)
+    step, span = float(np.median(steps)), t[-1] - t[0]
+    if period / step < 4:
+        ms = " (t in milliseconds?)" if 1000 * period / step >= 4 else ""
+        raise ValueError(f"the samples are {step:.4g} s apart, {period / step:.3g} a period of T = {period:.6g} s: "
+                         f"phase averaging needs at least 4 a cycle{ms}")  # fmt: skip
+    cycles = _whole_cycles(span, step, period)
     if cycles < 2:
         raise ValueError(f"t spans {span:.6g} s, {span / period:.3g} periods of T = {period:.6g} s: phase averaging "
                          "needs at least two whole cycles (one cycle is scored as it is)")  # fmt: skip
-    first = t - t[0] < period * (1 - 1e-12)
-    if first.sum() < 4:
-        raise ValueError(f"the first cycle holds {first.sum()} samples: phase averaging needs at least 4 a cycle")
     # every cycle read at the first cycle's phases from a spline through the whole log: each phase
     # then averages exactly one value of each cycle, at any sampling rate
-    phases = t[first]
-    reads = phases[None, :] + period * np.arange(cycles)[:, None]
-    left_out = int(np.sum(t - t[0] >= cycles * period * (1 - 1e-12)))
-    notes = [f"phase-averaged: {cycles} whole cycles of T = {period:.6g} s, each read at the first one's "
-             f"{phases.size} sample times (a spline through the log) and averaged"
+    phases = t[t - t[0] < period * (1 - 1e-12)]
+    splines = {"h": CubicSpline(t, h), "theta": CubicSpline(t, theta)}
+    mover = "h" if np.ptp(h) > 0 else "theta"
+    # the rig's own period first: cycles that slide against T blur, and their average does not close
+    rig = _rig_period(splines[mover], t[0], phases, period, span, step, strouhal)
+    cycles = _whole_cycles(span, step, rig)  # (at least 2: the rig is within PERIOD_TOL of T)
+    reads = _reads(t[0], phases, period, cycles, rig)
+    left_out = int(np.sum(t - t[0] >= cycles * rig * (1 - 1e-12)))
+    on = f"T = {period:.6g} s" if abs(rig / period - 1) < 1e-7 else (
+        f"the rig's period {rig:.6g} s (from the cycles' drift in phase, {rig / period - 1:+.1e} of T = {period:.6g} s, "
+        f"refused beyond {PERIOD_TOL:.0e}; the average is scored on T)")  # fmt: skip
+    notes = [f"phase-averaged: {cycles} whole cycles of {on}, each read at the first one's {phases.size} sample times "
+             "(a spline through the log) and averaged"
              + (f"; the last {left_out} samples, a part cycle, left out" if left_out else "")]  # fmt: skip
-    doubts, averaged = [], {}
-    for (name, values), unit in zip((("h", h), ("theta", theta)), ("m", "rad"), strict=True):
-        cycle_values = CubicSpline(t, values)(reads)  # (cycles, phases); at most a step's extrapolation at the end
+    doubts = []
+    if (gap := float(steps.max())) > LOG_GAP * step:
+        where = float(t[int(np.argmax(steps))])
+        doubts.append(f"the log leaves a gap of {gap:.4g} s after t = {where:.6g} s ({gap / step:.0f} times the median "
+                      "step): the spline makes the motion up there, in one of the cycles averaged")  # fmt: skip
+    read = {}
+    for name, unit in (("h", "m"), ("theta", "rad")):
+        cycle_values = splines[name](reads)  # (cycles, phases); at most a step's extrapolation at the end
+        read[name] = _detrended(name, unit, cycle_values, reads, span, notes, doubts)
+    averaged = {}
+    for (name, cycle_values), unit in zip(read.items(), ("m", "rad"), strict=True):
         averaged[name] = cycle_values.mean(axis=0)
         scatter = cycle_values - averaged[name]
         rms, by_cycle = float(np.sqrt(np.mean(scatter**2))), np.sqrt(np.mean(scatter**2, axis=1))
@@ -92,30 +127,100 @@ def phase_averaged(period: float, t, h, theta) -> tuple[np.ndarray, np.ndarray, 
         notes.append(f"{name}: the cycles scatter about their average by {rms:.3g} {unit} rms ({share:.2%} of its "
                      f"amplitude; cycle {int(np.argmax(by_cycle)) + 1} of {cycles} the most, {by_cycle.max():.3g} {unit})")  # fmt: skip
         if share > SCATTER:
-            if (slope := _drift(phases, cycle_values, period, share)) is not None:
-                raise ValueError(f"{name}: the {cycles} cycles scatter about their average by {share:.1%} of its "
-                                 f"amplitude, and their fundamental comes {abs(slope):.3g} s "
-                                 f"{'later' if slope > 0 else 'earlier'} each cycle: a rig period of about "
-                                 f"{period + slope:.6g} s, not the problem's T = {period:.6g} s (set [motion] strouhal "
-                                 f"{period / (period + slope):.6g} times the problem's)")  # fmt: skip
             doubts.append(f"{name}: the {cycles} cycles scatter about their average by {share:.1%} of its amplitude "
-                          f"({rms:.3g} {unit} rms), which the average blurs: noise that large, a drift, or cycles "
-                          "that differ?")  # fmt: skip
+                          f"({rms:.3g} {unit} rms), which the average blurs: noise that large, or cycles that "
+                          "differ?")  # fmt: skip
+        doubts += _outliers(name, unit, cycle_values, amplitude)
     return phases, averaged["h"], averaged["theta"], notes, doubts
 
 
-def _drift(phases: np.ndarray, cycle_values: np.ndarray, period: float, share: float) -> float | None:
-    """The steady drift of the cycles' fundamental in phase from cycle to cycle (s a cycle) where it
-    explains their scatter (a rig running at T' = T + d puts each cycle d later), else None: fewer
-    than 3 cycles, lags a line explains under :data:`STEADY` of, or a drift that accounts for
-    under half the scatter ``share`` (of the amplitude: noise, whose lags a line may fit by chance)."""
-    cycles, w = cycle_values.shape[0], 2 * math.pi / period
-    c, s = cycle_values @ np.cos(w * phases), cycle_values @ np.sin(w * phases)
-    lags = np.unwrap(np.arctan2(s, c)) / w  # each cycle's fundamental's peak time (s)
-    j = np.arange(cycles)
-    slope, intercept = np.polyfit(j, lags, 1)
-    spread = float(np.sum((lags - lags.mean()) ** 2))
-    explained = 1 - float(np.sum((lags - slope * j - intercept) ** 2)) / spread if spread > 0 else 0.0
-    # a harmonic shifted by tau scatters by w tau / sqrt(2) of its amplitude, rms
-    accounted = w * abs(slope) * float(np.std(j)) / math.sqrt(2)
-    return float(slope) if cycles >= 3 and explained >= STEADY and accounted >= 0.5 * share else None
+def _whole_cycles(span: float, step: float, period: float) -> int:
+    """Whole cycles of ``period`` in a log of ``span`` (s): a cycle is whole up to its last step."""
+    return int(math.floor((span + step * (1 + 1e-6)) / period))
+
+
+def _reads(t0: float, phases: np.ndarray, period: float, cycles: int, rig: float) -> np.ndarray:
+    """Where each cycle of the rig's period is read: the first cycle's sample times, stretched from
+    the problem's period to the rig's, one rig period apart (cycles x phases, s)."""
+    return t0 + (phases - t0) * (rig / period) + rig * np.arange(cycles)[:, None]
+
+
+def _detrended(name: str, unit: str, cycle_values: np.ndarray, reads: np.ndarray, span: float, notes: list[str],
+               doubts: list[str]) -> np.ndarray:  # fmt: skip
+    """The cycles with the drift of the channel's mean removed: a straight line in time through the
+    cycles' means (a periodic average needs a periodic motion: a drifting mean leaves a step where
+    the averaged cycle wraps round). Its size is noted, and doubted over :data:`SCATTER` of the
+    amplitude over the log."""
+    start = reads[:, 0]
+    means = cycle_values.mean(axis=1)
+    rate = float(np.polyfit(start, means, 1)[0])  # (unit)/s
+    drifted = cycle_values - rate * (reads - reads.mean())
+    amplitude = float(np.ptp(drifted.mean(axis=0))) / 2
+    total = abs(rate) * span
+    notes.append(f"{name}: its mean drifts by {rate:.3g} {unit}/s ({total:.3g} {unit} over the log), removed before "
+                 "averaging")  # fmt: skip
+    if amplitude > 0 and total > SCATTER * amplitude:
+        doubts.append(f"{name}'s mean drifts by {rate:.3g} {unit}/s, {total:.3g} {unit} over the log "
+                      f"({total / amplitude:.1%} of its amplitude), removed before averaging: a sensor's drift, or a "
+                      "carriage that creeps?")  # fmt: skip
+    return drifted
+
+
+def _rig_period(spline, t0: float, phases: np.ndarray, period: float, span: float, step: float,
+                strouhal: float | None) -> float:  # fmt: skip
+    """The rig's period (s) from the cycles' drift in phase: a rig running at T' = T + d puts each
+    cycle, read on T, d later. Each cycle's lag is its fundamental's phase (its mean taken out);
+    with three cycles or more the drift is the slope of a line through them, taken where it
+    explains :data:`STEADY` of their spread (else the rig's period is ``period``). Read again on
+    the period found, until the drift left is below 1e-9 of it (the fold on T cuts the rig's
+    cycles: one reading is off by 8e-4 at 0.98 T). Beyond :data:`PERIOD_TOL` of ``period`` it is
+    refused: the rig ran another case."""
+    rig = period
+    for _ in range(6):
+        cycles = _whole_cycles(span, step, rig)
+        if cycles < 2:
+            break
+        values = spline(_reads(t0, phases, period, cycles, rig))
+        values = values - values.mean(axis=1, keepdims=True)
+        w = 2 * math.pi / period  # (the read phases are the problem's, stretched to the rig's)
+        lags = np.unwrap(np.arctan2(values @ np.sin(w * phases), values @ np.cos(w * phases))) / w * (rig / period)
+        j = np.arange(cycles)
+        slope, intercept = (float(v) for v in np.polyfit(j, lags, 1))
+        spread = float(np.sum((lags - lags.mean()) ** 2))
+        explained = 1 - float(np.sum((lags - slope * j - intercept) ** 2)) / spread if spread > 0 else 1.0
+        if cycles > 2 and explained < STEADY:
+            break
+        rig += slope
+        if abs(slope) < 1e-9 * period:
+            break
+    if abs(rig - period) > PERIOD_TOL * period:
+        fix = (
+            f"set [motion] strouhal = {strouhal * period / rig:.6g}, the rig's"
+            if strouhal
+            else "set [motion] strouhal to the rig's"
+        )
+        two = " (of two cycles: or two cycles that differ?)" if _whole_cycles(span, step, period) == 2 else ""
+        later = "later" if rig > period else "earlier"
+        raise ValueError(f"the cycles' fundamental comes {abs(rig - period):.3g} s {later} each cycle: a rig period of "
+                         f"about {rig:.6g} s, not the problem's T = {period:.6g} s{two}: {fix} (a limit given as a "
+                         "ratio scales with it: give it in SI to keep it)")  # fmt: skip
+    return rig
+
+
+def _outliers(name: str, unit: str, cycle_values: np.ndarray, amplitude: float) -> list[str]:
+    """Doubts on cycles that deviate from the others' median by :data:`OUTLIER` times the median
+    cycle's deviation (and over :data:`OUTLIER_FLOOR` of the amplitude): a dropout or a
+    disturbance in one cycle, which the average keeps. Three cycles or more."""
+    if cycle_values.shape[0] < 3 or amplitude <= 0:
+        return []
+    deviation = np.sqrt(np.mean((cycle_values - np.median(cycle_values, axis=0)) ** 2, axis=1))
+    typical = float(np.median(deviation))
+    bad = np.flatnonzero((deviation > OUTLIER * typical) & (deviation > OUTLIER_FLOOR * amplitude))
+
+    def times(j: int) -> str:
+        return f"{deviation[j] / typical:.3g} times the median cycle's ({typical:.3g} {unit})" if typical > 0 else (
+            "where the others agree exactly")  # fmt: skip
+
+    return [f"{name}: cycle {j + 1} of {cycle_values.shape[0]} deviates from the others by {deviation[j]:.3g} {unit} "
+            f"rms, {times(j)}: a dropout or a disturbance in it? The average keeps it: cut the log to the cycles "
+            "without it" for j in bad]  # fmt: skip

@@ -1,7 +1,8 @@
 """The panel method's check of an optimum (docs/model.md sections 6 and 8): its cycle and its baseline's
 re-scored by the 2-D panel method, and what that means for the status. An optimum the panel
 method finds worse than its baseline is ``unconfirmed``: the force model's optimum, not better
-physics.
+physics. So is one whose actuator loads, with the panel method's fluid loads, break a load limit
+the NLP held by its own model's (a rig that could not drive it).
 
 The check runs one of two ways, with the same numbers (the panel method is deterministic, and a
 worker runs the same code on the same numbers):
@@ -22,12 +23,16 @@ import math
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 
+import numpy as np
 import pandas as pd
+from scipy.interpolate import CubicSpline
 
 from foilopt.background import BackgroundWorker, Here, unbroken
 from foilopt.io.schema import Problem
+from foilopt.model.actuators import Drive, actuator_columns, load_peaks_of
 from foilopt.model.baseline import Baseline
-from foilopt.model.evaluate import gain_over
+from foilopt.model.evaluate import gain_over, reference_of
+from foilopt.model.limits import LIMIT_UNITS
 from foilopt.model.measured import beyond_measured, largest_measured_alpha_eff_deg
 from foilopt.model.scoring import Score, score_trajectory
 from foilopt.ocp.quality import Check
@@ -47,6 +52,60 @@ PANEL_NOTE = (
 CLOSE_VERDICT = 0.05
 #: The finer panelling of a close verdict: this many times ``[panel] panels``.
 FINE_PANELS = 2
+
+
+#: The limits the fluid's loads enter (the others are kinematic: the same by every model).
+LOAD_LIMITS = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
+#: A load limit the panel method's loads break by more than this share of it is not confirmed. Its
+#: peaks are resolved to about 0.5%: paper-st04-rig-unsteady's optimum at heave_force = 12 N (N = 100)
+#: has a peak of 14.39 N by the panel method at 100 steps and 120 panels, 14.42 N at 200 steps, 14.45
+#: N at 400, 14.39 N at 240 panels, 14.37 N at 400 steps and 240 panels (by the unsteady model,
+#: which the NLP held: 12.00 N).
+PANEL_LOAD_TOL = 0.01
+
+
+def panel_load_peaks(problem: Problem, trajectory: pd.DataFrame, score: Score) -> dict[str, float]:
+    """What each load limit bounds (N, N m, W: :func:`foilopt.model.actuators.load_peaks_of`) with
+    the panel method's fluid loads: its lateral force and moment, a periodic spline through its
+    time steps, on the cycle's own grid, where the drives' inertia terms are exact."""
+    period = reference_of(problem).period
+    t = trajectory.t.to_numpy(dtype=float)
+    lt = score.loads.t.to_numpy(dtype=float)
+    closed = np.append(lt, lt[0] + period)
+    fluid = {
+        name: CubicSpline(closed, np.append(v := score.loads[name].to_numpy(dtype=float), v[0]), bc_type="periodic")(
+            np.mod(t - lt[0], period) + lt[0]
+        )
+        for name in ("lateral", "moment")
+    }
+    table = {key: trajectory[key].to_numpy(dtype=float) for key in ("hdot", "hddot", "theta", "thetadot", "thetaddot")}
+    return load_peaks_of(actuator_columns(Drive.of(problem), {**table, **fluid}))
+
+
+def _load_verdict(sol: Solution, own: Score, base: Score | None) -> tuple[list[Check], str]:
+    """The ``panel <limit>`` checks of the load limits ``sol`` holds, and a phrase for those the
+    panel method's loads break ('' where none), with the baseline's peaks by it beside them."""
+    limits = {name: value for name, value in sol.limits.active().items() if name in LOAD_LIMITS}
+    if not limits or own.loads is None:
+        return [], ""
+    peaks = panel_load_peaks(sol.problem, sol.trajectory, own)
+    theirs = {}
+    if base is not None and base.loads is not None and sol.baseline is not None and sol.baseline.metrics is not None:
+        theirs = panel_load_peaks(sol.problem, sol.baseline.metrics.trajectory, base)
+    checks, broken = [], []
+    for name, value in limits.items():
+        unit, excess = LIMIT_UNITS[name], peaks[name] - value
+        ok = excess <= PANEL_LOAD_TOL * value
+        checks.append(Check(f"panel {name}", excess, PANEL_LOAD_TOL * value, ok, unit,
+                            f"the largest excess over {value:.6g} with the panel method's fluid loads (the "
+                            f"{sol.forces} model's were held)"))  # fmt: skip
+        if not ok:
+            base_text = f", the baseline's {theirs[name]:.4g} {unit}" if name in theirs else ""
+            broken.append(f"{name} = {value:.4g} {unit}: its peak {peaks[name]:.4g} {unit} ({peaks[name] / value - 1:+.1%}"
+                          f"{base_text})")  # fmt: skip
+    phrase = "" if not broken else (f"the panel method's loads break {', '.join(broken)}, which the {sol.forces} "
+                                    "model's meet")  # fmt: skip
+    return checks, phrase
 
 
 def fine_problem(problem: Problem) -> Problem:
@@ -102,7 +161,10 @@ def confirm(
     finer panels where the verdict is close (:func:`is_close`), must agree: a verdict that changes
     with the panelling is not a confirmation (the ``panel resolution`` check). A confirmed cycle
     whose effective angle goes beyond the measured motions' (:mod:`foilopt.model.measured`) keeps
-    its status, and its notes say that the inviscid panel method is the only check there.
+    its status, and its notes say that the inviscid panel method is the only check there. A cycle
+    whose actuator loads with the panel method's fluid loads break a load limit of the solve by
+    more than :data:`PANEL_LOAD_TOL` (the ``panel <limit>`` checks) is ``unconfirmed`` too: the NLP
+    held them by its own model's loads.
     ``seconds``, the time the scores took, is added to ``total_time``."""
     new: dict = {"ct_panel": own.ct, "efficiency_panel": own.efficiency}
     gain, confirmed, mine, theirs = math.nan, None, math.nan, math.nan
@@ -171,6 +233,14 @@ def confirm(
         else:
             found = f"{scores} (the model's " + (f"gain {sol.gain:+.2%})" if math.isfinite(sol.gain) else f"{model})")
         notes = (*notes, f"panel method: {found}")
+    load_checks, loads_broken = _load_verdict(sol, own, base)
+    checks += load_checks
+    if loads_broken:  # the cycle may not be one the rig can drive: not confirmed, whatever the gain
+        if status in CONVERGED:
+            status, message = "unconfirmed", loads_broken
+        elif status == "unconfirmed" and confirmed is False:
+            message = f"{message}; and {loads_broken}"
+        notes = (*notes, f"panel method: {loads_broken.removeprefix('the panel method' + chr(39) + 's ')}")
     if confirmed and beyond_measured(sol.max_alpha_eff_deg):
         # said, not a status: nothing measures the flow there, the verdict stands as the best check we have
         notes = (*notes, f"the effective angle reaches {sol.max_alpha_eff_deg:.1f} deg, beyond the "

@@ -36,6 +36,10 @@ COLUMN_UNITS: dict[str, str] = {
     "quantity": "-", "measured": "-", "model": "-", "rel_error": "- (relative)", "source": "-", "unsteady": "-",
     "panel": "-", "panel_fine": "-", "motion": "-", "kind": "-", "periodic_change": "- (relative, cycle to cycle)", "within_limits": "-",
     "run_time": "s",
+    # tracking
+    "case": "-", "pitch_lag": "s (the pitch behind the heave)", "heave_gain": "- (delivered stroke over the setpoints')",
+    "pitch_gain": "- (delivered stroke over the setpoints')", "ct_optimum": "-", "ct_baseline": "-",
+    "efficiency_optimum": "-", "efficiency_baseline": "-",
 }  # fmt: skip
 
 

@@ -1,0 +1,142 @@
+"""Would the gain survive the rig? The optimum and its baseline under the same tracking errors."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import foilopt
+from foilopt.cli import main
+from foilopt.model.evaluate import reference_of
+from foilopt.model.motion import kinematics_table, midpoint_grid
+from foilopt.model.scoring import score_trajectory
+from foilopt.studies.tracking import _verdict, error_cases, tracked, tracking
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEM = foilopt.Problem().replace(intervals=40, forces="unsteady", rescore=False, heave_accel_ratio=0.9)
+
+
+def harmonic(problem, heave_gain=1.0, pitch_gain=1.0, lag=0.0, theta0=0.5, psi=math.pi / 2):
+    """h = g_h h0 sin(w t), theta = g_p theta0 sin(w (t - lag) + psi), with exact derivatives."""
+    t = midpoint_grid(problem)
+    w = 2 * math.pi / reference_of(problem).period
+    h0 = problem.motion.heave_amplitude * problem.foil.chord
+    a, b = heave_gain * h0, pitch_gain * theta0
+    phase = w * (t - lag) + psi
+    cols = {"h": a * np.sin(w * t), "hdot": a * w * np.cos(w * t), "hddot": -a * w**2 * np.sin(w * t),
+            "theta": b * np.sin(phase), "thetadot": b * w * np.cos(phase), "thetaddot": -b * w**2 * np.sin(phase)}  # fmt: skip
+    return kinematics_table(problem, t, cols)
+
+
+@pytest.mark.parametrize(("lag", "hg", "pg"), [(0.01, 1.0, 1.0), (-0.03, 0.97, 1.02), (0.0, 1.05, 0.9)])
+def test_a_tracked_cycle_is_the_motion_built_with_the_error(lag, hg, pg):
+    """The rig's cycle, from the setpoints by interpolation and scaling, against the same harmonic
+    motion built with its lag and strokes in its formula (a second construction)."""
+    p = foilopt.Problem()
+    got = tracked(p, harmonic(p), lag, hg, pg)
+    want = harmonic(p, hg, pg, lag)
+    for col in ("h", "hdot", "hddot", "theta", "thetadot", "thetaddot", "alpha"):
+        scale = float(np.max(np.abs(want[col])))
+        np.testing.assert_allclose(got[col], want[col], atol=1e-5 * scale, err_msg=col)
+    for model in ("quasi-steady", "unsteady"):
+        assert score_trajectory(p, got, model).ct == pytest.approx(score_trajectory(p, want, model).ct, rel=1e-5)
+
+
+def test_the_error_box_is_each_error_alone_and_every_corner():
+    assert error_cases(0.0, 0.0, 0.0) == [("setpoints", 0.0, 1.0, 1.0)]
+    one = error_cases(0.0, 0.02, 0.0)
+    assert [c[2] for c in one] == [1.0, 0.98, 1.02] and {c[1] for c in one} == {0.0}
+    three = error_cases(0.008, 0.02, 0.03)
+    assert len(three) == 1 + 6 + 8 and len({c[0] for c in three}) == 15
+    corners = {(c[1], c[2], c[3]) for c in three[7:]}
+    assert corners == {(lag, hg, pg) for lag in (-0.008, 0.008) for hg in (0.98, 1.02) for pg in (0.97, 1.03)}
+    assert three[1][0] == "pitch 8 ms ahead" and three[2][0] == "pitch 8 ms behind"
+
+
+def test_the_verdict_counts_every_error_where_the_optimum_does_not_beat_its_baseline():
+    table = pd.DataFrame({"case": ["setpoints", "a", "b"], "ct_optimum": [0.70, 0.60, 0.65],
+                          "ct_baseline": [0.68, 0.61, 0.60]})  # fmt: skip
+    table["gain"] = table.ct_optimum / table.ct_baseline - 1
+    ok, message = _verdict(table, "panel", "modified(0.5)")
+    assert not ok and "at 1 of 3 tracking errors by the panel method (gain -1.64% to +8.33%)" in message
+    assert message.endswith("the smallest gain: a")
+    ok, message = _verdict(table.iloc[[0, 2]], "unsteady", "modified(0.5)")
+    assert ok and message.startswith("the optimum beats its baseline modified(0.5) at all 2 tracking errors by the "
+                                     "unsteady model (gain +2.94% to +8.33%)")  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def sol():
+    s = foilopt.optimize(PROBLEM, mesh_check=False)
+    assert s.has_numbers and s.baseline is not None
+    return s
+
+
+def test_the_setpoints_row_is_the_optimum_and_baseline_as_solved(sol):
+    """Without an error the rows score what the solve reported, by the NLP's own model: the NLP's CT
+    (its collocation) against the dense grid's scoring differs by the mesh's error at N = 40 (6.5e-6)."""
+    r = tracking(sol, model="unsteady")
+    assert len(r.table) == 1 and r.success
+    row = r.table.iloc[0]
+    assert row.ct_optimum == pytest.approx(sol.ct, rel=1e-4)
+    assert row.ct_baseline == pytest.approx(sol.baseline_ct, rel=1e-6)
+    r = tracking(sol, pitch_lag=0.01, heave_error=0.02, model="unsteady")
+    assert len(r.table) == 9 and r.table.ct_optimum.iloc[0] == row.ct_optimum
+    # a 2% shorter heave stroke loses thrust for both (CT grows with the heave velocity)
+    short = r.table[r.table.case == "heave x 0.98"].iloc[0]
+    assert short.ct_optimum < row.ct_optimum and short.ct_baseline < row.ct_baseline
+
+
+def test_bad_tolerances_are_refused_in_one_line(sol):
+    for kwargs, said in (({"pitch_lag": -0.01}, "pitch_lag = -0.01: expected a number from 0 to below 0.46875 s"),
+                         ({"heave_error": 0.5}, "heave_error = 0.5: expected a number from 0 to below 0.5 (relative)"),
+                         ({"pitch_error": True}, "pitch_error = True: expected a number"),
+                         ({"model": "cfd"}, "model = 'cfd': expected one of")):  # fmt: skip
+        with pytest.raises(ValueError, match=said.replace("(", r"\(").replace(")", r"\)")):
+            tracking(sol, **kwargs)
+    with pytest.raises(TypeError, match="expected a foilopt.Solution"):
+        tracking(PROBLEM)
+
+
+def test_tracking_on_the_command_line(tmp_path, capsys):
+    f = tmp_path / "t.toml"
+    f.write_text('name = "t"\n[limits]\nheave_accel_ratio = 0.9\n[model]\nforces = "unsteady"\n[solver]\n'
+                 'intervals = 30\n[panel]\nrescore = false\n')  # fmt: skip
+    args = ["tracking", str(f), "--out", str(tmp_path), "--quiet"]
+    assert main([*args, "--heave-error", "0.7"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["foilopt tracking: error: --heave-error = 0.7: expected a number from 0 to below 0.5 (relative)"]
+    assert not (tmp_path / "t").exists()  # refused before any solve or file
+    # unverified (not re-scored by the panel method): the table is written, exit 1 says why
+    assert main([*args, "--pitch-lag", "0.005", "--model", "unsteady"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert (
+        err[0].startswith("tracking: the optimum beats its baseline modified(")
+        and "the optimum is unverified" in err[1]
+    )
+    table = pd.read_csv(tmp_path / "t" / "tracking.csv")
+    assert list(table.case) == ["setpoints", "pitch 5 ms ahead", "pitch 5 ms behind"]
+    meta = json.loads((tmp_path / "t" / "tracking.json").read_text())
+    assert meta["tolerances"] == {"pitch_lag": 0.005, "heave_error": 0.0, "pitch_error": 0.0}
+    assert meta["units"]["pitch_lag"].startswith("s") and meta["optimum_status"] == "unverified"
+    assert meta["success"] is True and meta["model"] == "unsteady"
+    assert (tmp_path / "t" / "tracking.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_the_in_range_optimum_keeps_its_panel_gain_under_a_rigs_errors(tmp_path, capsys):
+    """paper-st04-unsteady-in-range, the cycle for a towing tank: by the panel method its +3.7% over
+    the baseline holds with the pitch 4 ms either way and either stroke 2% off (a rig's errors)."""
+    code = main(["tracking", str(ROOT / "problems" / "paper-st04-unsteady-in-range.toml"), "--pitch-lag", "0.004",
+                 "--heave-error", "0.02", "--pitch-error", "0.02", "--out", str(tmp_path), "--quiet"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 0, err
+    table = pd.read_csv(tmp_path / "paper-st04-unsteady-in-range" / "tracking.csv")
+    assert len(table) == 15 and (table.ct_optimum > table.ct_baseline).all()
+    assert table.gain.iloc[0] == pytest.approx(0.0368, abs=5e-4)  # the README's +3.7%
+    assert table.gain.min() > 0.03
