@@ -221,3 +221,16 @@ def test_the_panel_method_checks_the_loads_the_nlp_held_by_its_own_model():
     # without a load limit there is nothing of the loads to check
     assert not any(c.name.startswith("panel heave") for c in foilopt.optimize(p.replace(heave_force=None),
                                                                                  mesh_check=False).checks)  # fmt: skip
+
+
+def test_a_point_neither_re_scored_nor_with_a_baseline_says_both():
+    """A heave force just above the smallest any cycle needs: no admissible baseline, and not
+    re-scored (a cold controls engineer read only the second in the message)."""
+    from foilopt.ocp.solve import min_peak_cycle
+
+    p = RIG.replace(intervals=40, rescore=False)
+    smallest = min_peak_cycle(p, "heave_force")[0]
+    sol = foilopt.optimize(p, heave_force=1.05 * smallest, mesh_check=False)
+    assert sol.status == "unverified" and not sol.baseline_profile
+    assert "not re-scored by the panel method" in sol.message
+    assert sol.message.endswith("and no admissible baseline to compare with: there is no gain to confirm")

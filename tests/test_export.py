@@ -169,7 +169,7 @@ def test_evaluate_a_motion_against_the_optimum(tmp_path):
     table = pd.read_csv(tmp_path / "m" / "evaluate.csv")
     assert len(table) == 3 and table.motion.iloc[1].startswith("optimum")
     assert table.ct.iloc[0] == pytest.approx(table.ct.iloc[1], rel=1e-4)
-    # the optimum's gain is over its baseline, scored alike: the same row a solve reports
+    # the row is the solve's own baseline (its wiring: one path scores both), below the optimum
     sol = foilopt.optimize(foilopt.Problem.from_toml(f), mesh_check=False)
     assert table.motion.iloc[2] == f"baseline modified({sol.baseline_beta:.4g})"
     assert table.ct.iloc[2] == pytest.approx(sol.baseline_ct, rel=1e-9)
@@ -634,3 +634,38 @@ def test_a_smoothed_motions_limit_lines_name_the_series_overshoot():
     assert "(a truncated series' peak: if the motion's acceleration steps" in line
     assert "(a spline's peak:" in next(b for b in spline.broken_limits() if "heave_accel" in b)
     assert smooth.peak_heave_accel == pytest.approx(spline.peak_heave_accel, rel=1e-3)  # the same motion: 1 harmonic
+
+
+def test_a_rate_too_low_for_a_cycle_is_raised_and_said_in_python_too(sol):
+    """A rate in kHz typed as Hz (a cold controls engineer: the CLI said so, Python did not)."""
+    with pytest.warns(UserWarning, match=r"setpoints: rate = 1 Hz gives 0.938 samples a cycle of 0.9375 s: raised to "
+                                         r"8.53333 Hz, 8 samples a cycle"):  # fmt: skip
+        sp = sol.setpoints(rate=1.0)
+    assert sp.samples_per_cycle == 8 and sp.rate == pytest.approx(8 / 0.9375)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sol.setpoints(rate=1000.0)  # rounded, not raised: nothing to say
+
+
+def test_the_sidecar_gives_the_drives_peaks_by_the_model_and_with_the_panel_methods_loads(tmp_path, capsys):
+    """A cold controls engineer found the drives' peaks only in summary.json, and the panel method's
+    never: the sidecar has both, the model's those of the exported table (a second sampling)."""
+    f = tmp_path / "ex.toml"
+    f.write_text('name = "ex"\n[foil]\nmass = 2.0\ninertia = 0.01\n[model]\nforces = "unsteady"\n[limits]\n'
+                 "heave_accel_ratio = 0.9\n[solver]\nintervals = 40\n")  # fmt: skip
+    main(["export", str(f), "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    meta = json.loads((tmp_path / "ex" / "setpoints.meta.json").read_text())
+    table = pd.read_csv(tmp_path / "ex" / "setpoints.csv")
+    # the table samples at 1 kHz a force that steps with the acceleration (constant controls): its
+    # peak is a little below the summary's, which takes both sides of each step (0.5% here)
+    sampled = table.heave_force.abs().max()
+    assert sampled <= meta["actuators"]["peak_heave_force"] * (1 + 1e-9)
+    assert meta["actuators"]["peak_heave_force"] == pytest.approx(sampled, rel=1e-2)
+    assert meta["actuator_units"]["peak_heave_force"] == "N" and meta["load_peaks_panel_units"]["heave_force"] == "N"
+    panel = meta["load_peaks_panel"]
+    assert panel["heave_force"] > 0 and abs(panel["heave_force"] / meta["actuators"]["peak_heave_force"] - 1) > 1e-3
+    assert f"with the panel method's fluid loads {panel['heave_force']:.4g} N" in err
+    f.write_text(f.read_text() + "[panel]\nrescore = false\n")
+    main(["export", str(f), "--out", str(tmp_path), "--quiet"])
+    assert json.loads((tmp_path / "ex" / "setpoints.meta.json").read_text())["load_peaks_panel"] is None

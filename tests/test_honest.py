@@ -309,7 +309,12 @@ def test_a_byte_order_mark_is_accepted(tmp_path):
                                               ("[foil]\nmass = 2.0\ninertia = 0.01\nstatic_moment = 0.2\n",
                                                "static_moment = 0.2 kg m: its square is more than mass x inertia"),
                                               ("[foil]\nmass = 2.0\ninertia = 0.01\nstatic_moment = 0.1\nheave_weight = 15.0\n",
-                                               "but no weight_moment: the pitching parts' weight torque")])  # fmt: skip
+                                               "but no weight_moment: the pitching parts' weight torque"),
+                                              # h0 omega^2 = 3.37 m/s^2 at the default case: mm/s^2 typed as m/s^2
+                                              ("[limits]\nheave_accel = 3000.0\n",
+                                               "heave_accel = 3000 m/s^2 is 891 times the harmonic motion's peak 3.369"),
+                                              ("[limits]\nheave_stroke = 75.0\n",
+                                               "heave_stroke = 75 m is 1e+03 times the harmonic motion's peak 0.075 m")])  # fmt: skip
 def test_suspicious_values_get_a_warning_line(tmp_path, text, needle):
     proc = run_cli("check", str(write(tmp_path, text)))
     assert proc.returncode == 0 and needle in proc.stderr and proc.stderr.count("\n") == 1

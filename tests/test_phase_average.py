@@ -183,3 +183,35 @@ def test_phase_average_on_the_command_line(case, tmp_path, capsys):
     assert main([*args[:2], "--phase-average", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "foilopt evaluate: error: --phase-average: expected with --motion (it averages a log's cycles)"
+
+
+@pytest.mark.parametrize("rig", [1.0, 1.0001, 1.0004, 0.9996])
+def test_two_whole_cycles_of_a_rig_within_the_tolerance_either_way(case, rig):
+    """Exactly two cycles (2000 samples at T/1000), the rig a little slower or faster than T (a
+    reviewer: a slower rig left one cycle to fit a line through, and a traceback-like error): two
+    cycles averaged on the rig's period, the harmonic cycle's CT."""
+    p, exact = case
+    t = np.arange(2000) * PERIOD / 1000
+    h, theta = logged(exact, t, rig=rig)
+    m = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True)
+    assert any(n.startswith("phase-averaged: 2 whole cycles") for n in m.notes)
+    assert m.ct == pytest.approx(exact.ct, rel=1e-5)
+
+
+def test_a_pitch_only_log_with_a_noisy_heave_sensor_finds_its_period_by_the_pitch(case):
+    """The heave sensor logs 20 um of noise, the pitch moves (a reviewer: the heave's noise was
+    taken for the lag and the log refused as a rig of 0.62 s): the pitch, whose fundamental is
+    clear, gives the period, and nothing is refused."""
+    p, _ = case
+    for cycles, seed in ((2, 0), (3, 1), (5, 2)):
+        t = np.arange(0.0, cycles * PERIOD, 1 / 500)
+        h = 2e-5 * np.random.default_rng(seed).standard_normal(t.size)
+        theta = 0.5 * np.sin(2 * np.pi * t / PERIOD)
+        t1, h1, theta1, notes, _ = phase_averaged(PERIOD, t, h, theta, 0.4)
+        assert notes[0].startswith(f"phase-averaged: {cycles} whole cycles of T = 0.9375 s"), notes[0]
+        np.testing.assert_allclose(theta1, 0.5 * np.sin(2 * np.pi * t1 / PERIOD), atol=1e-9)
+    # neither channel with a clear fundamental: folded on T, and said
+    t = np.arange(0.0, 3 * PERIOD, 1 / 500)
+    noise = np.random.default_rng(9).standard_normal((2, t.size))
+    notes = phase_averaged(PERIOD, t, 1e-5 * noise[0], 1e-5 * noise[1])[3]
+    assert "neither channel has a clear fundamental" in notes[0]

@@ -93,3 +93,18 @@ def test_a_profile_s_metrics_say_which_limits_it_breaks():
     base = best_beta(problem, Optimizer(problem, mesh_check=False).limits)
     assert base.metrics.broken_limits() == []
     assert pickle.loads(pickle.dumps(harmonic)).broken_limits() == [line]  # workers hand metrics back
+
+
+def test_a_sampled_motion_just_over_a_limit_says_its_spline_can_read_over():
+    """An exported optimum at its angle limit, scored back from its samples, read 15.02 deg for 15
+    with no word of why (a cold experimentalist); an acceleration's line says a step's overshoot."""
+    from foilopt.model.limit_check import broken_limits
+
+    row = {"within": False, "peak": np.radians(15.02), "ratio": 15.02 / 15, "unit": "rad", "sampled": True,
+           "limit": "alpha", "splines": True, "key": "[motion] alpha_max_deg", "given": "15 deg"}  # fmt: skip
+    (line,) = broken_limits([row])
+    assert line.endswith("0.1% above (a spline's peak: a motion at its limit, sampled, can read this little over it)")
+    (line,) = broken_limits([{**row, "ratio": 1.05, "peak": np.radians(15.75)}])  # 5% over: no excuse offered
+    assert line.endswith("5.0% above")
+    (line,) = broken_limits([{**row, "sampled": False}])  # a profile's exact peak
+    assert line.endswith("0.1% above")

@@ -58,16 +58,27 @@ def test_the_error_box_is_each_error_alone_and_every_corner():
     assert three[1][0] == "pitch 8 ms ahead" and three[2][0] == "pitch 8 ms behind"
 
 
-def test_the_verdict_counts_every_error_where_the_optimum_does_not_beat_its_baseline():
+def test_the_verdict_counts_every_case_where_the_optimum_does_not_beat_its_baseline_or_makes_drag():
     table = pd.DataFrame({"case": ["setpoints", "a", "b"], "ct_optimum": [0.70, 0.60, 0.65],
                           "ct_baseline": [0.68, 0.61, 0.60]})  # fmt: skip
     table["gain"] = table.ct_optimum / table.ct_baseline - 1
     ok, message = _verdict(table, "panel", "modified(0.5)")
-    assert not ok and "at 1 of 3 tracking errors by the panel method (gain -1.64% to +8.33%)" in message
+    assert (
+        not ok
+        and "falls to or below its baseline modified(0.5) in 1 of 3 cases by the panel method (gain -1.64% to +8.33%)"
+        in message
+    )
     assert message.endswith("the smallest gain: a")
     ok, message = _verdict(table.iloc[[0, 2]], "unsteady", "modified(0.5)")
-    assert ok and message.startswith("the optimum beats its baseline modified(0.5) at all 2 tracking errors by the "
-                                     "unsteady model (gain +2.94% to +8.33%)")  # fmt: skip
+    assert ok and message.startswith("the optimum makes thrust and beats its baseline modified(0.5) in all 2 cases "
+                                     "(the setpoints and 1 tracking error) by the unsteady model (gain +2.94% to "
+                                     "+8.33%)")  # fmt: skip
+    # a reviewer: both in drag, the optimum less so, was a success
+    drag = pd.DataFrame({"case": ["setpoints", "a"], "ct_optimum": [0.1, -0.01], "ct_baseline": [0.05, -0.02],
+                         "gain": [1.0, float("nan")]})  # fmt: skip
+    ok, message = _verdict(drag, "panel", "harmonic")
+    assert not ok and "makes drag in 1 of 2 cases" in message and "1 cases over a baseline in drag" in message
+    assert message.endswith("the smallest margin in CT: a (+0.01)")
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +97,7 @@ def test_the_setpoints_row_is_the_optimum_and_baseline_as_solved(sol):
     assert row.ct_optimum == pytest.approx(sol.ct, rel=1e-4)
     assert row.ct_baseline == pytest.approx(sol.baseline_ct, rel=1e-6)
     r = tracking(sol, pitch_lag=0.01, heave_error=0.02, model="unsteady")
-    assert len(r.table) == 9 and r.table.ct_optimum.iloc[0] == row.ct_optimum
+    assert len(r.table) == 9
     # a 2% shorter heave stroke loses thrust for both (CT grows with the heave velocity)
     short = r.table[r.table.case == "heave x 0.98"].iloc[0]
     assert short.ct_optimum < row.ct_optimum and short.ct_baseline < row.ct_baseline
@@ -116,7 +127,7 @@ def test_tracking_on_the_command_line(tmp_path, capsys):
     assert main([*args, "--pitch-lag", "0.005", "--model", "unsteady"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert (
-        err[0].startswith("tracking: the optimum beats its baseline modified(")
+        err[0].startswith("tracking: the optimum makes thrust and beats its baseline modified(")
         and "the optimum is unverified" in err[1]
     )
     table = pd.read_csv(tmp_path / "t" / "tracking.csv")

@@ -140,7 +140,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Solve the problem's optimal-control problem and write summary, trajectory and cycle plot."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.model.actuators import Drive, actuator_summary
+    from foilopt.model.actuators import LOADS, Drive, actuator_summary
     from foilopt.model.evaluate import evaluate
     from foilopt.model.measured import beyond_phrase
     from foilopt.ocp.solve import optimize
@@ -207,10 +207,18 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         _say(f"  actuators (span {problem.foil.span:g} m): mean thrust {a['mean_thrust']:.4g} N, peak heave force "
              f"{a['peak_heave_force']:.4g} N, peak pitch torque {a['peak_pitch_torque']:.4g} N m, mean power "
              f"{a['mean_power']:.4g} W")  # fmt: skip
-        if sol.ct_panel == sol.ct_panel and sol.confirmed is None:
-            _say(f"  panel method: CT {sol.ct_panel:.5f}; no baseline score to confirm the gain against")
+        loads = [
+            c.name.removeprefix("panel ")
+            for c in sol.checks
+            if c.name.startswith("panel ") and c.name.removeprefix("panel ") in LOADS and not c.passed
+        ]  # load limits the panel method's loads break
+        if sol.ct_panel == sol.ct_panel and sol.baseline_ct_panel != sol.baseline_ct_panel:
+            _say(f"  panel method: CT {sol.ct_panel:.5f}; no baseline score to confirm the gain against"
+                 + (f"; its loads break {', '.join(loads)}" if loads else ""))  # fmt: skip
         elif sol.ct_panel == sol.ct_panel:
-            verdict = "confirmed" if sol.confirmed else "NOT confirmed"
+            gain_ok = sol.gain_panel >= 0 if sol.gain_panel == sol.gain_panel else sol.ct_panel >= sol.baseline_ct_panel
+            verdict = ("confirmed" if sol.confirmed else f"NOT confirmed: the gain holds, the loads break {', '.join(loads)}"
+                       if loads and gain_ok else "NOT confirmed")  # fmt: skip
             if sol.confirmed and (far := beyond_phrase(sol.max_alpha_eff_deg)):
                 verdict += f"; {far}: the inviscid panel method is the only check"
             versus = (_gain(sol.gain_panel) if sol.gain_panel == sol.gain_panel else  # a baseline in drag: absolute
@@ -530,10 +538,12 @@ def cmd_export(
 ) -> int:
     """Solve, then write the optimum's setpoints for a motion controller (and its Fourier series)."""
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.model.actuators import DRIVE_KEYS
+    from foilopt.model.actuators import DRIVE_KEYS, SUMMARY_UNITS
     from foilopt.model.channels import CHANNELS
     from foilopt.model.limits import LIMIT_UNITS
     from foilopt.model.measured import largest_measured_alpha_eff_deg
+    from foilopt.model.scoring import score_trajectory
+    from foilopt.ocp.panel_check import panel_load_peaks
     from foilopt.ocp.setpoints import acceleration_steps, samples_per_cycle
     from foilopt.ocp.solve import optimize
 
@@ -546,10 +556,17 @@ def cmd_export(
     if not sol.has_numbers:
         _say(f"{problem.source}: {sol.status}: {sol.message}; nothing exported")
         return EXIT_FAILED
-    sp = sol.setpoints(rate, cycles)
+    with warnings.catch_warnings():  # a raised rate is said below, in the command's own terms
+        warnings.simplefilter("ignore")
+        sp = sol.setpoints(rate, cycles)
     # what a rig engineer should know of this cycle besides its numbers: the limits it meets (SI), what its gain
     # is over and by which model, the panel verdict (at twice the panels too), the conventions and the notes
     fine = next((c.value for c in sol.checks if c.name == "panel resolution"), None)
+    # the drives' peaks by the NLP's model, and with the panel method's fluid loads where it re-scored the cycle
+    # (a cold controls engineer: 12.0 N of heave force by the unsteady model, 19.4 N with the panel method's)
+    load_peaks_panel = None
+    if sol.ct_panel == sol.ct_panel:
+        load_peaks_panel = panel_load_peaks(problem, sol.trajectory, score_trajectory(problem, sol.trajectory, "panel"))
     f = problem.foil
     conventions = {
         "h": "heave of the pivot, +y up (across the stream)", "theta": "pitch about the pivot, nose-up positive",
@@ -569,6 +586,10 @@ def cmd_export(
                       baseline_efficiency_panel=sol.baseline_efficiency_panel, forces=sol.forces, ct_panel=sol.ct_panel,
                       baseline_ct_panel=sol.baseline_ct_panel, gain_panel=sol.gain_panel, gain_panel_fine=fine,
                       confirmed=sol.confirmed, max_alpha_eff_deg=sol.max_alpha_eff_deg,
+                      actuators=sol.actuators, actuator_units=SUMMARY_UNITS,
+                      actuators_by=f"the {sol.forces} model's fluid loads (what the NLP held the limits by)",
+                      load_peaks_panel=load_peaks_panel, load_peaks_panel_units=LIMIT_UNITS,
+                      load_peaks_panel_by="the drives' peaks with the panel method's fluid loads (null: not re-scored)",
                       largest_measured_alpha_eff_deg=largest_measured_alpha_eff_deg(), notes=list(sol.notes),
                       conventions=conventions, cycle="the NLP optimum (not a panel-corrected cycle: that is "
                       "`foilopt solve`'s corrected.csv, with [panel] correct)",
@@ -583,6 +604,11 @@ def cmd_export(
         f"  the samples start in motion (h = {start.h:.4g} m, hdot = {start.hdot:.4g} m/s, theta = "
         f"{start.theta:.4g} rad, thetadot = {start.thetadot:.4g} rad/s): ramp the rig in and out yourself"
     ]
+    if load_peaks_panel is not None and any(getattr(problem.foil, key) for key in DRIVE_KEYS):
+        a = sol.actuators
+        lines.append(f"  peak heave force {a['peak_heave_force']:.4g} N and pitch torque {a['peak_pitch_torque']:.4g} "
+                     f"N m by the {sol.forces} model; with the panel method's fluid loads "
+                     f"{load_peaks_panel['heave_force']:.4g} N and {load_peaks_panel['pitch_torque']:.4g} N m")  # fmt: skip
     if sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5:  # raised to the fewest samples, not rounded
         lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
                      "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip

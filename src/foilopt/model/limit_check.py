@@ -169,7 +169,9 @@ def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
             )
         stepped = r["sampled"] and r["limit"].endswith(("_accel", "_jerk"))  # an optimum's acceleration steps
         fit = "a spline's peak" if r["splines"] else "a truncated series' peak"
+        near = r["sampled"] and not stepped and math.isfinite(r["peak"]) and r["ratio"] - 1 < 1e-2
         lines.append(f"breaks {r['key']} = {r['given']}: its peak is {peak}"
                      + (f" ({fit}: if the motion's acceleration steps, as an optimum's does, it overshoots the step)"
-                        if stepped else ""))  # fmt: skip
+                        if stepped else f" ({fit}: a motion at its limit, sampled, can read this little over it)"
+                        if near else ""))  # fmt: skip
     return lines

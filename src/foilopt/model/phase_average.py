@@ -32,6 +32,9 @@ PERIOD_TOL = 5e-4
 #: The share of the cycles' lags' spread a straight line must explain for a drift to be steady
 #: (three cycles or more).
 STEADY = 0.9
+#: The rig's period is estimated from a channel whose fundamental holds at least this share of its
+#: first cycle's variance (a harmonic: 1; the optimum's heave: about 0.99; white noise: about 2/n).
+CLEAR = 0.5
 #: A cycle whose deviation from the cycles' median is this many times the median cycle's (and over
 #: :data:`OUTLIER_FLOOR` of the amplitude) is said: a dropout or a disturbance in it.
 OUTLIER, OUTLIER_FLOOR = 5.0, 1e-3
@@ -96,23 +99,27 @@ def phase_averaged(
     # then averages exactly one value of each cycle, at any sampling rate
     phases = t[t - t[0] < period * (1 - 1e-12)]
     splines = {"h": CubicSpline(t, h), "theta": CubicSpline(t, theta)}
-    mover = "h" if np.ptp(h) > 0 else "theta"
     # the rig's own period first: cycles that slide against T blur, and their average does not close
-    rig = _rig_period(splines[mover], t[0], phases, period, span, step, strouhal)
-    cycles = _whole_cycles(span, step, rig)  # (at least 2: the rig is within PERIOD_TOL of T)
+    mover = _clearest(t, phases, period, {"h": h, "theta": theta})
+    rig = period if mover is None else _rig_period(splines[mover], t, phases, period, step, strouhal)
+    cycles = _cycles_in(t, phases, period, rig, step)
     reads = _reads(t[0], phases, period, cycles, rig)
-    left_out = int(np.sum(t - t[0] >= cycles * rig * (1 - 1e-12)))
+    left_out = int(np.sum(t - t[0] >= cycles * rig * (1 - 1e-12)))  # past the whole cycles
     on = f"T = {period:.6g} s" if abs(rig / period - 1) < 1e-7 else (
         f"the rig's period {rig:.6g} s (from the cycles' drift in phase, {rig / period - 1:+.1e} of T = {period:.6g} s, "
         f"refused beyond {PERIOD_TOL:.0e}; the average is scored on T)")  # fmt: skip
+    clear = "" if mover else " (neither channel has a clear fundamental to find the rig's period by: folded on T)"
     notes = [f"phase-averaged: {cycles} whole cycles of {on}, each read at the first one's {phases.size} sample times "
-             "(a spline through the log) and averaged"
+             f"(a spline through the log) and averaged{clear}"
              + (f"; the last {left_out} samples, a part cycle, left out" if left_out else "")]  # fmt: skip
     doubts = []
-    if (gap := float(steps.max())) > LOG_GAP * step:
-        where = float(t[int(np.argmax(steps))])
-        doubts.append(f"the log leaves a gap of {gap:.4g} s after t = {where:.6g} s ({gap / step:.0f} times the median "
-                      "step): the spline makes the motion up there, in one of the cycles averaged")  # fmt: skip
+    later = np.flatnonzero(
+        (steps > LOG_GAP * step) & (t[:-1] >= phases[-1])
+    )  # (a gap in the first cycle is the average's)
+    if later.size:
+        k = later[np.argmax(steps[later])]
+        doubts.append(f"the log leaves a gap of {steps[k]:.4g} s after t = {t[k]:.6g} s ({steps[k] / step:.0f} times the "
+                      "median step): the spline makes the motion up there, in one of the cycles averaged")  # fmt: skip
     read = {}
     for name, unit in (("h", "m"), ("theta", "rad")):
         cycle_values = splines[name](reads)  # (cycles, phases); at most a step's extrapolation at the end
@@ -137,6 +144,36 @@ def phase_averaged(
 def _whole_cycles(span: float, step: float, period: float) -> int:
     """Whole cycles of ``period`` in a log of ``span`` (s): a cycle is whole up to its last step."""
     return int(math.floor((span + step * (1 + 1e-6)) / period))
+
+
+def _cycles_in(t: np.ndarray, phases: np.ndarray, period: float, rig: float, step: float) -> int:
+    """Whole cycles of the rig's period the log holds, read at the first cycle's phases: the last
+    read at most a step past the last sample; two where that takes a little more (a rig slower than
+    T by up to :data:`PERIOD_TOL`: at most twice its slide more)."""
+    last = (phases[-1] - t[0]) * rig / period  # the last phase read, from the cycle's start
+
+    def reach(extra: float) -> int:
+        return int(math.floor((t[-1] - t[0] + step * (1 + 1e-6) + extra - last) / rig + 1e-9)) + 1
+
+    cycles = reach(0.0)
+    return 2 if cycles < 2 and reach(2 * abs(rig - period)) >= 2 else cycles
+
+
+def _clearest(t: np.ndarray, phases: np.ndarray, period: float, channels: dict[str, np.ndarray]) -> str | None:
+    """The channel whose first cycle is most nearly its fundamental (the share of its variance the
+    fundamental holds), where that share is at least :data:`CLEAR`; None where neither channel has
+    one (the rig's period is then not estimated: the phase of noise is no lag)."""
+    first = t < phases[-1] + 1e-12 * period
+    w, best, name = 2 * math.pi / period, CLEAR, None
+    for key, values in channels.items():
+        x = values[first] - np.mean(values[first])
+        variance = float(np.mean(x**2))
+        if variance <= 0:
+            continue
+        fundamental = 2 * abs(np.mean(x * np.exp(-1j * w * t[first]))) ** 2  # a1^2 / 2 of x ~ a1 cos(w t + phi)
+        if fundamental / variance >= best:
+            best, name = fundamental / variance, key
+    return name
 
 
 def _reads(t0: float, phases: np.ndarray, period: float, cycles: int, rig: float) -> np.ndarray:
@@ -166,7 +203,7 @@ def _detrended(name: str, unit: str, cycle_values: np.ndarray, reads: np.ndarray
     return drifted
 
 
-def _rig_period(spline, t0: float, phases: np.ndarray, period: float, span: float, step: float,
+def _rig_period(spline, t: np.ndarray, phases: np.ndarray, period: float, step: float,
                 strouhal: float | None) -> float:  # fmt: skip
     """The rig's period (s) from the cycles' drift in phase: a rig running at T' = T + d puts each
     cycle, read on T, d later. Each cycle's lag is its fundamental's phase (its mean taken out);
@@ -177,10 +214,10 @@ def _rig_period(spline, t0: float, phases: np.ndarray, period: float, span: floa
     refused: the rig ran another case."""
     rig = period
     for _ in range(6):
-        cycles = _whole_cycles(span, step, rig)
+        cycles = _cycles_in(t, phases, period, rig, step)
         if cycles < 2:
             break
-        values = spline(_reads(t0, phases, period, cycles, rig))
+        values = spline(_reads(t[0], phases, period, cycles, rig))
         values = values - values.mean(axis=1, keepdims=True)
         w = 2 * math.pi / period  # (the read phases are the problem's, stretched to the rig's)
         lags = np.unwrap(np.arctan2(values @ np.sin(w * phases), values @ np.cos(w * phases))) / w * (rig / period)
@@ -199,7 +236,7 @@ def _rig_period(spline, t0: float, phases: np.ndarray, period: float, span: floa
             if strouhal
             else "set [motion] strouhal to the rig's"
         )
-        two = " (of two cycles: or two cycles that differ?)" if _whole_cycles(span, step, period) == 2 else ""
+        two = " (of two cycles: or two cycles that differ?)" if _whole_cycles(t[-1] - t[0], step, period) == 2 else ""
         later = "later" if rig > period else "earlier"
         raise ValueError(f"the cycles' fundamental comes {abs(rig - period):.3g} s {later} each cycle: a rig period of "
                          f"about {rig:.6g} s, not the problem's T = {period:.6g} s{two}: {fix} (a limit given as a "

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from foilopt.io.schema import Problem, ProblemError, bad_value
+from foilopt.model.actuators import LOADS
 from foilopt.model.channels import CHANNELS, free_channels, prescribed_channel
 from foilopt.model.channels import channel as channel_named
 from foilopt.model.evaluate import motion_of, reference_of
@@ -95,6 +96,33 @@ def _check_limit_ratios(problem: Problem, at: str = "") -> None:
         if value is not None:
             checked_ratio_scale(problem, ch.accel_limit, f"[limits] {ch.ratio_key}", value,
                                 f"{ch.accel_limit} in {LIMIT_UNITS[ch.accel_limit]}{at}")  # fmt: skip
+
+
+#: A limit in SI this many times the reference harmonic motion's peak of it is warned of: it holds
+#: back no cycle near the case (a controls engineer cold: heave_accel = 3000 meant mm/s^2, a
+#: heave_force of 12000 a typo, both solved silently as if unlimited).
+LOOSE_LIMIT = 100.0
+
+
+def _loose_limits(problem: Problem) -> list[str]:
+    """Warnings for ``[limits]`` values in SI that are over :data:`LOOSE_LIMIT` times the reference
+    harmonic motion's peak of the same quantity (a value in mm, mm/s^2 or N mm?)."""
+    out = []
+    for key in ("heave_accel", "pitch_accel", "heave_jerk", "pitch_jerk", "heave_stroke", *LOADS):
+        value = getattr(problem.limits, key)
+        if value is None:
+            continue
+        name = FIELD_OF_KEY.get(key, key)
+        try:
+            peak = ratio_scale(problem, name)
+        except (ValueError, ModelError):
+            continue
+        if peak and value > LOOSE_LIMIT * peak:
+            unit = LIMIT_UNITS.get(name, "m")
+            out.append(f"{problem.source}: [limits] {key} = {value:g} {unit} is {value / peak:.3g} times the harmonic "
+                       f"motion's peak {peak:.4g} {unit}: it holds no cycle near this case back (a value in mm, "
+                       "mm/s^2 or N mm typed as SI?)")  # fmt: skip
+    return out
 
 
 def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
@@ -267,6 +295,7 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     if (psi := problem.motion.phase_deg) != 0 and abs(psi) <= math.pi / 2 + 1e-3:  # a quarter period is 90, not 1.57
         warnings.append(f"{problem.source}: [motion] phase_deg = {psi:g} deg: radians typed as degrees? (the "
                         "paper's pitch lead is 90 deg)")  # fmt: skip
+    warnings += _loose_limits(problem)
     if problem.foil.chord > 2.0:
         warnings.append(f"{problem.source}: [foil] chord = {problem.foil.chord:g} m is over 2 m: millimetres or "
                         "centimetres typed as metres?")  # fmt: skip

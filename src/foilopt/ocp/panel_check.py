@@ -29,7 +29,7 @@ from scipy.interpolate import CubicSpline
 
 from foilopt.background import BackgroundWorker, Here, unbroken
 from foilopt.io.schema import Problem
-from foilopt.model.actuators import Drive, actuator_columns, load_peaks_of
+from foilopt.model.actuators import LOADS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.baseline import Baseline
 from foilopt.model.evaluate import gain_over, reference_of
 from foilopt.model.limits import LIMIT_UNITS
@@ -54,8 +54,6 @@ CLOSE_VERDICT = 0.05
 FINE_PANELS = 2
 
 
-#: The limits the fluid's loads enter (the others are kinematic: the same by every model).
-LOAD_LIMITS = ("heave_force", "pitch_torque", "heave_power", "pitch_power")
 #: A load limit the panel method's loads break by more than this share of it is not confirmed. Its
 #: peaks are resolved to about 0.5%: paper-st04-rig-unsteady's optimum at heave_force = 12 N (N = 100)
 #: has a peak of 14.39 N by the panel method at 100 steps and 120 panels, 14.42 N at 200 steps, 14.45
@@ -67,7 +65,8 @@ PANEL_LOAD_TOL = 0.01
 def panel_load_peaks(problem: Problem, trajectory: pd.DataFrame, score: Score) -> dict[str, float]:
     """What each load limit bounds (N, N m, W: :func:`foilopt.model.actuators.load_peaks_of`) with
     the panel method's fluid loads: its lateral force and moment, a periodic spline through its
-    time steps, on the cycle's own grid, where the drives' inertia terms are exact."""
+    time steps, on the cycle's own grid (the solution's dense grid: its own inertia terms there,
+    not the NLP's closed intervals, whose peaks may be a little higher: within the tolerance)."""
     period = reference_of(problem).period
     t = trajectory.t.to_numpy(dtype=float)
     lt = score.loads.t.to_numpy(dtype=float)
@@ -85,7 +84,8 @@ def panel_load_peaks(problem: Problem, trajectory: pd.DataFrame, score: Score) -
 def _load_verdict(sol: Solution, own: Score, base: Score | None) -> tuple[list[Check], str]:
     """The ``panel <limit>`` checks of the load limits ``sol`` holds, and a phrase for those the
     panel method's loads break ('' where none), with the baseline's peaks by it beside them."""
-    limits = {name: value for name, value in sol.limits.active().items() if name in LOAD_LIMITS}
+    # the load limits only: the others are kinematic, the same by every model
+    limits = {name: value for name, value in sol.limits.active().items() if name in LOADS}
     if not limits or own.loads is None:
         return [], ""
     peaks = panel_load_peaks(sol.problem, sol.trajectory, own)
@@ -236,6 +236,8 @@ def confirm(
     load_checks, loads_broken = _load_verdict(sol, own, base)
     checks += load_checks
     if loads_broken:  # the cycle may not be one the rig can drive: not confirmed, whatever the gain
+        confirmed = False
+        new["confirmed"] = False
         if status in CONVERGED:
             status, message = "unconfirmed", loads_broken
         elif status == "unconfirmed" and confirmed is False:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -126,6 +127,10 @@ def setpoints(sol, rate: float = 1000.0, cycles: int = 1) -> Setpoints:
     """
     n, cycles = samples_per_cycle(sol.problem, rate, cycles), int(cycles)
     period = reference_of(sol.problem).period
+    if rate * period < n - 0.5:  # raised to the fewest samples, not rounded (a rate in kHz typed as Hz?)
+        warnings.warn(f"setpoints: rate = {rate:g} Hz gives {rate * period:.3g} samples a cycle of {period:.6g} s: "
+                      f"raised to {n / period:.6g} Hz, {n} samples a cycle (Setpoints.rate); peaks between them are "
+                      "not sampled", UserWarning, stacklevel=3)  # fmt: skip
     t, st = one_cycle(sol, n)
     _, _, _, loads = cycle_means(sol.problem, t, st)  # any uniform grid over one cycle
     table = loads[list(SETPOINT_COLUMNS)]

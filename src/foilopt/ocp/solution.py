@@ -122,9 +122,11 @@ class Solution:
         The objective's gain over the baseline by the panel method (relative; NaN where the
         baseline's panel objective is not positive, as with drag).
     confirmed : bool or None
-        Whether the panel method confirms the gain: the cycle's objective by the panel method is
-        at least its baseline's (at any sign); None when it was not re-scored or there is no
-        baseline.
+        Whether the panel method confirms the optimum: the cycle's objective by the panel method
+        is at least its baseline's (at any sign), and, with a load limit, the drives' loads with
+        the panel method's fluid loads meet it (the ``panel <limit>`` checks; False where they
+        break it, with or without a baseline); None when it was not re-scored, or there is no
+        baseline and no load limit it breaks.
     checks : tuple of Check
         Every quality check with its value, threshold and verdict.
     max_violation : dict
@@ -289,6 +291,8 @@ class Solution:
         if not math.isfinite(self.ct_panel):
             missing.append(f"not re-scored by the panel method: the gain is the {self.forces} model's alone, "
                            "not confirmed by a higher-fidelity model")  # fmt: skip
+            if not self.baseline_profile:  # said too: a re-score would have no gain to confirm either
+                missing.append("and no admissible baseline to compare with: there is no gain to confirm")
         elif self.confirmed is None and not self.baseline_profile:
             missing.append(f"no admissible baseline to compare with: the panel method (CT {self.ct_panel:.4g}) has "
                            "no gain to confirm")  # fmt: skip

@@ -8,8 +8,10 @@ still makes more thrust than its baseline at every error of a tolerance box: eac
 both ways, and every corner.
 
 Only the pitch's lag behind the heave is an error here: a lag of both channels alike shifts the
-cycle in time, which no cycle mean sees. A stroke error scales a channel about its mean, with its
-rates and accelerations. A lag is applied by periodic linear interpolation of the pitch columns on
+cycle in time, which no cycle mean sees. A stroke error scales a channel about its cycle's mean,
+with its rates and accelerations (a servo's gain error scales about its commanded zero: the same
+for a motion of zero mean, as the prescribed pitch and the optimum's heave are); an offset error
+of a channel is not modelled. A lag is applied by periodic linear interpolation of the pitch columns on
 the trajectory's uniform grid (``[model] samples`` a cycle), so an acceleration step stays a step
 one cell wide.
 """
@@ -41,7 +43,8 @@ class Tracking:
     Attributes
     ----------
     success : bool
-        Whether the optimum's CT exceeds its baseline's at every error of the box (by ``model``).
+        Whether the optimum makes thrust, and more than its baseline, at the setpoints and at every
+        error of the box (by ``model``).
     message : str
         One line: how many errors, the gain's range, the optimum's CT's range, the worst case.
     model : str
@@ -199,19 +202,34 @@ def tracking(
 
 
 def _verdict(table: pd.DataFrame, model: str, baseline: str) -> tuple[bool, str]:
-    ahead = table.ct_optimum > table.ct_baseline
+    """Whether the optimum makes thrust and more than its baseline in every case (the setpoints
+    and each error), and one line saying so: the gain's range, the cases over a baseline in drag
+    (no relative gain), the optimum's CT's range, and the worst case."""
+    n, margin = len(table), table.ct_optimum - table.ct_baseline
+    ahead, thrust = margin > 0, table.ct_optimum > 0
     gains = table.gain.dropna()
-    # the worst error: the smallest gain, or (over a baseline in drag) the smallest margin in CT
-    n = len(table)
-    worst = table.loc[gains.idxmin() if len(gains) == n else (table.ct_optimum - table.ct_baseline).idxmin()]
-    spread = f"gain {gains.min():+.2%} to {gains.max():+.2%}" if len(gains) else "no relative gain (a baseline in drag)"
+    cases = "at the setpoints (no tracking error given)" if n == 1 else (
+        f"in all {n} cases (the setpoints and {n - 1} tracking error{'s' if n > 2 else ''})")  # fmt: skip
+    spread = f"gain {gains.min():+.2%} to {gains.max():+.2%}" if len(gains) else "no relative gain"
+    if 0 < len(gains) < n:
+        spread += f"; {n - len(gains)} cases over a baseline in drag, without one"
+    elif not len(gains):
+        spread += ": the baseline in drag"
     ct = f"the optimum's CT {table.ct_optimum.min():.4g} to {table.ct_optimum.max():.4g} (setpoints {table.ct_optimum.iloc[0]:.4g})"
-    where = f"; the smallest gain: {worst.case}" if n > 1 else ""
+    if len(gains) == n:
+        where = f"; the smallest gain: {table.case[gains.idxmin()]}"
+    else:
+        where = f"; the smallest margin in CT: {table.case[margin.idxmin()]} ({margin.min():+.4g})"
+    where = where if n > 1 else ""
     by = "the panel method" if model == "panel" else f"the {model} model"
-    if bool(ahead.all()):
+    if bool(ahead.all() and thrust.all()):
         return (
             True,
-            f"the optimum beats its baseline {baseline} at all {n} tracking errors by {by} ({spread}); {ct}{where}",
+            f"the optimum makes thrust and beats its baseline {baseline} {cases} by {by} ({spread}); {ct}{where}",
         )
-    return False, (f"the optimum falls to or below its baseline {baseline} at {int((~ahead).sum())} of {n} tracking "
-                   f"errors by {by} ({spread}); {ct}{where}")  # fmt: skip
+    failures = []
+    if not ahead.all():
+        failures.append(f"falls to or below its baseline {baseline} in {int((~ahead).sum())} of {n} cases")
+    if not thrust.all():
+        failures.append(f"makes drag in {int((~thrust).sum())} of {n} cases")
+    return False, f"the optimum {' and '.join(failures)} by {by} ({spread}); {ct}{where}"
