@@ -295,7 +295,10 @@ def test_readme_python_blocks_run(tmp_path, monkeypatch):
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102
-    assert namespace["sol"].status == "unverified" and namespace["sol"].confirmed
+    # the rig at 8 N: the quasi-steady model's loads meet it, the panel method's break it (14.75 N)
+    sol = namespace["sol"]
+    assert sol.status == "unconfirmed" and sol.message.startswith("the panel method's loads break heave_force = 8 N")
+    assert sol.confirmed is False and sol.gain_panel > 0  # the gain holds; the loads do not
 
 
 def test_no_admissible_cycle_is_a_status_for_solve_and_pareto(tmp_path):

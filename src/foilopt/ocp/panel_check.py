@@ -85,7 +85,7 @@ def _load_verdict(sol: Solution, own: Score, base: Score | None) -> tuple[list[C
     """The ``panel <limit>`` checks of the load limits ``sol`` holds, and a phrase for those the
     panel method's loads break ('' where none), with the baseline's peaks by it beside them."""
     # the load limits only: the others are kinematic, the same by every model
-    limits = {name: value for name, value in sol.limits.active().items() if name in LOADS}
+    limits = {} if sol.limits is None else {name: v for name, v in sol.limits.active().items() if name in LOADS}
     if not limits or own.loads is None:
         return [], ""
     peaks = panel_load_peaks(sol.problem, sol.trajectory, own)
