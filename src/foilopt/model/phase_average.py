@@ -8,7 +8,11 @@ value of each cycle at any sampling rate (a rate that is not a whole multiple of
 interleaves the cycles' samples; the spline's error between samples is fourth order, below 1e-9
 of the amplitude at 500 samples a cycle). The average divides uncorrelated noise by the square
 root of the number of cycles; what the cycles do not share (noise, a drift, a rig period other
-than ``T``) is measured and said, not averaged away in silence. (Read between samples, the spline
+than ``T``) is measured and said, not averaged away in silence. Before averaging, the rig's own
+period is found from the cycles' drift in phase: within :data:`PERIOD_TOL` of ``T`` the cycles are
+read on it (one rig period apart, the first cycle's times stretched to it) and the average scored
+on ``T``; beyond it the log is refused. Each channel's mean, where it drifts, is made level (a
+straight line in time through the cycles' means, removed). (Read between samples, the spline
 smooths white noise a little: at 500 Hz on a 0.9375 s cycle the scatter said 7% less than the
 noise's; at a whole number of samples a cycle each cycle is read at its own samples, exactly.)
 """
