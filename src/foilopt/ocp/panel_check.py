@@ -82,8 +82,9 @@ def panel_load_peaks(problem: Problem, trajectory: pd.DataFrame, score: Score) -
 
 
 def _load_verdict(sol: Solution, own: Score, base: Score | None) -> tuple[list[Check], str]:
-    """The ``panel <limit>`` checks of the load limits ``sol`` holds, and a phrase for those the
-    panel method's loads break ('' where none), with the baseline's peaks by it beside them."""
+    """The ``panel <limit>`` checks of the load limits ``sol`` holds, and what the panel method's
+    loads break ('' where none: "heave_force = 12 N: its peak 14.7 N (+22.9%, the baseline's ...),
+    which the unsteady model's meet")."""
     # the load limits only: the others are kinematic, the same by every model
     limits = {} if sol.limits is None else {name: v for name, v in sol.limits.active().items() if name in LOADS}
     if not limits or own.loads is None:
@@ -103,9 +104,7 @@ def _load_verdict(sol: Solution, own: Score, base: Score | None) -> tuple[list[C
             base_text = f", the baseline's {theirs[name]:.4g} {unit}" if name in theirs else ""
             broken.append(f"{name} = {value:.4g} {unit}: its peak {peaks[name]:.4g} {unit} ({peaks[name] / value - 1:+.1%}"
                           f"{base_text})")  # fmt: skip
-    phrase = "" if not broken else (f"the panel method's loads break {', '.join(broken)}, which the {sol.forces} "
-                                    "model's meet")  # fmt: skip
-    return checks, phrase
+    return checks, f"{', '.join(broken)}, which the {sol.forces} model's meet" if broken else ""
 
 
 def fine_problem(problem: Problem) -> Problem:
@@ -233,16 +232,15 @@ def confirm(
         else:
             found = f"{scores} (the model's " + (f"gain {sol.gain:+.2%})" if math.isfinite(sol.gain) else f"{model})")
         notes = (*notes, f"panel method: {found}")
-    load_checks, loads_broken = _load_verdict(sol, own, base)
+    load_checks, broken = _load_verdict(sol, own, base)
     checks += load_checks
-    if loads_broken:  # the cycle may not be one the rig can drive: not confirmed, whatever the gain
-        confirmed = False
-        new["confirmed"] = False
+    if broken:  # the cycle may not be one the rig can drive: not confirmed, whatever the gain
+        new["confirmed"] = confirmed = False
         if status in CONVERGED:
-            status, message = "unconfirmed", loads_broken
-        elif status == "unconfirmed" and confirmed is False:
-            message = f"{message}; and {loads_broken}"
-        notes = (*notes, f"panel method: {loads_broken.removeprefix('the panel method' + chr(39) + 's ')}")
+            status, message = "unconfirmed", f"the panel method's loads break {broken}"
+        elif status == "unconfirmed":  # (by the gain, above)
+            message = f"{message}; and its loads break {broken}"
+        notes = (*notes, f"panel method: its loads break {broken}")
     if confirmed and beyond_measured(sol.max_alpha_eff_deg):
         # said, not a status: nothing measures the flow there, the verdict stands as the best check we have
         notes = (*notes, f"the effective angle reaches {sol.max_alpha_eff_deg:.1f} deg, beyond the "
