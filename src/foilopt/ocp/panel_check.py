@@ -239,8 +239,8 @@ def confirm(
         if status in CONVERGED:
             status, message = "unconfirmed", f"the panel method's loads break {broken}"
         elif status == "unconfirmed":  # (by the gain, above)
-            message = f"{message}; and its loads break {broken}"
-        notes = (*notes, f"panel method: its loads break {broken}")
+            message = f"{message}; and the panel method's loads break {broken}"
+        notes = (*notes, f"panel method: loads break {broken}")
     if confirmed and beyond_measured(sol.max_alpha_eff_deg):
         # said, not a status: nothing measures the flow there, the verdict stands as the best check we have
         notes = (*notes, f"the effective angle reaches {sol.max_alpha_eff_deg:.1f} deg, beyond the "
