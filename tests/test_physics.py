@@ -239,6 +239,25 @@ def test_the_correction_loop_only_accepts_what_the_panel_method_confirms():
     assert kept.start == "the model optimum (kept)" and (kept.ct, kept.ct_panel) == (sol.ct, sol.ct_panel)
 
 
+def test_no_candidate_of_the_correction_loop_is_its_own_start():
+    """No candidate is the cycle its step started from. The panel method scores the motion only;
+    with the correction's gradient along the band's tangent-point variables (free where their row
+    is slack) the loop predicted a gain for moving them and scored its own start again: a
+    researcher's St 0.3 loop 8 times of 11; at N = 30 once (to 7e-11 in CT)."""
+    from foilopt.ocp.correct import panel_corrected
+
+    p = foilopt.Problem.from_dict({"motion": {"strouhal": 0.3}, "model": {"forces": "unsteady"},
+                                   "limits": {"heave_accel_ratio": 0.9}, "solver": {"intervals": 30}})  # fmt: skip
+    c = panel_corrected(p, iterations=8)
+    scored = c.history.dropna(subset=["ct_panel"])
+    assert len(scored) >= 2
+    best = c.baseline_ct_panel  # the cycle each step starts from: the best the panel method confirmed so far
+    for row in scored.itertuples():
+        assert abs(row.ct_panel - best) > 1e-7 * best, f"the candidate at radius {row.radius} is its start again"
+        best = row.ct_panel if row.accepted else best
+    assert c.ct_panel > c.baseline_ct_panel
+
+
 def test_the_experiments_are_compared_only_at_their_own_case():
     """The measurements are at h0/c 0.75, alpha_max 15 deg, phase 90 deg and a pivot at c/3: a
     problem pivoting at mid-chord is another case, not compared (a user found it compared)."""

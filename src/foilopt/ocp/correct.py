@@ -8,8 +8,10 @@ maximise the corrected model ``CT_model(w) + g . (w - w_k)`` inside a box of hal
 ``radius`` (scaled variables) around it, re-score the candidate by the panel method, accept it
 only where the panel method confirms an improvement, and widen the box where the corrected model
 predicted that improvement well (ratio above 3/4) or shrink it where the panel method did not
-confirm it. ``g`` estimates the gradient of the panel-minus-model difference from the candidates
-scored so far (Broyden's rank-one update along each step taken): zero at the start, so the first
+confirm it (to half the rejected step's size, where that is smaller than the box). ``g``
+estimates the gradient of the panel-minus-model difference in the variables that set the motion
+(the panel method sees nothing else) from the candidates scored so far (Broyden's rank-one update
+along each step taken): zero at the start, so the first
 candidate is the model's own, and where the model's optimum is already the start, the
 correction is what moves it. Where the corrected model sees no improvement inside the box, the
 box shrinks. It stops when the box is smaller than ``min_radius`` or after ``iterations``
@@ -190,6 +192,11 @@ def panel_corrected(
     start, p_best, traj_best = f"the baseline {baseline.name}", sol.baseline_ct_panel, baseline.metrics.trajectory  # type: ignore[union-attr]
     rows, stop = [], f"its {iterations} trust-region steps taken"
     g = np.zeros(nlp.n_w)  # gradient of (panel CT - model CT) in the scaled variables
+    # The panel method scores the motion only: a gradient along the limits' own variables (the
+    # band's tangent points, free where their row is slack) would predict a gain for moving them,
+    # and each candidate would be the same cycle scored again (a user's St 0.3 loop: 8 of 11).
+    motion = np.zeros(nlp.n_w)
+    motion[nlp.motion_index] = 1.0
     diff = p_best - objective_of(nlp, w, "ct")
     for _ in range(iterations):
         box = (w - radius, w + radius)
@@ -204,7 +211,7 @@ def panel_corrected(
                 break
             continue
         m_new, m_old = objective_of(nlp, res.w, "ct"), objective_of(nlp, w, "ct")
-        step = res.w - w
+        step = (res.w - w) * motion
         predicted = m_new - m_old + float(g @ step)
         if predicted <= 1e-6 * abs(m_old):  # nothing to propose at this radius: look closer
             radius /= 2
@@ -225,8 +232,8 @@ def panel_corrected(
             w, p_best, traj_best, diff = res.w, p_new, dense.trajectory, diff_new
             if ratio > 0.75:
                 radius *= 2
-        else:
-            radius /= 2
+        else:  # below the step's own size: a box it did not fill would give the same candidate again
+            radius = min(radius, float(np.abs(step).max())) / 2
         if radius < min_radius:
             stop = "the trust region shrank below its smallest radius"
             break

@@ -270,6 +270,9 @@ class CycleNLP:
         self.slack_index = np.arange(self.n_w - N, self.n_w) if self.slack is not None else None
         start = (nx + n_ctl + self.n_lag) * N
         self.t_index = np.arange(start, start + self.n_tangent)
+        # The variables that set the motion (interval starts and controls): the lag states follow
+        # from them, and the tangent points and slacks are the limits' own, free where a row is slack.
+        self.motion_index = np.arange((nx + n_ctl) * N)
 
         self.X = self._node_states(self.Xs, self.U)  # every node (k, j), j = 0 the interval start
         self._nodes_fn = ca.Function("nodes", [self.w], [self.X])
