@@ -6,9 +6,18 @@ from pathlib import Path
 
 import pytest
 
-import foilopt
-
 ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+# The tests are of this checkout's code, whatever foilopt is installed: an editable install of
+# another clone would be imported instead (a newcomer's clone passed main's tests). So in this
+# process and in every process it starts (the CLI's, the notebooks' kernels).
+sys.path.insert(0, str(SRC))
+os.environ["PYTHONPATH"] = os.pathsep.join([str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])])
+
+import foilopt  # noqa: E402
+
+if Path(foilopt.__file__).resolve().parent != SRC / "foilopt":
+    pytest.exit(f"foilopt is imported from {foilopt.__file__}, not from this checkout's {SRC}", returncode=4)
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 

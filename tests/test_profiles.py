@@ -108,3 +108,27 @@ def test_a_sampled_motion_just_over_a_limit_says_its_spline_can_read_over():
     assert line.endswith("5.0% above")
     (line,) = broken_limits([{**row, "sampled": False}])  # a profile's exact peak
     assert line.endswith("0.1% above")
+
+
+def test_the_profile_names_are_one_list():
+    """The type hint, the CLI's --profile choices and the shapes: a name added to one and not the
+    others would be refused, or (before) built silently as modified(beta)."""
+    from typing import get_args
+
+    from foilopt.cli import build_parser
+    from foilopt.model.profiles import PROFILES, SHAPED_PROFILES, ProfileName
+
+    assert get_args(ProfileName) == PROFILES
+    action = next(a for a in build_parser()._subparsers._group_actions[0].choices["evaluate"]._actions
+                  if a.dest == "profile")  # fmt: skip
+    assert tuple(action.choices) == PROFILES
+    for name in SHAPED_PROFILES:
+        assert shape(name, 0.5 if name == "modified" else None).name.startswith(name)
+
+
+def test_a_listed_profile_without_a_shape_is_an_error_not_modified(monkeypatch):
+    import foilopt.model.profiles as profiles
+
+    monkeypatch.setattr(profiles, "SHAPED_PROFILES", (*profiles.SHAPED_PROFILES, "trapezoid"))
+    with pytest.raises(NotImplementedError, match="'trapezoid' is listed in SHAPED_PROFILES but has no shape"):
+        profiles.shape("trapezoid")

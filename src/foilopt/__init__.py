@@ -21,22 +21,50 @@ The public API:
 - ``foilopt.plots`` -- the figures, from those tables.
 """
 
-from foilopt.io.experiments import load_experiments
+from typing import TYPE_CHECKING
+
 from foilopt.io.schema import Problem, ProblemError
-from foilopt.model.evaluate import Metrics, evaluate
-from foilopt.model.kinematics import ModelError
-from foilopt.model.motion import evaluate_motion
-from foilopt.model.scoring import score_trajectory
-from foilopt.ocp.correct import panel_corrected
-from foilopt.ocp.size import smallest_limit_for
-from foilopt.ocp.solution import Solution
-from foilopt.ocp.solve import optimize, smallest_limit
-from foilopt.studies.crosscheck import crosscheck
-from foilopt.studies.paper import run_profile_study as profile_study
-from foilopt.studies.pareto import NoFront, family_curve, pareto
-from foilopt.studies.sweep import sweep
-from foilopt.studies.tracking import Tracking, tracking
+from foilopt.model.errors import ModelError
 from foilopt.version import __version__
+
+# The rest is imported on first use (PEP 562): CasADi, SciPy and pandas take seconds to load, and
+# ``foilopt --help``, ``check`` and ``keys`` need none of them.
+_LAZY = {
+    "load_experiments": "foilopt.io.experiments",
+    "Metrics": "foilopt.model.evaluate",
+    "evaluate": "foilopt.model.evaluate",
+    "evaluate_motion": "foilopt.model.motion",
+    "score_trajectory": "foilopt.model.scoring",
+    "panel_corrected": "foilopt.ocp.correct",
+    "smallest_limit_for": "foilopt.ocp.size",
+    "Solution": "foilopt.ocp.solution",
+    "optimize": "foilopt.ocp.solve",
+    "smallest_limit": "foilopt.ocp.solve",
+    "crosscheck": "foilopt.studies.crosscheck",
+    "profile_study": "foilopt.studies.paper",  # run_profile_study there
+    "NoFront": "foilopt.studies.pareto",
+    "family_curve": "foilopt.studies.pareto",
+    "pareto": "foilopt.studies.pareto",
+    "sweep": "foilopt.studies.sweep",
+    "Tracking": "foilopt.studies.tracking",
+    "tracking": "foilopt.studies.tracking",
+}
+_RENAMED = {"profile_study": "run_profile_study"}
+
+if TYPE_CHECKING:
+    from foilopt.io.experiments import load_experiments
+    from foilopt.model.evaluate import Metrics, evaluate
+    from foilopt.model.motion import evaluate_motion
+    from foilopt.model.scoring import score_trajectory
+    from foilopt.ocp.correct import panel_corrected
+    from foilopt.ocp.size import smallest_limit_for
+    from foilopt.ocp.solution import Solution
+    from foilopt.ocp.solve import optimize, smallest_limit
+    from foilopt.studies.crosscheck import crosscheck
+    from foilopt.studies.paper import run_profile_study as profile_study
+    from foilopt.studies.pareto import NoFront, family_curve, pareto
+    from foilopt.studies.sweep import sweep
+    from foilopt.studies.tracking import Tracking, tracking
 
 __all__ = [
     "Metrics",
@@ -65,8 +93,16 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    if name == "plots":  # imported on first use: it pulls in matplotlib
-        import importlib
+    import importlib
 
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), _RENAMED.get(name, name))
+        globals()[name] = value  # once: the next look-up is a plain attribute
+        return value
+    if name == "plots":  # it pulls in matplotlib
         return importlib.import_module("foilopt.plots")
     raise AttributeError(f"module 'foilopt' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__, "plots"})

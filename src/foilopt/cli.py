@@ -23,7 +23,8 @@ from typing import NoReturn
 
 from foilopt import interrupt
 from foilopt.io.schema import UNSET, Problem, ProblemError, json_schema, key_table_markdown, parse_assignment
-from foilopt.model.kinematics import ModelError
+from foilopt.model.errors import ModelError
+from foilopt.model.profiles import PROFILES
 from foilopt.version import __version__
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -1051,7 +1052,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="CSV of one period (with --phase-average, whole cycles): t (s), h (m), theta (rad)",
     )
-    ev.add_argument("--profile", choices=("harmonic", "square", "sawtooth", "cosine", "modified"), default=None,
+    ev.add_argument("--profile", choices=PROFILES, default=None,
                     help="a profile instead of a motion (default harmonic)")  # fmt: skip
     ev.add_argument("--beta", type=float, default=None, help="slope factor of --profile modified")
     ev.add_argument("--model", choices=("quasi-steady", "unsteady", "panel", "all"), default="all",

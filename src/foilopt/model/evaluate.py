@@ -16,7 +16,7 @@ from foilopt.io.schema import Problem, ProblemError, bad_value, is_bool
 from foilopt.model.actuators import ACTUATOR_UNITS, TRAJECTORY_UNITS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
 from foilopt.model.kinematics import SCALED_STATES, ProfileMotion, Reference, reference
-from foilopt.model.profiles import PROFILES, shape
+from foilopt.model.profiles import PROFILES, ProfileName, shape
 from foilopt.model.theodorsen import lift_factor
 from foilopt.model.unsteady import effective_downwash, lag_rates, periodic_lag, unsteady_loads
 
@@ -144,7 +144,7 @@ class Metrics:
         return broken_limits(self.limit_check().to_dict("records"))
 
 
-def motion_of(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> ProfileMotion:
+def motion_of(problem: Problem, profile: ProfileName, beta: float | None = None, scale: float = 1.0) -> ProfileMotion:
     """The exact kinematics of ``profile`` in the problem's mode (the free channel scaled by ``scale``)."""
     if profile not in PROFILES:
         raise ValueError(f"unknown profile {profile!r}: expected one of {', '.join(PROFILES)}")
@@ -417,7 +417,7 @@ def check_profile(problem: Problem, call: str, profile: Any, beta: Any) -> None:
 
 
 @keyword_hints
-def evaluate(problem: Problem, profile: str, beta: float | None = None, scale: float = 1.0) -> Metrics:
+def evaluate(problem: Problem, profile: ProfileName, beta: float | None = None, scale: float = 1.0) -> Metrics:
     """Evaluate one alpha profile in the problem's kinematic mode.
 
     Parameters

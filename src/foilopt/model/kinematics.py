@@ -17,14 +17,11 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from foilopt.model import backend as bk
+from foilopt.model.errors import ModelError
 from foilopt.model.profiles import Shape
 
 Mode = Literal["pitch-harmonic", "heave-harmonic", "free"]
 MODES: tuple[str, ...] = ("pitch-harmonic", "heave-harmonic", "free")
-
-
-class ModelError(ValueError):
-    """A problem whose parameters the model cannot serve (one-line message)."""
 
 
 def angle_of_attack(theta, hdot, speed: float):

@@ -21,8 +21,8 @@ from foilopt.io.schema import Problem, ProblemError, bad_value
 from foilopt.model.actuators import LOADS
 from foilopt.model.channels import CHANNELS, free_channels, prescribed_channel
 from foilopt.model.channels import channel as channel_named
+from foilopt.model.errors import ModelError
 from foilopt.model.evaluate import motion_of, reference_of
-from foilopt.model.kinematics import ModelError
 from foilopt.model.limits import FIELD_OF_KEY, LIMIT_UNITS, SI_ALIASES, largest_limit
 
 #: The design axes of a sweep (one continuation chain per combination).

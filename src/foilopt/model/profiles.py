@@ -15,6 +15,8 @@ from typing import Literal
 
 import numpy as np
 
+#: The profile names, as the type hints of :func:`shape` and :func:`foilopt.evaluate` spell them
+#: (a test keeps them the same as ``PROFILES``).
 ProfileName = Literal["harmonic", "square", "sawtooth", "cosine", "modified"]
 SHAPED_PROFILES: tuple[str, ...] = ("square", "sawtooth", "cosine", "modified")
 PROFILES: tuple[str, ...] = ("harmonic", *SHAPED_PROFILES)
@@ -133,7 +135,7 @@ class Shape:
         return worst
 
 
-def shape(name: str, beta: float | None = None) -> Shape:
+def shape(name: ProfileName, beta: float | None = None) -> Shape:
     """The shape ``S(tau)`` of a named profile.
 
     Parameters
@@ -156,10 +158,10 @@ def shape(name: str, beta: float | None = None) -> Shape:
         return Shape("sawtooth", (Piece(0.0, 0.5, _linear(1.0, -4.0)), Piece(0.5, 1.0, _linear(-3.0, 4.0))))
     if name == "cosine":
         return Shape("cosine", (Piece(0.0, 1.0, _cosine(1.0, 2 * pi, 0.0)),))
+    if name != "modified":  # a name listed in SHAPED_PROFILES needs its own branch above
+        raise NotImplementedError(f"profile {name!r} is listed in SHAPED_PROFILES but has no shape")
     if beta is None or not np.isfinite(beta) or not (0.0 < beta <= 1.0):
-        raise ValueError(
-            f"the modified profile needs its slope factor beta in (0, 1], got {'none' if beta is None else beta!r}"
-        )
+        raise ValueError(f"the modified profile needs its slope factor beta in (0, 1], got {beta!r}")
     b = float(beta)
     zone1 = _cosine(1.0, 2 * pi / b, pi * (1 - b) / (2 * b))
     zone2 = _cosine(-1.0, 2 * pi / b, pi * (3 - b) / (2 * b))
