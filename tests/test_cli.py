@@ -37,7 +37,10 @@ def test_profiles_end_to_end(tmp_path):
     assert len(df) == 3 * 5
     t1 = pd.read_csv(folder / "table1.csv")
     np.testing.assert_allclose(t1.ct_ratio, 0.9, atol=1e-8)  # the largest beta sits on the 10% line
-    assert "Table 1 beta" in proc.stderr and "model vs experiments (mean relative error)" in proc.stderr
+    assert "Table 1 beta" in proc.stderr
+    line = next(x for x in proc.stderr.splitlines() if x.startswith("  CT, models vs experiments"))
+    assert all(name in line for name in ("quasi-steady (the problem's) +", "unsteady +", "panel (120 panels) +",
+                                         "panel (240 panels) +"))  # fmt: skip
     assert not list(folder.rglob("*.tmp"))  # no temporary files left behind
 
 
@@ -47,7 +50,7 @@ def test_profiles_compares_with_experiments_only_at_their_conditions(tmp_path):
         "[motion]\n", "[motion]\nheave_amplitude = 1.0\n"))  # fmt: skip
     proc = run_cli("profiles", str(f), "--out", str(tmp_path / "res"))
     assert proc.returncode == 0, proc.stderr
-    assert "model vs experiments: not compared" in proc.stderr and "mean relative error" not in proc.stderr
+    assert "model vs experiments: not compared" in proc.stderr and "models vs experiments (" not in proc.stderr
 
 
 @pytest.mark.parametrize(
@@ -217,6 +220,9 @@ def test_solve_end_to_end(tmp_path):
     # optimal but not re-scored: the first line says so, once; the panel line says it did not run
     assert "solve: unverified: not verified: not re-scored by the panel method" in proc.stderr
     assert proc.stderr.count("not re-scored") == 1 and "panel method: not run ([panel] rescore = false)" in proc.stderr
+    # a thrust gain can cost efficiency (a researcher found it only in summary.json): the line gives both
+    assert (f"efficiency {summary['efficiency']:.4f} (baseline {summary['baseline_efficiency']:.4f})" in proc.stderr
+            and summary["efficiency"] != summary["baseline_efficiency"])  # fmt: skip
 
 
 def test_solve_infeasible_exits_1_with_reason(tmp_path):
@@ -277,6 +283,12 @@ def test_readme_validation_table_is_current():
 
     table = validation_table(ROOT / "results")
     assert table.count("| CT |") == 5 and table.count("| efficiency |") == 5
+    # each model's mean error (what `foilopt profiles` and fig5.png quote) is the mean of its rows' errors
+    for q in ("CT", "efficiency"):
+        rows = [line for line in table.splitlines() if line.startswith(f"| {q} |")]
+        each = np.array([[float(x) for x in re.findall(r"\(([+-][0-9.]+)%\)", line)] for line in rows])
+        mean = re.search(rf"\| {q}: mean error over the digitised points \|[ |]*(.*) \|$", table, re.M).group(1)
+        assert np.allclose([float(x.rstrip("%")) for x in mean.split(" | ")], each.mean(axis=0), atol=0.06)
     block = (ROOT / "README.md").read_text().split("<!-- validation:begin")[1].split("<!-- validation:end -->")[0]
     assert table in block
 

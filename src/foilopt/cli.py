@@ -101,11 +101,16 @@ def _gain(gain: float) -> str:
     return f"gain {gain:+.2%}" if gain == gain else "no relative gain"
 
 
+def _efficiency(eta: float) -> str:
+    """``0.6492``, or ``none`` where it is NaN (a cycle in drag has no propulsive efficiency)."""
+    return f"{eta:.4f}" if eta == eta else "none"
+
+
 def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Run the paper's profile study and write its tables and figures."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.studies.paper import error_summary, run_profile_study
+    from foilopt.studies.paper import error_summaries, run_profile_study
     from foilopt.studies.units import units_of
 
     t0 = time.perf_counter()
@@ -129,8 +134,10 @@ def cmd_profiles(problem: Problem, out: Path, quiet: bool = False) -> int:
         _say(f"profiles: wrote {folder}/ in {time.perf_counter() - t0:.1f} s")
         _say(f"  Table 1 beta (CT within {problem.profiles.thrust_loss:.0%} of square): {betas}")
         if study.matches_experiment:
-            err = error_summary(study.validation)
-            _say(f"  model vs experiments (mean relative error): CT {err['CT']:+.1%}, efficiency {err['eta']:+.1%}")
+            errs = error_summaries(study.validation, problem)
+            for q, name in (("CT", "CT"), ("eta", "efficiency")):
+                each = ", ".join(f"{label} {e[q]:+.1%}" for label, e in errs.items())
+                _say(f"  {name}, models vs experiments (mean of model/measured - 1 over the digitised points): {each}")
         else:
             _say("  model vs experiments: not compared (the experiments are at h0/c = 0.75, alpha_max = 15 deg, "
                  "phase 90 deg, pivot c/3; this problem is not)")  # fmt: skip
@@ -167,12 +174,15 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     if sol.baseline_profile:
         beta = None if sol.baseline_profile == "harmonic" else sol.baseline_beta
         base = evaluate(problem.replace(kinematics=mode), sol.baseline_profile, beta, sol.baseline_scale)
-        refs[f"baseline {baseline_name(sol)} (CT = {sol.baseline_ct:.4f})"] = base
+        by_panel = (
+            f", panel method {sol.baseline_ct_panel:.4f}" if sol.baseline_ct_panel == sol.baseline_ct_panel else ""
+        )
+        refs[f"baseline {baseline_name(sol)} (CT = {sol.baseline_ct:.4f} by the {sol.forces} model{by_panel})"] = base
         summary["baseline_actuators"] = actuator_summary(Drive.of(problem), base.trajectory)
     files.json("summary.json", summary)
     for name in ("square", "cosine"):
         m = evaluate(problem.replace(kinematics=mode), name)
-        refs[f"{name} (CT = {m.ct:.4f})"] = m
+        refs[f"{name} (CT = {m.ct:.4f} by the {problem.model.forces} model)"] = m
     files.csv("trajectory.csv", sol.trajectory)
     corrected, skipped = None, ""
     if problem.panel.correct and not sol.baseline_profile:
@@ -187,7 +197,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             provenance(problem, **corrected.to_dict(), trajectory_units=units_of(corrected.trajectory)),
         )
         files.csv("corrected.csv", corrected.trajectory)
-        refs[f"panel-corrected (CT panel = {corrected.ct_panel:.4f})"] = corrected.trajectory
+        refs[f"panel-corrected cycle (CT = {corrected.ct_panel:.4f} by the panel method)"] = corrected.trajectory
     files.figure("cycle.png", plots.cycle(sol, refs))
     files.figure("forces.png", plots.forces(sol, base, f"baseline {baseline_name(sol)}"))
     files.commit()
@@ -200,7 +210,8 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             gain += f" (over the baseline's stroke scaled to {sol.baseline_scale:.3g} to meet the limits)"
         _say(
             f"solve: {sol.status}{': ' + sol.message if sol.message else ''}; CT = {sol.ct:.5f}, baseline "
-            f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, {gain}, achieved St "
+            f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, {gain}; efficiency {_efficiency(sol.efficiency)} "
+            f"(baseline {_efficiency(sol.baseline_efficiency)}); achieved St "
             f"{sol.achieved_strouhal:.3g}, N = {sol.intervals}, mesh change {sol.mesh_change:.2e} ({conv}); "
             f"solve {sol.solve_time:.2f} s ({sol.solver or 'not run'}); wrote {folder}/"
         )
@@ -225,7 +236,8 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             versus = (_gain(sol.gain_panel) if sol.gain_panel == sol.gain_panel else  # a baseline in drag: absolute
                       f"{sol.ct_panel - sol.baseline_ct_panel:+.5f} absolute, no relative gain")  # fmt: skip
             _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: "
-                 f"{versus} ({verdict})")  # fmt: skip
+                 f"{versus} ({verdict}); efficiency {_efficiency(sol.efficiency_panel)} against the baseline's "
+                 f"{_efficiency(sol.baseline_efficiency_panel)}")  # fmt: skip
         else:
             _say("  panel method: not run ([panel] rescore = false)")  # the first line's message says what that leaves
         if corrected is not None:

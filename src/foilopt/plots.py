@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from foilopt.model.evaluate import reference_of
-from foilopt.studies.paper import ProfileStudy, error_summary
+from foilopt.studies.paper import ProfileStudy, error_summaries
 
 PROFILE_STYLE = {
     "harmonic": {"color": "tab:blue", "marker": "o"},
@@ -75,7 +75,6 @@ def fig5(study: ProfileStudy):
     """Paper Fig. 5: the model's harmonic motion against the measured CT and efficiency, with the
     unsteady model's and the panel method's scores of the same motion at the measured St."""
     val = study.validation
-    err = error_summary(val)
     curve = study.profiles[study.profiles.profile == "harmonic"]
     fig = Figure(figsize=(11, 5.0))
     (ax1, ax2) = fig.subplots(1, 2)
@@ -104,11 +103,10 @@ def fig5(study: ProfileStudy):
     # one legend for both panels, below them: inside either it covers the measured points
     fig.legend(*ax1.get_legend_handles_labels(), loc="lower center", bbox_to_anchor=(0.5, 0.04), ncol=3, fontsize=7,
                frameon=False)  # fmt: skip
-    others = {name: error_summary(val, column) for name, column in (("panel (twice the panels)", "panel_fine"),
-                                                                     ("unsteady", "unsteady")) if column in val}  # fmt: skip
+    errs = error_summaries(val, study.problem)
     for ax, q, what in ((ax1, "CT", "(a) mean thrust coefficient"), (ax2, "eta", "(b) propulsive efficiency")):
-        rest = "".join(f", {name} {e[q]:+.0%}" for name, e in others.items())
-        ax.set_title(f"{what}\nerror: {study.problem.model.forces} {err[q]:+.0%}{rest}", fontsize=9)
+        each = [f"{name} {e[q]:+.1%}" for name, e in errs.items()]
+        ax.set_title(f"{what}\nerror: {', '.join(each[:2])},\n{', '.join(each[2:])}", fontsize=8)
     fig.text(0.5, 0.005, "error: mean of model/measured - 1 over the digitised points; no coefficient tuned",
              ha="center", fontsize=8)  # fmt: skip
     warn = "" if study.matches_experiment else "  [problem differs from the experiments' h0/c, alpha_max, phase, pivot]"
@@ -144,10 +142,14 @@ def cycle(solution, references: dict):
     ]
     fig = Figure(figsize=(8, 2.2 * len(panels) + 0.8))
     axes = fig.subplots(len(panels), 1, sharex=True)
-    styles = [("tab:gray", "--"), ("black", ":"), ("tab:orange", "-.")]
+    # one style per reference (the solve's baseline, square, cosine and a panel-corrected cycle): a
+    # corrected cycle drawn like the baseline was read as the baseline
+    styles = [("tab:gray", "--"), ("black", ":"), ("tab:orange", "-."), ("tab:green", "-")]
     status = "" if solution.success else f" [{solution.status}]"
     what = "optimum" if solution.has_numbers else "last iterate"  # a failed solve's cycle is no optimum
-    curves = [(f"{what}{status} (CT = {solution.ct:.4f})", solution.trajectory, None, ("tab:red", "-"))]
+    by_panel = f", panel method {solution.ct_panel:.4f}" if solution.ct_panel == solution.ct_panel else ""
+    curves = [(f"{what}{status} (CT = {solution.ct:.4f} by the {solution.forces} model{by_panel})",
+               solution.trajectory, None, ("tab:red", "-"))]  # fmt: skip
     for i, (label, ref) in enumerate(references.items()):
         tr = getattr(ref, "trajectory", ref)
         unbounded = dict(getattr(ref, "unbounded", {}) or {})
@@ -169,14 +171,16 @@ def cycle(solution, references: dict):
                 ax.axhline(sign * lim, color="tab:red", lw=0.8, alpha=0.6)
             ax.set_ylim(-1.8 * lim, 1.8 * lim)
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper center", ncol=2, fontsize=8, bbox_to_anchor=(0.5, 0.965))
+    fig.legend(handles, labels, loc="upper center", ncol=1, fontsize=8, bbox_to_anchor=(0.5, 0.95))
     axes[-1].set_xlabel("t / T")
     fig.suptitle(
-        f"{p.name}: {p.motion.kinematics}, St = {p.motion.strouhal:g} (achieved {solution.achieved_strouhal:.3g}); "
-        f"gain over the beta baseline {solution.gain:+.1%}{status}",
+        f"{p.name}: {p.motion.kinematics}, St = {p.motion.strouhal:g} (achieved {solution.achieved_strouhal:.3g})\n"
+        f"gain over the beta baseline {solution.gain:+.1%} by the {solution.forces} model"
+        + (f", {solution.gain_panel:+.1%} by the panel method" if solution.gain_panel == solution.gain_panel else "")
+        + status,
         fontsize=9, y=0.995,
     )  # fmt: skip
-    fig.tight_layout(rect=(0, 0, 1, 0.91))
+    fig.tight_layout(rect=(0, 0, 1, 0.955 - 0.0165 * len(curves)))
     return fig
 
 

@@ -186,6 +186,18 @@ def validate_against_experiments(problem: Problem) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def error_summaries(validation: pd.DataFrame, problem: Problem) -> dict[str, dict[str, float]]:
+    """:func:`error_summary` of every model in ``validation``, by a label that names it: the
+    problem's own model, the unsteady model and the panel method at both panellings (one list, so
+    that the console, ``fig5.png`` and ``foilopt report`` quote the same figures)."""
+    from foilopt.ocp.panel_check import FINE_PANELS
+
+    panels = problem.panel.panels
+    labels = {"model": f"{problem.model.forces} (the problem's)", "unsteady": "unsteady",
+              "panel": f"panel ({panels} panels)", "panel_fine": f"panel ({FINE_PANELS * panels} panels)"}  # fmt: skip
+    return {label: error_summary(validation, column) for column, label in labels.items() if column in validation}
+
+
 def error_summary(validation: pd.DataFrame, column: str = "model") -> dict[str, float]:
     """Mean relative error (``value / measured - 1``) of CT and efficiency over the digitised
     points, of the problem's force model (``column = "model"``) or of another column of

@@ -11,10 +11,15 @@ from pathlib import Path
 import pandas as pd
 
 from foilopt.model.measured import beyond_measured, largest_measured_alpha_eff_deg
+from foilopt.studies.paper import error_summary
 
 
 def _pct(value) -> str:
     return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{100 * value:+.1f}%"
+
+
+def _eta(value) -> str:
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.3f}"
 
 
 def _limit(key: str, value: float, summary: dict) -> str:
@@ -29,10 +34,10 @@ def _limit(key: str, value: float, summary: dict) -> str:
 def results_table(results: Path) -> str:
     """The Markdown table of every ``summary.json`` under ``results`` (sorted by name)."""
     lines = [
-        "| problem | NLP model | limits | CT (model) | baseline | gain (model) | gain (panel) | status "
-        "| panel-corrected (panels / twice them) "
+        "| problem | NLP model | limits | CT (model) | baseline | gain (model) | gain (panel) "
+        "| efficiency (panel): optimum / baseline | status | panel-corrected (panels / twice them) "
         "| max alpha_eff (deg) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for path in sorted(Path(results).glob("*/summary.json")):
         d = json.loads(path.read_text())
@@ -55,8 +60,10 @@ def results_table(results: Path) -> str:
         ct = "-" if d.get("ct") is None else f"{d['ct']:.4f}"
         angle = d.get("max_alpha_eff_deg")
         angle = "-" if angle is None else f"{angle:.1f}" + (" (beyond)" if beyond_measured(angle) else "")
+        # a thrust gain can cost efficiency: a fish's or a vehicle's range is set by it
+        eff = f"{_eta(d.get('efficiency_panel'))} / {_eta(d.get('baseline_efficiency_panel'))}"
         lines.append(f"| `{d['problem']['name']}` | {d['forces']} | {shown} | {ct} | {base} | {_pct(d.get('gain'))} | "
-                     f"{_pct(d.get('gain_panel'))} | {d['status']} | {corrected} | {angle} |")  # fmt: skip
+                     f"{_pct(d.get('gain_panel'))} | {eff} | {d['status']} | {corrected} | {angle} |")  # fmt: skip
     if any("(beyond)" in line for line in lines):
         lines += ["", f"(beyond): that cycle (the optimum in the angle column, the panel-corrected cycle in its own) "
                       f"reaches an effective angle at the three-quarter chord beyond the "
@@ -96,4 +103,7 @@ def validation_table(results: Path, case: str = "paper-st04") -> str:
         name = ("CT" if r.quantity == "CT" else "efficiency") + ("" if r.source == "digitised" else f" ({r.source})")
         lines.append(f"| {name} | {r.St:.3f} | {r.max_alpha_eff_deg:.1f} | {r.measured:.3f} | {cell(r, 'panel')} | "
                      f"{cell(r, 'panel_fine')} | {cell(r, 'unsteady')} | {cell(r, 'model')} |")  # fmt: skip
+    for q, name in (("CT", "CT"), ("eta", "efficiency")):  # what `foilopt profiles` and fig5.png quote
+        errs = [f"{error_summary(val, column)[q]:+.1%}" for column in ("panel", "panel_fine", "unsteady", "model")]
+        lines.append(f"| {name}: mean error over the digitised points | | | | {' | '.join(errs)} |")
     return "\n".join(lines)
