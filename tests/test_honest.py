@@ -593,10 +593,23 @@ def test_an_unconfirmed_message_over_a_baseline_in_drag_gives_no_nan_percent():
                               f"{s.baseline_ct:.5g}")  # fmt: skip
 
 
+def test_an_optimal_cycle_in_drag_says_it_makes_no_thrust():
+    """A researcher's St 0.3 front had a point of CT -0.087, `optimal` with no message: verified as
+    the least drag those limits allow, and citable as a thrust optimum."""
+    p = foilopt.Problem.from_dict({"motion": {"strouhal": 0.3}, "model": {"forces": "unsteady"},
+                                   "limits": {"heave_accel_ratio": 0.267}, "solver": {"intervals": 40}})  # fmt: skip
+    s = foilopt.optimize(p)
+    assert s.status == "optimal" and s.ct < 0 and s.ct_panel < 0 and s.ct_panel > s.baseline_ct_panel
+    assert s.message == (f"drag: CT {s.ct:.4g} by the unsteady model, {s.ct_panel:.4g} by the panel method: the least "
+                         "drag these limits allow, no thrust")  # fmt: skip
+    thrust = foilopt.optimize(p.replace(heave_accel_ratio=0.9))  # a thruster's optimum has no message
+    assert thrust.status == "optimal" and thrust.ct > 0 and thrust.message == ""
+
+
 def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_why():
     """``optimal`` means verified in every shipped solve, front and sweep: the mesh converged, the
     panel method confirmed the gain (with a relative gain to set against the model's), inside the measured effective
-    angles, and the message is empty; an ``unverified`` result says what was not verified. (A
+    angles, and the message is empty (or, for a cycle in drag, says so); an ``unverified`` result says what was not verified. (A
     cold user filtered a front on ``status == "optimal"`` and kept a +371% point the panel method
     ranks above a baseline in drag.)"""
     from foilopt.model.measured import largest_measured_alpha_eff_deg
@@ -618,8 +631,8 @@ def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_
     assert {"optimal", "unverified"} <= statuses  # the invariant is tested on both
     for r in rows:
         message = "" if r["message"] is None or r["message"] != r["message"] else r["message"]
-        if r["status"] == "optimal":
-            assert not message, r
+        if r["status"] == "optimal":  # no message, but what a least-drag cycle is (a fact, not a caveat)
+            assert not message or (message.startswith("drag: ") and float(r["ct"]) <= 0), r
             assert r["converged"] in (True, "True") and r["confirmed"] in (True, "True"), r
             # a relative gain by the model has one by the panel method to set against it
             assert math.isfinite(float(r["gain_panel"])) or not math.isfinite(float(r.get("gain", math.nan))), r
