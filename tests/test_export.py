@@ -669,3 +669,26 @@ def test_the_sidecar_gives_the_drives_peaks_by_the_model_and_with_the_panel_meth
     f.write_text(f.read_text() + "[panel]\nrescore = false\n")
     main(["export", str(f), "--out", str(tmp_path), "--quiet"])
     assert json.loads((tmp_path / "ex" / "setpoints.meta.json").read_text())["load_peaks_panel"] is None
+
+
+def test_evaluate_judges_the_load_limits_with_the_panel_methods_loads_too(tmp_path, capsys):
+    """The limit check of `evaluate` is by the problem's own model; the drives would see the
+    panel method's loads. modified(0.7) on the rig: 11.5 N by the quasi-steady model, 9.21 N with
+    the panel method's (a warning only where that peak is over the limit by more than 1%)."""
+    from foilopt.ocp.panel_check import PANEL_LOAD_TOL
+
+    rig = str(Path(__file__).resolve().parents[1] / "problems" / "paper-st04-rig.toml")
+    peaks = {}
+    for limit in (8.5, 9.5):
+        out = tmp_path / str(limit)
+        args = ["evaluate", rig, "--profile", "modified", "--beta", "0.7", "--model", "panel",
+                "--set", f"limits.heave_force={limit}", "--out", str(out), "--quiet"]  # fmt: skip
+        assert main(args) == 0
+        err = capsys.readouterr().err
+        meta = json.loads((out / "paper-st04-rig" / "evaluate.json").read_text())
+        peak = peaks[limit] = meta["load_peaks_panel"]["heave_force"]
+        model_peak = next(r for r in meta["limits"] if r["limit"] == "heave_force")["peak"]
+        assert model_peak > 1.2 * peak  # the quasi-steady model's lateral force is not the panel method's
+        warned = "with the panel method's fluid loads it breaks heave_force" in err
+        assert warned == (peak > (1 + PANEL_LOAD_TOL) * limit), err
+    assert peaks[8.5] == pytest.approx(peaks[9.5], rel=1e-12) and 8.5 < peaks[8.5] < 9.5

@@ -461,9 +461,12 @@ def cmd_evaluate(
 
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.model.evaluate import evaluate
+    from foilopt.model.actuators import LOADS, load_peaks_of
+    from foilopt.model.evaluate import evaluate, reference_of
+    from foilopt.model.limits import LIMIT_UNITS, resolve_limits
     from foilopt.model.motion import checked_motion, evaluate_motion, evaluate_trajectory
     from foilopt.model.scoring import score_trajectory
+    from foilopt.ocp.panel_check import PANEL_LOAD_TOL, panel_load_peaks
     from foilopt.studies.units import units_of
 
     if motion is not None:
@@ -511,10 +514,21 @@ def cmd_evaluate(
             if sol.baseline is not None and sol.baseline.exists:  # what the optimum's gain is over, scored alike
                 base = sol.baseline.metrics
                 scored.append((f"baseline {sol.baseline.name}", base.trajectory, base, base.trajectory))
-    rows = []
-    for name, tr, m, _ in scored:
+    rows, panel_loads = [], {}
+    load_limits = {k: v for k, v in resolve_limits(problem, reference_of(problem)).active().items() if k in LOADS}
+    for i, (name, tr, m, _) in enumerate(scored):
         for model in models:
             s = score_trajectory(problem, tr, model)  # type: ignore[arg-type]
+            if i == 0 and model == "panel" and load_limits and s.loads is not None:
+                # the loads the drives would see by the better model: the limit check above is by the problem's
+                panel_loads = {k: panel_load_peaks(problem, tr, s)[k] for k in load_limits}
+                for key, peak in panel_loads.items():
+                    if peak > (1 + PANEL_LOAD_TOL) * load_limits[key]:
+                        unit = LIMIT_UNITS[key]
+                        _say(f"{label}: warning: with the panel method's fluid loads it breaks {key} = "
+                             f"{load_limits[key]:.4g} {unit}: its peak {peak:.4g} {unit} "
+                             f"({peak / load_limits[key] - 1:+.1%}; by the {problem.model.forces} model "
+                             f"{load_peaks_of(metrics.trajectory)[key]:.4g} {unit})")  # fmt: skip
             rows.append({"motion": name, "model": model, "ct": s.ct, "cp": s.cp, "efficiency": s.efficiency,
                          "peak_heave_accel": m.peak_heave_accel, "peak_pitch_accel": m.peak_pitch_accel,
                          "heave_amplitude": m.heave_amplitude, "max_alpha_deg": m.max_alpha_deg,
@@ -525,6 +539,8 @@ def cmd_evaluate(
     files.csv("evaluate.csv", table)
     files.figure("evaluate.png", plots.motions(problem, {name: drawn for name, _, _, drawn in scored}))
     extra = {} if sol is None else {"optimum_status": sol.status, "optimum_message": sol.message}
+    if panel_loads:  # (N, N m, W) what each load limit bounds, with the panel method's fluid loads
+        extra["load_peaks_panel"] = panel_loads
     files.json("evaluate.json", provenance(problem, motion=label, notes=notes, warnings=doubts, rows=rows,
                                            units=units_of(table), limits=limit_rows, **extra))  # fmt: skip
     files.commit()
