@@ -13,6 +13,7 @@ from pathlib import Path
 import pandas as pd
 
 import foilopt
+from foilopt.ocp.solve import Optimizer
 
 ROOT = Path(__file__).parents[1]
 MODELS = ("quasi-steady", "unsteady", "panel")
@@ -28,7 +29,7 @@ def main() -> None:
     for forces in ("quasi-steady", "unsteady"):
         p = base.replace(forces=forces, rescore=False)
         front = foilopt.pareto(p, points=args.points)
-        opt = foilopt.ocp.solve.Optimizer(p, mesh_check=False)
+        opt = Optimizer(p, mesh_check=False)
         for r in front.itertuples():
             if not isinstance(r.status, str) or r.status in ("infeasible", "failed"):
                 continue

@@ -62,8 +62,9 @@ def test_json_schema_accepts_the_shipped_files_and_rejects_bad_values():
 
 
 def test_the_cli_and_the_package_load_no_numerical_stack_until_a_command_needs_it():
-    """``foilopt --help``, ``check`` and ``keys`` took 5 s on a loaded machine, the package's
-    eager imports of CasADi, SciPy and pandas; now the public names load on first use."""
+    """``foilopt --help`` took 5 s on a loaded machine, the package's eager imports of CasADi,
+    SciPy and pandas; now the public names load on first use (a subpackage's modules are imported
+    by name: ``import foilopt.ocp.solve``)."""
     import subprocess
     import sys
 
@@ -71,7 +72,12 @@ def test_the_cli_and_the_package_load_no_numerical_stack_until_a_command_needs_i
     code = (f"import sys, foilopt, foilopt.cli; print(*[m for m in {heavy!r} if m in sys.modules]); "
             "from foilopt import optimize, pareto, profile_study, ModelError; import foilopt.model.kinematics as k; "
             "print(optimize.__module__, profile_study.__name__, ModelError is k.ModelError, "
-            "all(hasattr(foilopt, n) for n in foilopt.__all__), set(foilopt.__all__) <= set(dir(foilopt)))")  # fmt: skip
+            "all(hasattr(foilopt, n) for n in foilopt.__all__))")  # fmt: skip
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
-    assert out == ["", "foilopt.ocp.solve run_profile_study True True True"]
+    assert out == ["", "foilopt.ocp.solve run_profile_study True True"]
+    help_out = subprocess.run([sys.executable, "-c", "import sys; sys.argv = ['foilopt', '--help']\n"
+                               "import foilopt.cli\ntry:\n    foilopt.cli.main()\nexcept SystemExit:\n    pass\n"
+                               f"print(*[m for m in {heavy!r} if m in sys.modules])"],
+                              capture_output=True, text=True, check=True).stdout.splitlines()  # fmt: skip
+    assert help_out[0].startswith("usage: foilopt") and help_out[-1] == ""
     assert run_cli("check", str(ROOT / "problems" / "paper-st04.toml")).returncode == 0

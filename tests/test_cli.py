@@ -221,8 +221,9 @@ def test_solve_end_to_end(tmp_path):
     assert "solve: unverified: not verified: not re-scored by the panel method" in proc.stderr
     assert proc.stderr.count("not re-scored") == 1 and "panel method: not run ([panel] rescore = false)" in proc.stderr
     # a thrust gain can cost efficiency (a researcher found it only in summary.json): the line gives both
-    assert (f"efficiency {summary['efficiency']:.4f} (baseline {summary['baseline_efficiency']:.4f})" in proc.stderr
-            and summary["efficiency"] != summary["baseline_efficiency"])  # fmt: skip
+    line = next(x for x in proc.stderr.splitlines() if x.startswith("solve: unverified"))
+    assert f"{summary['efficiency']:.4f}" in line and f"{summary['baseline_efficiency']:.4f}" in line, line
+    assert summary["efficiency"] != summary["baseline_efficiency"]
 
 
 def test_solve_infeasible_exits_1_with_reason(tmp_path):
@@ -274,6 +275,16 @@ def test_readme_results_table_is_current():
     text = (ROOT / "README.md").read_text()
     block = text.split("<!-- results:begin")[1].split("<!-- results:end -->")[0]
     assert results_table(ROOT / "results") in block
+
+
+def test_every_committed_optimum_buys_its_thrust_with_efficiency_as_the_readme_says():
+    """The README says so below its results table; a regenerate that changed it must change the README."""
+    rows = [json.loads(p.read_text()) for p in sorted((ROOT / "results").glob("*/summary.json"))]
+    scored = [
+        d for d in rows if d.get("efficiency_panel") is not None and d.get("baseline_efficiency_panel") is not None
+    ]
+    assert len(scored) == len(rows) >= 10
+    assert all(d["efficiency_panel"] < d["baseline_efficiency_panel"] for d in scored)
 
 
 def test_readme_validation_table_is_current():

@@ -546,6 +546,8 @@ def test_the_smallest_limit_is_global_in_the_prescribed_modes(mode, channel):
     rate in pitch-harmonic mode, the pitch in heave-harmonic mode) and the dynamics are linear:
     the minimum-peak NLP is convex, so every start finds the same minimum."""
     from foilopt.model.channels import channel as channel_named
+    from foilopt.model.evaluate import reference_of
+    from foilopt.model.limits import resolve_limits
     from foilopt.ocp.nlp import peak_goal
     from foilopt.ocp.solve import Transcribed, _solve_with_backoff
 
@@ -553,7 +555,7 @@ def test_the_smallest_limit_is_global_in_the_prescribed_modes(mode, channel):
     ch = channel_named(channel)
     reference = foilopt.smallest_limit(p, channel)
     tr = Transcribed.build(p, goal=peak_goal(ch))
-    limits = foilopt.model.limits.resolve_limits(p, foilopt.model.evaluate.reference_of(p))
+    limits = resolve_limits(p, reference_of(p))
     rng = np.random.default_rng(7)
     found = []
     for _ in range(4):
@@ -600,8 +602,8 @@ def test_an_optimal_cycle_in_drag_says_it_makes_no_thrust():
                                    "limits": {"heave_accel_ratio": 0.267}, "solver": {"intervals": 40}})  # fmt: skip
     s = foilopt.optimize(p)
     assert s.status == "optimal" and s.ct < 0 and s.ct_panel < 0 and s.ct_panel > s.baseline_ct_panel
-    assert s.message == (f"drag: CT {s.ct:.4g} by the unsteady model, {s.ct_panel:.4g} by the panel method: the least "
-                         "drag these limits allow, no thrust")  # fmt: skip
+    assert s.message.startswith("drag: ") and "no thrust" in s.message, s.message
+    assert f"{s.ct:.4g}" in s.message and f"{s.ct_panel:.4g}" in s.message  # both models' CT, both negative
     thrust = foilopt.optimize(p.replace(heave_accel_ratio=0.9))  # a thruster's optimum has no message
     assert thrust.status == "optimal" and thrust.ct > 0 and thrust.message == ""
 
@@ -621,7 +623,8 @@ def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_
         if summary.exists():
             d = json.loads(summary.read_text())
             rows.append({k: d.get(k) for k in ("status", "message", "converged", "confirmed", "gain", "gain_panel",
-                                                "max_alpha_eff_deg", "verified")} | {"where": str(summary)})  # fmt: skip
+                                                "ct", "ct_panel", "max_alpha_eff_deg", "verified")}
+                        | {"where": str(summary)})  # fmt: skip
         for name in ("pareto.csv", "sweep.csv"):
             if (folder / name).exists():
                 table = pd.read_csv(folder / name, keep_default_na=False, na_values=[""])
@@ -632,7 +635,8 @@ def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_
     for r in rows:
         message = "" if r["message"] is None or r["message"] != r["message"] else r["message"]
         if r["status"] == "optimal":  # no message, but what a least-drag cycle is (a fact, not a caveat)
-            assert not message or (message.startswith("drag: ") and float(r["ct"]) <= 0), r
+            in_drag = float(r["ct"]) <= 0 and float(r["ct_panel"]) <= 0
+            assert message.startswith("drag: ") if in_drag else not message, r
             assert r["converged"] in (True, "True") and r["confirmed"] in (True, "True"), r
             # a relative gain by the model has one by the panel method to set against it
             assert math.isfinite(float(r["gain_panel"])) or not math.isfinite(float(r.get("gain", math.nan))), r

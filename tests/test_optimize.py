@@ -598,7 +598,10 @@ def test_the_alpha_band_holds_between_nodes_without_a_back_off(intervals):
 
     p = foilopt.Problem.from_dict({**PAPER, "limits": {"heave_accel_ratio": 1.5}, "solver": {"intervals": intervals}})
     tr = Transcribed.build(p)
-    limits = foilopt.model.limits.resolve_limits(p, foilopt.model.evaluate.reference_of(p))
+    from foilopt.model.evaluate import reference_of
+    from foilopt.model.limits import resolve_limits
+
+    limits = resolve_limits(p, reference_of(p))
     res, backoff = _solve_with_backoff(tr, limits, _trajectory_start(tr.nlp, evaluate(p, "harmonic").trajectory), None)
     assert res.success and not backoff
     _, st = tr.nlp.dense(res.w, 256, closed=True)
@@ -640,13 +643,14 @@ def test_the_banded_optimum_satisfies_licq_where_the_sampled_one_did_not():
     import casadi as ca
 
     import foilopt.ocp.nlp as nlpmod
+    from foilopt.ocp.solve import Optimizer
 
     deficiency = {}
     for linear in (False, True):
         nlpmod.LINEAR_ALPHA = linear
         try:
             p = foilopt.Problem.from_dict({**PAPER, "limits": {"heave_accel_ratio": 3.0}, "solver": {"intervals": 40}})
-            opt = foilopt.ocp.solve.Optimizer(p, mesh_check=False)
+            opt = Optimizer(p, mesh_check=False)
             sol = opt.solve()
         finally:
             nlpmod.LINEAR_ALPHA = True

@@ -258,6 +258,21 @@ def test_no_candidate_of_the_correction_loop_is_its_own_start():
     assert c.ct_panel > c.baseline_ct_panel
 
 
+def test_a_rejected_step_shrinks_the_box_below_the_step_itself():
+    """A box the rejected step did not fill would only give the same candidate again: the next box
+    is half the smaller of the two (the paper case at N = 30: a step of 0.011 in a box of 0.2)."""
+    from foilopt.ocp.correct import panel_corrected
+
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04-unsteady.toml").replace(intervals=30)
+    h = panel_corrected(p, iterations=4).history
+    rejected = [i for i in range(len(h) - 1) if not h.accepted[i] and np.isfinite(h.step[i])]
+    assert rejected, h
+    for i in rejected:
+        assert h.step[i] < h.radius[i] / 4  # the case: a step well inside its box
+        assert h.radius[i + 1] <= min(h.radius[i], h.step[i]) / 2 * (1 + 1e-12), h
+    assert (h.step <= h.radius * (1 + 1e-6)).all()  # every candidate inside its box
+
+
 def test_the_experiments_are_compared_only_at_their_own_case():
     """The measurements are at h0/c 0.75, alpha_max 15 deg, phase 90 deg and a pivot at c/3: a
     problem pivoting at mid-chord is another case, not compared (a user found it compared)."""

@@ -28,7 +28,8 @@ from foilopt.model.errors import ModelError
 from foilopt.version import __version__
 
 # The rest is imported on first use (PEP 562): CasADi, SciPy and pandas take seconds to load, and
-# ``foilopt --help``, ``check`` and ``keys`` need none of them.
+# ``foilopt --help`` needs none of them. A subpackage's modules are imported by name
+# (``import foilopt.ocp.solve``), as in any package.
 _LAZY = {
     "load_experiments": "foilopt.io.experiments",
     "Metrics": "foilopt.model.evaluate",

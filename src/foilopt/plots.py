@@ -175,7 +175,8 @@ def cycle(solution, references: dict):
     axes[-1].set_xlabel("t / T")
     fig.suptitle(
         f"{p.name}: {p.motion.kinematics}, St = {p.motion.strouhal:g} (achieved {solution.achieved_strouhal:.3g})\n"
-        f"gain over the beta baseline {solution.gain:+.1%} by the {solution.forces} model"
+        + (f"gain over the beta baseline {solution.gain:+.1%} by the {solution.forces} model"
+           if solution.gain == solution.gain else "no relative gain over the beta baseline (a baseline in drag)")
         + (f", {solution.gain_panel:+.1%} by the panel method" if solution.gain_panel == solution.gain_panel else "")
         + status,
         fontsize=9, y=0.995,

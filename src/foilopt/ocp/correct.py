@@ -76,7 +76,8 @@ class Corrected:
         Candidates the loop proposed (the rows of ``history``), out of its budget of trust-region
         steps (a step where the corrected model sees no gain proposes none).
     history : DataFrame
-        One row per candidate: ``radius, ct_model, ct_panel, predicted, actual, ratio`` (actual over
+        One row per candidate: ``radius, step`` (the box's half-width and the candidate's largest move
+        in the motion's scaled variables), ``ct_model, ct_panel, predicted, actual, ratio`` (actual over
         predicted), ``accepted``, NaN where the candidate broke a limit on the dense grid (it is not
         scored, and the region shrinks);
         ``accepted``: the candidate beat the best cycle so far on the path, which starts at the
@@ -203,8 +204,8 @@ def panel_corrected(
         res, _ = _solve_with_backoff(tr, limits, w, opt.floor, box=box, correction=g)
         dense = dense_grid_check(nlp, res.w, limits) if res.success else None
         if dense is None or not dense.limits_hold:
-            rows.append({"radius": radius, "ct_model": math.nan, "ct_panel": math.nan, "predicted": math.nan,
-                         "actual": math.nan, "ratio": math.nan, "accepted": False})  # fmt: skip
+            rows.append({"radius": radius, "step": math.nan, "ct_model": math.nan, "ct_panel": math.nan,
+                         "predicted": math.nan, "actual": math.nan, "ratio": math.nan, "accepted": False})  # fmt: skip
             radius /= 2
             if radius < min_radius:
                 stop = "the trust region shrank below its smallest radius"
@@ -223,11 +224,12 @@ def panel_corrected(
         actual = p_new - p_best
         # Broyden: the new sample of the difference, along the step just taken
         diff_new = p_new - m_new
-        g = g + ((diff_new - diff) - float(g @ step)) * step / float(step @ step)
+        if (size := float(step @ step)) > 0:  # (a candidate that is the start again teaches nothing)
+            g = g + ((diff_new - diff) - float(g @ step)) * step / size
         ratio = actual / predicted
         accepted = actual > 0
-        rows.append({"radius": radius, "ct_model": m_new, "ct_panel": p_new, "predicted": predicted,
-                     "actual": actual, "ratio": ratio, "accepted": accepted})  # fmt: skip
+        rows.append({"radius": radius, "step": float(np.abs(step).max()), "ct_model": m_new, "ct_panel": p_new,
+                     "predicted": predicted, "actual": actual, "ratio": ratio, "accepted": accepted})  # fmt: skip
         if accepted:
             w, p_best, traj_best, diff = res.w, p_new, dense.trajectory, diff_new
             if ratio > 0.75:
@@ -262,7 +264,7 @@ def panel_corrected(
         max_alpha_eff_deg=peak_alpha_eff_deg(problem, traj_best),
         iterations=len(rows),
         history=pd.DataFrame(
-            rows, columns=["radius", "ct_model", "ct_panel", "predicted", "actual", "ratio", "accepted"]
+            rows, columns=["radius", "step", "ct_model", "ct_panel", "predicted", "actual", "ratio", "accepted"]
         ),
         stop=stop,
         run_time=time.perf_counter() - t0,

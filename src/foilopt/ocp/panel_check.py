@@ -241,10 +241,10 @@ def confirm(
         elif status == "unconfirmed":  # (by the gain, above)
             message = f"{message}; and the panel method's loads break {broken}"
         notes = (*notes, f"panel method: loads break {broken}")
-    if confirmed and sol.objective == "ct" and sol.ct <= 0 and status == "optimal" and not message:
-        # better than the baseline, and still no thrust: said, so that no one cites it as a thruster
+    if confirmed and sol.objective == "ct" and sol.ct <= 0 and own.ct <= 0 and status == "optimal" and not message:
+        # better than the baseline, and still no thrust by either model: said, so that no one cites it as a thruster
         message = (f"drag: CT {sol.ct:.4g} by the {sol.forces} model, {own.ct:.4g} by the panel method: the least "
-                   "drag these limits allow, no thrust")  # fmt: skip
+                   "drag found under these limits (a local optimum), no thrust")  # fmt: skip
     if confirmed and beyond_measured(sol.max_alpha_eff_deg):
         # said, not a status: nothing measures the flow there, the verdict stands as the best check we have
         notes = (*notes, f"the effective angle reaches {sol.max_alpha_eff_deg:.1f} deg, beyond the "

@@ -80,7 +80,8 @@ class Solution:
         find one is ``failed``, "not infeasible: ..."). ``failed``: anything else (see ``message``).
     message : str
         Why the status is not "optimal" (for an ``unverified`` one, :attr:`caveat`: what its checks
-        left unverified). Empty only for a :attr:`verified` optimum.
+        left unverified). Empty only for a :attr:`verified` optimum, but for one that makes drag by
+        both models ("drag: ...": a fact about the cycle, not a caveat of its checks).
     ipopt_status : str
         Ipopt's own return status of the reported solve.
     objective : {"ct", "efficiency"}

@@ -190,11 +190,10 @@ def error_summaries(validation: pd.DataFrame, problem: Problem) -> dict[str, dic
     """:func:`error_summary` of every model in ``validation``, by a label that names it: the
     problem's own model, the unsteady model and the panel method at both panellings (one list, so
     that the console, ``fig5.png`` and ``foilopt report`` quote the same figures)."""
-    from foilopt.ocp.panel_check import FINE_PANELS
-
-    panels = problem.panel.panels
-    labels = {"model": f"{problem.model.forces} (the problem's)", "unsteady": "unsteady",
-              "panel": f"panel ({panels} panels)", "panel_fine": f"panel ({FINE_PANELS * panels} panels)"}  # fmt: skip
+    labels = {"model": f"{problem.model.forces} (the problem's)", "panel": f"panel ({problem.panel.panels} panels)",
+              "panel_fine": f"panel ({fine_problem(problem).panel.panels} panels)"}  # fmt: skip
+    if problem.model.forces != "unsteady":  # (else its column is the problem's own)
+        labels["unsteady"] = "unsteady"
     return {label: error_summary(validation, column) for column, label in labels.items() if column in validation}
 
 
