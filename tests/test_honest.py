@@ -608,6 +608,28 @@ def test_an_optimal_cycle_in_drag_says_it_makes_no_thrust():
     assert thrust.status == "optimal" and thrust.ct > 0 and thrust.message == ""
 
 
+def test_a_confirmed_cycle_whose_thrust_the_models_disagree_on_says_so():
+    """A vehicle engineer's pitch-harmonic optimum: confirmed over its baseline (in drag), with
+    half the unsteady model's thrust by the panel method, and nothing said; a cycle the models
+    score within a few per cent says nothing."""
+    from foilopt.ocp.panel_check import THRUST_DISAGREE
+
+    vehicle = foilopt.Problem.from_dict({"flow": {"speed": 0.5}, "foil": {"chord": 0.08, "span": 0.3},
+                                         "motion": {"strouhal": 0.35}, "model": {"forces": "unsteady"},
+                                         "limits": {"heave_accel": 2.5}, "solver": {"intervals": 40}})  # fmt: skip
+    near = vehicle.replace(heave_accel=None, heave_accel_ratio=0.9, strouhal=0.3, speed=0.4, chord=0.1)
+    offs = []
+    for p in (vehicle, near):
+        s = foilopt.optimize(p, mesh_check=False)
+        off = s.ct_panel / s.ct - 1
+        offs.append(off)
+        said = [n for n in s.notes if n.startswith("the panel method's CT")]
+        assert s.confirmed and bool(said) == (abs(off) > THRUST_DISAGREE), (off, said)
+        if said:
+            assert f"{s.ct_panel:.4g} is {off:+.0%} on the unsteady model's {s.ct:.4g}" in said[0]
+    assert offs[0] < -0.4 and abs(offs[1]) < 0.05  # half the thrust in the first; agreement in the second
+
+
 def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_why():
     """``optimal`` means verified in every shipped solve, front and sweep: the mesh converged, the
     panel method confirmed the gain (with a relative gain to set against the model's), inside the measured effective

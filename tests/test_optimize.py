@@ -995,3 +995,23 @@ def test_a_limit_given_to_optimize_that_replaces_the_files_other_form_is_said():
         f"heave_accel = None (given to optimize) removes the problem's heave_accel_ratio = 0.9 ({peak:.6g} m/s^2)"
         in gone.notes
     )
+
+
+def test_an_optimum_far_from_the_nominal_strouhal_number_says_so():
+    """A vehicle engineer asked for St 0.35 under 2.5 m/s^2 and got a cycle at St 0.214, said only
+    by ``achieved_strouhal``: the notes now say it, with the stroke the optimiser chose."""
+    from foilopt.ocp.solve import STROUHAL_NOTE
+
+    p = foilopt.Problem.from_dict({"flow": {"speed": 0.5}, "foil": {"chord": 0.08, "span": 0.3},
+                                   "motion": {"strouhal": 0.35}, "limits": {"heave_accel": 2.5},
+                                   "solver": {"intervals": 40}, "panel": {"rescore": False}})  # fmt: skip
+    for limits, far in (({"heave_accel": 2.5}, True), ({"heave_accel": None, "heave_accel_ratio": 1.2}, False)):
+        s = foilopt.optimize(p.replace(**limits), mesh_check=False)
+        # St = 2 f A / U with A half the cycle's own stroke and f = 0.35 U / (2 h0): a reading of the samples
+        amplitude = (s.trajectory.h.max() - s.trajectory.h.min()) / 2
+        achieved = 2 * (0.35 * 0.5 / (2 * 0.75 * 0.08)) * amplitude / 0.5
+        assert s.achieved_strouhal == pytest.approx(achieved, rel=1e-3)
+        said = [n for n in s.notes if n.startswith("the optimum's heave stroke gives St")]
+        assert bool(said) == far == (abs(achieved / 0.35 - 1) > STROUHAL_NOTE), (achieved, said)
+        if far:
+            assert f"St {achieved:.3g}, not the nominal 0.35" in said[0] and f"{amplitude / 0.08:.3g} c" in said[0]

@@ -235,7 +235,10 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
                 verdict += f"; {far}: the inviscid panel method is the only check"
             versus = (_gain(sol.gain_panel) if sol.gain_panel == sol.gain_panel else  # a baseline in drag: absolute
                       f"{sol.ct_panel - sol.baseline_ct_panel:+.5f} absolute, no relative gain")  # fmt: skip
-            _say(f"  panel method: CT {sol.ct_panel:.5f} against the baseline's {sol.baseline_ct_panel:.5f}: "
+            of_model = (
+                f" ({sol.ct_panel / sol.ct - 1:+.0%} on the {sol.forces} model's {sol.ct:.5f})" if sol.ct > 0 else ""
+            )  # the absolute thrust: the models can rank alike and disagree on it
+            _say(f"  panel method: CT {sol.ct_panel:.5f}{of_model} against the baseline's {sol.baseline_ct_panel:.5f}: "
                  f"{versus} ({verdict}); efficiency {_efficiency(sol.efficiency_panel)} against the baseline's "
                  f"{_efficiency(sol.baseline_efficiency_panel)}")  # fmt: skip
         else:

@@ -52,6 +52,9 @@ PANEL_NOTE = (
 CLOSE_VERDICT = 0.05
 #: The finer panelling of a close verdict: this many times ``[panel] panels``.
 FINE_PANELS = 2
+#: A confirmed cycle whose CT by the panel method is further than this (relative) from the NLP
+#: model's says so in its notes (a vehicle engineer's: 0.102 against 0.206).
+THRUST_DISAGREE = 0.25
 
 
 #: A load limit the panel method's loads break by more than this share of it is not confirmed. Its
@@ -241,6 +244,10 @@ def confirm(
         elif status == "unconfirmed":  # (by the gain, above)
             message = f"{message}; and the panel method's loads break {broken}"
         notes = (*notes, f"panel method: loads break {broken}")
+    if confirmed and sol.ct > 0 and math.isfinite(own.ct) and abs(own.ct / sol.ct - 1) > THRUST_DISAGREE:
+        # said, not a status: the confirmation is of the ranking over the baseline, not of the thrust
+        notes = (*notes, f"the panel method's CT {own.ct:.4g} is {own.ct / sol.ct - 1:+.0%} on the {sol.forces} "
+                         f"model's {sol.ct:.4g}: the models rank the cycle alike and disagree on its thrust")  # fmt: skip
     if confirmed and sol.objective == "ct" and sol.ct <= 0 and own.ct <= 0 and status == "optimal" and not message:
         # better than the baseline, and still no thrust by either model: said, so that no one cites it as a thruster
         message = (f"drag: CT {sol.ct:.4g} by the {sol.forces} model, {own.ct:.4g} by the panel method: the least "

@@ -1001,6 +1001,12 @@ def optimize(
             what = "removes" if limit_overrides[given] is None else "replaces"
             notes.append(f"{given} = {limit_overrides[given]!r} (given to optimize) {what} the problem's {other} = "
                          f"{was!r} ({si:.6g} {ch.accel_unit})")  # fmt: skip
+    nominal = opt.problem.motion.strouhal
+    if sol.has_numbers and abs(sol.achieved_strouhal / nominal - 1) > STROUHAL_NOTE:
+        # the free heave's stroke is the optimiser's: a cruise point asked for is not the one solved
+        notes.append(f"the optimum's heave stroke gives St {sol.achieved_strouhal:.3g}, not the nominal {nominal:g} "
+                     f"({sol.achieved_strouhal / nominal - 1:+.0%}): its heave amplitude is "
+                     f"{sol.heave_amplitude:.3g} c, not {opt.problem.motion.heave_amplitude:g} c")  # fmt: skip
     if sol.has_numbers and not mesh_check:
         notes.append(f"no mesh check (mesh_check = False): the objective carries the N = {sol.intervals} mesh's "
                        "error, not estimated")  # fmt: skip
@@ -1009,6 +1015,11 @@ def optimize(
                        f"{opt.problem.model.forces} model's alone, not confirmed")  # fmt: skip
     # settled: an optimum a check left unverified is "unverified", its message saying which
     return dataclasses.replace(sol.settled(), notes=(*sol.notes, *notes), total_time=time.perf_counter() - t_start)
+
+
+#: A solve whose achieved Strouhal number is further than this (relative) from the nominal one
+#: says so in its notes.
+STROUHAL_NOTE = 0.05
 
 
 def _fill_metrics(f: dict, nlp: CycleNLP, res: NLPResult, dense: DenseGridCheck, objective: str) -> None:

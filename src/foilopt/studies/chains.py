@@ -504,21 +504,22 @@ def run_chains(
             ) from exc
         remove_stale_temporaries(Path(cache_dir))
     progress = bar(total=sum(len(c.limits) for c in chains), desc=label, enabled=show_progress)
-    # points that are no converged optimum (unconfirmed ones included): in finished chains, and so
-    # far in the running one (an unverified point is counted as converged: a run without the panel
-    # re-score or the mesh check has nothing else)
+    # points that are neither optimal nor unverified (unconfirmed, unconverged, infeasible, failed):
+    # in finished chains, and so far in the running one (an unverified point is not counted: a run
+    # without the panel re-score or the mesh check has nothing else; a user read "not_converged=2"
+    # of two unconfirmed points whose meshes had converged)
     finished, running = 0, 0
 
     def point(row: dict) -> None:  # in-process: a point of the running chain, as its forward pass left it
         nonlocal running
         running += row["status"] not in CONVERGED
-        progress.set_postfix(not_converged=finished + running, refresh=False)
+        progress.set_postfix(not_optimal_or_unverified=finished + running, refresh=False)
         progress.update(1)
 
     def chain_done(rows: list[dict], counted: bool = True) -> None:  # final rows, the backward pass's included
         nonlocal finished, running
         finished, running = finished + sum(r["status"] not in CONVERGED for r in rows), 0
-        progress.set_postfix(not_converged=finished, refresh=False)
+        progress.set_postfix(not_optimal_or_unverified=finished, refresh=False)
         if not counted:  # a worker's chain: its points arrive all at once
             progress.update(len(rows))
 
