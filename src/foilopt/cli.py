@@ -464,9 +464,8 @@ def cmd_evaluate(
 
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.model.actuators import LOADS, load_peaks_of
-    from foilopt.model.evaluate import evaluate, reference_of
-    from foilopt.model.limits import LIMIT_UNITS, resolve_limits
+    from foilopt.model.actuators import LOADS
+    from foilopt.model.evaluate import evaluate
     from foilopt.model.motion import checked_motion, evaluate_motion, evaluate_trajectory
     from foilopt.model.scoring import score_trajectory
     from foilopt.ocp.panel_check import PANEL_LOAD_TOL, panel_load_peaks
@@ -518,20 +517,21 @@ def cmd_evaluate(
                 base = sol.baseline.metrics
                 scored.append((f"baseline {sol.baseline.name}", base.trajectory, base, base.trajectory))
     rows, panel_loads = [], {}
-    load_limits = {k: v for k, v in resolve_limits(problem, reference_of(problem)).active().items() if k in LOADS}
+    # the load limits and the motion's peaks by the problem's model: the limit check's rows already
+    loads_checked = {r["limit"]: r for r in limit_rows if r["limit"] in LOADS}
     for i, (name, tr, m, _) in enumerate(scored):
         for model in models:
             s = score_trajectory(problem, tr, model)  # type: ignore[arg-type]
-            if i == 0 and model == "panel" and load_limits and s.loads is not None:
+            if i == 0 and model == "panel" and loads_checked and s.loads is not None:
                 # the loads the drives would see by the better model: the limit check above is by the problem's
-                panel_loads = {k: panel_load_peaks(problem, tr, s)[k] for k in load_limits}
+                panel_loads = {k: panel_load_peaks(problem, tr, s)[k] for k in loads_checked}
                 for key, peak in panel_loads.items():
-                    if peak > (1 + PANEL_LOAD_TOL) * load_limits[key]:
-                        unit = LIMIT_UNITS[key]
+                    r = loads_checked[key]
+                    if peak > (1 + PANEL_LOAD_TOL) * r["value"]:
                         _say(f"{label}: warning: with the panel method's fluid loads it breaks {key} = "
-                             f"{load_limits[key]:.4g} {unit}: its peak {peak:.4g} {unit} "
-                             f"({peak / load_limits[key] - 1:+.1%}; by the {problem.model.forces} model "
-                             f"{load_peaks_of(metrics.trajectory)[key]:.4g} {unit})")  # fmt: skip
+                             f"{r['value']:.4g} {r['unit']}: its peak {peak:.4g} {r['unit']} "
+                             f"({peak / r['value'] - 1:+.1%}; by the {problem.model.forces} model "
+                             f"{r['peak']:.4g} {r['unit']})")  # fmt: skip
             rows.append({"motion": name, "model": model, "ct": s.ct, "cp": s.cp, "efficiency": s.efficiency,
                          "peak_heave_accel": m.peak_heave_accel, "peak_pitch_accel": m.peak_pitch_accel,
                          "heave_amplitude": m.heave_amplitude, "max_alpha_deg": m.max_alpha_deg,

@@ -50,6 +50,9 @@ from foilopt.ocp.solution import WITH_NUMBERS, MeshSolve, Solution
 #: Limits imposed at nodes and check points only, whose between-node excess is backed off.
 PATH_LIMITS = ("alpha", "alpha_eff", "heave_rate", "pitch_rate", "heave_amplitude", "pitch_amplitude", *LOAD_LIMITS)
 INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected", CROSSED_BOUNDS)
+#: A solve whose achieved Strouhal number is further than this (relative) from the nominal one
+#: says so in its notes.
+STROUHAL_NOTE = 0.05
 
 
 @dataclass
@@ -1015,11 +1018,6 @@ def optimize(
                        f"{opt.problem.model.forces} model's alone, not confirmed")  # fmt: skip
     # settled: an optimum a check left unverified is "unverified", its message saying which
     return dataclasses.replace(sol.settled(), notes=(*sol.notes, *notes), total_time=time.perf_counter() - t_start)
-
-
-#: A solve whose achieved Strouhal number is further than this (relative) from the nominal one
-#: says so in its notes.
-STROUHAL_NOTE = 0.05
 
 
 def _fill_metrics(f: dict, nlp: CycleNLP, res: NLPResult, dense: DenseGridCheck, objective: str) -> None:

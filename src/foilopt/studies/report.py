@@ -14,12 +14,13 @@ from foilopt.model.measured import beyond_measured, largest_measured_alpha_eff_d
 from foilopt.studies.paper import error_summary
 
 
+def _cell(value, spec: str) -> str:
+    """``value`` formatted, or "-" where the file has none (null or NaN)."""
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else format(value, spec)
+
+
 def _pct(value) -> str:
-    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{100 * value:+.1f}%"
-
-
-def _eta(value) -> str:
-    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.3f}"
+    return _cell(value, "+.1%")
 
 
 def _limit(key: str, value: float, summary: dict) -> str:
@@ -61,7 +62,7 @@ def results_table(results: Path) -> str:
         angle = d.get("max_alpha_eff_deg")
         angle = "-" if angle is None else f"{angle:.1f}" + (" (beyond)" if beyond_measured(angle) else "")
         # a thrust gain can cost efficiency: a fish's or a vehicle's range is set by it
-        eff = f"{_eta(d.get('efficiency_panel'))} / {_eta(d.get('baseline_efficiency_panel'))}"
+        eff = f"{_cell(d.get('efficiency_panel'), '.3f')} / {_cell(d.get('baseline_efficiency_panel'), '.3f')}"
         lines.append(f"| `{d['problem']['name']}` | {d['forces']} | {shown} | {ct} | {base} | {_pct(d.get('gain'))} | "
                      f"{_pct(d.get('gain_panel'))} | {eff} | {d['status']} | {corrected} | {angle} |")  # fmt: skip
     if any("(beyond)" in line for line in lines):
