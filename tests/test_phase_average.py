@@ -13,7 +13,8 @@ import pytest
 
 import foilopt
 from foilopt.cli import main
-from foilopt.model.phase_average import phase_averaged
+from foilopt.model.evaluate import reference_of
+from foilopt.model.phase_average import SAME_PHASE, phase_averaged
 
 ROOT = Path(__file__).resolve().parents[1]
 PERIOD = 0.9375  # paper-st04: St 0.4, h0 0.075 m, U 0.4 m/s
@@ -183,6 +184,24 @@ def test_phase_average_on_the_command_line(case, tmp_path, capsys):
     assert main([*args[:2], "--phase-average", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "foilopt evaluate: error: --phase-average: expected with --motion (it averages a log's cycles)"
+
+
+def test_a_log_on_a_clock_whose_period_is_a_hair_off_the_problems_is_averaged(case):
+    """8 cycles at exactly 1 kHz of a problem whose speed was rounded to make T = 0.938 s: T comes
+    out 9e-10 long, so the sample at t = 0.938 s is the next cycle's first, not one of the first
+    cycle's (a towing-tank user: refused as "t spans exactly one period"). The average is the
+    harmonic cycle, whose CT the exact profile gives."""
+    p = case[0].replace(speed=0.4 * PERIOD / (0.938 * (1 + 9e-10)))
+    exact = foilopt.evaluate(p, "harmonic")
+    period = reference_of(p).period
+    assert 0 < period - 0.938 < SAME_PHASE * period  # (the case: one period on is 0.938 s to SAME_PHASE)
+    t = np.arange(8 * 938 + 1) / 1000.0
+    tr = exact.trajectory
+    h, theta = (np.interp(t, tr.t, tr[c], period=period) for c in ("h", "theta"))
+    m = foilopt.evaluate_motion(p, t, h, theta, "quasi-steady", phase_average=True)
+    said = next(n for n in m.notes if n.startswith("phase-averaged"))
+    assert "8 whole cycles" in said and "first one's 938 sample times" in said, said
+    assert m.ct == pytest.approx(exact.ct, rel=1e-4)
 
 
 @pytest.mark.parametrize("rig", [1.0, 1.0001, 1.0004, 0.9996])

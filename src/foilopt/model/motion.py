@@ -27,7 +27,7 @@ from foilopt.model.evaluate import Metrics, constants_of, reference_of, with_act
 from foilopt.model.kinematics import angle_of_attack, effective_angle_of_attack
 from foilopt.model.limit_check import SMOOTHED
 from foilopt.model.measured import largest_measured_alpha_eff_deg
-from foilopt.model.phase_average import phase_averaged
+from foilopt.model.phase_average import SAME_PHASE, phase_averaged
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 
 #: The six kinematic columns of a motion (SI, rad).
@@ -74,7 +74,7 @@ def motion_trajectory(problem: Problem, t, h, theta) -> pd.DataFrame:
     if (peak := float(np.max(np.abs(theta)))) >= math.pi / 2:  # the foil would face the flow edge-on or backwards
         raise ValueError(f"max |theta| = {peak:.6g} rad ({math.degrees(peak):.4g} deg): expected radians below pi/2 "
                          "(degrees typed as radians?)")  # fmt: skip
-    if abs(t[-1] - t[0] - period) <= 1e-9 * period:
+    if abs(t[-1] - t[0] - period) <= SAME_PHASE * period:
         raise ValueError(f"t spans exactly one period T = {period:.10g} s: its last sample repeats the first, one "
                          "period on: drop it (one cycle's samples, without the first of the next)")  # fmt: skip
     if t[-1] - t[0] >= period * (1 - 1e-12):

@@ -28,6 +28,9 @@ from scipy.interpolate import CubicSpline
 #: it is said as a doubt (the same share a smoothed fit may leave, ``motion.SMOOTH_RESIDUAL``); so is
 #: a drift of a channel's mean over the log of this share of its amplitude (removed all the same).
 SCATTER = 0.02
+#: Two times this close (relative to the period) one period apart are one phase: a last sample this
+#: near t[0] + T is the first of the next cycle (a rig's rounded speed leaves T a few 1e-10 off).
+SAME_PHASE = 1e-9
 #: A rig period (from the cycles' drift in phase) this far from the problem's, relatively, is
 #: refused: the average of cycles that slide against T does not close (a rig at 0.998 T over 5
 #: cycles scored CT 0.912 for 0.921 in a first version, without a word once smoothed). The
@@ -101,7 +104,7 @@ def phase_averaged(
                          "needs at least two whole cycles (one cycle is scored as it is)")  # fmt: skip
     # every cycle read at the first cycle's phases from a spline through the whole log: each phase
     # then averages exactly one value of each cycle, at any sampling rate
-    phases = t[t - t[0] < period * (1 - 1e-12)]
+    phases = t[t - t[0] < period * (1 - SAME_PHASE)]  # (a sample one period on is the next cycle's: motion_of's cut)
     splines = {"h": CubicSpline(t, h), "theta": CubicSpline(t, theta)}
     # the rig's own period first: cycles that slide against T blur, and their average does not close
     mover = _clearest(t, phases, period, {"h": h, "theta": theta})
