@@ -223,6 +223,8 @@ def test_the_api_refuses_an_si_limit_and_its_ratio_together():
         ("heave_accel_ratio = [1.0]\npitch_accel_ratio = [1.0]", "one swept limit, not both"),
         ("pitch_accel_ratio = [1.0, 2.0]", "the pitch is prescribed in pitch-harmonic mode"),
         ("strouhal = [0.4, 1.9]\nheave_accel_ratio = [1.0]", "[sweep] at St = 1.9"),
+        ("strouhal = [0.3, 0.3]\nheave_accel_ratio = [1.0]", "[sweep] strouhal = [0.3, 0.3]: expected distinct values"),
+        ("heave_accel_ratio = [0.9, 1.0, 0.9]", "[sweep] heave_accel_ratio = [0.9, 1.0, 0.9]: expected distinct"),
     ],
 )
 def test_check_rejects_what_sweep_rejects(tmp_path, sweep, needle):

@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 import foilopt
+from foilopt.cli import main
 from foilopt.studies.pareto import family_curve, pareto
 from foilopt.studies.sweep import sweep, sweep_chains
 
@@ -253,6 +254,26 @@ def test_sweep_table_layout(tmp_path):
     for _, g in t.groupby("strouhal"):
         assert g.heave_accel_ratio.tolist() == [1.2, 1.0]
     assert (t.ct >= t.baseline_ct - 1e-12).all()
+
+
+def test_a_sweeps_ratio_column_holds_the_grids_values_to_the_bit(tmp_path, capsys):
+    """At St 0.5 the reference peak p gives 0.9 * p / p = 0.9000000000000001: the point must still
+    read 0.9 (a map user's slice and `== 0.9` lost it). And a [limits] value of the swept channel,
+    which holds at no point of the sweep, is said (it was silently replaced)."""
+    from foilopt.studies.swept import reference_peak
+
+    p = foilopt.Problem.from_dict({"solver": {"intervals": 20}, **NO_PANEL, "motion": {"strouhal": 0.5},
+                                   "limits": {"heave_accel": 4.0}, "sweep": {"heave_accel_ratio": [1.0, 0.9]}})  # fmt: skip
+    peak = reference_peak(p, "heave")
+    assert 0.9 * peak / peak != 0.9  # the case: the ratio a limit / peak division gives is one ulp off
+    t = sweep(p, mesh_check=False)
+    assert t.heave_accel_ratio.tolist() == [1.0, 0.9] and t.limit_ratio.tolist() == [1.0, 0.9]
+    assert t.limit.tolist() == [1.0 * peak, 0.9 * peak]  # the limits solved at are the grid's times the peak
+    f = tmp_path / "conflict.toml"
+    f.write_text('studies = ["sweep"]\n[limits]\nheave_accel = 4.0\n[sweep]\nheave_accel_ratio = [1.0, 0.9]\n')
+    assert main(["check", str(f)]) == 0
+    err = capsys.readouterr().err
+    assert "[limits] heave_accel = 4 holds at no point of the sweep: [sweep] heave_accel_ratio replaces it" in err
 
 
 def test_cache_keys_change_with_the_code(monkeypatch):

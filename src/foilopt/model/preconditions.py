@@ -125,6 +125,14 @@ def _loose_limits(problem: Problem) -> list[str]:
     return out
 
 
+def _distinct(problem: Problem, axes: dict) -> None:
+    """Refuse a ``[sweep]`` axis that repeats a value: the same design point solved twice, its rows
+    counted as two (a map user's [0.3, 0.3])."""
+    for key, values in axes.items():
+        if values is not None and len(set(values)) < len(values):
+            _fail(problem, f"[sweep] {key}", list(values), "distinct values (one is repeated)")
+
+
 def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
     """The ``[sweep]`` grid: values per design axis (the problem's own where unset) and the swept
     limit's ratio key, ratios loose to tight.
@@ -143,6 +151,7 @@ def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
                   f"one swept limit, not both it and [sweep] limit = {sw.limit!r}")  # fmt: skip
         check_decided(problem, sw.limit, "[sweep] limit")  # (its scale is checked per design point)
         axes = {key: tuple(getattr(sw, key) or (getattr(problem.motion, key),)) for key in DESIGN_AXES}
+        _distinct(problem, {**{key: getattr(sw, key) for key in DESIGN_AXES}, "limit_ratio": sw.limit_ratio})
         axes["limit_ratio"] = tuple(sorted(sw.limit_ratio, reverse=True))
         return axes, "limit_ratio"
     if len(given) == 2:
@@ -152,6 +161,7 @@ def sweep_grid(problem: Problem) -> tuple[dict[str, tuple[float, ...]], str]:
         _fail(problem, f"[sweep] {ch.ratio_key}", list(getattr(sw, ch.ratio_key)),
               f"a limit on a channel the optimiser decides: the {ch.name} is prescribed in {mode} mode")  # fmt: skip
     axes = {key: tuple(getattr(sw, key) or (getattr(problem.motion, key),)) for key in DESIGN_AXES}
+    _distinct(problem, {**{key: getattr(sw, key) for key in DESIGN_AXES}, ch.ratio_key: getattr(sw, ch.ratio_key)})
     ratios = getattr(sw, ch.ratio_key) or (
         (getattr(problem.limits, ch.ratio_key),) if getattr(problem.limits, ch.ratio_key) is not None else None
     )
@@ -284,6 +294,16 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
     if "sweep" in studies and not _has_sweep(problem):
         warnings.append(f"{problem.source}: no [sweep] axis: the sweep is the file's one design point at its one "
                         "limit (set [sweep] axes, e.g. strouhal = [0.3, 0.4])")  # fmt: skip
+    if "sweep" in studies and _has_sweep(problem):
+        # a map user set [limits] heave_accel = 2.0 beside [sweep] heave_accel_ratio: it held at no point, unsaid
+        _, ratio_key = sweep_grid(problem)
+        if getattr(problem.sweep, ratio_key) is not None:
+            swept = problem.sweep.limit if ratio_key == "limit_ratio" else ratio_key.removesuffix("_ratio")
+            for key in dict.fromkeys((swept, f"{swept}_ratio", SI_ALIASES.get(swept, swept))):
+                if (value := getattr(problem.limits, key, None)) is not None:
+                    warnings.append(f"{problem.source}: [limits] {key} = {value:g} holds at no point of the sweep: "
+                                    f"[sweep] {ratio_key} replaces it at every point (it holds in the file's other "
+                                    "studies)")  # fmt: skip
     # an angle in degrees whose value looks like radians (pi/2 and less, not 0)
     angles = {"[motion] alpha_max_deg": problem.motion.alpha_max_deg,
               "[limits] pitch_amplitude_deg": problem.limits.pitch_amplitude_deg,

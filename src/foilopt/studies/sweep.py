@@ -3,6 +3,7 @@ chain per design point, run in parallel (worker processes or Dask)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
 from foilopt import interrupt
@@ -87,11 +88,15 @@ def sweep(
         )
     scheduler = checked_scheduler(problem, "sweep", scheduler)
     chains = sweep_chains(problem, mesh_check=mesh_check)
-    _, ratio_key = sweep_grid(problem)
+    axes, ratio_key = sweep_grid(problem)
     rows = run_chains(chains, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, show_progress=show_progress,
                       label=f"sweep {problem.name}", background_panel=background_panel,
                       background_baselines=background_baselines)  # fmt: skip
     df = pd.DataFrame(rows)
+    # each point's ratio as the grid gives it: limit / peak is r * peak / peak, one ulp off r at some
+    # points (a map user's 0.9000000000000001 fell out of the plot's slice and of `== 0.9`)
+    grid = np.asarray(axes[ratio_key], dtype=float)
+    df["limit_ratio"] = grid[np.abs(df["limit_ratio"].to_numpy(dtype=float)[:, None] - grid).argmin(axis=1)]
     if ratio_key == "limit_ratio":  # [sweep] limit: the front's own limit_ratio column is the axis
         df.insert(3, "swept_limit", problem.sweep.limit)
         df = df[[*DESIGN_AXES, "swept_limit", *FRONT_COLUMNS]]
