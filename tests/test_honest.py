@@ -671,6 +671,34 @@ def test_every_shipped_optimal_result_is_verified_and_every_unverified_one_says_
             assert r["verified"] in (None, False), r
 
 
+def test_every_shipped_front_and_sweep_point_notes_what_its_status_cannot_say():
+    """Two ways, over the committed tables: a point's ``notes`` say that its stroke's St is far from
+    the nominal if and only if it is (a map's St axis is the nominal one), and that the panel method
+    disagrees on the thrust of a confirmed cycle if and only if it does (a map user read ``ct`` as
+    the point's thrust where the panel method gave 25-58% less)."""
+    from foilopt.ocp.panel_check import THRUST_DISAGREE
+    from foilopt.ocp.solve import STROUHAL_NOTE
+
+    seen = {"st": 0, "thrust": 0}
+    for folder in sorted((ROOT / "results").iterdir()):
+        for name in ("pareto.csv", "sweep.csv"):
+            if not (folder / name).exists():
+                continue
+            table = pd.read_csv(folder / name, keep_default_na=False, na_values=[""])
+            nominal = foilopt.Problem.from_toml(ROOT / "problems" / f"{folder.name}.toml").motion.strouhal
+            for r in table.to_dict("records"):
+                notes = r["notes"] if isinstance(r["notes"], str) else ""
+                st = r.get("strouhal", nominal)
+                far = math.isfinite(r["achieved_strouhal"]) and abs(r["achieved_strouhal"] / st - 1) > STROUHAL_NOTE
+                assert far == ("not the nominal" in notes), (folder.name, name, r["limit"], notes)
+                apart = (r["confirmed"] in (True, "True") and r["ct"] > 0
+                         and abs(r["ct_panel"] / r["ct"] - 1) > THRUST_DISAGREE)  # fmt: skip
+                assert apart == ("disagree on its thrust" in notes), (folder.name, name, r["limit"], notes)
+                seen["st"] += far
+                seen["thrust"] += apart
+    assert seen["st"] and seen["thrust"]  # the invariant is tested on both notes
+
+
 def test_a_correction_without_the_panel_is_refused_only_where_it_would_run():
     """Only a solve runs the panel correction: a front of a problem made with ``replace(rescore=False)``
     from a file asking for one was refused for it (a cold user), and the error hid their own."""

@@ -346,8 +346,12 @@ def confirmed_counts(table) -> str:
     from foilopt.ocp.solution import CONVERGED
 
     optimal = table[table.status.isin(CONVERGED)]
-    if optimal.empty:
-        return "no optimal or unverified point for the panel method to confirm"
+    if optimal.empty:  # (the others' panel scores are in the table: a map user read this line as "none scored")
+        scored, unconfirmed = int(table.ct_panel.notna().sum()), int((table.status == "unconfirmed").sum())
+        return (
+            f"no optimal or unverified point for the panel method to confirm (it scored {scored} of "
+            f"{len(table)} points" + (f"; {unconfirmed} unconfirmed by it" if unconfirmed else "") + ")"
+        )
     yes = optimal.confirmed == True  # noqa: E712
     beyond = 0
     if "max_alpha_eff_deg" in optimal:  # (not in a table written before the column)

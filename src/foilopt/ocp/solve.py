@@ -920,7 +920,16 @@ def _finish(f: dict, t_start: float) -> Solution:
     if f.get("status") not in WITH_NUMBERS:  # no cycle to report: no figures either
         for key in ("ct", "cp", "efficiency", "gain", "achieved_strouhal"):
             f.pop(key, None)
-    return Solution(**f)
+    sol = Solution(**f)
+    nominal = sol.problem.motion.strouhal
+    if sol.has_numbers and abs(sol.achieved_strouhal / nominal - 1) > STROUHAL_NOTE:
+        # the free heave's stroke is the optimiser's: a cruise point asked for is not the one solved (every
+        # solve's, a front's and a sweep's points too: a map's St axis is the nominal one)
+        note = (f"the optimum's heave stroke gives St {sol.achieved_strouhal:.3g}, not the nominal {nominal:g} "
+                f"({sol.achieved_strouhal / nominal - 1:+.0%}): its heave amplitude is {sol.heave_amplitude:.3g} c, "
+                f"not {sol.problem.motion.heave_amplitude:g} c")  # fmt: skip
+        sol = dataclasses.replace(sol, notes=(*sol.notes, note))
+    return sol
 
 
 @interrupt.clean
@@ -1004,12 +1013,6 @@ def optimize(
             what = "removes" if limit_overrides[given] is None else "replaces"
             notes.append(f"{given} = {limit_overrides[given]!r} (given to optimize) {what} the problem's {other} = "
                          f"{was!r} ({si:.6g} {ch.accel_unit})")  # fmt: skip
-    nominal = opt.problem.motion.strouhal
-    if sol.has_numbers and abs(sol.achieved_strouhal / nominal - 1) > STROUHAL_NOTE:
-        # the free heave's stroke is the optimiser's: a cruise point asked for is not the one solved
-        notes.append(f"the optimum's heave stroke gives St {sol.achieved_strouhal:.3g}, not the nominal {nominal:g} "
-                     f"({sol.achieved_strouhal / nominal - 1:+.0%}): its heave amplitude is "
-                     f"{sol.heave_amplitude:.3g} c, not {opt.problem.motion.heave_amplitude:g} c")  # fmt: skip
     if sol.has_numbers and not mesh_check:
         notes.append(f"no mesh check (mesh_check = False): the objective carries the N = {sol.intervals} mesh's "
                        "error, not estimated")  # fmt: skip

@@ -12,6 +12,7 @@ spec (CasADi objects do not pickle).
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Callable
 from contextlib import AbstractContextManager, nullcontext, suppress
 from dataclasses import dataclass
@@ -29,13 +30,15 @@ from foilopt.model.limits import LIMIT_UNITS, Limits, resolve_limits, with_limit
 from foilopt.ocp.ipopt import NLPResult
 from foilopt.ocp.panel_check import BackgroundPanel, Pending
 from foilopt.ocp.quality import mesh_tolerance_abs
-from foilopt.ocp.solution import CONVERGED, MESH_CHECKED, WITH_NUMBERS, MeshSolve, Solution
+from foilopt.ocp.solution import MESH_CHECKED, WITH_NUMBERS, MeshSolve, Solution
 from foilopt.ocp.solve import Optimizer, objective_name
 from foilopt.progress import bar
 from foilopt.studies.ahead import BaselineWorker
 from foilopt.studies.parallel import run_tasks
 from foilopt.studies.swept import limit_name, reference_peak, swept
 
+#: Between the notes of a point in its table's ``notes`` column (a note has semicolons of its own).
+NOTE_SEPARATOR = " | "
 #: Columns of a front's table, in order.
 FRONT_COLUMNS = (
     "limit", "limit_ratio", "status", "ct", "cp", "efficiency", "intervals", "achieved_strouhal", "max_alpha_eff_deg",
@@ -43,7 +46,7 @@ FRONT_COLUMNS = (
     "baseline_profile", "baseline_beta", "baseline_scale", "baseline_ct", "baseline_efficiency", "gain",
     "ct_panel", "efficiency_panel", "baseline_ct_panel", "gain_panel", "confirmed",
     "slope", "converged", "mesh_change", "iterations", "solve_time", "solver", "attempts",
-    "restarted_from", "beaten_by", "message",
+    "restarted_from", "beaten_by", "message", "notes",
 )  # fmt: skip
 #: The columns a backward re-solve that replaces a point adds the point's own to (what it cost counts too).
 SUMMED = ("attempts", "iterations", "solve_time")
@@ -140,6 +143,9 @@ def solution_row(sol: Solution, name: str, reference_peak: float, attempts: int)
         "restarted_from": math.nan,
         "beaten_by": math.nan,
         "message": sol.message,  # an unverified point's says what was not verified
+        # what a status cannot say (the achieved St, a thrust the panel method halves, an angle beyond the
+        # measured ones): a map user read the model's CT as the point's thrust without them
+        "notes": NOTE_SEPARATOR.join(sol.notes),
     }
 
 
@@ -504,22 +510,24 @@ def run_chains(
             ) from exc
         remove_stale_temporaries(Path(cache_dir))
     progress = bar(total=sum(len(c.limits) for c in chains), desc=label, enabled=show_progress)
-    # points that are neither optimal nor unverified (unconfirmed, unconverged, infeasible, failed):
-    # in finished chains, and so far in the running one (an unverified point is not counted: a run
-    # without the panel re-score or the mesh check has nothing else; a user read "not_converged=2"
-    # of two unconfirmed points whose meshes had converged)
-    finished, running = 0, 0
+    # the points' statuses so far, each by name: in finished chains, and in the running one as its forward
+    # pass left them (one count of "not optimal or unverified" read the other way round to a map user)
+    finished: Counter = Counter()
+    running: Counter = Counter()
+
+    def show() -> None:
+        counts = finished + running
+        progress.set_postfix({status: counts[status] for status in sorted(counts)}, refresh=False)
 
     def point(row: dict) -> None:  # in-process: a point of the running chain, as its forward pass left it
-        nonlocal running
-        running += row["status"] not in CONVERGED
-        progress.set_postfix(not_optimal_or_unverified=finished + running, refresh=False)
+        running[row["status"]] += 1
+        show()
         progress.update(1)
 
     def chain_done(rows: list[dict], counted: bool = True) -> None:  # final rows, the backward pass's included
-        nonlocal finished, running
-        finished, running = finished + sum(r["status"] not in CONVERGED for r in rows), 0
-        progress.set_postfix(not_optimal_or_unverified=finished, refresh=False)
+        finished.update(r["status"] for r in rows)
+        running.clear()
+        show()
         if not counted:  # a worker's chain: its points arrive all at once
             progress.update(len(rows))
 

@@ -25,7 +25,7 @@ COLUMN_UNITS: dict[str, str] = {
     "baseline_ct": "-", "baseline_efficiency": "-", "gain": "- (relative, over the baseline)", "ct_panel": "-",
     "efficiency_panel": "-", "baseline_ct_panel": "-", "gain_panel": "- (relative, over the baseline)",
     "confirmed": "-", "slope": f"1/({LIMIT})", "converged": "-", "mesh_change": "- (relative)", "iterations": "-",
-    "solve_time": "s", "solver": "-", "attempts": "-", "restarted_from": LIMIT, "beaten_by": LIMIT, "message": "-",
+    "solve_time": "s", "solver": "-", "attempts": "-", "restarted_from": LIMIT, "beaten_by": LIMIT, "message": "-", "notes": "- (the solve's notes, ' | ' between them)",
     "smallest_limit": LIMIT,
     # a sweep's design axes
     "strouhal": "-", "heave_amplitude": "h0/c", "alpha_max_deg": "deg", "heave_accel_ratio": "-",
