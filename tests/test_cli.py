@@ -226,6 +226,34 @@ def test_solve_end_to_end(tmp_path):
     assert summary["efficiency"] != summary["baseline_efficiency"]
 
 
+def test_a_solve_gives_the_drives_peaks_with_the_panel_methods_loads(tmp_path):
+    """Re-scored by the panel method, a solve's summary and console give the drives' peaks with its
+    fluid loads, the optimum's and the baseline's, beside the NLP model's (a towing-tank user found
+    only the model's 12.3 N where the panel method's loads give 16.8 N). With no moving parts the
+    heave drive carries the fluid's lateral force alone: its peak is the span times the panel
+    method's largest |lateral|, sampled at four times its steps (a second route: the peak between
+    steps by the spline, against the samples; PANEL_LOAD_TOL's resolution)."""
+    from foilopt import Problem
+    from foilopt.model.scoring import score_trajectory
+
+    f = tmp_path / "tiny.toml"
+    f.write_text(SOLVE.replace("rescore = false", "rescore = true"))
+    proc = run_cli("solve", str(f), "--out", str(tmp_path))
+    summary = json.loads((tmp_path / "tiny" / "summary.json").read_text())
+    peaks, base = summary["load_peaks_panel"], summary["baseline_load_peaks_panel"]
+    assert summary["load_peaks_panel_units"] == {"heave_force": "N", "pitch_torque": "N m", "heave_power": "W",
+                                                 "pitch_power": "W"}  # fmt: skip
+    problem = Problem.from_toml(f)
+    tr = pd.read_csv(tmp_path / "tiny" / "trajectory.csv")
+    lateral = score_trajectory(problem.replace(steps=4 * problem.panel.steps), tr, "panel").loads["lateral"]
+    assert peaks["heave_force"] == pytest.approx(problem.foil.span * float(np.max(np.abs(lateral))), rel=0.01)
+    assert peaks["heave_force"] != pytest.approx(summary["actuators"]["peak_heave_force"], rel=0.01)  # another model
+    line = next(x for x in proc.stderr.splitlines() if x.startswith("  with the panel method's fluid loads"))
+    assert f"peak heave force {peaks['heave_force']:.4g} N (baseline {base['heave_force']:.4g} N)" in line, line
+    line = next(x for x in proc.stderr.splitlines() if x.startswith("  actuators"))
+    assert "by the quasi-steady model's fluid loads" in line and "(baseline " in line, line
+
+
 def test_solve_infeasible_exits_1_with_reason(tmp_path):
     f = tmp_path / "tight.toml"
     f.write_text(SOLVE.replace("0.9", "0.1").replace('"tiny"', '"tight"'))

@@ -148,7 +148,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     """Solve the problem's optimal-control problem and write summary, trajectory and cycle plot."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.model.actuators import LOADS, Drive, actuator_summary
+    from foilopt.model.actuators import ACTUATOR_UNITS, LOADS, Drive, actuator_summary
     from foilopt.model.evaluate import evaluate
     from foilopt.model.measured import beyond_phrase
     from foilopt.ocp.solve import optimize
@@ -179,6 +179,9 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         )
         refs[f"baseline {baseline_name(sol)} (CT = {sol.baseline_ct:.4f} by the {sol.forces} model{by_panel})"] = base
         summary["baseline_actuators"] = actuator_summary(Drive.of(problem), base.trajectory)
+    peaks_panel = _panel_peaks(problem, sol, base)
+    if peaks_panel:  # what sizes the drives by the better model (a tank user found only the NLP model's figures)
+        summary.update(peaks_panel, load_peaks_panel_units=ACTUATOR_UNITS)
     files.json("summary.json", summary)
     for name in ("square", "cosine"):
         m = evaluate(problem.replace(kinematics=mode), name)
@@ -215,10 +218,20 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             f"{sol.achieved_strouhal:.3g}, N = {sol.intervals}, mesh change {sol.mesh_change:.2e} ({conv}); "
             f"solve {sol.solve_time:.2f} s ({sol.solver or 'not run'}); wrote {folder}/"
         )
-        a = sol.actuators
-        _say(f"  actuators (span {problem.foil.span:g} m): mean thrust {a['mean_thrust']:.4g} N, peak heave force "
-             f"{a['peak_heave_force']:.4g} N, peak pitch torque {a['peak_pitch_torque']:.4g} N m, mean power "
-             f"{a['mean_power']:.4g} W")  # fmt: skip
+        a, b = sol.actuators, summary.get("baseline_actuators", {})
+
+        def against(key: str, unit: str, figures: dict) -> str:
+            return f" (baseline {figures[key]:.4g} {unit})" if key in figures else ""
+
+        _say(f"  actuators (span {problem.foil.span:g} m), by the {sol.forces} model's fluid loads: mean thrust "
+             f"{a['mean_thrust']:.4g} N{against('mean_thrust', 'N', b)}, peak heave force {a['peak_heave_force']:.4g} "
+             f"N{against('peak_heave_force', 'N', b)}, peak pitch torque {a['peak_pitch_torque']:.4g} N m"
+             f"{against('peak_pitch_torque', 'N m', b)}, mean power {a['mean_power']:.4g} W")  # fmt: skip
+        if peaks_panel:
+            pa, pb = peaks_panel["load_peaks_panel"], peaks_panel.get("baseline_load_peaks_panel", {})
+            _say(f"  with the panel method's fluid loads: peak heave force {pa['heave_force']:.4g} N"
+                 f"{against('heave_force', 'N', pb)}, peak pitch torque {pa['pitch_torque']:.4g} N m"
+                 f"{against('pitch_torque', 'N m', pb)}")  # fmt: skip
         loads = [
             c.name.removeprefix("panel ")
             for c in sol.checks
@@ -253,6 +266,26 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     elif not sol.success:  # exit 1 always says why, on one line
         _say(f"{problem.source}: {sol.status}: {sol.message}; wrote {folder}/")
     return EXIT_OK if sol.success else EXIT_FAILED
+
+
+def _panel_peaks(problem: Problem, sol, base) -> dict:
+    """The drives' peaks (N, N m, W) of the optimum and of its baseline's motion ``base`` (None: no
+    baseline) with the panel method's fluid loads, where the solve re-scored them by it; {} elsewhere."""
+    from foilopt.model.scoring import score_trajectory
+    from foilopt.ocp.panel_check import panel_load_peaks
+
+    if sol.ct_panel != sol.ct_panel:  # not re-scored: no panel loads to give
+        return {}
+    out = {
+        "load_peaks_panel": panel_load_peaks(
+            problem, sol.trajectory, score_trajectory(problem, sol.trajectory, "panel")
+        )
+    }
+    if base is not None and sol.baseline_ct_panel == sol.baseline_ct_panel:
+        out["baseline_load_peaks_panel"] = panel_load_peaks(
+            problem, base.trajectory, score_trajectory(problem, base.trajectory, "panel")
+        )
+    return out
 
 
 def cmd_pareto(
@@ -573,13 +606,13 @@ def cmd_export(
     harmonics: int | None = None,
 ) -> int:
     """Solve, then write the optimum's setpoints for a motion controller (and its Fourier series)."""
+    import numpy as np
+
     from foilopt.io.results import ResultFiles, provenance
-    from foilopt.model.actuators import DRIVE_KEYS, SUMMARY_UNITS
+    from foilopt.model.actuators import ACTUATOR_UNITS, DRIVE_KEYS, SUMMARY_UNITS
     from foilopt.model.channels import CHANNELS
     from foilopt.model.limits import LIMIT_UNITS
     from foilopt.model.measured import largest_measured_alpha_eff_deg
-    from foilopt.model.scoring import score_trajectory
-    from foilopt.ocp.panel_check import panel_load_peaks
     from foilopt.ocp.setpoints import acceleration_steps, samples_per_cycle
     from foilopt.ocp.solve import optimize
 
@@ -600,9 +633,7 @@ def cmd_export(
     fine = next((c.value for c in sol.checks if c.name == "panel resolution"), None)
     # the drives' peaks by the NLP's model, and with the panel method's fluid loads where it re-scored the cycle
     # (a cold controls engineer: 12.0 N of heave force by the unsteady model, 19.4 N with the panel method's)
-    load_peaks_panel = None
-    if sol.ct_panel == sol.ct_panel:
-        load_peaks_panel = panel_load_peaks(problem, sol.trajectory, score_trajectory(problem, sol.trajectory, "panel"))
+    load_peaks_panel = _panel_peaks(problem, sol, None).get("load_peaks_panel")
     f = problem.foil
     conventions = {
         "h": "heave of the pivot, +y up (across the stream)", "theta": "pitch about the pivot, nose-up positive",
@@ -624,7 +655,7 @@ def cmd_export(
                       confirmed=sol.confirmed, max_alpha_eff_deg=sol.max_alpha_eff_deg,
                       actuators=sol.actuators, actuator_units=SUMMARY_UNITS,
                       actuators_by=f"the {sol.forces} model's fluid loads (what the NLP held the limits by)",
-                      load_peaks_panel=load_peaks_panel, load_peaks_panel_units=LIMIT_UNITS,
+                      load_peaks_panel=load_peaks_panel, load_peaks_panel_units=ACTUATOR_UNITS,
                       load_peaks_panel_by="the drives' peaks with the panel method's fluid loads (null: not re-scored)",
                       largest_measured_alpha_eff_deg=largest_measured_alpha_eff_deg(), notes=list(sol.notes),
                       conventions=conventions, cycle="the NLP optimum (not a panel-corrected cycle: that is "
@@ -636,11 +667,16 @@ def cmd_export(
                       "within its limits, and back to rest after the last, yourself")  # fmt: skip
     folder = out / problem.name
     files = ResultFiles(folder, STUDY_FILES["export"])
+
+    def tidy(value: float, column: str) -> float:  # round-off of a zero is a zero ("thetadot = 2.703e-16 rad/s")
+        return 0.0 if abs(value) <= 1e-12 * float(np.max(np.abs(sp.table[column]))) else float(value)
+
     lines = [
-        f"  the samples start in motion (h = {start.h:.4g} m, hdot = {start.hdot:.4g} m/s, theta = "
-        f"{start.theta:.4g} rad, thetadot = {start.thetadot:.4g} rad/s): ramp the rig in and out yourself"
+        f"  the samples start in motion (h = {tidy(start.h, 'h'):.4g} m, hdot = {tidy(start.hdot, 'hdot'):.4g} m/s, "
+        f"theta = {tidy(start.theta, 'theta'):.4g} rad, thetadot = {tidy(start.thetadot, 'thetadot'):.4g} rad/s): "
+        "ramp the rig in and out yourself"
     ]
-    if load_peaks_panel is not None and any(getattr(problem.foil, key) for key in DRIVE_KEYS):
+    if load_peaks_panel is not None:  # (with no moving parts too: the fluid's loads differ by model, 12.3 N or 16.8 N)
         a = sol.actuators
         lines.append(f"  peak heave force {a['peak_heave_force']:.4g} N and pitch torque {a['peak_pitch_torque']:.4g} "
                      f"N m by the {sol.forces} model; with the panel method's fluid loads "
