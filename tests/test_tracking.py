@@ -13,6 +13,7 @@ import pytest
 import foilopt
 from foilopt.cli import main
 from foilopt.model.evaluate import reference_of
+from foilopt.model.measured import largest_measured_alpha_eff_deg
 from foilopt.model.motion import kinematics_table, midpoint_grid
 from foilopt.model.scoring import score_trajectory
 from foilopt.studies.tracking import _verdict, error_cases, tracked, tracking
@@ -60,7 +61,7 @@ def test_the_error_box_is_each_error_alone_and_every_corner():
 
 def test_the_verdict_counts_every_case_where_the_optimum_does_not_beat_its_baseline_or_makes_drag():
     table = pd.DataFrame({"case": ["setpoints", "a", "b"], "ct_optimum": [0.70, 0.60, 0.65],
-                          "ct_baseline": [0.68, 0.61, 0.60]})  # fmt: skip
+                          "ct_baseline": [0.68, 0.61, 0.60], "max_alpha_eff_deg_optimum": [20.0, 21.0, 22.0]})  # fmt: skip
     table["gain"] = table.ct_optimum / table.ct_baseline - 1
     ok, message = _verdict(table, "panel", "modified(0.5)")
     assert (
@@ -75,10 +76,19 @@ def test_the_verdict_counts_every_case_where_the_optimum_does_not_beat_its_basel
                                      "+8.33%)")  # fmt: skip
     # a reviewer: both in drag, the optimum less so, was a success
     drag = pd.DataFrame({"case": ["setpoints", "a"], "ct_optimum": [0.1, -0.01], "ct_baseline": [0.05, -0.02],
-                         "gain": [1.0, float("nan")]})  # fmt: skip
+                         "gain": [1.0, float("nan")], "max_alpha_eff_deg_optimum": [20.0, 21.0]})  # fmt: skip
     ok, message = _verdict(drag, "panel", "harmonic")
     assert not ok and "makes drag in 1 of 2 cases" in message and "1 cases over a baseline in drag" in message
     assert message.endswith("the smallest margin in CT: a (+0.01)")
+    # a cycle on the angle cap leaves the measured range at an overshoot (a tank user's 36 deg): said, still a success
+    top = largest_measured_alpha_eff_deg()
+    table["max_alpha_eff_deg_optimum"] = [top - 0.01, top + 0.8, top - 1]
+    ok, message = _verdict(table.iloc[[0, 2, 1]].reset_index(drop=True), "panel", "modified(0.5)")
+    assert not ok and message.endswith(f"the optimum's effective angle goes beyond the measured motions' {top:.1f} deg "
+                                       f"in 1 of 3 cases, to {top + 0.8:.1f} deg (a): there the inviscid panel method "
+                                       "is the only check")  # fmt: skip
+    ok, message = _verdict(table.iloc[[0, 2]], "panel", "modified(0.5)")
+    assert ok and "beyond" not in message
 
 
 @pytest.fixture(scope="module")
@@ -96,6 +106,9 @@ def test_the_setpoints_row_is_the_optimum_and_baseline_as_solved(sol):
     row = r.table.iloc[0]
     assert row.ct_optimum == pytest.approx(sol.ct, rel=1e-4)
     assert row.ct_baseline == pytest.approx(sol.baseline_ct, rel=1e-6)
+    # the setpoints' effective angle is the solve's own, from its dense grid (a second route to the peak)
+    assert row.max_alpha_eff_deg_optimum == pytest.approx(sol.max_alpha_eff_deg, rel=1e-3)
+    assert row.max_alpha_eff_deg_baseline == pytest.approx(sol.baseline.metrics.max_alpha_eff_deg, rel=1e-3)
     r = tracking(sol, pitch_lag=0.01, heave_error=0.02, model="unsteady")
     assert len(r.table) == 9
     # a 2% shorter heave stroke loses thrust for both (CT grows with the heave velocity)

@@ -28,12 +28,13 @@ from foilopt import interrupt
 from foilopt.io.arguments import check_flags, keyword_hints
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import gain_over, reference_of
-from foilopt.model.motion import kinematics_table
+from foilopt.model.measured import beyond_measured_rows, largest_measured_alpha_eff_deg
+from foilopt.model.motion import kinematics_table, peak_alpha_eff_deg
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 from foilopt.ocp.solution import Solution
 
 COLUMNS = ("case", "pitch_lag", "heave_gain", "pitch_gain", "ct_optimum", "ct_baseline", "gain",
-           "efficiency_optimum", "efficiency_baseline")  # fmt: skip
+           "efficiency_optimum", "efficiency_baseline", "max_alpha_eff_deg_optimum", "max_alpha_eff_deg_baseline")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -52,8 +53,10 @@ class Tracking:
     table : DataFrame
         One row per error: ``case`` (its name), ``pitch_lag`` (s, the pitch behind the heave),
         ``heave_gain`` and ``pitch_gain`` (the delivered stroke over the setpoints', -), CT and
-        efficiency of the optimum and of the baseline (-), and ``gain``, the optimum's CT over
-        the baseline's minus 1 (NaN over a baseline in drag). The first row is the setpoints.
+        efficiency of the optimum and of the baseline (-), ``gain``, the optimum's CT over the
+        baseline's minus 1 (NaN over a baseline in drag), and the largest effective angle at the
+        three-quarter chord of each delivered cycle (deg: beyond the measured motions' the inviscid
+        panel method is the only check, and ``message`` says so). The first row is the setpoints.
     """
 
     success: bool
@@ -192,11 +195,13 @@ def tracking(
     rows = []
     for name, lag, hg, pg in bar(error_cases(float(pitch_lag), float(heave_error), float(pitch_error)),
                                  desc="tracking", enabled=show_progress):  # fmt: skip
-        opt = score_trajectory(problem, tracked(problem, optimum, lag, hg, pg), model)
-        base = score_trajectory(problem, tracked(problem, baseline, lag, hg, pg), model)
+        delivered = tracked(problem, optimum, lag, hg, pg), tracked(problem, baseline, lag, hg, pg)
+        opt, base = (score_trajectory(problem, tr, model) for tr in delivered)
         rows.append({"case": name, "pitch_lag": lag, "heave_gain": hg, "pitch_gain": pg, "ct_optimum": opt.ct,
                      "ct_baseline": base.ct, "gain": gain_over(opt.ct, base.ct), "efficiency_optimum": opt.efficiency,
-                     "efficiency_baseline": base.efficiency})  # fmt: skip
+                     "efficiency_baseline": base.efficiency,
+                     "max_alpha_eff_deg_optimum": peak_alpha_eff_deg(problem, delivered[0]),
+                     "max_alpha_eff_deg_baseline": peak_alpha_eff_deg(problem, delivered[1])})  # fmt: skip
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     return Tracking(*_verdict(table, model, solution.baseline.name), model=model, table=table)
 
@@ -222,6 +227,14 @@ def _verdict(table: pd.DataFrame, model: str, baseline: str) -> tuple[bool, str]
         where = f"; the smallest margin in CT: {table.case[margin.idxmin()]} ({margin.min():+.4g})"
     where = where if n > 1 else ""
     by = "the panel method" if model == "panel" else f"the {model} model"
+    # said, not a verdict: a cycle on an angle cap leaves the measured range at any overshoot (a tank user's 36 deg)
+    beyond = beyond_measured_rows(table.max_alpha_eff_deg_optimum)
+    if beyond.any():
+        k = int(table.max_alpha_eff_deg_optimum.to_numpy().argmax())
+        where += (f"; the optimum's effective angle goes beyond the measured motions' "
+                  f"{largest_measured_alpha_eff_deg():.1f} deg in {int(beyond.sum())} of {n} cases, to "
+                  f"{table.max_alpha_eff_deg_optimum.iloc[k]:.1f} deg ({table.case.iloc[k]}): there the inviscid panel "
+                  "method is the only check")  # fmt: skip
     if bool(ahead.all() and thrust.all()):
         return (
             True,

@@ -39,7 +39,8 @@ COLUMN_UNITS: dict[str, str] = {
     # tracking
     "case": "-", "pitch_lag": "s (the pitch behind the heave)", "heave_gain": "- (delivered stroke over the setpoints')",
     "pitch_gain": "- (delivered stroke over the setpoints')", "ct_optimum": "-", "ct_baseline": "-",
-    "efficiency_optimum": "-", "efficiency_baseline": "-",
+    "efficiency_optimum": "-", "efficiency_baseline": "-", "max_alpha_eff_deg_optimum": "deg",
+    "max_alpha_eff_deg_baseline": "deg",
 }  # fmt: skip
 
 
