@@ -139,6 +139,25 @@ def test_export_cli(tmp_path):
     assert code == 1 and len(data["data"]["t"]) == data["samples_per_cycle"]
 
 
+def test_an_export_says_what_makes_the_rate_asked_for_exact(tmp_path, capsys):
+    """At 1 kHz paper-st04's 0.9375 s cycle takes 938 samples at 1000.53 Hz; played at exactly
+    1 kHz they take 0.938 s (a tank user's controller runs at its own rate). The line gives the St
+    and the speed of that cycle; either re-export plays at exactly 1 kHz."""
+    f = tmp_path / "ex.toml"
+    f.write_text('name = "ex"\n[limits]\nheave_accel_ratio = 0.9\n[solver]\nintervals = 40\n[panel]\nrescore = false\n')
+    assert main(["export", str(f), "--out", str(tmp_path)]) == 1  # unverified: not re-scored
+    line = next(x for x in capsys.readouterr().err.splitlines() if "played at exactly" in x)
+    assert "played at exactly 1000 Hz these 938 samples a cycle take 0.938 s, not T = 0.9375 s (+5.3e-04)" in line
+    st, speed = (
+        float(x) for x in re.search(r"the St of that cycle is ([0-9.]+);.*speed = ([0-9.]+) m/s", line).groups()
+    )
+    for key, value in (("motion.strouhal", st), ("flow.speed", speed)):
+        assert main(["export", str(f), "--out", str(tmp_path / key), "--set", f"{key}={value!r}"]) == 1
+        meta = json.loads((tmp_path / key / "ex" / "setpoints.meta.json").read_text())
+        assert meta["samples_per_cycle"] == 938 and meta["rate"] == pytest.approx(1000.0, rel=1e-8), key
+        assert "played at exactly" not in capsys.readouterr().err
+
+
 def test_an_export_in_the_other_format_replaces_the_earlier_one_and_says_so(tmp_path, capsys):
     """One export, one set: a JSON export where a CSV one was removes its files (and the series
     that export had), and names them."""
@@ -315,6 +334,32 @@ def test_a_motion_that_is_not_one_cycle_in_metres_is_refused():
         foilopt.evaluate_motion(p, t, h * 1000, theta, "quasi-steady")
     assert foilopt.evaluate_motion(p, t, h + 0.5, theta, "quasi-steady").ct > 0  # metres about another origin
     assert foilopt.evaluate_motion(p, t[:40], h[:40], theta[:40], "quasi-steady").ct > 0  # 22%: noted, scored
+
+
+def test_one_cycle_of_a_rig_clocks_period_is_named_as_such():
+    """938 samples at exactly 1 kHz of a 0.938 s harmonic cycle, scored on paper-st04's T = 0.9375 s
+    (a tank user played an export at the controller's rate): the spline closes it with a jump, and
+    the warning names the cycle's own period and the St that gives it (St 0.4 x 0.9375 / 0.938).
+    A noisy log of a T-periodic cycle at 500 Hz, whose last step is 0.75 of the others too, is
+    warned of as noise, not as another clock."""
+    p = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
+    exact = foilopt.evaluate(p, "harmonic")
+    t = np.arange(938) / 1000.0
+    h, theta = (np.interp(t * 0.9375 / 0.938, exact.trajectory.t, exact.trajectory[c], period=0.9375)
+                for c in ("h", "theta"))  # fmt: skip
+    with pytest.warns(UserWarning) as said:
+        foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")
+    hint = (
+        f"or a whole cycle of 0.938 s, not the problem's T = 0.9375 s: the samples are 0.001 s apart, and the "
+        f"last is 0.0005 s before the first one period on (a rig's clock? its St is {0.4 * 0.9375 / 0.938:.6g}"
+    )
+    assert any(hint in str(w.message) for w in said), [str(w.message) for w in said]
+    rng = np.random.default_rng(7)
+    t = np.arange(0.0, 0.9375, 1 / 500)
+    h, theta = (np.interp(t, exact.trajectory.t, exact.trajectory[c], period=0.9375) for c in ("h", "theta"))
+    with pytest.warns(UserWarning, match="noise in the samples") as said:
+        foilopt.evaluate_motion(p, t, h + 2e-5 * rng.standard_normal(t.size), theta, "quasi-steady")
+    assert not any("whole cycle of" in str(w.message) for w in said)
 
 
 def test_evaluate_warns_on_such_a_motion_and_keeps_the_warning(tmp_path, capsys):

@@ -30,6 +30,8 @@ def test_size_inverts_a_forward_solve():
     assert foilopt.optimize(P, heave_accel=0.98 * sz.value).ct < forward.ct - tol / 10
     assert foilopt.optimize(P, heave_accel=1.02 * sz.value).ct >= forward.ct
     assert sz.ratio == pytest.approx(sz.value / reference_of(P).heave_accel)
+    # its forward solve's status is unverified (no panel re-score): its message says why (a tank user saw none)
+    assert sz.forward_status == "unverified" and "not re-scored by the panel method" in sz.forward_message
 
 
 def test_a_target_that_does_not_bind_gives_the_smallest_admissible_peak():

@@ -681,6 +681,15 @@ def cmd_export(
         lines.append(f"  peak heave force {a['peak_heave_force']:.4g} N and pitch torque {a['peak_pitch_torque']:.4g} "
                      f"N m by the {sol.forces} model; with the panel method's fluid loads "
                      f"{load_peaks_panel['heave_force']:.4g} N and {load_peaks_panel['pitch_torque']:.4g} N m")  # fmt: skip
+    if (
+        abs(sp.rate / sp.requested_rate - 1) > 1e-8
+    ):  # played at the rate asked for, the cycle runs long or short: say by how much
+        played = sp.samples_per_cycle / sp.requested_rate  # (a tank user's own phase average refused that log)
+        lines.append(f"  played at exactly {sp.requested_rate:g} Hz these {sp.samples_per_cycle} samples a cycle take "
+                     f"{played:.6g} s, not T = {sp.period:.6g} s ({played / sp.period - 1:+.1e}): the St of that cycle "
+                     f"is {problem.motion.strouhal * sp.period / played:.10g}; solve at [motion] strouhal = that "
+                     f"(the same flow), or [flow] speed = {problem.flow.speed * sp.period / played:.10g} m/s (the same "
+                     "St), for a cycle the rate plays exactly")  # fmt: skip
     if sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5:  # raised to the fewest samples, not rounded
         lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
                      "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip
@@ -751,10 +760,12 @@ def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, 
     elif sz.status == "failed":
         _say(f"size: failed: {sz.message}")
     elif not quiet or not sz.success:
-        _say(f"size: {sz.status}{': ' + sz.message if sz.message else ''}; smallest {limit} for CT >= {ct:g}: "
+        _say(f"size: {sz.status}{': ' + sz.message if sz.message else ''}; smallest {limit} for CT >= {ct:g} "
+             f"(CT and loads by the {problem.model.forces} model): "
              f"{sz.value:.6g} {sz.unit}" + (f" ({sz.ratio:.4g} x the harmonic motion's peak)" if math.isfinite(sz.ratio)
              else " (no ratio: the harmonic motion has no peak of it to scale by)") + "; forward solve there: "
-             f"{sz.forward_status}, CT = {sz.forward_ct:.6f}; wrote {folder}/size.json")  # fmt: skip
+             f"{sz.forward_status}{' (' + sz.forward_message + ')' if sz.forward_message else ''}, CT = "
+             f"{sz.forward_ct:.6f}; wrote {folder}/size.json")  # fmt: skip
     return EXIT_OK if sz.success else EXIT_FAILED
 
 

@@ -418,8 +418,39 @@ def noisy_motion(problem: Problem, t, h, theta, traj: pd.DataFrame) -> list[str]
             doubts.append(f"{name}'s spline acceleration peaks at {spline:.4g} {unit}, {spline / smooth:.3g} times that "
                           f"of the samples' first {m} harmonics: noise in the samples, a dropout logged as values, or "
                           f"a motion sharper than {m} harmonics? (harmonics = {m}, or --smooth {m}, scores their "
-                          "smooth fit)")  # fmt: skip
+                          "smooth fit)" + _clock_hint(problem, t, values, period, m))  # fmt: skip
     return doubts
+
+
+def _clock_hint(problem: Problem, t: np.ndarray, values, period: float, harmonics: int) -> str:
+    """Where evenly spaced samples end a step off one period (the wrap from the last to the first
+    sample more than :data:`CLOCK_WRAP` of a step from the others) and a fit of their own period,
+    span plus a step, leaves :data:`OWN_PERIOD_GAIN` times less residual than T's: a whole cycle
+    of that period, which the spline closes on T with a jump (a tank user's 938 samples at 1 kHz,
+    a 0.938 s cycle, on T = 0.9375 s: the cause named; a noisy T-periodic log at 500 Hz, whose
+    wrap is 0.75 of a step too, is not one). '' elsewhere."""
+    steps = sample_steps(t, period)
+    step = float(np.median(steps[:-1]))
+    if np.ptp(steps[:-1]) > 1e-3 * step or abs(steps[-1] / step - 1) <= CLOCK_WRAP:
+        return ""
+    own = float(t[-1] - t[0]) + step
+    values = _arrays(values)
+
+    def left(p: float) -> float:
+        return float(np.sqrt(np.mean((values - _series(t, values, p, harmonics)(t)) ** 2)))
+
+    if left(own) >= left(period) / OWN_PERIOD_GAIN:
+        return ""
+    return (
+        f"; or a whole cycle of {own:.6g} s, not the problem's T = {period:.6g} s: the samples are {step:.4g} s "
+        f"apart, and the last is {steps[-1]:.4g} s before the first one period on (a rig's clock? its St is "
+        f"{problem.motion.strouhal * period / own:.6g}: set [motion] strouhal to it, or resample on T)"
+    )
+
+
+#: Evenly spaced samples whose wrap step differs from the others by more than this share of a step
+#: are named as a possible cycle of their own period where the spline's acceleration looks noisy.
+CLOCK_WRAP = 0.1
 
 
 def implausible_angle(traj: pd.DataFrame) -> list[str]:

@@ -64,8 +64,10 @@ class Sizing:
         ``value`` over the reference harmonic motion's peak of the same quantity (-); NaN where
         that peak is no scale (:func:`foilopt.model.preconditions.ratio_scale`: zero, as every
         pitch peak in heave-harmonic mode with theta0 = 0, or a load's, tiny against the flow's).
-    forward_ct, forward_status : float, str
-        CT and status of the forward optimize at ``value``.
+    forward_ct, forward_status, forward_message : float, str, str
+        CT, status and message of the forward optimize at ``value`` (not re-scored by the panel
+        method: ``unverified`` at best, its message says so; the CT and the loads are the
+        ``[model] forces`` model's).
     best_ct : float
         CT of the optimum without this limit (the most any value of it can give).
     intervals : int
@@ -83,6 +85,7 @@ class Sizing:
     forward_status: str = ""
     best_ct: float = math.nan
     intervals: int = 0
+    forward_message: str = ""
 
     @property
     def success(self) -> bool:
@@ -247,4 +250,4 @@ def _size(problem: Problem, ct: float, limit: str, ch: Channel | None, steps: An
                                          f"CT = {forward.ct:.6g} against the target {ct:g}")  # fmt: skip
     peak = ratio_scale(problem, limit)  # None where the reference has no usable peak of it: no ratio then
     return Sizing(status, message, limit, unit, ct, value, value / peak if peak else math.nan, forward.ct,
-                  forward.status, best.ct, best.intervals)  # fmt: skip
+                  forward.status, best.ct, best.intervals, forward.message)  # fmt: skip
