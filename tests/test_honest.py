@@ -606,6 +606,10 @@ def test_an_optimal_cycle_in_drag_says_it_makes_no_thrust():
     assert s.status == "optimal" and s.ct < 0 and s.ct_panel < 0 and s.ct_panel > s.baseline_ct_panel
     assert s.message.startswith("drag: ") and "no thrust" in s.message, s.message
     assert f"{s.ct:.4g}" in s.message and f"{s.ct_panel:.4g}" in s.message  # both models' CT, both negative
+    # over the baseline in drag the panel check shows the margin its pass rests on (it showed NaN, passed)
+    check = next(c for c in s.checks if c.name == "panel")
+    assert check.passed and check.value == pytest.approx(s.ct_panel - s.baseline_ct_panel) and check.value > 0
+    assert "CT minus the baseline's" in check.note
     thrust = foilopt.optimize(p.replace(heave_accel_ratio=0.9))  # a thruster's optimum has no message
     assert thrust.status == "optimal" and thrust.ct > 0 and thrust.message == ""
 

@@ -38,6 +38,10 @@ from foilopt.model.scoring import Score, score_trajectory
 from foilopt.ocp.quality import Check
 from foilopt.ocp.solution import CONVERGED, Solution
 
+PANEL_DRAG_NOTE = (
+    "the cycle's {what} minus the baseline's, both re-scored by the 2-D panel method (must be >= 0): the baseline's "
+    "is not positive there, so no relative gain"
+)
 PANEL_NOTE = (
     "the gain over the baseline, both re-scored by the 2-D panel method (must be >= 0; over a baseline in "
     "drag no relative gain: the cycle's CT must be at least the baseline's)"
@@ -179,7 +183,11 @@ def confirm(
             confirmed = bool(mine >= theirs)
             gain = gain_over(mine, theirs)
             new.update(gain_panel=gain, confirmed=confirmed)
-    checks = [Check("panel", gain, 0.0, confirmed, "-", PANEL_NOTE)]
+    if math.isfinite(gain) or confirmed is None:
+        checks = [Check("panel", gain, 0.0, confirmed, "-", PANEL_NOTE)]
+    else:  # over a baseline in drag: the figure the verdict rests on, not a NaN beside a pass
+        what = "CT" if sol.objective == "ct" else "efficiency"
+        checks = [Check("panel", mine - theirs, 0.0, confirmed, "-", PANEL_DRAG_NOTE.format(what=what))]
     turned = ""  # where a close verdict for the cycle does not hold with finer panels: what it became
     if fine is not None and confirmed is not None:
         f_mine, f_theirs = judged(fine[0], sol.objective), judged(fine[1], sol.objective)
