@@ -156,6 +156,10 @@ def test_an_export_says_what_makes_the_rate_asked_for_exact(tmp_path, capsys):
         meta = json.loads((tmp_path / key / "ex" / "setpoints.meta.json").read_text())
         assert meta["samples_per_cycle"] == 938 and meta["rate"] == pytest.approx(1000.0, rel=1e-8), key
         assert "played at exactly" not in capsys.readouterr().err
+    # a rate raised to the fewest samples is another design, not a rounding: said as raised, no St offered
+    assert main(["export", str(f), "--out", str(tmp_path / "low"), "--rate", "5"]) == 1
+    err = capsys.readouterr().err
+    assert "the rate is raised to" in err and "played at exactly" not in err, err
 
 
 def test_an_export_in_the_other_format_replaces_the_earlier_one_and_says_so(tmp_path, capsys):
@@ -350,10 +354,11 @@ def test_one_cycle_of_a_rig_clocks_period_is_named_as_such():
     with pytest.warns(UserWarning) as said:
         foilopt.evaluate_motion(p, t, h, theta, "quasi-steady")
     hint = (
-        f"or a whole cycle of 0.938 s, not the problem's T = 0.9375 s: the samples are 0.001 s apart, and the "
-        f"last is 0.0005 s before the first one period on (a rig's clock? its St is {0.4 * 0.9375 / 0.938:.6g}"
+        "the samples may be a whole cycle of 0.938 s, not the problem's T = 0.9375 s, closed by the spline with a "
+        "jump: they are 0.001 s apart, and the last is 0.0005 s before the first one period on (a rig's clock? its "
+        f"St is {0.4 * 0.9375 / 0.938:.6g}"
     )
-    assert any(hint in str(w.message) for w in said), [str(w.message) for w in said]
+    assert sum(hint in str(w.message) for w in said) == 1, [str(w.message) for w in said]  # once, for both channels
     rng = np.random.default_rng(7)
     t = np.arange(0.0, 0.9375, 1 / 500)
     h, theta = (np.interp(t, exact.trajectory.t, exact.trajectory[c], period=0.9375) for c in ("h", "theta"))

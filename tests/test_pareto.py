@@ -266,7 +266,8 @@ def test_a_sweeps_ratio_column_holds_the_grids_values_to_the_bit(tmp_path, capsy
                                    "limits": {"heave_accel": 4.0}, "sweep": {"heave_accel_ratio": [1.0, 0.9]}})  # fmt: skip
     peak = reference_peak(p, "heave")
     assert 0.9 * peak / peak != 0.9  # the case: the ratio a limit / peak division gives is one ulp off
-    t = sweep(p, mesh_check=False)
+    with pytest.warns(UserWarning, match=r"\[limits\] heave_accel = 4 holds at no point of the sweep"):
+        t = sweep(p, mesh_check=False)  # (in Python too: the map user ran foilopt.sweep)
     assert t.heave_accel_ratio.tolist() == [1.0, 0.9] and t.limit_ratio.tolist() == [1.0, 0.9]
     assert t.limit.tolist() == [1.0 * peak, 0.9 * peak]  # the limits solved at are the grid's times the peak
     f = tmp_path / "conflict.toml"

@@ -85,8 +85,10 @@ def test_the_verdict_counts_every_case_where_the_optimum_does_not_beat_its_basel
     table["max_alpha_eff_deg_optimum"] = [top - 0.01, top + 0.8, top - 1]
     ok, message = _verdict(table.iloc[[0, 2, 1]].reset_index(drop=True), "panel", "modified(0.5)")
     assert not ok and message.endswith(f"the optimum's effective angle goes beyond the measured motions' {top:.1f} deg "
-                                       f"in 1 of 3 cases, to {top + 0.8:.1f} deg (a): there the inviscid panel method "
-                                       "is the only check")  # fmt: skip
+                                       f"in 1 of 3 cases, to {top + 0.8:.1f} deg (a): no measurement checks the panel "
+                                       "method there")  # fmt: skip
+    ok, message = _verdict(table.iloc[[0, 2, 1]].reset_index(drop=True), "unsteady", "modified(0.5)")
+    assert message.endswith("no measurement checks the unsteady model there")  # the model that scored them
     ok, message = _verdict(table.iloc[[0, 2]], "panel", "modified(0.5)")
     assert ok and "beyond" not in message
 

@@ -410,16 +410,19 @@ def cmd_sweep(
     """Optimise the ``[sweep]`` grid; write sweep.csv and the gain map sweep.png."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
+    from foilopt.model.preconditions import REPLACED
     from foilopt.studies.sweep import map_axes, sweep, swept_limit, varying_axes
     from foilopt.studies.swept import axis_label
     from foilopt.studies.units import units_of
 
     folder = out / problem.name
     t0 = time.perf_counter()
-    table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"),
-                  mesh_check=mesh_check, show_progress=not quiet,
-                  background_panel=False if panel_inline else None,
-                  background_baselines=False if baselines_inline else None)  # fmt: skip
+    with warnings.catch_warnings():  # its doubts were printed before it ran, each once
+        warnings.filterwarnings("ignore", message=f".*{REPLACED}")
+        table = sweep(problem, jobs=jobs, scheduler=scheduler, cache_dir=str(folder / ".cache" / "sweep"),
+                      mesh_check=mesh_check, show_progress=not quiet,
+                      background_panel=False if panel_inline else None,
+                      background_baselines=False if baselines_inline else None)  # fmt: skip
     files = ResultFiles(folder, STUDY_FILES["sweep"])
     files.csv("sweep.csv", table, exact=("limit",))
     limit = swept_limit(problem)
@@ -681,16 +684,15 @@ def cmd_export(
         lines.append(f"  peak heave force {a['peak_heave_force']:.4g} N and pitch torque {a['peak_pitch_torque']:.4g} "
                      f"N m by the {sol.forces} model; with the panel method's fluid loads "
                      f"{load_peaks_panel['heave_force']:.4g} N and {load_peaks_panel['pitch_torque']:.4g} N m")  # fmt: skip
-    if (
-        abs(sp.rate / sp.requested_rate - 1) > 1e-8
-    ):  # played at the rate asked for, the cycle runs long or short: say by how much
+    raised = sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5  # to the fewest samples, not rounded
+    if abs(sp.rate / sp.requested_rate - 1) > 1e-8 and not raised:  # played at the rate asked for: long or short
         played = sp.samples_per_cycle / sp.requested_rate  # (a tank user's own phase average refused that log)
         lines.append(f"  played at exactly {sp.requested_rate:g} Hz these {sp.samples_per_cycle} samples a cycle take "
                      f"{played:.6g} s, not T = {sp.period:.6g} s ({played / sp.period - 1:+.1e}): the St of that cycle "
                      f"is {problem.motion.strouhal * sp.period / played:.10g}; solve at [motion] strouhal = that "
                      f"(the same flow), or [flow] speed = {problem.flow.speed * sp.period / played:.10g} m/s (the same "
                      "St), for a cycle the rate plays exactly")  # fmt: skip
-    if sp.requested_rate * sp.period < sp.samples_per_cycle - 0.5:  # raised to the fewest samples, not rounded
+    if raised:
         lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
                      "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip
     if not any(getattr(f, key) for key in DRIVE_KEYS):  # the default: a drive's load is then the fluid's alone

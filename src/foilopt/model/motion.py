@@ -409,7 +409,7 @@ def noisy_motion(problem: Problem, t, h, theta, traj: pd.DataFrame) -> list[str]
     if m < 5:  # too few samples to tell noise from the motion
         return []
     period, t = reference_of(problem).period, _arrays(t)
-    doubts = []
+    doubts, fired = [], None  # (fired: the first channel whose spline looks noisy)
     for name, values, unit in (("h", h, "m/s^2"), ("theta", theta, "rad/s^2")):
         spline = float(np.max(np.abs(traj[f"{name}ddot"])))
         # the fit at the samples only: inside a gap it is free to swing, which would hide the noise
@@ -418,7 +418,10 @@ def noisy_motion(problem: Problem, t, h, theta, traj: pd.DataFrame) -> list[str]
             doubts.append(f"{name}'s spline acceleration peaks at {spline:.4g} {unit}, {spline / smooth:.3g} times that "
                           f"of the samples' first {m} harmonics: noise in the samples, a dropout logged as values, or "
                           f"a motion sharper than {m} harmonics? (harmonics = {m}, or --smooth {m}, scores their "
-                          "smooth fit)" + _clock_hint(problem, t, values, period, m))  # fmt: skip
+                          "smooth fit)")  # fmt: skip
+            fired = values if fired is None else fired
+    if fired is not None and (hint := _clock_hint(problem, t, fired, period, m)):
+        doubts.append(hint)
     return doubts
 
 
@@ -442,8 +445,9 @@ def _clock_hint(problem: Problem, t: np.ndarray, values, period: float, harmonic
     if left(own) >= left(period) / OWN_PERIOD_GAIN:
         return ""
     return (
-        f"; or a whole cycle of {own:.6g} s, not the problem's T = {period:.6g} s: the samples are {step:.4g} s "
-        f"apart, and the last is {steps[-1]:.4g} s before the first one period on (a rig's clock? its St is "
+        f"the samples may be a whole cycle of {own:.6g} s, not the problem's T = {period:.6g} s, closed by the "
+        f"spline with a jump: they are {step:.4g} s apart, and the last is {steps[-1]:.4g} s before the first one "
+        f"period on (a rig's clock? its St is "
         f"{problem.motion.strouhal * period / own:.6g}: set [motion] strouhal to it, or resample on T)"
     )
 

@@ -111,7 +111,7 @@ def phase_averaged(
     rig = period if mover is None else _rig_period(splines[mover], t, phases, period, step, strouhal)
     cycles = _cycles_in(t, phases, period, rig, step)
     reads = _reads(t[0], phases, period, cycles, rig)
-    left_out = int(np.sum(t - t[0] >= cycles * rig * (1 - 1e-12)))  # past the whole cycles
+    left_out = int(np.sum(t - t[0] >= cycles * rig * (1 - SAME_PHASE)))  # past the whole cycles
     on = f"T = {period:.6g} s" if abs(rig / period - 1) < 1e-7 else (
         f"the rig's period {rig:.6g} s (from the cycles' drift in phase, {rig / period - 1:+.1e} of T = {period:.6g} s, "
         f"refused beyond {PERIOD_TOL:.0e}; the average is scored on T)")  # fmt: skip

@@ -125,6 +125,10 @@ def _loose_limits(problem: Problem) -> list[str]:
     return out
 
 
+#: What check_problem's doubt says of a [limits] value a sweep axis replaces (sweep() warns of it in Python).
+REPLACED = "holds at no point of the sweep"
+
+
 def _distinct(problem: Problem, axes: dict) -> None:
     """Refuse a ``[sweep]`` axis that repeats a value: the same design point solved twice, its rows
     counted as two (a map user's [0.3, 0.3])."""
@@ -301,7 +305,7 @@ def check_problem(problem: Problem, studies: Iterable[str] | None = None) -> lis
             swept = problem.sweep.limit if ratio_key == "limit_ratio" else ratio_key.removesuffix("_ratio")
             for key in dict.fromkeys((swept, f"{swept}_ratio", SI_ALIASES.get(swept, swept))):
                 if (value := getattr(problem.limits, key, None)) is not None:
-                    warnings.append(f"{problem.source}: [limits] {key} = {value:g} holds at no point of the sweep: "
+                    warnings.append(f"{problem.source}: [limits] {key} = {value:g} {REPLACED}: "
                                     f"[sweep] {ratio_key} replaces it at every point (it holds in the file's other "
                                     "studies)")  # fmt: skip
     # an angle in degrees whose value looks like radians (pi/2 and less, not 0)

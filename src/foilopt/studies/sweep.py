@@ -3,6 +3,8 @@ chain per design point, run in parallel (worker processes or Dask)."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 
@@ -10,7 +12,7 @@ from foilopt import interrupt
 from foilopt.io.arguments import checked_scheduler, checked_study, keyword_hints
 from foilopt.io.schema import SWEEP_AXES, Problem, ProblemError
 from foilopt.model.channels import CHANNELS
-from foilopt.model.preconditions import DESIGN_AXES, check_problem, sweep_grid, sweep_points
+from foilopt.model.preconditions import DESIGN_AXES, REPLACED, check_problem, sweep_grid, sweep_points
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains
 from foilopt.studies.pareto import rescore_flags
 from foilopt.studies.swept import axis_label, reference_peak
@@ -80,7 +82,9 @@ def sweep(
     jobs, mesh_check, show_progress, background_panel, background_baselines = checked_study(
         problem, "sweep", jobs, mesh_check, show_progress, background_panel, background_baselines
     )
-    check_problem(problem, studies=("sweep",))
+    for doubt in check_problem(problem, studies=("sweep",)):
+        if REPLACED in doubt:  # (the CLI prints every doubt before it calls this: it silences this one)
+            warnings.warn(doubt, stacklevel=2)
     if problem.objective.maximize != "thrust":
         raise ProblemError(
             f"{problem.source}: [objective] maximize = {problem.objective.maximize!r}: expected "
@@ -95,8 +99,9 @@ def sweep(
     df = pd.DataFrame(rows)
     # each point's ratio as the grid gives it: limit / peak is r * peak / peak, one ulp off r at some
     # points (a map user's 0.9000000000000001 fell out of the plot's slice and of `== 0.9`)
-    grid = np.asarray(axes[ratio_key], dtype=float)
-    df["limit_ratio"] = grid[np.abs(df["limit_ratio"].to_numpy(dtype=float)[:, None] - grid).argmin(axis=1)]
+    ratios, grid = df["limit_ratio"].to_numpy(dtype=float), np.asarray(axes[ratio_key], dtype=float)
+    nearest = grid[np.abs(ratios[:, None] - grid).argmin(axis=1)]
+    df["limit_ratio"] = np.where(np.isclose(ratios, nearest, rtol=1e-12, atol=0.0), nearest, ratios)
     if ratio_key == "limit_ratio":  # [sweep] limit: the front's own limit_ratio column is the axis
         df.insert(3, "swept_limit", problem.sweep.limit)
         df = df[[*DESIGN_AXES, "swept_limit", *FRONT_COLUMNS]]

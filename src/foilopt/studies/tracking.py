@@ -233,8 +233,8 @@ def _verdict(table: pd.DataFrame, model: str, baseline: str) -> tuple[bool, str]
         k = int(table.max_alpha_eff_deg_optimum.to_numpy().argmax())
         where += (f"; the optimum's effective angle goes beyond the measured motions' "
                   f"{largest_measured_alpha_eff_deg():.1f} deg in {int(beyond.sum())} of {n} cases, to "
-                  f"{table.max_alpha_eff_deg_optimum.iloc[k]:.1f} deg ({table.case.iloc[k]}): there the inviscid panel "
-                  "method is the only check")  # fmt: skip
+                  f"{table.max_alpha_eff_deg_optimum.iloc[k]:.1f} deg ({table.case.iloc[k]}): no measurement checks "
+                  f"{by} there")  # fmt: skip
     if bool(ahead.all() and thrust.all()):
         return (
             True,
