@@ -100,7 +100,11 @@ def test_sweep_over_a_load_limit():
                                                       "sweep.limit_ratio": [1.0, 2.0]})  # fmt: skip
     table = foilopt.sweep(p, mesh_check=False)
     assert list(table.status) == ["unverified"] * 4 and set(table.swept_limit) == {"heave_force"}
-    assert table.attrs == {"limit": "heave_force", "limit_unit": "N"}  # what the limit column is, as a front says
+    assert {k: table.attrs[k] for k in ("limit", "limit_unit")} == {
+        "limit": "heave_force",
+        "limit_unit": "N",
+    }  # as a front says
+    assert table.attrs["units"]["limit"] == "N" and table.attrs["units"]["peak_heave_force"] == "N"
     assert np.all(table.peak_heave_force <= table.limit * (1 + 1e-6))
     for _, chain in table.groupby("strouhal"):
         assert list(chain.limit_ratio) == [2.0, 1.0] and chain.ct.iloc[0] >= chain.ct.iloc[1]

@@ -270,11 +270,19 @@ def test_a_sweeps_ratio_column_holds_the_grids_values_to_the_bit(tmp_path, capsy
         t = sweep(p, mesh_check=False)  # (in Python too: the map user ran foilopt.sweep)
     assert t.heave_accel_ratio.tolist() == [1.0, 0.9] and t.limit_ratio.tolist() == [1.0, 0.9]
     assert t.limit.tolist() == [1.0 * peak, 0.9 * peak]  # the limits solved at are the grid's times the peak
+    units = t.attrs["units"]  # every column's unit beside the table in Python too (a map user found none)
+    assert set(units) == set(t.columns) and units["limit"] == "m/s^2" and units["alpha_max_deg"] == "deg"
     f = tmp_path / "conflict.toml"
     f.write_text('studies = ["sweep"]\n[limits]\nheave_accel = 4.0\n[sweep]\nheave_accel_ratio = [1.0, 0.9]\n')
     assert main(["check", str(f)]) == 0
-    err = capsys.readouterr().err
-    assert "[limits] heave_accel = 4 holds at no point of the sweep: [sweep] heave_accel_ratio replaces it" in err
+    said = capsys.readouterr()
+    assert "[limits] heave_accel = 4 holds at no point of the sweep: [sweep] heave_accel_ratio replaces it" in said.err
+    assert said.out.rstrip().endswith("sweep: 1 strouhal x 1 heave_amplitude x 1 alpha_max_deg x 2 heave_accel_ratio = "
+                                      "2 points, heave_accel swept")  # fmt: skip
+    # check's count of a shipped sweep's points is the committed table's (a map user read only the nominal point)
+    assert main(["check", str(ROOT / "problems" / "sweep-st-limit.toml")]) == 0
+    rows = len(pd.read_csv(ROOT / "results" / "sweep-st-limit" / "sweep.csv"))
+    assert f"= {rows} points, heave_accel swept" in capsys.readouterr().out
 
 
 def test_cache_keys_change_with_the_code(monkeypatch):

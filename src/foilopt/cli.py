@@ -1003,7 +1003,7 @@ def cmd_check(problem: Problem) -> int:
     from foilopt.model.actuators import DRIVE_KEYS
     from foilopt.model.evaluate import reference_of
     from foilopt.model.limits import limit_label, resolve_limits
-    from foilopt.model.preconditions import check_problem
+    from foilopt.model.preconditions import check_problem, sweep_grid
 
     doubts = check_problem(problem)
     ref = reference_of(problem)
@@ -1013,8 +1013,14 @@ def cmd_check(problem: Problem) -> int:
     f = problem.foil
     units = {field.name: field.metadata["unit"] for field in dataclasses.fields(f)}  # the schema's own
     drives_shown = ", ".join(f"{k} {getattr(f, k):g} {units[k]}" for k in DRIVE_KEYS if getattr(f, k)) or "none"
+    grid = ""
+    if "sweep" in problem.studies:  # what a sweep of it solves (a map user read only the nominal point here)
+        axes, ratio_key = sweep_grid(problem)
+        sizes = [len(v) for v in axes.values()]
+        grid = (f"; sweep: {' x '.join(f'{n} {k}' for k, n in zip(axes, sizes, strict=True))} = {math.prod(sizes)} "
+                f"points, {problem.sweep.limit or ratio_key.removesuffix('_ratio')} swept")  # fmt: skip
     print(f"{problem.source}: valid: name {problem.name}, {problem.motion.kinematics}, St = {problem.motion.strouhal:g}, "
-          f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}; moving parts: {drives_shown}")  # fmt: skip
+          f"theta0 = {math.degrees(ref.theta0):.4f} deg{note}; limits (SI): {shown}; moving parts: {drives_shown}{grid}")  # fmt: skip
     for w in doubts:
         if not (ref.note and w.endswith(")") and ref.note in w):  # the note is already on the line
             _say(f"warning: {w}")

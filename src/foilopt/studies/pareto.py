@@ -29,6 +29,7 @@ from foilopt.model.preconditions import check_front_limit, check_problem
 from foilopt.ocp.solve import INFEASIBLE_STATUSES, min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
 from foilopt.studies.swept import SWEPT, SWEPT_ALIASES, axis_label, swept
+from foilopt.studies.units import units_of
 
 LOOSEST_RATIO = 3.0
 #: The tightest default point sits this fraction above the smallest feasible limit...
@@ -150,7 +151,8 @@ def pareto(
     -------
     pandas.DataFrame
         One row per limit, loose to tight (``attrs``: ``limit``, the swept limit's name,
-        ``limit_unit``, and ``reference_peak``, the harmonic motion's peak of it, SI):
+        ``limit_unit``, ``reference_peak``, the harmonic motion's peak of it, SI, and ``units``,
+        each column's unit):
         ``limit, limit_ratio, ct, cp, efficiency,
         status, iterations, solve_time, baseline_beta, baseline_ct, gain``, the panel method's
         ``ct_panel, efficiency_panel, baseline_ct_panel, gain_panel, confirmed`` (empty where a
@@ -217,7 +219,8 @@ def pareto(
     df = pd.DataFrame(rows, columns=list(FRONT_COLUMNS))
     df["smallest_limit"] = smallest
     # what the limit column is (pandas keeps attrs through copies; pareto.json names the limit and unit)
-    df.attrs.update(limit=channel, limit_unit=axis_label(channel)[1], reference_peak=scale)
+    unit = axis_label(channel)[1]
+    df.attrs.update(limit=channel, limit_unit=unit, reference_peak=scale, units=units_of(df, unit))
     return df
 
 

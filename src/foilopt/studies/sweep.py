@@ -16,6 +16,7 @@ from foilopt.model.preconditions import DESIGN_AXES, REPLACED, check_problem, sw
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, run_chains
 from foilopt.studies.pareto import rescore_flags
 from foilopt.studies.swept import axis_label, reference_peak
+from foilopt.studies.units import units_of
 
 
 def swept_limit(problem: Problem) -> str:
@@ -77,7 +78,8 @@ def sweep(
     -------
     pandas.DataFrame
         Tidy: ``strouhal, heave_amplitude, alpha_max_deg`` and the ratio key, then the
-        front columns (``limit, limit_ratio, ct, ..., gain, slope, converged``).
+        front columns (``limit, limit_ratio, ct, ..., gain, slope, converged``); ``attrs``:
+        ``limit``, ``limit_unit`` and ``units``, each column's unit.
     """
     jobs, mesh_check, show_progress, background_panel, background_baselines = checked_study(
         problem, "sweep", jobs, mesh_check, show_progress, background_panel, background_baselines
@@ -109,7 +111,8 @@ def sweep(
         df.insert(3, ratio_key, df["limit_ratio"])
         df = df[[*DESIGN_AXES, ratio_key, *FRONT_COLUMNS]]
     name = swept_limit(problem)  # what the limit column is, as a front's table says it
-    df.attrs.update(limit=name, limit_unit=axis_label(name)[1])
+    unit = axis_label(name)[1]
+    df.attrs.update(limit=name, limit_unit=unit, units=units_of(df, unit))  # (a map user found no column units)
     return df
 
 
