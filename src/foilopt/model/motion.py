@@ -330,6 +330,12 @@ def _series(t, values, period: float, harmonics: int):
     return FourierSeries.fit_samples(_arrays(t), _arrays(values), period, harmonics)
 
 
+def _fit_residual(t, values, period: float, harmonics: int) -> float:
+    """The rms of the samples about their least-squares fit of ``harmonics`` harmonics of ``period``."""
+    values = _arrays(values)
+    return float(np.sqrt(np.mean((values - _series(t, values, period, harmonics)(t)) ** 2)))
+
+
 def smooth_motion(problem: Problem, t, h, theta, harmonics: int) -> tuple[pd.DataFrame, list[str], list[str]]:
     """The least-squares fit of the first ``harmonics`` harmonics to the samples, on the problem's
     grid with its exact derivatives; notes (what was fitted, the residual left), and doubts (a
@@ -391,7 +397,7 @@ def _own_period(problem: Problem, t: np.ndarray, values: dict, harmonics: int, r
     own = gap[2]
     doubts = []
     for name, unit in (("h", "m"), ("theta", "rad")):
-        left = float(np.sqrt(np.mean((values[name] - _series(t, values[name], own, harmonics)(t)) ** 2)))
+        left = _fit_residual(t, values[name], own, harmonics)
         if rms[name] > SMOOTH_RESIDUAL / 20 * half_stroke(values[name]) and left < rms[name] / OWN_PERIOD_GAIN:
             doubts.append(f"{name}: a fit of period {own:.4g} s leaves {left:.3g} {unit} rms of the samples, against "
                           f"{rms[name]:.3g} {unit} for the problem's T = {period:.6g} s: a whole cycle of {own:.4g} s? (set [motion] strouhal "
@@ -437,12 +443,7 @@ def _clock_hint(problem: Problem, t: np.ndarray, values, period: float, harmonic
     if np.ptp(steps[:-1]) > 1e-3 * step or abs(steps[-1] / step - 1) <= CLOCK_WRAP:
         return ""
     own = float(t[-1] - t[0]) + step
-    values = _arrays(values)
-
-    def left(p: float) -> float:
-        return float(np.sqrt(np.mean((values - _series(t, values, p, harmonics)(t)) ** 2)))
-
-    if left(own) >= left(period) / OWN_PERIOD_GAIN:
+    if _fit_residual(t, values, own, harmonics) >= _fit_residual(t, values, period, harmonics) / OWN_PERIOD_GAIN:
         return ""
     return (
         f"the samples may be a whole cycle of {own:.6g} s, not the problem's T = {period:.6g} s, closed by the "

@@ -55,8 +55,8 @@ class Tracking:
         ``heave_gain`` and ``pitch_gain`` (the delivered stroke over the setpoints', -), CT and
         efficiency of the optimum and of the baseline (-), ``gain``, the optimum's CT over the
         baseline's minus 1 (NaN over a baseline in drag), and the largest effective angle at the
-        three-quarter chord of each delivered cycle (deg: beyond the measured motions' the inviscid
-        panel method is the only check, and ``message`` says so). The first row is the setpoints.
+        three-quarter chord of each delivered cycle (deg: beyond the measured motions' no
+        measurement checks ``model``, and ``message`` says so). The first row is the setpoints.
     """
 
     success: bool
