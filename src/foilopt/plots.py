@@ -413,10 +413,11 @@ def pareto_front(front, curve, named, problem, channel: str | None = None, refer
     if every.size:
         lo, hi = max(GAIN_AXIS[0], every.min() - 5), min(GAIN_AXIS[1], every.max() + 5)
         ax2.set_ylim(lo, hi)
-        clipped = int(((every > hi) | (every < lo)).sum())
-        if clipped:
-            ax2.text(0.99, 0.97, f"{clipped} gain{'s' if clipped != 1 else ''} beyond the axis (baseline CT near zero)", transform=ax2.transAxes,
-                     ha="right", va="top", fontsize=7)  # fmt: skip
+        out = every[(every > hi) | (every < lo)]
+        if out.size:  # a tight limit cripples the baseline more than the optimum: its gain runs away
+            span = f"{out.min():+.0f}%" if out.size == 1 else f"{out.min():+.0f}% to {out.max():+.0f}%"
+            ax2.text(0.99, 0.97, f"{out.size} gain{'s' if out.size != 1 else ''} beyond the axis: {span}",
+                     transform=ax2.transAxes, ha="right", va="top", fontsize=7)  # fmt: skip
     ax2.legend(fontsize=7, loc="lower right")
     if "baseline_scale" in front and (front.baseline_scale < 1).any():
         ax2.set_title("at tight limits the baseline is modified(beta) at a reduced amplitude (baseline_scale < 1)",
@@ -436,39 +437,69 @@ def pareto_front(front, curve, named, problem, channel: str | None = None, refer
 
 
 def _gain_map(fig, ax, sub, x, y, column: str, label: str) -> None:
-    """One map of a gain column over two sweep axes: every grid point, coloured by its gain
-    (clipped to the gain axis), its marker by its status."""
-    gain = 100 * sub[column].to_numpy()
+    """One map of a gain column over two sweep axes: every grid point, coloured by its gain (the
+    face where optimal, the edge where not), its marker by its status. Gains beyond the colour
+    range (a baseline that barely makes thrust, or one a tight limit cripples) are written beside
+    their point, and a point with a
+    cycle but no gain (a baseline in drag by this model) is drawn grey, so that neither passes for
+    a gain at the range's end."""
+    from matplotlib import colormaps
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    gain = 100 * sub[column].to_numpy(dtype=float)
     finite = np.isfinite(gain)
     lo, hi = (max(GAIN_AXIS[0], np.nanmin(gain)), min(GAIN_AXIS[1], np.nanmax(gain))) if finite.any() else (0.0, 1.0)
+    if hi <= lo:
+        lo, hi = lo - 1.0, hi + 1.0
+    norm, cmap = Normalize(lo, hi), colormaps["viridis"]
     grid = sub.pivot_table(index=y, columns=x, values=column, aggfunc="first", dropna=False) * 100
     if grid.shape[0] >= 2 and grid.shape[1] >= 2 and np.isfinite(grid.values).all():
-        levels = np.linspace(lo, hi, 12) if hi > lo else 12
-        cf = ax.contourf(grid.columns, grid.index, np.clip(grid.values, lo, hi), levels=levels, cmap="viridis",
+        levels = np.linspace(lo, hi, 12)
+        cf = ax.contourf(grid.columns, grid.index, np.clip(grid.values, lo, hi), levels=levels, cmap=cmap,
                          alpha=0.6)  # fmt: skip
         cs = ax.contour(grid.columns, grid.index, np.clip(grid.values, lo, hi), levels=cf.levels, colors="k",
                         linewidths=0.4)  # fmt: skip
         ax.clabel(cs, fontsize=7, fmt="%.0f")
+    has_cycle = ~sub.status.isin(["infeasible", "failed"]).to_numpy()
     for st, marker in STATUS_MARKERS.items():
-        sel = (sub.status == st).to_numpy()
+        sel = (sub.status == st).to_numpy() & finite
         if not sel.any():
             continue
-        if st in ("infeasible", "failed") or not finite[sel].any():
-            ax.plot(sub[x][sel], sub[y][sel], ls="none", marker="x", color="tab:red", ms=7,
-                    label=f"{st}: no {label.split()[0]} ({int(sel.sum())})")  # fmt: skip
-            continue
-        sc = ax.scatter(sub[x][sel], sub[y][sel], c=np.clip(gain[sel], lo, hi), cmap="viridis", vmin=lo, vmax=hi,
-                        marker=marker, s=30 if st == "optimal" else 45, edgecolors="k",
-                        linewidths=0.6 if st == "optimal" else 1.2, label=f"{st} ({int(sel.sum())})")  # fmt: skip
-        if st != "optimal":
-            sc.set_facecolor("none")
-    if finite.any():
-        from matplotlib.cm import ScalarMappable
-        from matplotlib.colors import Normalize
-
-        fig.colorbar(ScalarMappable(Normalize(lo, hi), "viridis"), ax=ax, label=f"{label} (%, clipped)")
-    ax.legend(fontsize=7, loc="best")
-    ax.set(xlabel=x, ylabel=y, title=label)
+        colors = cmap(norm(np.clip(gain[sel], lo, hi)))
+        filled = st == "optimal"
+        ax.scatter(sub[x][sel], sub[y][sel], marker=marker, s=30 if filled else 55,
+                   facecolors=colors if filled else "none", edgecolors="k" if filled else colors,
+                   linewidths=0.6 if filled else 2.0, label=f"{st} ({int(sel.sum())})", zorder=3)  # fmt: skip
+    none = ~has_cycle
+    if none.any():
+        ax.plot(sub[x][none], sub[y][none], ls="none", marker="x", color="tab:red", ms=7,
+                label=f"no cycle: {', '.join(sorted(set(sub.status[none])))} ({int(none.sum())})")  # fmt: skip
+    undefined = has_cycle & ~finite
+    if undefined.any():
+        ax.plot(sub[x][undefined], sub[y][undefined], ls="none", marker="o", ms=7, mfc="0.8", mec="0.4",
+                label=f"no gain: baseline CT <= 0 ({int(undefined.sum())})", zorder=3)  # fmt: skip
+    beyond = finite & ((gain > hi) | (gain < lo))
+    for xi, yi, g in zip(sub[x][beyond], sub[y][beyond], gain[beyond], strict=True):
+        ax.annotate(f"{g:+.0f}%", (xi, yi), textcoords="offset points", xytext=(0, 7), ha="center", fontsize=7,
+                    color="tab:red")  # fmt: skip
+    fig.colorbar(ScalarMappable(norm, cmap), ax=ax, label=f"{label} (%)")
+    title = label
+    if beyond.any():
+        title += f"\n{int(beyond.sum())} beyond the colour range: their gains written beside them"
+    for values, set_lim in ((sub[x], ax.set_xlim), (sub[y], ax.set_ylim)):  # a point on the grid's edge drawn whole
+        a, b = float(values.min()), float(values.max())
+        pad = 0.06 * (b - a) if b > a else 0.06 * max(abs(a), 1.0)
+        set_lim(a - pad, b + pad)
+    legend = ax.legend(fontsize=7, loc="best")
+    for handle in legend.legend_handles:  # a marker's colour in the legend would read as a gain
+        if hasattr(handle, "get_facecolors") and len(handle.get_facecolors()):
+            handle.set_facecolor("0.5")
+            handle.set_edgecolor("k")
+        elif hasattr(handle, "get_edgecolors"):
+            handle.set_edgecolor("k")
+    ax.set(xlabel=x, ylabel=y)
+    ax.set_title(title, fontsize=10 if not beyond.any() else 9)
 
 
 def sweep_line(table, axis: str, problem):
