@@ -57,10 +57,10 @@ def test_power_limit_bounds_only_the_delivered_power(unlimited):
 def test_force_sensitivity_is_the_derivative(unlimited):
     limit = 0.85 * _peak(unlimited, "heave_force")
     opt = Optimizer(with_limits(RIG, heave_force=limit), mesh_check=False)
-    s0 = opt.solve(rescore=False)
+    s0 = opt.solve(rescore=False, settle=False)
     step = 1e-4 * limit
-    up = opt.solve(limits=opt.limits.with_(heave_force=limit + step), rescore=False)
-    down = opt.solve(limits=opt.limits.with_(heave_force=limit - step), rescore=False)
+    up = opt.solve(limits=opt.limits.with_(heave_force=limit + step), rescore=False, settle=False)
+    down = opt.solve(limits=opt.limits.with_(heave_force=limit - step), rescore=False, settle=False)
     assert s0.sensitivity["heave_force"] == pytest.approx((up.ct - down.ct) / (2 * step), rel=1e-3)  # measured 1.5e-5
 
 

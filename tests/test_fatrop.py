@@ -31,8 +31,8 @@ def both(request):
     out = {}
     for name in ("ipopt", "fatrop"):
         opt = Optimizer(_paper(forces=request.param, nlp_solver=name), mesh_check=False)
-        cold = opt.solve()
-        warm = opt.solve(opt.limits.with_(heave_accel=0.99 * opt.limits.heave_accel), warm=cold)
+        cold = opt.solve(settle=False)
+        warm = opt.solve(opt.limits.with_(heave_accel=0.99 * opt.limits.heave_accel), warm=cold, settle=False)
         out[name] = (cold, warm)
     return out
 
@@ -60,9 +60,9 @@ def test_mapped_multipliers_are_ipopts():
     problem = _paper(forces="unsteady")
     opt = Optimizer(problem, mesh_check=False)
     nlp = opt.main.nlp
-    sol = opt.solve()
+    sol = opt.solve(settle=False)
     ref = sol.meshes[nlp.N].result
-    start = opt.solve(sol.limits.with_(heave_accel=1.02 * sol.limits.heave_accel)).meshes[nlp.N].result.w
+    start = opt.solve(sol.limits.with_(heave_accel=1.02 * sol.limits.heave_accel), settle=False).meshes[nlp.N].result.w
     sf = StageForm(nlp)
     S = sf.solver(1e-8)
     backoff = sol.meshes[nlp.N].backoff
@@ -84,9 +84,9 @@ def test_mapped_multipliers_are_ipopts():
 def test_fatrop_failure_falls_back_to_ipopt(monkeypatch):
     """Where fatrop (or its polish) fails, Ipopt solves from the original start, and the point
     says so."""
-    ref = Optimizer(_paper(), mesh_check=False).solve()
+    ref = Optimizer(_paper(), mesh_check=False).solve(settle=False)
     monkeypatch.setattr(FatropSolver, "_fatrop", lambda self, *args: (None, "MaxIter", 7, 0.0))
-    sol = Optimizer(_paper(nlp_solver="fatrop"), mesh_check=False).solve()
+    sol = Optimizer(_paper(nlp_solver="fatrop"), mesh_check=False).solve(settle=False)
     assert sol.status == "optimal"
     assert sol.solver == "ipopt (fatrop: MaxIter)"
     assert sol.ct == pytest.approx(ref.ct, rel=1e-12)
@@ -133,9 +133,9 @@ def test_the_polish_starts_from_fatrops_multipliers(monkeypatch):
     """The polish gets the mapped multipliers and so takes a few iterations at most: from the
     primal alone it took about 20 (measured), which would undo what fatrop saved."""
     opt = Optimizer(_paper(nlp_solver="fatrop"), mesh_check=False)
-    first = opt.solve()
+    first = opt.solve(settle=False)
     calls = _spy_polish(monkeypatch)
-    sol = opt.solve(opt.limits.with_(heave_accel=0.99 * opt.limits.heave_accel), warm=first)
+    sol = opt.solve(opt.limits.with_(heave_accel=0.99 * opt.limits.heave_accel), warm=first, settle=False)
     assert sol.status == "optimal" and sol.solver == "fatrop+ipopt"
     assert len(calls) == 1  # the polish, and no back-off round or fallback
     warm, iterations, ok = calls[0]
@@ -145,10 +145,10 @@ def test_the_polish_starts_from_fatrops_multipliers(monkeypatch):
 
 def test_a_failed_polish_falls_back_to_ipopt_from_the_start(monkeypatch):
     ref_opt = Optimizer(_paper(), mesh_check=False)
-    ref = ref_opt.solve()
+    ref = ref_opt.solve(settle=False)
     opt = Optimizer(_paper(nlp_solver="fatrop"), mesh_check=False)
     calls = _spy_polish(monkeypatch, fail_polish=True)
-    sol = opt.solve()
+    sol = opt.solve(settle=False)
     assert sol.status == "optimal"
     assert sol.solver == "ipopt (fatrop: polish Maximum_Iterations_Exceeded)"
     assert [c[0] for c in calls[:2]] == [True, False]  # the polish (warm), then Ipopt cold from the start

@@ -59,10 +59,10 @@ def test_jerk_limit_holds_binds_and_sits_between_unlimited_and_baseline():
 
 def test_jerk_sensitivity_is_the_derivative():
     opt = Optimizer(with_limits(P, heave_jerk=3 * J0), mesh_check=False)
-    s0 = opt.solve(rescore=False)
+    s0 = opt.solve(rescore=False, settle=False)
     step = 1e-4 * 3 * J0
-    up = opt.solve(limits=opt.limits.with_(heave_jerk=3 * J0 + step), rescore=False)
-    down = opt.solve(limits=opt.limits.with_(heave_jerk=3 * J0 - step), rescore=False)
+    up = opt.solve(limits=opt.limits.with_(heave_jerk=3 * J0 + step), rescore=False, settle=False)
+    down = opt.solve(limits=opt.limits.with_(heave_jerk=3 * J0 - step), rescore=False, settle=False)
     assert s0.sensitivity["heave_jerk"] == pytest.approx((up.ct - down.ct) / (2 * step), rel=0.02)
 
 

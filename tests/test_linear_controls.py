@@ -145,11 +145,11 @@ def test_linear_controls_cut_the_mesh_error(fronts_at_n100):
 def test_linear_acceleration_sensitivity_is_the_derivative():
     p = with_limits(_paper(control="linear", intervals=40), heave_accel_ratio=0.8)
     opt = Optimizer(p, mesh_check=False)
-    s0 = opt.solve(rescore=False)
+    s0 = opt.solve(rescore=False, settle=False)
     a = opt.limits.heave_accel
     step = 1e-4 * a
-    up = opt.solve(limits=opt.limits.with_(heave_accel=a + step), rescore=False)
-    down = opt.solve(limits=opt.limits.with_(heave_accel=a - step), rescore=False)
+    up = opt.solve(limits=opt.limits.with_(heave_accel=a + step), rescore=False, settle=False)
+    down = opt.solve(limits=opt.limits.with_(heave_accel=a - step), rescore=False, settle=False)
     assert s0.sensitivity["heave_accel"] == pytest.approx((up.ct - down.ct) / (2 * step), rel=0.02)
 
 
@@ -280,7 +280,7 @@ def test_the_agreement_check_is_not_fooled_by_its_own_coarse_midpoint_rule():
 
     problem = _paper(control="linear", heave_accel_ratio=20.0)
     opt = Optimizer(problem, mesh_check=False)
-    sol = opt.solve(rescore=False)
+    sol = opt.solve(rescore=False, settle=False)
     nlp, w = opt.main.nlp, sol.nlp_result.w
     own = nlp.ct_cp(w)[1]
     _, cp400, _, traj = cycle_means(problem, *nlp.dense(w, 400))

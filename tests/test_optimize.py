@@ -51,6 +51,23 @@ def test_paper_case_is_optimal_and_its_checks_pass(paper_solution):
     assert s.ct > s.baseline_ct
 
 
+def test_an_optimizers_solve_is_optimal_only_where_verified(coarse_problem):
+    """The notebook path, Optimizer(...).solve(), names its status as optimize() does: without the
+    mesh check and the panel re-score the converged optimum is "unverified" and says what was not
+    checked; settle=False (a front's background check completes it later) keeps Ipopt's verdict,
+    with the same caveat."""
+    from foilopt.ocp.solve import Optimizer
+
+    opt = Optimizer(coarse_problem, mesh_check=False)
+    raw = opt.solve(rescore=False, settle=False)
+    assert raw.status == "optimal" and raw.ipopt_status == "Solve_Succeeded" and raw.converged is None
+    sol = opt.solve(rescore=False, warm=raw)
+    assert sol.status == "unverified" and not sol.success
+    assert "its mesh was not checked" in sol.message and "not re-scored by the panel method" in sol.message
+    assert raw.caveat == sol.message
+    assert sol.ct == pytest.approx(raw.ct, rel=1e-6)  # the same optimum, only named for what it is
+
+
 def test_the_dense_grid_check_flags_a_limit_the_cycle_exceeds(coarse_problem):
     """The check is not a formality: judged against a limit 1e-4 below the peak it was solved
     for, the same cycle fails that limit by the known gap (and passes the limit it was solved for)."""
@@ -58,7 +75,7 @@ def test_the_dense_grid_check_flags_a_limit_the_cycle_exceeds(coarse_problem):
     from foilopt.ocp.solve import Optimizer
 
     opt = Optimizer(coarse_problem, mesh_check=False)
-    s = opt.solve(rescore=False)
+    s = opt.solve(rescore=False, settle=False)
     assert s.status == "optimal"
     nlp, w, lim = opt.transcribed(s.intervals).nlp, s.nlp_result.w, s.limits
     assert dense_grid_check(nlp, w, lim).passed
@@ -651,7 +668,7 @@ def test_the_banded_optimum_satisfies_licq_where_the_sampled_one_did_not():
         try:
             p = foilopt.Problem.from_dict({**PAPER, "limits": {"heave_accel_ratio": 3.0}, "solver": {"intervals": 40}})
             opt = Optimizer(p, mesh_check=False)
-            sol = opt.solve()
+            sol = opt.solve(settle=False)
         finally:
             nlpmod.LINEAR_ALPHA = True
         nlp, r = opt.main.nlp, sol.nlp_result
@@ -674,9 +691,9 @@ def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
 
     problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9)
     ref_opt = Optimizer(problem, mesh_check=False)
-    first = ref_opt.solve()
+    first = ref_opt.solve(settle=False)
     tighter = first.limits.with_(heave_accel=0.97 * first.limits.heave_accel)
-    ref = ref_opt.solve(tighter, warm=first)
+    ref = ref_opt.solve(tighter, warm=first, settle=False)
     assert ref.status == "optimal" and ref.warm_start == "neighbouring solution (primal and dual)"
 
     solve = IpoptSolver.solve
@@ -687,9 +704,9 @@ def test_a_failed_warm_start_restarts_from_the_neighbours_primal(monkeypatch):
         return solve(self, limits, w0, **kw)
 
     opt = Optimizer(problem, mesh_check=False)
-    start = opt.solve()
+    start = opt.solve(settle=False)
     monkeypatch.setattr(IpoptSolver, "solve", stalls)
-    sol = opt.solve(tighter, warm=start)
+    sol = opt.solve(tighter, warm=start, settle=False)
     assert sol.status == "optimal"
     assert sol.warm_start == "neighbouring solution (primal only)"
     stopped = "warm start failed (Maximum_Iterations_Exceeded; warm starts stop at warm_max_iter = 300); restart"
@@ -717,18 +734,18 @@ def test_a_warm_start_stops_at_warm_max_iter_and_the_point_is_restarted():
     assert warm_iteration_limit(problem.replace(warm_max_iter=5000, max_iter=200)) == 200
 
     default = Optimizer(problem, mesh_check=False)  # capped at 300: this warm start needs far fewer
-    first = default.solve()
+    first = default.solve(settle=False)
     tighter = first.limits.with_(heave_accel=0.97 * first.limits.heave_accel)
-    ref = default.solve(tighter, warm=first)
+    ref = default.solve(tighter, warm=first, settle=False)
     assert ref.warm_start == "neighbouring solution (primal and dual)" and ref.iterations > 3
 
     capped = Optimizer(problem.replace(warm_max_iter=3), mesh_check=False)
-    start = capped.solve()
+    start = capped.solve(settle=False)
     mesh = start.meshes[60]
     r = mesh.result
     warm = capped.main.ipopt.solve(tighter, r.w, r.lam_x, r.lam_g, backoff=mesh.backoff)
     assert (warm.return_status, warm.iterations) == ("Maximum_Iterations_Exceeded", 3)
-    sol = capped.solve(tighter, warm=start)
+    sol = capped.solve(tighter, warm=start, settle=False)
     assert sol.status == "optimal" and sol.warm_start == "neighbouring solution (primal only)"
     stopped = "warm start failed (Maximum_Iterations_Exceeded; warm starts stop at warm_max_iter = 3); restart"
     assert any(n.startswith(stopped) for n in sol.notes)
@@ -747,7 +764,7 @@ def test_warm_start_push_shortens_the_path_of_a_warm_start():
 
     problem = foilopt.Problem().replace(rescore=False, intervals=100, heave_accel_ratio=1.5)
     assert problem.solver.warm_start_push == 1e-8  # the default: the shipped results' path
-    first = Optimizer(problem, mesh_check=False).solve()
+    first = Optimizer(problem, mesh_check=False).solve(settle=False)
     # The limit binds (an interior point ends ~1e-8 inside its bounds; an inactive limit is far away).
     assert first.peak_heave_accel == pytest.approx(first.limits.heave_accel, rel=1e-6)
     mesh = first.meshes[100]
@@ -775,7 +792,7 @@ def test_a_back_off_round_that_fails_warm_is_re_solved_without_multipliers(monke
 
     problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9)
     opt = Optimizer(problem, mesh_check=False)
-    ref = opt.solve()
+    ref = opt.solve(settle=False)
     w0 = _trajectory_start(opt.main.nlp, foilopt.evaluate(problem, "harmonic").trajectory)
 
     band_excess, first = CycleNLP.band_excess, []
@@ -814,7 +831,7 @@ def test_the_penalty_check_restarts_without_multipliers_and_never_passes_uncheck
 
     # a penalty heavy enough for its effect to be measured (1.9e-4; 3.6e-10 at the default 1e-6)
     problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9, regularization=1e-3)
-    ref = Optimizer(problem).solve()
+    ref = Optimizer(problem).solve(settle=False)
     assert ref.status == "optimal" and ref.regularization_change > 1e-5
 
     solve = IpoptSolver.solve
@@ -829,7 +846,7 @@ def test_the_penalty_check_restarts_without_multipliers_and_never_passes_uncheck
         return solve(self, limits, w0, lam_x0, lam_g0, **kw)
 
     monkeypatch.setattr(IpoptSolver, "solve", fails_without_penalty)
-    sol = Optimizer(problem).solve()
+    sol = Optimizer(problem).solve(settle=False)
     assert unpenalised == [True, True, False]  # from the optimum, plain warm, then without multipliers
     assert sol.ct == pytest.approx(ref.ct, rel=1e-12)
     if cold_converges:
@@ -855,7 +872,7 @@ def test_a_penalty_change_found_by_a_restart_is_not_blamed_on_the_penalty_alone(
     from foilopt.ocp.solve import Optimizer
 
     problem = foilopt.Problem().replace(rescore=False, intervals=60, heave_accel_ratio=0.9, regularization=3e-2)
-    ref = Optimizer(problem).solve()
+    ref = Optimizer(problem).solve(settle=False)
     assert ref.status == "unconverged" and ref.regularization_change > 1.2e-3
     assert ref.message == f"the anti-chattering penalty changes the objective by {ref.regularization_change:+.2e}"
 
@@ -868,7 +885,7 @@ def test_a_penalty_change_found_by_a_restart_is_not_blamed_on_the_penalty_alone(
         return solve(self, limits, w0, lam_x0, lam_g0, **kw)
 
     monkeypatch.setattr(IpoptSolver, "solve", warm_fails_without_penalty)
-    sol = Optimizer(problem).solve()
+    sol = Optimizer(problem).solve(settle=False)
     assert sol.status == "unconverged"
     assert sol.regularization_change == pytest.approx(ref.regularization_change, rel=0.05)
     assert sol.message == (
@@ -928,7 +945,7 @@ def test_the_penalty_check_from_the_optimum_finds_what_a_plain_warm_start_finds(
     from foilopt.ocp.solve import Optimizer, _solve_with_backoff
 
     opt = Optimizer(foilopt.Problem.from_dict(PAPER), mesh_check=False)
-    sol = opt.solve(rescore=False)
+    sol = opt.solve(rescore=False, settle=False)
     tr, r = opt.main, sol.nlp_result
     start = (tr, sol.limits, r.w, opt.floor, (r.lam_x, r.lam_g), {})
     fast, _ = _solve_with_backoff(*start, regularization=0.0, from_optimum=True)

@@ -24,11 +24,11 @@ def _fd_check(problem, key, value, si_name, step):
     of the reported CT (every solve its own back-off), and of the NLP's optimum (the penalised
     objective, whose multipliers the sensitivity sums) on the reported mesh with its back-off held."""
     opt = Optimizer(with_limits(problem, **{key: value}), mesh_check=False)
-    s0 = opt.solve(rescore=False)
+    s0 = opt.solve(rescore=False, settle=False)
     assert s0.status in ("optimal", "unconfirmed") and s0.limits_hold
     at = getattr(opt.limits, si_name)
-    up = opt.solve(limits=opt.limits.with_(**{si_name: at + step}), rescore=False)
-    down = opt.solve(limits=opt.limits.with_(**{si_name: at - step}), rescore=False)
+    up = opt.solve(limits=opt.limits.with_(**{si_name: at + step}), rescore=False, settle=False)
+    down = opt.solve(limits=opt.limits.with_(**{si_name: at - step}), rescore=False, settle=False)
     fd = (up.ct - down.ct) / (2 * step)
     tr, r, held = opt.transcribed(s0.intervals), s0.nlp_result, s0.meshes[s0.intervals].backoff
     ends = [tr.ipopt.solve(opt.limits.with_(**{si_name: at + dv}), r.w, r.lam_x, r.lam_g, backoff=held)

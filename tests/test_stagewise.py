@@ -32,7 +32,7 @@ pytestmark = pytest.mark.skipif(not ca.has_nlpsol("fatrop"), reason="this CasADi
 def case():
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml").replace(rescore=False)
     opt = Optimizer(problem, mesh_check=False)
-    sol = opt.solve()
+    sol = opt.solve(settle=False)
     assert sol.status == "optimal"
     return problem, sol, opt.main.nlp, sw.stagewise_nlp(problem, problem.solver.intervals)
 
@@ -82,7 +82,7 @@ def own(request):
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
     problem = problem.replace(rescore=False, forces=request.param)
     opt = Optimizer(problem, mesh_check=False)
-    sol = opt.solve()
+    sol = opt.solve(settle=False)
     assert sol.status == "optimal"
     return opt, sol, opt.main.nlp, StageForm(opt.main.nlp)
 
@@ -115,7 +115,7 @@ def test_fatrop_solves_foilopts_own_nlp(own):
 
     opt, sol, nlp, sf = own
     S = sf.solver(1e-9)
-    start = opt.solve(sol.limits.with_(heave_accel=1.05 * sol.limits.heave_accel)).meshes[nlp.N].result.w
+    start = opt.solve(sol.limits.with_(heave_accel=1.05 * sol.limits.heave_accel), settle=False).meshes[nlp.N].result.w
     backoff = sol.meshes[nlp.N].backoff
     w, ok, _, _ = ff.fatrop_solve(sf, S, sol.limits, backoff, start)
     assert ok

@@ -688,6 +688,7 @@ class Optimizer:
         warm: Solution | None = None,
         on_step: Callable[[str], None] | None = None,
         rescore: bool | None = None,
+        settle: bool = True,
     ) -> Solution:
         """Solve for ``limits`` (default: the problem's), warm-starting from ``warm`` if given.
 
@@ -698,9 +699,12 @@ class Optimizer:
         the name of each step as it starts (baseline, solve, verify, panel). ``rescore`` (default
         ``[panel] rescore``) re-scores the optimum and its baseline by the panel method.
 
-        The solution is not :meth:`~foilopt.ocp.solution.Solution.settled`: an optimum whose checks
-        left something unverified is still ``optimal`` here, with its :attr:`caveat` (a front's
-        background panel check completes it later); :func:`optimize` and a table's rows settle it.
+        The status is the one its checks earned (:meth:`~foilopt.ocp.solution.Solution.settled`):
+        ``optimal`` only where verified, ``unverified`` (its message saying what was not) where a
+        check did not run or did not reach (``mesh_check=False``, ``rescore=False``, a confirmation
+        by the inviscid panel method alone beyond the measured angles). ``settle=False`` leaves such
+        an optimum ``optimal`` with its :attr:`caveat`, for a caller that completes the checks later
+        and settles then (a front's background panel check).
         """
         rescore = self.problem.panel.rescore if rescore is None else rescore
         t_start = time.perf_counter()
@@ -799,7 +803,7 @@ class Optimizer:
         if rescore and sol.status in WITH_NUMBERS:
             step("panel")
             sol = self.panel_scores.submit(sol).result()
-        return sol
+        return sol.settled() if settle else sol
 
     def _not_infeasible(self, f: dict, baseline: Baseline, why: str = "") -> None:
         """An admissible baseline that meets the floor (where there is one) is a cycle that meets

@@ -198,8 +198,8 @@ def run_chain(
     points, re-solves included, are cached under ``cache_dir`` and skipped on a rerun. This is the
     function workers run: it takes numbers, returns numbers. In one process, ``on_solution`` sees
     each point solved here (not taken from the cache) that goes into the table, with its index
-    and optimizer, as :meth:`Optimizer.solve` returned it (not settled: its row's status is the
-    settled one): a point the backward pass replaces is seen twice, the second time replacing the
+    and optimizer, as :meth:`Optimizer.solve` returned it with ``settle=False`` (its row's status is
+    the settled one): a point the backward pass replaces is seen twice, the second time replacing the
     first.
 
     ``panel`` scores the points' cycles in a background worker (:class:`BackgroundPanel`) while
@@ -247,7 +247,8 @@ def run_chain(
                 opt.baselines = ahead
         rescore = chain.rescore[i] if chain.rescore else problem.panel.rescore
         defer = panel is not None and rescore
-        sol = opt.solve(point_limits, warm=warm, rescore=rescore and not defer)
+        # not settled: a deferred panel check completes the point, and its row is settled then
+        sol = opt.solve(point_limits, warm=warm, rescore=rescore and not defer, settle=False)
         interrupt.check()  # an interrupted solve is neither cached nor reported
         attempts = 1 + sum("failed (" in n for n in sol.notes)  # each retry leaves a note
         row = {**solution_row(sol, name, ref_peak, attempts), "restarted_from": restarted_from}
