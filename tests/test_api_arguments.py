@@ -304,13 +304,35 @@ def test_a_bad_value_given_by_a_call_is_blamed_on_the_call_not_the_file():
         foilopt.optimize(p, heave_accel=-1.0)
     with pytest.raises(ProblemError, match=r"strouhal = 9: expected .* \(given by replace\(strouhal=9\)\)$"):
         p.replace(strouhal=9)
-    with pytest.raises(ProblemError, match=r"one of the two: drop the ratio: .* heave_accel_ratio=None in replace\(\)"):
+    with pytest.raises(
+        ProblemError, match=r"keep one of the two: .* heave_accel_ratio=None or heave_accel=None in repl"
+    ):
         p.replace(heave_accel=3.0)
     assert p.replace(heave_accel=3.0, heave_accel_ratio=None).limits.heave_accel == 3.0
     from foilopt.model.limits import with_limits
 
     with pytest.raises(ProblemError, match=r"\(given as pitch_amplitude=-1.0\)$"):  # in rad, as given: not its deg
         with_limits(p, pitch_amplitude=-1.0)
+
+
+def test_a_ratio_set_over_a_files_si_limit_is_told_how_to_drop_the_files_one(tmp_path):
+    """A user's file holds heave_accel = 3.0; --set limits.heave_accel_ratio=0.8 was refused with
+    'drop the ratio: --unset limits.heave_accel_ratio', the key they had just set, and following it
+    was refused again. The line names both; the one that keeps their ratio works."""
+    from pathlib import Path
+
+    from foilopt.io.schema import UNSET
+
+    src = (Path(__file__).parents[1] / "problems" / "paper-st04-unsteady.toml").read_text()
+    lines = [ln for ln in src.splitlines() if not ln.startswith("heave_accel_ratio")]
+    path = tmp_path / "auv.toml"
+    path.write_text("\n".join(lines).replace("[limits]", "[limits]\nheave_accel = 3.0") + "\n")
+    assert foilopt.Problem.from_toml(path).limits.heave_accel == 3.0
+    with pytest.raises(ProblemError) as info:
+        foilopt.Problem.from_toml(path, {"limits.heave_accel_ratio": 0.8}, cli=True)
+    assert "--unset limits.heave_accel;" in str(info.value) and "\n" not in str(info.value)
+    kept = foilopt.Problem.from_toml(path, {"limits.heave_accel": UNSET, "limits.heave_accel_ratio": 0.8}, cli=True)
+    assert (kept.limits.heave_accel, kept.limits.heave_accel_ratio) == (None, 0.8)
 
 
 def test_smallest_limit_takes_a_channel_or_its_limit_and_refuses_the_rest_in_one_line():
@@ -343,3 +365,25 @@ def test_sizing_takes_an_acceleration_by_a_fronts_name_too(problem):
             foilopt.smallest_limit_for(problem, ct="x", limit=name)
     with pytest.raises(ProblemError, match=r"limit = 'heave_jerk': expected one of heave_accel, pitch_accel, "):
         foilopt.smallest_limit_for(problem, ct=1.0, limit="heave_jerk")
+
+
+def test_evaluate_motion_refuses_a_model_name_before_it_looks_at_the_samples():
+    """A user's evaluate_motion(p, t, h, theta, model="Panel") on raw noisy samples gave the
+    samples' warnings first, then the ValueError; now the error alone, and the right name scores."""
+    import warnings
+
+    problem = foilopt.Problem.from_dict({"panel": {"rescore": False}})
+    period = 1.0 / (
+        problem.motion.strouhal * problem.flow.speed / (2 * problem.motion.heave_amplitude * problem.foil.chord)
+    )
+    t = np.linspace(0.0, period, 400, endpoint=False)
+    rng = np.random.default_rng(0)
+    h = 0.75 * problem.foil.chord * np.sin(2 * np.pi * t / period) + 5e-5 * rng.standard_normal(t.size)
+    theta = 0.5 * np.sin(2 * np.pi * t / period + np.pi / 2)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        with pytest.raises(ValueError, match=r"^model = 'Panel': expected one of quasi-steady, unsteady, panel"):
+            foilopt.evaluate_motion(problem, t, h, theta, model="Panel")
+    assert not seen
+    with pytest.warns(UserWarning):  # the same samples are noisy enough to be noted, and scored
+        assert np.isfinite(foilopt.evaluate_motion(problem, t, h, theta, model="unsteady").ct)

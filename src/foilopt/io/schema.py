@@ -402,8 +402,9 @@ class LimitsSection(Section):
                 self._fail(
                     f"{axis}_accel_ratio",
                     ratio,
-                    f"no ratio when {axis}_accel = {si!r} is given (one of the two: drop "
-                    f"the ratio: --unset limits.{axis}_accel_ratio, or {axis}_accel_ratio=None in replace())",
+                    f"no ratio when {axis}_accel = {si!r} is given (keep one of the two: --unset "
+                    f"limits.{axis}_accel_ratio or --unset limits.{axis}_accel; {axis}_accel_ratio=None or "
+                    f"{axis}_accel=None in replace())",
                 )
 
 

@@ -205,6 +205,7 @@ def evaluate_motion(
         trajectory with the chosen model's loads.
     """
     check_problem_argument(problem, "evaluate_motion")
+    _check_model(model)  # before any work: a typo is one error, not warnings about the samples first
     traj, notes, doubts = checked_motion(problem, t, h, theta, harmonics, phase_average)
     for doubt in doubts:  # scored all the same (each can be a real motion), but not silently
         warnings.warn(f"evaluate_motion: {doubt}", UserWarning, stacklevel=3)
@@ -478,14 +479,19 @@ def peak_alpha_eff_deg(problem: Problem, traj: pd.DataFrame) -> float:
     return float(np.degrees(np.max(np.abs(alpha_eff))))
 
 
+def _check_model(model) -> None:
+    """None (the problem's ``[model] forces``) or one of :data:`MODELS`."""
+    if model is not None and model not in MODELS:
+        raise ValueError(f"model = {model!r}: expected one of {', '.join(MODELS)} (or None: the problem's)")
+
+
 def evaluate_trajectory(
     problem: Problem, traj: pd.DataFrame, model: ForceModel | None = None, notes: list[str] | None = None
 ) -> Metrics:
     """:func:`evaluate_motion` for a motion already on the problem's midpoint grid (the columns of
     :func:`kinematics_table`): scored by ``model`` (default ``[model] forces``), peaks from the samples."""
+    _check_model(model)
     model = model or problem.model.forces  # type: ignore[assignment]
-    if model not in MODELS:
-        raise ValueError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
     traj = traj.copy()
     score = score_trajectory(problem, traj, model)  # type: ignore[arg-type]
     loads = score.loads
