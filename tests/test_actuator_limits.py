@@ -238,3 +238,34 @@ def test_a_point_neither_re_scored_nor_with_a_baseline_says_both():
     assert sol.status == "unverified" and not sol.baseline_profile
     assert "not re-scored by the panel method" in sol.message
     assert sol.message.endswith("and no admissible baseline to compare with: there is no gain to confirm")
+
+
+def test_time_at_a_limit_is_the_arcsine_share_for_a_harmonic_and_about_half_for_the_optimum():
+    """|sin| >= 1 - f over a share 1 - (2/pi) asin(1 - f) of a cycle (9.0% for f = 1%, 28.7% for
+    10%); the committed in-range optimum rides its acceleration limit over about half its cycle."""
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    from foilopt.model.limit_check import time_at_limits
+    from foilopt.model.limits import Limits
+
+    n, peak = 20000, 3.0
+    t = (np.arange(n) + 0.5) / n
+    harmonic = pd.DataFrame({"t": t, "hddot": -peak * np.sin(2 * np.pi * t), "thetaddot": np.cos(2 * np.pi * t)})
+    shares = time_at_limits(harmonic, Limits(heave_accel=peak), near=(0.01, 0.1))
+    assert list(shares) == ["heave_accel"]  # no other finite limit
+    expected = [1 - 2 / np.pi * np.arcsin(1 - f) for f in (0.01, 0.1)]
+    np.testing.assert_allclose(shares["heave_accel"], expected, atol=2 / n)
+    # a limit twice the peak: never near it; a square wave: on it throughout
+    assert time_at_limits(harmonic, Limits(heave_accel=2 * peak))["heave_accel"] == (0.0, 0.0)
+    square = harmonic.assign(hddot=peak * np.sign(np.sin(2 * np.pi * t)))
+    assert time_at_limits(square, Limits(heave_accel=peak))["heave_accel"] == (1.0, 1.0)
+    with pytest.raises(ValueError, match="uniform grid"):
+        time_at_limits(harmonic.iloc[np.r_[0:10, 20:40]], Limits(heave_accel=peak))
+    root = Path(__file__).parents[1] / "results" / "paper-st04-unsteady-in-range"
+    traj = pd.read_csv(root / "trajectory.csv")
+    limit = json.loads((root / "summary.json").read_text())["limits_si"]["heave_accel"]
+    on, near = time_at_limits(traj, Limits(heave_accel=limit))["heave_accel"]
+    assert 0.4 < on <= near < 0.6  # measured: 48% within 1%, 50% within 10%

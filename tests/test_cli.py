@@ -252,6 +252,15 @@ def test_a_solve_gives_the_drives_peaks_with_the_panel_methods_loads(tmp_path):
     assert f"peak heave force {peaks['heave_force']:.4g} N (baseline {base['heave_force']:.4g} N)" in line, line
     line = next(x for x in proc.stderr.splitlines() if x.startswith("  actuators"))
     assert "by the quasi-steady model's fluid loads" in line and "(baseline " in line, line
+    # the headroom: the share of the written cycle near its acceleration limit, as the file gives it
+    from foilopt.model.evaluate import reference_of
+    from foilopt.model.limits import resolve_limits
+
+    limit = resolve_limits(problem, reference_of(problem)).heave_accel
+    share = float(np.mean(np.abs(tr.hddot) >= 0.99 * limit))
+    line = next(x for x in proc.stderr.splitlines() if x.startswith("  time on the limits"))
+    assert f"heave_accel ({limit:.4g} m/s^2) {share:.0%} / " in line and "(baseline " in line, line
+    assert share > 0.2  # an optimum under an acceleration limit rides it
 
 
 def test_solve_infeasible_exits_1_with_reason(tmp_path):

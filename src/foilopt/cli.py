@@ -232,6 +232,8 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
             _say(f"  with the panel method's fluid loads: peak heave force {pa['heave_force']:.4g} N"
                  f"{against('heave_force', 'N', pb)}, peak pitch torque {pa['pitch_torque']:.4g} N m"
                  f"{against('pitch_torque', 'N m', pb)}")  # fmt: skip
+        if at := _time_at_limits(sol, base):
+            _say(at)
         loads = [
             c.name.removeprefix("panel ")
             for c in sol.checks
@@ -266,6 +268,28 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     elif not sol.success:  # exit 1 always says why, on one line
         _say(f"{problem.source}: {sol.status}: {sol.message}; wrote {folder}/")
     return EXIT_OK if sol.success else EXIT_FAILED
+
+
+def _time_at_limits(sol, base) -> str:
+    """One line: the share of the cycle the optimum (and its baseline) spends near each finite limit
+    of its drives, the headroom a controller does not have (a controls engineer measured 49% at the
+    limit and found a cap 10% lower lost the cycle); '' where no such limit is set."""
+    from foilopt.model.limit_check import NEAR_LIMIT, time_at_limits
+    from foilopt.model.limits import LIMIT_UNITS
+
+    own = time_at_limits(sol.trajectory, sol.limits)
+    if not own:
+        return ""
+    theirs = time_at_limits(base.trajectory, sol.limits) if base is not None else {}
+    near = " / ".join(f"{f:.0%}" for f in NEAR_LIMIT)
+
+    def shares(values) -> str:
+        return " / ".join(f"{v:.0%}" for v in values)
+
+    parts = [f"{name} ({getattr(sol.limits, name):.4g} {LIMIT_UNITS[name]}) {shares(v)}"
+             + (f" (baseline {shares(theirs[name])})" if name in theirs else "") for name, v in own.items()]  # fmt: skip
+    return (f"  time on the limits (share of the cycle within {near} of each): {', '.join(parts)}; a drive weaker "
+            "than its limit cannot follow the cycle there")  # fmt: skip
 
 
 def _panel_peaks(problem: Problem, sol, base) -> dict:

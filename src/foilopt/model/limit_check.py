@@ -175,3 +175,53 @@ def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
                         if stepped else f" ({fit}: a motion at its limit, sampled, can read this little over it)"
                         if near else ""))  # fmt: skip
     return lines
+
+
+#: The trajectory column whose magnitude each limit bounds (a power limit bounds the power a drive
+#: delivers, its signed value).
+LIMITED_COLUMNS = {"heave_accel": "hddot", "pitch_accel": "thetaddot", "heave_rate": "hdot", "pitch_rate": "thetadot",
+                   "heave_force": "heave_force", "pitch_torque": "pitch_torque", "heave_power": "heave_power",
+                   "pitch_power": "pitch_power"}  # fmt: skip
+#: How close to a limit counts as on it, as shares of the limit: 1% (on it) and 10% (a drive that
+#: much weaker saturates there).
+NEAR_LIMIT = (0.01, 0.10)
+
+
+def time_at_limits(trajectory, limits, near: tuple[float, ...] = NEAR_LIMIT) -> dict[str, tuple[float, ...]]:
+    """Share of the cycle each finite limit's quantity spends within ``near`` of the limit.
+
+    An optimum under an acceleration limit rides it: the paper case's optimum has
+    |hddot| within 1% of its limit over about half the cycle, where a harmonic motion with the
+    same peak is within 1% over 9% of it. A drive with less than the limit cannot follow the
+    cycle there: this is the headroom a controller does not have.
+
+    Parameters
+    ----------
+    trajectory : DataFrame
+        One cycle on a uniform grid in t (an optimum's or a profile's ``trajectory``), with the
+        columns of :data:`LIMITED_COLUMNS` that the limits need.
+    limits : Limits
+        The limits (SI, ``inf`` where none).
+    near : tuple of float
+        Shares of each limit (-): a sample counts where its value is at least ``(1 - near)`` times
+        the limit.
+
+    Returns
+    -------
+    dict
+        ``{limit name: (share of the cycle, -) for each of near}``, for each finite limit whose
+        column the trajectory has (accelerations, rates, loads, powers).
+    """
+    t = np.asarray(trajectory["t"], dtype=float)
+    steps = np.diff(t)
+    if t.size < 2 or np.ptp(steps) > 1e-6 * steps.mean():
+        raise ValueError("time_at_limits: expected a trajectory on a uniform grid in t (an optimum's or a profile's)")
+    out = {}
+    for name, column in LIMITED_COLUMNS.items():
+        value = getattr(limits, name)
+        if not math.isfinite(value) or column not in trajectory:
+            continue
+        x = np.asarray(trajectory[column], dtype=float)
+        x = x if name.endswith("_power") else np.abs(x)
+        out[name] = tuple(float(np.mean(x >= (1.0 - f) * value)) for f in near)
+    return out
