@@ -160,6 +160,13 @@ def test_an_export_says_what_makes_the_rate_asked_for_exact(tmp_path, capsys):
     assert main(["export", str(f), "--out", str(tmp_path / "low"), "--rate", "5"]) == 1
     err = capsys.readouterr().err
     assert "the rate is raised to" in err and "played at exactly" not in err, err
+    # ...and not the controller's rate: exit 1 even for a cycle that is optimal (a controls user's --rate
+    # 2 exited 0), the reason on the one line that --quiet leaves
+    verified = Path(__file__).parents[1] / "problems" / "paper-st02.toml"  # optimal: T = 1.875 s
+    assert main(["export", str(verified), "--out", str(tmp_path / "v"), "--rate", "5", "--quiet"]) == 0  # 9.4 a cycle
+    assert main(["export", str(verified), "--out", str(tmp_path / "v"), "--rate", "2", "--quiet"]) == 1
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line == f"{verified}: the rate is raised to 4.26667 Hz from 2; exported to {tmp_path / 'v' / 'paper-st02'}/"
 
 
 def test_an_export_in_the_other_format_replaces_the_earlier_one_and_says_so(tmp_path, capsys):

@@ -210,7 +210,8 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
         ]
         gain = _gain(sol.gain) if sol.baseline_profile else "no baseline"
         if sol.baseline_profile and sol.baseline_scale < 1.0:  # a gain over a smaller stroke: say so
-            gain += f" (over the baseline's stroke scaled to {sol.baseline_scale:.3g} to meet the limits)"
+            gain += (f" (over the baseline's stroke scaled to {sol.baseline_scale:.3g} to meet the limits: a gain over "
+                     "a weaker baseline that grows as the limit tightens; across limits compare CT, not gains)")  # fmt: skip
         _say(
             f"solve: {sol.status}{': ' + sol.message if sol.message else ''}; CT = {sol.ct:.5f}, baseline "
             f"{baseline_name(sol)} CT = {sol.baseline_ct:.5f}, {gain}; efficiency {_efficiency(sol.efficiency)} "
@@ -716,9 +717,10 @@ def cmd_export(
                      f"is {problem.motion.strouhal * sp.period / played:.10g}; solve at [motion] strouhal = that "
                      f"(the same flow), or [flow] speed = {problem.flow.speed * sp.period / played:.10g} m/s (the same "
                      "St), for a cycle the rate plays exactly")  # fmt: skip
+    raised_rate = f"the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}" if raised else ""
     if raised:
-        lines.append(f"  the rate is raised to {sp.rate:.6g} Hz from {sp.requested_rate:g}: {sp.samples_per_cycle} "
-                     "samples a cycle, the fewest an export writes; the peaks between them are not sampled")  # fmt: skip
+        lines.append(f"  {raised_rate}: {sp.samples_per_cycle} samples a cycle, the fewest an export writes; the "
+                     "peaks between them are not sampled (exit 1: not the rate asked for)")  # fmt: skip
     if not any(getattr(f, key) for key in DRIVE_KEYS):  # the default: a drive's load is then the fluid's alone
         lines.append(f"  heave_force and pitch_torque are the fluid's loads alone: [foil] {', '.join(DRIVE_KEYS)} are 0 "
                      "(set the moving parts to size the drives)")  # fmt: skip
@@ -760,10 +762,12 @@ def cmd_export(
                          "is not exported")  # fmt: skip
         for line in lines:
             _say(line)
-    elif not sol.success or series_breaks:  # exit 1 always says why, on one line
-        why = "; ".join(x for x in (f"{sol.status}: {sol.message}" if not sol.success else "", series_breaks) if x)
+    elif not sol.success or series_breaks or raised:  # exit 1 always says why, on one line
+        why = "; ".join(x for x in (f"{sol.status}: {sol.message}" if not sol.success else "", series_breaks,
+                                    raised_rate) if x)  # fmt: skip
         _say(f"{problem.source}: {why}; exported to {folder}/")
-    return EXIT_OK if sol.success and not series_breaks else EXIT_FAILED
+    # a rate raised is not the controller's: written (the fewest samples that hold the cycle), but not a pass
+    return EXIT_OK if sol.success and not series_breaks and not raised else EXIT_FAILED
 
 
 def cmd_size(problem: Problem, out: Path, quiet: bool = False, ct: float = 0.0, limit: str = "heave_accel") -> int:
