@@ -984,12 +984,12 @@ def test_a_solutions_repr_is_its_verdict_and_headline_figures_not_the_whole_reco
                       baseline_scale=1.0, peak_heave_accel=3.0321, intervals=200)  # fmt: skip
     text = repr(solved)
     assert len(text) < 800 and "'alpha_max_deg'" not in text  # no echo of the problem's keys
-    assert "CT 1.10285" in text and "+17.59%" in text and "modified(beta = 0.637)" in text
+    assert "CT 1.10285" in text and "+17.59%" in text and "modified(0.6366)" in text
     assert "3.032 m/s^2" in text and "N = 200" in text and "mesh not checked" in text
     drag = Solution(status="unverified", message="...", problem=problem, limits=Limits(), ct=-0.1, intervals=100)
     assert "nan%" not in repr(drag) and "no admissible baseline to gain over" in repr(drag)
     dragging = dataclasses.replace(drag, baseline_profile="modified", baseline_beta=0.1, baseline_scale=1.0)
-    assert "no gain over modified(beta = 0.1) (its objective is not positive)" in repr(dragging)
+    assert "no gain over modified(0.1) (its objective is not positive)" in repr(dragging)
 
 
 def test_a_limit_given_to_optimize_that_replaces_the_files_other_form_is_said():

@@ -1,4 +1,5 @@
-"""foilopt: thrust-optimal angle-of-attack profiles for heaving and pitching foils.
+"""foilopt: thrust-optimal motions (heave and pitch cycles under actuator limits) for flapping foils,
+with the evidence of how far each optimum is verified; the paper's alpha profiles are its baselines.
 
 The public API:
 

@@ -89,11 +89,10 @@ def backward_counts(table) -> str:
 
 
 def baseline_name(sol) -> str:
-    """``modified(0.637)``, ``modified(0.5) x 0.8`` (free channel at 0.8 of its amplitude), ``harmonic``, ``none``."""
-    if not sol.baseline_profile:
-        return "none"
-    base = "harmonic" if sol.baseline_profile == "harmonic" else f"modified({sol.baseline_beta:.4g})"
-    return base if sol.baseline_scale == 1.0 else f"{base} x {sol.baseline_scale:.3g}"
+    """A solution's baseline as :func:`foilopt.model.baseline.baseline_label` names it."""
+    from foilopt.model.baseline import baseline_label
+
+    return baseline_label(sol.baseline_profile, sol.baseline_beta, sol.baseline_scale)
 
 
 def _gain(gain: float) -> str:

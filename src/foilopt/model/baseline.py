@@ -102,16 +102,9 @@ class Baseline:
 
     @property
     def name(self) -> str:
-        """``modified(0.637)``, ``modified(0.5) x 0.8`` (a reduced amplitude), ``harmonic``..."""
-        if not self.exists:
-            return "none"
-        base = "harmonic" if self.profile == "harmonic" else f"modified({self.beta:.4g})"
-        if self.scale == 1.0:
-            return base
-        digits = 4
-        while f"{self.scale:.{digits}g}" == "1" and digits < 17:  # a reduced amplitude never reads "x 1"
-            digits += 2
-        return f"{base} x {self.scale:.{digits}g}"
+        """``modified(0.637)``, ``modified(0.5) x 0.8`` (a reduced amplitude), ``harmonic``, ``none``:
+        :func:`baseline_label`."""
+        return baseline_label(self.profile if self.exists else None, self.beta, self.scale)
 
     @property
     def metrics(self) -> Metrics | None:
@@ -127,8 +120,21 @@ class Baseline:
 
 
 NO_BASELINE = Baseline(None)
-#: The actuator limits, checked on a profile's sampled cycle.
-LOAD_NAMES = LOADS
+
+
+def baseline_label(profile: str | None, beta: float | None, scale: float = 1.0) -> str:
+    """How a baseline is named wherever it is shown (messages, console, plots, an export's sidecar):
+    ``modified(0.637)``, ``modified(0.5) x 0.8`` (its free channel at 0.8 of its amplitude),
+    ``harmonic``, or ``none`` where ``profile`` is None or empty (no admissible baseline)."""
+    if not profile:
+        return "none"
+    base = "harmonic" if profile == "harmonic" else f"{profile}({beta:.4g})"
+    if scale == 1.0:
+        return base
+    digits = 4
+    while f"{scale:.{digits}g}" == "1" and digits < 17:  # a reduced amplitude never reads "x 1"
+        digits += 2
+    return f"{base} x {scale:.{digits}g}"
 
 
 def jerk_peak(motion, ch) -> float:
@@ -169,7 +175,7 @@ def reference_peak(problem: Problem, limit: str) -> float:
             return ch.reference_peak(ref) * ref.omega
     if limit in ("heave_amplitude", "pitch_amplitude"):
         return ref.h0 if limit == "heave_amplitude" else ref.theta0
-    if limit not in LOAD_NAMES:
+    if limit not in LOADS:
         raise ValueError(f"limit {limit!r}: expected an acceleration, jerk, amplitude or actuator load limit")
     p = problem.replace(kinematics="pitch-harmonic") if problem.motion.kinematics == "free" else problem
     return load_peaks(p, "harmonic", None, 1.0)[limit]
@@ -177,7 +183,7 @@ def reference_peak(problem: Problem, limit: str) -> float:
 
 def _load_limits(limits: Limits) -> list[str]:
     """The actuator load limits that are set (finite)."""
-    return [n for n in LOAD_NAMES if math.isfinite(getattr(limits, n))]
+    return [n for n in LOADS if math.isfinite(getattr(limits, n))]
 
 
 def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float) -> dict[str, float]:
@@ -186,7 +192,7 @@ def load_peaks(problem: Problem, profile: str, beta: float | None, scale: float)
     infinite where the profile's acceleration is (an impulse: added mass and inertia need one too)."""
     motion = motion_of(problem, profile, beta, scale)
     if {"hddot", "thetaddot"} & motion.infinite_peaks():
-        return dict.fromkeys(LOAD_NAMES, math.inf)
+        return dict.fromkeys(LOADS, math.inf)
     return sampled_load_peaks(problem, motion)  # type: ignore[return-value]
 
 

@@ -257,11 +257,11 @@ class Solution:
         return "\n".join(lines)
 
     def _baseline_text(self) -> str:
+        from foilopt.model.baseline import baseline_label
+
         if not self.baseline_profile:
             return "no baseline"
-        beta = f"(beta = {self.baseline_beta:.3g})" if math.isfinite(self.baseline_beta) else ""
-        scale = f" scaled by {self.baseline_scale:.3g}" if self.baseline_scale != 1.0 else ""
-        return f"{self.baseline_profile}{beta}{scale}"
+        return baseline_label(self.baseline_profile, self.baseline_beta, self.baseline_scale)
 
     @property
     def success(self) -> bool:

@@ -19,7 +19,7 @@ from foilopt.io.arguments import (
     keyword_hints,
 )
 from foilopt.io.schema import Problem, ProblemError
-from foilopt.model.baseline import LOAD_NAMES, jerk_peak, load_peaks
+from foilopt.model.baseline import LOADS, jerk_peak, load_peaks
 from foilopt.model.channels import CHANNELS
 from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
@@ -271,7 +271,7 @@ def family_curve(problem: Problem, channel: str | None = None, betas: int = 60) 
     def peak(m, profile: str, beta: float | None) -> float:
         if channel in CHANNELS:
             return getattr(m, "peak_heave_accel" if channel == "heave" else "peak_pitch_accel")
-        if channel in LOAD_NAMES:
+        if channel in LOADS:
             return load_peaks(p, profile, beta, 1.0)[channel]
         motion = motion_of(p, profile, beta)
         if channel.endswith("_jerk"):
