@@ -151,8 +151,9 @@ def test_camber_zero_lift_angle():
 
 
 def test_wagner_impulsive_start():
-    """NACA0002 (thickness matters: the deficit grows with t/c, about 2% for 4% thick and 5-6% for
-    NACA0012 at s = 1), 240 panels, ds = 0.05 semichord. Measured max |error| on [1, 20]: 0.37%."""
+    """NACA0002 (thickness matters: the deficit grows with t/c, about 2% for 4% thick and 8% for
+    NACA0012 at s = 1: the next test), 240 panels, ds = 0.05 semichord. Measured max |error| on
+    [1, 20]: 0.37%."""
     opts = PanelOptions(panels=240, steps=400, thickness=0.02)
     alpha = np.radians(1.0)
     s, cl = impulsive_start(alpha, 20.0, opts)
@@ -161,6 +162,25 @@ def test_wagner_impulsive_start():
     err = ratio[sel] / wagner(s[sel]) - 1.0
     assert np.max(np.abs(err)) < 0.02
     assert s[0] == pytest.approx(0.05) and s[-1] == pytest.approx(20.0)
+
+
+def test_a_thick_sections_indicial_lift_lags_wagners_and_recovers():
+    """NACA0012, the section every result here is scored on: normalised by its own steady lift, its
+    indicial lift is below Wagner's function by a deficit that decays with the distance travelled
+    (measured, 240 panels, ds = 0.05: -8.2% at s = 1, -5.1% at 3, -2.1% at 10; a physics reviewer
+    found the docstring's '5-6% at s = 1-3' and MODEL.md's '2%' were the thin section's figures).
+    The 4% section's deficit is a quarter of it: thickness, not the discretisation."""
+    alpha = np.radians(1.0)
+    deficit = {}
+    for thickness in (0.12, 0.04):
+        opts = PanelOptions(panels=240, steps=200, thickness=thickness)
+        s, cl = impulsive_start(alpha, 10.0, opts)
+        err = cl / steady_lift_coefficient(alpha, opts) / wagner(s) - 1.0
+        deficit[thickness] = np.array([err[np.argmin(np.abs(s - si))] for si in (1.0, 3.0, 10.0)])
+    thick, thin = deficit[0.12], deficit[0.04]
+    np.testing.assert_allclose(thick, [-0.082, -0.051, -0.021], atol=0.003)
+    assert np.all(np.diff(thick) > 0) and np.all(thick < 0)  # below Wagner's, recovering
+    assert np.all(np.abs(thin) < 0.35 * np.abs(thick))
 
 
 @pytest.mark.parametrize(

@@ -92,8 +92,9 @@ Accuracy and limits
 -------------------
 Validated in ``tests/test_panel.py`` (figures there). Thickness matters for the unsteady
 response with this (Morino) Kutta condition at a finite-angle TE: normalised by its own steady
-lift, NACA0012's indicial lift is 5-6% below Wagner's function at s = 1-3 semichords (2% for a
-4% section, 0.4% for 2%), and the paper case's CT falls by about 10% from a 4% to a 12% section.
+lift, NACA0012's indicial lift is 8% below Wagner's function at s = 1 semichord, 5% at s = 3 and
+2% at s = 10 (240 panels; 480 give 9%, 5%, 2%), a 4% section's 2% at s = 1 and 0.6% at s = 10, a
+2% section's within 0.4%; the paper case's CT falls by about 10% from a 4% to a 12% section.
 Panel convergence is about first order: the paper case's CT changes by -2.6% from 120 to 240
 panels and by -1.0% from 240 to 480. In time steps it is steady to 0.2% from 200 to 800 steps
 per cycle at 240 and 480 panels; at 120 panels it creeps up by about 0.4% per doubling beyond
