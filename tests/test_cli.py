@@ -252,15 +252,17 @@ def test_a_solve_gives_the_drives_peaks_with_the_panel_methods_loads(tmp_path):
     assert f"peak heave force {peaks['heave_force']:.4g} N (baseline {base['heave_force']:.4g} N)" in line, line
     line = next(x for x in proc.stderr.splitlines() if x.startswith("  actuators"))
     assert "by the quasi-steady model's fluid loads" in line and "(baseline " in line, line
-    # the headroom: the share of the written cycle near its acceleration limit, as the file gives it
+    # the headroom (time_at_limits, tested against a harmonic's arcsine share): the written cycle's, at
+    # the limit the file gives, with the baseline's beside it
     from foilopt.model.evaluate import reference_of
+    from foilopt.model.limit_check import time_at_limits
     from foilopt.model.limits import resolve_limits
 
-    limit = resolve_limits(problem, reference_of(problem)).heave_accel
-    share = float(np.mean(np.abs(tr.hddot) >= 0.99 * limit))
+    limits = resolve_limits(problem, reference_of(problem))
+    on, near = time_at_limits(tr, limits)["heave_accel"]
     line = next(x for x in proc.stderr.splitlines() if x.startswith("  time on the limits"))
-    assert f"heave_accel ({limit:.4g} m/s^2) {share:.0%} / " in line and "(baseline " in line, line
-    assert share > 0.2  # an optimum under an acceleration limit rides it
+    assert f"heave_accel ({limits.heave_accel:.4g} m/s^2) {on:.0%} / {near:.0%} (baseline " in line, line
+    assert on > 0.2  # an optimum under an acceleration limit rides it
 
 
 def test_solve_infeasible_exits_1_with_reason(tmp_path):

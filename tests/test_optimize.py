@@ -66,6 +66,8 @@ def test_an_optimizers_solve_is_optimal_only_where_verified(coarse_problem):
     assert "its mesh was not checked" in sol.message and "not re-scored by the panel method" in sol.message
     assert raw.caveat == sol.message
     assert sol.ct == pytest.approx(raw.ct, rel=1e-6)  # the same optimum, only named for what it is
+    with pytest.raises(TypeError, match=r"^Optimizer.solve: settle = 'no': expected True or False$"):
+        opt.solve(settle="no")  # truthy: it would have settled
 
 
 def test_the_dense_grid_check_flags_a_limit_the_cycle_exceeds(coarse_problem):

@@ -70,13 +70,21 @@ def test_the_sweep_map_writes_out_gains_beyond_its_colours_and_sets_apart_a_base
     # St 0.6, ratio 0.9: a cycle (CT_panel 0.78) over a baseline in drag (-0.31): grey, not a colour
     drag = table[table.baseline_ct_panel <= 0]
     assert len(drag) == 1 and drag.ct_panel.notna().all()
-    (grey,) = [line for line in panel_ax.get_lines() if line.get_label().startswith("no gain: baseline CT <= 0")]
+    (grey,) = [
+        line
+        for line in panel_ax.get_lines()
+        if line.get_label().startswith("no gain: baseline in drag by the panel method")
+    ]
     np.testing.assert_allclose(np.c_[grey.get_xdata(), grey.get_ydata()], drag[["strouhal", "heave_accel_ratio"]])
     # the unsteady model's own map: all its gains defined, none grey
     assert not [line for line in fig.axes[0].get_lines() if line.get_label().startswith("no gain")]
 
 
-def test_a_fronts_gains_beyond_its_axis_are_counted_with_their_span():
+def test_a_fronts_gains_beyond_its_axis_are_counted_by_model_with_their_span():
+    """The committed paper-st04 front: its quasi-steady gains run to +3254% at the tightest limits
+    (a baseline of CT 0.016), 8 of them past the axis's +60% (+86% the least), and 3 by the panel
+    method (+100% to +430%); the line used to blame a 'baseline CT near zero', false at a baseline
+    of CT 0.53 (+86%)."""
     from foilopt.studies.pareto import family_curve
 
     problem = foilopt.Problem.from_toml(ROOT / "problems" / "paper-st04.toml")
@@ -85,9 +93,51 @@ def test_a_fronts_gains_beyond_its_axis_are_counted_with_their_span():
     fig = plots.pareto_front(
         front, curve, named, problem, "heave", float(front.limit.iloc[0] / front.limit_ratio.iloc[0])
     )
-    every = 100 * np.concatenate([front.gain.to_numpy(), front.gain_panel.dropna().to_numpy()])
-    lo, hi = fig.axes[-1].get_ylim() if len(fig.axes) == 2 else fig.axes[1].get_ylim()
-    out = every[(every > hi) | (every < lo)]
-    assert out.size >= 2  # the committed front has gains to +3254% over a baseline of CT 0.016
     (text,) = [t.get_text() for ax in fig.axes for t in ax.texts if "beyond the axis" in t.get_text()]
-    assert text == f"{out.size} gains beyond the axis: {out.min():+.0f}% to {out.max():+.0f}%"
+    assert text == ("gains beyond the axis: 8 by the quasi-steady model (+86% to +3254%), 3 by the panel method "
+                    "(+100% to +430%)")  # fmt: skip
+
+
+def test_the_sweep_maps_legend_is_grey_but_for_the_rings_red(unsteady_sweep):
+    """A marker's colour in the legend would read as a gain: the status entries are grey or black,
+    on both maps; the beyond-the-measured-angle ring keeps its red (the panel map's legend is built
+    after the rings are drawn: it once undid the greying)."""
+    from matplotlib.colors import to_rgba
+
+    _, _, fig = unsteady_sweep
+    for ax in fig.axes[:2]:
+        legend = ax.get_legend()
+        for handle, text in zip(legend.legend_handles, legend.get_texts(), strict=True):
+            if not isinstance(handle, PathCollection):
+                continue
+            edges = {tuple(np.round(c, 3)) for c in handle.get_edgecolors()}
+            faces = {tuple(np.round(c, 3)) for c in handle.get_facecolors() if c[3] > 0}
+            if text.get_text().startswith("effective angle beyond"):
+                assert edges == {tuple(np.round(to_rgba("tab:red"), 3))}
+            else:
+                assert edges == {(0.0, 0.0, 0.0, 1.0)}, text.get_text()
+                assert faces <= {tuple(np.round(to_rgba("0.5"), 3))}, text.get_text()
+
+
+def test_a_sweep_map_says_why_a_point_has_no_gain_and_draws_one_beyond_its_range():
+    """A missing gain is labelled by its cause, from the table (no baseline; not re-scored); a
+    table whose every gain is past the axis's end is drawn (it raised on an inverted colour range,
+    and the sweep's files are written after the map)."""
+    table = pd.read_csv(ROOT / "results" / "sweep-st-limit-unsteady" / "sweep.csv")
+    problem = foilopt.Problem.from_toml(ROOT / "problems" / "sweep-st-limit-unsteady.toml")
+    t = table.copy()
+    t.loc[0, ["baseline_profile", "baseline_ct", "gain", "gain_panel", "baseline_ct_panel"]] = np.nan
+    t.loc[1, ["ct_panel", "gain_panel"]] = np.nan
+    fig = plots.sweep_map(t, ["strouhal", "heave_accel_ratio"], problem)
+    labels = {ax.get_title().split("\n")[0]: [ln.get_label() for ln in ax.get_lines()] for ax in fig.axes[:2]}
+    assert labels["gain, unsteady model"] == ["no gain: no admissible baseline (1)"]
+    assert sorted(labels["gain, panel method"]) == [
+        "no gain: baseline in drag by the panel method (1)",
+        "no gain: baseline not re-scored (1)",
+        "no gain: not re-scored by the panel method (1)",
+    ]
+    high = table.assign(gain=0.8 + 0.01 * table.index, gain_panel=0.9)  # every gain past +60%
+    fig = plots.sweep_map(high, ["strouhal", "heave_accel_ratio"], problem)
+    assert "30 beyond the colour range" in fig.axes[0].get_title()
+    with pytest.raises(ValueError, match="no rows"):
+        plots.sweep_map(table.iloc[:0], ["strouhal", "heave_accel_ratio"], problem)

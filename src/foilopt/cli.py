@@ -272,7 +272,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
 
 def _time_at_limits(sol, base) -> str:
     """One line: the share of the cycle the optimum (and its baseline) spends near each finite limit
-    of its drives, the headroom a controller does not have (a controls engineer measured 49% at the
+    of its drives, the headroom a controller does not have (a controls engineer measured 48% at the
     limit and found a cap 10% lower lost the cycle); '' where no such limit is set."""
     from foilopt.model.limit_check import NEAR_LIMIT, time_at_limits
     from foilopt.model.limits import LIMIT_UNITS
@@ -1202,7 +1202,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the force model that scores them (default the panel method, about 1 s a cycle)")  # fmt: skip
     ex = study("export", "solve, then write the optimum's setpoints for a motion controller")
     ex.add_argument("--rate", type=float, default=1000.0, help="sampling rate in Hz (default 1000; rounded so "
-                    "that a cycle holds a whole number of samples)")  # fmt: skip
+                    "that a cycle holds a whole number of samples; raised to 8 samples a cycle where lower, and "
+                    "then the export exits 1)")  # fmt: skip
     ex.add_argument("--cycles", type=int, default=1, help="cycles to write (default 1)")
     ex.add_argument("--format", choices=("csv", "json"), default="csv", help="csv (with a JSON sidecar) or json")
     ex.add_argument("--harmonics", type=int, default=None,

@@ -401,23 +401,27 @@ def pareto_front(front, curve, named, problem, channel: str | None = None, refer
     gain = 100 * front.gain.to_numpy()
     ax2.plot(limit, gain, "-", color="tab:red", lw=1.0)
     _by_status(ax2, limit, gain, status, "tab:red", f"gain, {problem.model.forces} model")
-    gains = [gain]
+    gains = {f"{problem.model.forces} model": gain}
     if "gain_panel" in front and front.gain_panel.notna().any():
         sel = front.gain_panel.notna().to_numpy()
         ax2.plot(limit[sel], 100 * front.gain_panel[sel], "^--", color="tab:blue", ms=5, lw=1.0,
                  label="gain, panel method")  # fmt: skip
-        gains.append(100 * front.gain_panel.to_numpy())
+        gains["panel method"] = 100 * front.gain_panel.to_numpy()
     ax2.axhline(0.0, color="k", lw=0.7)
-    every = np.concatenate(gains)
+    every = np.concatenate(list(gains.values()))
     every = every[np.isfinite(every)]
     if every.size:
         lo, hi = max(GAIN_AXIS[0], every.min() - 5), min(GAIN_AXIS[1], every.max() + 5)
         ax2.set_ylim(lo, hi)
-        out = every[(every > hi) | (every < lo)]
-        if out.size:  # a tight limit cripples the baseline more than the optimum: its gain runs away
-            span = f"{out.min():+.0f}%" if out.size == 1 else f"{out.min():+.0f}% to {out.max():+.0f}%"
-            ax2.text(0.99, 0.97, f"{out.size} gain{'s' if out.size != 1 else ''} beyond the axis: {span}",
-                     transform=ax2.transAxes, ha="right", va="top", fontsize=7)  # fmt: skip
+        parts = []  # a tight limit cripples the baseline more than the optimum: its gain runs away
+        for by, values in gains.items():
+            out = values[np.isfinite(values) & ((values > hi) | (values < lo))]
+            if out.size:
+                span = f"{out.min():+.0f}%" if out.size == 1 else f"{out.min():+.0f}% to {out.max():+.0f}%"
+                parts.append(f"{out.size} by the {by} ({span})")
+        if parts:
+            ax2.text(0.99, 0.97, f"gains beyond the axis: {', '.join(parts)}", transform=ax2.transAxes, ha="right",
+                     va="top", fontsize=7)  # fmt: skip
     ax2.legend(fontsize=7, loc="lower right")
     if "baseline_scale" in front and (front.baseline_scale < 1).any():
         ax2.set_title("at tight limits the baseline is modified(beta) at a reduced amplitude (baseline_scale < 1)",
@@ -436,21 +440,58 @@ def pareto_front(front, curve, named, problem, channel: str | None = None, refer
     return fig
 
 
+def _why_no_gain(sub, column: str) -> np.ndarray:
+    """For each row of a sweep table whose ``column`` gain is NaN, why (the rest: '')."""
+    reasons = np.full(len(sub), "", dtype=object)
+    missing = sub[column].isna().to_numpy()
+
+    def mark(mask, why: str) -> None:
+        sel = missing & np.asarray(mask, dtype=bool) & (reasons == "")
+        reasons[sel] = why
+
+    if column == "gain_panel":
+        mark(sub["ct_panel"].isna() if "ct_panel" in sub else True, "not re-scored by the panel method")
+        if "baseline_ct_panel" in sub:
+            mark(sub.baseline_ct_panel.isna(), "baseline not re-scored")
+            mark(sub.baseline_ct_panel <= 0, "baseline in drag by the panel method")
+    else:
+        if "baseline_profile" in sub:
+            mark(sub.baseline_profile.isna() | (sub.baseline_profile.astype(str) == ""), "no admissible baseline")
+        if "baseline_ct" in sub:
+            mark(sub.baseline_ct <= 0, "baseline in drag")
+    mark(True, "no gain")
+    return reasons
+
+
+def _neutral_legend(ax, keep: tuple[str, ...] = ()):
+    """The axes' legend with grey and black markers (a marker's colour in the legend would read as
+    a gain), but for the entries whose label starts with one of ``keep`` (a colour that means
+    something else)."""
+    legend = ax.legend(fontsize=7, loc="best")
+    for handle, text in zip(legend.legend_handles, legend.get_texts(), strict=True):
+        if text.get_text().startswith(keep) or not hasattr(handle, "get_facecolors"):
+            continue
+        if len(handle.get_facecolors()) and handle.get_facecolors()[0][3] > 0:
+            handle.set_facecolor("0.5")
+        handle.set_edgecolor("k")
+    return legend
+
+
 def _gain_map(fig, ax, sub, x, y, column: str, label: str) -> None:
     """One map of a gain column over two sweep axes: every grid point, coloured by its gain (the
     face where optimal, the edge where not), its marker by its status. Gains beyond the colour
     range (a baseline that barely makes thrust, or one a tight limit cripples) are written beside
-    their point, and a point with a
-    cycle but no gain (a baseline in drag by this model) is drawn grey, so that neither passes for
-    a gain at the range's end."""
+    their point, and a point with a cycle but no gain is drawn grey with the reason (a baseline in
+    drag, none admissible, no panel score), so that neither passes for a gain at the range's end.
+    The legend is left to the caller (:func:`_neutral_legend`), which may add to the map first."""
     from matplotlib import colormaps
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
     gain = 100 * sub[column].to_numpy(dtype=float)
     finite = np.isfinite(gain)
-    lo, hi = (max(GAIN_AXIS[0], np.nanmin(gain)), min(GAIN_AXIS[1], np.nanmax(gain))) if finite.any() else (0.0, 1.0)
-    if hi <= lo:
+    lo, hi = np.clip([np.nanmin(gain), np.nanmax(gain)], *GAIN_AXIS) if finite.any() else (0.0, 1.0)
+    if hi <= lo:  # one gain, or all beyond one end of the axis
         lo, hi = lo - 1.0, hi + 1.0
     norm, cmap = Normalize(lo, hi), colormaps["viridis"]
     grid = sub.pivot_table(index=y, columns=x, values=column, aggfunc="first", dropna=False) * 100
@@ -475,10 +516,11 @@ def _gain_map(fig, ax, sub, x, y, column: str, label: str) -> None:
     if none.any():
         ax.plot(sub[x][none], sub[y][none], ls="none", marker="x", color="tab:red", ms=7,
                 label=f"no cycle: {', '.join(sorted(set(sub.status[none])))} ({int(none.sum())})")  # fmt: skip
-    undefined = has_cycle & ~finite
-    if undefined.any():
-        ax.plot(sub[x][undefined], sub[y][undefined], ls="none", marker="o", ms=7, mfc="0.8", mec="0.4",
-                label=f"no gain: baseline CT <= 0 ({int(undefined.sum())})", zorder=3)  # fmt: skip
+    reasons = _why_no_gain(sub, column)
+    for why in sorted(set(reasons[has_cycle & ~finite])):
+        sel = has_cycle & ~finite & (reasons == why)
+        ax.plot(sub[x][sel], sub[y][sel], ls="none", marker="o", ms=7, mfc="0.8", mec="0.4",
+                label=f"no gain: {why} ({int(sel.sum())})", zorder=3)  # fmt: skip
     beyond = finite & ((gain > hi) | (gain < lo))
     for xi, yi, g in zip(sub[x][beyond], sub[y][beyond], gain[beyond], strict=True):
         ax.annotate(f"{g:+.0f}%", (xi, yi), textcoords="offset points", xytext=(0, 7), ha="center", fontsize=7,
@@ -491,13 +533,6 @@ def _gain_map(fig, ax, sub, x, y, column: str, label: str) -> None:
         a, b = float(values.min()), float(values.max())
         pad = 0.06 * (b - a) if b > a else 0.06 * max(abs(a), 1.0)
         set_lim(a - pad, b + pad)
-    legend = ax.legend(fontsize=7, loc="best")
-    for handle in legend.legend_handles:  # a marker's colour in the legend would read as a gain
-        if hasattr(handle, "get_facecolors") and len(handle.get_facecolors()):
-            handle.set_facecolor("0.5")
-            handle.set_edgecolor("k")
-        elif hasattr(handle, "get_edgecolors"):
-            handle.set_edgecolor("k")
     ax.set(xlabel=x, ylabel=y)
     ax.set_title(title, fontsize=10 if not beyond.any() else 9)
 
@@ -539,6 +574,8 @@ def sweep_map(table, axes, problem):
         if axes is None:
             raise ValueError("the sweep varies fewer than two of its axes: no map to draw")
     x, y = axes
+    if table.empty:
+        raise ValueError("the sweep table has no rows: no map to draw")
     sub = table.copy()
     fixed = []
     for col in ("strouhal", "heave_amplitude", "alpha_max_deg", "heave_accel_ratio", "pitch_accel_ratio"):
@@ -561,7 +598,8 @@ def sweep_map(table, axes, problem):
                 axs[1].scatter(sub[x][far], sub[y][far], s=140, facecolors="none", edgecolors="tab:red", linewidths=0.9,
                                label=f"effective angle beyond the measured motions' "
                                      f"{largest_measured_alpha_eff_deg():.1f} deg ({int(far.sum())})")  # fmt: skip
-                axs[1].legend(fontsize=7, loc="best")
+    for ax in axs:
+        _neutral_legend(ax, keep=("effective angle beyond",))  # the ring's red is its meaning
     title = f"{problem.name}: gain of the optimum over the best admissible beta profile"
     fig.suptitle(title + (f" ({', '.join(fixed)})" if fixed else ""), fontsize=9)
     fig.tight_layout()

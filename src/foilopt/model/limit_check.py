@@ -210,11 +210,12 @@ def time_at_limits(trajectory, limits, near: tuple[float, ...] = NEAR_LIMIT) -> 
     -------
     dict
         ``{limit name: (share of the cycle, -) for each of near}``, for each finite limit whose
-        column the trajectory has (accelerations, rates, loads, powers).
+        column the trajectory has: the accelerations, rates, loads and powers (not the jerks,
+        amplitudes or angles, which a trajectory holds no column of or which peak at an instant).
     """
     t = np.asarray(trajectory["t"], dtype=float)
     steps = np.diff(t)
-    if t.size < 2 or np.ptp(steps) > 1e-6 * steps.mean():
+    if t.size < 2 or not np.isfinite(t).all() or np.ptp(steps) > 1e-6 * steps.mean():
         raise ValueError("time_at_limits: expected a trajectory on a uniform grid in t (an optimum's or a profile's)")
     out = {}
     for name, column in LIMITED_COLUMNS.items():

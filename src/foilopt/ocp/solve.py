@@ -706,6 +706,7 @@ class Optimizer:
         an optimum ``optimal`` with its :attr:`caveat`, for a caller that completes the checks later
         and settles then (a front's background panel check).
         """
+        check_flags("Optimizer.solve", ("rescore",), rescore=rescore, settle=settle)
         rescore = self.problem.panel.rescore if rescore is None else rescore
         t_start = time.perf_counter()
         step = on_step or (lambda name: None)
