@@ -19,7 +19,8 @@ from foilopt.io.arguments import (
     keyword_hints,
 )
 from foilopt.io.schema import Problem, ProblemError
-from foilopt.model.baseline import LOADS, jerk_peak, load_peaks
+from foilopt.model.actuators import LOADS
+from foilopt.model.baseline import jerk_peak, load_peaks
 from foilopt.model.channels import CHANNELS
 from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
