@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from foilopt.io.schema import Problem
-from foilopt.model.actuators import load_peaks_of
+from foilopt.model.actuators import LOADS, load_peaks_of
 from foilopt.model.baseline import jerk_peak
 from foilopt.model.channels import CHANNELS
 from foilopt.model.evaluate import Metrics, reference_of
@@ -178,10 +178,13 @@ def broken_limits(rows: list[dict[str, Any]]) -> list[str]:
 
 
 #: The trajectory column whose magnitude each limit bounds (a power limit bounds the power a drive
-#: delivers, its signed value).
-LIMITED_COLUMNS = {"heave_accel": "hddot", "pitch_accel": "thetaddot", "heave_rate": "hdot", "pitch_rate": "thetadot",
-                   "heave_force": "heave_force", "pitch_torque": "pitch_torque", "heave_power": "heave_power",
-                   "pitch_power": "pitch_power"}  # fmt: skip
+#: delivers, its signed value): the channels' accelerations and rates, and the loads (each its own
+#: column, as :func:`~foilopt.model.actuators.load_peaks_of` reads them).
+LIMITED_COLUMNS: dict[str, str] = {
+    **{ch.accel_limit: ch.accel for ch in CHANNELS.values()},
+    **{ch.rate_limit: ch.rate for ch in CHANNELS.values()},
+    **{name: name for name in LOADS},
+}
 #: How close to a limit counts as on it, as shares of the limit: 1% (on it) and 10% (a drive that
 #: much weaker saturates there).
 NEAR_LIMIT = (0.01, 0.10)
