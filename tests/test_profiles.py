@@ -126,9 +126,51 @@ def test_the_profile_names_are_one_list():
         assert shape(name, 0.5 if name == "modified" else None).name.startswith(name)
 
 
-def test_a_listed_profile_without_a_shape_is_an_error_not_modified(monkeypatch):
+def test_a_family_added_to_the_registry_is_a_profile_everywhere_it_is_named(monkeypatch):
+    """docs/extending.md's claim: one entry in FAMILIES makes a profile that evaluate, its checks
+    and a baseline's label accept. The added families are the cosine's and modified's own pieces
+    under new names, so each must score exactly as the original does."""
+    from pathlib import Path
+
+    import foilopt
+    import foilopt.model.profiles as profiles
+    from foilopt.io.schema import ProblemError
+    from foilopt.model.baseline import baseline_label
+
+    added = {
+        "cosine2": profiles.Family("cosine2", profiles.FAMILIES["cosine"].pieces),
+        "smooth": profiles.Family("smooth", profiles.FAMILIES["modified"].pieces, "slope factor", (0.0, 1.0)),
+    }
+    for name, fam in added.items():
+        monkeypatch.setitem(profiles.FAMILIES, name, fam)
+    problem = foilopt.Problem.from_toml(Path(__file__).parents[1] / "problems" / "paper-st04.toml")
+    assert foilopt.evaluate(problem, "cosine2").ct == foilopt.evaluate(problem, "cosine").ct
+    assert foilopt.evaluate(problem, "smooth", 0.4).ct == foilopt.evaluate(problem, "modified", 0.4).ct
+    assert shape("smooth", 0.4).name == "smooth(0.4)" and baseline_label("smooth", 0.41234, 1.0) == "smooth(0.4123)"
+    with pytest.raises(ProblemError, match=r"beta = 1.5: expected the smooth profile's slope factor, in \(0, 1\]"):
+        foilopt.evaluate(problem, "smooth", 1.5)
+    with pytest.raises(ProblemError, match="beta = 0.4: expected unset for the cosine2 profile"):
+        foilopt.evaluate(problem, "cosine2", 0.4)
+
+
+def test_a_family_s_parameter_range_is_open_below_and_closed_above():
+    fam = profiles_module().FAMILIES["modified"]
+    assert fam.admits(1.0) and fam.admits(1e-9) and fam.admits(np.float64(0.5))
+    for bad in (0.0, 1.0 + 1e-12, -0.5, float("nan"), float("inf"), True, "0.5", None):
+        assert not fam.admits(bad), bad
+    square = profiles_module().FAMILIES["square"]
+    assert square.admits(None) and not square.admits(0.5)
+
+
+def test_parameter_of_drops_a_table_s_nan_beta_for_a_profile_without_one():
+    from foilopt.model.profiles import parameter_of
+
+    assert parameter_of("harmonic", float("nan")) is None and parameter_of("modified", 0.3) == 0.3
+    with pytest.raises(ValueError, match="unknown profile 'tri'"):
+        parameter_of("tri", None)
+
+
+def profiles_module():
     import foilopt.model.profiles as profiles
 
-    monkeypatch.setattr(profiles, "SHAPED_PROFILES", (*profiles.SHAPED_PROFILES, "trapezoid"))
-    with pytest.raises(NotImplementedError, match="'trapezoid' is listed in SHAPED_PROFILES but has no shape"):
-        profiles.shape("trapezoid")
+    return profiles

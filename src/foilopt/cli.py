@@ -24,7 +24,7 @@ from typing import NoReturn
 from foilopt import interrupt
 from foilopt.io.schema import UNSET, Problem, ProblemError, json_schema, key_table_markdown, parse_assignment
 from foilopt.model.errors import ModelError
-from foilopt.model.profiles import PROFILES
+from foilopt.model.profiles import PROFILES, parameter_of
 from foilopt.version import __version__
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -171,7 +171,7 @@ def cmd_solve(problem: Problem, out: Path, quiet: bool = False) -> int:
     mode = sol.baseline_mode or ("pitch-harmonic" if problem.motion.kinematics == "free" else problem.motion.kinematics)
     refs, base, summary = {}, None, sol.to_dict()
     if sol.baseline_profile:
-        beta = None if sol.baseline_profile == "harmonic" else sol.baseline_beta
+        beta = parameter_of(sol.baseline_profile, sol.baseline_beta)
         base = evaluate(problem.replace(kinematics=mode), sol.baseline_profile, beta, sol.baseline_scale)
         by_panel = (
             f", panel method {sol.baseline_ct_panel:.4f}" if sol.baseline_ct_panel == sol.baseline_ct_panel else ""

@@ -51,6 +51,7 @@ from foilopt.model.evaluate import (
 )
 from foilopt.model.kinematics import ProfileMotion, angle_of_attack
 from foilopt.model.limits import Limits
+from foilopt.model.profiles import family
 
 BETA_MIN = 1e-3
 #: Feasibility slack on the limits (relative): peaks are exact, this only absorbs round-off.
@@ -128,7 +129,7 @@ def baseline_label(profile: str | None, beta: float | None, scale: float = 1.0) 
     ``harmonic``, or ``none`` where ``profile`` is None or empty (no admissible baseline)."""
     if not profile:
         return "none"
-    base = "harmonic" if profile == "harmonic" else f"{profile}({beta:.4g})"
+    base = family(profile).label(beta, ".4g")
     if scale == 1.0:
         return base
     digits = 4

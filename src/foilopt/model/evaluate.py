@@ -16,7 +16,7 @@ from foilopt.io.schema import Problem, ProblemError, bad_value, is_bool
 from foilopt.model.actuators import ACTUATOR_UNITS, TRAJECTORY_UNITS, Drive, actuator_columns, load_peaks_of
 from foilopt.model.forces import FoilConstants, Loads, loads, relative_flow
 from foilopt.model.kinematics import SCALED_STATES, ProfileMotion, Reference, reference
-from foilopt.model.profiles import PROFILES, ProfileName, shape
+from foilopt.model.profiles import FAMILIES, ProfileName, family, shape
 from foilopt.model.theodorsen import lift_factor
 from foilopt.model.unsteady import effective_downwash, lag_rates, periodic_lag, unsteady_loads
 
@@ -146,11 +146,9 @@ class Metrics:
 
 def motion_of(problem: Problem, profile: ProfileName, beta: float | None = None, scale: float = 1.0) -> ProfileMotion:
     """The exact kinematics of ``profile`` in the problem's mode (the free channel scaled by ``scale``)."""
-    if profile not in PROFILES:
-        raise ValueError(f"unknown profile {profile!r}: expected one of {', '.join(PROFILES)}")
-    if profile == "harmonic" and beta is not None:
-        raise ValueError(f"beta = {beta!r} applies to the 'modified' profile only, not 'harmonic'")
-    shp = None if profile == "harmonic" else shape(profile, beta)
+    fam = family(profile)
+    fam.check(beta)
+    shp = None if fam.pieces is None else shape(profile, beta)
     arm = (0.75 - problem.foil.pivot) * problem.foil.chord
     return ProfileMotion(reference_of(problem), problem.motion.kinematics, shp, scale, arm)  # type: ignore[arg-type]
 
@@ -406,14 +404,10 @@ def piecewise_means(problem: Problem, motion: ProfileMotion, n: int) -> tuple[fl
 def check_profile(problem: Problem, call: str, profile: Any, beta: Any) -> None:
     """A profile name and its slope factor, or one ProblemError line naming the bad one."""
     where = f"{problem.source}: {call}: "
-    if not isinstance(profile, str) or profile not in PROFILES:
-        raise ProblemError(where + bad_value("profile", profile, f"one of {', '.join(PROFILES)}"))
-    if profile != "modified" and beta is not None:
-        raise ProblemError(
-            where + bad_value("beta", beta, f"unset for the {profile} profile (beta is the modified one's)")
-        )
-    if profile == "modified" and (is_bool(beta) or not isinstance(beta, numbers.Real) or not 0 < beta <= 1):
-        raise ProblemError(where + bad_value("beta", beta, "the modified profile's slope factor, in (0, 1]"))  # fmt: skip
+    if not isinstance(profile, str) or profile not in FAMILIES:
+        raise ProblemError(where + bad_value("profile", profile, f"one of {', '.join(FAMILIES)}"))
+    if not (fam := FAMILIES[profile]).admits(beta):
+        raise ProblemError(where + bad_value("beta", beta, fam.expectation()))
 
 
 @keyword_hints

@@ -8,18 +8,13 @@ breakpoint are the neighbouring pieces evaluated at their own ends.
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from math import pi
 from typing import Literal
 
 import numpy as np
-
-#: The profile names, as the type hints of :func:`shape` and :func:`foilopt.evaluate` spell them
-#: (a test keeps them the same as ``PROFILES``).
-ProfileName = Literal["harmonic", "square", "sawtooth", "cosine", "modified"]
-SHAPED_PROFILES: tuple[str, ...] = ("square", "sawtooth", "cosine", "modified")
-PROFILES: tuple[str, ...] = ("harmonic", *SHAPED_PROFILES)
 
 ShapeFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
@@ -135,6 +130,118 @@ class Shape:
         return worst
 
 
+def _square(_: float | None) -> list[Piece]:
+    return [Piece(0.0, 0.25, _const(1.0)), Piece(0.25, 0.75, _const(-1.0)), Piece(0.75, 1.0, _const(1.0))]
+
+
+def _sawtooth(_: float | None) -> list[Piece]:
+    return [Piece(0.0, 0.5, _linear(1.0, -4.0)), Piece(0.5, 1.0, _linear(-3.0, 4.0))]
+
+
+def _cosine_shape(_: float | None) -> list[Piece]:
+    return [Piece(0.0, 1.0, _cosine(1.0, 2 * pi, 0.0))]
+
+
+def _modified(beta: float | None) -> list[Piece]:
+    """The paper's smoothed square wave: flat at +-1, joined by half-cosines over beta/2 of the period."""
+    b = float(beta)  # type: ignore[arg-type]
+    zone1 = _cosine(1.0, 2 * pi / b, pi * (1 - b) / (2 * b))
+    zone2 = _cosine(-1.0, 2 * pi / b, pi * (3 - b) / (2 * b))
+    edges = [0.0, (1 - b) / 4, (1 + b) / 4, (3 - b) / 4, (3 + b) / 4, 1.0]
+    fns = [_const(1.0), zone1, _const(-1.0), zone2, _const(1.0)]
+    # At beta = 1 the flat pieces have zero length: drop them.
+    return [Piece(a, e, f) for a, e, f in zip(edges[:-1], edges[1:], fns, strict=True) if e - a > 1e-15]
+
+
+@dataclass(frozen=True)
+class Family:
+    """A named profile family: how its pieces are built, and its one parameter if it has one.
+
+    Every name the package accepts for a profile (the ``profile`` of :func:`foilopt.evaluate`,
+    ``foilopt evaluate --profile``, a baseline's name) is a key of :data:`FAMILIES`; adding a
+    family is adding one entry there and its name to :data:`ProfileName` (docs/extending.md).
+
+    Attributes
+    ----------
+    name : str
+        The profile's name.
+    pieces : callable or None
+        ``parameter value (or None) -> list of Piece`` covering [0, 1]; None for ``harmonic``,
+        which is the reference motion itself, not a shape ``S(tau)``.
+    parameter : str or None
+        What the family's one parameter is (``"slope factor"``); None for a family without one.
+        It is passed as ``beta`` wherever a profile is named (the API's historic name).
+    bounds : (float, float)
+        The parameter's range ``(low, high]``: low excluded, high included.
+    """
+
+    name: str
+    pieces: Callable[[float | None], list[Piece]] | None
+    parameter: str | None = None
+    bounds: tuple[float, float] = (0.0, 1.0)
+
+    def admits(self, beta: object) -> bool:
+        """Whether ``beta`` is a valid parameter value (None where the family has no parameter)."""
+        if self.parameter is None:
+            return beta is None
+        if isinstance(beta, bool) or not isinstance(beta, numbers.Real) or not np.isfinite(beta):
+            return False
+        return self.bounds[0] < beta <= self.bounds[1]
+
+    def expectation(self) -> str:
+        """What ``beta`` must be, as an error line ends: "the modified profile's slope factor, in (0, 1]"."""
+        if self.parameter is None:
+            return f"unset for the {self.name} profile (beta is the {', '.join(PARAMETRIC)} one's)"
+        low, high = self.bounds
+        return f"the {self.name} profile's {self.parameter}, in ({low:g}, {high:g}]"
+
+    def check(self, beta: object) -> None:
+        """Raise ValueError where ``beta`` does not fit the family."""
+        if not self.admits(beta):
+            raise ValueError(f"{self.name}: beta = {beta!r}: expected {self.expectation()}")
+
+    def label(self, beta: float | None = None, fmt: str = "g") -> str:
+        """The profile's name with its parameter: ``modified(0.637)``, ``square``."""
+        return self.name if self.parameter is None else f"{self.name}({beta:{fmt}})"
+
+
+#: Every profile family, in the order the package lists them.
+FAMILIES: dict[str, Family] = {
+    f.name: f
+    for f in (
+        Family("harmonic", None),
+        Family("square", _square),
+        Family("sawtooth", _sawtooth),
+        Family("cosine", _cosine_shape),
+        Family("modified", _modified, parameter="slope factor", bounds=(0.0, 1.0)),
+    )
+}
+
+#: The profile names, as the type hints of :func:`shape` and :func:`foilopt.evaluate` spell them
+#: (a test keeps them the same as ``PROFILES``).
+ProfileName = Literal["harmonic", "square", "sawtooth", "cosine", "modified"]
+PROFILES: tuple[str, ...] = tuple(FAMILIES)
+SHAPED_PROFILES: tuple[str, ...] = tuple(n for n, f in FAMILIES.items() if f.pieces is not None)
+#: The families with a parameter (modified, with its slope factor beta).
+PARAMETRIC: tuple[str, ...] = tuple(n for n, f in FAMILIES.items() if f.parameter is not None)
+#: The paper's four profiles without a parameter, in its order (its study, the crosscheck's ranking).
+PAPER_PROFILES: tuple[str, ...] = ("harmonic", "square", "sawtooth", "cosine")
+
+
+def family(name: str) -> Family:
+    """The family called ``name``, or ValueError naming the ones there are."""
+    try:
+        return FAMILIES[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown profile {name!r}: expected one of {', '.join(FAMILIES)}") from None
+
+
+def parameter_of(profile: str, beta: float | None) -> float | None:
+    """``beta`` where ``profile`` takes one, else None: a table's row carries NaN in its beta
+    column for a profile without one, which the profile's own checks refuse."""
+    return beta if family(profile).parameter is not None else None
+
+
 def shape(name: ProfileName, beta: float | None = None) -> Shape:
     """The shape ``S(tau)`` of a named profile.
 
@@ -144,29 +251,14 @@ def shape(name: ProfileName, beta: float | None = None) -> Shape:
         Profile name. ``harmonic`` has no shape (it is a motion, not a profile).
     beta : float, optional
         Slope factor of ``modified``, in (0, 1] (required for it, refused for others).
+
+    Raises
+    ------
+    ValueError
+        An unknown name, ``harmonic``, or a ``beta`` the family does not take.
     """
-    if name == "harmonic":
-        raise ValueError("the harmonic profile has no shape S(tau): it is the reference motion")
-    if name not in SHAPED_PROFILES:
-        raise ValueError(f"unknown profile {name!r}: expected one of {', '.join(PROFILES)}")
-    if name != "modified" and beta is not None:
-        raise ValueError(f"beta applies to the 'modified' profile only, not {name!r}")
-    if name == "square":
-        pieces = [Piece(0.0, 0.25, _const(1.0)), Piece(0.25, 0.75, _const(-1.0)), Piece(0.75, 1.0, _const(1.0))]
-        return Shape("square", tuple(pieces))
-    if name == "sawtooth":
-        return Shape("sawtooth", (Piece(0.0, 0.5, _linear(1.0, -4.0)), Piece(0.5, 1.0, _linear(-3.0, 4.0))))
-    if name == "cosine":
-        return Shape("cosine", (Piece(0.0, 1.0, _cosine(1.0, 2 * pi, 0.0)),))
-    if name != "modified":  # a name listed in SHAPED_PROFILES needs its own branch above
-        raise NotImplementedError(f"profile {name!r} is listed in SHAPED_PROFILES but has no shape")
-    if beta is None or not np.isfinite(beta) or not (0.0 < beta <= 1.0):
-        raise ValueError(f"the modified profile needs its slope factor beta in (0, 1], got {beta!r}")
-    b = float(beta)
-    zone1 = _cosine(1.0, 2 * pi / b, pi * (1 - b) / (2 * b))
-    zone2 = _cosine(-1.0, 2 * pi / b, pi * (3 - b) / (2 * b))
-    edges = [0.0, (1 - b) / 4, (1 + b) / 4, (3 - b) / 4, (3 + b) / 4, 1.0]
-    fns = [_const(1.0), zone1, _const(-1.0), zone2, _const(1.0)]
-    # At beta = 1 the flat pieces have zero length: drop them.
-    pieces = [Piece(a, e, f) for a, e, f in zip(edges[:-1], edges[1:], fns, strict=True) if e - a > 1e-15]
-    return Shape(f"modified({b:g})", tuple(pieces))
+    fam = family(name)
+    if fam.pieces is None:
+        raise ValueError(f"the {name} profile has no shape S(tau): it is the reference motion")
+    fam.check(beta)
+    return Shape(fam.label(beta), tuple(fam.pieces(beta)))

@@ -10,14 +10,15 @@ import pandas as pd
 from foilopt import interrupt
 from foilopt.io.arguments import check_flags, check_problem_argument, check_same_case, keyword_hints
 from foilopt.io.schema import Problem
+from foilopt.model.baseline import baseline_label
 from foilopt.model.evaluate import evaluate, gain_over, reference_of
 from foilopt.model.limit_check import limit_check
 from foilopt.model.limits import resolve_limits
+from foilopt.model.profiles import PAPER_PROFILES, parameter_of
 from foilopt.model.scoring import MODELS, score_trajectory
 from foilopt.ocp.solution import Solution
 from foilopt.ocp.solve import optimize
 
-NAMED = ("harmonic", "square", "cosine", "sawtooth")
 COLUMNS = ("motion", "kind", "model", "ct", "cp", "efficiency", "gain", "periodic_change", "within_limits")
 
 
@@ -74,11 +75,11 @@ def crosscheck(problem: Problem, solution: Solution | None = None, show_progress
                         solution.limits_hold))  # fmt: skip
         if solution.baseline_profile:
             base_mode = problem.replace(kinematics=solution.baseline_mode) if solution.baseline_mode else family
-            beta = None if solution.baseline_profile == "harmonic" else solution.baseline_beta
+            beta = parameter_of(solution.baseline_profile, solution.baseline_beta)
             m = evaluate(base_mode, solution.baseline_profile, beta, solution.baseline_scale)
-            scale = "" if solution.baseline_scale == 1.0 else f" x {solution.baseline_scale:.3g}"
-            motions.append((f"baseline {m.profile}{scale}", "baseline", m.trajectory, _within(problem, m)))
-    for name in NAMED:  # a profile that breaks a limit (square's unbounded accelerations) ranks beside the optimum
+            name = baseline_label(solution.baseline_profile, beta, solution.baseline_scale)
+            motions.append((f"baseline {name}", "baseline", m.trajectory, _within(problem, m)))
+    for name in PAPER_PROFILES:  # a profile that breaks a limit (square's unbounded accelerations) ranks beside the optimum
         m = evaluate(family, name)
         motions.append((name, "profile", m.trajectory, _within(problem, m)))
     rows = []

@@ -18,11 +18,11 @@ from foilopt.io.arguments import check_problem_argument, keyword_hints
 from foilopt.io.experiments import EXPERIMENT_CONDITIONS, EXPERIMENT_FOIL, load_experiments
 from foilopt.io.schema import Problem
 from foilopt.model.evaluate import evaluate, motion_of
+from foilopt.model.profiles import PAPER_PROFILES
 from foilopt.model.scoring import score_trajectory
 from foilopt.ocp.panel_check import fine_problem
 from foilopt.progress import bar
 
-NAMED_PROFILES = ("harmonic", "square", "sawtooth", "cosine")
 _ROW_KEYS = (
     "ct", "cp", "efficiency", "peak_heave_accel", "peak_pitch_accel", "heave_amplitude", "max_alpha_deg", "theta0_deg",
 )  # fmt: skip
@@ -115,7 +115,7 @@ def run_profile_study(problem: Problem, show_progress: bool = False) -> ProfileS
     rows, map_rows, t1_rows = [], [], []
     for st in bar(st_grid, desc="profiles: St", enabled=show_progress):
         p = problem.replace(strouhal=float(st))
-        metrics = {name: evaluate(p, name) for name in NAMED_PROFILES}
+        metrics = {name: evaluate(p, name) for name in PAPER_PROFILES}
         rows += [_row(st, name, None, m) for name, m in metrics.items()]
         ct_sq = metrics["square"].ct
         ratios = np.array([ct_ratio(p, b, ct_sq) for b in betas])

@@ -26,6 +26,7 @@ from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import largest_limit, with_limits
+from foilopt.model.profiles import PAPER_PROFILES
 from foilopt.model.preconditions import check_front_limit, check_problem
 from foilopt.ocp.solve import INFEASIBLE_STATUSES, min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
@@ -258,7 +259,7 @@ def family_curve(problem: Problem, channel: str | None = None, betas: int = 60) 
         ``beta, peak, ct`` for beta in (0, 1]: ``peak`` in the swept limit's SI unit (m/s^2,
         rad/s^2, N, N m, W, m/s^3, rad/s^3, m or rad: :func:`foilopt.studies.swept.axis_label`).
     named : DataFrame
-        ``profile, peak, ct`` for harmonic, cosine, sawtooth and square (peak may be inf).
+        ``profile, peak, ct`` for the paper's harmonic, square, sawtooth and cosine (peak may be inf).
     """
     check_problem_argument(problem, "family_curve")
     channel = default_channel(problem) if channel is None else channel
@@ -284,7 +285,7 @@ def family_curve(problem: Problem, channel: str | None = None, betas: int = 60) 
         m = evaluate(p, "modified", float(b))
         rows.append({"beta": float(b), "peak": peak(m, "modified", float(b)), "ct": m.ct})
     named = []
-    for name in ("harmonic", "cosine", "sawtooth", "square"):
+    for name in PAPER_PROFILES:
         m = evaluate(p, name)
         named.append({"profile": name, "peak": peak(m, name, None), "ct": m.ct})
     return pd.DataFrame(rows), pd.DataFrame(named)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from foilopt.model.profiles import family
 from foilopt.model.measured import beyond_measured, largest_measured_alpha_eff_deg
 from foilopt.studies.paper import error_summary
 
@@ -46,7 +47,7 @@ def results_table(results: Path) -> str:
         shown = ", ".join(_limit(k, v, d) for k, v in lim.items() if v is not None)
         base = "-"
         if d.get("baseline_profile"):
-            base = "harmonic" if d["baseline_profile"] == "harmonic" else f"modified({d['baseline_beta']:.3f})"
+            base = family(d["baseline_profile"]).label(d["baseline_beta"], ".3f")
             if d.get("baseline_scale") not in (None, 1.0):
                 base += f" x {d['baseline_scale']:.3f}"
         corrected = "-"
