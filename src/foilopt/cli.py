@@ -841,12 +841,16 @@ def cmd_tracking(
     heave_error: float = 0.0,
     pitch_error: float = 0.0,
     model: str = "panel",
+    heave_accel_cap: float | None = None,
+    pitch_accel_cap: float | None = None,
+    drive_bandwidth: float = 10.0,
 ) -> int:
     """Solve, then score the optimum and its baseline under the same tracking errors of a rig.
     Exit 0 only where the optimum is optimal and beats its baseline at every error."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.ocp.solve import optimize
+    from foilopt.studies.drive import DriveLost
     from foilopt.studies.tracking import tracking
     from foilopt.studies.units import units_of
 
@@ -856,15 +860,21 @@ def cmd_tracking(
         why = f"{sol.status}: {sol.message}" if not sol.has_numbers else "it has no baseline to compare with"
         _say(f"{problem.source}: the optimum: {why}; no tracking errors scored")
         return EXIT_FAILED
-    result = tracking(sol, pitch_lag=pitch_lag, heave_error=heave_error, pitch_error=pitch_error, model=model,
-                      show_progress=not quiet)  # type: ignore[arg-type]  # fmt: skip
+    drive = {"heave_accel_cap": heave_accel_cap, "pitch_accel_cap": pitch_accel_cap, "drive_bandwidth": drive_bandwidth}
+    try:
+        result = tracking(sol, pitch_lag=pitch_lag, heave_error=heave_error, pitch_error=pitch_error, model=model,
+                          show_progress=not quiet, **drive)  # type: ignore[arg-type]  # fmt: skip
+    except DriveLost as exc:  # a result, not bad input: this drive cannot follow the cycle at all
+        _say(f"tracking: {exc}; no tracking errors scored")
+        return EXIT_FAILED
     table = result.table
     folder = out / problem.name
     files = ResultFiles(folder, STUDY_FILES["tracking"])
     files.csv("tracking.csv", table)
     files.json("tracking.json", provenance(problem, model=model, tolerances={"pitch_lag": pitch_lag, "heave_error":
                heave_error, "pitch_error": pitch_error}, tolerance_units={"pitch_lag": "s", "heave_error": "- (relative)",
-               "pitch_error": "- (relative)"}, success=result.success, message=result.message,
+               "pitch_error": "- (relative)"}, drive=drive, drive_units={"heave_accel_cap": "m/s^2",
+               "pitch_accel_cap": "rad/s^2", "drive_bandwidth": "Hz"}, success=result.success, message=result.message,
                optimum_status=sol.status, optimum_message=sol.message, units=units_of(table)))  # fmt: skip
     files.figure("tracking.png", plots.tracking(result, problem))
     files.commit()
@@ -936,12 +946,14 @@ def _check_flags(problem: Problem, study: str, extra: dict) -> None:
         from foilopt.ocp.size import check_size_arguments
 
         check_size_arguments(problem, extra.get("ct"), extra.get("limit", "heave_accel"))
-    if study == "tracking":  # a tolerance out of range: refused before the solve
-        from foilopt.studies.tracking import check_tolerances
+    if study == "tracking":  # a tolerance or a drive out of range: refused before the solve
+        from foilopt.studies.tracking import check_drive, check_tolerances
 
         given = {key: extra.get(key, 0.0) for key in ("pitch_lag", "heave_error", "pitch_error")}
         try:
             check_tolerances(problem, **given)
+            check_drive(**{key: extra[key] for key in ("heave_accel_cap", "pitch_accel_cap", "drive_bandwidth")
+                           if key in extra})  # fmt: skip
         except ValueError as exc:
             key = str(exc).split(" = ")[0]
             raise ProblemError(f"--{key.replace('_', '-')}{str(exc)[len(key) :]}") from None
@@ -1200,6 +1212,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the largest relative error of the pitch's stroke, both ways (default 0)")  # fmt: skip
     tr.add_argument("--model", choices=("panel", "unsteady", "quasi-steady"), default="panel",
                     help="the force model that scores them (default the panel method, about 1 s a cycle)")  # fmt: skip
+    tr.add_argument("--heave-accel-cap", type=float, default=None, metavar="A",
+                    help="the largest heave acceleration the drive delivers, m/s^2: each case's heave is then what a "
+                    "saturating loop with feed-forward delivers (default: the heave follows its setpoints)")  # fmt: skip
+    tr.add_argument("--pitch-accel-cap", type=float, default=None, metavar="A",
+                    help="the same for the pitch drive, rad/s^2")  # fmt: skip
+    tr.add_argument("--drive-bandwidth", type=float, default=10.0, metavar="HZ",
+                    help="the capped drives' loop natural frequency in Hz, critically damped (default 10)")  # fmt: skip
     ex = study("export", "solve, then write the optimum's setpoints for a motion controller")
     ex.add_argument("--rate", type=float, default=1000.0, help="sampling rate in Hz (default 1000; rounded so "
                     "that a cycle holds a whole number of samples; raised to 8 samples a cycle where lower, and "
@@ -1323,7 +1342,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             extra = {"ct": args.ct, "limit": args.limit}
         if args.command == "tracking":
             extra = {"pitch_lag": args.pitch_lag, "heave_error": args.heave_error, "pitch_error": args.pitch_error,
-                     "model": args.model}  # fmt: skip
+                     "model": args.model, "heave_accel_cap": args.heave_accel_cap,
+                     "pitch_accel_cap": args.pitch_accel_cap, "drive_bandwidth": args.drive_bandwidth}  # fmt: skip
         if args.command == "evaluate":
             models = ("quasi-steady", "unsteady", "panel") if args.model == "all" else (args.model,)
             if args.smooth is not None and args.smooth < 1:

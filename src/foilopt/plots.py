@@ -680,7 +680,8 @@ def tracking(result, problem):
     bottom.set_ylabel("gain of the optimum\nover its baseline (%)")
     bottom.grid(alpha=0.3, axis="y")
     bottom.set_xticks(x, list(table.case), rotation=30, ha="right", fontsize=7)
-    fig.suptitle(f"{problem.name}: the optimum and its baseline under the same tracking errors of a rig "
+    through = f",\nthrough {result.drive}" if getattr(result, "drive", "") else ""
+    fig.suptitle(f"{problem.name}: the optimum and its baseline under the same tracking errors of a rig{through} "
                  f"({'all beaten' if result.success else 'not all beaten'})", fontsize=9)  # fmt: skip
     fig.tight_layout()
     return fig

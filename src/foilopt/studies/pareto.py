@@ -26,8 +26,8 @@ from foilopt.model.channels import channel as channel_named
 from foilopt.model.channels import default_channel as default_channel_of
 from foilopt.model.evaluate import evaluate, motion_of
 from foilopt.model.limits import largest_limit, with_limits
-from foilopt.model.profiles import PAPER_PROFILES
 from foilopt.model.preconditions import check_front_limit, check_problem
+from foilopt.model.profiles import PAPER_PROFILES
 from foilopt.ocp.solve import INFEASIBLE_STATUSES, min_peak_cycle, objective_name
 from foilopt.studies.chains import FRONT_COLUMNS, Chain, flag_beaten, run_chains, split
 from foilopt.studies.swept import SWEPT, SWEPT_ALIASES, axis_label, swept

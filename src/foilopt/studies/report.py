@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from foilopt.model.profiles import family
 from foilopt.model.measured import beyond_measured, largest_measured_alpha_eff_deg
+from foilopt.model.profiles import family
 from foilopt.studies.paper import error_summary
 
 

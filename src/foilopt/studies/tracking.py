@@ -11,7 +11,10 @@ Only the pitch's lag behind the heave is an error here: a lag of both channels a
 cycle in time, which no cycle mean sees. A stroke error scales a channel about its cycle's mean,
 with its rates and accelerations (a servo's gain error scales about its commanded zero: the same
 for a motion of zero mean, as the prescribed pitch and the optimum's heave are); an offset error
-of a channel is not modelled. A lag is applied by periodic linear interpolation of the pitch columns on
+of a channel is not modelled. A drive that delivers less acceleration than the setpoints ask for
+(``heave_accel_cap``, ``pitch_accel_cap``) is modelled by :mod:`foilopt.studies.drive`: each case's
+channel is the periodic cycle of a saturating PD loop with the setpoints' acceleration fed forward.
+A lag is applied by periodic linear interpolation of the pitch columns on
 the trajectory's uniform grid (``[model] samples`` a cycle), so an acceleration step stays a step
 one cell wide.
 """
@@ -19,6 +22,7 @@ one cell wide.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,9 +36,16 @@ from foilopt.model.measured import beyond_measured_rows, largest_measured_alpha_
 from foilopt.model.motion import kinematics_table, peak_alpha_eff_deg
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 from foilopt.ocp.solution import Solution
+from foilopt.studies.drive import saturated
 
 COLUMNS = ("case", "pitch_lag", "heave_gain", "pitch_gain", "ct_optimum", "ct_baseline", "gain",
-           "efficiency_optimum", "efficiency_baseline", "max_alpha_eff_deg_optimum", "max_alpha_eff_deg_baseline")  # fmt: skip
+           "efficiency_optimum", "efficiency_baseline", "max_alpha_eff_deg_optimum", "max_alpha_eff_deg_baseline",
+           "max_alpha_deg_optimum", "max_alpha_deg_baseline", "at_cap_optimum", "at_cap_baseline",
+           "drive_error_optimum", "drive_error_baseline")  # fmt: skip
+#: A capped drive whose cycle strays this far from its commanded one (a share of the stroke) has
+#: lost it: the delivered heave slips by about half a cycle (measured: the error jumps from under
+#: 0.1 to over 0.7 between two caps 2% apart), and its thrust is that of another motion.
+LOST = 0.25
 
 
 @dataclass(frozen=True)
@@ -50,27 +61,59 @@ class Tracking:
         One line: how many errors, the gain's range, the optimum's CT's range, the worst case.
     model : str
         The force model that scored them.
+    drive : str
+        The capped drives the cases went through ("a heave drive capped at 2.88 m/s^2 (10 Hz
+        loop)"), empty where the channels follow their setpoints.
     table : DataFrame
         One row per error: ``case`` (its name), ``pitch_lag`` (s, the pitch behind the heave),
         ``heave_gain`` and ``pitch_gain`` (the delivered stroke over the setpoints', -), CT and
         efficiency of the optimum and of the baseline (-), ``gain``, the optimum's CT over the
         baseline's minus 1 (NaN over a baseline in drag), and the largest effective angle at the
         three-quarter chord of each delivered cycle (deg: beyond the measured motions' no
-        measurement checks ``model``, and ``message`` says so). The first row is the setpoints.
+        measurement checks ``model``, and ``message`` says so), the largest |alpha| of each (deg),
+        and with a capped drive the share of each delivered cycle it spends at its cap (-) and how
+        far the delivered cycle strays from the commanded one (-, the largest distance over the
+        stroke), each the larger of the two channels' (NaN without a cap). The first row is the
+        setpoints.
     """
 
     success: bool
     message: str
     model: str
     table: pd.DataFrame = field(repr=False)
+    drive: str = ""
+
+
+@dataclass(frozen=True)
+class CappedDrive:
+    """The drives' acceleration caps (m/s^2 for the heave, rad/s^2 for the pitch; None: a channel
+    that follows its setpoints) and their loop's natural frequency (Hz)."""
+
+    heave_accel_cap: float | None = None
+    pitch_accel_cap: float | None = None
+    bandwidth: float = 10.0
+
+    def describe(self) -> str:
+        """ "a heave drive capped at 2.85 m/s^2 (10 Hz loop)" """
+        caps = [f"a heave drive capped at {self.heave_accel_cap:.4g} m/s^2" if self.heave_accel_cap else "",
+                f"a pitch drive capped at {self.pitch_accel_cap:.4g} rad/s^2" if self.pitch_accel_cap else ""]  # fmt: skip
+        return f"{' and '.join(c for c in caps if c)} ({self.bandwidth:.3g} Hz loop{'s' if all(caps) else ''})"
 
 
 def tracked(
-    problem: Problem, traj: pd.DataFrame, pitch_lag: float, heave_gain: float, pitch_gain: float
+    problem: Problem,
+    traj: pd.DataFrame,
+    pitch_lag: float,
+    heave_gain: float,
+    pitch_gain: float,
+    drive: CappedDrive | None = None,
 ) -> pd.DataFrame:
     """The cycle a rig delivers for the setpoints ``traj``: the pitch ``pitch_lag`` (s) behind the
     heave, the heave's and the pitch's strokes ``heave_gain`` and ``pitch_gain`` times the
-    setpoints' about their means (with their rates and accelerations).
+    setpoints' about their means (with their rates and accelerations); then, with a ``drive``,
+    each capped channel as that drive delivers it (the table's ``attrs``: ``at_cap``, the larger
+    share of the cycle a channel spends at its cap; ``drive_error``, the larger distance from
+    the commanded cycle over its stroke).
 
     Parameters
     ----------
@@ -94,7 +137,22 @@ def tracked(
         mean = float(np.mean(values[name]))
         cols[name] = mean + gain * (values[name] - mean)
         cols[f"{name}dot"], cols[f"{name}ddot"] = gain * values[f"{name}dot"], gain * values[f"{name}ddot"]
-    return kinematics_table(problem, t, cols)
+    at_cap = error = math.nan
+    if drive is not None:
+        at_cap = error = 0.0
+        for name, cap in (("h", drive.heave_accel_cap), ("theta", drive.pitch_accel_cap)):
+            if cap is not None:
+                *delivered, share = saturated(t, cols[name], cols[f"{name}dot"], cols[f"{name}ddot"], period, cap,
+                                              drive.bandwidth, what=f"{'heave' if name == 'h' else 'pitch'} drive",
+                                              unit="m/s^2" if name == "h" else "rad/s^2")  # fmt: skip
+                stroke = float(np.ptp(cols[name]))
+                if stroke > 0:
+                    error = max(error, float(np.max(np.abs(delivered[0] - cols[name]))) / stroke)
+                cols[name], cols[f"{name}dot"], cols[f"{name}ddot"] = delivered
+                at_cap = max(at_cap, share)
+    table = kinematics_table(problem, t, cols)
+    table.attrs.update(at_cap=at_cap, drive_error=error)
+    return table
 
 
 def check_tolerances(problem: Problem, **tolerances: float) -> None:
@@ -148,6 +206,9 @@ def tracking(
     pitch_error: float = 0.0,
     model: ForceModel = "panel",
     show_progress: bool = False,
+    heave_accel_cap: float | None = None,
+    pitch_accel_cap: float | None = None,
+    drive_bandwidth: float = 10.0,
 ) -> Tracking:
     """Score the optimum and its baseline under the same tracking errors of a rig.
 
@@ -165,6 +226,12 @@ def tracking(
         The force model that scores them (the panel method takes about a second a cycle).
     show_progress : bool
         A progress bar on stderr.
+    heave_accel_cap, pitch_accel_cap : float, optional
+        The largest acceleration the heave drive (m/s^2) and the pitch drive (rad/s^2) deliver:
+        each case's channel is then what a saturating loop with feed-forward delivers
+        (:func:`foilopt.studies.drive.saturated`); None: the channel follows its setpoints.
+    drive_bandwidth : float
+        The capped drives' loop natural frequency (Hz, critically damped; default 10).
 
     Returns
     -------
@@ -176,7 +243,8 @@ def tracking(
     ------
     ValueError, TypeError
         One line: a solution without numbers or without a baseline, a tolerance out of range,
-        an unknown model.
+        an unknown model, a cap or bandwidth not a positive number, or a capped drive that loses
+        the cycle (does not settle to a periodic one).
     """
     if not isinstance(solution, Solution):
         raise TypeError(f"tracking: solution = {solution!r:.60}: expected a foilopt.Solution")
@@ -184,6 +252,9 @@ def tracking(
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
     check_tolerances(solution.problem, pitch_lag=pitch_lag, heave_error=heave_error, pitch_error=pitch_error)
+    drive = check_drive(
+        heave_accel_cap=heave_accel_cap, pitch_accel_cap=pitch_accel_cap, drive_bandwidth=drive_bandwidth
+    )
     if not solution.has_numbers:
         raise ValueError(f"tracking: the solution is {solution.status}: no cycle to score ({solution.message})")
     if solution.baseline is None or not solution.baseline.exists:
@@ -195,18 +266,43 @@ def tracking(
     rows = []
     for name, lag, hg, pg in bar(error_cases(float(pitch_lag), float(heave_error), float(pitch_error)),
                                  desc="tracking", enabled=show_progress):  # fmt: skip
-        delivered = tracked(problem, optimum, lag, hg, pg), tracked(problem, baseline, lag, hg, pg)
+        delivered = tracked(problem, optimum, lag, hg, pg, drive), tracked(problem, baseline, lag, hg, pg, drive)
         opt, base = (score_trajectory(problem, tr, model) for tr in delivered)
         rows.append({"case": name, "pitch_lag": lag, "heave_gain": hg, "pitch_gain": pg, "ct_optimum": opt.ct,
                      "ct_baseline": base.ct, "gain": gain_over(opt.ct, base.ct), "efficiency_optimum": opt.efficiency,
                      "efficiency_baseline": base.efficiency,
                      "max_alpha_eff_deg_optimum": peak_alpha_eff_deg(problem, delivered[0]),
-                     "max_alpha_eff_deg_baseline": peak_alpha_eff_deg(problem, delivered[1])})  # fmt: skip
+                     "max_alpha_eff_deg_baseline": peak_alpha_eff_deg(problem, delivered[1]),
+                     "max_alpha_deg_optimum": float(np.degrees(np.max(np.abs(delivered[0].alpha)))),
+                     "max_alpha_deg_baseline": float(np.degrees(np.max(np.abs(delivered[1].alpha)))),
+                     "at_cap_optimum": delivered[0].attrs["at_cap"], "at_cap_baseline": delivered[1].attrs["at_cap"],
+                     "drive_error_optimum": delivered[0].attrs["drive_error"],
+                     "drive_error_baseline": delivered[1].attrs["drive_error"]})  # fmt: skip
     table = pd.DataFrame(rows, columns=list(COLUMNS))
-    return Tracking(*_verdict(table, model, solution.baseline.name), model=model, table=table)
+    verdict = _verdict(table, model, solution.baseline.name, drive, problem.motion.alpha_max_deg)
+    return Tracking(*verdict, model=model, table=table, drive=drive.describe() if drive else "")
 
 
-def _verdict(table: pd.DataFrame, model: str, baseline: str) -> tuple[bool, str]:
+def check_drive(
+    heave_accel_cap: float | None = None, pitch_accel_cap: float | None = None, drive_bandwidth: float = 10.0
+) -> CappedDrive | None:
+    """The drives to model (None: both follow their setpoints), or one ``ValueError`` naming a cap
+    or a bandwidth that is not a positive number."""
+    for key, value in (("heave_accel_cap", heave_accel_cap), ("pitch_accel_cap", pitch_accel_cap),
+                       ("drive_bandwidth", drive_bandwidth)):  # fmt: skip
+        if value is None and key != "drive_bandwidth":
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < math.inf:
+            unit = {"heave_accel_cap": "m/s^2", "pitch_accel_cap": "rad/s^2"}.get(key, "Hz")
+            raise ValueError(f"{key} = {value!r}: expected a positive number ({unit})")
+    if heave_accel_cap is None and pitch_accel_cap is None:
+        return None
+    return CappedDrive(heave_accel_cap, pitch_accel_cap, float(drive_bandwidth))
+
+
+def _verdict(
+    table: pd.DataFrame, model: str, baseline: str, drive: CappedDrive | None = None, alpha_max_deg: float | None = None
+) -> tuple[bool, str]:
     """Whether the optimum makes thrust and more than its baseline in every case (the setpoints
     and each error), and one line saying so: the gain's range, the cases over a baseline in drag
     (no relative gain), the optimum's CT's range, and the worst case."""
@@ -227,6 +323,26 @@ def _verdict(table: pd.DataFrame, model: str, baseline: str) -> tuple[bool, str]
         where = f"; the smallest margin in CT: {table.case[margin.idxmin()]} ({margin.min():+.4g})"
     where = where if n > 1 else ""
     by = "the panel method" if model == "panel" else f"the {model} model"
+    through = ""
+    if drive is not None:
+        through = (f" through {drive.describe()}: at its cap up to {table.at_cap_optimum.max():.0%} of the "
+                   f"optimum's cycle and {table.at_cap_baseline.max():.0%} of the baseline's, straying up to "
+                   f"{table.drive_error_optimum.max():.1%} and {table.drive_error_baseline.max():.1%} of the "
+                   f"stroke")  # fmt: skip
+    lost = table.drive_error_optimum > LOST if drive is not None else pd.Series(False, index=table.index)
+    lost_base = table.drive_error_baseline > LOST if drive is not None else lost
+    for whose, which in (("optimum", lost), ("baseline", lost_base)):
+        if which.any():
+            where += (f"; the drive loses the {whose}'s cycle in {int(which.sum())} of {n} cases (it strays by more "
+                      f"than {LOST:.0%} of the stroke: the thrust is another motion's)")  # fmt: skip
+    if alpha_max_deg is not None:
+        over = (table.max_alpha_deg_optimum > alpha_max_deg * 1.01) | (
+            table.max_alpha_deg_baseline > alpha_max_deg * 1.01
+        )
+        if over.any():
+            where += (f"; the delivered |alpha| exceeds alpha_max = {alpha_max_deg:g} deg by over 1% in "
+                      f"{int(over.sum())} of {n} cases, up to {table.max_alpha_deg_optimum.max():.1f} deg (the "
+                      f"optimum's) and {table.max_alpha_deg_baseline.max():.1f} deg (the baseline's)")  # fmt: skip
     # said, not a verdict: a cycle on an angle cap leaves the measured range at any overshoot (a tank user's 36 deg)
     beyond = beyond_measured_rows(table.max_alpha_eff_deg_optimum)
     if beyond.any():
@@ -235,14 +351,15 @@ def _verdict(table: pd.DataFrame, model: str, baseline: str) -> tuple[bool, str]
                   f"{largest_measured_alpha_eff_deg():.1f} deg in {int(beyond.sum())} of {n} cases, to "
                   f"{table.max_alpha_eff_deg_optimum.iloc[k]:.1f} deg ({table.case.iloc[k]}): no measurement checks "
                   f"{by} there")  # fmt: skip
-    if bool(ahead.all() and thrust.all()):
+    if bool(ahead.all() and thrust.all() and not lost.any()):
         return (
             True,
-            f"the optimum makes thrust and beats its baseline {baseline} {cases} by {by} ({spread}); {ct}{where}",
+            f"the optimum makes thrust and beats its baseline {baseline} {cases} by {by}{through} ({spread}); "
+            f"{ct}{where}",
         )
-    failures = []
+    failures = [f"is lost by the drive in {int(lost.sum())} of {n} cases"] if lost.any() else []
     if not ahead.all():
         failures.append(f"falls to or below its baseline {baseline} in {int((~ahead).sum())} of {n} cases")
     if not thrust.all():
         failures.append(f"makes drag in {int((~thrust).sum())} of {n} cases")
-    return False, f"the optimum {' and '.join(failures)} by {by} ({spread}); {ct}{where}"
+    return False, f"the optimum {' and '.join(failures)} by {by}{through} ({spread}); {ct}{where}"

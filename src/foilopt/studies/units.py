@@ -40,7 +40,10 @@ COLUMN_UNITS: dict[str, str] = {
     "case": "-", "pitch_lag": "s (the pitch behind the heave)", "heave_gain": "- (delivered stroke over the setpoints')",
     "pitch_gain": "- (delivered stroke over the setpoints')", "ct_optimum": "-", "ct_baseline": "-",
     "efficiency_optimum": "-", "efficiency_baseline": "-", "max_alpha_eff_deg_optimum": "deg",
-    "max_alpha_eff_deg_baseline": "deg",
+    "max_alpha_eff_deg_baseline": "deg", "max_alpha_deg_optimum": "deg", "max_alpha_deg_baseline": "deg",
+    "at_cap_optimum": "- (share of the cycle a capped drive is at its cap)", "at_cap_baseline": "- (share of the cycle "
+    "a capped drive is at its cap)", "drive_error_optimum": "- (largest distance from the commanded cycle over its "
+    "stroke)", "drive_error_baseline": "- (largest distance from the commanded cycle over its stroke)",
 }  # fmt: skip
 
 
