@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from foilopt.studies.drive import DriveLost, saturated
+from foilopt.studies.drive import saturated
 
 T, A, N = 2.0, 0.1, 200
 W = 2 * math.pi / T
@@ -25,9 +25,9 @@ def test_a_drive_above_the_setpoints_peak_delivers_them_exactly():
     however coarsely the setpoints are sampled."""
     t, x, v, a = harmonic()
     got = saturated(t, x, v, a, T, cap=1.001 * PEAK, bandwidth=10.0)
-    for delivered, want in zip(got[:3], (x, v, a), strict=True):
+    for delivered, want in zip((got.x, got.xdot, got.xddot), (x, v, a), strict=True):
         np.testing.assert_array_equal(delivered, want)
-    assert got[3] == 0.0
+    assert got.at_cap == 0.0 and got.periodic_change == 0.0
 
 
 @pytest.mark.parametrize(("frac", "bandwidth"), [(0.95, 3.0), (0.9, 2.0), (0.97, 10.0)])
@@ -51,19 +51,26 @@ def test_a_capped_drive_is_the_saturated_loop_integrated_another_way(frac, bandw
         if settled:
             break
     ref = sol.sol(t)
-    got_x, got_v, got_a, share = saturated(t, x, v, a, T, cap, bandwidth)
-    assert np.max(np.abs(got_x - ref[0])) < 2e-4 * 2 * A
-    assert np.max(np.abs(got_v - ref[1])) < 3e-3 * A * W
-    assert np.max(np.abs(got_a)) <= cap * (1 + 1e-12)
+    got = saturated(t, x, v, a, T, cap, bandwidth)
+    assert np.max(np.abs(got.x - ref[0])) < 2e-4 * 2 * A
+    assert np.max(np.abs(got.xdot - ref[1])) < 3e-3 * A * W
+    assert np.max(np.abs(got.xddot)) <= cap * (1 + 1e-12) and got.periodic_change < 1e-10
     # at its cap at least wherever the setpoints ask for more, and for part of its recovery
-    assert 1 - (2 / math.pi) * math.asin(frac) < share < 1
+    assert 1 - (2 / math.pi) * math.asin(frac) < got.at_cap < 1
 
 
-def test_a_drive_far_below_the_peak_loses_the_cycle_and_says_so():
+def test_a_drive_far_below_the_peak_loses_the_cycle_and_says_how():
+    """At half the peak the saturated loop does not settle in 200 cycles (measured: its start state
+    still moves by 8e-4 of the stroke a cycle), and its cycle is far from the setpoints (80% of
+    the stroke): what tracking's "lost" reads."""
     t, x, v, a = harmonic()
-    with pytest.raises(DriveLost, match=r"a heave drive capped at 0\.49\d* m/s\^2 with a 10 Hz loop does not settle"):
-        saturated(t, x, v, a, T, 0.5 * PEAK, 10.0, what="heave drive", unit="m/s^2")
+    got = saturated(t, x, v, a, T, 0.5 * PEAK, 10.0)
+    assert got.periodic_change > 1e-6 and np.max(np.abs(got.x - x)) > 0.5 * 2 * A
+    assert got.at_cap > 0.9
     with pytest.raises(ValueError, match="heave drive: cap = -1: expected a positive number"):
         saturated(t, x, v, a, T, -1, 10.0, what="heave drive")
+    with pytest.raises(ValueError, match="heave drive: bandwidth = nan"):
+        saturated(t, x, v, a, T, PEAK, float("nan"), what="heave drive")
     with pytest.raises(ValueError, match="not 199 uniform samples"):
         saturated(np.delete(t, 5), x[1:], v[1:], a[1:], T, PEAK, 10.0)
+    assert saturated(t, x, v, a, T, np.float32(2 * PEAK), np.int64(10)).at_cap == 0.0  # numpy numbers are numbers

@@ -116,14 +116,14 @@ def test_the_profile_names_are_one_list():
     from typing import get_args
 
     from foilopt.cli import build_parser
-    from foilopt.model.profiles import PROFILES, SHAPED_PROFILES, ProfileName
+    from foilopt.model.profiles import PARAMETRIC, PROFILES, SHAPED_PROFILES, ProfileName
 
     assert get_args(ProfileName) == PROFILES
     action = next(a for a in build_parser()._subparsers._group_actions[0].choices["evaluate"]._actions
                   if a.dest == "profile")  # fmt: skip
     assert tuple(action.choices) == PROFILES
     for name in SHAPED_PROFILES:
-        assert shape(name, 0.5 if name == "modified" else None).name.startswith(name)
+        assert shape(name, 0.5 if name in PARAMETRIC else None).name.startswith(name)
 
 
 def test_a_family_added_to_the_registry_is_a_profile_everywhere_it_is_named(monkeypatch):
@@ -149,7 +149,10 @@ def test_a_family_added_to_the_registry_is_a_profile_everywhere_it_is_named(monk
     assert shape("smooth", 0.4).name == "smooth(0.4)" and baseline_label("smooth", 0.41234, 1.0) == "smooth(0.4123)"
     with pytest.raises(ProblemError, match=r"beta = 1.5: expected the smooth profile's slope factor, in \(0, 1\]"):
         foilopt.evaluate(problem, "smooth", 1.5)
-    with pytest.raises(ProblemError, match="beta = 0.4: expected unset for the cosine2 profile"):
+    with pytest.raises(
+        ProblemError,
+        match=r"beta = 0.4: expected unset for the cosine2 profile \(only modified and smooth take a beta\)",
+    ):
         foilopt.evaluate(problem, "cosine2", 0.4)
 
 

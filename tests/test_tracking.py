@@ -119,29 +119,40 @@ def test_the_setpoints_row_is_the_optimum_and_baseline_as_solved(sol):
 
 
 def test_a_drive_with_room_to_spare_changes_nothing_and_a_weaker_one_is_scored(sol):
-    """A drive capped above every case's peak (the heave x 1.02 case's is 1.02 times the optimum's)
-    delivers the setpoints: the same table but for the drive's columns (at its cap 0%, no error).
-    At 0.95 of the optimum's peak (its acceleration
-    limit) the drive is at its cap for over the 49% of the cycle the optimum spends within 1% of
-    it, strays from the commanded cycle and overshoots the angle limit; at 0.9 with a 10 Hz loop it
-    slips by about half a cycle (measured 98% of the stroke): lost, and the verdict says so."""
+    """With a cap every case is scored as commanded and through the drive. A drive capped above
+    every case's peak (the heave x 1.02 case's is 1.02 times the optimum's) delivers the commands:
+    its rows score exactly what the commanded rows do, at its cap 0%, no error. At 0.95 of the
+    optimum's peak (its acceleration limit) the drive is at its cap for over the 49% of the cycle
+    the optimum spends within 1% of it, strays and overshoots the angle limit; at 0.9 with a 10 Hz
+    loop it slips by about half a cycle (measured 98% of the stroke): lost, left out of the gains,
+    and not a success."""
     peak = float(sol.trajectory.hddot.abs().max())
     free = tracking(sol, heave_error=0.02, model="unsteady")
     roomy = tracking(sol, heave_error=0.02, model="unsteady", heave_accel_cap=1.03 * peak)
-    drive_cols = ["at_cap_optimum", "at_cap_baseline", "drive_error_optimum", "drive_error_baseline"]
-    pd.testing.assert_frame_equal(roomy.table.drop(columns=drive_cols), free.table.drop(columns=drive_cols))
-    assert free.table[drive_cols].isna().all().all() and (roomy.table[drive_cols] == 0).all().all()
+    cmd, drv = roomy.table[~roomy.table.through_drive], roomy.table[roomy.table.through_drive]
+    pd.testing.assert_frame_equal(cmd.reset_index(drop=True), free.table)
+    for col in ("ct_optimum", "ct_baseline", "gain", "max_alpha_deg_optimum"):
+        np.testing.assert_array_equal(drv[col].to_numpy(), cmd[col].to_numpy(), err_msg=col)
+    assert list(drv.case) == [f"{c}, through the drive" for c in cmd.case]
+    assert (drv[["at_cap_optimum", "drive_error_optimum", "drive_rate_error_baseline"]] == 0).all().all()
     assert free.drive == "" and roomy.drive == f"a heave drive capped at {1.03 * peak:.4g} m/s^2 (10 Hz loop)"
     weak = tracking(sol, model="unsteady", heave_accel_cap=0.95 * peak)
-    row = weak.table.iloc[0]
-    assert 0.49 < row.at_cap_optimum < 1 and 0 < row.drive_error_optimum < 0.1
-    assert row.max_alpha_deg_optimum > 1.01 * PROBLEM.motion.alpha_max_deg
-    assert "through a heave drive capped at" in weak.message and "delivered |alpha| exceeds alpha_max" in weak.message
+    row = weak.table.iloc[1]
+    assert row.through_drive and 0.49 < row.at_cap_optimum < 1 and 0 < row.drive_error_optimum < 0.1
+    assert row.max_alpha_deg_optimum > 1.01 * PROBLEM.motion.alpha_max_deg and not row.lost
+    assert (
+        weak.success
+        and f"the gain at the setpoints is {row.gain:+.2%} against {weak.table.gain[0]:+.2%}" in weak.message
+    )
+    assert "but the delivered cycles break alpha_max = 15 deg" in weak.message
     lost = tracking(sol, model="unsteady", heave_accel_cap=0.9 * peak)
-    assert lost.table.drive_error_optimum.iloc[0] > 0.5 and not lost.success
-    assert lost.message.startswith("the optimum is lost by the drive in 1 of 1 cases")
+    assert lost.table.drive_error_optimum[1] > 0.5 and lost.table.lost.tolist() == [False, True]
+    assert not lost.success and lost.message.startswith("the optimum loses 1 of 2 cases to the drive")
+    assert f"(gain {lost.table.gain[0]:+.2%} to {lost.table.gain[0]:+.2%})" in lost.message  # the lost row left out
     with pytest.raises(ValueError, match=r"heave_accel_cap = 0: expected a positive number \(m/s\^2\)"):
         tracking(sol, heave_accel_cap=0)
+    with pytest.raises(ValueError, match="drive_bandwidth = 5: expected with heave_accel_cap or pitch_accel_cap"):
+        tracking(sol, drive_bandwidth=5)
 
 
 def test_bad_tolerances_are_refused_in_one_line(sol):
@@ -166,6 +177,9 @@ def test_tracking_on_the_command_line(tmp_path, capsys):
     assert main([*args, "--heave-accel-cap", "2", "--drive-bandwidth", "-3"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["foilopt tracking: error: --drive-bandwidth = -3.0: expected a positive number (Hz)"]
+    assert main([*args, "--drive-bandwidth", "5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0].startswith("foilopt tracking: error: --drive-bandwidth = 5.0: expected with --heave-accel-cap or")
     assert not (tmp_path / "t").exists()  # refused before any solve or file
     # unverified (not re-scored by the panel method): the table is written, exit 1 says why
     assert main([*args, "--pitch-lag", "0.005", "--model", "unsteady"]) == 1
@@ -178,7 +192,7 @@ def test_tracking_on_the_command_line(tmp_path, capsys):
     assert list(table.case) == ["setpoints", "pitch 5 ms ahead", "pitch 5 ms behind"]
     meta = json.loads((tmp_path / "t" / "tracking.json").read_text())
     assert meta["tolerances"] == {"pitch_lag": 0.005, "heave_error": 0.0, "pitch_error": 0.0}
-    assert meta["drive"] == {"heave_accel_cap": None, "pitch_accel_cap": None, "drive_bandwidth": 10.0}
+    assert meta["drive"] == {"heave_accel_cap": None, "pitch_accel_cap": None, "drive_bandwidth": None}
     assert meta["drive_units"]["heave_accel_cap"] == "m/s^2"
     assert meta["units"]["pitch_lag"].startswith("s") and meta["optimum_status"] == "unverified"
     assert meta["success"] is True and meta["model"] == "unsteady"

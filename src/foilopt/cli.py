@@ -24,7 +24,7 @@ from typing import NoReturn
 from foilopt import interrupt
 from foilopt.io.schema import UNSET, Problem, ProblemError, json_schema, key_table_markdown, parse_assignment
 from foilopt.model.errors import ModelError
-from foilopt.model.profiles import PROFILES, parameter_of
+from foilopt.model.profiles import PROFILES, parameter_help, parameter_of
 from foilopt.version import __version__
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -843,14 +843,13 @@ def cmd_tracking(
     model: str = "panel",
     heave_accel_cap: float | None = None,
     pitch_accel_cap: float | None = None,
-    drive_bandwidth: float = 10.0,
+    drive_bandwidth: float | None = None,
 ) -> int:
     """Solve, then score the optimum and its baseline under the same tracking errors of a rig.
     Exit 0 only where the optimum is optimal and beats its baseline at every error."""
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.ocp.solve import optimize
-    from foilopt.studies.drive import DriveLost
     from foilopt.studies.tracking import tracking
     from foilopt.studies.units import units_of
 
@@ -861,27 +860,38 @@ def cmd_tracking(
         _say(f"{problem.source}: the optimum: {why}; no tracking errors scored")
         return EXIT_FAILED
     drive = {"heave_accel_cap": heave_accel_cap, "pitch_accel_cap": pitch_accel_cap, "drive_bandwidth": drive_bandwidth}
-    try:
-        result = tracking(sol, pitch_lag=pitch_lag, heave_error=heave_error, pitch_error=pitch_error, model=model,
-                          show_progress=not quiet, **drive)  # type: ignore[arg-type]  # fmt: skip
-    except DriveLost as exc:  # a result, not bad input: this drive cannot follow the cycle at all
-        _say(f"tracking: {exc}; no tracking errors scored")
-        return EXIT_FAILED
+    result = tracking(sol, pitch_lag=pitch_lag, heave_error=heave_error, pitch_error=pitch_error, model=model,
+                      show_progress=not quiet, **drive)  # type: ignore[arg-type]  # fmt: skip
     table = result.table
+    peaks = {f"{key}_{whose}": float(traj[col].abs().max()) for whose, traj in
+             (("optimum", sol.trajectory), ("baseline", sol.baseline.metrics.trajectory))
+             for key, col in (("heave_accel", "hddot"), ("pitch_accel", "thetaddot"))}  # fmt: skip
     folder = out / problem.name
     files = ResultFiles(folder, STUDY_FILES["tracking"])
     files.csv("tracking.csv", table)
     files.json("tracking.json", provenance(problem, model=model, tolerances={"pitch_lag": pitch_lag, "heave_error":
                heave_error, "pitch_error": pitch_error}, tolerance_units={"pitch_lag": "s", "heave_error": "- (relative)",
                "pitch_error": "- (relative)"}, drive=drive, drive_units={"heave_accel_cap": "m/s^2",
-               "pitch_accel_cap": "rad/s^2", "drive_bandwidth": "Hz"}, success=result.success, message=result.message,
+               "pitch_accel_cap": "rad/s^2", "drive_bandwidth": "Hz"}, drive_described=result.drive,
+               setpoint_peaks=peaks, setpoint_peak_units={key: "m/s^2" if key.startswith("heave") else "rad/s^2"
+               for key in peaks}, success=result.success, message=result.message,
                optimum_status=sol.status, optimum_message=sol.message, units=units_of(table)))  # fmt: skip
     files.figure("tracking.png", plots.tracking(result, problem))
     files.commit()
     if not quiet:
-        shown = table[["case", "ct_optimum", "ct_baseline", "gain"]]
-        print(shown.to_string(index=False, formatters={"gain": lambda v: f"{v:+.2%}"},
-                              float_format=lambda v: f"{v:.4f}"))  # fmt: skip
+        columns = ["case", "ct_optimum", "ct_baseline", "gain"]
+        pct = {"gain": lambda v: f"{v:+.2%}"}
+        if result.drive:  # what the drive did to each cycle, beside its thrust
+            columns += [
+                "max_alpha_deg_optimum",
+                "at_cap_optimum",
+                "drive_error_optimum",
+                "drive_rate_error_optimum",
+                "lost",
+            ]
+            pct.update({c: (lambda v: "-" if v != v else f"{v:.1%}") for c in columns[5:8]})
+            pct["max_alpha_deg_optimum"] = lambda v: f"{v:.1f}"
+        print(table[columns].to_string(index=False, formatters=pct, na_rep="-", float_format=lambda v: f"{v:.4f}"))  # fmt: skip
     _say(f"tracking: {result.message}" + ("" if quiet else f"; wrote {folder}/"))  # the verdict, under --quiet too
     if sol.status != "optimal":
         _say(f"{problem.source}: the optimum is {sol.status}: {sol.message}")
@@ -956,7 +966,10 @@ def _check_flags(problem: Problem, study: str, extra: dict) -> None:
                            if key in extra})  # fmt: skip
         except ValueError as exc:
             key = str(exc).split(" = ")[0]
-            raise ProblemError(f"--{key.replace('_', '-')}{str(exc)[len(key) :]}") from None
+            rest = str(exc)[len(key) :]
+            for name in ("heave_accel_cap", "pitch_accel_cap"):  # the flags' names, on the command line
+                rest = rest.replace(name, f"--{name.replace('_', '-')}")
+            raise ProblemError(f"--{key.replace('_', '-')}{rest}") from None
     motion = extra.get("motion") if study == "evaluate" else None
     if motion is not None and (extra.get("profile") is not None or extra.get("beta") is not None):
         given = "--profile" if extra.get("profile") is not None else "--beta"
@@ -1183,7 +1196,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.add_argument("--profile", choices=PROFILES, default=None,
                     help="a profile instead of a motion (default harmonic)")  # fmt: skip
-    ev.add_argument("--beta", type=float, default=None, help="slope factor of --profile modified")
+    ev.add_argument(
+        "--beta", type=float, default=None, help=f"the parameter of a --profile that takes one ({parameter_help()})"
+    )
     ev.add_argument("--model", choices=("quasi-steady", "unsteady", "panel", "all"), default="all",
                     help="force model (default: all three)")  # fmt: skip
     ev.add_argument("--smooth", type=int, default=None, metavar="M",
@@ -1217,8 +1232,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "saturating loop with feed-forward delivers (default: the heave follows its setpoints)")  # fmt: skip
     tr.add_argument("--pitch-accel-cap", type=float, default=None, metavar="A",
                     help="the same for the pitch drive, rad/s^2")  # fmt: skip
-    tr.add_argument("--drive-bandwidth", type=float, default=10.0, metavar="HZ",
-                    help="the capped drives' loop natural frequency in Hz, critically damped (default 10)")  # fmt: skip
+    tr.add_argument("--drive-bandwidth", type=float, default=None, metavar="HZ",
+                    help="the capped drives' loop natural frequency in Hz, critically damped (default 10; with a cap "
+                    "only). A stiffer loop catches up harder after saturating: the result depends on it")  # fmt: skip
     ex = study("export", "solve, then write the optimum's setpoints for a motion controller")
     ex.add_argument("--rate", type=float, default=1000.0, help="sampling rate in Hz (default 1000; rounded so "
                     "that a cycle holds a whole number of samples; raised to 8 samples a cycle where lower, and "

@@ -419,9 +419,10 @@ def evaluate(problem: Problem, profile: ProfileName, beta: float | None = None, 
     problem : Problem
         The case (flow, foil, motion, model options).
     profile : {"harmonic", "square", "sawtooth", "cosine", "modified"}
-        The angle-of-attack profile.
+        The angle-of-attack profile: a name in :data:`foilopt.model.profiles.FAMILIES`.
     beta : float, optional
-        Slope factor of ``modified``, in (0, 1].
+        The parameter of a family that has one (``modified``: its slope factor, in (0, 1]);
+        unset for the others.
     scale : float
         The free channel's motion (heave in pitch-harmonic mode, pitch in heave-harmonic
         mode) times this, in (0, 1]: the profile at a reduced amplitude (its alpha is then

@@ -191,14 +191,18 @@ class Family:
     def expectation(self) -> str:
         """What ``beta`` must be, as an error line ends: "the modified profile's slope factor, in (0, 1]"."""
         if self.parameter is None:
-            return f"unset for the {self.name} profile (beta is the {', '.join(PARAMETRIC)} one's)"
+            takers = [n for n, f in FAMILIES.items() if f.parameter is not None]  # read now: a family added later
+            takes = "takes" if len(takers) == 1 else "take"
+            return f"unset for the {self.name} profile (only {' and '.join(takers)} {takes} a beta)"
         low, high = self.bounds
         return f"the {self.name} profile's {self.parameter}, in ({low:g}, {high:g}]"
 
     def check(self, beta: object) -> None:
         """Raise ValueError where ``beta`` does not fit the family."""
         if not self.admits(beta):
-            raise ValueError(f"{self.name}: beta = {beta!r}: expected {self.expectation()}")
+            raise ValueError(
+                f"{self.name}: beta = {'unset' if beta is None else repr(beta)}: expected {self.expectation()}"
+            )
 
     def label(self, beta: float | None = None, fmt: str = "g") -> str:
         """The profile's name with its parameter: ``modified(0.637)``, ``square``."""
@@ -236,6 +240,13 @@ def family(name: str) -> Family:
         raise ValueError(f"unknown profile {name!r}: expected one of {', '.join(FAMILIES)}") from None
 
 
+def parameter_help() -> str:
+    """What ``beta`` is for each family that takes one, as ``--beta``'s help says it."""
+    return "; ".join(
+        f"{n}: its {f.parameter}, in ({f.bounds[0]:g}, {f.bounds[1]:g}]" for n, f in FAMILIES.items() if f.parameter
+    )
+
+
 def parameter_of(profile: str, beta: float | None) -> float | None:
     """``beta`` where ``profile`` takes one, else None: a table's row carries NaN in its beta
     column for a profile without one, which the profile's own checks refuse."""
@@ -248,9 +259,11 @@ def shape(name: ProfileName, beta: float | None = None) -> Shape:
     Parameters
     ----------
     name : {"square", "sawtooth", "cosine", "modified"}
-        Profile name. ``harmonic`` has no shape (it is a motion, not a profile).
+        Profile name, a key of :data:`FAMILIES`. ``harmonic`` has no shape (it is a motion, not
+        a profile).
     beta : float, optional
-        Slope factor of ``modified``, in (0, 1] (required for it, refused for others).
+        The parameter of a family that has one, in its ``bounds`` (``modified``: its slope
+        factor, in (0, 1]); required for it, refused for the others.
 
     Raises
     ------

@@ -10,22 +10,45 @@ cycle such a drive settles to:
 the setpoints' acceleration fed forward, a PD loop of natural frequency ``wn`` (rad/s) and
 damping ``zeta`` on the tracking error, and the total acceleration clipped at the drive's
 ``cap``. Below the cap the error obeys a stable homogeneous equation and decays: the drive then
-delivers the setpoints. The loop is a model of a typical motion controller, not of any one rig.
+delivers the setpoints. The loop is a model of a typical motion controller, not of any one rig:
+a drive that scales or slows its trajectory to fit its cap behaves otherwise, and the result
+depends on the loop's bandwidth (a stiffer loop catches up harder after saturating).
 """
 
 from __future__ import annotations
 
 import math
+import numbers
+from dataclasses import dataclass
 
 import numpy as np
 
 #: Sub-steps per sample of the cycle, and at least this many per loop time constant 1/wn.
 _SUBSTEPS, _PER_TIME_CONSTANT = 8, 20
+#: Cycles run at most to settle, and the change of the start state (over the stroke) that is settled.
 _MAX_CYCLES, _SETTLED = 200, 1e-10
 
 
-class DriveLost(ValueError):
-    """A capped drive that does not settle to a periodic cycle: it cannot follow the setpoints."""
+@dataclass(frozen=True)
+class Delivered:
+    """One channel's cycle as a capped drive delivers it, on the setpoints' sample times.
+
+    Attributes
+    ----------
+    x, xdot, xddot : ndarray
+        Position (m or rad), rate (/s) and acceleration (/s^2).
+    at_cap : float
+        The share of the cycle the drive spends at its cap (-).
+    periodic_change : float
+        How much the last cycle run failed to repeat: the change of its start state over the
+        stroke (-; under 1e-10 where it settled, larger for an orbit that alternates or drifts).
+    """
+
+    x: np.ndarray
+    xdot: np.ndarray
+    xddot: np.ndarray
+    at_cap: float
+    periodic_change: float
 
 
 def saturated(
@@ -38,16 +61,16 @@ def saturated(
     bandwidth: float,
     damping: float = 1.0,
     what: str = "drive",
-    unit: str = "/s^2",
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """The periodic cycle a saturating drive delivers for one channel's setpoints.
+) -> Delivered:
+    """The cycle a saturating drive settles to for one channel's setpoints.
 
     Parameters
     ----------
     t : ndarray
         Sample times of one cycle, uniform (s).
     x, xdot, xddot : ndarray
-        The setpoints at ``t``: position (m or rad), rate (/s), acceleration (/s^2).
+        The setpoints at ``t``: position (m or rad), rate (/s), acceleration (/s^2). The
+        acceleration between samples is read by periodic linear interpolation.
     period : float
         The cycle's period (s).
     cap : float
@@ -56,48 +79,45 @@ def saturated(
         The loop's natural frequency (Hz), > 0.
     damping : float
         The loop's damping ratio (-), 1 for critical damping.
-    what, unit : str
-        The drive's name and the cap's unit, as an error names them.
+    what : str
+        The drive's name, as an error names it.
 
     Returns
     -------
-    x, xdot, xddot : ndarray
-        The delivered cycle at ``t``.
-    saturated_share : float
-        The share of the cycle (-) the drive spends at its cap.
+    Delivered
+        The last of up to 200 cycles run from the setpoints' start (at once where the drive
+        never reaches its cap), and how far it is from repeating.
 
     Raises
     ------
     ValueError
-        A cap or bandwidth not a positive number, a grid that is not uniform, or a drive that does
-        not settle to a periodic cycle within 200 cycles (:class:`DriveLost`).
+        A cap, bandwidth or damping not a positive number, or a grid that is not uniform.
     """
     for name, value in (("cap", cap), ("bandwidth", bandwidth), ("damping", damping)):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not (0 < value < math.inf):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (0 < value < math.inf):
             raise ValueError(f"{what}: {name} = {value!r}: expected a positive number")
     t = np.asarray(t, dtype=float)
     dt_sample = period / t.size
     if t.size < 2 or not np.allclose(np.diff(t), dt_sample, rtol=1e-9, atol=0.0):
         raise ValueError(f"the setpoints' times are not {t.size} uniform samples of a {period:.6g} s cycle")
-    wn = 2 * math.pi * bandwidth
+    wn = 2 * math.pi * float(bandwidth)
     k = max(_SUBSTEPS, math.ceil(dt_sample * wn * _PER_TIME_CONSTANT))
     dt = dt_sample / k
     # The loop is integrated in its tracking error e = x - xr, so that a drive below its cap keeps
     # e = 0 exactly (its setpoints, however they are sampled); only the feed-forward acceleration
-    # is needed between samples: periodic linear interpolation.
+    # is needed between samples.
     fine = t[0] + dt * np.arange(t.size * k)
     ar = np.interp(fine, t, np.asarray(xddot, dtype=float), period=period)
-    kp, kd = wn * wn, 2.0 * damping * wn
-    e, edot = 0.0, 0.0
+    kp, kd = wn * wn, 2.0 * float(damping) * wn
     scale = max(float(np.ptp(x)), float(np.ptp(xdot)) * period, 1e-300)
+    e = edot = 0.0
     for _ in range(_MAX_CYCLES):
         start = (e, edot)
-        e, edot, (es, edots, eddots), at_cap = _one_cycle(e, edot, ar, kp, kd, cap, dt)
-        if abs(e - start[0]) <= _SETTLED * scale and abs(edot - start[1]) * period <= _SETTLED * scale:
-            return x + es[::k], xdot + edots[::k], xddot + eddots[::k], at_cap
-    raise DriveLost(f"a {what} capped at {cap:.6g} {unit} with a {bandwidth:.6g} Hz loop does not settle to a "
-                     f"periodic cycle within {_MAX_CYCLES} cycles: it loses the setpoints (their peak "
-                     f"{float(np.max(np.abs(xddot))):.6g} {unit})")  # fmt: skip
+        e, edot, (es, edots, eddots), at_cap = _one_cycle(e, edot, ar, kp, kd, float(cap), dt)
+        change = max(abs(e - start[0]), abs(edot - start[1]) * period) / scale
+        if change <= _SETTLED:
+            break
+    return Delivered(x + es[::k], xdot + edots[::k], xddot + eddots[::k], at_cap, change)
 
 
 def _one_cycle(e, edot, ar, kp, kd, cap, dt):

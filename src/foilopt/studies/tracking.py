@@ -12,8 +12,9 @@ cycle in time, which no cycle mean sees. A stroke error scales a channel about i
 with its rates and accelerations (a servo's gain error scales about its commanded zero: the same
 for a motion of zero mean, as the prescribed pitch and the optimum's heave are); an offset error
 of a channel is not modelled. A drive that delivers less acceleration than the setpoints ask for
-(``heave_accel_cap``, ``pitch_accel_cap``) is modelled by :mod:`foilopt.studies.drive`: each case's
-channel is the periodic cycle of a saturating PD loop with the setpoints' acceleration fed forward.
+(``heave_accel_cap``, ``pitch_accel_cap``) is modelled by :mod:`foilopt.studies.drive`: each case
+is then scored twice, with its channels as commanded (the lag and the stroke errors applied
+first) and as a saturating PD loop with their acceleration fed forward delivers them.
 A lag is applied by periodic linear interpolation of the pitch columns on
 the trajectory's uniform grid (``[model] samples`` a cycle), so an acceleration step stays a step
 one cell wide.
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,14 +40,18 @@ from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 from foilopt.ocp.solution import Solution
 from foilopt.studies.drive import saturated
 
-COLUMNS = ("case", "pitch_lag", "heave_gain", "pitch_gain", "ct_optimum", "ct_baseline", "gain",
+COLUMNS = ("case", "through_drive", "pitch_lag", "heave_gain", "pitch_gain", "ct_optimum", "ct_baseline", "gain",
            "efficiency_optimum", "efficiency_baseline", "max_alpha_eff_deg_optimum", "max_alpha_eff_deg_baseline",
            "max_alpha_deg_optimum", "max_alpha_deg_baseline", "at_cap_optimum", "at_cap_baseline",
-           "drive_error_optimum", "drive_error_baseline")  # fmt: skip
+           "drive_error_optimum", "drive_error_baseline", "drive_rate_error_optimum", "drive_rate_error_baseline",
+           "periodic_change_optimum", "periodic_change_baseline", "lost")  # fmt: skip
 #: A capped drive whose cycle strays this far from its commanded one (a share of the stroke) has
-#: lost it: the delivered heave slips by about half a cycle (measured: the error jumps from under
-#: 0.1 to over 0.7 between two caps 2% apart), and its thrust is that of another motion.
+#: lost it: the delivered heave slips by about half a cycle (measured on paper-st04-unsteady-in-range:
+#: the error jumps from 5% to over 95% between two caps 0.4% apart), and its thrust is that of
+#: another motion.
 LOST = 0.25
+#: ... as has one whose cycle does not repeat to this share of the stroke within 200 cycles.
+REPEATS = 0.01
 
 
 @dataclass(frozen=True)
@@ -56,7 +62,8 @@ class Tracking:
     ----------
     success : bool
         Whether the optimum makes thrust, and more than its baseline, at the setpoints and at every
-        error of the box (by ``model``).
+        error of the box (by ``model``), and, with a capped drive, also through it, where the drive
+        loses neither cycle.
     message : str
         One line: how many errors, the gain's range, the optimum's CT's range, the worst case.
     model : str
@@ -65,15 +72,21 @@ class Tracking:
         The capped drives the cases went through ("a heave drive capped at 2.88 m/s^2 (10 Hz
         loop)"), empty where the channels follow their setpoints.
     table : DataFrame
-        One row per error: ``case`` (its name), ``pitch_lag`` (s, the pitch behind the heave),
-        ``heave_gain`` and ``pitch_gain`` (the delivered stroke over the setpoints', -), CT and
+        One row per error: ``case`` (its name), ``through_drive`` (whether the row's cycles went
+        through the capped drive: with one, every error has a row without it and one with it),
+        ``pitch_lag`` (s, the pitch behind the heave), ``heave_gain`` and ``pitch_gain`` (the
+        commanded stroke over the setpoints', -), CT and
         efficiency of the optimum and of the baseline (-), ``gain``, the optimum's CT over the
         baseline's minus 1 (NaN over a baseline in drag), and the largest effective angle at the
         three-quarter chord of each delivered cycle (deg: beyond the measured motions' no
         measurement checks ``model``, and ``message`` says so), the largest |alpha| of each (deg),
-        and with a capped drive the share of each delivered cycle it spends at its cap (-) and how
-        far the delivered cycle strays from the commanded one (-, the largest distance over the
-        stroke), each the larger of the two channels' (NaN without a cap). The first row is the
+        and through a capped drive the share of each delivered cycle it spends at its cap (-), how
+        far the delivered cycle strays from the commanded one (``drive_error``, the largest
+        distance over the stroke; ``drive_rate_error``, the largest rate error over the peak
+        rate; ``periodic_change``, how far the drive's cycle is from repeating, over the stroke),
+        each the larger of the two channels' (NaN without the drive), and ``lost``: the
+        drive lost the optimum's or the baseline's cycle (it strays by more than :data:`LOST` of
+        the stroke, or its cycle does not repeat to :data:`REPEATS`). The first row is the
         setpoints.
     """
 
@@ -111,9 +124,10 @@ def tracked(
     """The cycle a rig delivers for the setpoints ``traj``: the pitch ``pitch_lag`` (s) behind the
     heave, the heave's and the pitch's strokes ``heave_gain`` and ``pitch_gain`` times the
     setpoints' about their means (with their rates and accelerations); then, with a ``drive``,
-    each capped channel as that drive delivers it (the table's ``attrs``: ``at_cap``, the larger
-    share of the cycle a channel spends at its cap; ``drive_error``, the larger distance from
-    the commanded cycle over its stroke).
+    each capped channel as that drive delivers it (the table's ``attrs``, each the larger of the
+    two channels': ``at_cap``, the share of the cycle at the cap; ``drive_error``, the distance
+    from the commanded cycle over its stroke; ``drive_rate_error``, the rate's error over its
+    peak; ``periodic_change``, how far the drive's cycle is from repeating, over the stroke).
 
     Parameters
     ----------
@@ -137,21 +151,22 @@ def tracked(
         mean = float(np.mean(values[name]))
         cols[name] = mean + gain * (values[name] - mean)
         cols[f"{name}dot"], cols[f"{name}ddot"] = gain * values[f"{name}dot"], gain * values[f"{name}ddot"]
-    at_cap = error = math.nan
+    quality = dict.fromkeys(("at_cap", "drive_error", "drive_rate_error", "periodic_change"), math.nan)
     if drive is not None:
-        at_cap = error = 0.0
+        quality = dict.fromkeys(quality, 0.0)
         for name, cap in (("h", drive.heave_accel_cap), ("theta", drive.pitch_accel_cap)):
-            if cap is not None:
-                *delivered, share = saturated(t, cols[name], cols[f"{name}dot"], cols[f"{name}ddot"], period, cap,
-                                              drive.bandwidth, what=f"{'heave' if name == 'h' else 'pitch'} drive",
-                                              unit="m/s^2" if name == "h" else "rad/s^2")  # fmt: skip
-                stroke = float(np.ptp(cols[name]))
-                if stroke > 0:
-                    error = max(error, float(np.max(np.abs(delivered[0] - cols[name]))) / stroke)
-                cols[name], cols[f"{name}dot"], cols[f"{name}ddot"] = delivered
-                at_cap = max(at_cap, share)
+            if cap is None:
+                continue
+            got = saturated(t, cols[name], cols[f"{name}dot"], cols[f"{name}ddot"], period, cap, drive.bandwidth,
+                            what=f"{'heave' if name == 'h' else 'pitch'} drive")  # fmt: skip
+            stroke, rate = float(np.ptp(cols[name])), float(np.max(np.abs(cols[f"{name}dot"])))
+            each = {"at_cap": got.at_cap, "periodic_change": got.periodic_change,
+                    "drive_error": float(np.max(np.abs(got.x - cols[name]))) / stroke if stroke > 0 else 0.0,
+                    "drive_rate_error": float(np.max(np.abs(got.xdot - cols[f"{name}dot"]))) / rate if rate > 0 else 0.0}  # fmt: skip
+            quality = {key: max(quality[key], each[key]) for key in quality}
+            cols[name], cols[f"{name}dot"], cols[f"{name}ddot"] = got.x, got.xdot, got.xddot
     table = kinematics_table(problem, t, cols)
-    table.attrs.update(at_cap=at_cap, drive_error=error)
+    table.attrs.update(quality)
     return table
 
 
@@ -208,7 +223,7 @@ def tracking(
     show_progress: bool = False,
     heave_accel_cap: float | None = None,
     pitch_accel_cap: float | None = None,
-    drive_bandwidth: float = 10.0,
+    drive_bandwidth: float | None = None,
 ) -> Tracking:
     """Score the optimum and its baseline under the same tracking errors of a rig.
 
@@ -228,23 +243,25 @@ def tracking(
         A progress bar on stderr.
     heave_accel_cap, pitch_accel_cap : float, optional
         The largest acceleration the heave drive (m/s^2) and the pitch drive (rad/s^2) deliver:
-        each case's channel is then what a saturating loop with feed-forward delivers
-        (:func:`foilopt.studies.drive.saturated`); None: the channel follows its setpoints.
-    drive_bandwidth : float
-        The capped drives' loop natural frequency (Hz, critically damped; default 10).
+        each case is then scored again with its commanded channels (the lag and stroke errors
+        applied first) as a saturating loop with feed-forward delivers them
+        (:func:`foilopt.studies.drive.saturated`); None: the channel follows its commands.
+    drive_bandwidth : float, optional
+        The capped drives' loop natural frequency (Hz, critically damped; 10 where a cap is
+        given; refused without one). A stiffer loop catches up harder after saturating: the
+        result depends on it.
 
     Returns
     -------
     Tracking
-        ``success`` (the optimum's CT above its baseline's at every error), a one-line
-        ``message`` and the ``table``.
+        ``success`` (the optimum's CT above its baseline's at every error, through the drive too,
+        which loses neither cycle), a one-line ``message``, the ``table`` and the ``drive``.
 
     Raises
     ------
     ValueError, TypeError
         One line: a solution without numbers or without a baseline, a tolerance out of range,
-        an unknown model, a cap or bandwidth not a positive number, or a capped drive that loses
-        the cycle (does not settle to a periodic one).
+        an unknown model, a cap or bandwidth not a positive number, a bandwidth without a cap.
     """
     if not isinstance(solution, Solution):
         raise TypeError(f"tracking: solution = {solution!r:.60}: expected a foilopt.Solution")
@@ -264,11 +281,15 @@ def tracking(
     problem = solution.problem
     optimum, baseline = solution.trajectory, solution.baseline.metrics.trajectory
     rows = []
-    for name, lag, hg, pg in bar(error_cases(float(pitch_lag), float(heave_error), float(pitch_error)),
-                                 desc="tracking", enabled=show_progress):  # fmt: skip
-        delivered = tracked(problem, optimum, lag, hg, pg, drive), tracked(problem, baseline, lag, hg, pg, drive)
+    cases = error_cases(float(pitch_lag), float(heave_error), float(pitch_error))
+    # with a drive, every case twice: as commanded (what the limits were designed for), then through it
+    runs = [(case, None) for case in cases] + ([(case, drive) for case in cases] if drive else [])
+    for (name, lag, hg, pg), through in bar(runs, desc="tracking", enabled=show_progress):
+        delivered = tracked(problem, optimum, lag, hg, pg, through), tracked(problem, baseline, lag, hg, pg, through)
         opt, base = (score_trajectory(problem, tr, model) for tr in delivered)
-        rows.append({"case": name, "pitch_lag": lag, "heave_gain": hg, "pitch_gain": pg, "ct_optimum": opt.ct,
+        lost = any(tr.attrs["drive_error"] > LOST or tr.attrs["periodic_change"] > REPEATS for tr in delivered)
+        rows.append({"case": name + (", through the drive" if through else ""), "through_drive": through is not None,
+                     "pitch_lag": lag, "heave_gain": hg, "pitch_gain": pg, "ct_optimum": opt.ct,
                      "ct_baseline": base.ct, "gain": gain_over(opt.ct, base.ct), "efficiency_optimum": opt.efficiency,
                      "efficiency_baseline": base.efficiency,
                      "max_alpha_eff_deg_optimum": peak_alpha_eff_deg(problem, delivered[0]),
@@ -277,89 +298,136 @@ def tracking(
                      "max_alpha_deg_baseline": float(np.degrees(np.max(np.abs(delivered[1].alpha)))),
                      "at_cap_optimum": delivered[0].attrs["at_cap"], "at_cap_baseline": delivered[1].attrs["at_cap"],
                      "drive_error_optimum": delivered[0].attrs["drive_error"],
-                     "drive_error_baseline": delivered[1].attrs["drive_error"]})  # fmt: skip
+                     "drive_error_baseline": delivered[1].attrs["drive_error"],
+                     "drive_rate_error_optimum": delivered[0].attrs["drive_rate_error"],
+                     "drive_rate_error_baseline": delivered[1].attrs["drive_rate_error"],
+                     "periodic_change_optimum": delivered[0].attrs["periodic_change"],
+                     "periodic_change_baseline": delivered[1].attrs["periodic_change"], "lost": lost})  # fmt: skip
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     verdict = _verdict(table, model, solution.baseline.name, drive, problem.motion.alpha_max_deg)
     return Tracking(*verdict, model=model, table=table, drive=drive.describe() if drive else "")
 
 
+#: A capped drive's loop natural frequency where none is given (Hz).
+DEFAULT_BANDWIDTH = 10.0
+
+
 def check_drive(
-    heave_accel_cap: float | None = None, pitch_accel_cap: float | None = None, drive_bandwidth: float = 10.0
+    heave_accel_cap: float | None = None, pitch_accel_cap: float | None = None, drive_bandwidth: float | None = None
 ) -> CappedDrive | None:
     """The drives to model (None: both follow their setpoints), or one ``ValueError`` naming a cap
-    or a bandwidth that is not a positive number."""
-    for key, value in (("heave_accel_cap", heave_accel_cap), ("pitch_accel_cap", pitch_accel_cap),
-                       ("drive_bandwidth", drive_bandwidth)):  # fmt: skip
-        if value is None and key != "drive_bandwidth":
+    or a bandwidth that is not a positive number, or a bandwidth given without a cap."""
+    given = {"heave_accel_cap": heave_accel_cap, "pitch_accel_cap": pitch_accel_cap, "drive_bandwidth": drive_bandwidth}
+    for key, value in given.items():
+        if value is None:
             continue
-        if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < math.inf:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 < value < math.inf:
             unit = {"heave_accel_cap": "m/s^2", "pitch_accel_cap": "rad/s^2"}.get(key, "Hz")
             raise ValueError(f"{key} = {value!r}: expected a positive number ({unit})")
     if heave_accel_cap is None and pitch_accel_cap is None:
+        if drive_bandwidth is not None:
+            raise ValueError(f"drive_bandwidth = {drive_bandwidth!r}: expected with heave_accel_cap or "
+                             "pitch_accel_cap (it is the capped drives' loop)")  # fmt: skip
         return None
-    return CappedDrive(heave_accel_cap, pitch_accel_cap, float(drive_bandwidth))
+    as_float = lambda v: None if v is None else float(v)  # noqa: E731
+    bandwidth = DEFAULT_BANDWIDTH if drive_bandwidth is None else float(drive_bandwidth)
+    return CappedDrive(as_float(heave_accel_cap), as_float(pitch_accel_cap), bandwidth)
 
 
 def _verdict(
     table: pd.DataFrame, model: str, baseline: str, drive: CappedDrive | None = None, alpha_max_deg: float | None = None
 ) -> tuple[bool, str]:
     """Whether the optimum makes thrust and more than its baseline in every case (the setpoints
-    and each error), and one line saying so: the gain's range, the cases over a baseline in drag
-    (no relative gain), the optimum's CT's range, and the worst case."""
-    n, margin = len(table), table.ct_optimum - table.ct_baseline
-    ahead, thrust = margin > 0, table.ct_optimum > 0
-    gains = table.gain.dropna()
-    cases = "at the setpoints (no tracking error given)" if n == 1 else (
-        f"in all {n} cases (the setpoints and {n - 1} tracking error{'s' if n > 2 else ''})")  # fmt: skip
+    and each error; with a drive, each as commanded and through it, where it loses neither
+    cycle), and one line saying so: the gain's range, the drive's effect at the setpoints, the
+    cases over a baseline in drag (no relative gain), the optimum's CT's range, the worst case,
+    and the delivered cycles that break the angle limit or leave the measured range."""
+    n = len(table)
+    none = pd.Series(False, index=table.index)
+    lost = table["lost"].astype(bool) if "lost" in table else none
+    through = table["through_drive"].astype(bool) if "through_drive" in table else none
+    kept = table[~lost]  # a lost cycle's thrust is another motion's: no comparison
+    margin = kept.ct_optimum - kept.ct_baseline
+    ahead, thrust = margin > 0, kept.ct_optimum > 0
+    gains = kept.gain.dropna()
+    per_set = n // 2 if drive is not None else n
+    if drive is None:
+        cases = "at the setpoints (no tracking error given)" if n == 1 else (
+            f"in all {n} cases (the setpoints and {n - 1} tracking error{'s' if n > 2 else ''})")  # fmt: skip
+    elif per_set == 1:
+        cases = "in both cases (the setpoints as commanded and through the drive)"
+    else:
+        cases = (f"in all {n} cases (the setpoints and {per_set - 1} tracking error{'s' if per_set > 2 else ''}, "
+                 f"each as commanded and through the drive)")  # fmt: skip
+    cases = cases if not lost.any() else cases.replace("in all", "in the") + f" but {int(lost.sum())} lost"
     spread = f"gain {gains.min():+.2%} to {gains.max():+.2%}" if len(gains) else "no relative gain"
-    if 0 < len(gains) < n:
-        spread += f"; {n - len(gains)} cases over a baseline in drag, without one"
+    if 0 < len(gains) < len(kept):
+        spread += f"; {len(kept) - len(gains)} cases over a baseline in drag, without one"
     elif not len(gains):
         spread += ": the baseline in drag"
-    ct = f"the optimum's CT {table.ct_optimum.min():.4g} to {table.ct_optimum.max():.4g} (setpoints {table.ct_optimum.iloc[0]:.4g})"
-    if len(gains) == n:
-        where = f"; the smallest gain: {table.case[gains.idxmin()]}"
-    else:
-        where = f"; the smallest margin in CT: {table.case[margin.idxmin()]} ({margin.min():+.4g})"
-    where = where if n > 1 else ""
     by = "the panel method" if model == "panel" else f"the {model} model"
-    through = ""
+    effect = ""
     if drive is not None:
-        through = (f" through {drive.describe()}: at its cap up to {table.at_cap_optimum.max():.0%} of the "
-                   f"optimum's cycle and {table.at_cap_baseline.max():.0%} of the baseline's, straying up to "
-                   f"{table.drive_error_optimum.max():.1%} and {table.drive_error_baseline.max():.1%} of the "
-                   f"stroke")  # fmt: skip
-    lost = table.drive_error_optimum > LOST if drive is not None else pd.Series(False, index=table.index)
-    lost_base = table.drive_error_baseline > LOST if drive is not None else lost
-    for whose, which in (("optimum", lost), ("baseline", lost_base)):
-        if which.any():
-            where += (f"; the drive loses the {whose}'s cycle in {int(which.sum())} of {n} cases (it strays by more "
-                      f"than {LOST:.0%} of the stroke: the thrust is another motion's)")  # fmt: skip
-    if alpha_max_deg is not None:
-        over = (table.max_alpha_deg_optimum > alpha_max_deg * 1.01) | (
-            table.max_alpha_deg_baseline > alpha_max_deg * 1.01
-        )
+        at = table.index[through][0]  # the setpoints through the drive
+        shown = "lost" if lost[at] else f"{table.gain[at]:+.2%}"
+        drv = table[through]
+        effect = (f": through {drive.describe()} the gain at the setpoints is {shown} against "
+                  f"{table.gain.iloc[0]:+.2%} as commanded; the drive is at its cap up to {drv.at_cap_optimum.max():.0%} "
+                  f"of the optimum's cycle and {drv.at_cap_baseline.max():.0%} of the baseline's, and strays up to "
+                  f"{drv.drive_error_optimum.max():.1%} and {drv.drive_error_baseline.max():.1%} of the stroke (the "
+                  f"rate {drv.drive_rate_error_optimum.max():.1%} and {drv.drive_rate_error_baseline.max():.1%} of "
+                  f"its peak)")  # fmt: skip
+        if alpha_max_deg is not None:
+            worst = drv[~lost[through]]
+            if (
+                len(worst)
+                and max(worst.max_alpha_deg_optimum.max(), worst.max_alpha_deg_baseline.max()) > 1.01 * alpha_max_deg
+            ):
+                effect += (f"; but the delivered cycles break alpha_max = {alpha_max_deg:g} deg, to "
+                           f"{worst.max_alpha_deg_optimum.max():.1f} deg (the optimum's) and "
+                           f"{worst.max_alpha_deg_baseline.max():.1f} deg (the baseline's): not the cycles the limits "
+                           f"were designed for")  # fmt: skip
+    ct = "no cycle kept" if kept.empty else (
+        f"the optimum's CT {kept.ct_optimum.min():.4g} to {kept.ct_optimum.max():.4g} "
+        f"(setpoints {table.ct_optimum.iloc[0]:.4g})")  # fmt: skip
+    where = ""
+    if n > 1 and len(kept):
+        if len(gains) == len(kept):
+            where = f"; the smallest gain: {kept.case[gains.idxmin()]}"
+        else:
+            where = f"; the smallest margin in CT: {kept.case[margin.idxmin()]} ({margin.min():+.4g})"
+    for whose in ("optimum", "baseline"):
+        if f"drive_error_{whose}" not in table:
+            continue
+        strays, repeats = table[f"drive_error_{whose}"] > LOST, table[f"periodic_change_{whose}"] > REPEATS
+        if (k := int((strays | repeats).sum())) > 0:
+            why = [f"strays by more than {LOST:.0%} of the stroke in {int(strays.sum())}" if strays.any() else "",
+                   f"does not repeat to {REPEATS:.0%} of the stroke in 200 cycles in {int(repeats.sum())}" if repeats.any() else ""]  # fmt: skip
+            where += (f"; the drive loses the {whose}'s cycle in {k} of {per_set} cases (it "
+                      f"{' and '.join(w for w in why if w)}): left out of the gains")  # fmt: skip
+    if alpha_max_deg is not None and "max_alpha_deg_optimum" in table:
+        cmd = table[~through]
+        over = (cmd.max_alpha_deg_optimum > alpha_max_deg * 1.01) | (cmd.max_alpha_deg_baseline > alpha_max_deg * 1.01)
         if over.any():
-            where += (f"; the delivered |alpha| exceeds alpha_max = {alpha_max_deg:g} deg by over 1% in "
-                      f"{int(over.sum())} of {n} cases, up to {table.max_alpha_deg_optimum.max():.1f} deg (the "
-                      f"optimum's) and {table.max_alpha_deg_baseline.max():.1f} deg (the baseline's)")  # fmt: skip
+            where += (f"; as commanded, |alpha| exceeds alpha_max = {alpha_max_deg:g} deg by over 1% in "
+                      f"{int(over.sum())} of {len(cmd)} cases, up to {cmd.max_alpha_deg_optimum.max():.1f} deg (the "
+                      f"optimum's) and {cmd.max_alpha_deg_baseline.max():.1f} deg (the baseline's)")  # fmt: skip
     # said, not a verdict: a cycle on an angle cap leaves the measured range at any overshoot (a tank user's 36 deg)
-    beyond = beyond_measured_rows(table.max_alpha_eff_deg_optimum)
+    beyond = beyond_measured_rows(kept.max_alpha_eff_deg_optimum)
     if beyond.any():
-        k = int(table.max_alpha_eff_deg_optimum.to_numpy().argmax())
+        k = int(kept.max_alpha_eff_deg_optimum.to_numpy().argmax())
         where += (f"; the optimum's effective angle goes beyond the measured motions' "
-                  f"{largest_measured_alpha_eff_deg():.1f} deg in {int(beyond.sum())} of {n} cases, to "
-                  f"{table.max_alpha_eff_deg_optimum.iloc[k]:.1f} deg ({table.case.iloc[k]}): no measurement checks "
+                  f"{largest_measured_alpha_eff_deg():.1f} deg in {int(beyond.sum())} of {len(kept)} cases, to "
+                  f"{kept.max_alpha_eff_deg_optimum.iloc[k]:.1f} deg ({kept.case.iloc[k]}): no measurement checks "
                   f"{by} there")  # fmt: skip
-    if bool(ahead.all() and thrust.all() and not lost.any()):
+    if len(kept) and bool(ahead.all() and thrust.all() and not lost.any()):
         return (
             True,
-            f"the optimum makes thrust and beats its baseline {baseline} {cases} by {by}{through} ({spread}); "
-            f"{ct}{where}",
+            f"the optimum makes thrust and beats its baseline {baseline} {cases} by {by} ({spread}){effect}; {ct}{where}",
         )
-    failures = [f"is lost by the drive in {int(lost.sum())} of {n} cases"] if lost.any() else []
+    failures = [f"loses {int(lost.sum())} of {n} cases to the drive"] if lost.any() else []
     if not ahead.all():
         failures.append(f"falls to or below its baseline {baseline} in {int((~ahead).sum())} of {n} cases")
     if not thrust.all():
         failures.append(f"makes drag in {int((~thrust).sum())} of {n} cases")
-    return False, f"the optimum {' and '.join(failures)} by {by}{through} ({spread}); {ct}{where}"
+    return False, f"the optimum {' and '.join(failures)} by {by} ({spread}){effect}; {ct}{where}"

@@ -37,13 +37,19 @@ COLUMN_UNITS: dict[str, str] = {
     "panel": "-", "panel_fine": "-", "motion": "-", "kind": "-", "periodic_change": "- (relative, cycle to cycle)", "within_limits": "-",
     "run_time": "s",
     # tracking
-    "case": "-", "pitch_lag": "s (the pitch behind the heave)", "heave_gain": "- (delivered stroke over the setpoints')",
-    "pitch_gain": "- (delivered stroke over the setpoints')", "ct_optimum": "-", "ct_baseline": "-",
+    "case": "-", "pitch_lag": "s (the pitch behind the heave)", "heave_gain": "- (commanded stroke over the setpoints')",
+    "pitch_gain": "- (commanded stroke over the setpoints')", "ct_optimum": "-", "ct_baseline": "-",
     "efficiency_optimum": "-", "efficiency_baseline": "-", "max_alpha_eff_deg_optimum": "deg",
     "max_alpha_eff_deg_baseline": "deg", "max_alpha_deg_optimum": "deg", "max_alpha_deg_baseline": "deg",
     "at_cap_optimum": "- (share of the cycle a capped drive is at its cap)", "at_cap_baseline": "- (share of the cycle "
     "a capped drive is at its cap)", "drive_error_optimum": "- (largest distance from the commanded cycle over its "
     "stroke)", "drive_error_baseline": "- (largest distance from the commanded cycle over its stroke)",
+    "through_drive": "- (the cycles went through the capped drive)",
+    "drive_rate_error_optimum": "- (largest rate error over the commanded peak rate)",
+    "drive_rate_error_baseline": "- (largest rate error over the commanded peak rate)",
+    "lost": "- (the drive lost a cycle: its thrust is another motion's)",
+    "periodic_change_optimum": "- (how far the drive's cycle is from repeating, over the stroke)",
+    "periodic_change_baseline": "- (how far the drive's cycle is from repeating, over the stroke)",
 }  # fmt: skip
 
 
