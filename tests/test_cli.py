@@ -316,6 +316,34 @@ def test_readme_results_table_is_current():
     assert results_table(ROOT / "results") in block
 
 
+def test_readme_sweeps_table_is_current():
+    """The README's sweeps table is what ``foilopt report`` prints for the committed sweeps, and
+    its sentence below counts the points the panel method confirms (``confirmed`` in sweep.csv)."""
+    from foilopt.studies.report import sweeps_table
+
+    text = (ROOT / "README.md").read_text()
+    block = text.split("<!-- sweeps:begin")[1].split("<!-- sweeps:end -->")[0]
+    assert sweeps_table(ROOT / "results") in block
+    confirmed = [int(pd.read_csv(ROOT / "results" / name / "sweep.csv").confirmed.sum())
+                 for name in ("sweep-st-limit", "sweep-st-limit-unsteady")]  # fmt: skip
+    assert f"confirms a gain at {confirmed[0]} of the 30" in text and f"unsteady model, at {confirmed[1]}." in text
+    for name in ("sweep-st-limit", "sweep-st-limit-unsteady"):  # "larger than the panel method's median"
+        table = pd.read_csv(ROOT / "results" / name / "sweep.csv")
+        assert table.gain.median() > table.gain_panel.median()
+
+
+def test_the_sweeps_table_counts_each_status_and_takes_medians(tmp_path):
+    from foilopt.studies.report import sweeps_table
+
+    assert sweeps_table(tmp_path) == ""
+    (tmp_path / "s").mkdir()
+    pd.DataFrame({"status": ["optimal", "unconfirmed", "unconfirmed", "infeasible", "unconverged"],
+                  "gain": [0.1, 0.2, 0.3, float("nan"), 0.5],
+                  "gain_panel": [0.05, -0.1, float("nan"), float("nan"), float("nan")]}).to_csv(tmp_path / "s" / "sweep.csv")  # fmt: skip
+    (row,) = [line for line in sweeps_table(tmp_path).splitlines() if line.startswith("| `s`")]
+    assert row == "| `s` | - | 5 | 1 | 0 | 2 | 2 | +25.0% | -2.5% (2) |"
+
+
 def test_every_committed_optimum_buys_its_thrust_with_efficiency_as_the_readme_says():
     """The README says so below its results table; a regenerate that changed it must change the README."""
     rows = [json.loads(p.read_text()) for p in sorted((ROOT / "results").glob("*/summary.json"))]

@@ -1078,9 +1078,10 @@ def cmd_cache(out: Path, clear: bool) -> int:
 
 
 def cmd_report(out: Path) -> int:
-    """Print the results table of every optimiser problem under ``out``, and the force models against
-    the measurements where a profile study at their conditions is there (Markdown)."""
-    from foilopt.studies.report import results_table, validation_table
+    """Print the results table of every optimiser problem under ``out``, every sweep's points by
+    status, and the force models against the measurements where a profile study at their
+    conditions is there (Markdown)."""
+    from foilopt.studies.report import results_table, sweeps_table, validation_table
 
     if not out.is_dir():
         why = "not a folder" if out.exists() else "no such folder"
@@ -1090,6 +1091,10 @@ def cmd_report(out: Path) -> int:
         _say(f"report: no solve results under {out} (a problem's `foilopt solve` writes summary.json): "
              "the table is empty")  # fmt: skip
     print(results_table(out))
+    sweeps = sweeps_table(out)
+    if sweeps:
+        print()
+        print(sweeps)
     validation = validation_table(out)
     if validation:
         print()

@@ -1,6 +1,7 @@
 """The shipped results in Markdown tables (``foilopt report``; the README keeps a copy, and a
 test keeps the copy in sync): per optimiser problem, the gain its force model claims and the
-gain the panel method confirms; and the three force models against the towing-tank measurements."""
+gain the panel method confirms; per sweep, how many of its grid points each status holds; and
+the three force models against the towing-tank measurements."""
 
 from __future__ import annotations
 
@@ -70,6 +71,33 @@ def results_table(results: Path) -> str:
                       f"reaches an effective angle at the three-quarter chord beyond the "
                       f"{largest_measured_alpha_eff_deg():.1f} deg of the shipped measurements' harmonic motions; there "
                       f"the inviscid panel method is the only check."]  # fmt: skip
+    return "\n".join(lines)
+
+
+#: The statuses a sweep's table counts in their own columns; any other is counted as "other".
+_SWEEP_STATUSES = ("optimal", "unverified", "unconfirmed")
+
+
+def sweeps_table(results: Path) -> str:
+    """The Markdown table of every ``sweep.csv`` under ``results`` (sorted by name): its grid
+    points by status, and the median gain by its force model and by the panel method (a median,
+    not a range: over a baseline near zero thrust a gain runs to thousands of percent); "" where
+    there is none."""
+    paths = sorted(Path(results).glob("*/sweep.csv"))
+    if not paths:
+        return ""
+    lines = ["| sweep | NLP model | grid points | optimal | unverified | unconfirmed | other (not converged, "
+             "infeasible, failed) | gain (model), median | gain (panel), median (points re-scored) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]  # fmt: skip
+    for path in paths:
+        table = pd.read_csv(path)
+        meta = path.with_name("sweep.json")
+        forces = json.loads(meta.read_text())["problem"]["model"]["forces"] if meta.exists() else "-"
+        counts = [int((table.status == s).sum()) for s in _SWEEP_STATUSES]
+        panel = table.gain_panel.dropna()
+        lines.append(f"| `{path.parent.name}` | {forces} | {len(table)} | {' | '.join(map(str, counts))} | "
+                     f"{len(table) - sum(counts)} | {_pct(table.gain.median())} | "
+                     f"{_pct(panel.median())} ({len(panel)}) |")  # fmt: skip
     return "\n".join(lines)
 
 
