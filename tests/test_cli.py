@@ -341,7 +341,7 @@ def test_the_sweeps_table_counts_each_status_and_takes_medians(tmp_path):
                   "gain": [0.1, 0.2, 0.3, float("nan"), 0.5],
                   "gain_panel": [0.05, -0.1, float("nan"), float("nan"), float("nan")]}).to_csv(tmp_path / "s" / "sweep.csv")  # fmt: skip
     (row,) = [line for line in sweeps_table(tmp_path).splitlines() if line.startswith("| `s`")]
-    assert row == "| `s` | - | 5 | 1 | 0 | 2 | 2 | +25.0% | -2.5% (2) |"
+    assert row == "| `s` | - | 5 | 1 | 0 | 2 | 2 | +20.0% | -2.5% (2) |"  # the unconverged 0.5 left out
 
 
 def test_every_committed_optimum_buys_its_thrust_with_efficiency_as_the_readme_says():

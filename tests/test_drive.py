@@ -61,8 +61,8 @@ def test_a_capped_drive_is_the_saturated_loop_integrated_another_way(frac, bandw
 
 def test_a_drive_far_below_the_peak_loses_the_cycle_and_says_how():
     """At half the peak the saturated loop does not settle in 200 cycles (measured: its start state
-    still moves by 8e-4 of the stroke a cycle), and its cycle is far from the setpoints (80% of
-    the stroke): what tracking's "lost" reads."""
+    still moves by 2.5e-3 of the peak rate a cycle, under tracking's 1% for "does not repeat"),
+    and its cycle is far from the setpoints (80% of the stroke, over tracking's 25%): lost."""
     t, x, v, a = harmonic()
     got = saturated(t, x, v, a, T, 0.5 * PEAK, 10.0)
     assert got.periodic_change > 1e-6 and np.max(np.abs(got.x - x)) > 0.5 * 2 * A

@@ -147,12 +147,47 @@ def test_a_drive_with_room_to_spare_changes_nothing_and_a_weaker_one_is_scored(s
     assert "but the delivered cycles break alpha_max = 15 deg" in weak.message
     lost = tracking(sol, model="unsteady", heave_accel_cap=0.9 * peak)
     assert lost.table.drive_error_optimum[1] > 0.5 and lost.table.lost.tolist() == [False, True]
-    assert not lost.success and lost.message.startswith("the optimum loses 1 of 2 cases to the drive")
+    assert not lost.success and lost.message.startswith("the optimum loses 1 of its 1 cases through the drive")
     assert f"(gain {lost.table.gain[0]:+.2%} to {lost.table.gain[0]:+.2%})" in lost.message  # the lost row left out
     with pytest.raises(ValueError, match=r"heave_accel_cap = 0: expected a positive number \(m/s\^2\)"):
         tracking(sol, heave_accel_cap=0)
     with pytest.raises(ValueError, match="drive_bandwidth = 5: expected with heave_accel_cap or pitch_accel_cap"):
         tracking(sol, drive_bandwidth=5)
+    # both drives capped with room to spare (the prescribed pitch has its own peak): the commanded cycles again
+    pitch_peak = float(sol.trajectory.thetaddot.abs().max())
+    both = tracking(sol, model="unsteady", heave_accel_cap=1.01 * peak, pitch_accel_cap=1.01 * pitch_peak)
+    assert both.table.ct_optimum[1] == both.table.ct_optimum[0] and both.drive.endswith("(10 Hz loops)")
+    assert both.loop.as_dict() == {"heave_accel_cap": 1.01 * peak, "pitch_accel_cap": 1.01 * pitch_peak,
+                                   "drive_bandwidth": 10.0}  # fmt: skip
+
+
+def test_the_verdict_through_a_drive_counts_its_own_cases():
+    """Three errors, each as commanded and through the drive; the drive loses one, and another's
+    baseline is in drag (no relative gain): the counts are over each set, the lost row is left out
+    of the gains and the smallest one, and a NaN gain is said in words, never "+nan%"."""
+    from foilopt.studies.drive import DriveLoop
+
+    nan = float("nan")
+    table = pd.DataFrame({
+        "case": ["setpoints", "a", "b", "setpoints, through the drive", "a, through the drive", "b, through the drive"],
+        "through_drive": [False] * 3 + [True] * 3, "ct_optimum": [0.7, 0.6, 0.65, 0.72, 0.3, 0.66],
+        "ct_baseline": [0.68, 0.58, 0.64, -0.01, 0.6, 0.61], "max_alpha_eff_deg_optimum": [20.0] * 6,
+        "max_alpha_deg_optimum": [15.0] * 6, "max_alpha_deg_baseline": [15.0] * 6,
+        "at_cap_optimum": [nan] * 3 + [0.5] * 3, "at_cap_baseline": [nan] * 3 + [0.4] * 3,
+        "drive_error_optimum": [nan] * 3 + [0.01, 0.9, 0.02], "drive_error_baseline": [nan] * 3 + [0.01] * 3,
+        "drive_rate_error_optimum": [nan] * 3 + [0.1] * 3, "drive_rate_error_baseline": [nan] * 3 + [0.1] * 3,
+        "periodic_change_optimum": [nan] * 3 + [0.0] * 3, "periodic_change_baseline": [nan] * 3 + [0.0] * 3,
+        "lost": [False, False, False, False, True, False]})  # fmt: skip
+    table["gain"] = [0.7 / 0.68 - 1, 0.6 / 0.58 - 1, 0.65 / 0.64 - 1, nan, 0.3 / 0.6 - 1, 0.66 / 0.61 - 1]
+    ok, message = _verdict(table, "panel", "modified(0.5)", DriveLoop(2.9), alpha_max_deg=15.0)
+    assert not ok and message.startswith("the optimum loses 1 of its 3 cases through the drive by the panel method")
+    assert "the gain at the setpoints is no relative gain (the baseline in drag) against +2.94% as commanded" in message
+    assert "the drive loses the optimum's cycle in 1 of 3 cases (it strays by more than 25% of the stroke in 1)" in message
+    assert "gain +1.56% to +8.20%; 1 cases over a baseline in drag" in message and "nan%" not in message
+    assert "the smallest gain" not in message and "the smallest margin in CT: b (+0.01)" in message
+    # the same rows without the drive's: a plain success, whatever the drive argument says
+    ok, message = _verdict(table.iloc[:3], "panel", "modified(0.5)", DriveLoop(2.9), alpha_max_deg=15.0)
+    assert ok and "through" not in message
 
 
 def test_bad_tolerances_are_refused_in_one_line(sol):
@@ -192,7 +227,7 @@ def test_tracking_on_the_command_line(tmp_path, capsys):
     assert list(table.case) == ["setpoints", "pitch 5 ms ahead", "pitch 5 ms behind"]
     meta = json.loads((tmp_path / "t" / "tracking.json").read_text())
     assert meta["tolerances"] == {"pitch_lag": 0.005, "heave_error": 0.0, "pitch_error": 0.0}
-    assert meta["drive"] == {"heave_accel_cap": None, "pitch_accel_cap": None, "drive_bandwidth": None}
+    assert meta["drive"] is None  # no capped drive: every channel followed its commands
     assert meta["drive_units"]["heave_accel_cap"] == "m/s^2"
     assert meta["units"]["pitch_lag"].startswith("s") and meta["optimum_status"] == "unverified"
     assert meta["success"] is True and meta["model"] == "unsteady"

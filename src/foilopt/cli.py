@@ -850,6 +850,7 @@ def cmd_tracking(
     from foilopt import plots
     from foilopt.io.results import ResultFiles, provenance
     from foilopt.ocp.solve import optimize
+    from foilopt.studies.drive import UNITS as DRIVE_UNITS
     from foilopt.studies.tracking import tracking
     from foilopt.studies.units import units_of
 
@@ -871,8 +872,8 @@ def cmd_tracking(
     files.csv("tracking.csv", table)
     files.json("tracking.json", provenance(problem, model=model, tolerances={"pitch_lag": pitch_lag, "heave_error":
                heave_error, "pitch_error": pitch_error}, tolerance_units={"pitch_lag": "s", "heave_error": "- (relative)",
-               "pitch_error": "- (relative)"}, drive=drive, drive_units={"heave_accel_cap": "m/s^2",
-               "pitch_accel_cap": "rad/s^2", "drive_bandwidth": "Hz"}, drive_described=result.drive,
+               "pitch_error": "- (relative)"}, drive=result.loop.as_dict() if result.loop else None,
+               drive_units=DRIVE_UNITS, drive_described=result.drive,
                setpoint_peaks=peaks, setpoint_peak_units={key: "m/s^2" if key.startswith("heave") else "rad/s^2"
                for key in peaks}, success=result.success, message=result.message,
                optimum_status=sol.status, optimum_message=sol.message, units=units_of(table)))  # fmt: skip
@@ -957,12 +958,13 @@ def _check_flags(problem: Problem, study: str, extra: dict) -> None:
 
         check_size_arguments(problem, extra.get("ct"), extra.get("limit", "heave_accel"))
     if study == "tracking":  # a tolerance or a drive out of range: refused before the solve
-        from foilopt.studies.tracking import check_drive, check_tolerances
+        from foilopt.studies.drive import DriveLoop
+        from foilopt.studies.tracking import check_tolerances
 
         given = {key: extra.get(key, 0.0) for key in ("pitch_lag", "heave_error", "pitch_error")}
         try:
             check_tolerances(problem, **given)
-            check_drive(**{key: extra[key] for key in ("heave_accel_cap", "pitch_accel_cap", "drive_bandwidth")
+            DriveLoop.checked(**{key: extra[key] for key in ("heave_accel_cap", "pitch_accel_cap", "drive_bandwidth")
                            if key in extra})  # fmt: skip
         except ValueError as exc:
             key = str(exc).split(" = ")[0]

@@ -79,9 +79,8 @@ def crosscheck(problem: Problem, solution: Solution | None = None, show_progress
             m = evaluate(base_mode, solution.baseline_profile, beta, solution.baseline_scale)
             name = baseline_label(solution.baseline_profile, beta, solution.baseline_scale)
             motions.append((f"baseline {name}", "baseline", m.trajectory, _within(problem, m)))
-    for (
-        name
-    ) in PAPER_PROFILES:  # a profile that breaks a limit (square's unbounded accelerations) ranks beside the optimum
+    # a profile that breaks a limit (square's unbounded accelerations) ranks beside the optimum
+    for name in PAPER_PROFILES:
         m = evaluate(family, name)
         motions.append((name, "profile", m.trajectory, _within(problem, m)))
     rows = []

@@ -25,8 +25,78 @@ import numpy as np
 
 #: Sub-steps per sample of the cycle, and at least this many per loop time constant 1/wn.
 _SUBSTEPS, _PER_TIME_CONSTANT = 8, 20
-#: Cycles run at most to settle, and the change of the start state (over the stroke) that is settled.
-_MAX_CYCLES, _SETTLED = 200, 1e-10
+#: Cycles run at most to settle, and the change of the start state that is settled (position
+#: over the stroke, rate over its peak). A loop that never settles costs the most: about 10 s a
+#: channel and a cycle at 100 Hz.
+MAX_CYCLES, _SETTLED = 200, 1e-10
+#: A capped drive's loop natural frequency where none is given (Hz).
+DEFAULT_BANDWIDTH = 10.0
+_UNITS = {"heave": "m/s^2", "pitch": "rad/s^2"}
+
+
+@dataclass(frozen=True)
+class DriveLoop:
+    """The heave and pitch drives' acceleration caps and their loop (one bandwidth for both).
+
+    Attributes
+    ----------
+    heave_accel_cap : float or None
+        The largest heave acceleration the heave drive delivers (m/s^2); None: the heave follows
+        its commands.
+    pitch_accel_cap : float or None
+        The same for the pitch drive (rad/s^2).
+    bandwidth : float
+        The loops' natural frequency (Hz), critically damped.
+    """
+
+    heave_accel_cap: float | None = None
+    pitch_accel_cap: float | None = None
+    bandwidth: float = DEFAULT_BANDWIDTH
+
+    @classmethod
+    def checked(
+        cls,
+        heave_accel_cap: float | None = None,
+        pitch_accel_cap: float | None = None,
+        drive_bandwidth: float | None = None,
+    ) -> DriveLoop | None:
+        """The drives as given (None where neither channel is capped), or one ``ValueError``
+        naming a cap or a bandwidth that is not a positive number, or a bandwidth without a cap."""
+        given = {"heave_accel_cap": heave_accel_cap, "pitch_accel_cap": pitch_accel_cap,
+                 "drive_bandwidth": drive_bandwidth}  # fmt: skip
+        for key, value in given.items():
+            if value is not None and not _positive(value):
+                unit = _UNITS.get(key.split("_")[0], "Hz")
+                raise ValueError(f"{key} = {value!r}: expected a positive number ({unit})")
+        if heave_accel_cap is None and pitch_accel_cap is None:
+            if drive_bandwidth is not None:
+                raise ValueError(f"drive_bandwidth = {drive_bandwidth!r}: expected with heave_accel_cap or "
+                                 "pitch_accel_cap (it is the capped drives' loop)")  # fmt: skip
+            return None
+        caps = [None if v is None else float(v) for v in (heave_accel_cap, pitch_accel_cap)]
+        return cls(*caps, DEFAULT_BANDWIDTH if drive_bandwidth is None else float(drive_bandwidth))
+
+    def caps(self) -> dict[str, float]:
+        """The capped channels' caps by channel name (``"heave"``, ``"pitch"``)."""
+        return {k: v for k, v in (("heave", self.heave_accel_cap), ("pitch", self.pitch_accel_cap)) if v is not None}
+
+    def describe(self) -> str:
+        """The drives in words: ``a heave drive capped at 2.88 m/s^2 (10 Hz loop)``."""
+        caps = [f"a {name} drive capped at {cap:.4g} {_UNITS[name]}" for name, cap in self.caps().items()]
+        return f"{' and '.join(caps)} ({self.bandwidth:.3g} Hz loop{'s' if len(caps) > 1 else ''})"
+
+    def as_dict(self) -> dict[str, float | None]:
+        """The caps and the bandwidth used, for a results file (with :data:`UNITS`)."""
+        return {"heave_accel_cap": self.heave_accel_cap, "pitch_accel_cap": self.pitch_accel_cap,
+                "drive_bandwidth": self.bandwidth}  # fmt: skip
+
+
+#: The units of :meth:`DriveLoop.as_dict`'s keys.
+UNITS = {"heave_accel_cap": "m/s^2", "pitch_accel_cap": "rad/s^2", "drive_bandwidth": "Hz"}
+
+
+def _positive(value: object) -> bool:
+    return not isinstance(value, bool) and isinstance(value, numbers.Real) and 0 < value < math.inf
 
 
 @dataclass(frozen=True)
@@ -36,12 +106,13 @@ class Delivered:
     Attributes
     ----------
     x, xdot, xddot : ndarray
-        Position (m or rad), rate (/s) and acceleration (/s^2).
+        Position (m or rad), rate (/s) and acceleration (/s^2; the drive's at each sample).
     at_cap : float
         The share of the cycle the drive spends at its cap (-).
     periodic_change : float
-        How much the last cycle run failed to repeat: the change of its start state over the
-        stroke (-; under 1e-10 where it settled, larger for an orbit that alternates or drifts).
+        How far the last cycle run is from repeating: the change of its start state, position
+        over the stroke and rate over its peak, the larger (-; under 1e-10 where it settled,
+        larger for an orbit that alternates between cycles or drifts).
     """
 
     x: np.ndarray
@@ -85,8 +156,8 @@ def saturated(
     Returns
     -------
     Delivered
-        The last of up to 200 cycles run from the setpoints' start (at once where the drive
-        never reaches its cap), and how far it is from repeating.
+        The last of up to :data:`MAX_CYCLES` cycles run from the setpoints' start (the first,
+        where the drive never reaches its cap), and how far it is from repeating.
 
     Raises
     ------
@@ -94,12 +165,12 @@ def saturated(
         A cap, bandwidth or damping not a positive number, or a grid that is not uniform.
     """
     for name, value in (("cap", cap), ("bandwidth", bandwidth), ("damping", damping)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (0 < value < math.inf):
+        if not _positive(value):
             raise ValueError(f"{what}: {name} = {value!r}: expected a positive number")
     t = np.asarray(t, dtype=float)
-    dt_sample = period / t.size
-    if t.size < 2 or not np.allclose(np.diff(t), dt_sample, rtol=1e-9, atol=0.0):
+    if t.size < 2 or not np.allclose(np.diff(t), period / t.size, rtol=1e-9, atol=0.0):
         raise ValueError(f"the setpoints' times are not {t.size} uniform samples of a {period:.6g} s cycle")
+    dt_sample = period / t.size
     wn = 2 * math.pi * float(bandwidth)
     k = max(_SUBSTEPS, math.ceil(dt_sample * wn * _PER_TIME_CONSTANT))
     dt = dt_sample / k
@@ -109,12 +180,12 @@ def saturated(
     fine = t[0] + dt * np.arange(t.size * k)
     ar = np.interp(fine, t, np.asarray(xddot, dtype=float), period=period)
     kp, kd = wn * wn, 2.0 * float(damping) * wn
-    scale = max(float(np.ptp(x)), float(np.ptp(xdot)) * period, 1e-300)
+    stroke, rate = max(float(np.ptp(x)), 1e-300), max(float(np.max(np.abs(xdot))), 1e-300)
     e = edot = 0.0
-    for _ in range(_MAX_CYCLES):
+    for _ in range(MAX_CYCLES):
         start = (e, edot)
         e, edot, (es, edots, eddots), at_cap = _one_cycle(e, edot, ar, kp, kd, float(cap), dt)
-        change = max(abs(e - start[0]), abs(edot - start[1]) * period) / scale
+        change = max(abs(e - start[0]) / stroke, abs(edot - start[1]) / rate)
         if change <= _SETTLED:
             break
     return Delivered(x + es[::k], xdot + edots[::k], xddot + eddots[::k], at_cap, change)

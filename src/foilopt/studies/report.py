@@ -81,9 +81,9 @@ _SWEEP_STATUSES = ("optimal", "unverified", "unconfirmed")
 
 def sweeps_table(results: Path) -> str:
     """The Markdown table of every ``sweep.csv`` under ``results`` (sorted by name): its grid
-    points by status, and the median gain by its force model and by the panel method (a median,
-    not a range: over a baseline near zero thrust a gain runs to thousands of percent); "" where
-    there is none."""
+    points by status, and the median gain of its converged points (optimal, unverified,
+    unconfirmed) by its force model and by the panel method (a median, not a range: over a
+    baseline near zero thrust a gain runs to thousands of percent); "" where there is none."""
     paths = sorted(Path(results).glob("*/sweep.csv"))
     if not paths:
         return ""
@@ -95,9 +95,10 @@ def sweeps_table(results: Path) -> str:
         meta = path.with_name("sweep.json")
         forces = json.loads(meta.read_text())["problem"]["model"]["forces"] if meta.exists() else "-"
         counts = [int((table.status == s).sum()) for s in _SWEEP_STATUSES]
-        panel = table.gain_panel.dropna()
+        converged = table[table.status.isin(_SWEEP_STATUSES)]  # an unconverged point's gain is no optimum's
+        panel = converged.gain_panel.dropna()
         lines.append(f"| `{path.parent.name}` | {forces} | {len(table)} | {' | '.join(map(str, counts))} | "
-                     f"{len(table) - sum(counts)} | {_pct(table.gain.median())} | "
+                     f"{len(table) - sum(counts)} | {_pct(converged.gain.median())} | "
                      f"{_pct(panel.median())} ({len(panel)}) |")  # fmt: skip
     return "\n".join(lines)
 

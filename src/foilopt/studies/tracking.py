@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,7 +37,7 @@ from foilopt.model.measured import beyond_measured_rows, largest_measured_alpha_
 from foilopt.model.motion import kinematics_table, peak_alpha_eff_deg
 from foilopt.model.scoring import MODELS, ForceModel, score_trajectory
 from foilopt.ocp.solution import Solution
-from foilopt.studies.drive import saturated
+from foilopt.studies.drive import MAX_CYCLES, DriveLoop, saturated
 
 COLUMNS = ("case", "through_drive", "pitch_lag", "heave_gain", "pitch_gain", "ct_optimum", "ct_baseline", "gain",
            "efficiency_optimum", "efficiency_baseline", "max_alpha_eff_deg_optimum", "max_alpha_eff_deg_baseline",
@@ -71,6 +70,8 @@ class Tracking:
     drive : str
         The capped drives the cases went through ("a heave drive capped at 2.88 m/s^2 (10 Hz
         loop)"), empty where the channels follow their setpoints.
+    loop : DriveLoop or None
+        The same drives' caps and bandwidth (:class:`foilopt.studies.drive.DriveLoop`).
     table : DataFrame
         One row per error: ``case`` (its name), ``through_drive`` (whether the row's cycles went
         through the capped drive: with one, every error has a row without it and one with it),
@@ -95,22 +96,7 @@ class Tracking:
     model: str
     table: pd.DataFrame = field(repr=False)
     drive: str = ""
-
-
-@dataclass(frozen=True)
-class CappedDrive:
-    """The drives' acceleration caps (m/s^2 for the heave, rad/s^2 for the pitch; None: a channel
-    that follows its setpoints) and their loop's natural frequency (Hz)."""
-
-    heave_accel_cap: float | None = None
-    pitch_accel_cap: float | None = None
-    bandwidth: float = 10.0
-
-    def describe(self) -> str:
-        """ "a heave drive capped at 2.85 m/s^2 (10 Hz loop)" """
-        caps = [f"a heave drive capped at {self.heave_accel_cap:.4g} m/s^2" if self.heave_accel_cap else "",
-                f"a pitch drive capped at {self.pitch_accel_cap:.4g} rad/s^2" if self.pitch_accel_cap else ""]  # fmt: skip
-        return f"{' and '.join(c for c in caps if c)} ({self.bandwidth:.3g} Hz loop{'s' if all(caps) else ''})"
+    loop: DriveLoop | None = None
 
 
 def tracked(
@@ -119,7 +105,7 @@ def tracked(
     pitch_lag: float,
     heave_gain: float,
     pitch_gain: float,
-    drive: CappedDrive | None = None,
+    drive: DriveLoop | None = None,
 ) -> pd.DataFrame:
     """The cycle a rig delivers for the setpoints ``traj``: the pitch ``pitch_lag`` (s) behind the
     heave, the heave's and the pitch's strokes ``heave_gain`` and ``pitch_gain`` times the
@@ -154,16 +140,17 @@ def tracked(
     quality = dict.fromkeys(("at_cap", "drive_error", "drive_rate_error", "periodic_change"), math.nan)
     if drive is not None:
         quality = dict.fromkeys(quality, 0.0)
-        for name, cap in (("h", drive.heave_accel_cap), ("theta", drive.pitch_accel_cap)):
-            if cap is None:
-                continue
+        for channel, cap in drive.caps().items():
+            name = "h" if channel == "heave" else "theta"
             got = saturated(t, cols[name], cols[f"{name}dot"], cols[f"{name}ddot"], period, cap, drive.bandwidth,
-                            what=f"{'heave' if name == 'h' else 'pitch'} drive")  # fmt: skip
+                            what=f"{channel} drive")  # fmt: skip
             stroke, rate = float(np.ptp(cols[name])), float(np.max(np.abs(cols[f"{name}dot"])))
             each = {"at_cap": got.at_cap, "periodic_change": got.periodic_change,
                     "drive_error": float(np.max(np.abs(got.x - cols[name]))) / stroke if stroke > 0 else 0.0,
                     "drive_rate_error": float(np.max(np.abs(got.xdot - cols[f"{name}dot"]))) / rate if rate > 0 else 0.0}  # fmt: skip
-            quality = {key: max(quality[key], each[key]) for key in quality}
+            # np.maximum keeps a NaN (max(0.0, nan) is 0.0), and a cycle that is not finite is lost
+            quality = {key: float(np.maximum(quality[key], each[key])) for key in quality}
+            quality = {key: v if np.isfinite(v) else math.inf for key, v in quality.items()}
             cols[name], cols[f"{name}dot"], cols[f"{name}ddot"] = got.x, got.xdot, got.xddot
     table = kinematics_table(problem, t, cols)
     table.attrs.update(quality)
@@ -269,9 +256,7 @@ def tracking(
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {', '.join(MODELS)}")
     check_tolerances(solution.problem, pitch_lag=pitch_lag, heave_error=heave_error, pitch_error=pitch_error)
-    drive = check_drive(
-        heave_accel_cap=heave_accel_cap, pitch_accel_cap=pitch_accel_cap, drive_bandwidth=drive_bandwidth
-    )
+    drive = DriveLoop.checked(heave_accel_cap, pitch_accel_cap, drive_bandwidth)
     if not solution.has_numbers:
         raise ValueError(f"tracking: the solution is {solution.status}: no cycle to score ({solution.message})")
     if solution.baseline is None or not solution.baseline.exists:
@@ -305,52 +290,26 @@ def tracking(
                      "periodic_change_baseline": delivered[1].attrs["periodic_change"], "lost": lost})  # fmt: skip
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     verdict = _verdict(table, model, solution.baseline.name, drive, problem.motion.alpha_max_deg)
-    return Tracking(*verdict, model=model, table=table, drive=drive.describe() if drive else "")
-
-
-#: A capped drive's loop natural frequency where none is given (Hz).
-DEFAULT_BANDWIDTH = 10.0
-
-
-def check_drive(
-    heave_accel_cap: float | None = None, pitch_accel_cap: float | None = None, drive_bandwidth: float | None = None
-) -> CappedDrive | None:
-    """The drives to model (None: both follow their setpoints), or one ``ValueError`` naming a cap
-    or a bandwidth that is not a positive number, or a bandwidth given without a cap."""
-    given = {"heave_accel_cap": heave_accel_cap, "pitch_accel_cap": pitch_accel_cap, "drive_bandwidth": drive_bandwidth}
-    for key, value in given.items():
-        if value is None:
-            continue
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 < value < math.inf:
-            unit = {"heave_accel_cap": "m/s^2", "pitch_accel_cap": "rad/s^2"}.get(key, "Hz")
-            raise ValueError(f"{key} = {value!r}: expected a positive number ({unit})")
-    if heave_accel_cap is None and pitch_accel_cap is None:
-        if drive_bandwidth is not None:
-            raise ValueError(f"drive_bandwidth = {drive_bandwidth!r}: expected with heave_accel_cap or "
-                             "pitch_accel_cap (it is the capped drives' loop)")  # fmt: skip
-        return None
-    as_float = lambda v: None if v is None else float(v)  # noqa: E731
-    bandwidth = DEFAULT_BANDWIDTH if drive_bandwidth is None else float(drive_bandwidth)
-    return CappedDrive(as_float(heave_accel_cap), as_float(pitch_accel_cap), bandwidth)
+    return Tracking(*verdict, model=model, table=table, drive=drive.describe() if drive else "", loop=drive)
 
 
 def _verdict(
-    table: pd.DataFrame, model: str, baseline: str, drive: CappedDrive | None = None, alpha_max_deg: float | None = None
+    table: pd.DataFrame, model: str, baseline: str, drive: DriveLoop | None = None, alpha_max_deg: float | None = None
 ) -> tuple[bool, str]:
     """Whether the optimum makes thrust and more than its baseline in every case (the setpoints
     and each error; with a drive, each as commanded and through it, where it loses neither
     cycle), and one line saying so: the gain's range, the drive's effect at the setpoints, the
     cases over a baseline in drag (no relative gain), the optimum's CT's range, the worst case,
     and the delivered cycles that break the angle limit or leave the measured range."""
-    n = len(table)
     none = pd.Series(False, index=table.index)
     lost = table["lost"].astype(bool) if "lost" in table else none
     through = table["through_drive"].astype(bool) if "through_drive" in table else none
+    drive = drive if through.any() else None  # the rows, not the argument, say what was run
+    n, per_set = len(table), int((~through).sum())
     kept = table[~lost]  # a lost cycle's thrust is another motion's: no comparison
     margin = kept.ct_optimum - kept.ct_baseline
     ahead, thrust = margin > 0, kept.ct_optimum > 0
     gains = kept.gain.dropna()
-    per_set = n // 2 if drive is not None else n
     if drive is None:
         cases = "at the setpoints (no tracking error given)" if n == 1 else (
             f"in all {n} cases (the setpoints and {n - 1} tracking error{'s' if n > 2 else ''})")  # fmt: skip
@@ -359,7 +318,6 @@ def _verdict(
     else:
         cases = (f"in all {n} cases (the setpoints and {per_set - 1} tracking error{'s' if per_set > 2 else ''}, "
                  f"each as commanded and through the drive)")  # fmt: skip
-    cases = cases if not lost.any() else cases.replace("in all", "in the") + f" but {int(lost.sum())} lost"
     spread = f"gain {gains.min():+.2%} to {gains.max():+.2%}" if len(gains) else "no relative gain"
     if 0 < len(gains) < len(kept):
         spread += f"; {len(kept) - len(gains)} cases over a baseline in drag, without one"
@@ -369,20 +327,23 @@ def _verdict(
     effect = ""
     if drive is not None:
         at = table.index[through][0]  # the setpoints through the drive
-        shown = "lost" if lost[at] else f"{table.gain[at]:+.2%}"
+
+        def gain(i) -> str:
+            return (
+                "no relative gain (the baseline in drag)" if table.gain[i] != table.gain[i] else f"{table.gain[i]:+.2%}"
+            )
+
         drv = table[through]
-        effect = (f": through {drive.describe()} the gain at the setpoints is {shown} against "
-                  f"{table.gain.iloc[0]:+.2%} as commanded; the drive is at its cap up to {drv.at_cap_optimum.max():.0%} "
-                  f"of the optimum's cycle and {drv.at_cap_baseline.max():.0%} of the baseline's, and strays up to "
-                  f"{drv.drive_error_optimum.max():.1%} and {drv.drive_error_baseline.max():.1%} of the stroke (the "
-                  f"rate {drv.drive_rate_error_optimum.max():.1%} and {drv.drive_rate_error_baseline.max():.1%} of "
-                  f"its peak)")  # fmt: skip
-        if alpha_max_deg is not None:
-            worst = drv[~lost[through]]
-            if (
-                len(worst)
-                and max(worst.max_alpha_deg_optimum.max(), worst.max_alpha_deg_baseline.max()) > 1.01 * alpha_max_deg
-            ):
+        effect = (f": through {drive.describe()} the gain at the setpoints is {'lost' if lost[at] else gain(at)} "
+                  f"against {gain(table.index[0])} as commanded; the drive is at its cap up to "
+                  f"{drv.at_cap_optimum.max():.0%} of the optimum's cycle and {drv.at_cap_baseline.max():.0%} of the "
+                  f"baseline's, and strays up to {drv.drive_error_optimum.max():.1%} and "
+                  f"{drv.drive_error_baseline.max():.1%} of the stroke (the rate {drv.drive_rate_error_optimum.max():.1%} "
+                  f"and {drv.drive_rate_error_baseline.max():.1%} of its peak)")  # fmt: skip
+        worst = drv[~lost[through]]
+        if alpha_max_deg is not None and len(worst):
+            peak = max(worst.max_alpha_deg_optimum.max(), worst.max_alpha_deg_baseline.max())
+            if peak > 1.01 * alpha_max_deg:
                 effect += (f"; but the delivered cycles break alpha_max = {alpha_max_deg:g} deg, to "
                            f"{worst.max_alpha_deg_optimum.max():.1f} deg (the optimum's) and "
                            f"{worst.max_alpha_deg_baseline.max():.1f} deg (the baseline's): not the cycles the limits "
@@ -396,13 +357,12 @@ def _verdict(
             where = f"; the smallest gain: {kept.case[gains.idxmin()]}"
         else:
             where = f"; the smallest margin in CT: {kept.case[margin.idxmin()]} ({margin.min():+.4g})"
-    for whose in ("optimum", "baseline"):
-        if f"drive_error_{whose}" not in table:
-            continue
+    for whose in ("optimum", "baseline") if drive is not None else ():
         strays, repeats = table[f"drive_error_{whose}"] > LOST, table[f"periodic_change_{whose}"] > REPEATS
         if (k := int((strays | repeats).sum())) > 0:
             why = [f"strays by more than {LOST:.0%} of the stroke in {int(strays.sum())}" if strays.any() else "",
-                   f"does not repeat to {REPEATS:.0%} of the stroke in 200 cycles in {int(repeats.sum())}" if repeats.any() else ""]  # fmt: skip
+                   f"does not repeat to {REPEATS:.0%} (of the stroke, or of the peak rate) in {MAX_CYCLES} cycles in "
+                   f"{int(repeats.sum())}" if repeats.any() else ""]  # fmt: skip
             where += (f"; the drive loses the {whose}'s cycle in {k} of {per_set} cases (it "
                       f"{' and '.join(w for w in why if w)}): left out of the gains")  # fmt: skip
     if alpha_max_deg is not None and "max_alpha_deg_optimum" in table:
@@ -425,9 +385,9 @@ def _verdict(
             True,
             f"the optimum makes thrust and beats its baseline {baseline} {cases} by {by} ({spread}){effect}; {ct}{where}",
         )
-    failures = [f"loses {int(lost.sum())} of {n} cases to the drive"] if lost.any() else []
+    failures = [f"loses {int(lost.sum())} of its {per_set} cases through the drive"] if lost.any() else []
     if not ahead.all():
-        failures.append(f"falls to or below its baseline {baseline} in {int((~ahead).sum())} of {n} cases")
+        failures.append(f"falls to or below its baseline {baseline} in {int((~ahead).sum())} of {len(kept)} cases")
     if not thrust.all():
-        failures.append(f"makes drag in {int((~thrust).sum())} of {n} cases")
+        failures.append(f"makes drag in {int((~thrust).sum())} of {len(kept)} cases")
     return False, f"the optimum {' and '.join(failures)} by {by} ({spread}){effect}; {ct}{where}"
