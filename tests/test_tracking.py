@@ -182,7 +182,9 @@ def test_the_verdict_through_a_drive_counts_its_own_cases():
     ok, message = _verdict(table, "panel", "modified(0.5)", DriveLoop(2.9), alpha_max_deg=15.0)
     assert not ok and message.startswith("the optimum loses 1 of its 3 cases through the drive by the panel method")
     assert "the gain at the setpoints is no relative gain (the baseline in drag) against +2.94% as commanded" in message
-    assert "the drive loses the optimum's cycle in 1 of 3 cases (it strays by more than 25% of the stroke in 1)" in message
+    assert (
+        "the drive loses the optimum's cycle in 1 of 3 cases (it strays by more than 25% of the stroke in 1)" in message
+    )
     assert "gain +1.56% to +8.20%; 1 cases over a baseline in drag" in message and "nan%" not in message
     assert "the smallest gain" not in message and "the smallest margin in CT: b (+0.01)" in message
     # the same rows without the drive's: a plain success, whatever the drive argument says
