@@ -84,7 +84,8 @@ class Tracking:
         and through a capped drive the share of each delivered cycle it spends at its cap (-), how
         far the delivered cycle strays from the commanded one (``drive_error``, the largest
         distance over the stroke; ``drive_rate_error``, the largest rate error over the peak
-        rate; ``periodic_change``, how far the drive's cycle is from repeating, over the stroke),
+        rate; ``periodic_change``, how far the drive's cycle is from repeating: position over the
+        stroke and rate over its peak, the larger),
         each the larger of the two channels' (NaN without the drive), and ``lost``: the
         drive lost the optimum's or the baseline's cycle (it strays by more than :data:`LOST` of
         the stroke, or its cycle does not repeat to :data:`REPEATS`). The first row is the
@@ -113,7 +114,8 @@ def tracked(
     each capped channel as that drive delivers it (the table's ``attrs``, each the larger of the
     two channels': ``at_cap``, the share of the cycle at the cap; ``drive_error``, the distance
     from the commanded cycle over its stroke; ``drive_rate_error``, the rate's error over its
-    peak; ``periodic_change``, how far the drive's cycle is from repeating, over the stroke).
+    peak; ``periodic_change``, how far the drive's cycle is from repeating, as
+    :class:`foilopt.studies.drive.Delivered` measures it).
 
     Parameters
     ----------
@@ -121,6 +123,12 @@ def tracked(
         The case (its period).
     traj : DataFrame
         One cycle on a uniform grid: ``t, h, hdot, hddot, theta, thetadot, thetaddot`` (SI, rad).
+    pitch_lag : float
+        The pitch's lag behind the heave (s).
+    heave_gain, pitch_gain : float
+        Each channel's commanded stroke over the setpoints' (-).
+    drive : DriveLoop, optional
+        The capped drives the commanded channels go through (None: delivered as commanded).
 
     Returns
     -------
