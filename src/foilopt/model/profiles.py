@@ -194,8 +194,12 @@ class Family:
             takers = [n for n, f in FAMILIES.items() if f.parameter is not None]  # read now: a family added later
             takes = "takes" if len(takers) == 1 else "take"
             return f"unset for the {self.name} profile (only {' and '.join(takers)} {takes} a beta)"
-        low, high = self.bounds
-        return f"the {self.name} profile's {self.parameter}, in ({low:g}, {high:g}]"
+        return f"the {self.name} profile's {self.parameter}, in {self.interval}"
+
+    @property
+    def interval(self) -> str:
+        """The parameter's range as written: ``(0, 1]``."""
+        return f"({self.bounds[0]:g}, {self.bounds[1]:g}]"
 
     def check(self, beta: object) -> None:
         """Raise ValueError where ``beta`` does not fit the family."""
@@ -242,9 +246,7 @@ def family(name: str) -> Family:
 
 def parameter_help() -> str:
     """What ``beta`` is for each family that takes one, as ``--beta``'s help says it."""
-    return "; ".join(
-        f"{n}: its {f.parameter}, in ({f.bounds[0]:g}, {f.bounds[1]:g}]" for n, f in FAMILIES.items() if f.parameter
-    )
+    return "; ".join(f"{n}: its {f.parameter}, in {f.interval}" for n, f in FAMILIES.items() if f.parameter)
 
 
 def parameter_of(profile: str, beta: float | None) -> float | None:

@@ -66,8 +66,7 @@ class DriveLoop:
                  "drive_bandwidth": drive_bandwidth}  # fmt: skip
         for key, value in given.items():
             if value is not None and not _positive(value):
-                unit = _UNITS.get(key.split("_")[0], "Hz")
-                raise ValueError(f"{key} = {value!r}: expected a positive number ({unit})")
+                raise ValueError(f"{key} = {value!r}: expected a positive number ({UNITS[key]})")
         if heave_accel_cap is None and pitch_accel_cap is None:
             if drive_bandwidth is not None:
                 raise ValueError(f"drive_bandwidth = {drive_bandwidth!r}: expected with heave_accel_cap or "
@@ -92,7 +91,7 @@ class DriveLoop:
 
 
 #: The units of :meth:`DriveLoop.as_dict`'s keys.
-UNITS = {"heave_accel_cap": "m/s^2", "pitch_accel_cap": "rad/s^2", "drive_bandwidth": "Hz"}
+UNITS = {**{f"{name}_accel_cap": unit for name, unit in _UNITS.items()}, "drive_bandwidth": "Hz"}
 
 
 def _positive(value: object) -> bool:

@@ -67,11 +67,11 @@ class Tracking:
         One line: how many errors, the gain's range, the optimum's CT's range, the worst case.
     model : str
         The force model that scored them.
-    drive : str
-        The capped drives the cases went through ("a heave drive capped at 2.88 m/s^2 (10 Hz
-        loop)"), empty where the channels follow their setpoints.
     loop : DriveLoop or None
-        The same drives' caps and bandwidth (:class:`foilopt.studies.drive.DriveLoop`).
+        The capped drives the cases went through, their caps and bandwidth
+        (:class:`foilopt.studies.drive.DriveLoop`); None where the channels follow their commands.
+    drive : str
+        The same in words ("a heave drive capped at 2.88 m/s^2 (10 Hz loop)"), empty without one.
     table : DataFrame
         One row per error: ``case`` (its name), ``through_drive`` (whether the row's cycles went
         through the capped drive: with one, every error has a row without it and one with it),
@@ -96,8 +96,11 @@ class Tracking:
     message: str
     model: str
     table: pd.DataFrame = field(repr=False)
-    drive: str = ""
     loop: DriveLoop | None = None
+
+    @property
+    def drive(self) -> str:
+        return self.loop.describe() if self.loop else ""
 
 
 def tracked(
@@ -298,7 +301,7 @@ def tracking(
                      "periodic_change_baseline": delivered[1].attrs["periodic_change"], "lost": lost})  # fmt: skip
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     verdict = _verdict(table, model, solution.baseline.name, drive, problem.motion.alpha_max_deg)
-    return Tracking(*verdict, model=model, table=table, drive=drive.describe() if drive else "", loop=drive)
+    return Tracking(*verdict, model=model, table=table, loop=drive)
 
 
 def _verdict(

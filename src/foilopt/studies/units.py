@@ -48,8 +48,10 @@ COLUMN_UNITS: dict[str, str] = {
     "drive_rate_error_optimum": "- (largest rate error over the commanded peak rate)",
     "drive_rate_error_baseline": "- (largest rate error over the commanded peak rate)",
     "lost": "- (the drive lost a cycle: its thrust is another motion's)",
-    "periodic_change_optimum": "- (how far the drive's cycle is from repeating, over the stroke)",
-    "periodic_change_baseline": "- (how far the drive's cycle is from repeating, over the stroke)",
+    "periodic_change_optimum": "- (how far the drive's cycle is from repeating: position over the stroke, rate "
+    "over its peak)",
+    "periodic_change_baseline": "- (how far the drive's cycle is from repeating: position over the stroke, rate "
+    "over its peak)",
 }  # fmt: skip
 
 
